@@ -1,0 +1,2 @@
+Header header
+GateEstimate[] gates                # in race order

@@ -1,0 +1,172 @@
+#include "common/config.h"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+namespace dr {
+
+YamlFile YamlFile::load(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(path + ": cannot open file");
+  try {
+    return YamlFile(YAML::LoadFile(path), path, "");
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(path + ": malformed YAML: " + e.what());
+  }
+}
+
+YamlFile YamlFile::fromString(const std::string& text, const std::string& name) {
+  try {
+    return YamlFile(YAML::Load(text), name, "");
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(name + ": malformed YAML: " + e.what());
+  }
+}
+
+std::string YamlFile::where(const std::string& key) const {
+  return file_ + ": key '" + prefix_ + key + "'";
+}
+
+void YamlFile::fail(const std::string& key, const std::string& msg) const {
+  throw ConfigError(where(key) + ": " + msg);
+}
+
+bool YamlFile::has(const std::string& key) const {
+  return node_.IsMap() && node_[key].IsDefined() && !node_[key].IsNull();
+}
+
+YAML::Node YamlFile::get(const std::string& key) const {
+  if (!node_.IsMap()) throw ConfigError(file_ + ": '" + prefix_ + "' is not a map");
+  YAML::Node n = node_[key];
+  if (!n.IsDefined() || n.IsNull()) fail(key, "missing");
+  return n;
+}
+
+YamlFile YamlFile::child(const std::string& key) const {
+  YAML::Node n = get(key);
+  if (!n.IsMap()) fail(key, "expected a map");
+  return YamlFile(n, file_, prefix_ + key + ".");
+}
+
+std::vector<std::string> YamlFile::keys() const {
+  std::vector<std::string> out;
+  if (!node_.IsMap()) return out;
+  for (const auto& kv : node_) out.push_back(kv.first.as<std::string>());
+  return out;
+}
+
+static std::string show(const YAML::Node& n) {
+  std::stringstream s;
+  s << n;
+  return s.str();
+}
+
+double YamlFile::getDouble(const std::string& key, double min, double max) const {
+  YAML::Node n = get(key);
+  double v;
+  try {
+    v = n.as<double>();
+  } catch (const YAML::Exception&) {
+    fail(key, "value '" + show(n) + "' is not a number");
+  }
+  if (!std::isfinite(v) || v < min || v > max) {
+    std::stringstream s;
+    s << "value " << show(n) << " outside the allowed range [" << min << ", " << max << "]";
+    fail(key, s.str());
+  }
+  return v;
+}
+
+double YamlFile::getDouble(const std::string& key, double def, double min, double max) const {
+  return has(key) ? getDouble(key, min, max) : def;
+}
+
+int YamlFile::getInt(const std::string& key, int min, int max) const {
+  YAML::Node n = get(key);
+  int v;
+  try {
+    v = n.as<int>();
+  } catch (const YAML::Exception&) {
+    fail(key, "value '" + show(n) + "' is not an integer");
+  }
+  if (v < min || v > max) {
+    std::stringstream s;
+    s << "value " << v << " outside the allowed range [" << min << ", " << max << "]";
+    fail(key, s.str());
+  }
+  return v;
+}
+
+int YamlFile::getInt(const std::string& key, int def, int min, int max) const {
+  return has(key) ? getInt(key, min, max) : def;
+}
+
+bool YamlFile::getBool(const std::string& key) const {
+  YAML::Node n = get(key);
+  try {
+    return n.as<bool>();
+  } catch (const YAML::Exception&) {
+    fail(key, "value '" + show(n) + "' is not true/false");
+  }
+}
+
+bool YamlFile::getBool(const std::string& key, bool def) const { return has(key) ? getBool(key) : def; }
+
+std::string YamlFile::getString(const std::string& key) const {
+  YAML::Node n = get(key);
+  if (!n.IsScalar()) fail(key, "expected a string, got '" + show(n) + "'");
+  return n.as<std::string>();
+}
+
+std::string YamlFile::getString(const std::string& key, const std::string& def) const {
+  return has(key) ? getString(key) : def;
+}
+
+std::string YamlFile::getEnum(const std::string& key, const std::vector<std::string>& allowed) const {
+  std::string v = getString(key);
+  for (const auto& a : allowed)
+    if (a == v) return v;
+  std::string list;
+  for (const auto& a : allowed) list += (list.empty() ? "" : " | ") + a;
+  fail(key, "value '" + v + "' is not one of " + list);
+}
+
+std::string YamlFile::getEnum(const std::string& key, const std::string& def,
+                              const std::vector<std::string>& allowed) const {
+  return has(key) ? getEnum(key, allowed) : def;
+}
+
+std::vector<double> YamlFile::getDoubles(const std::string& key, size_t count) const {
+  YAML::Node n = get(key);
+  if (!n.IsSequence()) fail(key, "expected a list of numbers, got '" + show(n) + "'");
+  if (count && n.size() != count)
+    fail(key, "expected " + std::to_string(count) + " numbers, got " + std::to_string(n.size()));
+  std::vector<double> out;
+  for (const auto& e : n) {
+    double v;
+    try {
+      v = e.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(key, "element '" + show(e) + "' is not a number");
+    }
+    if (!std::isfinite(v)) fail(key, "element '" + show(e) + "' is not finite");
+    out.push_back(v);
+  }
+  return out;
+}
+
+std::vector<std::string> YamlFile::getStrings(const std::string& key) const {
+  YAML::Node n = get(key);
+  if (!n.IsSequence()) fail(key, "expected a list of strings, got '" + show(n) + "'");
+  std::vector<std::string> out;
+  for (const auto& e : n) out.push_back(e.as<std::string>());
+  return out;
+}
+
+Eigen::Vector3d YamlFile::getVector3(const std::string& key) const {
+  auto v = getDoubles(key, 3);
+  return Eigen::Vector3d(v[0], v[1], v[2]);
+}
+
+}  // namespace dr

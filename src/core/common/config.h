@@ -1,0 +1,60 @@
+// YAML loading with validation: every error names the file, the key and the value.
+// The one place where parameter files are read; a module's params struct has a
+// static fromYaml(const YamlFile&) built from these helpers.
+#pragma once
+#include <Eigen/Dense>
+#include <stdexcept>
+#include <string>
+#include <vector>
+#include <yaml-cpp/yaml.h>
+
+namespace dr {
+
+class ConfigError : public std::runtime_error {
+ public:
+  explicit ConfigError(const std::string& what) : std::runtime_error(what) {}
+};
+
+// A parsed YAML file (or a sub-map of one) that remembers where it came from.
+class YamlFile {
+ public:
+  // Throws ConfigError if the file is missing or not valid YAML.
+  static YamlFile load(const std::string& path);
+  static YamlFile fromString(const std::string& text, const std::string& name = "<string>");
+  YamlFile(YAML::Node node, std::string file, std::string prefix)
+      : node_(std::move(node)), file_(std::move(file)), prefix_(std::move(prefix)) {}
+
+  bool has(const std::string& key) const;
+  YamlFile child(const std::string& key) const;  // throws if missing / not a map
+  std::vector<std::string> keys() const;
+
+  // Required scalars, checked against an inclusive range (and finiteness).
+  double getDouble(const std::string& key, double min, double max) const;
+  double getDouble(const std::string& key, double def, double min, double max) const;  // optional
+  int getInt(const std::string& key, int min, int max) const;
+  int getInt(const std::string& key, int def, int min, int max) const;
+  bool getBool(const std::string& key) const;
+  bool getBool(const std::string& key, bool def) const;
+  std::string getString(const std::string& key) const;
+  std::string getString(const std::string& key, const std::string& def) const;
+  // One of a fixed set of words.
+  std::string getEnum(const std::string& key, const std::vector<std::string>& allowed) const;
+  std::string getEnum(const std::string& key, const std::string& def,
+                      const std::vector<std::string>& allowed) const;
+  std::vector<double> getDoubles(const std::string& key, size_t count) const;  // count 0 = any
+  std::vector<std::string> getStrings(const std::string& key) const;
+  Eigen::Vector3d getVector3(const std::string& key) const;
+
+  const YAML::Node& node() const { return node_; }
+  const std::string& file() const { return file_; }
+  std::string where(const std::string& key) const;  // "file: key a.b.c"
+  [[noreturn]] void fail(const std::string& key, const std::string& msg) const;
+
+ private:
+  YAML::Node get(const std::string& key) const;
+  YAML::Node node_;
+  std::string file_;
+  std::string prefix_;
+};
+
+}  // namespace dr

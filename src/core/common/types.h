@@ -1,0 +1,62 @@
+// Plain types shared by the core modules (no ROS). World frame: x, y, z up, metres.
+// Body frame: x forward, y left, z up. Quaternions map body to world.
+#pragma once
+#include <Eigen/Dense>
+#include <cmath>
+
+namespace dr {
+
+constexpr double kGravity = 9.81;  // m/s^2, as FlightGoggles
+
+// Kinematic state of the vehicle, as the estimator reports it.
+struct VehicleState {
+  double t = 0.0;                                             // s
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();                // m, world
+  Eigen::Vector3d v = Eigen::Vector3d::Zero();                // m/s, world
+  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();      // body -> world
+  Eigen::Vector3d w = Eigen::Vector3d::Zero();                // rad/s, body
+  Eigen::Vector3d a = Eigen::Vector3d::Zero();                // m/s^2, world (if known)
+};
+
+// Differentially-flat reference: position and derivatives plus yaw.
+struct FlatReference {
+  double t = 0.0;
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  Eigen::Vector3d v = Eigen::Vector3d::Zero();
+  Eigen::Vector3d a = Eigen::Vector3d::Zero();
+  Eigen::Vector3d j = Eigen::Vector3d::Zero();
+  double yaw = 0.0;       // rad
+  double yaw_rate = 0.0;  // rad/s
+};
+
+// The vehicle's only input: body rates + collective thrust (FlightGoggles' RateThrust).
+struct RateThrustCommand {
+  double t = 0.0;
+  Eigen::Vector3d rates = Eigen::Vector3d::Zero();  // rad/s, body
+  double thrust = 0.0;                              // N, collective, along body z
+};
+
+inline bool allFinite(const Eigen::Ref<const Eigen::MatrixXd>& m) { return m.allFinite(); }
+
+inline bool isValid(const RateThrustCommand& c) {
+  return c.rates.allFinite() && std::isfinite(c.thrust) && c.thrust >= 0.0;
+}
+
+inline bool isValid(const VehicleState& s) {
+  return std::isfinite(s.t) && s.p.allFinite() && s.v.allFinite() && s.q.coeffs().allFinite() &&
+         s.w.allFinite() && std::abs(s.q.norm() - 1.0) < 1e-3;
+}
+
+inline bool isValid(const FlatReference& r) {
+  return std::isfinite(r.t) && r.p.allFinite() && r.v.allFinite() && r.a.allFinite() &&
+         r.j.allFinite() && std::isfinite(r.yaw) && std::isfinite(r.yaw_rate);
+}
+
+inline double wrapAngle(double a) { return std::atan2(std::sin(a), std::cos(a)); }
+
+inline double yawOf(const Eigen::Quaterniond& q) {
+  const Eigen::Matrix3d R = q.toRotationMatrix();
+  return std::atan2(R(1, 0), R(0, 0));
+}
+
+}  // namespace dr

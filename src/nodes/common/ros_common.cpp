@@ -1,0 +1,123 @@
+#include "common/ros_common.h"
+
+#include <cstdlib>
+
+namespace dr {
+
+VehicleState fromMsg(const nav_msgs::Odometry& m) {
+  VehicleState s;
+  s.t = m.header.stamp.toSec();
+  s.p = {m.pose.pose.position.x, m.pose.pose.position.y, m.pose.pose.position.z};
+  s.q = Eigen::Quaterniond(m.pose.pose.orientation.w, m.pose.pose.orientation.x,
+                           m.pose.pose.orientation.y, m.pose.pose.orientation.z);
+  s.v = {m.twist.twist.linear.x, m.twist.twist.linear.y, m.twist.twist.linear.z};
+  s.w = {m.twist.twist.angular.x, m.twist.twist.angular.y, m.twist.twist.angular.z};
+  return s;
+}
+
+nav_msgs::Odometry toMsg(const VehicleState& s, const std::string& frame, const std::string& child) {
+  nav_msgs::Odometry m;
+  m.header.stamp = ros::Time(s.t);
+  m.header.frame_id = frame;
+  m.child_frame_id = child;
+  m.pose.pose.position.x = s.p.x();
+  m.pose.pose.position.y = s.p.y();
+  m.pose.pose.position.z = s.p.z();
+  m.pose.pose.orientation.w = s.q.w();
+  m.pose.pose.orientation.x = s.q.x();
+  m.pose.pose.orientation.y = s.q.y();
+  m.pose.pose.orientation.z = s.q.z();
+  m.twist.twist.linear.x = s.v.x();
+  m.twist.twist.linear.y = s.v.y();
+  m.twist.twist.linear.z = s.v.z();
+  m.twist.twist.angular.x = s.w.x();
+  m.twist.twist.angular.y = s.w.y();
+  m.twist.twist.angular.z = s.w.z();
+  return m;
+}
+
+static Eigen::Vector3d vec(const geometry_msgs::Vector3& v) { return {v.x, v.y, v.z}; }
+static geometry_msgs::Vector3 vec(const Eigen::Vector3d& v) {
+  geometry_msgs::Vector3 m;
+  m.x = v.x();
+  m.y = v.y();
+  m.z = v.z();
+  return m;
+}
+
+FlatReference fromMsg(const drone_racing::FlatReference& m) {
+  FlatReference r;
+  r.t = m.header.stamp.toSec();
+  r.p = {m.position.x, m.position.y, m.position.z};
+  r.v = vec(m.velocity);
+  r.a = vec(m.acceleration);
+  r.j = vec(m.jerk);
+  r.yaw = m.yaw;
+  r.yaw_rate = m.yaw_rate;
+  return r;
+}
+
+drone_racing::FlatReference toMsg(const FlatReference& r, const std::string& frame) {
+  drone_racing::FlatReference m;
+  m.header.stamp = ros::Time(r.t);
+  m.header.frame_id = frame;
+  m.position.x = r.p.x();
+  m.position.y = r.p.y();
+  m.position.z = r.p.z();
+  m.velocity = vec(r.v);
+  m.acceleration = vec(r.a);
+  m.jerk = vec(r.j);
+  m.yaw = r.yaw;
+  m.yaw_rate = r.yaw_rate;
+  return m;
+}
+
+RateThrustCommand fromMsg(const drone_racing::RateThrust& m) {
+  RateThrustCommand c;
+  c.t = m.header.stamp.toSec();
+  c.rates = vec(m.angular_rates);
+  c.thrust = m.thrust.z;
+  return c;
+}
+
+drone_racing::RateThrust toMsg(const RateThrustCommand& c) {
+  drone_racing::RateThrust m;
+  m.header.stamp = ros::Time(c.t);
+  m.header.frame_id = "uav/imu";
+  m.angular_rates = vec(c.rates);
+  m.thrust.z = c.thrust;
+  return m;
+}
+
+YamlFile loadConfigParam(ros::NodeHandle& pnh, const std::string& param) {
+  std::string path;
+  if (!pnh.getParam(param, path)) {
+    ROS_FATAL("%s: required parameter '%s' (path to a YAML file) is not set",
+              ros::this_node::getName().c_str(), pnh.resolveName(param).c_str());
+    std::exit(1);
+  }
+  try {
+    return YamlFile::load(path);
+  } catch (const ConfigError& e) {
+    ROS_FATAL("%s: %s", ros::this_node::getName().c_str(), e.what());
+    std::exit(1);
+  }
+}
+
+void runOrDie(const std::string& node, const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    ROS_FATAL("%s: %s", node.c_str(), e.what());
+    ros::shutdown();
+    std::exit(1);
+  }
+}
+
+void DropCounter::drop(const std::string& why) {
+  ++count;
+  ROS_WARN_THROTTLE(1.0, "dropped %s (%lu so far): %s", what.c_str(), static_cast<unsigned long>(count),
+                    why.c_str());
+}
+
+}  // namespace dr

@@ -1,0 +1,45 @@
+// ROS glue shared by all nodes: message <-> core type conversions and the one
+// way a node loads its configuration (fail loudly, never silently default).
+#pragma once
+#include <drone_racing/FlatReference.h>
+#include <drone_racing/RateThrust.h>
+#include <nav_msgs/Odometry.h>
+#include <ros/ros.h>
+
+#include <functional>
+#include <string>
+
+#include "common/config.h"
+#include "common/types.h"
+
+namespace dr {
+
+// Odometry (pose in world, twist: linear in world, angular in body, as the
+// estimator publishes it; child_frame_id uav/imu).
+VehicleState fromMsg(const nav_msgs::Odometry& m);
+nav_msgs::Odometry toMsg(const VehicleState& s, const std::string& frame = "world",
+                         const std::string& child = "uav/imu");
+
+FlatReference fromMsg(const drone_racing::FlatReference& m);
+drone_racing::FlatReference toMsg(const FlatReference& r, const std::string& frame = "world");
+
+RateThrustCommand fromMsg(const drone_racing::RateThrust& m);
+drone_racing::RateThrust toMsg(const RateThrustCommand& c);
+
+// Reads the private parameter `param` (a path to a YAML file) and loads it.
+// On a missing parameter or a bad file: logs the error (file, key, value) and
+// shuts the node down with exit code 1.
+YamlFile loadConfigParam(ros::NodeHandle& pnh, const std::string& param);
+
+// Runs `f`; a ConfigError (or any std::exception) is reported with ROS_FATAL and
+// the process exits 1. Nodes wrap their construction in this.
+void runOrDie(const std::string& node, const std::function<void()>& f);
+
+// Throttled-warning counter for dropped bad messages.
+struct DropCounter {
+  std::string what;
+  uint64_t count = 0;
+  void drop(const std::string& why);
+};
+
+}  // namespace dr
