@@ -1,0 +1,73 @@
+<!-- The full race: simulator bridge + every racing node, on sim time.
+     roslaunch drone_racing race.launch [seed:=3] [controller:=small_angle] [rviz:=true] ... -->
+<launch>
+  <arg name="challenge" default="$(find drone_racing)/config/alphapilot/challenge_final.yaml"/>
+  <arg name="nominal"   default="$(find drone_racing)/config/alphapilot/nominal_gate_locations.yaml"/>
+  <!-- true gates: seed | locations | perturbation | nominal -->
+  <arg name="gates"     default="seed"/>
+  <arg name="seed"      default="0"/>
+  <arg name="gates_file" default=""/>
+  <arg name="vehicle"   default="$(find drone_racing)/config/vehicle/flightgoggles.yaml"/>
+  <arg name="profile"   default="$(find drone_racing)/config/planner.yaml"/>
+  <arg name="controller" default="geometric"/>          <!-- geometric | small_angle -->
+  <arg name="estimator" default="pose_differencing"/>    <!-- pose_differencing | ekf -->
+  <arg name="pacing"    default="lockstep"/>             <!-- lockstep | realtime -->
+  <arg name="real_time_factor" default="1.0"/>
+  <arg name="control_decimation" default="4"/>           <!-- controller every 4th IMU step: 240 Hz -->
+  <arg name="rviz"      default="false"/>
+  <arg name="record"    default="false"/>
+  <arg name="bag"       default="$(env HOME)/.ros/race.bag"/>
+  <arg name="results"   default="$(env HOME)/.ros/race_results.yaml"/>
+  <arg name="exit_on_finish" default="true"/>
+  <arg name="noise_seed" default="1"/>
+
+  <param name="use_sim_time" value="true"/>
+
+  <node pkg="drone_racing" type="sim_bridge_node" name="sim_bridge" output="screen" required="$(arg exit_on_finish)">
+    <param name="vehicle" value="$(arg vehicle)"/>
+    <param name="challenge" value="$(arg challenge)"/>
+    <param name="nominal" value="$(arg nominal)"/>
+    <param name="gates" value="$(arg gates)"/>
+    <param name="seed" value="$(arg seed)"/>
+    <param name="gates_file" value="$(arg gates_file)"/>
+    <param name="pacing" value="$(arg pacing)"/>
+    <param name="real_time_factor" value="$(arg real_time_factor)"/>
+    <param name="control_period_steps" value="$(arg control_decimation)"/>
+    <param name="results" value="$(arg results)"/>
+    <param name="exit_on_finish" value="$(arg exit_on_finish)"/>
+    <param name="noise_seed" value="$(arg noise_seed)"/>
+  </node>
+
+  <node pkg="drone_racing" type="state_estimator_node" name="state_estimator" output="screen">
+    <param name="mode" value="$(arg estimator)"/>
+    <param name="config" value="$(find drone_racing)/config/estimator.yaml"/>
+    <param name="vehicle" value="$(arg vehicle)"/>
+  </node>
+
+  <node pkg="drone_racing" type="gate_perception_node" name="gate_perception" output="screen">
+    <param name="config" value="$(find drone_racing)/config/perception.yaml"/>
+    <param name="vehicle" value="$(arg vehicle)"/>
+  </node>
+
+  <node pkg="drone_racing" type="long_horizon_planner_node" name="long_horizon_planner" output="screen">
+    <param name="config" value="$(arg profile)"/>
+    <param name="vehicle" value="$(arg vehicle)"/>
+  </node>
+
+  <node pkg="drone_racing" type="short_horizon_planner_node" name="short_horizon_planner" output="screen">
+    <param name="config" value="$(arg profile)"/>
+    <param name="vehicle" value="$(arg vehicle)"/>
+    <param name="decimation" value="$(arg control_decimation)"/>
+  </node>
+
+  <node pkg="drone_racing" type="controller_node" name="controller" output="screen">
+    <param name="controller" value="$(arg controller)"/>
+    <param name="config" value="$(find drone_racing)/config/controller.yaml"/>
+    <param name="vehicle" value="$(arg vehicle)"/>
+    <param name="decimation" value="$(arg control_decimation)"/>
+  </node>
+
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find drone_racing)/config/race.rviz"/>
+  <node if="$(arg record)" pkg="rosbag" type="record" name="record"
+        args="-O $(arg bag) /clock /tf /tf_static /drone_racing/odometry /drone_racing/reference /drone_racing/race_status /drone_racing/gate_estimates /drone_racing/long_horizon/trajectory /uav/input/rateThrust /uav/ground_truth/odometry /uav/camera/left/ir_beacons"/>
+</launch>

@@ -1,0 +1,527 @@
+// sim_bridge: the FlightGoggles-style simulator as a ROS node. Wraps dr::Simulator (src/core/sim)
+// and speaks FlightGoggles' topics and frames; publishes /clock. Pacing: `lockstep` (each control
+// period waits, with a timeout, for the racer's command stamped for that period, so a race does not
+// depend on machine load) or `realtime` (with a real-time factor).
+#include <drone_racing/IRMarkerArray.h>
+#include <drone_racing/RaceStatus.h>
+#include <drone_racing/RateThrust.h>
+#include <geometry_msgs/PoseWithCovarianceStamped.h>
+#include <geometry_msgs/TransformStamped.h>
+#include <nav_msgs/Odometry.h>
+#include <rosgraph_msgs/Clock.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Imu.h>
+#include <sensor_msgs/Range.h>
+#include <std_msgs/Empty.h>
+#include <tf2_ros/static_transform_broadcaster.h>
+#include <tf2_ros/transform_broadcaster.h>
+#include <visualization_msgs/MarkerArray.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <condition_variable>
+#include <memory>
+#include <mutex>
+#include <thread>
+
+#include "common/ros_common.h"
+#include "sim/pose_sensor.h"
+#include "sim/simulator.h"
+
+namespace dr {
+namespace {
+
+geometry_msgs::Point point(const Eigen::Vector3d& v) {
+  geometry_msgs::Point p;
+  p.x = v.x();
+  p.y = v.y();
+  p.z = v.z();
+  return p;
+}
+
+geometry_msgs::Quaternion quat(const Eigen::Quaterniond& q) {
+  geometry_msgs::Quaternion m;
+  m.w = q.w();
+  m.x = q.x();
+  m.y = q.y();
+  m.z = q.z();
+  return m;
+}
+
+XmlRpc::XmlRpcValue xmlList(const std::vector<double>& v) {
+  XmlRpc::XmlRpcValue l;
+  l.setSize(static_cast<int>(v.size()));
+  for (size_t i = 0; i < v.size(); ++i) l[static_cast<int>(i)] = v[i];
+  return l;
+}
+
+class SimBridge {
+ public:
+  SimBridge() : pnh_("~") {
+    YamlFile vehicle = loadConfigParam(pnh_, "vehicle");
+    params_ = SimParams::fromYaml(vehicle);
+    std::string challenge = requireParam("challenge"), nominal = requireParam("nominal");
+    course_ = std::make_unique<Course>(Course::load(challenge, nominal));
+    std::string gates = pnh_.param<std::string>("gates", "seed");
+    std::string gates_file = pnh_.param<std::string>("gates_file", "");
+    int seed = pnh_.param("seed", 0);
+    if (gates == "seed") {
+      if (seed < 0) throw ConfigError("~seed: value " + std::to_string(seed) + " must be >= 0");
+      course_->setTrueFromSeed(static_cast<uint64_t>(seed));
+    } else if (gates == "locations") {
+      course_->setTrueFromLocations(gates_file);
+    } else if (gates == "perturbation") {
+      course_->setTrueFromPerturbation(gates_file);
+    } else if (gates == "nominal") {
+      course_->setTrueNominal();
+    } else {
+      throw ConfigError("~gates: value '" + gates + "' is not one of seed | locations | perturbation | nominal");
+    }
+    params_.vehicle.process_noise = pnh_.param("process_noise", params_.vehicle.process_noise);
+    params_.camera.pixel_noise_std = pnh_.param("pixel_noise_std", params_.camera.pixel_noise_std);
+    params_.camera.dropout_probability = pnh_.param("dropout_probability", params_.camera.dropout_probability);
+    params_.camera.mislabel_probability = pnh_.param("mislabel_probability", params_.camera.mislabel_probability);
+    noise_seed_ = static_cast<uint64_t>(pnh_.param("noise_seed", 1));
+    sim_ = std::make_unique<Simulator>(params_, *course_, noise_seed_);
+
+    std::string pose_cfg = pnh_.param<std::string>("pose_sensor", "");
+    if (!pose_cfg.empty()) {
+      YamlFile f = YamlFile::load(pose_cfg);
+      pose_sensor_ = std::make_unique<PoseSensor>(PoseSensor::Params::fromYaml(f.child("pose_sensor")),
+                                                  noise_seed_ + 7);
+    }
+
+    pacing_ = pnh_.param<std::string>("pacing", "lockstep");
+    if (pacing_ != "lockstep" && pacing_ != "realtime")
+      throw ConfigError("~pacing: value '" + pacing_ + "' is not one of lockstep | realtime");
+    rtf_ = pnh_.param("real_time_factor", 1.0);
+    if (!(rtf_ > 0.0 && rtf_ <= 100.0))
+      throw ConfigError("~real_time_factor: value " + std::to_string(rtf_) + " outside (0, 100]");
+    control_period_steps_ = pnh_.param("control_period_steps", 4);
+    if (control_period_steps_ < 1 || control_period_steps_ > 96)
+      throw ConfigError("~control_period_steps: value " + std::to_string(control_period_steps_) +
+                        " outside [1, 96]");
+    lockstep_timeout_ = pnh_.param("lockstep_timeout", 0.5);
+    first_command_timeout_ = pnh_.param("first_command_timeout", 60.0);
+    results_path_ = pnh_.param<std::string>("results", "");
+    exit_on_finish_ = pnh_.param("exit_on_finish", true);
+    max_time_ = pnh_.param("max_sim_time", 0.0);  // 0 = only the challenge timeout
+
+    if (!results_path_.empty()) std::remove(results_path_.c_str());  // never leave a stale result
+    setGateParams();
+    clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 100);
+    imu_pub_ = nh_.advertise<sensor_msgs::Imu>("/uav/sensors/imu", 100);
+    beacons_pub_ = nh_.advertise<drone_racing::IRMarkerArray>("/uav/camera/left/ir_beacons", 10);
+    info_pub_ = nh_.advertise<sensor_msgs::CameraInfo>("/uav/camera/left/camera_info", 10);
+    range_pub_ = nh_.advertise<sensor_msgs::Range>("/uav/sensors/downward_laser_rangefinder", 10);
+    collision_pub_ = nh_.advertise<std_msgs::Empty>("/uav/collision", 10, true);
+    truth_pub_ = nh_.advertise<nav_msgs::Odometry>("/uav/ground_truth/odometry", 100);
+    pose_pub_ = nh_.advertise<geometry_msgs::PoseWithCovarianceStamped>("/uav/sensors/pose", 100);
+    status_pub_ = nh_.advertise<drone_racing::RaceStatus>("/drone_racing/race_status", 10, true);
+    gates_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("/drone_racing/sim/gates", 1, true);
+    vehicle_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("/drone_racing/sim/vehicle", 10);
+    cmd_sub_ = nh_.subscribe("/uav/input/rateThrust", 100, &SimBridge::onCommand, this,
+                             ros::TransportHints().tcpNoDelay());
+    bad_commands_.what = "rate-thrust commands";
+
+    publishStaticTf();
+    publishGateMarkers();
+    ROS_INFO("[race] course '%s', true gates: %s, %zu race gates, pacing %s%s",
+             course_->challengeName().c_str(), course_->trueSource().c_str(),
+             course_->raceGateNames().size(), pacing_.c_str(),
+             pacing_ == "realtime" ? (" x" + std::to_string(rtf_)).c_str() : "");
+  }
+
+  void run() {
+    ros::AsyncSpinner spinner(1);
+    spinner.start();
+    const double dt = params_.vehicle.dt;
+    auto wall_start = std::chrono::steady_clock::now();
+    publishState();  // t = 0, so the estimator can start before the first command
+    while (ros::ok()) {
+      if (sim_->steps() % control_period_steps_ == 0) {
+        // Lockstep waits for every control period's command; both modes wait for the first one.
+        if (pacing_ == "lockstep" || !have_command_) {
+          if (!waitForCommand(sim_->time())) break;
+          if (sim_->steps() == 0) wall_start = std::chrono::steady_clock::now();
+        }
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (have_command_) sim_->setCommand(command_);
+      }
+      if (pacing_ == "realtime") {
+        auto due = wall_start + std::chrono::duration<double>((sim_->steps() + 1) * dt / rtf_);
+        std::this_thread::sleep_until(due);
+      }
+      Simulator::StepOutput out = sim_->step();
+      publishStep(out);
+      logGateEvents();
+      if (max_time_ > 0 && sim_->time() >= max_time_ && !out.finished) {
+        sim_->interrupt();
+        out.finished = true;
+      }
+      if (out.finished) {
+        finish();
+        break;
+      }
+    }
+    spinner.stop();
+  }
+
+ private:
+  std::string requireParam(const std::string& name) {
+    std::string v;
+    if (!pnh_.getParam(name, v) || v.empty())
+      throw ConfigError("required parameter " + pnh_.resolveName(name) + " (a file path) is not set");
+    return v;
+  }
+
+  // FlightGoggles puts the nominal gates and their bounds on the parameter server (never the truth).
+  void setGateParams() {
+    XmlRpc::XmlRpcValue names;
+    names.setSize(static_cast<int>(course_->raceGateNames().size()));
+    for (size_t i = 0; i < course_->raceGateNames().size(); ++i)
+      names[static_cast<int>(i)] = course_->raceGateNames()[i];
+    nh_.setParam("/uav/gate_names", names);
+    nh_.setParam("/uav/gate_width", course_->gateWidth());
+    nh_.setParam("/uav/timeout", course_->timeout());
+    for (const Gate& g : course_->nominalGates()) {
+      XmlRpc::XmlRpcValue loc;
+      loc.setSize(4);
+      for (int k = 0; k < 4; ++k) loc[k] = xmlList({g.corners[k].x(), g.corners[k].y(), g.corners[k].z()});
+      nh_.setParam("/uav/" + g.name + "/nominal_location", loc);
+      nh_.setParam("/uav/" + g.name + "/perturbation_bound",
+                   xmlList({g.perturbation_bound.x(), g.perturbation_bound.y(), g.perturbation_bound.z()}));
+    }
+    const auto& p = course_->initPosition();
+    const auto& q = course_->initOrientation();
+    nh_.setParam("/uav/flightgoggles_uav_dynamics/init_pose", xmlList({p.x(), p.y(), p.z(), q.x(), q.y(), q.z(), q.w()}));
+  }
+
+  void onCommand(const drone_racing::RateThrust::ConstPtr& msg) {
+    RateThrustCommand c = fromMsg(*msg);
+    if (!isValid(c)) {
+      bad_commands_.drop("NaN, infinite or negative thrust (thrust " + std::to_string(c.thrust) + ")");
+      return;
+    }
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      command_ = c;
+      have_command_ = true;
+      last_stamp_ = std::max(last_stamp_, c.t);
+    }
+    cv_.notify_all();
+  }
+
+  // Lockstep: wait until a command stamped for this control period (stamp >= t) has arrived.
+  bool waitForCommand(double t) {
+    const double tol = 0.25 * params_.vehicle.dt;
+    auto start = std::chrono::steady_clock::now();
+    auto last_republish = start;
+    std::unique_lock<std::mutex> lock(mutex_);
+    while (ros::ok()) {
+      if (have_command_ && last_stamp_ >= t - tol) return true;
+      cv_.wait_for(lock, std::chrono::milliseconds(20));
+      auto now = std::chrono::steady_clock::now();
+      double waited = std::chrono::duration<double>(now - start).count();
+      if (!have_command_) {
+        // Before the first command: keep publishing the initial state so the racer can start.
+        if (now - last_republish > std::chrono::milliseconds(100)) {
+          lock.unlock();
+          publishState();
+          lock.lock();
+          last_republish = now;
+          ROS_INFO_THROTTLE(5.0, "[race] waiting for the first command on /uav/input/rateThrust");
+        }
+        if (waited > first_command_timeout_) {
+          ROS_ERROR("no command on /uav/input/rateThrust within %.0f s: ending the run", first_command_timeout_);
+          lock.unlock();
+          sim_->interrupt();
+          finish();
+          return false;
+        }
+      } else if (waited > lockstep_timeout_) {
+        ++lockstep_timeouts_;
+        ROS_WARN_THROTTLE(1.0, "lockstep: no command for t = %.4f s within %.2f s wall (%d times): using the last one",
+                          t, lockstep_timeout_, lockstep_timeouts_);
+        return true;
+      }
+    }
+    return false;
+  }
+
+  // "[race] gate k of N" once per gate that fired (failed ones when a later gate skipped them).
+  void logGateEvents() {
+    const auto& g = sim_->referee().gates();
+    logged_.resize(g.size(), false);
+    for (size_t i = 0; i < g.size(); ++i) {
+      if (logged_[i] || !(g[i].passed || g[i].failed)) continue;
+      logged_[i] = true;
+      if (g[i].passed)
+        ROS_INFO("[race] gate %zu of %zu (%s) at %.2f s", i + 1, g.size(), g[i].name.c_str(), g[i].time);
+      else
+        ROS_WARN("[race] gate %zu of %zu (%s) missed", i + 1, g.size(), g[i].name.c_str());
+    }
+  }
+
+  void publishState() {
+    const ros::Time stamp(sim_->time());
+    rosgraph_msgs::Clock clock;
+    clock.clock = stamp;
+    clock_pub_.publish(clock);
+    const auto& s = sim_->quadrotor().state();
+    geometry_msgs::TransformStamped tf;
+    tf.header.stamp = stamp;
+    tf.header.frame_id = "world";
+    tf.child_frame_id = "uav/imu";
+    tf.transform.translation.x = s.p.x();
+    tf.transform.translation.y = s.p.y();
+    tf.transform.translation.z = s.p.z();
+    tf.transform.rotation = quat(s.q);
+    tf_.sendTransform(tf);
+    truth_pub_.publish(toMsg(sim_->truthState(), "world", "uav/imu"));
+  }
+
+  void publishStep(const Simulator::StepOutput& out) {
+    publishState();
+    const double t = sim_->time();
+    const ros::Time stamp(t);
+    const auto& s = sim_->quadrotor().state();
+    if (out.imu) {
+      sensor_msgs::Imu imu;
+      imu.header.stamp = stamp;
+      imu.header.frame_id = "uav/imu";
+      imu.orientation_covariance[0] = -1.0;  // no orientation, as FlightGoggles
+      imu.angular_velocity.x = out.imu_sample.gyro.x();
+      imu.angular_velocity.y = out.imu_sample.gyro.y();
+      imu.angular_velocity.z = out.imu_sample.gyro.z();
+      imu.linear_acceleration.x = out.imu_sample.accel.x();
+      imu.linear_acceleration.y = out.imu_sample.accel.y();
+      imu.linear_acceleration.z = out.imu_sample.accel.z();
+      for (int i = 0; i < 3; ++i) {
+        imu.angular_velocity_covariance[4 * i] = params_.vehicle.gyro_variance;
+        imu.linear_acceleration_covariance[4 * i] = params_.vehicle.accel_variance;
+      }
+      imu_pub_.publish(imu);
+    }
+    if (out.camera) {
+      drone_racing::IRMarkerArray arr;
+      arr.header.stamp = stamp;
+      arr.header.frame_id = "uav/camera/left";
+      for (const auto& m : out.markers) {
+        drone_racing::IRMarker mk;
+        mk.landmarkID.data = m.gate;
+        mk.markerID.data = std::to_string(m.id);
+        mk.x = static_cast<float>(m.px.x());
+        mk.y = static_cast<float>(m.px.y());
+        mk.z = 0.0f;
+        arr.markers.push_back(mk);
+      }
+      beacons_pub_.publish(arr);
+      info_pub_.publish(cameraInfo(stamp));
+    }
+    if (out.range) {
+      sensor_msgs::Range r;
+      r.header.stamp = stamp;
+      r.header.frame_id = "uav/imu";
+      r.radiation_type = sensor_msgs::Range::INFRARED;
+      r.field_of_view = 0.01f;
+      r.min_range = 0.0f;
+      r.max_range = static_cast<float>(params_.range_max);
+      r.range = static_cast<float>(out.range_value);
+      range_pub_.publish(r);
+    }
+    if (out.collision) collision_pub_.publish(std_msgs::Empty());
+    if (pose_sensor_) {
+      pose_sensor_->push(t, s.p, s.q);
+      for (const PoseMeasurement& m : pose_sensor_->poll(t)) {
+        geometry_msgs::PoseWithCovarianceStamped pm;
+        pm.header.stamp = ros::Time(m.t);
+        pm.header.frame_id = "world";
+        pm.pose.pose.position = point(m.p);
+        pm.pose.pose.orientation = quat(m.q);
+        for (int i = 0; i < 6; ++i)
+          for (int j = 0; j < 6; ++j) pm.pose.covariance[6 * i + j] = m.covariance(i, j);
+        pose_pub_.publish(pm);
+      }
+    }
+    if (sim_->steps() % 48 == 0 || out.finished) publishStatus(out.finished);  // 20 Hz
+    if (sim_->steps() % 32 == 0) publishVehicleMarker();                       // 30 Hz
+  }
+
+  sensor_msgs::CameraInfo cameraInfo(const ros::Time& stamp) const {
+    const CameraParams& c = params_.camera;
+    sensor_msgs::CameraInfo info;
+    info.header.stamp = stamp;
+    info.header.frame_id = "uav/camera/left";
+    info.width = c.width;
+    info.height = c.height;
+    info.distortion_model = "plumb_bob";
+    info.D = {0, 0, 0, 0, 0};
+    info.K = {c.fx, 0, c.cx, 0, c.fy, c.cy, 0, 0, 1};
+    info.R = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    info.P = {c.fx, 0, c.cx, 0, 0, c.fy, c.cy, 0, 0, 0, 1, 0};
+    return info;
+  }
+
+  void publishStatus(bool finished) {
+    const Referee& ref = sim_->referee();
+    drone_racing::RaceStatus st;
+    st.header.stamp = ros::Time(sim_->time());
+    st.armed = sim_->quadrotor().armed();
+    st.finished = finished;
+    switch (ref.outcome()) {
+      case Referee::Outcome::Running: st.outcome = st.armed ? st.RUNNING : st.WAITING; break;
+      case Referee::Outcome::Completed: st.outcome = st.COMPLETED; break;
+      case Referee::Outcome::Collision: st.outcome = st.COLLISION; break;
+      case Referee::Outcome::Timeout: st.outcome = st.TIMEOUT; break;
+      case Referee::Outcome::Interrupted: st.outcome = st.INTERRUPTED; break;
+    }
+    st.gates_passed = ref.gatesPassed();
+    st.gates_total = ref.gates().size();
+    if (ref.nextGate() < static_cast<int>(ref.gates().size())) st.next_gate = ref.gates()[ref.nextGate()].name;
+    st.race_time = ref.started() ? ref.raceTime() : 0.0;
+    st.lap_time = ref.outcome() == Referee::Outcome::Completed ? ref.lapTime() : 0.0;
+    st.score = ref.score();
+    status_pub_.publish(st);
+  }
+
+  void publishStaticTf() {
+    geometry_msgs::TransformStamped tf;
+    tf.header.stamp = ros::Time(0);
+    tf.header.frame_id = "uav/imu";
+    tf.child_frame_id = "uav/camera/left";
+    tf.transform.rotation = quat(params_.camera.q_body_camera);
+    static_tf_.sendTransform(tf);
+  }
+
+  // True gates green, nominal gates grey; race gates thicker; frame bars as boxes.
+  void publishGateMarkers() {
+    visualization_msgs::MarkerArray arr;
+    int id = 0;
+    auto outline = [&](const Gate& g, const std::string& ns, float r, float gr, float b, double width) {
+      visualization_msgs::Marker m;
+      m.header.frame_id = "world";
+      m.ns = ns;
+      m.id = id++;
+      m.type = visualization_msgs::Marker::LINE_STRIP;
+      m.scale.x = width;
+      m.color.r = r;
+      m.color.g = gr;
+      m.color.b = b;
+      m.color.a = 1.0;
+      m.pose.orientation.w = 1.0;
+      auto order = g.cyclicOrder();
+      for (int k = 0; k <= 4; ++k) m.points.push_back(point(g.corners[order[k % 4]]));
+      arr.markers.push_back(m);
+    };
+    const auto& names = course_->raceGateNames();
+    auto is_race = [&](const std::string& n) { return std::find(names.begin(), names.end(), n) != names.end(); };
+    for (const Gate& g : course_->nominalGates()) outline(g, "nominal_gates", 0.6f, 0.6f, 0.6f, 0.05);
+    for (const Gate& g : course_->trueGates())
+      outline(g, is_race(g.name) ? "true_race_gates" : "true_other_gates", 0.1f, 0.9f, 0.2f,
+              is_race(g.name) ? 0.12 : 0.06);
+    for (const auto& box : sim_->frames().boxes()) {
+      visualization_msgs::Marker m;
+      m.header.frame_id = "world";
+      m.ns = "gate_frames";
+      m.id = id++;
+      m.type = visualization_msgs::Marker::CUBE;
+      m.pose.position = point(box.center);
+      m.pose.orientation = quat(Eigen::Quaterniond(box.axes));
+      m.scale.x = 2 * box.half.x();
+      m.scale.y = 2 * box.half.y();
+      m.scale.z = 2 * box.half.z();
+      m.color.r = 0.9f;
+      m.color.g = 0.5f;
+      m.color.b = 0.1f;
+      m.color.a = 0.5f;
+      arr.markers.push_back(m);
+    }
+    gates_pub_.publish(arr);
+  }
+
+  void publishVehicleMarker() {
+    const auto& s = sim_->quadrotor().state();
+    visualization_msgs::MarkerArray arr;
+    visualization_msgs::Marker m;
+    m.header.frame_id = "world";
+    m.header.stamp = ros::Time(sim_->time());
+    m.ns = "vehicle";
+    m.id = 0;
+    m.type = visualization_msgs::Marker::ARROW;
+    m.pose.position = point(s.p);
+    m.pose.orientation = quat(s.q);
+    m.scale.x = 0.5;
+    m.scale.y = 0.1;
+    m.scale.z = 0.1;
+    m.color.r = 1.0f;
+    m.color.g = 0.1f;
+    m.color.b = 0.1f;
+    m.color.a = 1.0f;
+    arr.markers.push_back(m);
+    m.id = 1;
+    m.type = visualization_msgs::Marker::SPHERE;
+    m.scale.x = m.scale.y = m.scale.z = 2 * params_.vehicle.collider_radius;
+    m.color.a = 0.4f;
+    arr.markers.push_back(m);
+    vehicle_pub_.publish(arr);
+  }
+
+  void finish() {
+    const Referee& ref = sim_->referee();
+    publishStatus(true);
+    ROS_INFO("[race] finished: %s, %d of %zu gates, lap time %.3f s, score %.3f, max speed %.2f m/s, "
+             "sim time %.2f s, %d invalid commands dropped, %d lockstep timeouts",
+             Referee::outcomeName(ref.outcome()).c_str(), ref.gatesPassed(), ref.gates().size(),
+             ref.outcome() == Referee::Outcome::Completed ? ref.lapTime() : 0.0, ref.score(), ref.maxSpeed(),
+             sim_->time(), sim_->invalidCommands() + static_cast<int>(bad_commands_.count), lockstep_timeouts_);
+    if (!results_path_.empty()) {
+      try {
+        ref.writeResultsYaml(results_path_);
+        ROS_INFO("[race] results written to %s", results_path_.c_str());
+      } catch (const std::exception& e) {
+        ROS_ERROR("cannot write results: %s", e.what());
+      }
+    }
+    // Let latched status and the last messages go out before the node exits.
+    ros::WallDuration(0.3).sleep();
+    if (exit_on_finish_) ros::shutdown();
+  }
+
+  ros::NodeHandle nh_, pnh_;
+  SimParams params_;
+  std::unique_ptr<Course> course_;
+  std::unique_ptr<Simulator> sim_;
+  std::unique_ptr<PoseSensor> pose_sensor_;
+  std::string pacing_, results_path_;
+  double rtf_ = 1.0, lockstep_timeout_ = 0.5, first_command_timeout_ = 60.0, max_time_ = 0.0;
+  int control_period_steps_ = 4, lockstep_timeouts_ = 0;
+  bool exit_on_finish_ = true;
+  uint64_t noise_seed_ = 1;
+  std::vector<bool> logged_;
+
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  RateThrustCommand command_;
+  std::atomic<bool> have_command_{false};
+  double last_stamp_ = -1.0;
+  DropCounter bad_commands_;
+
+  ros::Publisher clock_pub_, imu_pub_, beacons_pub_, info_pub_, range_pub_, collision_pub_, truth_pub_,
+      pose_pub_, status_pub_, gates_pub_, vehicle_pub_;
+  ros::Subscriber cmd_sub_;
+  tf2_ros::TransformBroadcaster tf_;
+  tf2_ros::StaticTransformBroadcaster static_tf_;
+};
+
+}  // namespace
+}  // namespace dr
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "sim_bridge");
+  std::unique_ptr<dr::SimBridge> bridge;
+  dr::runOrDie("sim_bridge", [&] { bridge = std::make_unique<dr::SimBridge>(); });
+  bridge->run();
+  return 0;
+}
