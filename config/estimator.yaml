@@ -1,0 +1,37 @@
+# State estimator (src/core/estimation/state_estimator.h). IMU noise, process noise and gravity
+# come from config/vehicle/flightgoggles.yaml; only the estimator's own choices are here.
+state_estimator:
+  mode: pose_differencing        # pose_differencing (thesis: ground-truth pose) | ekf (IMU + noisy pose)
+  stale_timeout: 0.1             # s, no pose or no IMU for this long: state() false, node stops publishing
+
+  pose_differencing:
+    # alpha-beta filter on the position (velocity = filtered change of the pose). Benedict-Bordner
+    # gains beta = alpha^2 / (2 - alpha): no lag at constant velocity (a first-order low-pass on the
+    # differenced pose lags by its time constant), smooths stamp jitter and duplicated poses.
+    alpha: 0.5
+    beta: 0.1667
+    max_pose_gap: 0.05           # s, a larger gap restarts the filter (velocity 0)
+    # Covariance reported on /drone_racing/odometry (per-axis std; ground truth pose, so small).
+    position_std: 0.001          # m
+    attitude_std_deg: 0.05       # deg
+    velocity_std: 0.02           # m/s (measured: see perception_readme, mode-1 velocity error)
+    rate_std: 0.055              # rad/s (gyro white noise, sqrt 0.003)
+
+  ekf:
+    accel_bias_walk: 1.0e-6      # (m/s^2)^2/s (FlightGoggles' IMU has no bias; keep it small)
+    gyro_bias_walk: 1.0e-8       # (rad/s)^2/s
+    init_velocity_std: 0.5       # m/s at initialisation (vehicle at rest before arming)
+    init_accel_bias_std: 0.05    # m/s^2
+    init_gyro_bias_std: 0.01     # rad/s
+    buffer_duration: 0.25        # s, IMU history kept to apply delayed poses in the past
+    max_imu_dt: 0.05             # s, a larger IMU gap is not integrated
+    compensate_latency: true     # false: apply each pose to the newest state (ignores the delay)
+    pose_position_std: 0.05      # m, if /uav/sensors/pose carries no covariance
+    pose_attitude_std_deg: 1.0   # deg
+
+# The noisy, delayed pose sensor the simulator runs for mode ekf (src/core/sim/pose_sensor.h).
+pose_sensor:
+  rate: 100.0                    # Hz
+  position_std: 0.05             # m, per axis
+  attitude_std_deg: 1.0          # deg, per axis (body rotation vector)
+  latency: 0.02                  # s, delivery delay; stamps are the sample times

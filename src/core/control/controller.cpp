@@ -1,0 +1,28 @@
+#include "control/controller.h"
+
+#include "control/geometric.h"
+#include "control/small_angle.h"
+
+namespace dr {
+
+Controller::~Controller() = default;
+
+std::unique_ptr<Controller> makeController(const std::string& kind, const YamlFile& yaml,
+                                           const ControlLimits& limits,
+                                           const ControllerOverrides& o) {
+  if (kind == "small_angle") {
+    SmallAngleParams p = SmallAngleParams::fromYaml(yaml.child("small_angle"));
+    if (o.feedforward) p.feedforward = *o.feedforward;
+    if (o.drag_feedforward) p.drag_feedforward = *o.drag_feedforward;
+    return std::make_unique<SmallAngleController>(p, limits);
+  }
+  if (kind == "geometric") {
+    GeometricParams p = GeometricParams::fromYaml(yaml.child("geometric"));
+    if (o.feedforward) p.feedforward = *o.feedforward;
+    if (o.drag_feedforward) p.drag_feedforward = *o.drag_feedforward;
+    return std::make_unique<GeometricController>(p, limits);
+  }
+  throw ConfigError("controller kind '" + kind + "' unknown (small_angle | geometric)");
+}
+
+}  // namespace dr

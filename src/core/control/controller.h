@@ -1,0 +1,36 @@
+// Controllers of thesis chapter 4: state + flat reference in, body rates +
+// collective thrust out (FlightGoggles' RateThrust input).
+#pragma once
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "common/config.h"
+#include "common/types.h"
+#include "control/limits.h"
+
+namespace dr {
+
+class Controller {
+ public:
+  virtual ~Controller();
+  // Never returns a non-finite command; thrust and rates are within the limits.
+  // An invalid state or reference (NaN, non-unit quaternion) gives hoverCommand.
+  virtual RateThrustCommand compute(const VehicleState& state, const FlatReference& ref) = 0;
+  virtual std::string name() const = 0;
+  virtual const ControlLimits& limits() const = 0;
+};
+
+// Options that a tool or node may force over the values in config/controller.yaml.
+struct ControllerOverrides {
+  std::optional<bool> feedforward;       // flatness body-rate feed-forward
+  std::optional<bool> drag_feedforward;  // + c |v| v drag compensation
+};
+
+// kind: "small_angle" | "geometric"; controller_yaml: config/controller.yaml
+// (sections small_angle / geometric). Throws ConfigError on an unknown kind or a bad gain.
+std::unique_ptr<Controller> makeController(const std::string& kind, const YamlFile& controller_yaml,
+                                           const ControlLimits& limits,
+                                           const ControllerOverrides& overrides = {});
+
+}  // namespace dr

@@ -1,0 +1,65 @@
+#include "control/geometric.h"
+
+#include "control/flatness.h"
+
+namespace dr {
+
+static Eigen::Vector3d gains(const YamlFile& y, const std::string& key) {
+  const Eigen::Vector3d v = y.getVector3(key);
+  if (!(v.array() >= 0.0).all() || !(v.array() <= 1000.0).all())
+    y.fail(key, "each gain must be in [0, 1000]");
+  return v;
+}
+
+GeometricParams GeometricParams::fromYaml(const YamlFile& y) {
+  GeometricParams p;
+  p.kp = gains(y, "kp");
+  p.kv = gains(y, "kv");
+  p.k_r = gains(y, "k_r");
+  p.feedforward = y.getBool("feedforward");
+  p.drag_feedforward = y.getBool("drag_feedforward");
+  p.inner_loop_boost = y.getDouble("inner_loop_boost", 1.0, 10.0);
+  return p;
+}
+
+RateThrustCommand GeometricController::compute(const VehicleState& s, const FlatReference& ref) {
+  if (!isValid(s) || !isValid(ref)) return hoverCommand(limits_, s.t);
+  const double m = limits_.mass;
+  Eigen::Vector3d a_ff = ref.a, j_ff = ref.j;
+  if (params_.drag_feedforward) {
+    a_ff += dragCompensation(limits_.drag_coefficient, ref.v);
+    j_ff += dragCompensationRate(limits_.drag_coefficient, ref.v, ref.a);
+  }
+  // thesis 4.26: F_des = m (r_ddot_T + Kp e_p + Kv e_v) + m g z_W. The thesis prints
+  // "- m g z_W"; with z up that would ask for thrust along gravity (a typo): gravity
+  // is compensated upward here, and at hover F_des = m g z_W.
+  Eigen::Vector3d F = m * (a_ff + params_.kp.cwiseProduct(ref.p - s.p) +
+                           params_.kv.cwiseProduct(ref.v - s.v) +
+                           Eigen::Vector3d(0, 0, limits_.gravity));
+  F = limitTilt(F, limits_);
+  const double F_norm = F.norm();
+  // Saturation keeps the direction of F (the attitude) and gives up magnitude.
+  const Eigen::Vector3d z_des = F_norm > 1e-9 ? Eigen::Vector3d(F / F_norm) : Eigen::Vector3d::UnitZ();
+
+  const Eigen::Matrix3d R = s.q.normalized().toRotationMatrix();
+  const double u1 = F.dot(R.col(2));                                // thesis 4.27
+  const Eigen::Matrix3d R_des = attitudeFromThrustAxis(z_des, ref.yaw);  // thesis 4.28-4.31
+  const Eigen::Vector3d e_R = 0.5 * vee(R_des.transpose() * R - R.transpose() * R_des);  // 4.32
+
+  Eigen::Vector3d w_ff = Eigen::Vector3d::Zero();
+  if (params_.feedforward)
+    w_ff = flatBodyRates(R_des, clampThrust(F_norm, limits_) / m, j_ff, ref.yaw_rate);
+  // thesis 4.38: omega_c = omega_T - K_R e_R; omega_T is expressed in the body frame
+  // (R^T R_des, the identity once the attitude error is zero).
+  Eigen::Vector3d rates = R.transpose() * R_des * w_ff - params_.k_r.cwiseProduct(e_R);
+  rates = boostRateCommand(rates, s.w, params_.inner_loop_boost);
+
+  debug_ = {F, R_des, e_R, w_ff};
+  RateThrustCommand cmd;
+  cmd.t = s.t;
+  cmd.rates = rates;
+  cmd.thrust = u1;
+  return applyLimits(cmd, limits_);
+}
+
+}  // namespace dr

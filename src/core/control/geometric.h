@@ -1,0 +1,44 @@
+// Large-angle geometric controller on SO(3) (Mellinger & Kumar 2011; thesis
+// 4.26-4.32 and 4.38 for the rate output), with flatness feed-forward rates.
+#pragma once
+#include "control/controller.h"
+
+namespace dr {
+
+struct GeometricParams {
+  Eigen::Vector3d kp = Eigen::Vector3d::Zero();   // 1/s^2, position gain per world axis
+  Eigen::Vector3d kv = Eigen::Vector3d::Zero();   // 1/s, velocity gain per world axis
+  Eigen::Vector3d k_r = Eigen::Vector3d::Zero();  // 1/s, attitude error -> body rate (x, y, z)
+  bool feedforward = true;        // omega_T from differential flatness (thesis 3.2)
+  bool drag_feedforward = false;
+  // Compensation of the simulator's slow inner rate loop (dimensionless, 1 = off):
+  // the command sent is omega_c + (inner_loop_boost - 1)(omega_c - omega_measured).
+  double inner_loop_boost = 1.0;  // + m c |v_T| v_T in F_des, and its rate in the jerk
+  static GeometricParams fromYaml(const YamlFile& section);  // config/controller.yaml: geometric
+};
+
+class GeometricController : public Controller {
+ public:
+  GeometricController(const GeometricParams& params, const ControlLimits& limits)
+      : params_(params), limits_(limits) {}
+  RateThrustCommand compute(const VehicleState& state, const FlatReference& ref) override;
+  std::string name() const override { return "geometric"; }
+  const ControlLimits& limits() const override { return limits_; }
+  const GeometricParams& params() const { return params_; }
+
+  // Intermediate quantities of the last compute() (for tests and logs).
+  struct Debug {
+    Eigen::Vector3d force_des = Eigen::Vector3d::Zero();  // N, world, after the tilt limit
+    Eigen::Matrix3d R_des = Eigen::Matrix3d::Identity();
+    Eigen::Vector3d e_R = Eigen::Vector3d::Zero();
+    Eigen::Vector3d omega_ff = Eigen::Vector3d::Zero();   // rad/s, in the desired frame
+  };
+  const Debug& debug() const { return debug_; }
+
+ private:
+  GeometricParams params_;
+  ControlLimits limits_;
+  Debug debug_;
+};
+
+}  // namespace dr

@@ -1,0 +1,148 @@
+#include "estimation/imu_pose_ekf.h"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace dr {
+
+namespace {
+Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d m;
+  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return m;
+}
+Eigen::Quaterniond expq(const Eigen::Vector3d& r) {
+  const double a = r.norm();
+  if (a < 1e-12) return Eigen::Quaterniond(1.0, 0.5 * r.x(), 0.5 * r.y(), 0.5 * r.z()).normalized();
+  return Eigen::Quaterniond(Eigen::AngleAxisd(a, r / a));
+}
+Eigen::Vector3d logq(const Eigen::Quaterniond& q) {
+  const Eigen::AngleAxisd aa(q.w() < 0 ? Eigen::Quaterniond(-q.coeffs()) : q);
+  return aa.angle() * aa.axis();
+}
+}  // namespace
+
+ImuPoseEkf::ImuPoseEkf(const Params& params) : params_(params) {
+  if (!(params.buffer_duration >= 0) || !(params.max_imu_dt > 0) || !(params.gravity > 0))
+    throw std::invalid_argument("ImuPoseEkf: buffer_duration >= 0, max_imu_dt > 0, gravity > 0 required");
+}
+
+void ImuPoseEkf::propagate(const State& s, double t_next, State* o) const {
+  const double dt = t_next - s.t;
+  *o = s;
+  o->t = t_next;
+  if (!s.has_imu || dt <= 0) return;  // no sample yet: hold (vehicle at rest before arming)
+  const Eigen::Matrix3d R = s.q.toRotationMatrix();
+  const Eigen::Vector3d f = s.f - s.ba, w = s.w - s.bg;
+  const Eigen::Vector3d a = R * f - Eigen::Vector3d(0, 0, params_.gravity);
+  o->p = s.p + s.v * dt + 0.5 * a * dt * dt;
+  o->v = s.v + a * dt;
+  o->q = (s.q * expq(w * dt)).normalized();
+
+  // Error-state transition (first order) and discrete process noise.
+  Mat15 F = Mat15::Identity();
+  F.block<3, 3>(0, 3) = Eigen::Matrix3d::Identity() * dt;
+  F.block<3, 3>(3, 6) = -R * skew(f) * dt;
+  F.block<3, 3>(3, 9) = -R * dt;
+  F.block<3, 3>(6, 6) = expq(w * dt).toRotationMatrix().transpose();
+  F.block<3, 3>(6, 12) = -Eigen::Matrix3d::Identity() * dt;
+  Mat15 Q = Mat15::Zero();
+  Q.block<3, 3>(3, 3).diagonal().setConstant(params_.accel_variance * dt * dt + params_.linear_process_noise * dt);
+  Q.block<3, 3>(6, 6).diagonal().setConstant(params_.gyro_variance * dt * dt);
+  Q.block<3, 3>(9, 9).diagonal().setConstant(params_.accel_bias_walk * dt);
+  Q.block<3, 3>(12, 12).diagonal().setConstant(params_.gyro_bias_walk * dt);
+  o->P = F * s.P * F.transpose() + Q;
+}
+
+bool ImuPoseEkf::onImu(double t, const Eigen::Vector3d& f, const Eigen::Vector3d& w, std::string* why) {
+  auto fail = [&](const char* r) {
+    if (why) *why = r;
+    return false;
+  };
+  if (!std::isfinite(t) || !f.allFinite() || !w.allFinite()) return fail("IMU sample not finite");
+  if (!initialized()) return fail("no pose yet");
+  const State& last = buffer_.back();
+  if (t <= last.t) return fail("IMU sample not newer than the state");
+  State next;
+  if (last.has_imu && t - last.t > params_.max_imu_dt) {
+    next = last;  // gap: do not integrate a stale sample over it; the covariance grows below
+    next.t = t;
+    next.P.block<3, 3>(3, 3).diagonal().array() += params_.linear_process_noise * (t - last.t);
+  } else {
+    propagate(last, t, &next);
+  }
+  next.f = f;
+  next.w = w;
+  next.has_imu = true;
+  buffer_.push_back(next);
+  while (buffer_.size() > 2 && buffer_.back().t - buffer_[1].t > params_.buffer_duration) buffer_.pop_front();
+  return true;
+}
+
+void ImuPoseEkf::correct(State* s, const Eigen::Vector3d& zp, const Eigen::Quaterniond& zq, const Mat6& R) const {
+  Eigen::Matrix<double, 6, 1> r;
+  r.head<3>() = zp - s->p;
+  r.tail<3>() = logq(s->q.conjugate() * zq);
+  Eigen::Matrix<double, 6, 15> H = Eigen::Matrix<double, 6, 15>::Zero();
+  H.block<3, 3>(0, 0).setIdentity();
+  H.block<3, 3>(3, 6).setIdentity();
+  const Mat6 S = H * s->P * H.transpose() + R;
+  const Eigen::Matrix<double, 15, 6> K = s->P * H.transpose() * S.ldlt().solve(Mat6::Identity());
+  const Eigen::Matrix<double, 15, 1> dx = K * r;
+  s->p += dx.segment<3>(0);
+  s->v += dx.segment<3>(3);
+  s->q = (s->q * expq(dx.segment<3>(6))).normalized();
+  s->ba += dx.segment<3>(9);
+  s->bg += dx.segment<3>(12);
+  const Mat15 IKH = Mat15::Identity() - K * H;
+  s->P = IKH * s->P * IKH.transpose() + K * R * K.transpose();  // Joseph form
+  s->P = 0.5 * (s->P + s->P.transpose());
+}
+
+bool ImuPoseEkf::onPose(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q, const Mat6& R,
+                        std::string* why) {
+  auto fail = [&](const char* r) {
+    if (why) *why = r;
+    return false;
+  };
+  if (!std::isfinite(t) || !p.allFinite() || !q.coeffs().allFinite() || q.norm() < 0.5 || !R.allFinite())
+    return fail("pose not finite");
+  const Eigen::Quaterniond qn = q.normalized();
+  if (!initialized() || !buffer_.back().has_imu) {
+    // Before the first IMU sample (FlightGoggles sends IMU only once armed, at rest): take the pose.
+    State s;
+    s.t = initialized() ? std::max(t, buffer_.back().t) : t;
+    s.p = p;
+    s.q = qn;
+    s.P.block<3, 3>(0, 0) = R.block<3, 3>(0, 0);
+    s.P.block<3, 3>(6, 6) = R.block<3, 3>(3, 3);
+    s.P.block<3, 3>(3, 3).diagonal().setConstant(std::pow(params_.init_velocity_std, 2));
+    s.P.block<3, 3>(9, 9).diagonal().setConstant(std::pow(params_.init_accel_bias_std, 2));
+    s.P.block<3, 3>(12, 12).diagonal().setConstant(std::pow(params_.init_gyro_bias_std, 2));
+    buffer_.clear();
+    buffer_.push_back(s);
+    return true;
+  }
+  size_t i = buffer_.size() - 1;
+  if (params_.compensate_latency) {
+    if (t < buffer_.front().t - 1e-9) {
+      ++dropped_poses_;
+      return fail("pose older than the IMU buffer");
+    }
+    // The buffered state nearest in time at or before t (IMU at 960 Hz: within one step).
+    while (i > 0 && buffer_[i].t > t + 1e-9) --i;
+    if (i + 1 < buffer_.size() && buffer_[i + 1].t - t < t - buffer_[i].t) ++i;
+  }
+  correct(&buffer_[i], p, qn, R);
+  for (size_t j = i + 1; j < buffer_.size(); ++j) {  // re-propagate to now with the stored samples
+    State next;
+    propagate(buffer_[j - 1], buffer_[j].t, &next);
+    next.f = buffer_[j].f;
+    next.w = buffer_[j].w;
+    next.has_imu = buffer_[j].has_imu;
+    buffer_[j] = next;
+  }
+  return true;
+}
+
+}  // namespace dr

@@ -1,0 +1,74 @@
+// Error-state EKF: propagates with the IMU (specific force + body rates), corrects with a
+// noisy, delayed pose (position + attitude). Nominal state p, v (world), q (body -> world),
+// accelerometer and gyro biases; error state [dp dv dtheta dba dbg] (15), attitude error in
+// the body frame: q_true = q * Exp(dtheta).
+//
+// Delay: every IMU step is kept in a short buffer (state, covariance, sample). A pose stamped
+// t_m corrects the buffered state at t_m and the steps after it are propagated again.
+#pragma once
+#include <Eigen/Dense>
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <deque>
+#include <string>
+
+namespace dr {
+
+struct ImuPoseEkfParams {
+  double accel_variance = 0;       // (m/s^2)^2, accelerometer white noise per sample
+  double gyro_variance = 0;        // (rad/s)^2, gyro white noise per sample
+  double linear_process_noise = 0; // (m/s)^2/s, unmeasured velocity noise (FlightGoggles' process noise)
+  double accel_bias_walk = 0;      // (m/s^2)^2/s
+  double gyro_bias_walk = 0;       // (rad/s)^2/s
+  double init_velocity_std = 0;    // m/s, at initialisation (vehicle assumed at rest)
+  double init_accel_bias_std = 0;  // m/s^2
+  double init_gyro_bias_std = 0;   // rad/s
+  double gravity = 0;              // m/s^2
+  double buffer_duration = 0;      // s, how old a pose may be and still be applied in the past
+  double max_imu_dt = 0;           // s, a larger gap between IMU samples is not integrated
+  bool compensate_latency = true;  // false: apply each pose to the newest state (ignore delay)
+};
+
+class ImuPoseEkf {
+ public:
+  using Params = ImuPoseEkfParams;
+  using Mat15 = Eigen::Matrix<double, 15, 15>;
+  using Mat6 = Eigen::Matrix<double, 6, 6>;
+
+  struct State {
+    double t = 0;
+    Eigen::Vector3d p = Eigen::Vector3d::Zero(), v = Eigen::Vector3d::Zero();
+    Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+    Eigen::Vector3d ba = Eigen::Vector3d::Zero(), bg = Eigen::Vector3d::Zero();
+    Mat15 P = Mat15::Zero();
+    Eigen::Vector3d f = Eigen::Vector3d::Zero(), w = Eigen::Vector3d::Zero();  // IMU sample at t
+    bool has_imu = false;
+  };
+
+  explicit ImuPoseEkf(const Params& params);
+
+  // IMU sample at t: propagates from the previous sample to t (zero-order hold of the
+  // previous sample: it is the specific force the vehicle had over that interval).
+  // Returns false (and ignores it) if not initialised, not finite or not newer.
+  bool onImu(double t, const Eigen::Vector3d& accel_body, const Eigen::Vector3d& gyro_body,
+             std::string* why = nullptr);
+  // Pose sampled at t with covariance of [position, body attitude error] (6x6).
+  // The first pose initialises the filter. Returns false if it could not be applied.
+  bool onPose(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q, const Mat6& R,
+              std::string* why = nullptr);
+
+  bool initialized() const { return !buffer_.empty(); }
+  const State& current() const { return buffer_.back(); }  // requires initialized()
+  uint64_t dropped_poses() const { return dropped_poses_; }
+
+  // One propagation step of `s` by dt with its stored IMU sample (public for benchmarks).
+  void propagate(const State& s, double t_next, State* out) const;
+
+ private:
+  void correct(State* s, const Eigen::Vector3d& p, const Eigen::Quaterniond& q, const Mat6& R) const;
+  Params params_;
+  std::deque<State> buffer_;
+  uint64_t dropped_poses_ = 0;
+};
+
+}  // namespace dr

@@ -1,0 +1,209 @@
+#include "estimation/state_estimator.h"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace dr {
+
+namespace {
+constexpr double kDeg = M_PI / 180.0;
+}
+
+StateEstimatorParams::Mode StateEstimatorParams::parseMode(const std::string& s) {
+  if (s == "pose_differencing") return Mode::PoseDifferencing;
+  if (s == "ekf") return Mode::Ekf;
+  throw std::invalid_argument("estimator mode '" + s + "' is not one of pose_differencing, ekf");
+}
+
+StateEstimatorParams StateEstimatorParams::fromYaml(const YamlFile& file, const YamlFile& vehicle,
+                                                    const std::string& mode) {
+  StateEstimatorParams p;
+  const YamlFile y = file.child("state_estimator");
+  const std::string m = mode.empty() ? y.getEnum("mode", {"pose_differencing", "ekf"}) : mode;
+  try {
+    p.mode = parseMode(m);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(y.where("mode") + ": " + e.what());
+  }
+  p.stale_timeout = y.getDouble("stale_timeout", 1e-3, 10.0);
+
+  const YamlFile d = y.child("pose_differencing");
+  p.alpha = d.getDouble("alpha", 1e-3, 1.0);
+  p.beta = d.getDouble("beta", 1e-4, 2.0);
+  p.max_pose_gap = d.getDouble("max_pose_gap", 1e-3, 10.0);
+  p.position_std = d.getDouble("position_std", 0.0, 10.0);
+  p.attitude_std = d.getDouble("attitude_std_deg", 0.0, 90.0) * kDeg;
+  p.velocity_std = d.getDouble("velocity_std", 0.0, 10.0);
+  p.rate_std = d.getDouble("rate_std", 0.0, 10.0);
+
+  const YamlFile e = y.child("ekf");
+  const YamlFile imu = vehicle.child("imu");
+  p.ekf.accel_variance = imu.getDouble("accelerometer_variance", 0.0, 100.0);
+  p.ekf.gyro_variance = imu.getDouble("gyroscope_variance", 0.0, 100.0);
+  p.ekf.linear_process_noise = vehicle.child("vehicle").getDouble("linear_process_noise", 0.0, 100.0);
+  p.ekf.gravity = vehicle.child("vehicle").getDouble("gravity", 9.0, 10.0);
+  p.ekf.accel_bias_walk = e.getDouble("accel_bias_walk", 0.0, 1.0);
+  p.ekf.gyro_bias_walk = e.getDouble("gyro_bias_walk", 0.0, 1.0);
+  p.ekf.init_velocity_std = e.getDouble("init_velocity_std", 1e-4, 100.0);
+  p.ekf.init_accel_bias_std = e.getDouble("init_accel_bias_std", 1e-6, 10.0);
+  p.ekf.init_gyro_bias_std = e.getDouble("init_gyro_bias_std", 1e-6, 10.0);
+  p.ekf.buffer_duration = e.getDouble("buffer_duration", 0.0, 5.0);
+  p.ekf.max_imu_dt = e.getDouble("max_imu_dt", 1e-4, 1.0);
+  p.ekf.compensate_latency = e.getBool("compensate_latency");
+  p.pose_position_std = e.getDouble("pose_position_std", 1e-6, 10.0);
+  p.pose_attitude_std = e.getDouble("pose_attitude_std_deg", 1e-6, 90.0) * kDeg;
+  return p;
+}
+
+StateEstimator::StateEstimator(const Params& params) : params_(params), ekf_(params.ekf) {
+  if (!(params.stale_timeout > 0)) throw std::invalid_argument("stale_timeout must be > 0");
+}
+
+double StateEstimator::latestInput() const {
+  return std::max(have_imu_ ? last_imu_t_ : -1e300, have_pose_ ? last_pose_t_ : -1e300);
+}
+
+bool StateEstimator::onImu(double t, const Eigen::Vector3d& f, const Eigen::Vector3d& w) {
+  if (!std::isfinite(t) || !f.allFinite() || !w.allFinite() || (have_imu_ && t <= last_imu_t_)) {
+    ++dropped_;
+    return false;
+  }
+  if (params_.mode == Params::Mode::Ekf) {
+    if (!ekf_.onImu(t, f, w)) {
+      if (ekf_.initialized()) ++dropped_;  // before the first pose an IMU sample has no use
+      // still count it as received: it tells the stream is alive
+    }
+  }
+  accel_ = f;
+  gyro_ = w;
+  last_imu_t_ = t;
+  have_imu_ = true;
+  return true;
+}
+
+bool StateEstimator::onPose(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
+  return onPose(t, p, q, Mat6::Zero());
+}
+
+bool StateEstimator::onPose(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q, const Mat6& cov) {
+  if (!std::isfinite(t) || !p.allFinite() || !q.coeffs().allFinite() || q.norm() < 0.5 || !cov.allFinite() ||
+      (have_pose_ && t <= last_pose_t_)) {
+    ++dropped_;
+    return false;
+  }
+  const Eigen::Quaterniond qn = q.normalized();
+  if (params_.mode == Params::Mode::Ekf) {
+    Mat6 R = cov;
+    if (R.isZero(0.0)) {
+      R.setZero();
+      R.topLeftCorner<3, 3>().diagonal().setConstant(std::pow(params_.pose_position_std, 2));
+      R.bottomRightCorner<3, 3>().diagonal().setConstant(std::pow(params_.pose_attitude_std, 2));
+    }
+    if (!ekf_.onPose(t, p, qn, R)) {
+      ++dropped_;
+      return false;
+    }
+  } else {
+    const double dt = t - last_pose_t_;
+    if (!have_pose_ || dt > params_.max_pose_gap) {
+      x_ = p;  // (re)start: no velocity information yet
+      v_.setZero();
+    } else {
+      // alpha-beta filter on the position, per axis (the velocity is the filtered pose change).
+      const Eigen::Vector3d predicted = x_ + v_ * dt;
+      const Eigen::Vector3d r = p - predicted;
+      x_ = predicted + params_.alpha * r;
+      v_ += (params_.beta / dt) * r;
+    }
+    q_ = qn;
+  }
+  last_pose_t_ = t;
+  have_pose_ = true;
+  return true;
+}
+
+bool StateEstimator::state(double now, VehicleState* out, std::string* why) const {
+  auto fail = [&](const std::string& r) {
+    if (why) *why = r;
+    return false;
+  };
+  if (!have_pose_) return fail(have_imu_ ? "no pose yet (IMU only)" : "no input yet");
+  std::ostringstream s;
+  s.precision(3);
+  if (now - last_pose_t_ > params_.stale_timeout) {
+    s << "pose stale: last " << (now - last_pose_t_) << " s ago (stale_timeout " << params_.stale_timeout << " s)";
+    return fail(s.str());
+  }
+  if (have_imu_ && now - last_imu_t_ > params_.stale_timeout) {
+    s << "IMU stale: last " << (now - last_imu_t_) << " s ago (stale_timeout " << params_.stale_timeout << " s)";
+    return fail(s.str());
+  }
+  if (params_.mode == Params::Mode::Ekf && !ekf_.initialized()) return fail("EKF not initialised");
+  VehicleState v;
+  const Eigen::Vector3d g(0, 0, -params_.ekf.gravity);
+  if (params_.mode == Params::Mode::Ekf) {
+    const ImuPoseEkf::State& e = ekf_.current();
+    v.t = e.t;
+    v.p = e.p;
+    v.v = e.v;
+    v.q = e.q;
+    v.w = e.has_imu ? Eigen::Vector3d(e.w - e.bg) : Eigen::Vector3d::Zero();
+    v.a = e.has_imu ? Eigen::Vector3d(e.q * (e.f - e.ba) + g) : Eigen::Vector3d::Zero();
+  } else {
+    v.t = std::max(last_pose_t_, have_imu_ ? last_imu_t_ : last_pose_t_);
+    v.p = x_ + v_ * (v.t - last_pose_t_);  // the IMU may lead the pose by a step
+    v.v = v_;
+    v.q = q_;
+    v.w = have_imu_ ? gyro_ : Eigen::Vector3d::Zero();
+    v.a = have_imu_ ? Eigen::Vector3d(q_ * accel_ + g) : Eigen::Vector3d::Zero();
+  }
+  if (!isValid(v)) return fail("state not finite");
+  if (why) why->clear();
+  *out = v;
+  return true;
+}
+
+std::string StateEstimator::reason() const {
+  VehicleState v;
+  std::string why;
+  state(latestInput(), &v, &why);
+  return why;
+}
+
+StateEstimator::Mat6 StateEstimator::poseCovariance() const {
+  Mat6 c = Mat6::Zero();
+  if (params_.mode == Params::Mode::Ekf && ekf_.initialized()) {
+    const auto& P = ekf_.current().P;
+    c.topLeftCorner<3, 3>() = P.block<3, 3>(0, 0);
+    c.topRightCorner<3, 3>() = P.block<3, 3>(0, 6);
+    c.bottomLeftCorner<3, 3>() = P.block<3, 3>(6, 0);
+    c.bottomRightCorner<3, 3>() = P.block<3, 3>(6, 6);
+  } else {
+    c.topLeftCorner<3, 3>().diagonal().setConstant(params_.position_std * params_.position_std);
+    c.bottomRightCorner<3, 3>().diagonal().setConstant(params_.attitude_std * params_.attitude_std);
+  }
+  return c;
+}
+
+StateEstimator::Mat6 StateEstimator::twistCovariance() const {
+  Mat6 c = Mat6::Zero();
+  if (params_.mode == Params::Mode::Ekf && ekf_.initialized()) {
+    const auto& P = ekf_.current().P;
+    c.topLeftCorner<3, 3>() = P.block<3, 3>(3, 3);
+    // body rate = gyro - bias: gyro noise + bias uncertainty
+    c.bottomRightCorner<3, 3>() = P.block<3, 3>(12, 12);
+    c.bottomRightCorner<3, 3>().diagonal().array() += params_.ekf.gyro_variance;
+  } else {
+    c.topLeftCorner<3, 3>().diagonal().setConstant(params_.velocity_std * params_.velocity_std);
+    c.bottomRightCorner<3, 3>().diagonal().setConstant(params_.rate_std * params_.rate_std);
+  }
+  return c;
+}
+
+Eigen::Matrix<double, 15, 15> StateEstimator::covariance() const {
+  if (params_.mode == Params::Mode::Ekf && ekf_.initialized()) return ekf_.current().P;
+  return Eigen::Matrix<double, 15, 15>::Zero();
+}
+
+}  // namespace dr

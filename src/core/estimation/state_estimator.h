@@ -1,0 +1,84 @@
+// Vehicle state estimator, two modes (config/estimator.yaml `mode`):
+//  - pose_differencing (thesis): ground-truth pose in; velocity from its change over time through
+//    an alpha-beta filter; body rates from the IMU gyro; acceleration from the accelerometer.
+//  - ekf: error-state EKF propagated with the 960 Hz IMU, corrected with a noisy, delayed pose
+//    (estimation/imu_pose_ekf.h).
+// Both report state() false until initialised and when an input stream stops (stale_timeout).
+#pragma once
+#include <Eigen/Dense>
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <string>
+
+#include "common/config.h"
+#include "common/types.h"
+#include "estimation/imu_pose_ekf.h"
+
+namespace dr {
+
+struct StateEstimatorParams {
+  enum class Mode { PoseDifferencing, Ekf };
+  Mode mode = Mode::PoseDifferencing;
+  double stale_timeout = 0;  // s, an input older than this makes state() false
+  // pose_differencing: alpha-beta filter x += alpha r, v += beta / dt r (r = pose innovation).
+  double alpha = 0, beta = 0;
+  double max_pose_gap = 0;   // s, a larger gap between poses restarts the velocity filter
+  // Covariance reported in pose_differencing mode (per axis std: position, attitude, velocity, rate).
+  double position_std = 0, attitude_std = 0, velocity_std = 0, rate_std = 0;
+  // ekf
+  ImuPoseEkfParams ekf;
+  double pose_position_std = 0;  // m, used when a pose comes without covariance
+  double pose_attitude_std = 0;  // rad
+
+  // estimator: config/estimator.yaml; vehicle: config/vehicle/flightgoggles.yaml (IMU noise,
+  // process noise, gravity). `mode` overrides the file's mode if not empty.
+  static StateEstimatorParams fromYaml(const YamlFile& estimator, const YamlFile& vehicle,
+                                       const std::string& mode = "");
+  static Mode parseMode(const std::string& s);  // throws std::invalid_argument
+};
+
+class StateEstimator {
+ public:
+  using Params = StateEstimatorParams;
+  using Mat6 = Eigen::Matrix<double, 6, 6>;
+
+  explicit StateEstimator(const Params& params);
+
+  // Inputs; bad ones (not finite, not newer) are dropped and counted. Returns false if dropped.
+  bool onImu(double t, const Eigen::Vector3d& accel_body, const Eigen::Vector3d& gyro_body);
+  bool onPose(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q);
+  // With the sensor's covariance of [position (world), attitude (body rotation vector)];
+  // an all-zero matrix means "not given" (the configured stds are used).
+  bool onPose(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q, const Mat6& covariance);
+
+  // State at the newest input time; false (and the reason) until initialised or when stale.
+  bool state(VehicleState* out) const { return state(latestInput(), out); }
+  // Same, judging staleness at `now` (e.g. the node's clock when inputs may have stopped).
+  bool state(double now, VehicleState* out, std::string* why = nullptr) const;
+  std::string reason() const;  // why state() is false now ("" if it is true)
+
+  // Covariances of the last state(): pose [p world, attitude body], twist [v world, w body].
+  Mat6 poseCovariance() const;
+  Mat6 twistCovariance() const;
+  // EKF only: full 15x15 error covariance [dp dv dtheta dba dbg] (zero in pose_differencing).
+  Eigen::Matrix<double, 15, 15> covariance() const;
+
+  double latestInput() const;
+  uint64_t droppedInputs() const { return dropped_; }
+  const Params& params() const { return params_; }
+  const ImuPoseEkf& ekf() const { return ekf_; }
+
+ private:
+  Params params_;
+  ImuPoseEkf ekf_;
+  // common
+  double last_imu_t_ = -1, last_pose_t_ = -1;
+  bool have_imu_ = false, have_pose_ = false;
+  Eigen::Vector3d accel_ = Eigen::Vector3d::Zero(), gyro_ = Eigen::Vector3d::Zero();
+  uint64_t dropped_ = 0;
+  // pose_differencing
+  Eigen::Vector3d x_ = Eigen::Vector3d::Zero(), v_ = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond q_ = Eigen::Quaterniond::Identity();
+};
+
+}  // namespace dr

@@ -1,0 +1,368 @@
+#include "perception/gate_perception.h"
+
+#include <cmath>
+#include <limits>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/core/eigen.hpp>
+#include <stdexcept>
+
+#include "common/types.h"
+
+namespace dr {
+
+namespace {
+constexpr double kDeg = M_PI / 180.0;
+
+Eigen::Matrix3d rotZ(double yaw) { return Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
+
+double rotationAngle(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
+  return Eigen::AngleAxisd(a.transpose() * b).angle();
+}
+
+// Angle between the gate's up axis and world up: 0 for an upright (yaw-only) gate.
+double tiltOf(const Eigen::Matrix3d& R) {
+  return std::acos(std::clamp(R(2, 2), -1.0, 1.0));
+}
+// Gauss-Newton on the reprojection error (6 dof, R <- Exp(d) R). OpenCV's solvePnPRefineLM does
+// the same but costs ~300 us for 4 points (generic projectPoints Jacobians); this is ~2 us.
+void refinePose(const CameraIntrinsics& cam, const std::vector<cv::Point3d>& object,
+                const std::vector<cv::Point2d>& image, cv::Mat* rvec, cv::Mat* tvec) {
+  cv::Mat Rcv;
+  cv::Rodrigues(*rvec, Rcv);
+  Eigen::Matrix3d R;
+  cv::cv2eigen(Rcv, R);
+  Eigen::Vector3d t(tvec->at<double>(0), tvec->at<double>(1), tvec->at<double>(2));
+  if (!R.allFinite() || !t.allFinite()) return;
+  for (int it = 0; it < 8; ++it) {
+    Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
+    Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
+    for (size_t i = 0; i < object.size(); ++i) {
+      const Eigen::Vector3d rx = R * Eigen::Vector3d(object[i].x, object[i].y, object[i].z);
+      const Eigen::Vector3d pc = rx + t;
+      if (pc.z() <= 1e-6) return;
+      const double iz = 1.0 / pc.z();
+      const Eigen::Vector2d r = cam.project(pc) - Eigen::Vector2d(image[i].x, image[i].y);
+      Eigen::Matrix<double, 2, 3> Jp;
+      Jp << cam.fx * iz, 0, -cam.fx * pc.x() * iz * iz, 0, cam.fy * iz, -cam.fy * pc.y() * iz * iz;
+      Eigen::Matrix<double, 2, 6> J;
+      Eigen::Matrix3d sk;
+      sk << 0, -rx.z(), rx.y(), rx.z(), 0, -rx.x(), -rx.y(), rx.x(), 0;
+      J.leftCols<3>() = -Jp * sk;  // d pc / d theta = -[R X]x
+      J.rightCols<3>() = Jp;
+      H += J.transpose() * J;
+      g += J.transpose() * r;
+    }
+    const Eigen::Matrix<double, 6, 1> d = -H.ldlt().solve(g);
+    if (!d.allFinite()) return;
+    const Eigen::Vector3d dth = d.head<3>();
+    if (dth.norm() > 1e-12) R = Eigen::AngleAxisd(dth.norm(), dth.normalized()).toRotationMatrix() * R;
+    t += d.tail<3>();
+    if (d.norm() < 1e-10) break;
+  }
+  cv::eigen2cv(R, Rcv);
+  cv::Rodrigues(Rcv, *rvec);
+  *tvec = (cv::Mat_<double>(3, 1) << t.x(), t.y(), t.z());
+}
+}  // namespace
+
+// ---- camera ----------------------------------------------------------------------------
+
+CameraIntrinsics CameraIntrinsics::fromYaml(const YamlFile& y) {
+  CameraIntrinsics c;
+  c.width = y.getInt("width", 1, 100000);
+  c.height = y.getInt("height", 1, 100000);
+  c.fx = y.getDouble("fx", 1.0, 1e6);
+  c.fy = y.getDouble("fy", 1.0, 1e6);
+  c.cx = y.getDouble("cx", 0.0, c.width);
+  c.cy = y.getDouble("cy", 0.0, c.height);
+  return c;
+}
+
+Eigen::Matrix3d CameraIntrinsics::K() const {
+  Eigen::Matrix3d k;
+  k << fx, 0, cx, 0, fy, cy, 0, 0, 1;
+  return k;
+}
+
+Eigen::Vector2d CameraIntrinsics::project(const Eigen::Vector3d& p) const {
+  return {fx * p.x() / p.z() + cx, fy * p.y() / p.z() + cy};
+}
+
+bool CameraIntrinsics::inImage(const Eigen::Vector2d& px) const {
+  return px.x() >= 0 && px.y() >= 0 && px.x() < width && px.y() < height;
+}
+
+Eigen::Isometry3d defaultBodyToCamera() {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = (Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitZ()) *
+                Eigen::AngleAxisd(0.0, Eigen::Vector3d::UnitY()) *
+                Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitX()))
+                   .toRotationMatrix();
+  return T;
+}
+
+std::map<std::string, GateCorners> loadNominalGates(const YamlFile& file) {
+  std::map<std::string, GateCorners> gates;
+  for (const std::string& name : file.keys()) {
+    if (name.rfind("Gate", 0) != 0) continue;
+    const YamlFile g = file.child(name);
+    const YAML::Node loc = g.node()["nominal_location"];
+    if (!loc.IsDefined() || !loc.IsSequence() || loc.size() != 4)
+      g.fail("nominal_location", "expected 4 corners [[x,y,z] x4]");
+    GateCorners c;
+    for (size_t k = 0; k < 4; ++k) {
+      if (!loc[k].IsSequence() || loc[k].size() != 3)
+        g.fail("nominal_location", "corner " + std::to_string(k) + " is not [x, y, z]");
+      for (int i = 0; i < 3; ++i) {
+        double v = std::numeric_limits<double>::quiet_NaN();
+        try {
+          v = loc[k][i].as<double>();
+        } catch (const YAML::Exception&) {
+        }
+        if (!std::isfinite(v))
+          g.fail("nominal_location", "corner " + std::to_string(k) + " has a non-numeric coordinate");
+        c[k][i] = v;
+      }
+    }
+    gates[name] = c;
+  }
+  return gates;
+}
+
+std::vector<MarkerPixel> projectMarkers(const CameraIntrinsics& camera, const Eigen::Isometry3d& T_world_camera,
+                                        const std::string& gate, const GateCorners& corners, double min_depth) {
+  std::vector<MarkerPixel> out;
+  const Eigen::Isometry3d T_camera_world = T_world_camera.inverse();
+  for (int k = 0; k < 4; ++k) {
+    const Eigen::Vector3d pc = T_camera_world * corners[k];
+    if (pc.z() <= min_depth) continue;
+    const Eigen::Vector2d px = camera.project(pc);
+    if (camera.inImage(px)) out.push_back({gate, k + 1, px});
+  }
+  return out;
+}
+
+GatePerceptionParams GatePerceptionParams::fromYaml(const YamlFile& file) {
+  const YamlFile y = file.child("gate_perception");
+  GatePerceptionParams p;
+  p.trust_ball_radius = y.getDouble("trust_ball_radius", 0.01, 100.0);
+  p.moving_average_alpha = y.getDouble("moving_average_alpha", 0.0, 0.999);
+  p.max_reprojection_error = y.getDouble("max_reprojection_error", 0.01, 1000.0);
+  p.min_depth = y.getDouble("min_depth", 0.0, 100.0);
+  p.max_tilt = y.getDouble("max_tilt_deg", 0.0, 90.0) * kDeg;
+  p.use_three_markers = y.getBool("use_three_markers");
+  p.max_prior_angle = y.getDouble("max_prior_angle_deg", 0.0, 180.0) * kDeg;
+  p.refine = y.getBool("refine");
+  return p;
+}
+
+// ---- perception --------------------------------------------------------------------------
+
+GatePerception::GatePerception(const Params& params, const CameraIntrinsics& camera,
+                               const Eigen::Isometry3d& T_body_camera,
+                               const std::map<std::string, GateCorners>& nominal_gates,
+                               const std::vector<std::string>& race_gates)
+    : params_(params), camera_(camera), T_body_camera_(T_body_camera) {
+  if (!T_body_camera.matrix().allFinite()) throw std::invalid_argument("T_body_camera is not finite");
+  for (const std::string& name : race_gates) {
+    auto it = nominal_gates.find(name);
+    if (it == nominal_gates.end())
+      throw std::invalid_argument("race gate '" + name + "' has no nominal corners");
+    if (index_.count(name)) throw std::invalid_argument("race gate '" + name + "' listed twice");
+    Gate g;
+    g.nominal_center.setZero();
+    for (const auto& c : it->second) {
+      if (!c.allFinite()) throw std::invalid_argument("gate '" + name + "' has a non-finite corner");
+      g.nominal_center += c / 4.0;
+    }
+    for (int k = 0; k < 4; ++k) g.offsets[k] = it->second[k] - g.nominal_center;
+    gates_[name] = g;
+    index_[name] = estimates_.size();
+    Estimate e;
+    e.name = name;
+    e.center = g.nominal_center;  // start: nominal
+    applyEstimate(&e, g);
+    estimates_.push_back(e);
+  }
+}
+
+void GatePerception::setCamera(const CameraIntrinsics& camera) { camera_ = camera; }
+void GatePerception::setBodyToCamera(const Eigen::Isometry3d& T) { T_body_camera_ = T; }
+
+const GatePerception::Estimate* GatePerception::estimate(const std::string& name) const {
+  auto it = index_.find(name);
+  return it == index_.end() ? nullptr : &estimates_[it->second];
+}
+
+void GatePerception::applyEstimate(Estimate* e, const Gate& g) const {
+  const Eigen::Matrix3d R = rotZ(e->yaw);
+  for (int k = 0; k < 4; ++k) e->corners[k] = e->center + R * g.offsets[k];
+}
+
+bool GatePerception::measure(const std::string& name, const std::vector<MarkerPixel>& markers,
+                             const Eigen::Isometry3d& T_world_camera, GateMeasurement* out,
+                             std::string* why) const {
+  auto reject = [&](const std::string& reason) {
+    if (why) *why = reason;
+    return false;
+  };
+  auto git = gates_.find(name);
+  if (git == gates_.end()) return reject("not a race gate");
+  const Gate& gate = git->second;
+  const Estimate& prior = estimates_[index_.at(name)];
+  const Eigen::Matrix3d R_prior = rotZ(prior.yaw);
+
+  // id-matched model points: corner offsets in the gate frame (world axes at nominal).
+  std::vector<cv::Point3d> object;
+  std::vector<cv::Point2d> image;
+  for (const MarkerPixel& m : markers) {
+    const Eigen::Vector3d& o = gate.offsets[m.id - 1];
+    object.emplace_back(o.x(), o.y(), o.z());
+    image.emplace_back(m.px.x(), m.px.y());
+  }
+  const int n = static_cast<int>(object.size());
+  if (n < 3 || (n == 3 && !params_.use_three_markers)) return reject("too few markers");
+
+  cv::Mat K;
+  cv::eigen2cv(camera_.K(), K);
+  const cv::Mat dist;  // no distortion
+  std::vector<cv::Mat> rvecs, tvecs;
+  if (n >= 4) {
+    // IPPE: analytic pose for >= 4 coplanar points; returns both solutions of the planar
+    // ambiguity so the prior can choose (IPPE_SQUARE needs a square in a fixed corner order).
+    cv::solvePnPGeneric(object, image, K, dist, rvecs, tvecs, false, cv::SOLVEPNP_IPPE);
+  } else {
+    // P3P (AP3P): up to 4 solutions; no redundancy to check them, so the prior decides.
+    cv::solveP3P(object, image, K, dist, rvecs, tvecs, cv::SOLVEPNP_AP3P);
+  }
+  const Eigen::Isometry3d& T_wc = T_world_camera;
+  bool found = false;
+  double best_score = std::numeric_limits<double>::infinity();
+  std::string last_reason = "PnP found no solution";
+  auto consider = [&](const cv::Mat& rvec, const cv::Mat& tvec) {
+    cv::Mat Rcv;
+    cv::Rodrigues(rvec, Rcv);
+    Eigen::Matrix3d R_cg;
+    cv::cv2eigen(Rcv, R_cg);
+    const Eigen::Vector3d t_cg(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2));
+    if (!R_cg.allFinite() || !t_cg.allFinite()) return;
+    // In front of the camera, and reprojection error.
+    double sq = 0.0;
+    bool behind = false;
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Vector3d pc = R_cg * Eigen::Vector3d(object[i].x, object[i].y, object[i].z) + t_cg;
+      if (pc.z() < params_.min_depth) behind = true;
+      sq += (camera_.project(pc) - Eigen::Vector2d(image[i].x, image[i].y)).squaredNorm();
+    }
+    if (behind) {
+      last_reason = "solution behind the camera";
+      return;
+    }
+    const double rms = std::sqrt(sq / n);
+    if (n >= 4 && rms > params_.max_reprojection_error) {
+      last_reason = "reprojection error " + std::to_string(rms) + " px";
+      return;
+    }
+    const Eigen::Matrix3d R_wg = T_wc.linear() * R_cg;
+    if (tiltOf(R_wg) > params_.max_tilt) {
+      last_reason = "gate tilted " + std::to_string(tiltOf(R_wg) / kDeg) + " deg";
+      return;
+    }
+    const double angle = rotationAngle(R_prior, R_wg);
+    if (angle > params_.max_prior_angle) {
+      last_reason = "solution " + std::to_string(angle / kDeg) + " deg from the prior orientation";
+      return;
+    }
+    // 4 markers: the lowest reprojection error wins (IPPE's two solutions are a mirror pair;
+    // choosing by the prior picks the mirror whenever the truth is turned from the prior).
+    // 3 markers: every P3P solution reprojects exactly, so the one closest to the prior wins.
+    const double score = n >= 4 ? rms : angle;
+    if (score < best_score) {
+      best_score = score;
+      found = true;
+      out->center = T_wc * t_cg;
+      out->R_world_gate = R_wg;
+      out->yaw = std::atan2(R_wg(1, 0), R_wg(0, 0));
+      out->reprojection_error = rms;
+      out->distance = t_cg.norm();
+      out->markers = n;
+    }
+  };
+  for (size_t s = 0; s < rvecs.size(); ++s) {
+    // IPPE minimises an algebraic (homography) error; a few Levenberg-Marquardt steps on the
+    // reprojection error make it the maximum-likelihood pose under pixel noise.
+    if (n >= 4 && params_.refine) refinePose(camera_, object, image, &rvecs[s], &tvecs[s]);
+    consider(rvecs[s], tvecs[s]);
+  }
+  if (!found && n >= 4) {
+    // IPPE breaks down (NaN or a wrong pose) when the gate is seen exactly head-on, where its
+    // two solutions merge. Fall back to Levenberg-Marquardt started from the prior pose.
+    const Eigen::Matrix3d R_cg0 = T_wc.linear().transpose() * R_prior;
+    const Eigen::Vector3d t_cg0 = T_wc.inverse() * prior.center;
+    cv::Mat R0, rvec, tvec;
+    cv::eigen2cv(R_cg0, R0);
+    cv::Rodrigues(R0, rvec);
+    tvec = (cv::Mat_<double>(3, 1) << t_cg0.x(), t_cg0.y(), t_cg0.z());
+    if (cv::solvePnP(object, image, K, dist, rvec, tvec, true, cv::SOLVEPNP_ITERATIVE)) consider(rvec, tvec);
+  }
+  if (!found) return reject(last_reason);
+  return true;
+}
+
+void GatePerception::update(double t, const std::vector<MarkerPixel>& markers,
+                            const Eigen::Vector3d& p_world_body, const Eigen::Quaterniond& q_world_body) {
+  ++stats_.frames;
+  if (!p_world_body.allFinite() || !q_world_body.coeffs().allFinite() || !std::isfinite(t)) return;
+  Eigen::Isometry3d T_world_body = Eigen::Isometry3d::Identity();
+  T_world_body.linear() = q_world_body.normalized().toRotationMatrix();
+  T_world_body.translation() = p_world_body;
+  const Eigen::Isometry3d T_world_camera = T_world_body * T_body_camera_;
+
+  // Group by gate; drop markers of gates not on the course, bad ids and duplicate ids.
+  std::map<std::string, std::vector<MarkerPixel>> by_gate;
+  for (const MarkerPixel& m : markers) {
+    if (!gates_.count(m.gate)) {
+      ++stats_.ignored_markers;
+      continue;
+    }
+    if (m.id < 1 || m.id > 4 || !m.px.allFinite()) {
+      ++stats_.malformed_markers;
+      continue;
+    }
+    by_gate[m.gate].push_back(m);
+  }
+  for (auto& [name, ms] : by_gate) {
+    std::array<int, 4> count{0, 0, 0, 0};
+    for (const auto& m : ms) ++count[m.id - 1];
+    std::vector<MarkerPixel> unique;
+    for (const auto& m : ms) {
+      if (count[m.id - 1] == 1)
+        unique.push_back(m);
+      else
+        ++stats_.malformed_markers;  // two markers claim one corner: trust neither
+    }
+    if (unique.size() < 3 || (unique.size() == 3 && !params_.use_three_markers)) {
+      ++stats_.skipped_gates;
+      continue;
+    }
+    Estimate& e = estimates_[index_.at(name)];
+    GateMeasurement z;
+    if (!measure(name, unique, T_world_camera, &z)) {
+      ++e.rejected;
+      continue;
+    }
+    if ((z.center - e.center).norm() > params_.trust_ball_radius) {  // trust ball (sec. 6.2)
+      ++e.rejected;
+      continue;
+    }
+    const double a = params_.moving_average_alpha;
+    e.center = a * e.center + (1.0 - a) * z.center;  // moving average (sec. 6.2)
+    e.yaw = wrapAngle(e.yaw + (1.0 - a) * wrapAngle(z.yaw - e.yaw));  // same average on the yaw
+    applyEstimate(&e, gates_.at(name));
+    ++e.accepted;
+    e.last_update = t;
+  }
+}
+
+}  // namespace dr

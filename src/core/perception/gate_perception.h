@@ -1,0 +1,139 @@
+// Gate perception (thesis sec. 6.2): one PnP measurement per gate and frame from its IR
+// markers, then a per-gate filter: a trust ball around the current estimate and a moving
+// average g = alpha g_prev + (1 - alpha) g_new. No ROS; the node feeds it.
+//
+// Frames: world z up; body x forward, y left, z up; camera = optical frame (z forward,
+// x right, y down). T_a_b maps points of frame b into frame a.
+#pragma once
+#include <Eigen/Dense>
+#include <Eigen/Geometry>
+#include <array>
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "common/config.h"
+
+namespace dr {
+
+// Pinhole camera without distortion (FlightGoggles' IR beacon camera).
+struct CameraIntrinsics {
+  int width = 0, height = 0;        // px
+  double fx = 0, fy = 0, cx = 0, cy = 0;  // px
+  // From the `camera` section of config/vehicle/flightgoggles.yaml (width, height, fx, fy, cx, cy).
+  static CameraIntrinsics fromYaml(const YamlFile& camera);
+  Eigen::Matrix3d K() const;
+  // Pixel of a camera-frame point (z > 0 assumed by the caller).
+  Eigen::Vector2d project(const Eigen::Vector3d& p_camera) const;
+  bool inImage(const Eigen::Vector2d& px) const;
+};
+
+// FlightGoggles' fixed uav/imu -> uav/camera/left transform: camera at the centre of mass,
+// yaw -pi/2, pitch 0, roll -pi/2 (R = Rz(yaw) Ry(pitch) Rx(roll), as tf). Maps camera-frame
+// points into the body frame.
+Eigen::Isometry3d defaultBodyToCamera();
+
+using GateCorners = std::array<Eigen::Vector3d, 4>;  // world, in the nominal file's order
+
+// All gates of a nominal-locations file: `GateN: {nominal_location: [[x,y,z] x4], ...}`.
+std::map<std::string, GateCorners> loadNominalGates(const YamlFile& file);
+
+// One IR marker as the camera reports it: gate name, marker id 1..4 (= nominal corner index + 1).
+struct MarkerPixel {
+  std::string gate;
+  int id = 0;
+  Eigen::Vector2d px = Eigen::Vector2d::Zero();
+};
+
+// Ideal pinhole view of one gate's markers (the model the perception assumes; tests, tools and
+// benchmarks use it): markers in front of the camera (depth > min_depth) and inside the image.
+std::vector<MarkerPixel> projectMarkers(const CameraIntrinsics& camera, const Eigen::Isometry3d& T_world_camera,
+                                        const std::string& gate, const GateCorners& corners_world,
+                                        double min_depth = 0.1);
+
+// One accepted-by-PnP measurement of one gate (before the trust ball).
+struct GateMeasurement {
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();  // world, m
+  Eigen::Matrix3d R_world_gate = Eigen::Matrix3d::Identity();  // gate orientation w.r.t. nominal
+  double yaw = 0.0;                  // rad, rotation about world z w.r.t. the nominal gate
+  double reprojection_error = 0.0;   // px, RMS over the markers used
+  double distance = 0.0;             // m, camera to gate centre
+  int markers = 0;                   // 3 or 4
+};
+
+struct GatePerceptionParams {
+  double trust_ball_radius = 0;      // m, measurements farther than this from the estimate are rejected
+  double moving_average_alpha = 0;   // weight of the previous estimate, [0, 1)
+  double max_reprojection_error = 0; // px, RMS, 4-marker PnP solutions above this are rejected
+  double min_depth = 0;              // m, every marker must be at least this far in front of the camera
+  double max_tilt = 0;               // rad, gates stand upright (perturbations are yaw only)
+  bool use_three_markers = false;    // 3 markers: P3P, solution chosen by the prior; false = skip
+  double max_prior_angle = 0;        // rad, a solution must be this close to the prior orientation
+  bool refine = true;                // refine IPPE's solutions with Levenberg-Marquardt (reprojection error)
+  static GatePerceptionParams fromYaml(const YamlFile& file);  // config/perception.yaml
+};
+
+class GatePerception {
+ public:
+  using Params = GatePerceptionParams;
+
+  struct Estimate {
+    std::string name;
+    Eigen::Vector3d center = Eigen::Vector3d::Zero();  // world, m
+    GateCorners corners;             // nominal shape moved by the estimated pose, nominal order
+    double yaw = 0.0;                // rad, filtered rotation about world z w.r.t. nominal
+    uint32_t accepted = 0;           // measurements that passed PnP checks and the trust ball
+    uint32_t rejected = 0;           // measurements rejected by PnP checks or the trust ball
+    double last_update = 0.0;        // s, time of the last accepted measurement (0 if none)
+  };
+
+  // Counters over all frames (for diagnostics).
+  struct Stats {
+    uint64_t frames = 0;
+    uint64_t ignored_markers = 0;    // gate not on the course (or unknown)
+    uint64_t malformed_markers = 0;  // id outside 1..4, duplicate id, non-finite pixel
+    uint64_t skipped_gates = 0;      // too few usable markers for a measurement
+  };
+
+  // Throws std::invalid_argument if a race gate has no nominal corners or an input is not finite.
+  GatePerception(const Params& params, const CameraIntrinsics& camera,
+                 const Eigen::Isometry3d& T_body_camera,
+                 const std::map<std::string, GateCorners>& nominal_gates,
+                 const std::vector<std::string>& race_gates);
+
+  // One camera frame at time t with the vehicle pose (body -> world) at that time.
+  void update(double t, const std::vector<MarkerPixel>& markers, const Eigen::Vector3d& p_world_body,
+              const Eigen::Quaterniond& q_world_body);
+
+  // PnP on one gate's markers (no filter). Chooses among the PnP solutions with the gate's
+  // current estimate as prior. Returns false with the reason if the view is rejected.
+  bool measure(const std::string& gate, const std::vector<MarkerPixel>& gate_markers,
+               const Eigen::Isometry3d& T_world_camera, GateMeasurement* out,
+               std::string* why = nullptr) const;
+
+  const std::vector<Estimate>& estimates() const { return estimates_; }  // race order
+  const Estimate* estimate(const std::string& name) const;  // nullptr if not a race gate
+  const Stats& stats() const { return stats_; }
+  const Params& params() const { return params_; }
+
+  void setCamera(const CameraIntrinsics& camera);           // e.g. from camera_info
+  void setBodyToCamera(const Eigen::Isometry3d& T_body_camera);  // e.g. from tf
+
+ private:
+  struct Gate {
+    Eigen::Vector3d nominal_center;
+    GateCorners offsets;  // nominal corner - nominal centre (the gate's shape, world axes)
+  };
+  void applyEstimate(Estimate* e, const Gate& g) const;
+
+  Params params_;
+  CameraIntrinsics camera_;
+  Eigen::Isometry3d T_body_camera_;
+  std::map<std::string, Gate> gates_;      // race gates only
+  std::map<std::string, size_t> index_;    // race gate -> position in estimates_
+  std::vector<Estimate> estimates_;
+  Stats stats_;
+};
+
+}  // namespace dr

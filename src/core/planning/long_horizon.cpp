@@ -1,0 +1,56 @@
+#include "planning/long_horizon.h"
+
+#include "planning/yaw.h"
+
+namespace dr {
+
+LongHorizonPlanner::LongHorizonPlanner(const Params& params)
+    : params_(params), allocator_(params.limits, params.allocation) {}
+
+VehicleState replanStart(const Trajectory& previous, const VehicleState& measured, double max_deviation) {
+  if (previous.empty() || max_deviation <= 0.0 || measured.t > previous.endTime()) return measured;
+  const FlatReference r = previous.reference(measured.t);
+  if (!isValid(r) || (r.p - measured.p).norm() > max_deviation) return measured;
+  VehicleState s = measured;
+  s.p = r.p;
+  s.v = r.v;
+  s.a = r.a;
+  s.q = Eigen::Quaterniond(Eigen::AngleAxisd(r.yaw, Eigen::Vector3d::UnitZ()));
+  return s;
+}
+
+bool LongHorizonPlanner::plan(const VehicleState& state, const std::vector<GateWaypoint>& gates, Trajectory* out) {
+  if (!isValid(state) || gates.empty()) return false;
+  for (const auto& g : gates)
+    if (!isValid(g)) return false;
+  std::vector<PathWaypoint> w = gateWaypoints(gates, params_.gates.approach_distance);
+  // Drop leading waypoints the drone is past (along their gate normal) or on top of.
+  const double dmin = params_.gates.min_waypoint_distance;
+  size_t first = 0;
+  while (first + 1 < w.size()) {
+    const Eigen::Vector3d r = state.p - w[first].p;
+    if (r.dot(w[first].normal) > -dmin || r.norm() < dmin)
+      ++first;
+    else
+      break;
+  }
+  w.erase(w.begin(), w.begin() + first);
+
+  const int M = static_cast<int>(w.size());
+  MinAccelerationSpline::State start, end;
+  start << state.p, state.v;
+  end << w.back().p, params_.gates.end_speed * w.back().normal;
+  Eigen::Matrix3Xd points(3, M - 1);
+  for (int i = 0; i + 1 < M; ++i) points.col(i) = w[i].p;
+
+  Trajectory tr;
+  const AllocationResult res = allocator_.allocate(start, end, points, &tr, state.t);
+  if (!res.solved) return false;
+  assignYawFromVelocity(&tr, yawOf(state.q), params_.yaw);
+  *out = std::move(tr);
+  waypoints_ = std::move(w);
+  result_ = res;
+  return true;
+}
+
+}  // namespace dr

@@ -1,0 +1,81 @@
+#include "planning/planner_params.h"
+
+namespace dr {
+
+DynamicLimits DynamicLimits::fromYaml(const YamlFile& y) {
+  DynamicLimits l;
+  l.v_max = y.getDouble("v_max", 0.1, 50.0);
+  l.a_max = y.getDouble("a_max", 0.1, 100.0);
+  l.thrust_accel_min = y.getDouble("thrust_accel_min", 0.0, 9.0);
+  l.thrust_accel_max = y.getDouble("thrust_accel_max", 10.0, 100.0);
+  l.body_rate_max = y.getDouble("body_rate_max", 0.1, 50.0);
+  return l;
+}
+
+TimeAllocationParams TimeAllocationParams::fromYaml(const YamlFile& y) {
+  TimeAllocationParams p;
+  p.method = y.getEnum("method", {"thesis", "optimized"}) == "thesis" ? Method::Thesis : Method::Optimized;
+  p.nominal_speed = y.getDouble("nominal_speed", 0.1, 50.0);
+  p.alpha_growth = y.getDouble("alpha_growth", 1.001, 3.0);
+  p.max_iterations = y.getInt("max_iterations", 1, 1000);
+  p.min_piece_duration = y.getDouble("min_piece_duration", 1e-3, 10.0);
+  p.samples_per_piece = y.getInt("samples_per_piece", 2, 1000);
+  p.smoothness_weight = y.getDouble("smoothness_weight", 0.0, 1e6);
+  p.penalty_weight = y.getDouble("penalty_weight", 1e-3, 1e9);
+  p.limit_margin = y.getDouble("limit_margin", 0.5, 1.0);
+  p.max_solver_iterations = y.getInt("max_solver_iterations", 1, 10000);
+  return p;
+}
+
+GateParams GateParams::fromYaml(const YamlFile& y) {
+  GateParams p;
+  p.approach_distance = y.getDouble("approach_distance", 0.0, 10.0);
+  p.collision_radius = y.getDouble("collision_radius", 0.0, 1.0);
+  p.sequencer_margin = y.getDouble("sequencer_margin", 0.0, 5.0);
+  p.min_waypoint_distance = y.getDouble("min_waypoint_distance", 0.0, 10.0);
+  p.end_speed = y.getDouble("end_speed", 0.0, 50.0);
+  return p;
+}
+
+YawParams YawParams::fromYaml(const YamlFile& y) {
+  YawParams p;
+  p.yaw_rate_max = y.getDouble("yaw_rate_max", 0.01, 50.0);
+  p.min_speed = y.getDouble("min_speed", 0.0, 10.0);
+  p.sample_dt = y.getDouble("sample_dt", 1e-4, 1.0);
+  return p;
+}
+
+LongHorizonParams LongHorizonParams::fromYaml(const YamlFile& y) {
+  LongHorizonParams p;
+  p.rate = y.getDouble("rate", 60.0, 1000.0);  // the brief: at least 60 Hz
+  p.max_deviation = y.getDouble("max_deviation", 0.0, 100.0);
+  return p;
+}
+
+ShortHorizonParams ShortHorizonParams::fromYaml(const YamlFile& y) {
+  ShortHorizonParams p;
+  p.horizon = y.getDouble("horizon", 0.05, 10.0);
+  p.max_deviation = y.getDouble("max_deviation", 0.0, 100.0);
+  p.sample_interval = y.getDouble("sample_interval", 0.01, 10.0);
+  if (p.sample_interval > p.horizon)
+    y.fail("sample_interval", "t_d = " + std::to_string(p.sample_interval) + " must not exceed horizon t_h = " +
+                                  std::to_string(p.horizon));
+  p.search_window = y.getDouble("search_window", 0.01, 10.0);
+  p.search_step = y.getDouble("search_step", 1e-4, 1.0);
+  p.decimation = y.getInt("decimation", 1, 1000);
+  p.path_rate = y.getDouble("path_rate", 0.1, 1000.0);
+  return p;
+}
+
+PlannerParams PlannerParams::fromYaml(const YamlFile& y) {
+  PlannerParams p;
+  p.limits = DynamicLimits::fromYaml(y.child("limits"));
+  p.allocation = TimeAllocationParams::fromYaml(y.child("time_allocation"));
+  p.gates = GateParams::fromYaml(y.child("gates"));
+  p.yaw = YawParams::fromYaml(y.child("yaw"));
+  p.long_horizon = LongHorizonParams::fromYaml(y.child("long_horizon"));
+  p.short_horizon = ShortHorizonParams::fromYaml(y.child("short_horizon"));
+  return p;
+}
+
+}  // namespace dr

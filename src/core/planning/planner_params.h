@@ -1,0 +1,79 @@
+// Parameters of the planning module, from config/planner.yaml (one struct per
+// section, validated on load; errors name the file, key and value).
+#pragma once
+#include <string>
+
+#include "common/config.h"
+
+namespace dr {
+
+// Dynamic limits the trajectories must respect (sampled).
+struct DynamicLimits {
+  double v_max = 0.0;             // m/s, |v|
+  double a_max = 0.0;             // m/s^2, |a|
+  double thrust_accel_min = 0.0;  // m/s^2, collective thrust / mass lower bound, |a + g z|
+  double thrust_accel_max = 0.0;  // m/s^2, upper bound (FlightGoggles: 36.98 N / 1 kg)
+  double body_rate_max = 0.0;     // rad/s, roll/pitch rate |w_xy| = |j_perp| / |a + g z|
+  static DynamicLimits fromYaml(const YamlFile& y);
+};
+
+struct TimeAllocationParams {
+  enum class Method { Thesis, Optimized };
+  Method method = Method::Thesis;
+  double nominal_speed = 0.0;       // v_m of eq. 5.13, m/s
+  double alpha_growth = 0.0;        // minimum factor on alpha_i per iteration (> 1)
+  int max_iterations = 0;           // thesis iterations
+  double min_piece_duration = 0.0;  // s
+  int samples_per_piece = 0;        // limit checks per piece
+  double smoothness_weight = 0.0;   // (2): weight of J(T) / J(T_thesis) * T_thesis (dimensionless)
+  double penalty_weight = 0.0;      // (2): weight of the limit penalties
+  double limit_margin = 0.0;        // (2): penalties act on limits * margin (< 1)
+  int max_solver_iterations = 0;    // (2): Ceres L-BFGS iterations
+  static TimeAllocationParams fromYaml(const YamlFile& y);
+};
+
+struct GateParams {
+  double approach_distance = 0.0;      // m; approach / exit points along the gate normal, 0 = centre only
+  double collision_radius = 0.0;       // m, vehicle sphere (FlightGoggles 0.15 m)
+  double sequencer_margin = 0.0;       // m, opening enlarged by this for a crossing to count
+  double min_waypoint_distance = 0.0;  // m, leading waypoints closer than this (or behind) are dropped
+  double end_speed = 0.0;              // m/s, speed along the last gate's normal at the end
+  static GateParams fromYaml(const YamlFile& y);
+};
+
+struct YawParams {
+  double yaw_rate_max = 0.0;  // rad/s
+  double min_speed = 0.0;     // m/s horizontal; below it the last yaw is kept
+  double sample_dt = 0.0;     // s, yaw sampling step
+  static YawParams fromYaml(const YamlFile& y);
+};
+
+struct LongHorizonParams {
+  double rate = 0.0;  // Hz, re-solve timer (>= 60)
+  double max_deviation = 0.0;  // m, re-solve from the previous plan while the drone is this close to it
+  static LongHorizonParams fromYaml(const YamlFile& y);
+};
+
+struct ShortHorizonParams {
+  double horizon = 0.0;          // t_h, s
+  double max_deviation = 0.0;    // m, start from the last short horizon while the drone is this close
+  double sample_interval = 0.0;  // t_d, s
+  double search_window = 0.0;    // s, t_c search window around the last t_c (6.3.2)
+  double search_step = 0.0;      // s, coarse search step before refinement
+  int decimation = 1;            // node: plan on every k-th odometry message
+  double path_rate = 0.0;        // Hz, node: short-horizon Path publication
+  static ShortHorizonParams fromYaml(const YamlFile& y);
+};
+
+struct PlannerParams {
+  DynamicLimits limits;
+  TimeAllocationParams allocation;
+  GateParams gates;
+  YawParams yaw;
+  LongHorizonParams long_horizon;
+  ShortHorizonParams short_horizon;
+  static PlannerParams fromYaml(const YamlFile& y);
+  static PlannerParams load(const std::string& path) { return fromYaml(YamlFile::load(path)); }
+};
+
+}  // namespace dr

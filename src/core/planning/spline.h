@@ -1,0 +1,76 @@
+// Minimum-derivative splines through fixed waypoints (thesis eq. 5.12):
+//   minimise sum_i int_0^{T_i} |p^(S)(t)|^2 dt
+//   s.t. p(t_i) = q_i at every waypoint, p^(k)(0), p^(k)(T) given for k < S,
+// S = 2: minimum acceleration (cubic pieces, C2); S = 4: minimum snap (degree 7, C6).
+//
+// Solution method (O(N), banded): the optimal pieces are degree 2S-1 and
+// C^{2S-2} at the joints (MINCO's optimality conditions). Each piece is written
+// in Hermite form from its two end states (p, p', ..., p^(S-1)), so positions and
+// C^{S-1} hold by construction; the unknowns are the S-1 free derivatives at each
+// inner joint. Stationarity of the cost in those unknowns is exactly continuity
+// of p^(S)..p^(2S-2) at the joints, and it is a symmetric positive-definite
+// block-tridiagonal system (bandwidth 2(S-1)-1) with (S-1)x(S-1) blocks:
+// factorised in place once by block LDL^T (no pivoting needed, SPD), with the
+// three axes as three right-hand sides. That is (S-1)(N-1) unknowns instead of
+// MINCO's 2SN coefficients, same optimum (checked against a dense KKT solve in
+// the tests).
+#pragma once
+#include <Eigen/Dense>
+#include <Eigen/StdVector>
+#include <vector>
+
+#include "planning/trajectory.h"
+
+namespace dr {
+
+template <int S>
+class MinDerivativeSpline {
+  static_assert(S >= 2 && S <= 4, "S = 2 (min acceleration), 3 (min jerk) or 4 (min snap)");
+
+ public:
+  static constexpr int kOrder = 2 * S - 1;  // polynomial degree
+  static constexpr int kFree = S - 1;       // free derivatives per inner joint
+  // Boundary state: column k is the k-th derivative (k = 0 .. S-1), rows x, y, z.
+  using State = Eigen::Matrix<double, 3, S>;
+
+  // points: 3 x (N-1) inner waypoints; durations: N > 0 values, each > 0.
+  // Writes an N-piece trajectory starting at absolute time t0 (yaw coefficients
+  // zero) into *out, reusing its memory. Returns false (out untouched) on bad input
+  // (sizes, non-positive or non-finite values).
+  bool solve(const State& start, const State& end, const Eigen::Ref<const Eigen::Matrix3Xd>& points,
+             const Eigen::Ref<const Eigen::VectorXd>& durations, Trajectory* out, double t0 = 0.0);
+
+  // sum over x, y, z of int |p^(S)|^2 dt of the last solve.
+  double cost() const;
+  // Solved joint state j (0 = start, N = end): column k = derivative k.
+  State jointState(int j) const;
+  int pieces() const { return n_; }
+
+  // Unit-interval Hermite data (for tests): c = hermiteInverse() * [x0 ; x1],
+  // state entries ordered p, p', ..., p^(S-1) at s = 0 then at s = 1.
+  static const Eigen::Matrix<double, 2 * S, 2 * S>& hermiteInverse();
+  static const Eigen::Matrix<double, 2 * S, 2 * S>& unitCostHessian();
+
+ private:
+  using Block = Eigen::Matrix<double, kFree, kFree>;
+  using Rhs = Eigen::Matrix<double, kFree, 3>;
+  using Square = Eigen::Matrix<double, 2 * S, 2 * S>;
+  template <class T>
+  using Vec = std::vector<T, Eigen::aligned_allocator<T>>;
+
+  int n_ = 0;
+  double tbar_ = 1.0;
+  Vec<Block> dinv_, upper_;  // per joint: inverse pivot block, coupling to the next joint
+  Vec<Rhs> rhs_;             // per joint: right-hand side, then the solution (scaled)
+  std::vector<double> tn_;   // normalised durations
+  Eigen::Matrix3Xd pos_;     // joint positions 0..N
+  Rhs z0_, zN_;              // scaled boundary free derivatives
+};
+
+extern template class MinDerivativeSpline<2>;
+extern template class MinDerivativeSpline<3>;
+extern template class MinDerivativeSpline<4>;
+using MinAccelerationSpline = MinDerivativeSpline<2>;
+using MinSnapSpline = MinDerivativeSpline<4>;
+
+}  // namespace dr

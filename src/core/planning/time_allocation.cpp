@@ -1,0 +1,266 @@
+#include "planning/time_allocation.h"
+
+#include <ceres/gradient_problem.h>
+#include <ceres/gradient_problem_solver.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace dr {
+
+namespace {
+
+const Eigen::Vector3d kG(0.0, 0.0, kGravity);
+
+struct SampleValues {
+  double speed, accel, thrust, rate;
+};
+SampleValues sampleAt(const Trajectory& tr, int piece, double s) {
+  const Eigen::Vector3d v = tr.pieceDerivative(piece, s, 1);
+  const Eigen::Vector3d a = tr.pieceDerivative(piece, s, 2);
+  const Eigen::Vector3d j = tr.pieceDerivative(piece, s, 3);
+  const Eigen::Vector3d f = a + kG;
+  const double fn = f.norm();
+  double rate = 0.0;
+  if (fn > 1e-9) {
+    const Eigen::Vector3d b = f / fn;
+    rate = (j - j.dot(b) * b).norm() / fn;  // |d/dt (f/|f|)|: roll/pitch rate of the flat outputs
+  }
+  return {v.norm(), a.norm(), fn, rate};
+}
+
+// Per-piece worst violation ratio for (1): max(|v|/v_lim, sqrt(|a|/a_lim)).
+double pieceRatio(const Trajectory& tr, int piece, int K, double vlim, double alim) {
+  double r = 0.0;
+  const double T = tr.durations()[piece];
+  for (int k = 0; k <= K; ++k) {
+    const SampleValues sv = sampleAt(tr, piece, T * k / K);
+    r = std::max({r, sv.speed / vlim, std::sqrt(sv.accel / alim)});
+  }
+  return r;
+}
+
+}  // namespace
+
+bool LimitReport::speedAccelWithin(const DynamicLimits& l, double tol) const {
+  return max_speed <= l.v_max * (1 + tol) && max_accel <= l.a_max * (1 + tol);
+}
+
+bool LimitReport::allWithin(const DynamicLimits& l, double tol) const {
+  return speedAccelWithin(l, tol) && max_thrust_accel <= l.thrust_accel_max * (1 + tol) &&
+         min_thrust_accel >= l.thrust_accel_min * (1 - tol) && max_body_rate <= l.body_rate_max * (1 + tol);
+}
+
+LimitReport evaluateLimits(const Trajectory& tr, int K) {
+  LimitReport r;
+  for (int i = 0; i < tr.pieces(); ++i) {
+    const double T = tr.durations()[i];
+    for (int k = 0; k <= K; ++k) {
+      const SampleValues sv = sampleAt(tr, i, T * k / K);
+      r.max_speed = std::max(r.max_speed, sv.speed);
+      r.max_accel = std::max(r.max_accel, sv.accel);
+      r.min_thrust_accel = std::min(r.min_thrust_accel, sv.thrust);
+      r.max_thrust_accel = std::max(r.max_thrust_accel, sv.thrust);
+      r.max_body_rate = std::max(r.max_body_rate, sv.rate);
+    }
+  }
+  return r;
+}
+
+template <int S>
+AllocationResult TimeAllocator<S>::thesis(const State& start, const State& end, const Eigen::Matrix3Xd& points,
+                                          Trajectory* out, double t0, Eigen::VectorXd* durations_out) {
+  AllocationResult res;
+  const int N = static_cast<int>(points.cols()) + 1;
+  Eigen::VectorXd d(N), T(N), alpha = Eigen::VectorXd::Ones(N);
+  for (int i = 0; i < N; ++i) {
+    const Eigen::Vector3d a = i == 0 ? Eigen::Vector3d(start.col(0)) : Eigen::Vector3d(points.col(i - 1));
+    const Eigen::Vector3d b = i == N - 1 ? Eigen::Vector3d(end.col(0)) : Eigen::Vector3d(points.col(i));
+    d[i] = (b - a).norm();  // eq. 5.14: straight-line length of piece i
+  }
+  // Boundary velocities / accelerations above the limits cannot be fixed by time:
+  // judge against the larger of the limit and what the boundary imposes.
+  double vlim = limits_.v_max, alim = limits_.a_max;
+  vlim = std::max({vlim, start.col(1).norm(), end.col(1).norm()});
+  if (S > 2) alim = std::max({alim, start.col(2).norm(), end.col(2).norm()});
+  // Two ways to raise alpha (eq. 5.15): per piece (only the violating pieces, by
+  // their violation ratio), and uniformly (every alpha by the worst ratio: speed
+  // scales with 1/alpha, acceleration with 1/alpha^2, so it always converges). The
+  // per-piece way is the thesis's and usually faster, but on minimum-snap splines a
+  // lone long piece between short ones can bulge and diverge; the feasible result
+  // with the shorter total time is kept.
+  Trajectory best, tr;
+  bool best_ok = false;
+  for (int mode = 0; mode < 2; ++mode) {
+    alpha.setOnes();
+    bool ok = false;
+    for (int it = 0; it < params_.max_iterations && !ok; ++it) {
+      for (int i = 0; i < N; ++i)  // eq. 5.13: T_i = alpha_i d_i / v_m
+        T[i] = std::max(alpha[i] * d[i] / params_.nominal_speed, params_.min_piece_duration * alpha[i]);
+      if (!spline_.solve(start, end, points, T, &tr, t0)) return res;
+      res.solved = true;
+      ++res.iterations;
+      ok = true;
+      double rmax = 0.0;
+      for (int i = 0; i < N; ++i) {
+        const double r = pieceRatio(tr, i, params_.samples_per_piece, vlim, alim);
+        rmax = std::max(rmax, r);
+        if (r > 1.0) {
+          ok = false;
+          if (mode == 0) alpha[i] *= std::clamp(r, params_.alpha_growth, 2.0);
+        }
+      }
+      if (!ok && mode == 1) alpha *= std::clamp(rmax, params_.alpha_growth, 2.0);
+    }
+    if ((ok && (!best_ok || tr.duration() < best.duration())) || (!best_ok && mode == 1)) {
+      best = tr;
+      best_ok = ok;
+    }
+  }
+  res.within_limits = best_ok;
+  tr = std::move(best);
+  *out = std::move(tr);
+  res.total_time = out->duration();
+  if (durations_out) *durations_out = Eigen::Map<const Eigen::VectorXd>(out->durations().data(), N);
+  return res;
+}
+
+namespace {
+
+// f(x) = sum T + w_s J + w_p P over x = log T (durations stay positive).
+template <int S>
+class AllocationCost : public ceres::FirstOrderFunction {
+ public:
+  using State = typename MinDerivativeSpline<S>::State;
+  AllocationCost(const State& start, const State& end, const Eigen::Matrix3Xd& points, const DynamicLimits& l,
+                 const TimeAllocationParams& p, MinDerivativeSpline<S>* spline)
+      : start_(start), end_(end), points_(points), lim_(l), p_(p), spline_(spline) {
+    vl_ = p.limit_margin * std::max({l.v_max, start.col(1).norm(), end.col(1).norm()});
+    al_ = p.limit_margin * l.a_max;
+    if (S > 2) al_ = std::max(al_, p.limit_margin * std::max(start.col(2).norm(), end.col(2).norm()));
+    fmax_ = p.limit_margin * l.thrust_accel_max;
+    fmin_ = l.thrust_accel_min / p.limit_margin;
+    wl_ = p.limit_margin * l.body_rate_max;
+  }
+  int NumParameters() const override { return static_cast<int>(points_.cols()) + 1; }
+
+  double value(const double* x) const {
+    const int N = NumParameters();
+    Eigen::VectorXd T(N);
+    for (int i = 0; i < N; ++i) T[i] = std::exp(x[i]);
+    if (!spline_->solve(start_, end_, points_, T, &tr_)) return 1e300;
+    // Smoothness relative to the warm start's: w_s = 0.01 weighs it like 1 % of the time.
+    double f = T.sum() + p_.smoothness_weight * smooth_scale_ * spline_->cost();
+    double pen = 0.0;
+    const int K = p_.samples_per_piece;
+    auto hinge = [](double z) { return z > 0.0 ? z * z * z : 0.0; };  // C2 cubic hinge
+    for (int i = 0; i < N; ++i) {
+      for (int k = 0; k <= K; ++k) {  // ends included: a cubic's acceleration peaks there
+        const SampleValues sv = sampleAt(tr_, i, T[i] * k / K);
+        const double h = hinge(sv.speed * sv.speed / (vl_ * vl_) - 1.0) + hinge(sv.accel * sv.accel / (al_ * al_) - 1.0) +
+                         hinge(sv.thrust / fmax_ - 1.0) + hinge(fmin_ > 0 ? 1.0 - sv.thrust / fmin_ : -1.0) +
+                         hinge(sv.rate * sv.rate / (wl_ * wl_) - 1.0);
+        pen += h * T[i] / K;
+      }
+    }
+    return f + p_.penalty_weight * pen;
+  }
+
+  bool Evaluate(const double* x, double* cost, double* grad) const override {
+    *cost = value(x);
+    if (!std::isfinite(*cost) || *cost >= 1e300) return false;
+    if (grad) {
+      const int N = NumParameters();
+      std::vector<double> xp(x, x + N);
+      for (int i = 0; i < N; ++i) {  // central differences in log T
+        const double h = 1e-6;
+        xp[i] = x[i] + h;
+        const double fp = value(xp.data());
+        xp[i] = x[i] - h;
+        const double fm = value(xp.data());
+        xp[i] = x[i];
+        grad[i] = (fp - fm) / (2 * h);
+      }
+    }
+    return true;
+  }
+
+ private:
+  const State start_, end_;
+  const Eigen::Matrix3Xd points_;
+  const DynamicLimits lim_;
+  const TimeAllocationParams p_;
+  MinDerivativeSpline<S>* spline_;
+  mutable Trajectory tr_;
+  double vl_, al_, fmax_, fmin_, wl_;
+  double smooth_scale_ = 0.0;
+
+ public:
+  void setSmoothScale(double total_time, double cost) { smooth_scale_ = cost > 0 ? total_time / cost : 0.0; }
+};
+
+}  // namespace
+
+template <int S>
+AllocationResult TimeAllocator<S>::optimized(const State& start, const State& end, const Eigen::Matrix3Xd& points,
+                                             Trajectory* out, double t0, Eigen::VectorXd* durations_out) {
+  Eigen::VectorXd T1;
+  AllocationResult base = thesis(start, end, points, out, t0, &T1);
+  if (!base.solved) return base;
+  const int N = static_cast<int>(T1.size());
+
+  std::vector<double> x(N);
+  for (int i = 0; i < N; ++i) x[i] = std::log(T1[i]);
+  auto* fn = new AllocationCost<S>(start, end, points, limits_, params_, &spline_);
+  {
+    Trajectory tmp;
+    spline_.solve(start, end, points, T1, &tmp, t0);
+    fn->setSmoothScale(T1.sum(), spline_.cost());
+  }
+  ceres::GradientProblem problem(fn);
+  ceres::GradientProblemSolver::Options opt;
+  opt.line_search_direction_type = ceres::LBFGS;
+  opt.max_num_iterations = params_.max_solver_iterations;
+  opt.function_tolerance = 1e-8;
+  opt.logging_type = ceres::SILENT;
+  ceres::GradientProblemSolver::Summary summary;
+  ceres::Solve(opt, problem, x.data(), &summary);
+
+  Eigen::VectorXd T2(N);
+  for (int i = 0; i < N; ++i) T2[i] = std::exp(x[i]);
+  Trajectory tr2;
+  if (T2.allFinite() && spline_.solve(start, end, points, T2, &tr2, t0)) {
+    // Verify on denser samples than the optimiser used: every limit that (1) meets
+    // must hold for (2), and (2) must be faster.
+    const int K = 4 * params_.samples_per_piece;
+    const LimitReport r2 = evaluateLimits(tr2, K);
+    const LimitReport r1 = evaluateLimits(*out, K);
+    const double tol = 1e-6;
+    auto notWorse = [&](double v2, double v1, double lim) { return v2 <= std::max(lim, v1) * (1 + tol); };
+    const bool ok = notWorse(r2.max_speed, r1.max_speed, limits_.v_max) &&
+                    notWorse(r2.max_accel, r1.max_accel, limits_.a_max) &&
+                    notWorse(r2.max_thrust_accel, r1.max_thrust_accel, limits_.thrust_accel_max) &&
+                    notWorse(r2.max_body_rate, r1.max_body_rate, limits_.body_rate_max) &&
+                    r2.min_thrust_accel >= std::min(limits_.thrust_accel_min, r1.min_thrust_accel) * (1 - tol);
+    if (ok && tr2.duration() < out->duration()) {
+      *out = std::move(tr2);
+      base.optimized_used = true;
+      base.iterations += static_cast<int>(summary.iterations.size());
+    }
+  }
+  base.total_time = out->duration();
+  if (durations_out) *durations_out = Eigen::Map<const Eigen::VectorXd>(out->durations().data(), N);
+  return base;
+}
+
+template <int S>
+AllocationResult TimeAllocator<S>::allocate(const State& start, const State& end, const Eigen::Matrix3Xd& points,
+                                            Trajectory* out, double t0, Eigen::VectorXd* durations) {
+  return params_.method == TimeAllocationParams::Method::Optimized ? optimized(start, end, points, out, t0, durations)
+                                                                    : thesis(start, end, points, out, t0, durations);
+}
+
+template class TimeAllocator<2>;
+template class TimeAllocator<4>;
+
+}  // namespace dr

@@ -1,0 +1,67 @@
+// Time allocation for the minimum-derivative splines (thesis eqs 5.13-5.15).
+//  (1) thesis: T_i = alpha_i d_i / v_m, d_i the straight distance of piece i, v_m
+//      the nominal speed; alpha_i starts at 1 and the alpha_i of every piece whose
+//      sampled speed or acceleration exceeds v_max / a_max is raised (by the
+//      violation ratio, at least alpha_growth) until all samples are within limits.
+//  (2) optimized: Ceres L-BFGS over log-durations minimising
+//      sum T_i + w_s J(T) + w_p (penalties on v, a, |a + g|, body rate at margin * limit),
+//      warm-started from (1); the result is re-checked on samples and (1) is kept
+//      whenever (2) is not faster or breaks a limit that (1) meets.
+#pragma once
+#include <Eigen/Dense>
+
+#include "planning/planner_params.h"
+#include "planning/spline.h"
+#include "planning/trajectory.h"
+
+namespace dr {
+
+// Extremes of a trajectory on samples (every piece: samples_per_piece + 1 points).
+struct LimitReport {
+  double max_speed = 0.0, max_accel = 0.0;
+  double min_thrust_accel = 1e300, max_thrust_accel = 0.0;  // |a + g z|
+  double max_body_rate = 0.0;                               // |j_perp| / |a + g z|
+  bool speedAccelWithin(const DynamicLimits& l, double rel_tol = 1e-6) const;
+  bool allWithin(const DynamicLimits& l, double rel_tol = 1e-6) const;
+};
+LimitReport evaluateLimits(const Trajectory& traj, int samples_per_piece);
+
+struct AllocationResult {
+  bool solved = false;         // a trajectory was written
+  bool within_limits = false;  // v_max and a_max hold on samples (for (2): all limits (1) meets)
+  bool optimized_used = false; // (2) result kept (false: thesis, or fallback to it)
+  int iterations = 0;
+  double total_time = 0.0;
+};
+
+template <int S>
+class TimeAllocator {
+ public:
+  using State = typename MinDerivativeSpline<S>::State;
+  TimeAllocator(const DynamicLimits& limits, const TimeAllocationParams& params)
+      : limits_(limits), params_(params) {}
+
+  // Waypoints: start state, inner points (3 x (N-1)), end state. Writes *out (t0)
+  // and, if given, the durations.
+  AllocationResult thesis(const State& start, const State& end, const Eigen::Matrix3Xd& points,
+                          Trajectory* out, double t0 = 0.0, Eigen::VectorXd* durations = nullptr);
+  AllocationResult optimized(const State& start, const State& end, const Eigen::Matrix3Xd& points,
+                             Trajectory* out, double t0 = 0.0, Eigen::VectorXd* durations = nullptr);
+  // By params.method.
+  AllocationResult allocate(const State& start, const State& end, const Eigen::Matrix3Xd& points,
+                            Trajectory* out, double t0 = 0.0, Eigen::VectorXd* durations = nullptr);
+
+  const DynamicLimits& limits() const { return limits_; }
+  const TimeAllocationParams& params() const { return params_; }
+  MinDerivativeSpline<S>& spline() { return spline_; }
+
+ private:
+  DynamicLimits limits_;
+  TimeAllocationParams params_;
+  MinDerivativeSpline<S> spline_;
+};
+
+extern template class TimeAllocator<2>;
+extern template class TimeAllocator<4>;
+
+}  // namespace dr

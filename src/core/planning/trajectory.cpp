@@ -1,0 +1,132 @@
+#include "planning/trajectory.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <stdexcept>
+
+namespace dr {
+
+namespace {
+std::atomic<uint64_t> g_next_id{1};
+constexpr double kTimeEps = 1e-9;  // s: t0 + duration rounds; still inside
+}
+
+double polyDerivative(const double* c, int order, double s, int k) {
+  if (k > order) return 0.0;
+  // sum_{i>=k} c_i i!/(i-k)! s^(i-k), Horner from the top.
+  double r = 0.0;
+  for (int i = order; i >= k; --i) {
+    double f = 1.0;
+    for (int j = 0; j < k; ++j) f *= static_cast<double>(i - j);
+    r = r * s + f * c[i];
+  }
+  return r;
+}
+
+Trajectory::Trajectory(double t0, int order, std::vector<double> durations,
+                       std::vector<double> coefficients) {
+  if (order < 0 || order > 15) throw std::invalid_argument("Trajectory: order out of range");
+  if (durations.size() * kDims * (order + 1) != coefficients.size())
+    throw std::invalid_argument("Trajectory: " + std::to_string(coefficients.size()) +
+                                " coefficients do not match " + std::to_string(durations.size()) +
+                                " pieces of order " + std::to_string(order));
+  if (!std::isfinite(t0)) throw std::invalid_argument("Trajectory: t0 not finite");
+  for (double T : durations)
+    if (!(T > 0.0) || !std::isfinite(T))
+      throw std::invalid_argument("Trajectory: duration " + std::to_string(T) + " not positive");
+  for (double c : coefficients)
+    if (!std::isfinite(c)) throw std::invalid_argument("Trajectory: coefficient not finite");
+  t0_ = t0;
+  order_ = order;
+  durations_ = std::move(durations);
+  coefficients_ = std::move(coefficients);
+  id_ = g_next_id++;
+  finalize();
+}
+
+void Trajectory::reset(double t0, int order, int pieces) {
+  t0_ = t0;
+  order_ = order;
+  durations_.resize(pieces);
+  starts_.resize(pieces);
+  coefficients_.resize(static_cast<size_t>(pieces) * kDims * (order + 1));
+  id_ = g_next_id++;
+}
+
+void Trajectory::setDuration(int piece, double T) { durations_[piece] = T; }
+
+void Trajectory::finalize() {
+  starts_.resize(durations_.size());
+  double acc = 0.0;
+  for (size_t i = 0; i < durations_.size(); ++i) {
+    starts_[i] = acc;
+    acc += durations_[i];
+  }
+  total_ = acc;
+}
+
+int Trajectory::pieceAt(double t, double* local) const {
+  const double r = std::clamp(t - t0_, 0.0, total_);
+  // Last piece whose start is <= r.
+  int i = static_cast<int>(std::upper_bound(starts_.begin(), starts_.end(), r) - starts_.begin()) - 1;
+  i = std::clamp(i, 0, pieces() - 1);
+  *local = std::min(r - starts_[i], durations_[i]);
+  return i;
+}
+
+double Trajectory::evalDim(int piece, int dim, double s, int k) const {
+  return polyDerivative(coeffs(piece, dim), order_, s, k);
+}
+
+Eigen::Vector3d Trajectory::pieceDerivative(int piece, double s, int k) const {
+  return {evalDim(piece, 0, s, k), evalDim(piece, 1, s, k), evalDim(piece, 2, s, k)};
+}
+
+Eigen::Vector3d Trajectory::derivative(double t, int k) const {
+  if (empty()) return Eigen::Vector3d::Zero();
+  const double r = t - t0_;
+  if (k > 0 && (r < -kTimeEps || r > total_ + kTimeEps)) return Eigen::Vector3d::Zero();  // held at the ends
+  double s;
+  const int i = pieceAt(t, &s);
+  return pieceDerivative(i, s, k);
+}
+
+double Trajectory::yaw(double t, int k) const {
+  if (empty()) return 0.0;
+  const double r = t - t0_;
+  if (k > 0 && (r < -kTimeEps || r > total_ + kTimeEps)) return 0.0;
+  double s;
+  const int i = pieceAt(t, &s);
+  return evalDim(i, kYaw, s, k);
+}
+
+FlatReference Trajectory::reference(double t) const {
+  FlatReference ref;
+  ref.t = t;
+  if (empty()) return ref;
+  const double r = t - t0_;
+  double s;
+  const int i = pieceAt(t, &s);
+  ref.p = pieceDerivative(i, s, 0);
+  ref.yaw = evalDim(i, kYaw, s, 0);
+  if (r >= -kTimeEps && r <= total_ + kTimeEps) {
+    ref.v = pieceDerivative(i, s, 1);
+    ref.a = pieceDerivative(i, s, 2);
+    ref.j = pieceDerivative(i, s, 3);
+    ref.yaw_rate = evalDim(i, kYaw, s, 1);
+  }
+  return ref;
+}
+
+std::vector<FlatReference> Trajectory::sample(double dt) const {
+  std::vector<FlatReference> out;
+  if (empty() || !(dt > 0.0)) return out;
+  const int n = static_cast<int>(std::floor(total_ / dt + 1e-9));
+  out.reserve(n + 2);
+  for (int k = 0; k <= n; ++k) out.push_back(reference(t0_ + k * dt));
+  if (n * dt < total_ - 1e-12) out.push_back(reference(endTime()));
+  return out;
+}
+
+}  // namespace dr

@@ -1,0 +1,92 @@
+#include "planning/yaw.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+namespace dr {
+
+void assignYawFromVelocity(Trajectory* tr, double yaw0, const YawParams& p) {
+  const int N = tr->pieces();
+  if (N == 0) return;
+  const int order = tr->order();
+  // Sample grid: K_i steps per piece; samples shared at the joints.
+  std::vector<int> K(N), first(N + 1);
+  first[0] = 0;
+  for (int i = 0; i < N; ++i) {
+    K[i] = std::max(3, static_cast<int>(std::ceil(tr->durations()[i] / p.sample_dt)));
+    first[i + 1] = first[i] + K[i];
+  }
+  const int M = first[N] + 1;
+  std::vector<double> t(M), psi(M);
+  double tt = 0.0;
+  psi[0] = std::isfinite(yaw0) ? yaw0 : 0.0;
+  t[0] = 0.0;
+  for (int i = 0; i < N; ++i) {
+    const double T = tr->durations()[i];
+    for (int k = 1; k <= K[i]; ++k) {
+      const int q = first[i] + k;
+      const double s = T * k / K[i];
+      t[q] = tt + s;
+      const double dt = t[q] - t[q - 1];
+      const Eigen::Vector3d v = tr->pieceDerivative(i, s, 1);
+      double target = psi[q - 1];  // hold the last yaw when (nearly) hovering
+      if (std::hypot(v.x(), v.y()) > p.min_speed)
+        target = psi[q - 1] + wrapAngle(std::atan2(v.y(), v.x()) - psi[q - 1]);  // eq. 6.2, unwrapped
+      const double step = p.yaw_rate_max * dt;
+      psi[q] = psi[q - 1] + std::clamp(target - psi[q - 1], -step, step);
+    }
+    tt += T;
+  }
+  auto rateAt = [&](int q) {
+    if (q == 0) return (psi[1] - psi[0]) / (t[1] - t[0]);
+    if (q == M - 1) return (psi[q] - psi[q - 1]) / (t[q] - t[q - 1]);
+    return (psi[q + 1] - psi[q - 1]) / (t[q + 1] - t[q - 1]);
+  };
+  const int dg = std::min(order, 5);
+  for (int i = 0; i < N; ++i) {
+    const double T = tr->durations()[i];
+    double* c = tr->coeffs(i, Trajectory::kYaw);
+    for (int k = 0; k <= order; ++k) c[k] = 0.0;
+    const int a = first[i], b = first[i + 1];
+    const double y0 = psi[a], y1 = psi[b], r0 = rateAt(a) * T, r1 = rateAt(b) * T;  // in sigma = s / T
+    Eigen::VectorXd ct(dg + 1);
+    if (dg <= 3) {  // cubic Hermite
+      ct.setZero();
+      ct[0] = y0;
+      ct[1] = r0;
+      if (dg == 3) {
+        ct[2] = 3 * (y1 - y0) - 2 * r0 - r1;
+        ct[3] = 2 * (y0 - y1) + r0 + r1;
+      } else {  // lower orders: linear
+        ct[1] = y1 - y0;
+      }
+    } else {
+      // KKT: min sum (P(sigma_k) - psi_k)^2  s.t. P(0), P(1), P'(0), P'(1).
+      const int nv = dg + 1, nk = 4;
+      Eigen::MatrixXd Kt = Eigen::MatrixXd::Zero(nv + nk, nv + nk);
+      Eigen::VectorXd rhs = Eigen::VectorXd::Zero(nv + nk);
+      for (int q = a; q <= b; ++q) {
+        const double sg = (t[q] - t[a]) / T;
+        Eigen::VectorXd row(nv);
+        double pw = 1.0;
+        for (int k = 0; k < nv; ++k, pw *= sg) row[k] = pw;
+        Kt.topLeftCorner(nv, nv) += 2.0 * row * row.transpose();
+        rhs.head(nv) += 2.0 * row * psi[q];
+      }
+      Eigen::MatrixXd C = Eigen::MatrixXd::Zero(nk, nv);
+      C(0, 0) = 1.0;
+      for (int k = 0; k < nv; ++k) C(1, k) = 1.0;
+      C(2, 1) = 1.0;
+      for (int k = 1; k < nv; ++k) C(3, k) = k;
+      Kt.block(nv, 0, nk, nv) = C;
+      Kt.block(0, nv, nv, nk) = C.transpose();
+      rhs.tail(nk) << y0, y1, r0, r1;
+      ct = Kt.fullPivLu().solve(rhs).head(nv);
+    }
+    double f = 1.0;
+    for (int k = 0; k <= dg; ++k, f /= T) c[k] = ct[k] * f;
+  }
+}
+
+}  // namespace dr

@@ -1,0 +1,76 @@
+#include "race/race_runner.h"
+
+#include <cstdio>
+
+namespace dr {
+
+RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const RaceConfig& config,
+                      const RaceRunOptions& options) {
+  Simulator sim(sim_params, course, options.noise_seed);
+  std::map<std::string, GateCorners> nominal;
+  for (const Gate& g : course.nominalGates()) nominal[g.name] = g.corners;
+  RaceStack stack(config, nominal, course.raceGateNames(), course.initPosition());
+  std::unique_ptr<PoseSensor> pose_sensor;
+  if (config.estimator == "ekf")
+    pose_sensor = std::make_unique<PoseSensor>(
+        PoseSensor::Params::fromYaml(YamlFile::load(config.estimator_file).child("pose_sensor")),
+        options.noise_seed + 7);
+
+  auto deliverState = [&] {
+    const auto& s = sim.quadrotor().state();
+    stack.onTruthPose(sim.time(), s.p, s.q);
+    if (pose_sensor) {
+      pose_sensor->push(sim.time(), s.p, s.q);
+      for (const PoseMeasurement& m : pose_sensor->poll(sim.time())) stack.onPoseMeasurement(m.t, m.p, m.q, m.covariance);
+    }
+  };
+  deliverState();
+  RaceRunResult result{sim.referee()};
+  std::vector<MarkerPixel> pixels;
+  const int k = std::max(1, config.control_decimation);
+  while (true) {
+    if (sim.steps() % k == 0) {
+      RateThrustCommand cmd;
+      stack.command(sim.time(), &cmd);
+      sim.setCommand(cmd);
+    }
+    Simulator::StepOutput out = sim.step();
+    deliverState();
+    if (out.imu) stack.onImu(out.imu_sample.t, out.imu_sample.accel, out.imu_sample.gyro);
+    if (out.camera) {
+      pixels.clear();
+      for (const auto& m : out.markers) pixels.push_back({m.gate, m.id, m.px});
+      stack.onMarkers(sim.time(), pixels);
+      if (options.record) {
+        const auto& s = sim.quadrotor().state();
+        result.log.push_back({sim.time(), s.p, s.v, stack.reference().p});
+      }
+    }
+    if (options.verbose && sim.steps() % 960 == 0) {
+      const auto& s = sim.quadrotor().state();
+      const auto& r = stack.reference();
+      std::printf("  t %6.2f p (%6.2f %6.2f %5.2f) |v| %5.2f ref (%6.2f %6.2f %5.2f) next gate %d replans %d failed %d\n",
+                  sim.time(), s.p.x(), s.p.y(), s.p.z(), s.v.norm(), r.p.x(), r.p.y(), r.p.z(),
+                  stack.sequencer().nextIndex(), stack.replans(), stack.failedPlans());
+      std::fflush(stdout);
+    }
+    if (options.max_sim_time > 0 && sim.time() >= options.max_sim_time && !out.finished) {
+      sim.interrupt();
+      out.finished = true;
+    }
+    if (out.finished) break;
+  }
+  result.referee = sim.referee();
+  result.replans = stack.replans();
+  result.failed_plans = stack.failedPlans();
+  result.invalid_commands = sim.invalidCommands();
+  result.sim_time = sim.time();
+  for (const auto& e : stack.perception().estimates()) {
+    const double err = (e.center - course.trueGate(e.name).center()).norm();
+    result.maxGateError = std::max(result.maxGateError, err);
+    result.gates.push_back({e.name, e.accepted, e.rejected, err});
+  }
+  return result;
+}
+
+}  // namespace dr

@@ -1,0 +1,44 @@
+// One race in one process: the simulator core and the RaceStack exchanging, at the node
+// graph's rates, exactly what the nodes exchange over topics (truth pose every step, IMU
+// at 960 Hz, pose sensor, beacons at 60 Hz, a command every control period).
+#pragma once
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "race/race_stack.h"
+#include "sim/pose_sensor.h"
+#include "sim/simulator.h"
+
+namespace dr {
+
+struct RaceRunOptions {
+  uint64_t noise_seed = 1;   // simulator noise (process, IMU, camera, pose sensor)
+  double max_sim_time = 0;   // s, 0 = the challenge timeout only
+  bool record = false;       // keep a 60 Hz log of truth, reference and speed
+  bool verbose = false;      // one line per simulated second on stdout
+};
+
+struct RaceLogSample {
+  double t;
+  Eigen::Vector3d p, v, ref_p;
+};
+
+struct RaceRunResult {
+  Referee referee;
+  int replans = 0, failed_plans = 0, invalid_commands = 0;
+  double sim_time = 0;
+  std::vector<RaceLogSample> log;
+  double maxGateError = 0;  // m, worst |estimate - truth| over race gates at the end
+  struct GateEstimateReport {
+    std::string name;
+    uint32_t accepted, rejected;
+    double error;  // m, |estimated centre - true centre| at the end
+  };
+  std::vector<GateEstimateReport> gates;
+};
+
+RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const RaceConfig& config,
+                      const RaceRunOptions& options = {});
+
+}  // namespace dr

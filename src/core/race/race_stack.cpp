@@ -1,0 +1,144 @@
+#include "race/race_stack.h"
+
+#include <cmath>
+#include <limits>
+
+#include "control/limits.h"
+
+namespace dr {
+
+RaceConfig RaceConfig::defaults(const std::string& dir) {
+  RaceConfig c;
+  c.vehicle = dir + "/vehicle/flightgoggles.yaml";
+  c.controller_file = dir + "/controller.yaml";
+  c.planner_file = dir + "/planner.yaml";
+  c.perception_file = dir + "/perception.yaml";
+  c.estimator_file = dir + "/estimator.yaml";
+  return c;
+}
+
+std::vector<GateWaypoint> raceGateWaypoints(const std::vector<std::string>& names,
+                                            const std::vector<GateCorners>& corners,
+                                            const Eigen::Vector3d& start) {
+  std::vector<GateWaypoint> gates;
+  Eigen::Vector3d prev = start;
+  for (size_t i = 0; i < names.size(); ++i) {
+    GateWaypoint g = gateFromCorners(names[i], corners[i], Eigen::Vector3d::UnitX());
+    Eigen::Vector3d dir = g.center - prev;
+    if (dir.norm() < 1e-9) dir = Eigen::Vector3d::UnitX();
+    g = gateFromCorners(names[i], corners[i], dir);
+    prev = g.center;
+    gates.push_back(g);
+  }
+  orientGates(&gates, start);
+  return gates;
+}
+
+namespace {
+GatePerception makePerception(const RaceConfig& c, const std::map<std::string, GateCorners>& nominal,
+                              const std::vector<std::string>& race) {
+  YamlFile vehicle = YamlFile::load(c.vehicle);
+  return GatePerception(GatePerceptionParams::fromYaml(YamlFile::load(c.perception_file)),
+                        CameraIntrinsics::fromYaml(vehicle.child("camera")), defaultBodyToCamera(), nominal,
+                        race);
+}
+}  // namespace
+
+RaceStack::RaceStack(const RaceConfig& config, const std::map<std::string, GateCorners>& nominal,
+                     const std::vector<std::string>& race_gates, const Eigen::Vector3d& start)
+    : config_(config),
+      planner_params_(PlannerParams::load(config.planner_file)),
+      estimator_(StateEstimatorParams::fromYaml(YamlFile::load(config.estimator_file),
+                                                YamlFile::load(config.vehicle), config.estimator)),
+      perception_(makePerception(config, nominal, race_gates)),
+      sequencer_(planner_params_.gates.sequencer_margin),
+      long_planner_(planner_params_),
+      short_planner_(planner_params_),
+      race_gates_(race_gates),
+      start_(start) {
+  YamlFile vehicle = YamlFile::load(config.vehicle);
+  YamlFile ctrl = YamlFile::load(config.controller_file);
+  ControlLimits limits = ControlLimits::fromYaml(vehicle, ctrl);
+  controller_ = makeController(config.controller, ctrl, limits);
+  hover_thrust_ = limits.hoverThrust();
+  std::vector<GateCorners> corners;
+  for (const auto& n : race_gates) {
+    auto it = nominal.find(n);
+    if (it == nominal.end()) throw ConfigError("race gate '" + n + "' is not in the nominal gate map");
+    corners.push_back(it->second);
+  }
+  sequencer_.setGates(raceGateWaypoints(race_gates, corners, start));
+}
+
+void RaceStack::onTruthPose(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
+  if (config_.estimator == "pose_differencing") estimator_.onPose(t, p, q);
+}
+
+void RaceStack::onImu(double t, const Eigen::Vector3d& accel, const Eigen::Vector3d& gyro) {
+  estimator_.onImu(t, accel, gyro);
+}
+
+void RaceStack::onPoseMeasurement(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q,
+                                  const Eigen::Matrix<double, 6, 6>& cov) {
+  if (config_.estimator == "ekf") estimator_.onPose(t, p, q, cov);
+}
+
+bool RaceStack::lastState(VehicleState* s) const {
+  if (have_state_) *s = last_state_;
+  return have_state_;
+}
+
+void RaceStack::onMarkers(double t, const std::vector<MarkerPixel>& markers) {
+  VehicleState s;
+  if (!estimator_.state(t, &s)) return;
+  perception_.update(t, markers, s.p, s.q);
+  std::vector<GateCorners> corners;
+  for (const auto& e : perception_.estimates()) corners.push_back(e.corners);
+  sequencer_.setGates(raceGateWaypoints(race_gates_, corners, start_));
+  replan(s);
+}
+
+void RaceStack::replan(const VehicleState& s) {
+  if (sequencer_.finished()) return;
+  Trajectory t;
+  const VehicleState start = replanStart(long_, s, planner_params_.long_horizon.max_deviation);
+  if (long_planner_.plan(start, sequencer_.remaining(), &t)) {
+    long_ = t;
+    ++replans_;
+  } else {
+    ++failed_plans_;
+  }
+}
+
+bool RaceStack::command(double t, RateThrustCommand* cmd) {
+  VehicleState s;
+  cmd->t = t;
+  if (!estimator_.state(t, &s)) {
+    cmd->rates.setZero();
+    cmd->thrust = hover_thrust_;
+    return false;
+  }
+  have_state_ = true;
+  last_state_ = s;
+  if (sequencer_.update(s.p) || long_.empty()) replan(s);
+  if (long_.empty()) {
+    // Nothing to fly yet: hold the position where the state first appeared.
+    ref_ = FlatReference();
+    ref_.t = t;
+    ref_.p = s.p;
+    ref_.yaw = yawOf(s.q);
+  } else if (short_planner_.update(long_, s, &short_)) {
+    ref_ = short_.reference(t);
+  } else if (!short_.empty()) {
+    ref_ = short_.reference(t);  // keep the last good short horizon
+  } else {
+    ref_ = long_.reference(t);
+  }
+  *cmd = controller_->compute(s, ref_);
+  if (!std::isfinite(first_command_t_)) first_command_t_ = t;
+  cmd->thrust = armingThrust(cmd->thrust, t - first_command_t_, config_.arm_duration, controller_->limits());
+  cmd->t = t;
+  return true;
+}
+
+}  // namespace dr

@@ -1,0 +1,87 @@
+// The racer: every racing module composed in one object, driven by the same events
+// the nodes receive (truth pose / IMU / pose sensor, beacon frames, control ticks) at
+// the same rates. The headless batch racer flies it against the simulator core; it is
+// a composition of the core classes, never a second implementation of one.
+#pragma once
+#include <limits>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "common/config.h"
+#include "common/types.h"
+#include "control/controller.h"
+#include "estimation/state_estimator.h"
+#include "perception/gate_perception.h"
+#include "planning/gate_sequencer.h"
+#include "planning/long_horizon.h"
+#include "planning/short_horizon.h"
+
+namespace dr {
+
+// The configuration files of a race (the same files race.launch passes to the nodes).
+struct RaceConfig {
+  std::string vehicle, controller_file, planner_file, perception_file, estimator_file;
+  std::string controller = "geometric";        // geometric | small_angle
+  std::string estimator = "pose_differencing";  // pose_differencing | ekf
+  int control_decimation = 4;                   // controller every k-th physics/IMU step
+  double arm_duration = 0.2;                    // s, thrust >= arming thrust after the first command (controller node ~arm_duration)
+  // Files relative to the repository's config/ folder.
+  static RaceConfig defaults(const std::string& config_dir);
+};
+
+// Race gates in order as GateWaypoints (normals along the flight direction from start).
+std::vector<GateWaypoint> raceGateWaypoints(const std::vector<std::string>& names,
+                                            const std::vector<GateCorners>& corners,
+                                            const Eigen::Vector3d& start);
+
+class RaceStack {
+ public:
+  RaceStack(const RaceConfig& config, const std::map<std::string, GateCorners>& nominal_gates,
+            const std::vector<std::string>& race_gates, const Eigen::Vector3d& start);
+
+  // Estimator inputs.
+  void onTruthPose(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q);  // pose_differencing
+  void onImu(double t, const Eigen::Vector3d& accel, const Eigen::Vector3d& gyro);
+  void onPoseMeasurement(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q,
+                         const Eigen::Matrix<double, 6, 6>& cov);  // ekf
+  // A beacon frame: perception, then the long horizon is re-solved.
+  void onMarkers(double t, const std::vector<MarkerPixel>& markers);
+  // A control tick at time t: sequencer, short horizon, controller. Always fills *cmd
+  // (hover thrust and zero rates when there is no state yet); false on that fail-safe.
+  bool command(double t, RateThrustCommand* cmd);
+
+  const GatePerception& perception() const { return perception_; }
+  const GateSequencer& sequencer() const { return sequencer_; }
+  const Trajectory& longTrajectory() const { return long_; }
+  const Trajectory& shortTrajectory() const { return short_; }
+  const FlatReference& reference() const { return ref_; }
+  const StateEstimator& estimator() const { return estimator_; }
+  bool lastState(VehicleState* s) const;
+  int replans() const { return replans_; }
+  int failedPlans() const { return failed_plans_; }
+  const RaceConfig& config() const { return config_; }
+
+ private:
+  void replan(const VehicleState& s);
+  RaceConfig config_;
+  PlannerParams planner_params_;
+  StateEstimator estimator_;
+  GatePerception perception_;
+  GateSequencer sequencer_;
+  LongHorizonPlanner long_planner_;
+  ShortHorizonPlanner short_planner_;
+  std::unique_ptr<Controller> controller_;
+  std::vector<std::string> race_gates_;
+  Eigen::Vector3d start_;
+  Trajectory long_, short_;
+  FlatReference ref_;
+  double hover_thrust_ = 0;
+  double first_command_t_ = std::numeric_limits<double>::quiet_NaN();
+  bool have_state_ = false;
+  VehicleState last_state_;
+  int replans_ = 0, failed_plans_ = 0;
+};
+
+}  // namespace dr

@@ -1,0 +1,272 @@
+#include "sim/course.h"
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <sstream>
+#include <stdexcept>
+
+namespace dr {
+
+Eigen::Vector3d Gate::center() const {
+  return (corners[0] + corners[1] + corners[2] + corners[3]) / 4.0;
+}
+
+Eigen::Vector3d Gate::normal() const {
+  return (corners[2] - corners[0]).cross(corners[1] - corners[0]).normalized();
+}
+
+std::array<int, 4> Gate::cyclicOrder() const {
+  // The corner farthest from corner 0 is its diagonal; the other two are its neighbours.
+  int diag = 1;
+  for (int k = 2; k < 4; ++k)
+    if ((corners[k] - corners[0]).squaredNorm() > (corners[diag] - corners[0]).squaredNorm()) diag = k;
+  std::array<int, 4> o{0, 0, diag, 0};
+  int j = 1;
+  for (int k = 1; k < 4; ++k)
+    if (k != diag) {
+      o[j] = k;
+      j = 3;
+    }
+  return o;
+}
+
+namespace {
+// The two edges from corner 0: (width edge, height edge), width = the more horizontal one.
+std::pair<Eigen::Vector3d, Eigen::Vector3d> edges(const Gate& g) {
+  const std::array<int, 4> o = g.cyclicOrder();
+  Eigen::Vector3d a = g.corners[o[1]] - g.corners[0], b = g.corners[o[3]] - g.corners[0];
+  if (std::abs(a.normalized().z()) > std::abs(b.normalized().z())) std::swap(a, b);
+  return {a, b};
+}
+}  // namespace
+
+Eigen::Vector3d Gate::widthAxis() const { return edges(*this).first.normalized(); }
+Eigen::Vector3d Gate::heightAxis() const { return edges(*this).second.normalized(); }
+double Gate::halfWidth() const { return edges(*this).first.norm() / 2.0; }
+double Gate::halfHeight() const { return edges(*this).second.norm() / 2.0; }
+
+std::array<Eigen::Vector3d, 4> perturbCorners(const std::array<Eigen::Vector3d, 4>& corners,
+                                              const GatePerturbation& p, const Eigen::Vector2d& pivot2) {
+  const Eigen::Vector3d pivot(pivot2.x(), pivot2.y(), 0.0);
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(-p.yaw_deg * M_PI / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  std::array<Eigen::Vector3d, 4> out;
+  for (int k = 0; k < 4; ++k) out[k] = R * (corners[k] - pivot) + pivot + Eigen::Vector3d(p.dx, p.dy, 0.0);
+  return out;
+}
+
+Eigen::Vector2d flightGogglesPivot(const std::string& name, const std::array<Eigen::Vector3d, 4>& c) {
+  const Eigen::Vector2d mean = ((c[0] + c[1] + c[2] + c[3]) / 4.0).head<2>();
+  struct Known {
+    const char* name;
+    Eigen::Vector2d nominal_mean, pivot;  // m, world
+  };
+  static const Known known[] = {
+      {"Gate14", {-8.498042, -29.359895}, {-7.6102, -28.4720}},
+      {"Gate22", {6.750821, -29.323030}, {5.8678, -28.4400}},
+  };
+  for (const Known& k : known)
+    if (name == k.name && (mean - k.nominal_mean).norm() < 0.01) return k.pivot;
+  return mean;
+}
+
+namespace {
+
+std::string show(const YAML::Node& n) {
+  std::stringstream s;
+  s << n;
+  return s.str();
+}
+
+// [[x,y,z] x4] under file/key, with errors naming both.
+std::array<Eigen::Vector3d, 4> readCorners(const YamlFile& gate, const std::string& key) {
+  if (!gate.has(key)) gate.fail(key, "missing");
+  const YAML::Node n = gate.node()[key];
+  if (!n.IsSequence() || n.size() != 4)
+    gate.fail(key, "expected a list of 4 corners [[x, y, z] x4], got '" + show(n) + "'");
+  std::array<Eigen::Vector3d, 4> c;
+  for (size_t k = 0; k < 4; ++k) {
+    if (!n[k].IsSequence() || n[k].size() != 3)
+      gate.fail(key, "corner " + std::to_string(k) + " is not [x, y, z]: '" + show(n[k]) + "'");
+    for (size_t i = 0; i < 3; ++i) {
+      double v;
+      try {
+        v = n[k][i].as<double>();
+      } catch (const YAML::Exception&) {
+        gate.fail(key, "corner " + std::to_string(k) + " value '" + show(n[k][i]) + "' is not a number");
+      }
+      if (!std::isfinite(v)) gate.fail(key, "corner " + std::to_string(k) + " value is not finite");
+      c[k](i) = v;
+    }
+  }
+  // Degenerate corner sets (repeated or collinear points) have no plane.
+  if ((c[2] - c[0]).cross(c[1] - c[0]).norm() < 1e-6)
+    gate.fail(key, "corners 0, 1, 2 are collinear or repeated: '" + show(n) + "'");
+  return c;
+}
+
+GatePerturbation parsePerturbation(const YamlFile& file, const std::string& key) {
+  const std::string s = file.getString(key);
+  GatePerturbation p;
+  std::stringstream in(s);
+  std::string item;
+  std::vector<double> v;
+  while (std::getline(in, item, ',')) {
+    try {
+      size_t used = 0;
+      v.push_back(std::stod(item, &used));
+      for (size_t i = used; i < item.size(); ++i)
+        if (!std::isspace(static_cast<unsigned char>(item[i]))) throw std::invalid_argument(item);
+    } catch (const std::exception&) {
+      file.fail(key, "value '" + s + "' is not 'dx,dy,yaw_deg' (bad number '" + item + "')");
+    }
+  }
+  if (v.size() != 3) file.fail(key, "value '" + s + "' is not 'dx,dy,yaw_deg' (3 numbers)");
+  for (double x : v)
+    if (!std::isfinite(x)) file.fail(key, "value '" + s + "' is not finite");
+  p.dx = v[0];
+  p.dy = v[1];
+  p.yaw_deg = v[2];
+  return p;
+}
+
+}  // namespace
+
+Course Course::load(const std::string& challenge_yaml, const std::string& nominal_yaml, PivotModel pivots) {
+  Course c;
+  const YamlFile ch = YamlFile::load(challenge_yaml);
+  const std::vector<double> pose = ch.child("flightgoggles_uav_dynamics").getDoubles("init_pose", 7);
+  c.init_p_ = Eigen::Vector3d(pose[0], pose[1], pose[2]);
+  c.init_q_ = Eigen::Quaterniond(pose[6], pose[3], pose[4], pose[5]);  // file order x y z w
+  if (c.init_q_.norm() < 1e-6) ch.fail("flightgoggles_uav_dynamics.init_pose", "quaternion has zero norm");
+  c.init_q_.normalize();
+  c.challenge_name_ = ch.getString("challenge_name", "");
+  c.timeout_ = ch.getDouble("timeout", 1e-3, 1e6);
+  c.gate_width_ = ch.getDouble("gate_width", 1e-3, 100.0);
+  c.race_names_ = ch.getStrings("gate_names");
+  if (c.race_names_.empty()) ch.fail("gate_names", "empty list");
+
+  const YamlFile nom = YamlFile::load(nominal_yaml);
+  c.nominal_file_ = nominal_yaml;
+  for (const std::string& name : nom.keys()) {
+    const YamlFile g = nom.child(name);
+    Gate gate;
+    gate.name = name;
+    gate.corners = readCorners(g, "nominal_location");
+    const std::vector<double> b = g.getDoubles("perturbation_bound", 3);
+    for (int i = 0; i < 3; ++i)
+      if (b[i] < 0) g.fail("perturbation_bound", "negative bound " + std::to_string(b[i]));
+    gate.perturbation_bound = Eigen::Vector3d(b[0], b[1], b[2]);
+    gate.pivot = pivots == PivotModel::FlightGoggles ? flightGogglesPivot(name, gate.corners)
+                                                     : Eigen::Vector2d(gate.center().head<2>());
+    c.nominal_.push_back(gate);
+  }
+  for (size_t i = 0; i < c.race_names_.size(); ++i) {
+    if (c.gateIndex(c.race_names_[i]) < 0)
+      ch.fail("gate_names", "gate '" + c.race_names_[i] + "' is not in " + nominal_yaml);
+    for (size_t j = 0; j < i; ++j)
+      if (c.race_names_[j] == c.race_names_[i]) ch.fail("gate_names", "gate '" + c.race_names_[i] + "' listed twice");
+  }
+  c.true_ = c.nominal_;
+  return c;
+}
+
+int Course::gateIndex(const std::string& name) const {
+  for (size_t i = 0; i < nominal_.size(); ++i)
+    if (nominal_[i].name == name) return static_cast<int>(i);
+  return -1;
+}
+
+const Gate& Course::nominalGate(const std::string& name) const {
+  const int i = gateIndex(name);
+  if (i < 0) throw std::out_of_range("unknown gate '" + name + "'");
+  return nominal_[i];
+}
+
+const Gate& Course::trueGate(const std::string& name) const {
+  const int i = gateIndex(name);
+  if (i < 0) throw std::out_of_range("unknown gate '" + name + "'");
+  return true_[i];
+}
+
+std::vector<Gate> Course::trueRaceGates() const {
+  std::vector<Gate> out;
+  for (const auto& n : race_names_) out.push_back(trueGate(n));
+  return out;
+}
+
+std::vector<Gate> Course::nominalRaceGates() const {
+  std::vector<Gate> out;
+  for (const auto& n : race_names_) out.push_back(nominalGate(n));
+  return out;
+}
+
+void Course::setTrueNominal() {
+  true_ = nominal_;
+  true_source_ = "nominal";
+}
+
+void Course::setTrueFromLocations(const std::string& path) {
+  const YamlFile f = YamlFile::load(path);
+  std::vector<Gate> gates = nominal_;
+  for (const std::string& name : f.keys()) {
+    const int i = gateIndex(name);
+    if (i < 0) f.fail(name, "gate '" + name + "' is not in " + nominal_file_);
+    gates[i].corners = readCorners(f.child(name), "location");
+  }
+  for (const auto& n : race_names_)
+    if (!f.has(n)) f.fail(n, "race gate '" + n + "' missing");
+  true_ = gates;
+  true_source_ = path;
+}
+
+void Course::setTrueFromPerturbation(const std::string& path) {
+  const YamlFile f = YamlFile::load(path);
+  std::vector<Gate> gates = nominal_;
+  for (const std::string& name : f.keys()) {
+    const int i = gateIndex(name);
+    if (i < 0) f.fail(name, "gate '" + name + "' is not in " + nominal_file_);
+    const GatePerturbation p = parsePerturbation(f, name);
+    gates[i].corners = perturbCorners(nominal_[i].corners, p, nominal_[i].pivot);
+    gates[i].pivot += Eigen::Vector2d(p.dx, p.dy);
+  }
+  for (const auto& n : race_names_)
+    if (!f.has(n)) f.fail(n, "race gate '" + n + "' missing");
+  true_ = gates;
+  true_source_ = path;
+}
+
+void Course::setTrueFromSeed(uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  auto draw = [&rng](double bound) {
+    if (bound <= 0) return 0.0;
+    return std::uniform_real_distribution<double>(-bound, bound)(rng);
+  };
+  true_ = nominal_;
+  for (size_t i = 0; i < nominal_.size(); ++i) {
+    GatePerturbation p;
+    p.dx = draw(nominal_[i].perturbation_bound.x());
+    p.dy = draw(nominal_[i].perturbation_bound.y());
+    p.yaw_deg = draw(nominal_[i].perturbation_bound.z());
+    true_[i].corners = perturbCorners(nominal_[i].corners, p, nominal_[i].pivot);
+    true_[i].pivot += Eigen::Vector2d(p.dx, p.dy);
+  }
+  true_source_ = "seed " + std::to_string(seed);
+}
+
+std::string Course::trueLocationsYaml() const {
+  std::string out;
+  char buf[96];
+  for (const Gate& g : true_) {
+    out += g.name + ":\n  location: [";
+    for (int k = 0; k < 4; ++k) {
+      std::snprintf(buf, sizeof(buf), "%s[%.9g, %.9g, %.9g]", k ? ", " : "", g.corners[k].x(), g.corners[k].y(),
+                    g.corners[k].z());
+      out += buf;
+    }
+    out += "]\n";
+  }
+  return out;
+}
+
+}  // namespace dr

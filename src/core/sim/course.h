@@ -1,0 +1,85 @@
+// The AlphaPilot course as FlightGoggles defines it: challenge file (start pose, race gate order,
+// timeout, gate_width), nominal gates with perturbation bounds, and the true (perturbed) gates,
+// from a gate-locations file, a perturbation file, a seeded draw, or nominal.
+#pragma once
+#include <Eigen/Dense>
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "common/config.h"
+
+namespace dr {
+
+struct Gate {
+  std::string name;
+  std::array<Eigen::Vector3d, 4> corners;  // the IR markers; corner k is marker ID "k+1"
+  Eigen::Vector3d perturbation_bound = Eigen::Vector3d::Zero();  // max |dx| m, |dy| m, |yaw| deg
+  Eigen::Vector2d pivot = Eigen::Vector2d::Zero();  // world x, y of the vertical yaw axis of a perturbation
+
+  Eigen::Vector3d center() const;  // corner mean
+  Eigen::Vector3d normal() const;  // unit normal of the plane through corners 0, 1, 2 (either sign)
+  // The opening as a rectangle: corner indices in cyclic order starting at corner 0 (the corner
+  // lists are not always cyclic), and the two edge directions from the first corner.
+  std::array<int, 4> cyclicOrder() const;
+  Eigen::Vector3d widthAxis() const;   // unit, along the edge closer to horizontal
+  Eigen::Vector3d heightAxis() const;  // unit, the other edge
+  double halfWidth() const;            // half the edge length along widthAxis, m
+  double halfHeight() const;
+};
+
+// A perturbation of one gate: corners' = Rz(-yaw) (corners - pivot) + pivot + (dx, dy, 0).
+struct GatePerturbation {
+  double dx = 0, dy = 0, yaw_deg = 0;
+};
+std::array<Eigen::Vector3d, 4> perturbCorners(const std::array<Eigen::Vector3d, 4>& corners,
+                                              const GatePerturbation& p, const Eigen::Vector2d& pivot);
+// The pivot FlightGoggles used: the corner mean (README of the challenge data), except for the two
+// big diagonal gates 14 and 22, whose Unity origin sits 1.25 m off the mean along the gate; their
+// pivots were fitted to the 50 official draws (both sets agree to 0.1 mm) and are used only if the
+// gate's nominal corner mean matches the official nominal file. pivot_model "corner_mean" skips them.
+Eigen::Vector2d flightGogglesPivot(const std::string& name, const std::array<Eigen::Vector3d, 4>& nominal_corners);
+
+class Course {
+ public:
+  // Nominal course; the true gates start equal to the nominal ones.
+  enum class PivotModel { FlightGoggles, CornerMean };
+  static Course load(const std::string& challenge_yaml, const std::string& nominal_yaml,
+                     PivotModel pivots = PivotModel::FlightGoggles);
+
+  // Replace the true gates. Race gates must appear in the file; other gates missing from it stay nominal.
+  void setTrueFromLocations(const std::string& gate_locations_yaml);      // GateN: location: [[x,y,z] x4]
+  void setTrueFromPerturbation(const std::string& perturbed_gates_yaml);  // GateN: "dx,dy,yaw_deg"
+  void setTrueFromSeed(uint64_t seed);  // uniform within each gate's bound, std::mt19937_64
+  void setTrueNominal();
+
+  const std::vector<Gate>& nominalGates() const { return nominal_; }  // all gates, file order
+  const std::vector<Gate>& trueGates() const { return true_; }        // same order as nominal
+  const Gate& nominalGate(const std::string& name) const;  // throws std::out_of_range
+  const Gate& trueGate(const std::string& name) const;
+  int gateIndex(const std::string& name) const;  // -1 if unknown
+  const std::vector<std::string>& raceGateNames() const { return race_names_; }
+  std::vector<Gate> trueRaceGates() const;     // in race order
+  std::vector<Gate> nominalRaceGates() const;  // in race order
+
+  const Eigen::Vector3d& initPosition() const { return init_p_; }
+  const Eigen::Quaterniond& initOrientation() const { return init_q_; }
+  double timeout() const { return timeout_; }      // s
+  double gateWidth() const { return gate_width_; }  // m, max distance to the gate plane for a pass
+  const std::string& challengeName() const { return challenge_name_; }
+  const std::string& trueSource() const { return true_source_; }  // "nominal", a file, "seed N"
+
+  // The true gates in FlightGoggles' gate-locations format (loadable by setTrueFromLocations).
+  std::string trueLocationsYaml() const;
+
+ private:
+  std::vector<Gate> nominal_, true_;
+  std::vector<std::string> race_names_;
+  Eigen::Vector3d init_p_;
+  Eigen::Quaterniond init_q_;
+  double timeout_ = 0, gate_width_ = 0;
+  std::string challenge_name_, nominal_file_, true_source_ = "nominal";
+};
+
+}  // namespace dr

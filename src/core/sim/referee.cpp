@@ -1,0 +1,152 @@
+#include "sim/referee.h"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <stdexcept>
+
+namespace dr {
+
+Referee::Referee(const Course& course, double inflation)
+    : Referee(course.trueRaceGates(), course.gateWidth(), course.timeout(), inflation) {}
+
+Referee::Referee(const std::vector<Gate>& race_gates, double gate_width, double timeout, double inflation)
+    : gates_(race_gates), gate_width_(gate_width), timeout_(timeout), inflation_(inflation) {
+  for (const Gate& g : gates_) {
+    GateResult r;
+    r.name = g.name;
+    results_.push_back(r);
+  }
+}
+
+bool Referee::isEvent(const Gate& g, const Eigen::Vector3d& p, double inflation, double gate_width) {
+  Eigen::Vector3d lo = g.corners[0], hi = g.corners[0];
+  for (int k = 1; k < 4; ++k) {
+    lo = lo.cwiseMin(g.corners[k]);
+    hi = hi.cwiseMax(g.corners[k]);
+  }
+  lo.array() -= inflation;
+  hi.array() += inflation;
+  for (int i = 0; i < 3; ++i)
+    if (!(p(i) > lo(i) && p(i) < hi(i))) return false;
+  const Eigen::Vector3d n = (g.corners[2] - g.corners[0]).cross(g.corners[1] - g.corners[0]);
+  return std::abs(n.dot(p - g.corners[2])) / n.norm() < gate_width;
+}
+
+void Referee::start(double t_arm) {
+  if (started_) return;
+  started_ = true;
+  t_start_ = t_arm;
+  last_t_ = t_arm;
+}
+
+int Referee::update(double t, const Eigen::Vector3d& p, const Eigen::Vector3d& v) {
+  if (!started_ || finished()) return 0;
+  const double speed = v.norm();
+  speed_integral_ += speed * (t - last_t_);
+  max_speed_ = std::max(max_speed_, speed);
+  last_t_ = t;
+  int fired = 0;
+  for (size_t i = next_; i < gates_.size(); ++i) {
+    if (!isEvent(gates_[i], p, inflation_, gate_width_)) continue;
+    for (size_t j = next_; j < i; ++j) results_[j].failed = true;
+    results_[i].passed = true;
+    results_[i].time = t - t_start_;
+    results_[i].location = p;
+    next_ = static_cast<int>(i) + 1;
+    fired = 1;
+    break;
+  }
+  if (next_ >= static_cast<int>(gates_.size())) {
+    outcome_ = Outcome::Completed;
+    lap_time_ = t - t_start_;
+  } else if (t - t_start_ >= timeout_) {
+    outcome_ = Outcome::Timeout;
+  }
+  return fired;
+}
+
+void Referee::collision(double t, const std::string& what) {
+  if (finished()) return;
+  if (started_) last_t_ = t;
+  outcome_ = Outcome::Collision;
+  collision_with_ = what;
+}
+
+void Referee::interrupt(double t) {
+  if (finished()) return;
+  if (started_) last_t_ = t;
+  outcome_ = Outcome::Interrupted;
+}
+
+std::string Referee::outcomeName(Outcome o) {
+  switch (o) {
+    case Outcome::Completed: return "completed";
+    case Outcome::Timeout: return "timeout";
+    case Outcome::Collision: return "collision";
+    case Outcome::Interrupted: return "interrupted";
+    default: return "running";
+  }
+}
+
+int Referee::gatesPassed() const {
+  int n = 0;
+  for (const auto& r : results_) n += r.passed;
+  return n;
+}
+
+double Referee::lapTime() const {
+  return outcome_ == Outcome::Completed ? lap_time_ : std::numeric_limits<double>::quiet_NaN();
+}
+
+double Referee::score() const { return outcome_ == Outcome::Completed ? 10.0 * gatesPassed() - lap_time_ : 0.0; }
+
+double Referee::meanSpeed() const {
+  const double T = last_t_ - t_start_;
+  return T > 0 ? speed_integral_ / T : 0.0;
+}
+
+std::string Referee::resultsYaml() const {
+  // FlightGoggles' reporter keys: Gate<i> (index in the race list) with Name, Success, Time,
+  // Location; Result: Challenge Completed | Timed out | Collision | Interrupted.
+  std::string out;
+  char buf[256];
+  for (size_t i = 0; i < results_.size(); ++i) {
+    const GateResult& r = results_[i];
+    out += "Gate" + std::to_string(i) + ":\n  Name: " + r.name + "\n  Success: '" + (r.passed ? "True" : "False") + "'\n";
+    if (r.passed) {
+      std::snprintf(buf, sizeof(buf), "  Time: %.6f\n  Location: [%.6f, %.6f, %.6f]\n", r.time, r.location.x(),
+                    r.location.y(), r.location.z());
+      out += buf;
+    }
+  }
+  const char* result = outcome_ == Outcome::Completed   ? "Challenge Completed"
+                       : outcome_ == Outcome::Timeout   ? "Timed out"
+                       : outcome_ == Outcome::Collision ? "Collision"
+                       : outcome_ == Outcome::Interrupted ? "Interrupted"
+                                                          : "Running";
+  out += std::string("Result: ") + result + "\n";
+  out += "outcome: " + outcomeName(outcome_) + "\n";
+  if (outcome_ == Outcome::Collision) out += "collision_with: " + collision_with_ + "\n";
+  const double lap = lapTime();
+  if (std::isfinite(lap)) {
+    std::snprintf(buf, sizeof(buf), "lap_time: %.6f\n", lap);
+    out += buf;
+  } else {
+    out += "lap_time: .nan\n";
+  }
+  std::snprintf(buf, sizeof(buf), "score: %.6f\nmax_speed: %.6f\nmean_speed: %.6f\ngates_passed: %d\n", score(),
+                maxSpeed(), meanSpeed(), gatesPassed());
+  out += buf;
+  return out;
+}
+
+void Referee::writeResultsYaml(const std::string& path) const {
+  std::ofstream f(path);
+  if (!f) throw std::runtime_error(path + ": cannot write results");
+  f << resultsYaml();
+  if (!f) throw std::runtime_error(path + ": write failed");
+}
+
+}  // namespace dr

@@ -1,0 +1,89 @@
+// The ROS-free FlightGoggles stand-in: Quadrotor + Course + gate frames + IR camera + referee +
+// rangefinder + IMU, stepped at the vehicle's fixed 1/960 s. Camera and rangefinder fire every
+// 16th step (60 Hz); the IMU every step once armed.
+#pragma once
+#include <Eigen/Dense>
+#include <cstdint>
+#include <memory>
+#include <random>
+#include <vector>
+
+#include "common/config.h"
+#include "common/types.h"
+#include "dynamics/quadrotor.h"
+#include "sim/course.h"
+#include "sim/gate_frames.h"
+#include "sim/ir_camera.h"
+#include "sim/referee.h"
+
+namespace dr {
+
+struct SimParams {
+  VehicleParams vehicle;
+  CameraParams camera;
+  GateFrameParams frames;
+  double range_variance;   // m^2
+  double range_max;        // m
+  double range_rate;       // Hz
+  double imu_rate;         // Hz (must equal 1 / dt: one sample per step)
+  bool rangefinder_sees_gates = true;  // the ray also stops at gate bars, not only the ground
+  bool camera_enabled = true;
+  bool imu_noise = true;
+  bool rangefinder_noise = true;
+
+  static SimParams fromYaml(const YamlFile& vehicle_yaml);  // config/vehicle/flightgoggles.yaml
+};
+
+struct ImuSample {
+  double t = 0;
+  Eigen::Vector3d accel = Eigen::Vector3d::Zero();  // specific force, body, m/s^2
+  Eigen::Vector3d gyro = Eigen::Vector3d::Zero();   // body rates, rad/s
+};
+
+class Simulator {
+ public:
+  struct StepOutput {
+    bool imu = false;
+    ImuSample imu_sample;
+    bool camera = false;
+    std::vector<IRMarkerObs> markers;
+    bool range = false;
+    double range_value = 0;  // m; +inf when nothing within range_max (REP 117)
+    bool collision = false;  // this step
+    bool finished = false;   // the referee ended the run (this step or before)
+  };
+
+  // The vehicle starts at the course's init pose, disarmed. All randomness derives from seed.
+  Simulator(const SimParams& params, const Course& course, uint64_t seed);
+
+  bool setCommand(const RateThrustCommand& cmd);  // forwards; invalid ones are counted and ignored
+  StepOutput step();  // no-op (finished = true) once the run has ended
+  void interrupt();   // ends the run as FlightGoggles' SIGINT
+
+  double time() const { return quad_.time(); }
+  long steps() const { return steps_; }
+  int invalidCommands() const { return invalid_commands_; }
+  const Quadrotor& quadrotor() const { return quad_; }
+  const Referee& referee() const { return referee_; }
+  const Course& course() const { return course_; }
+  const GateFrames& frames() const { return frames_; }
+  const IRCamera& camera() const { return camera_; }
+  const SimParams& params() const { return params_; }
+  VehicleState truthState() const { return quad_.vehicleState(); }
+  int sensorDecimation() const { return decimation_; }
+
+ private:
+  SimParams params_;
+  Course course_;
+  Quadrotor quad_;
+  GateFrames frames_;
+  IRCamera camera_;
+  Referee referee_;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> normal_{0.0, 1.0};
+  int decimation_;
+  long steps_ = 0;
+  int invalid_commands_ = 0;
+};
+
+}  // namespace dr

@@ -1,0 +1,17 @@
+// Trajectory <-> drone_racing/PolynomialTrajectory (same coefficient layout:
+// piece-major, then x, y, z, yaw, then c_0..c_order; header.stamp = t0).
+#pragma once
+#include <drone_racing/PolynomialTrajectory.h>
+
+#include <string>
+
+#include "planning/trajectory.h"
+
+namespace dr {
+
+drone_racing::PolynomialTrajectory toMsg(const Trajectory& t, uint32_t gate_index, const std::string& frame = "world");
+// False (out untouched) on sizes that do not match, non-positive durations or
+// non-finite values.
+bool fromMsg(const drone_racing::PolynomialTrajectory& m, Trajectory* out);
+
+}  // namespace dr

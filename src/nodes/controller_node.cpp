@@ -1,0 +1,165 @@
+// controller_node: odometry + flat reference in, rate + thrust out (thesis chapter 4).
+// Event-driven: one command per odometry message, stamped with the odometry's stamp
+// (so the simulator's lockstep mode works).
+//
+// Subscribes  /drone_racing/odometry  (nav_msgs/Odometry: pose and linear twist in world,
+//                                      angular twist in body)
+//             /drone_racing/reference (drone_racing/FlatReference)
+// Publishes   /uav/input/rateThrust   (drone_racing/RateThrust)
+// Service     ~reload (std_srvs/Empty): re-reads ~controller and the ~config file (gains at run time);
+//             a bad file is reported and the running controller is kept.
+// Private parameters:
+//   controller    small_angle | geometric
+//   config        path of config/controller.yaml (gains, limits)
+//   vehicle       path of config/vehicle/flightgoggles.yaml (mass, gravity, thrust range, drag)
+//   timeout       s, default 0.05: a state or reference older than this -> fail safe
+//   arm_duration  s, default 0.2: for this long after the first odometry the thrust is raised to the
+//                 vehicle's min_arming_thrust (FlightGoggles arms on the first command >= 9.9 N,
+//                 more than the hover thrust); 0 disables.
+// Fail safe: no reference yet -> hold the position (and yaw) of the first state received;
+// state or reference stale or not finite -> level hover (thrust m g, zero rates) + ROS_ERROR_THROTTLE.
+// Never publishes NaN.
+#include <std_srvs/Empty.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <string>
+
+#include "common/ros_common.h"
+#include "control/controller.h"
+#include "control/limits.h"
+
+namespace dr {
+
+class ControllerNode {
+ public:
+  ControllerNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) : pnh_(pnh) {
+    vehicle_ = std::make_unique<YamlFile>(loadConfigParam(pnh_, "vehicle"));
+    pnh_.param("timeout", timeout_, 0.05);
+    pnh_.param("arm_duration", arm_duration_, 0.2);
+    // One command per `decimation`-th odometry message: the simulator's lockstep waits for a command
+    // at every control period of `decimation` physics steps (stamps on the step grid of integration.dt).
+    pnh_.param("decimation", decimation_, 1);
+    dt_ = vehicle_->child("integration").getDouble("dt", 1e-5, 0.1);
+    if (decimation_ < 1 || decimation_ > 96)
+      throw ConfigError("~decimation: value " + std::to_string(decimation_) + " outside [1, 96]");
+    if (!(timeout_ > 0.0) || !(arm_duration_ >= 0.0))
+      throw ConfigError("~timeout must be > 0 and ~arm_duration >= 0 (got " + std::to_string(timeout_) +
+                        ", " + std::to_string(arm_duration_) + ")");
+    std::string error;
+    if (!load(&error)) throw ConfigError(error);
+    pub_ = nh.advertise<drone_racing::RateThrust>("/uav/input/rateThrust", 10);
+    odom_sub_ = nh.subscribe("/drone_racing/odometry", 10, &ControllerNode::onOdometry, this,
+                             ros::TransportHints().tcpNoDelay());
+    ref_sub_ = nh.subscribe("/drone_racing/reference", 10, &ControllerNode::onReference, this,
+                            ros::TransportHints().tcpNoDelay());
+    reload_srv_ = pnh_.advertiseService("reload", &ControllerNode::onReload, this);
+    ROS_INFO("controller_node: %s controller, thrust [%.2f, %.2f] N, tilt <= %.0f deg, timeout %.3f s",
+             controller_->name().c_str(), limits_.min_thrust, limits_.max_thrust,
+             limits_.max_tilt * 180.0 / M_PI, timeout_);
+  }
+
+ private:
+  // (Re)loads ~controller and ~config; on failure keeps the current controller.
+  bool load(std::string* error) {
+    std::string kind, config;
+    if (!pnh_.getParam("controller", kind) || !pnh_.getParam("config", config)) {
+      *error = "private parameters ~controller and ~config are required";
+      return false;
+    }
+    try {
+      const YamlFile yaml = YamlFile::load(config);
+      ControlLimits limits = ControlLimits::fromYaml(*vehicle_, yaml);
+      auto c = makeController(kind, yaml, limits);
+      limits_ = limits;
+      controller_ = std::move(c);
+      return true;
+    } catch (const std::exception& e) {
+      *error = e.what();
+      return false;
+    }
+  }
+
+  bool onReload(std_srvs::Empty::Request&, std_srvs::Empty::Response&) {
+    std::string error;
+    if (!load(&error)) {
+      ROS_ERROR("controller_node: reload failed, keeping the running controller: %s", error.c_str());
+      return false;
+    }
+    ROS_INFO("controller_node: reloaded, %s controller", controller_->name().c_str());
+    return true;
+  }
+
+  void onReference(const drone_racing::FlatReference& m) {
+    ref_ = fromMsg(m);
+    have_ref_ = true;
+  }
+
+  void onOdometry(const nav_msgs::Odometry& m) {
+    const VehicleState s = fromMsg(m);
+    if (decimation_ > 1 && std::isfinite(s.t) && std::llround(s.t / dt_) % decimation_ != 0) return;
+    RateThrustCommand cmd;
+    bool normal = false;
+    const double now = ros::Time::now().toSec();
+    if (!isValid(s)) {
+      ROS_ERROR_THROTTLE(1.0, "controller_node: state not finite (or bad quaternion): level hover");
+      cmd = hoverCommand(limits_, s.t);
+    } else if (now > 0.0 && now - s.t > timeout_) {
+      ROS_ERROR_THROTTLE(1.0, "controller_node: state %.3f s old (timeout %.3f s): level hover", now - s.t,
+                         timeout_);
+      cmd = hoverCommand(limits_, s.t);
+    } else if (!have_ref_) {
+      if (!have_hold_) {
+        hold_ = holdReference(s);
+        have_hold_ = true;
+        ROS_INFO("controller_node: no reference yet, holding (%.2f, %.2f, %.2f)", hold_.p.x(), hold_.p.y(),
+                 hold_.p.z());
+      }
+      cmd = controller_->compute(s, hold_);
+      normal = true;
+    } else if (!isValid(ref_)) {
+      ROS_ERROR_THROTTLE(1.0, "controller_node: reference not finite: level hover");
+      cmd = hoverCommand(limits_, s.t);
+    } else if (s.t - ref_.t > timeout_) {
+      ROS_ERROR_THROTTLE(1.0, "controller_node: reference %.3f s old (timeout %.3f s): level hover",
+                         s.t - ref_.t, timeout_);
+      cmd = hoverCommand(limits_, s.t);
+    } else {
+      cmd = controller_->compute(s, ref_);
+      normal = true;
+    }
+    if (std::isnan(first_t_) && isValid(s)) first_t_ = s.t;
+    if (normal) cmd.thrust = armingThrust(cmd.thrust, s.t - first_t_, arm_duration_, limits_);
+    cmd.t = s.t;
+    if (!isValid(cmd) || !std::isfinite(cmd.t)) cmd = hoverCommand(limits_, std::isfinite(s.t) ? s.t : now);
+    drone_racing::RateThrust out = toMsg(cmd);
+    out.header.stamp = m.header.stamp;  // exactly the odometry's stamp
+    pub_.publish(out);
+  }
+
+  ros::NodeHandle pnh_;
+  std::unique_ptr<YamlFile> vehicle_;
+  ControlLimits limits_;
+  std::unique_ptr<Controller> controller_;
+  double timeout_ = 0.05, arm_duration_ = 0.2, dt_ = 1.0 / 960.0;
+  int decimation_ = 1;
+  double first_t_ = std::numeric_limits<double>::quiet_NaN();
+  FlatReference ref_, hold_;
+  bool have_ref_ = false, have_hold_ = false;
+  ros::Publisher pub_;
+  ros::Subscriber odom_sub_, ref_sub_;
+  ros::ServiceServer reload_srv_;
+};
+
+}  // namespace dr
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "controller");
+  ros::NodeHandle nh, pnh("~");
+  std::unique_ptr<dr::ControllerNode> node;
+  dr::runOrDie("controller_node", [&] { node = std::make_unique<dr::ControllerNode>(nh, pnh); });
+  ros::spin();
+  return 0;
+}

@@ -1,0 +1,225 @@
+// gate_perception_node: IR beacons + estimated pose in, gate estimates out (thesis sec. 6.2).
+// A thin shell around dr::GatePerception (src/core/perception/gate_perception.h).
+//
+// Subscribes  /uav/camera/left/ir_beacons   (drone_racing/IRMarkerArray)
+//             /uav/camera/left/camera_info  (sensor_msgs/CameraInfo; until one arrives the
+//                                            ~vehicle file's camera section is used)
+//             /drone_racing/odometry        (nav_msgs/Odometry, the estimator's; the one nearest
+//                                            to the beacon stamp is used)
+// Publishes   /drone_racing/gate_estimates          (drone_racing/GateEstimateArray, race order,
+//                                                    one per beacon message)
+//             /drone_racing/gate_estimates/markers  (visualization_msgs/MarkerArray)
+// Parameters  /uav/gate_names, /uav/GateN/nominal_location (set by the simulator bridge; waited for)
+//             ~config   path of config/perception.yaml
+//             ~vehicle  path of config/vehicle/flightgoggles.yaml (camera fallback)
+// tf          uav/imu -> uav/camera/left (tf2); until it is found the FlightGoggles value is used.
+#include <drone_racing/GateEstimateArray.h>
+#include <drone_racing/IRMarkerArray.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <tf2_eigen/tf2_eigen.h>
+#include <tf2_ros/transform_listener.h>
+#include <visualization_msgs/MarkerArray.h>
+
+#include <deque>
+#include <memory>
+
+#include "common/ros_common.h"
+#include "perception/gate_perception.h"
+
+namespace dr {
+
+class GatePerceptionNode {
+ public:
+  GatePerceptionNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) : tf_listener_(tf_buffer_) {
+    const YamlFile config = loadConfigParam(pnh, "config");
+    const YamlFile vehicle = loadConfigParam(pnh, "vehicle");
+    const auto params = GatePerceptionParams::fromYaml(config);
+    const CameraIntrinsics camera = CameraIntrinsics::fromYaml(vehicle.child("camera"));
+
+    std::vector<std::string> race;
+    const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(30.0);
+    while (!nh.getParam("/uav/gate_names", race)) {
+      if (!ros::ok() || ros::WallTime::now() > give_up)
+        throw ConfigError("rosparam /uav/gate_names not set (is the simulator bridge running?)");
+      ROS_INFO_THROTTLE(5.0, "gate_perception_node: waiting for /uav/gate_names");
+      ros::WallDuration(0.1).sleep();
+    }
+    std::map<std::string, GateCorners> nominal;
+    for (const std::string& name : race) {
+      XmlRpc::XmlRpcValue v;
+      const std::string key = "/uav/" + name + "/nominal_location";
+      if (!nh.getParam(key, v) || v.getType() != XmlRpc::XmlRpcValue::TypeArray || v.size() != 4)
+        throw ConfigError("rosparam " + key + ": expected [[x,y,z] x4]");
+      GateCorners c;
+      for (int k = 0; k < 4; ++k) {
+        if (v[k].getType() != XmlRpc::XmlRpcValue::TypeArray || v[k].size() != 3)
+          throw ConfigError("rosparam " + key + ": corner " + std::to_string(k) + " is not [x, y, z]");
+        for (int i = 0; i < 3; ++i) {
+          XmlRpc::XmlRpcValue& e = v[k][i];
+          if (e.getType() == XmlRpc::XmlRpcValue::TypeDouble)
+            c[k][i] = static_cast<double>(e);
+          else if (e.getType() == XmlRpc::XmlRpcValue::TypeInt)
+            c[k][i] = static_cast<int>(e);
+          else
+            throw ConfigError("rosparam " + key + ": corner " + std::to_string(k) + " has a non-number");
+        }
+      }
+      nominal[name] = c;
+    }
+    perception_ = std::make_unique<GatePerception>(params, camera, defaultBodyToCamera(), nominal, race);
+
+    est_pub_ = nh.advertise<drone_racing::GateEstimateArray>("/drone_racing/gate_estimates", 10);
+    marker_pub_ = nh.advertise<visualization_msgs::MarkerArray>("/drone_racing/gate_estimates/markers", 1);
+    beacon_sub_ = nh.subscribe("/uav/camera/left/ir_beacons", 10, &GatePerceptionNode::onBeacons, this,
+                               ros::TransportHints().tcpNoDelay());
+    info_sub_ = nh.subscribe("/uav/camera/left/camera_info", 1, &GatePerceptionNode::onCameraInfo, this);
+    odom_sub_ = nh.subscribe("/drone_racing/odometry", 200, &GatePerceptionNode::onOdometry, this,
+                             ros::TransportHints().tcpNoDelay());
+    ROS_INFO("gate_perception_node: %zu race gates, trust ball %.1f m, alpha %.2f", race.size(),
+             params.trust_ball_radius, params.moving_average_alpha);
+  }
+
+ private:
+  void onCameraInfo(const sensor_msgs::CameraInfo& m) {
+    if (have_info_) return;
+    CameraIntrinsics c;
+    c.width = static_cast<int>(m.width);
+    c.height = static_cast<int>(m.height);
+    c.fx = m.K[0];
+    c.fy = m.K[4];
+    c.cx = m.K[2];
+    c.cy = m.K[5];
+    if (!(c.fx > 0 && c.fy > 0 && c.width > 0 && c.height > 0)) {
+      ROS_WARN_THROTTLE(5.0, "gate_perception_node: camera_info with bad intrinsics ignored");
+      return;
+    }
+    perception_->setCamera(c);
+    have_info_ = true;
+    ROS_INFO("gate_perception_node: camera from camera_info: %dx%d fx %.2f fy %.2f cx %.1f cy %.1f", c.width,
+             c.height, c.fx, c.fy, c.cx, c.cy);
+  }
+
+  void onOdometry(const nav_msgs::Odometry& m) {
+    const VehicleState s = fromMsg(m);
+    if (!isValid(s)) return;
+    odom_.push_back(s);
+    while (odom_.size() > 2 && odom_.back().t - odom_.front().t > 0.5) odom_.pop_front();
+  }
+
+  void lookupBodyToCamera() {
+    if (have_tf_) return;
+    try {
+      const auto tf = tf_buffer_.lookupTransform("uav/imu", "uav/camera/left", ros::Time(0));
+      perception_->setBodyToCamera(tf2::transformToEigen(tf));
+      have_tf_ = true;
+      ROS_INFO("gate_perception_node: body -> camera from tf");
+    } catch (const tf2::TransformException&) {
+      // fixed FlightGoggles value in use until tf has it
+    }
+  }
+
+  void onBeacons(const drone_racing::IRMarkerArray& m) {
+    lookupBodyToCamera();
+    const double t = m.header.stamp.toSec();
+    if (odom_.empty()) {
+      ROS_WARN_THROTTLE(2.0, "gate_perception_node: no odometry yet, beacons ignored");
+      return;
+    }
+    const VehicleState* best = &odom_.back();  // the pose nearest to the beacon stamp
+    for (const auto& s : odom_)
+      if (std::abs(s.t - t) < std::abs(best->t - t)) best = &s;
+    if (std::abs(best->t - t) > 0.1) {
+      ROS_WARN_THROTTLE(2.0, "gate_perception_node: odometry %.3f s from the beacon stamp, beacons ignored",
+                        best->t - t);
+      return;
+    }
+    std::vector<MarkerPixel> markers;
+    markers.reserve(m.markers.size());
+    for (const auto& k : m.markers) {
+      MarkerPixel p;
+      p.gate = k.landmarkID.data;
+      try {
+        p.id = std::stoi(k.markerID.data);
+      } catch (const std::exception&) {
+        p.id = 0;  // counted as malformed by the core
+      }
+      p.px = Eigen::Vector2d(k.x, k.y);
+      markers.push_back(p);
+    }
+    perception_->update(t, markers, best->p, best->q);
+    publish(m.header.stamp);
+  }
+
+  static geometry_msgs::Point point(const Eigen::Vector3d& v) {
+    geometry_msgs::Point p;
+    p.x = v.x();
+    p.y = v.y();
+    p.z = v.z();
+    return p;
+  }
+
+  void publish(const ros::Time& stamp) {
+    drone_racing::GateEstimateArray arr;
+    arr.header.stamp = stamp;
+    arr.header.frame_id = "world";
+    visualization_msgs::MarkerArray viz;
+    int id = 0;
+    for (const auto& e : perception_->estimates()) {
+      drone_racing::GateEstimate g;
+      g.name = e.name;
+      g.center = point(e.center);
+      for (const auto& c : e.corners) g.corners.push_back(point(c));
+      g.accepted = e.accepted;
+      g.rejected = e.rejected;
+      g.last_update = e.last_update > 0 ? ros::Time(e.last_update) : ros::Time(0);
+      arr.gates.push_back(g);
+
+      visualization_msgs::Marker mk;
+      mk.header = arr.header;
+      mk.ns = "gate_estimates";
+      mk.id = id++;
+      mk.type = visualization_msgs::Marker::LINE_STRIP;
+      mk.action = visualization_msgs::Marker::ADD;
+      mk.pose.orientation.w = 1.0;
+      mk.scale.x = 0.05;
+      mk.color.a = 1.0;
+      mk.color.g = e.accepted > 0 ? 1.0f : 0.5f;  // green once measured, grey-green at nominal
+      mk.color.r = e.accepted > 0 ? 0.0f : 0.5f;
+      mk.color.b = e.accepted > 0 ? 0.0f : 0.5f;
+      // Corners in outline order: some gates list them non-cyclically (UL, UR, LL, LR), so sort
+      // the 4 corners by angle around the centre in the gate plane.
+      std::vector<Eigen::Vector3d> c(e.corners.begin(), e.corners.end());
+      const Eigen::Vector3d u = (c[1] - c[0]).normalized();
+      const Eigen::Vector3d n = u.cross(c[2] - c[0]).normalized();
+      const Eigen::Vector3d w = n.cross(u);
+      std::sort(c.begin(), c.end(), [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+        const Eigen::Vector3d da = a - e.center, db = b - e.center;
+        return std::atan2(da.dot(w), da.dot(u)) < std::atan2(db.dot(w), db.dot(u));
+      });
+      for (const auto& p : c) mk.points.push_back(point(p));
+      mk.points.push_back(point(c[0]));
+      viz.markers.push_back(mk);
+    }
+    est_pub_.publish(arr);
+    marker_pub_.publish(viz);
+  }
+
+  tf2_ros::Buffer tf_buffer_;
+  tf2_ros::TransformListener tf_listener_;
+  std::unique_ptr<GatePerception> perception_;
+  std::deque<VehicleState> odom_;
+  bool have_info_ = false, have_tf_ = false;
+  ros::Publisher est_pub_, marker_pub_;
+  ros::Subscriber beacon_sub_, info_sub_, odom_sub_;
+};
+
+}  // namespace dr
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "gate_perception");
+  ros::NodeHandle nh, pnh("~");
+  std::unique_ptr<dr::GatePerceptionNode> node;
+  dr::runOrDie("gate_perception_node", [&] { node = std::make_unique<dr::GatePerceptionNode>(nh, pnh); });
+  ros::spin();
+  return 0;
+}

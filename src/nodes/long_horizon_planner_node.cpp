@@ -1,0 +1,199 @@
+// Long-horizon planner node (thesis ch. 5 / 7): minimum-acceleration spline from the
+// estimated state through every remaining race gate, re-solved on each gate update
+// and on a timer (>= 60 Hz).
+//   params: ~config (config/planner.yaml); /uav/gate_names, /uav/GateN/nominal_location
+//   in:  /drone_racing/odometry (nav_msgs/Odometry), /drone_racing/gate_estimates
+//   out: /drone_racing/long_horizon/trajectory, /drone_racing/long_horizon/path,
+//        /drone_racing/long_horizon/waypoints (MarkerArray)
+#include <drone_racing/GateEstimateArray.h>
+#include <drone_racing/PolynomialTrajectory.h>
+#include <nav_msgs/Odometry.h>
+#include <nav_msgs/Path.h>
+#include <ros/ros.h>
+#include <visualization_msgs/MarkerArray.h>
+
+#include <map>
+#include <memory>
+
+#include "common/ros_common.h"
+#include "common/trajectory_msg.h"
+#include "planning/gate_sequencer.h"
+#include "planning/long_horizon.h"
+
+namespace dr {
+
+class LongHorizonNode {
+ public:
+  LongHorizonNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) {
+    params_ = PlannerParams::fromYaml(loadConfigParam(pnh, "config"));
+    planner_ = std::make_unique<LongHorizonPlanner>(params_);
+    sequencer_ = std::make_unique<GateSequencer>(params_.gates.sequencer_margin);
+    loadNominalGates(nh);
+    traj_pub_ = nh.advertise<drone_racing::PolynomialTrajectory>("/drone_racing/long_horizon/trajectory", 1);
+    path_pub_ = nh.advertise<nav_msgs::Path>("/drone_racing/long_horizon/path", 1);
+    marker_pub_ = nh.advertise<visualization_msgs::MarkerArray>("/drone_racing/long_horizon/waypoints", 1);
+    odom_sub_ = nh.subscribe("/drone_racing/odometry", 10, &LongHorizonNode::onOdometry, this,
+                             ros::TransportHints().tcpNoDelay());
+    gates_sub_ = nh.subscribe("/drone_racing/gate_estimates", 10, &LongHorizonNode::onGates, this);
+    timer_ = nh.createTimer(ros::Duration(1.0 / params_.long_horizon.rate), [this](const ros::TimerEvent&) { plan(); });
+  }
+
+ private:
+  // Nominal gates, in race order, as the simulator's rosparams give them.
+  void loadNominalGates(ros::NodeHandle& nh) {
+    std::vector<std::string> names;
+    if (!nh.getParam("/uav/gate_names", names) || names.empty())
+      throw std::runtime_error("rosparam /uav/gate_names (race order) is not set or empty");
+    for (const auto& name : names) {
+      const std::string key = "/uav/" + name + "/nominal_location";
+      XmlRpc::XmlRpcValue v;
+      if (!nh.getParam(key, v) || v.getType() != XmlRpc::XmlRpcValue::TypeArray || v.size() != 4)
+        throw std::runtime_error("rosparam " + key + " must be [[x,y,z] x4]");
+      std::array<Eigen::Vector3d, 4> c;
+      for (int i = 0; i < 4; ++i) {
+        if (v[i].getType() != XmlRpc::XmlRpcValue::TypeArray || v[i].size() != 3)
+          throw std::runtime_error("rosparam " + key + "[" + std::to_string(i) + "] must be [x,y,z]");
+        for (int k = 0; k < 3; ++k) {
+          XmlRpc::XmlRpcValue& e = v[i][k];
+          c[i][k] = e.getType() == XmlRpc::XmlRpcValue::TypeInt ? static_cast<double>(static_cast<int>(e))
+                                                                 : static_cast<double>(e);
+        }
+      }
+      if (!c[0].allFinite() || !c[1].allFinite() || !c[2].allFinite() || !c[3].allFinite())
+        throw std::runtime_error("rosparam " + key + " has a non-finite value");
+      gates_.push_back(gateFromCorners(name, c, Eigen::Vector3d::UnitX()));
+      index_[name] = static_cast<int>(gates_.size()) - 1;
+    }
+    ROS_INFO("long_horizon_planner: %zu race gates", gates_.size());
+  }
+
+  void onOdometry(const nav_msgs::Odometry& m) {
+    VehicleState s = fromMsg(m);
+    if (!isValid(s)) {
+      odom_drops_.drop("non-finite odometry");
+      return;
+    }
+    if (!oriented_) {  // gate normals point along the race, from the first known position
+      orientGates(&gates_, s.p);
+      sequencer_->setGates(gates_);
+      oriented_ = true;
+    }
+    sequencer_->update(s.p);
+    state_ = s;
+    have_state_ = true;
+  }
+
+  void onGates(const drone_racing::GateEstimateArray& m) {
+    bool changed = false;
+    for (const auto& e : m.gates) {
+      auto it = index_.find(e.name);
+      if (it == index_.end()) continue;
+      if (e.corners.size() != 4) {
+        gate_drops_.drop("gate " + e.name + " estimate without 4 corners");
+        continue;
+      }
+      std::array<Eigen::Vector3d, 4> c;
+      for (int i = 0; i < 4; ++i) c[i] = {e.corners[i].x, e.corners[i].y, e.corners[i].z};
+      GateWaypoint& g = gates_[it->second];
+      const GateWaypoint ng = gateFromCorners(e.name, c, g.normal);  // keep the flight direction
+      if (!isValid(ng)) {
+        gate_drops_.drop("gate " + e.name + " estimate not finite or degenerate");
+        continue;
+      }
+      g = ng;
+      changed = true;
+    }
+    if (changed) {
+      sequencer_->setGates(gates_);
+      plan();
+    }
+  }
+
+  void plan() {
+    if (!have_state_) {
+      ROS_WARN_THROTTLE(2.0, "long_horizon_planner: no odometry yet on /drone_racing/odometry, not planning");
+      return;
+    }
+    if (sequencer_->finished()) {
+      ROS_WARN_THROTTLE(5.0, "long_horizon_planner: all gates passed, nothing left to plan");
+      return;
+    }
+    Trajectory tr;
+    const VehicleState start = replanStart(last_, state_, params_.long_horizon.max_deviation);
+    if (!planner_->plan(start, sequencer_->remaining(), &tr)) {
+      ROS_WARN_THROTTLE(1.0, "long_horizon_planner: solve failed, keeping the last trajectory");
+      return;
+    }
+    if (!planner_->lastAllocation().within_limits)
+      ROS_WARN_THROTTLE(2.0, "long_horizon_planner: time allocation did not reach the limits (boundary state)");
+    last_ = tr;
+    traj_pub_.publish(toMsg(tr, static_cast<uint32_t>(sequencer_->nextIndex())));
+    const ros::Time now = ros::Time::now();
+    if (path_pub_.getNumSubscribers() > 0 && (now - last_path_).toSec() > 0.1) {
+      last_path_ = now;
+      nav_msgs::Path path;
+      path.header.stamp = ros::Time(tr.t0());
+      path.header.frame_id = "world";
+      for (const FlatReference& r : tr.sample(0.05)) {
+        geometry_msgs::PoseStamped ps;
+        ps.header = path.header;
+        ps.pose.position.x = r.p.x();
+        ps.pose.position.y = r.p.y();
+        ps.pose.position.z = r.p.z();
+        ps.pose.orientation.z = std::sin(0.5 * r.yaw);
+        ps.pose.orientation.w = std::cos(0.5 * r.yaw);
+        path.poses.push_back(ps);
+      }
+      path_pub_.publish(path);
+    }
+    if (marker_pub_.getNumSubscribers() > 0) {
+      visualization_msgs::MarkerArray ma;
+      visualization_msgs::Marker mk;
+      mk.header.frame_id = "world";
+      mk.header.stamp = now;
+      mk.ns = "long_horizon_waypoints";
+      mk.id = 0;
+      mk.type = visualization_msgs::Marker::SPHERE_LIST;
+      mk.action = visualization_msgs::Marker::ADD;
+      mk.pose.orientation.w = 1.0;
+      mk.scale.x = mk.scale.y = mk.scale.z = 0.2;
+      mk.color.r = 1.0;
+      mk.color.g = 0.5;
+      mk.color.a = 1.0;
+      for (const PathWaypoint& w : planner_->waypoints()) {
+        geometry_msgs::Point p;
+        p.x = w.p.x();
+        p.y = w.p.y();
+        p.z = w.p.z();
+        mk.points.push_back(p);
+      }
+      ma.markers.push_back(mk);
+      marker_pub_.publish(ma);
+    }
+  }
+
+  PlannerParams params_;
+  std::unique_ptr<LongHorizonPlanner> planner_;
+  std::unique_ptr<GateSequencer> sequencer_;
+  std::vector<GateWaypoint> gates_;
+  std::map<std::string, int> index_;
+  bool oriented_ = false, have_state_ = false;
+  VehicleState state_;
+  DropCounter odom_drops_{"odometry"}, gate_drops_{"gate estimate"};
+  ros::Publisher traj_pub_, path_pub_, marker_pub_;
+  ros::Subscriber odom_sub_, gates_sub_;
+  ros::Timer timer_;
+  ros::Time last_path_;
+  Trajectory last_;  // the last published plan: re-solves start from it (replanStart)
+};
+
+}  // namespace dr
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "long_horizon_planner");
+  ros::NodeHandle nh, pnh("~");
+  std::unique_ptr<dr::LongHorizonNode> node;
+  dr::runOrDie("long_horizon_planner", [&] { node = std::make_unique<dr::LongHorizonNode>(nh, pnh); });
+  ros::spin();
+  return 0;
+}

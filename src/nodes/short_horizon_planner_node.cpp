@@ -1,0 +1,118 @@
+// Short-horizon planner node (thesis 6.3 / 7): on each odometry message, a
+// minimum-snap spline over the next t_h of the long-horizon trajectory from the
+// drone's state; publishes the flat reference at the odometry's stamp.
+//   params: ~config (config/planner.yaml)
+//   in:  /drone_racing/odometry, /drone_racing/long_horizon/trajectory
+//   out: /drone_racing/reference (drone_racing/FlatReference), /drone_racing/short_horizon/path
+#include <drone_racing/FlatReference.h>
+#include <drone_racing/PolynomialTrajectory.h>
+#include <nav_msgs/Odometry.h>
+#include <nav_msgs/Path.h>
+#include <ros/ros.h>
+
+#include <memory>
+
+#include "common/ros_common.h"
+#include "common/trajectory_msg.h"
+#include "planning/short_horizon.h"
+
+namespace dr {
+
+class ShortHorizonNode {
+ public:
+  ShortHorizonNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) {
+    params_ = PlannerParams::fromYaml(loadConfigParam(pnh, "config"));
+    planner_ = std::make_unique<ShortHorizonPlanner>(params_);
+    ref_pub_ = nh.advertise<drone_racing::FlatReference>("/drone_racing/reference", 10);
+    path_pub_ = nh.advertise<nav_msgs::Path>("/drone_racing/short_horizon/path", 1);
+    long_sub_ = nh.subscribe("/drone_racing/long_horizon/trajectory", 2, &ShortHorizonNode::onLong, this,
+                             ros::TransportHints().tcpNoDelay());
+    odom_sub_ = nh.subscribe("/drone_racing/odometry", 10, &ShortHorizonNode::onOdometry, this,
+                             ros::TransportHints().tcpNoDelay());
+  }
+
+ private:
+  void onLong(const drone_racing::PolynomialTrajectory& m) {
+    Trajectory t;
+    if (!fromMsg(m, &t)) {
+      long_drops_.drop("malformed long-horizon trajectory (sizes, durations or non-finite values)");
+      return;
+    }
+    long_ = std::move(t);
+  }
+
+  void onOdometry(const nav_msgs::Odometry& m) {
+    if (++count_ % params_.short_horizon.decimation != 0) return;
+    VehicleState s = fromMsg(m);
+    if (!isValid(s)) {
+      odom_drops_.drop("non-finite odometry");
+      return;
+    }
+    if (long_.empty()) {
+      ROS_WARN_THROTTLE(2.0, "short_horizon_planner: no long-horizon trajectory yet, no reference");
+      return;
+    }
+    // Odometry carries no acceleration: start from the reference's (continuity).
+    const bool have_short = !short_.empty() && s.t >= short_.t0() && s.t <= short_.endTime();
+    s.a = have_short ? short_.derivative(s.t, 2) : long_.derivative(s.t, 2);
+    Trajectory out;
+    if (planner_->update(long_, s, &out)) {
+      short_ = std::move(out);
+    } else {
+      ROS_WARN_THROTTLE(1.0, "short_horizon_planner: update failed, keeping the last short-horizon trajectory");
+      if (short_.empty()) return;
+    }
+    FlatReference ref = short_.reference(s.t);
+    ref.t = s.t;
+    if (!isValid(ref)) {
+      ROS_WARN_THROTTLE(1.0, "short_horizon_planner: non-finite reference not published");
+      return;
+    }
+    drone_racing::FlatReference msg = toMsg(ref);
+    msg.header.stamp = m.header.stamp;
+    ref_pub_.publish(msg);
+    publishPath(m.header.stamp);
+  }
+
+  void publishPath(const ros::Time& stamp) {
+    if (path_pub_.getNumSubscribers() == 0) return;
+    if (!last_path_.isZero() && (stamp - last_path_).toSec() < 1.0 / params_.short_horizon.path_rate &&
+        stamp >= last_path_)
+      return;
+    last_path_ = stamp;
+    nav_msgs::Path path;
+    path.header.stamp = stamp;
+    path.header.frame_id = "world";
+    for (const FlatReference& r : short_.sample(0.02)) {
+      geometry_msgs::PoseStamped ps;
+      ps.header = path.header;
+      ps.pose.position.x = r.p.x();
+      ps.pose.position.y = r.p.y();
+      ps.pose.position.z = r.p.z();
+      ps.pose.orientation.z = std::sin(0.5 * r.yaw);
+      ps.pose.orientation.w = std::cos(0.5 * r.yaw);
+      path.poses.push_back(ps);
+    }
+    path_pub_.publish(path);
+  }
+
+  PlannerParams params_;
+  std::unique_ptr<ShortHorizonPlanner> planner_;
+  Trajectory long_, short_;
+  uint64_t count_ = 0;
+  DropCounter odom_drops_{"odometry"}, long_drops_{"long-horizon trajectory"};
+  ros::Publisher ref_pub_, path_pub_;
+  ros::Subscriber long_sub_, odom_sub_;
+  ros::Time last_path_;
+};
+
+}  // namespace dr
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "short_horizon_planner");
+  ros::NodeHandle nh, pnh("~");
+  std::unique_ptr<dr::ShortHorizonNode> node;
+  dr::runOrDie("short_horizon_planner", [&] { node = std::make_unique<dr::ShortHorizonNode>(nh, pnh); });
+  ros::spin();
+  return 0;
+}

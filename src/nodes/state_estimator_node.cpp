@@ -1,0 +1,162 @@
+// state_estimator_node: IMU + pose in, odometry out. A thin shell around dr::StateEstimator
+// (src/core/estimation/state_estimator.h).
+//
+// Subscribes  /uav/sensors/imu              (sensor_msgs/Imu, 960 Hz once armed)
+//             mode pose_differencing: /uav/ground_truth/odometry (nav_msgs/Odometry, only its pose),
+//                                     or tf world -> uav/imu with ~pose_source tf
+//             mode ekf:               /uav/sensors/pose (geometry_msgs/PoseWithCovarianceStamped,
+//                                     the simulator's noisy delayed pose sensor)
+// Publishes   /drone_racing/odometry (nav_msgs/Odometry): one per IMU message, stamped with it,
+//             pose and linear twist in world, angular twist in body, with covariances. Before the
+//             first IMU message (FlightGoggles sends IMU only once armed) one per pose message.
+//             When inputs stop (stale_timeout) nothing is published and ROS_ERROR_THROTTLE says why.
+// Private parameters:
+//   mode         pose_differencing | ekf (overrides the config file's)
+//   config       path of config/estimator.yaml
+//   vehicle      path of config/vehicle/flightgoggles.yaml (IMU noise, process noise, gravity)
+//   pose_source  odometry (default) | tf   (mode pose_differencing)
+#include <geometry_msgs/PoseWithCovarianceStamped.h>
+#include <sensor_msgs/Imu.h>
+#include <tf2_ros/transform_listener.h>
+
+#include <memory>
+
+#include "common/ros_common.h"
+#include "estimation/state_estimator.h"
+
+namespace dr {
+
+class StateEstimatorNode {
+ public:
+  StateEstimatorNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) {
+    const YamlFile config = loadConfigParam(pnh, "config");
+    const YamlFile vehicle = loadConfigParam(pnh, "vehicle");
+    const std::string mode = pnh.param<std::string>("mode", "");
+    const auto params = StateEstimatorParams::fromYaml(config, vehicle, mode);
+    estimator_ = std::make_unique<StateEstimator>(params);
+    pose_source_ = pnh.param<std::string>("pose_source", "odometry");
+    if (pose_source_ != "odometry" && pose_source_ != "tf")
+      throw ConfigError("~pose_source: value '" + pose_source_ + "' is not one of odometry | tf");
+
+    odom_pub_ = nh.advertise<nav_msgs::Odometry>("/drone_racing/odometry", 100);
+    imu_sub_ = nh.subscribe("/uav/sensors/imu", 200, &StateEstimatorNode::onImu, this,
+                            ros::TransportHints().tcpNoDelay());
+    const bool ekf = params.mode == StateEstimatorParams::Mode::Ekf;
+    if (ekf) {
+      pose_sub_ = nh.subscribe("/uav/sensors/pose", 100, &StateEstimatorNode::onPoseSensor, this,
+                               ros::TransportHints().tcpNoDelay());
+    } else if (pose_source_ == "odometry") {
+      pose_sub_ = nh.subscribe("/uav/ground_truth/odometry", 200, &StateEstimatorNode::onTruth, this,
+                               ros::TransportHints().tcpNoDelay());
+    } else {
+      tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
+      tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_);
+    }
+    watchdog_ = nh.createTimer(ros::Duration(0.05), &StateEstimatorNode::onWatchdog, this);
+    ROS_INFO("state_estimator_node: mode %s, pose from %s, stale_timeout %.3f s", ekf ? "ekf" : "pose_differencing",
+             ekf ? "/uav/sensors/pose" : (pose_source_ == "tf" ? "tf world -> uav/imu" : "/uav/ground_truth/odometry"),
+             params.stale_timeout);
+  }
+
+ private:
+  void onImu(const sensor_msgs::Imu& m) {
+    if (tf_buffer_) pollTf();
+    const double t = m.header.stamp.toSec();
+    const Eigen::Vector3d f(m.linear_acceleration.x, m.linear_acceleration.y, m.linear_acceleration.z);
+    const Eigen::Vector3d w(m.angular_velocity.x, m.angular_velocity.y, m.angular_velocity.z);
+    if (!estimator_->onImu(t, f, w)) {
+      drops_.drop("IMU message (not finite or not newer)");
+      return;
+    }
+    imu_seen_ = true;
+    publish(m.header.stamp);
+  }
+
+  void onTruth(const nav_msgs::Odometry& m) {
+    const auto& p = m.pose.pose.position;
+    const auto& q = m.pose.pose.orientation;
+    pose(m.header.stamp, Eigen::Vector3d(p.x, p.y, p.z), Eigen::Quaterniond(q.w, q.x, q.y, q.z),
+         StateEstimator::Mat6::Zero());
+  }
+
+  void onPoseSensor(const geometry_msgs::PoseWithCovarianceStamped& m) {
+    const auto& p = m.pose.pose.position;
+    const auto& q = m.pose.pose.orientation;
+    StateEstimator::Mat6 cov;
+    for (int i = 0; i < 6; ++i)
+      for (int j = 0; j < 6; ++j) cov(i, j) = m.pose.covariance[6 * i + j];
+    pose(m.header.stamp, Eigen::Vector3d(p.x, p.y, p.z), Eigen::Quaterniond(q.w, q.x, q.y, q.z), cov);
+  }
+
+  void pollTf() {
+    try {
+      const auto tf = tf_buffer_->lookupTransform("world", "uav/imu", ros::Time(0));
+      if (tf.header.stamp <= last_tf_) return;
+      last_tf_ = tf.header.stamp;
+      const auto& p = tf.transform.translation;
+      const auto& q = tf.transform.rotation;
+      pose(tf.header.stamp, Eigen::Vector3d(p.x, p.y, p.z), Eigen::Quaterniond(q.w, q.x, q.y, q.z),
+           StateEstimator::Mat6::Zero());
+    } catch (const tf2::TransformException&) {
+    }
+  }
+
+  void pose(const ros::Time& stamp, const Eigen::Vector3d& p, const Eigen::Quaterniond& q,
+            const StateEstimator::Mat6& cov) {
+    if (!estimator_->onPose(stamp.toSec(), p, q, cov)) {
+      drops_.drop("pose message (not finite, not newer, or older than the IMU buffer)");
+      return;
+    }
+    if (!imu_seen_) publish(stamp);  // before arming: no IMU yet, publish at the pose rate
+  }
+
+  void publish(const ros::Time& stamp) {
+    VehicleState s;
+    std::string why;
+    if (!estimator_->state(stamp.toSec(), &s, &why)) {
+      ROS_ERROR_THROTTLE(1.0, "state_estimator_node: not publishing odometry: %s", why.c_str());
+      return;
+    }
+    nav_msgs::Odometry o = toMsg(s);
+    o.header.stamp = stamp;
+    const auto P = estimator_->poseCovariance();
+    const auto T = estimator_->twistCovariance();
+    for (int i = 0; i < 6; ++i)
+      for (int j = 0; j < 6; ++j) {
+        o.pose.covariance[6 * i + j] = P(i, j);
+        o.twist.covariance[6 * i + j] = T(i, j);
+      }
+    odom_pub_.publish(o);
+  }
+
+  // Inputs may stop altogether: judge staleness on the node's clock and say why.
+  void onWatchdog(const ros::TimerEvent&) {
+    const double now = ros::Time::now().toSec();
+    VehicleState s;
+    std::string why;
+    if (estimator_->latestInput() > -1e299 && !estimator_->state(now, &s, &why))
+      ROS_ERROR_THROTTLE(1.0, "state_estimator_node: no odometry: %s", why.c_str());
+  }
+
+  std::unique_ptr<StateEstimator> estimator_;
+  std::string pose_source_;
+  std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
+  std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
+  ros::Time last_tf_;
+  bool imu_seen_ = false;
+  DropCounter drops_{"state_estimator_node inputs"};
+  ros::Publisher odom_pub_;
+  ros::Subscriber imu_sub_, pose_sub_;
+  ros::Timer watchdog_;
+};
+
+}  // namespace dr
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "state_estimator");
+  ros::NodeHandle nh, pnh("~");
+  std::unique_ptr<dr::StateEstimatorNode> node;
+  dr::runOrDie("state_estimator_node", [&] { node = std::make_unique<dr::StateEstimatorNode>(nh, pnh); });
+  ros::spin();
+  return 0;
+}

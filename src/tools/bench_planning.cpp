@@ -1,0 +1,112 @@
+// Speed of the planning core (Google Benchmark; no asserts, figures only).
+//   Solve: minimum-acceleration (n = 2) and minimum-snap (n = 4) splines in 3-D,
+//   N pieces, boundary conditions + waypoints + durations -> Trajectory (memory reused,
+//   as in a planner loop); *Fresh builds a new Trajectory object every time.
+//   Allocation: thesis (eqs 5.13-5.15) and Ceres-optimised time allocation.
+#include <benchmark/benchmark.h>
+
+#include <random>
+
+#include "planning/spline.h"
+#include "planning/time_allocation.h"
+
+using namespace dr;
+
+namespace {
+template <int S>
+struct Case {
+  typename MinDerivativeSpline<S>::State start, end;
+  Eigen::Matrix3Xd points;
+  Eigen::VectorXd T;
+  explicit Case(int N) {
+    std::mt19937 rng(42);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    start.setZero();
+    end.setZero();
+    end.col(0) = Eigen::Vector3d(3.0 * N, 0, 2);
+    points.resize(3, N - 1);
+    for (int i = 0; i < N - 1; ++i) points.col(i) = Eigen::Vector3d(3.0 * (i + 1), 2 * u(rng), 2 + u(rng));
+    T.resize(N);
+    for (int i = 0; i < N; ++i) T[i] = 0.8 + 0.4 * u(rng) * u(rng) + 0.2;
+  }
+};
+
+template <int S>
+void BM_Solve(benchmark::State& st) {
+  const int N = st.range(0);
+  Case<S> c(N);
+  MinDerivativeSpline<S> spline;
+  Trajectory tr;
+  for (auto _ : st) {
+    spline.solve(c.start, c.end, c.points, c.T, &tr);
+    benchmark::DoNotOptimize(tr.coefficients().data());
+    benchmark::ClobberMemory();
+  }
+  st.SetComplexityN(N);
+}
+
+template <int S>
+void BM_SolveFresh(benchmark::State& st) {
+  const int N = st.range(0);
+  Case<S> c(N);
+  MinDerivativeSpline<S> spline;
+  for (auto _ : st) {
+    Trajectory tr;
+    spline.solve(c.start, c.end, c.points, c.T, &tr);
+    benchmark::DoNotOptimize(tr.coefficients().data());
+  }
+  st.SetComplexityN(N);
+}
+
+template <int S>
+void BM_SolveAndCost(benchmark::State& st) {
+  const int N = st.range(0);
+  Case<S> c(N);
+  MinDerivativeSpline<S> spline;
+  Trajectory tr;
+  for (auto _ : st) {
+    spline.solve(c.start, c.end, c.points, c.T, &tr);
+    benchmark::DoNotOptimize(spline.cost());
+  }
+}
+
+template <int S>
+void BM_Allocation(benchmark::State& st) {
+  const int N = st.range(0);
+  const bool optimized = st.range(1) != 0;
+  Case<S> c(N);
+  DynamicLimits lim{12.0, 15.0, 1.0, 30.0, 6.0};
+  TimeAllocationParams ap;
+  ap.method = optimized ? TimeAllocationParams::Method::Optimized : TimeAllocationParams::Method::Thesis;
+  ap.nominal_speed = 8.0;
+  ap.alpha_growth = 1.1;
+  ap.max_iterations = 40;
+  ap.min_piece_duration = 0.2;
+  ap.samples_per_piece = 16;
+  ap.smoothness_weight = 0.01;
+  ap.penalty_weight = 1e5;
+  ap.limit_margin = 0.95;
+  ap.max_solver_iterations = 60;
+  TimeAllocator<S> alloc(lim, ap);
+  Trajectory tr;
+  AllocationResult r;
+  for (auto _ : st) {
+    r = alloc.allocate(c.start, c.end, c.points, &tr);
+    benchmark::DoNotOptimize(tr.coefficients().data());
+  }
+  st.counters["total_s"] = r.total_time;
+  st.counters["optimized_used"] = r.optimized_used;
+}
+}  // namespace
+
+#define PIECES Arg(2)->Arg(5)->Arg(10)->Arg(20)->Arg(50)->Arg(100)->Arg(200)
+BENCHMARK_TEMPLATE(BM_Solve, 2)->PIECES->Complexity(benchmark::oN);
+BENCHMARK_TEMPLATE(BM_Solve, 4)->PIECES->Complexity(benchmark::oN);
+BENCHMARK_TEMPLATE(BM_SolveFresh, 2)->PIECES->Complexity(benchmark::oN);
+BENCHMARK_TEMPLATE(BM_SolveFresh, 4)->PIECES->Complexity(benchmark::oN);
+BENCHMARK_TEMPLATE(BM_SolveAndCost, 4)->Arg(10)->Arg(200);
+
+BENCHMARK_TEMPLATE(BM_Allocation, 2)->Args({12, 0})->Args({33, 0})->Args({12, 1})->Args({33, 1})->Unit(benchmark::kMicrosecond);
+BENCHMARK_TEMPLATE(BM_Allocation, 4)->Args({10, 0})->Args({10, 1})->Unit(benchmark::kMicrosecond);
+
+BENCHMARK_MAIN();

@@ -1,0 +1,64 @@
+// Prints the true gates of an AlphaPilot course in FlightGoggles' gate-locations format
+// (GateN: location: [[x, y, z] x4]), loadable again with --locations.
+//   print_gates --challenge F --nominal F [--locations F | --perturbation F | --seed N]
+//               [--pivots flightgoggles|corner_mean]
+#include <cstdio>
+#include <cstring>
+#include <iostream>
+#include <string>
+
+#include "sim/course.h"
+
+namespace {
+int usage(const char* msg) {
+  std::fprintf(stderr,
+               "print_gates: %s\nusage: print_gates --challenge F --nominal F "
+               "[--locations F | --perturbation F | --seed N] [--pivots flightgoggles|corner_mean]\n",
+               msg);
+  return 2;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string challenge, nominal, locations, perturbation, seed, pivots = "flightgoggles";
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (i + 1 >= argc) return usage(("missing value after " + a).c_str());
+    const std::string v = argv[++i];
+    if (a == "--challenge") challenge = v;
+    else if (a == "--nominal") nominal = v;
+    else if (a == "--locations") locations = v;
+    else if (a == "--perturbation") perturbation = v;
+    else if (a == "--seed") seed = v;
+    else if (a == "--pivots") pivots = v;
+    else return usage(("unknown option " + a).c_str());
+  }
+  if (challenge.empty() || nominal.empty()) return usage("--challenge and --nominal are required");
+  if (!locations.empty() + !perturbation.empty() + !seed.empty() > 1)
+    return usage("give at most one of --locations, --perturbation, --seed");
+  if (pivots != "flightgoggles" && pivots != "corner_mean") return usage(("bad --pivots " + pivots).c_str());
+  try {
+    dr::Course c = dr::Course::load(challenge, nominal,
+                                    pivots == "corner_mean" ? dr::Course::PivotModel::CornerMean
+                                                            : dr::Course::PivotModel::FlightGoggles);
+    if (!locations.empty()) c.setTrueFromLocations(locations);
+    if (!perturbation.empty()) c.setTrueFromPerturbation(perturbation);
+    if (!seed.empty()) {
+      size_t used = 0;
+      unsigned long long s = 0;
+      try {
+        s = std::stoull(seed, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used != seed.size() || seed[0] == '-') return usage(("--seed '" + seed + "' is not a non-negative integer").c_str());
+      c.setTrueFromSeed(s);
+    }
+    std::cout << "# true gates of '" << c.challengeName() << "' from " << c.trueSource() << "\n"
+              << c.trueLocationsYaml();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "print_gates: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,311 @@
+// State estimation: pose differencing (thesis), EKF consistency (NEES), staleness, the pose sensor.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "estimation/state_estimator.h"
+#include "flight.h"
+#include "sim/pose_sensor.h"
+
+using namespace dr;
+using dr::test::Flight;
+
+namespace {
+const std::string kDir = std::string(DR_SOURCE_DIR) + "/config/";
+YamlFile estimatorYaml() { return YamlFile::load(kDir + "estimator.yaml"); }
+YamlFile vehicleYaml() { return YamlFile::load(kDir + "vehicle/flightgoggles.yaml"); }
+StateEstimatorParams params(const std::string& mode) {
+  return StateEstimatorParams::fromYaml(estimatorYaml(), vehicleYaml(), mode);
+}
+PoseSensor::Params sensorParams() { return PoseSensor::Params::fromYaml(estimatorYaml().child("pose_sensor")); }
+
+Eigen::Vector3d logq(const Eigen::Quaterniond& q) {
+  const Eigen::AngleAxisd aa(q.w() < 0 ? Eigen::Quaterniond(-q.coeffs()) : q);
+  return aa.angle() * aa.axis();
+}
+
+struct EkfRun {
+  double nees_mean = 0;            // over all checked steps, per run
+  std::vector<double> nees;        // at each check time
+  double position_rmse = 0, velocity_rmse = 0, attitude_rmse = 0;
+};
+
+// One seeded EKF run on the synthetic flight with the noisy delayed pose sensor.
+EkfRun runEkf(uint64_t seed, double duration, bool compensate, const std::vector<double>& check_times) {
+  auto p = params("ekf");
+  p.ekf.compensate_latency = compensate;
+  std::mt19937_64 rng(seed * 7919);
+  std::normal_distribution<double> n01;
+  Flight::Options fo;
+  fo.seed = seed;
+  // Biases drawn from the filter's prior, so that the prior is honest.
+  for (int i = 0; i < 3; ++i) {
+    fo.accel_bias(i) = p.ekf.init_accel_bias_std * n01(rng);
+    fo.gyro_bias(i) = p.ekf.init_gyro_bias_std * n01(rng);
+  }
+  Flight flight(fo);
+  PoseSensor sensor(sensorParams(), seed + 100);
+  StateEstimator est(p);
+  // Start: the first pose initialises the filter with v = 0 +- init_velocity_std; start from rest.
+  EkfRun out;
+  size_t next_check = 0;
+  double se_p = 0, se_v = 0, se_q = 0;
+  int count = 0;
+  const int steps = static_cast<int>(duration / fo.dt);
+  for (int k = 0; k < steps; ++k) {
+    const auto& s = flight.sample();
+    sensor.push(s.t, s.p, s.q);
+    for (const auto& m : sensor.poll(s.t)) est.onPose(m.t, m.p, m.q, m.covariance);
+    est.onImu(s.t, s.f_meas, s.w_meas);
+    VehicleState e;
+    if (est.state(&e) && s.t > 1.0) {
+      Eigen::Matrix<double, 15, 1> err;
+      const auto& x = est.ekf().current();
+      err.segment<3>(0) = s.p - x.p;
+      err.segment<3>(3) = s.v - x.v;
+      err.segment<3>(6) = logq(x.q.conjugate() * s.q);
+      err.segment<3>(9) = fo.accel_bias - x.ba;
+      err.segment<3>(12) = fo.gyro_bias - x.bg;
+      const double nees = err.dot(x.P.ldlt().solve(err));
+      out.nees_mean += nees;
+      se_p += err.segment<3>(0).squaredNorm();
+      se_v += err.segment<3>(3).squaredNorm();
+      se_q += err.segment<3>(6).squaredNorm();
+      ++count;
+      if (next_check < check_times.size() && s.t >= check_times[next_check]) {
+        out.nees.push_back(nees);
+        ++next_check;
+      }
+    }
+    flight.step();
+  }
+  out.nees_mean /= count;
+  out.position_rmse = std::sqrt(se_p / count);
+  out.velocity_rmse = std::sqrt(se_v / count);
+  out.attitude_rmse = std::sqrt(se_q / count);
+  return out;
+}
+}  // namespace
+
+TEST(Config, LoadsBothModesAndNamesBadKeys) {
+  EXPECT_EQ(params("ekf").mode, StateEstimatorParams::Mode::Ekf);
+  EXPECT_EQ(params("pose_differencing").mode, StateEstimatorParams::Mode::PoseDifferencing);
+  EXPECT_DOUBLE_EQ(params("ekf").ekf.accel_variance, 0.005);  // from the vehicle file
+  try {
+    StateEstimatorParams::fromYaml(estimatorYaml(), vehicleYaml(), "kalman");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("kalman"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("mode"), std::string::npos) << e.what();
+  }
+  std::string text = YAML::Dump(YAML::LoadFile(kDir + "estimator.yaml"));
+  text.replace(text.find("stale_timeout: 0.1"), 18, "stale_timeout: -1");
+  EXPECT_THROW(StateEstimatorParams::fromYaml(YamlFile::fromString(text, "e.yaml"), vehicleYaml()), ConfigError);
+}
+
+// Mode 1 on a 13 m/s, 1.2 g flight, ground-truth pose at 960 Hz: velocity error < 0.05 m/s
+// (alpha-beta lag under acceleration), body rates = gyro.
+TEST(PoseDifferencing, VelocityErrorOnSmoothFlight) {
+  Flight::Options fo;
+  fo.linear_process_noise = 0.0;
+  Flight flight(fo);
+  StateEstimator est(params("pose_differencing"));
+  double max_err = 0, sum_sq = 0;
+  int n = 0;
+  for (int k = 0; k < 960 * 10; ++k) {
+    const auto& s = flight.sample();
+    est.onPose(s.t, s.p, s.q);
+    est.onImu(s.t, s.f_meas, s.w_meas);
+    VehicleState e;
+    ASSERT_TRUE(est.state(&e)) << est.reason();
+    if (s.t > 0.1) {
+      const double err = (e.v - s.v).norm();
+      max_err = std::max(max_err, err);
+      sum_sq += err * err;
+      ++n;
+      EXPECT_TRUE(e.w.isApprox(s.w_meas));
+      EXPECT_LT((e.p - s.p).norm(), 1e-3);
+    }
+    flight.step();
+  }
+  RecordProperty("velocity_rmse", std::to_string(std::sqrt(sum_sq / n)));
+  EXPECT_LT(max_err, 0.05);
+  EXPECT_LT(std::sqrt(sum_sq / n), 0.03);
+}
+
+TEST(PoseDifferencing, DuplicateOrNonFinitePosesDropped) {
+  StateEstimator est(params("pose_differencing"));
+  EXPECT_TRUE(est.onPose(0.0, {0, 0, 1}, Eigen::Quaterniond::Identity()));
+  EXPECT_FALSE(est.onPose(0.0, {0, 0, 1}, Eigen::Quaterniond::Identity()));
+  EXPECT_FALSE(est.onPose(0.01, {NAN, 0, 1}, Eigen::Quaterniond::Identity()));
+  EXPECT_FALSE(est.onImu(0.01, {0, 0, INFINITY}, {0, 0, 0}));
+  EXPECT_EQ(est.droppedInputs(), 3u);
+  EXPECT_TRUE(est.onPose(0.01, {0.01, 0, 1}, Eigen::Quaterniond::Identity()));
+  VehicleState s;
+  ASSERT_TRUE(est.state(&s));
+  EXPECT_GT(s.v.x(), 0.0);
+}
+
+TEST(Stale, BothModesStopWhenInputsStop) {
+  for (const std::string mode : {"pose_differencing", "ekf"}) {
+    StateEstimator est(params(mode));
+    VehicleState s;
+    std::string why;
+    EXPECT_FALSE(est.state(0.0, &s, &why));
+    EXPECT_EQ(why, "no input yet");
+    est.onImu(0.0, {0, 0, 9.81}, {0, 0, 0});
+    EXPECT_FALSE(est.state(&s));
+    EXPECT_EQ(est.reason(), "no pose yet (IMU only)");
+    const double dt = 1.0 / 960;
+    for (int k = 1; k <= 960; ++k) {
+      if (k % 10 == 0) est.onPose(k * dt, {1, 2, 3}, Eigen::Quaterniond::Identity());
+      est.onImu(k * dt, {0, 0, 9.81}, {0, 0, 0});
+    }
+    ASSERT_TRUE(est.state(&s)) << mode << ": " << est.reason();
+    EXPECT_NEAR(s.t, 1.0, 1e-9);
+    EXPECT_LT((s.p - Eigen::Vector3d(1, 2, 3)).norm(), 0.01) << mode;
+    EXPECT_TRUE(est.state(1.05, &s, &why)) << why;
+    EXPECT_FALSE(est.state(1.2, &s, &why)) << mode;
+    EXPECT_NE(why.find("pose stale"), std::string::npos) << why;
+    // IMU goes on, the pose has stopped: stale at the newest input too.
+    for (int k = 961; k <= 1200; ++k) est.onImu(k * dt, {0, 0, 9.81}, {0, 0, 0});
+    EXPECT_FALSE(est.state(&s)) << mode;
+    EXPECT_NE(est.reason().find("pose stale"), std::string::npos) << est.reason();
+    // Pose comes back, IMU stopped.
+    for (int k = 1201; k <= 1400; k += 10) est.onPose(k * dt, {1, 2, 3}, Eigen::Quaterniond::Identity());
+    EXPECT_FALSE(est.state(&s)) << mode;
+    EXPECT_NE(est.reason().find("IMU stale"), std::string::npos) << est.reason();
+  }
+}
+
+TEST(PoseSensor, RateLatencyNoiseAndSeed) {
+  auto sp = sensorParams();
+  PoseSensor a(sp, 5), b(sp, 5), c(sp, 6);
+  std::vector<PoseMeasurement> got;
+  const Eigen::Vector3d p(1, 2, 3);
+  const Eigen::Quaterniond q(Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitZ()));
+  double first_delivery = -1;
+  for (int k = 0; k < 96000; ++k) {
+    const double t = k / 960.0;
+    a.push(t, p, q);
+    b.push(t, p, q);
+    c.push(t, p, q);
+    auto ma = a.poll(t), mb = b.poll(t), mc = c.poll(t);
+    ASSERT_EQ(ma.size(), mb.size());
+    for (size_t i = 0; i < ma.size(); ++i) {
+      EXPECT_EQ(ma[i].p, mb[i].p);  // same seed, same noise
+      if (first_delivery < 0) first_delivery = t;
+      EXPECT_GE(t - ma[i].t, sp.latency - 1e-9);
+      EXPECT_LT(t - ma[i].t, sp.latency + 1.0 / 960 + 1e-9);
+      got.push_back(ma[i]);
+    }
+    if (!ma.empty() && !mc.empty()) {
+      EXPECT_NE(ma[0].p, mc[0].p);
+    }
+  }
+  EXPECT_NEAR(got.size(), 10000.0, 2.0);  // 100 Hz for 100 s
+  EXPECT_NEAR(first_delivery, sp.latency, 1.0 / 960 + 1e-9);
+  Eigen::Vector3d sum_sq_p = Eigen::Vector3d::Zero(), sum_sq_q = Eigen::Vector3d::Zero();
+  for (const auto& m : got) {
+    sum_sq_p += (m.p - p).cwiseAbs2();
+    sum_sq_q += logq(q.conjugate() * m.q).cwiseAbs2();
+  }
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(std::sqrt(sum_sq_p(i) / got.size()), sp.position_std, 0.03 * sp.position_std);
+    EXPECT_NEAR(std::sqrt(sum_sq_q(i) / got.size()), sp.attitude_std, 0.03 * sp.attitude_std);
+  }
+  EXPECT_DOUBLE_EQ(got[0].covariance(0, 0), sp.position_std * sp.position_std);
+}
+
+// NEES of the 15-state error over 20 seeded runs of the synthetic flight with the 100 Hz,
+// 20 ms-delayed pose sensor: at 8 check times (1 s apart, nearly independent) the run-averaged
+// NEES lies inside the two-sided 99 % chi-square bounds for 20 x 15 degrees of freedom, and the
+// overall mean NEES / 15 is within [0.8, 1.2].
+TEST(Ekf, NeesWithinChiSquareBounds) {
+  const int runs = 20, dim = 15;
+  const std::vector<double> checks = {2, 3, 4, 5, 6, 7, 8, 9};
+  std::vector<double> avg(checks.size(), 0.0);
+  double overall = 0;
+  for (int r = 0; r < runs; ++r) {
+    const EkfRun run = runEkf(r + 1, 9.5, true, checks);
+    ASSERT_EQ(run.nees.size(), checks.size());
+    for (size_t i = 0; i < checks.size(); ++i) avg[i] += run.nees[i] / runs;
+    overall += run.nees_mean / runs;
+  }
+  const double lo = dr::test::chi2Quantile(runs * dim, -2.5758) / runs;
+  const double hi = dr::test::chi2Quantile(runs * dim, 2.5758) / runs;
+  for (size_t i = 0; i < checks.size(); ++i) {
+    EXPECT_GT(avg[i], lo) << "t = " << checks[i];
+    EXPECT_LT(avg[i], hi) << "t = " << checks[i];
+  }
+  EXPECT_GT(overall / dim, 0.8);
+  EXPECT_LT(overall / dim, 1.2);
+  RecordProperty("mean_nees_per_dof", std::to_string(overall / dim));
+}
+
+// Ignoring the 20 ms delay (applying each pose to the newest state) costs accuracy and
+// consistency: at 13 m/s the pose is 0.26 m old.
+TEST(Ekf, LatencyCompensationMatters) {
+  const EkfRun with = runEkf(3, 8.0, true, {});
+  const EkfRun without = runEkf(3, 8.0, false, {});
+  EXPECT_LT(with.position_rmse, 0.05);
+  EXPECT_LT(with.position_rmse * 2.0, without.position_rmse);
+  EXPECT_GT(without.nees_mean / 15, 3.0);
+}
+
+// ---- figures for the notes (run: test_estimation --gtest_also_run_disabled_tests
+//      --gtest_filter='*Figures*') ----
+
+TEST(DISABLED_Figures, PoseDifferencingGains) {
+  std::printf("mode 1 velocity error, 10 s flight at up to 13 m/s and 1.2 g, pose at 960 Hz\n");
+  std::printf("%-28s %-12s %12s %12s\n", "filter", "pose noise", "rmse m/s", "max m/s");
+  struct G { const char* name; double a, b; };
+  for (double noise : {0.0, 0.001}) {
+    for (G g : {G{"raw differencing (1, 1)", 1.0, 1.0}, G{"alpha-beta (0.8, 0.533)", 0.8, 0.5333},
+                G{"alpha-beta (0.5, 0.1667)", 0.5, 0.1667}, G{"alpha-beta (0.2, 0.0222)", 0.2, 0.0222}}) {
+      auto p = params("pose_differencing");
+      p.alpha = g.a;
+      p.beta = g.b;
+      Flight::Options fo;
+      fo.linear_process_noise = 0.0;
+      Flight flight(fo);
+      StateEstimator est(p);
+      std::mt19937 rng(3);
+      std::normal_distribution<double> n01;
+      double max_err = 0, sq = 0;
+      int n = 0;
+      for (int k = 0; k < 9600; ++k) {
+        const auto& s = flight.sample();
+        est.onPose(s.t, s.p + noise * Eigen::Vector3d(n01(rng), n01(rng), n01(rng)), s.q);
+        VehicleState e;
+        if (est.state(&e) && s.t > 0.5) {
+          const double err = (e.v - s.v).norm();
+          max_err = std::max(max_err, err);
+          sq += err * err;
+          ++n;
+        }
+        flight.step();
+      }
+      std::printf("%-28s %-12.3f %12.4f %12.4f\n", g.name, noise, std::sqrt(sq / n), max_err);
+    }
+  }
+}
+
+TEST(DISABLED_Figures, EkfConsistencyAndAccuracy) {
+  const int runs = 20;
+  std::printf("EKF, 20 seeded runs x 9.5 s, pose sensor 100 Hz, 0.05 m, 1 deg, 20 ms latency\n");
+  std::printf("%-22s %12s %12s %12s %12s\n", "latency handling", "NEES/dof", "pos rmse m", "vel rmse m/s",
+              "att rmse deg");
+  for (bool comp : {true, false}) {
+    double nees = 0, rp = 0, rv = 0, rq = 0;
+    for (int r = 0; r < runs; ++r) {
+      const EkfRun run = runEkf(r + 1, 9.5, comp, {});
+      nees += run.nees_mean / runs / 15;
+      rp += run.position_rmse / runs;
+      rv += run.velocity_rmse / runs;
+      rq += run.attitude_rmse / runs * 180 / M_PI;
+    }
+    std::printf("%-22s %12.3f %12.4f %12.4f %12.4f\n", comp ? "buffer + re-propagate" : "ignored", nees, rp, rv, rq);
+  }
+}

@@ -1,0 +1,429 @@
+// Gate perception: PnP accuracy on synthetic views, trust ball, moving average, outliers.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include "common/types.h"
+#include "perception/gate_perception.h"
+
+using namespace dr;
+
+namespace {
+
+const std::string kDir = std::string(DR_SOURCE_DIR) + "/config/";
+
+CameraIntrinsics camera() {
+  return CameraIntrinsics::fromYaml(YamlFile::load(kDir + "vehicle/flightgoggles.yaml").child("camera"));
+}
+GatePerceptionParams params() { return GatePerceptionParams::fromYaml(YamlFile::load(kDir + "perception.yaml")); }
+std::map<std::string, GateCorners> nominal() {
+  return loadNominalGates(YamlFile::load(kDir + "alphapilot/nominal_gate_locations.yaml"));
+}
+const std::vector<std::string> kRace = {"Gate10", "Gate21", "Gate2",  "Gate13", "Gate9", "Gate14",
+                                        "Gate1",  "Gate22", "Gate15", "Gate23", "Gate6"};
+
+Eigen::Vector3d centerOf(const GateCorners& c) { return (c[0] + c[1] + c[2] + c[3]) / 4.0; }
+
+// Perturbation as the challenge draws it: yaw about the centre, then a shift.
+GateCorners moved(const GateCorners& c, const Eigen::Vector3d& d, double yaw) {
+  const Eigen::Vector3d m = centerOf(c);
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  GateCorners out;
+  for (int k = 0; k < 4; ++k) out[k] = R * (c[k] - m) + m + d;
+  return out;
+}
+
+// Vehicle pose `distance` in front of the gate, facing it (body x along the gate normal).
+struct Pose {
+  Eigen::Vector3d p;
+  Eigen::Quaterniond q;
+};
+Pose facing(const GateCorners& c, double distance, double lateral = 0.0) {
+  // Width direction: the horizontal pair of corners farthest apart.
+  Eigen::Vector3d w = Eigen::Vector3d::Zero();
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) {
+      Eigen::Vector3d d = c[j] - c[i];
+      d.z() = 0;
+      if (d.norm() > w.norm()) w = d;
+    }
+  const Eigen::Vector3d n = Eigen::Vector3d::UnitZ().cross(w).normalized();
+  const Eigen::Vector3d side = Eigen::Vector3d::UnitZ().cross(n);
+  Pose pose;
+  pose.p = centerOf(c) - distance * n + lateral * side;
+  pose.q = Eigen::Quaterniond(Eigen::AngleAxisd(std::atan2(n.y(), n.x()), Eigen::Vector3d::UnitZ()));
+  return pose;
+}
+
+Eigen::Isometry3d worldCamera(const Pose& pose) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = pose.q.toRotationMatrix();
+  T.translation() = pose.p;
+  return T * defaultBodyToCamera();
+}
+
+}  // namespace
+
+TEST(Camera, BodyToCameraAxes) {
+  const Eigen::Matrix3d R = defaultBodyToCamera().linear();
+  EXPECT_TRUE((R * Eigen::Vector3d::UnitZ()).isApprox(Eigen::Vector3d::UnitX(), 1e-12));   // optical z = forward
+  EXPECT_TRUE((R * Eigen::Vector3d::UnitX()).isApprox(-Eigen::Vector3d::UnitY(), 1e-12));  // x = right
+  EXPECT_TRUE((R * Eigen::Vector3d::UnitY()).isApprox(-Eigen::Vector3d::UnitZ(), 1e-12));  // y = down
+}
+
+TEST(Config, BadValuesNameTheKey) {
+  const std::string good = YAML::Dump(YAML::LoadFile(kDir + "perception.yaml"));
+  std::string bad = good;
+  bad.replace(bad.find("moving_average_alpha: 0.9"), 25, "moving_average_alpha: 1.5");
+  try {
+    GatePerceptionParams::fromYaml(YamlFile::fromString(bad, "perception.yaml"));
+    FAIL() << "alpha 1.5 accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("moving_average_alpha"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("1.5"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(GatePerceptionParams::fromYaml(YamlFile::fromString("gate_perception: {}", "p.yaml")),
+               ConfigError);
+}
+
+TEST(Construction, UnknownRaceGateThrows) {
+  EXPECT_THROW(GatePerception(params(), camera(), defaultBodyToCamera(), nominal(), {"Gate99"}),
+               std::invalid_argument);
+}
+
+// PnP on every race gate, perturbed as in test vector 0, from 4 to 30 m, noise-free:
+// the centre within 1 cm + 0.1 % of the distance, the yaw within 0.2 deg.
+TEST(PnP, SyntheticGatePoseRecovered) {
+  const auto nom = nominal();
+  GatePerception gp(params(), camera(), defaultBodyToCamera(), nom, kRace);
+  for (const std::string& name : kRace) {
+    const GateCorners truth = moved(nom.at(name), {0.8, -0.6, 0.0}, 3.0 * M_PI / 180);
+    for (double d : {4.0, 10.0, 30.0}) {
+      const Pose pose = facing(truth, d, 0.5);
+      const auto T_wc = worldCamera(pose);
+      const auto markers = projectMarkers(camera(), T_wc, name, truth);
+      ASSERT_EQ(markers.size(), 4u) << name << " at " << d << " m";
+      GateMeasurement z;
+      std::string why;
+      ASSERT_TRUE(gp.measure(name, markers, T_wc, &z, &why)) << name << ": " << why;
+      EXPECT_LT((z.center - centerOf(truth)).norm(), 0.01 + 1e-3 * d) << name << " at " << d;
+      EXPECT_NEAR(z.yaw, 3.0 * M_PI / 180, 0.2 * M_PI / 180) << name << " at " << d;
+      EXPECT_LT(z.reprojection_error, 1e-3);
+      EXPECT_NEAR(z.distance, (T_wc.translation() - centerOf(truth)).norm(), 1e-2);
+    }
+  }
+}
+
+// Marker order in the message does not matter (Gate10 lists its corners non-cyclically).
+TEST(PnP, MarkerOrderDoesNotMatter) {
+  const auto nom = nominal();
+  GatePerception gp(params(), camera(), defaultBodyToCamera(), nom, kRace);
+  const Pose pose = facing(nom.at("Gate10"), 8.0);
+  auto markers = projectMarkers(camera(), worldCamera(pose), "Gate10", nom.at("Gate10"));
+  GateMeasurement a, b;
+  std::string why;
+  ASSERT_TRUE(gp.measure("Gate10", markers, worldCamera(pose), &a, &why)) << why;
+  std::reverse(markers.begin(), markers.end());
+  std::swap(markers[0], markers[2]);
+  ASSERT_TRUE(gp.measure("Gate10", markers, worldCamera(pose), &b));
+  EXPECT_LT((a.center - b.center).norm(), 1e-6);
+  EXPECT_LT((a.center - centerOf(nom.at("Gate10"))).norm(), 0.01);
+}
+
+TEST(PnP, ThreeMarkersUseThePriorOrSkip) {
+  const auto nom = nominal();
+  const GateCorners truth = moved(nom.at("Gate13"), {0.5, 0.3, 0.0}, 2.0 * M_PI / 180);
+  const Pose pose = facing(truth, 6.0);
+  auto markers = projectMarkers(camera(), worldCamera(pose), "Gate13", truth);
+  markers.erase(markers.begin() + 1);
+  GatePerception gp(params(), camera(), defaultBodyToCamera(), nom, kRace);
+  GateMeasurement z;
+  std::string why;
+  ASSERT_TRUE(gp.measure("Gate13", markers, worldCamera(pose), &z, &why)) << why;
+  EXPECT_EQ(z.markers, 3);
+  EXPECT_LT((z.center - centerOf(truth)).norm(), 0.02);
+
+  auto p = params();
+  p.use_three_markers = false;
+  GatePerception skip(p, camera(), defaultBodyToCamera(), nom, kRace);
+  EXPECT_FALSE(skip.measure("Gate13", markers, worldCamera(pose), &z, &why));
+  skip.update(1.0, markers, pose.p, pose.q);
+  EXPECT_EQ(skip.stats().skipped_gates, 1u);
+  EXPECT_EQ(skip.estimate("Gate13")->accepted + skip.estimate("Gate13")->rejected, 0u);
+}
+
+// Pixels that only fit the gate turned by 180 deg (the front view's pixels given with the
+// vehicle on the far side, facing back): IPPE puts the gate where it is but turned around (the
+// orientation check rejects that) and no pose near the prior fits them. The real view from the far side is accepted.
+TEST(PnP, ViewInconsistentWithThePriorOrientationRejected) {
+  const auto nom = nominal();
+  const GateCorners& g = nom.at("Gate2");
+  const Pose front = facing(g, 8.0);
+  const auto markers = projectMarkers(camera(), worldCamera(front), "Gate2", g);
+  ASSERT_EQ(markers.size(), 4u);
+  Pose back = front;
+  back.q = front.q * Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()));
+  back.p = centerOf(g) + (centerOf(g) - front.p);
+  GatePerception gp(params(), camera(), defaultBodyToCamera(), nom, kRace);
+  GateMeasurement z;
+  std::string why;
+  EXPECT_FALSE(gp.measure("Gate2", markers, worldCamera(back), &z, &why));
+  EXPECT_FALSE(why.empty());
+  const auto real = projectMarkers(camera(), worldCamera(back), "Gate2", g);
+  ASSERT_EQ(real.size(), 4u);
+  ASSERT_TRUE(gp.measure("Gate2", real, worldCamera(back), &z, &why)) << why;
+  EXPECT_LT((z.center - centerOf(g)).norm(), 0.01);
+}
+
+TEST(Filter, TrustBallRejects6mAccepts1m) {
+  const auto nom = nominal();
+  const Eigen::Vector3d c0 = centerOf(nom.at("Gate13"));
+  for (double offset : {6.0, 1.0}) {
+    GatePerception gp(params(), camera(), defaultBodyToCamera(), nom, kRace);
+    const GateCorners truth = moved(nom.at("Gate13"), {offset, 0.0, 0.0}, 0.0);
+    const Pose pose = facing(truth, 12.0);
+    gp.update(2.0, projectMarkers(camera(), worldCamera(pose), "Gate13", truth), pose.p, pose.q);
+    const auto* e = gp.estimate("Gate13");
+    if (offset > 5.0) {
+      EXPECT_EQ(e->rejected, 1u);
+      EXPECT_EQ(e->accepted, 0u);
+      EXPECT_LT((e->center - c0).norm(), 1e-12);
+      EXPECT_EQ(e->last_update, 0.0);
+    } else {
+      EXPECT_EQ(e->accepted, 1u);
+      EXPECT_NEAR(e->center.x() - c0.x(), 0.1 * offset, 1e-3);  // (1 - alpha) of the way
+      EXPECT_EQ(e->last_update, 2.0);
+    }
+  }
+}
+
+// After n accepted measurements the error is alpha^n of the initial one.
+TEST(Filter, MovingAverageConvergesAtAlpha) {
+  const auto nom = nominal();
+  GatePerception gp(params(), camera(), defaultBodyToCamera(), nom, kRace);
+  const double yaw = 4.0 * M_PI / 180;
+  const GateCorners truth = moved(nom.at("Gate21"), {1.5, -1.0, 0.0}, yaw);
+  const Eigen::Vector3d e0 = centerOf(truth) - centerOf(nom.at("Gate21"));
+  for (int n = 1; n <= 30; ++n) {
+    const Pose pose = facing(truth, 15.0 - 0.3 * n);
+    gp.update(n * 0.1, projectMarkers(camera(), worldCamera(pose), "Gate21", truth), pose.p, pose.q);
+    const auto* e = gp.estimate("Gate21");
+    const double expected = std::pow(0.9, n);
+    EXPECT_NEAR((centerOf(truth) - e->center).norm() / e0.norm(), expected, 5e-3) << n;
+    EXPECT_NEAR((yaw - e->yaw) / yaw, expected, 0.03) << n;
+  }
+  // Corners: nominal shape moved by the estimate, close to the truth after 30 updates.
+  const auto* e = gp.estimate("Gate21");
+  for (int k = 0; k < 4; ++k) EXPECT_LT((e->corners[k] - truth[k]).norm(), 0.1);
+}
+
+TEST(Filter, MislabelledMarkerDoesNotMoveTheWrongGate) {
+  const auto nom = nominal();
+  GatePerception gp(params(), camera(), defaultBodyToCamera(), nom, kRace);
+  // Gate15 and Gate13... choose two gates in one view: Gate13 seen head-on; one of its markers
+  // relabelled as a marker of Gate10 (whose own 4 markers are visible in a second frame).
+  const GateCorners g13 = nom.at("Gate13");
+  const Pose pose = facing(g13, 8.0);
+  auto markers = projectMarkers(camera(), worldCamera(pose), "Gate13", g13);
+  ASSERT_EQ(markers.size(), 4u);
+  markers[2].gate = "Gate10";  // now Gate10 has a single (wrong) marker, Gate13 three
+  gp.update(1.0, markers, pose.p, pose.q);
+  EXPECT_EQ(gp.estimate("Gate10")->accepted + gp.estimate("Gate10")->rejected, 0u);
+  EXPECT_LT((gp.estimate("Gate10")->center - centerOf(nom.at("Gate10"))).norm(), 1e-12);
+  EXPECT_EQ(gp.estimate("Gate13")->accepted, 1u);  // 3 markers + prior
+
+  // A wrong marker among 4 of a gate: Gate13's id 3 replaced by a pixel from elsewhere.
+  auto four = projectMarkers(camera(), worldCamera(pose), "Gate13", g13);
+  four[2].px += Eigen::Vector2d(60.0, -45.0);
+  const Eigen::Vector3d before = gp.estimate("Gate13")->center;
+  gp.update(2.0, four, pose.p, pose.q);
+  EXPECT_EQ(gp.estimate("Gate13")->rejected, 1u);
+  EXPECT_LT((gp.estimate("Gate13")->center - before).norm(), 1e-12);
+
+  // Two markers claiming the same corner: neither is trusted.
+  auto dup = projectMarkers(camera(), worldCamera(pose), "Gate13", g13);
+  dup.push_back(dup[0]);
+  dup.back().px += Eigen::Vector2d(5, 5);
+  const uint64_t malformed = gp.stats().malformed_markers;
+  gp.update(3.0, dup, pose.p, pose.q);
+  EXPECT_EQ(gp.stats().malformed_markers, malformed + 2);
+}
+
+TEST(Filter, GatesNotOnTheCourseIgnored) {
+  const auto nom = nominal();
+  GatePerception gp(params(), camera(), defaultBodyToCamera(), nom, kRace);
+  const Pose pose = facing(nom.at("Gate3"), 8.0);  // Gate3 stands in the hall, not raced
+  auto markers = projectMarkers(camera(), worldCamera(pose), "Gate3", nom.at("Gate3"));
+  ASSERT_EQ(markers.size(), 4u);
+  markers.push_back({"NotAGate", 1, {500, 400}});
+  markers.push_back({"Gate2", 7, {500, 400}});  // id out of range
+  gp.update(1.0, markers, pose.p, pose.q);
+  EXPECT_EQ(gp.estimate("Gate3"), nullptr);
+  EXPECT_EQ(gp.stats().ignored_markers, 5u);
+  EXPECT_EQ(gp.stats().malformed_markers, 1u);
+  for (const auto& e : gp.estimates()) EXPECT_EQ(e.accepted + e.rejected, 0u) << e.name;
+  ASSERT_EQ(gp.estimates().size(), kRace.size());
+  for (size_t i = 0; i < kRace.size(); ++i) EXPECT_EQ(gp.estimates()[i].name, kRace[i]);
+}
+
+// 1 px Gaussian pixel noise at 10 m: the filtered centre ends within 5 cm.
+TEST(Filter, NoisyPixelsAverageOut) {
+  const auto nom = nominal();
+  GatePerception gp(params(), camera(), defaultBodyToCamera(), nom, kRace);
+  const GateCorners truth = moved(nom.at("Gate2"), {0.0, 0.7, 0.0}, -3.0 * M_PI / 180);
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  for (int n = 0; n < 100; ++n) {
+    const Pose pose = facing(truth, 10.0, 0.02 * (n % 10));
+    auto markers = projectMarkers(camera(), worldCamera(pose), "Gate2", truth);
+    for (auto& m : markers) m.px += Eigen::Vector2d(noise(rng), noise(rng));
+    gp.update(n, markers, pose.p, pose.q);
+  }
+  EXPECT_GT(gp.estimate("Gate2")->accepted, 95u);
+  EXPECT_LT((gp.estimate("Gate2")->center - centerOf(truth)).norm(), 0.05);
+}
+
+// ---- figures for the notes (run: test_perception --gtest_also_run_disabled_tests
+//      --gtest_filter='*Figures*') ----
+
+namespace {
+std::map<std::string, GateCorners> trueGates(const std::string& file) {
+  const YAML::Node n = YAML::LoadFile(file);
+  std::map<std::string, GateCorners> out;
+  for (const auto& kv : n) {
+    GateCorners c;
+    for (int k = 0; k < 4; ++k)
+      for (int i = 0; i < 3; ++i) c[k][i] = kv.second["location"][k][i].as<double>();
+    out[kv.first.as<std::string>()] = c;
+  }
+  return out;
+}
+}  // namespace
+
+TEST(DISABLED_Figures, ErrorVsDistance) {
+  const auto nom = nominal();
+  const auto truth = trueGates(kDir + "alphapilot/testvectors/gate_locations_0.yaml");
+  std::mt19937 rng(11);
+  std::normal_distribution<double> n01;
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::printf("single-frame PnP (no filter), race gates of test vector 0, 200 views per row,\n"
+              "view from up to 25 deg off the gate axis; centre error and |yaw error|\n");
+  std::printf("%8s %6s %10s %12s %12s %12s %10s\n", "dist m", "px", "accepted", "rms err m", "p95 err m",
+              "rms yaw deg", "rms px");
+  for (double noise : {0.0, 1.0}) {
+    for (double d : {3.0, 5.0, 10.0, 15.0, 20.0, 30.0, 40.0}) {
+      std::vector<double> errs;
+      double sq_yaw = 0, sq_px = 0;
+      int tried = 0;
+      for (int trial = 0; trial < 200; ++trial) {
+        const std::string& name = kRace[trial % kRace.size()];
+        GatePerception gp(params(), camera(), defaultBodyToCamera(), nom, kRace);
+        const GateCorners& g = truth.at(name);
+        const Pose pose = facing(g, d, d * std::tan(25.0 * M_PI / 180) * u(rng));
+        auto markers = projectMarkers(camera(), worldCamera(pose), name, g);
+        if (markers.size() < 4) continue;
+        ++tried;
+        for (auto& m : markers) m.px += noise * Eigen::Vector2d(n01(rng), n01(rng));
+        GateMeasurement z;
+        if (!gp.measure(name, markers, worldCamera(pose), &z)) continue;
+        errs.push_back((z.center - centerOf(g)).norm());
+        const auto& gn = nom.at(name);
+        const Eigen::Vector3d wn = gn[1] - gn[0], wt = g[1] - g[0];
+        const double true_yaw = wrapAngle(std::atan2(wt.y(), wt.x()) - std::atan2(wn.y(), wn.x()));
+        sq_yaw += std::pow(wrapAngle(z.yaw - true_yaw) * 180 / M_PI, 2);
+        sq_px += z.reprojection_error * z.reprojection_error;
+      }
+      std::sort(errs.begin(), errs.end());
+      double sq = 0;
+      for (double e : errs) sq += e * e;
+      const size_t n = errs.size();
+      std::printf("%8.0f %6.1f %6zu/%-3d %12.4f %12.4f %12.3f %10.3f\n", d, noise, n, tried,
+                  n ? std::sqrt(sq / n) : NAN, n ? errs[std::min(n - 1, n * 95 / 100)] : NAN,
+                  n ? std::sqrt(sq_yaw / n) : NAN, n ? std::sqrt(sq_px / n) : NAN);
+    }
+  }
+}
+
+// 10 % of the markers corrupted: half carry another visible gate's ID (moved into that gate's
+// set), half are offset by 20..200 px. Three race gates per frame, 6..25 m, 1 px noise.
+TEST(DISABLED_Figures, OutlierRejection) {
+  const auto nom = nominal();
+  const auto truth = trueGates(kDir + "alphapilot/testvectors/gate_locations_0.yaml");
+  std::mt19937 rng(5);
+  std::normal_distribution<double> n01;
+  std::uniform_real_distribution<double> u(0, 1);
+  for (double corrupt : {0.0, 0.1}) {
+    GatePerception gp(params(), camera(), defaultBodyToCamera(), nom, kRace);
+    int contaminated = 0, cont_rejected = 0, cont_accepted_bad = 0, cont_accepted_ok = 0;
+    int clean = 0, clean_rejected = 0, markers_total = 0, markers_bad = 0;
+    double worst_accepted = 0;
+    for (int frame = 0; frame < 3000; ++frame) {
+      std::array<std::string, 3> names;
+      std::array<Pose, 3> poses;
+      std::array<std::vector<MarkerPixel>, 3> sets;
+      std::array<bool, 3> dirty{false, false, false};
+      for (int j = 0; j < 3; ++j) {
+        names[j] = kRace[(frame + 4 * j) % kRace.size()];
+        poses[j] = facing(truth.at(names[j]), 6 + 19 * u(rng), 4 * (u(rng) - 0.5));
+        sets[j] = projectMarkers(camera(), worldCamera(poses[j]), names[j], truth.at(names[j]));
+        for (auto& m : sets[j]) m.px += Eigen::Vector2d(n01(rng), n01(rng));
+      }
+      std::array<std::vector<MarkerPixel>, 3> out;
+      for (int j = 0; j < 3; ++j)
+        for (auto m : sets[j]) {
+          ++markers_total;
+          if (u(rng) >= corrupt) {
+            out[j].push_back(m);
+            continue;
+          }
+          ++markers_bad;
+          if (u(rng) < 0.5) {  // wrong gate ID
+            const int other = (j + 1 + static_cast<int>(2 * u(rng))) % 3;
+            m.gate = names[other];
+            out[other].push_back(m);
+            dirty[other] = true;
+          } else {  // large offset
+            const double a = 2 * M_PI * u(rng), r = 20 + 180 * u(rng);
+            m.px += r * Eigen::Vector2d(std::cos(a), std::sin(a));
+            out[j].push_back(m);
+            dirty[j] = true;
+          }
+        }
+      for (int j = 0; j < 3; ++j) {
+        const auto* e = gp.estimate(names[j]);
+        const uint32_t acc = e->accepted;
+        gp.update(frame * 0.0167, out[j], poses[j].p, poses[j].q);
+        const bool accepted = e->accepted > acc;
+        GateMeasurement z;
+        if (dirty[j]) {
+          ++contaminated;
+          if (!accepted) {
+            ++cont_rejected;
+          } else {
+            // Accepted: judge the single-frame measurement against the truth.
+            const double err = gp.measure(names[j], out[j], worldCamera(poses[j]), &z)
+                                   ? (z.center - centerOf(truth.at(names[j]))).norm()
+                                   : 0.0;
+            worst_accepted = std::max(worst_accepted, err);
+            if (err > 0.3) ++cont_accepted_bad; else ++cont_accepted_ok;
+          }
+        } else {
+          ++clean;
+          if (!accepted) ++clean_rejected;
+        }
+      }
+    }
+    double final_err = 0;
+    for (const auto& e : gp.estimates()) final_err += (e.center - centerOf(truth.at(e.name))).norm() / kRace.size();
+    std::printf("corruption %.0f %%: markers corrupted %d / %d; gate measurements with a bad marker %d: "
+                "rejected %d (%.1f %%), accepted but within 0.3 m %d (bad marker removed as a duplicate), "
+                "accepted > 0.3 m off %d (worst %.2f m); clean measurements rejected %d / %d; "
+                "mean final centre error %.3f m\n",
+                100 * corrupt, markers_bad, markers_total, contaminated, cont_rejected,
+                contaminated ? 100.0 * cont_rejected / contaminated : 0.0, cont_accepted_ok, cont_accepted_bad,
+                worst_accepted, clean_rejected, clean, final_err);
+  }
+}

@@ -1,0 +1,342 @@
+// Time allocation, yaw, gates, long/short horizon planners, sequencer, params.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "planning/gate_sequencer.h"
+#include "planning/gates.h"
+#include "planning/long_horizon.h"
+#include "planning/short_horizon.h"
+#include "planning/time_allocation.h"
+#include "planning/yaw.h"
+
+using namespace dr;
+
+namespace {
+const std::string kConfig = std::string(DR_SOURCE_DIR) + "/config/planner.yaml";
+
+PlannerParams params() { return PlannerParams::load(kConfig); }
+
+// The AlphaPilot final course: nominal gates in race order (challenge files).
+std::vector<GateWaypoint> alphapilotGates(Eigen::Vector3d* start) {
+  const YAML::Node ch = YAML::LoadFile(std::string(DR_SOURCE_DIR) + "/config/alphapilot/challenge_final.yaml");
+  const YAML::Node nom = YAML::LoadFile(std::string(DR_SOURCE_DIR) + "/config/alphapilot/nominal_gate_locations.yaml");
+  const auto ip = ch["flightgoggles_uav_dynamics"]["init_pose"].as<std::vector<double>>();
+  *start = Eigen::Vector3d(ip[0], ip[1], ip[2]);
+  std::vector<GateWaypoint> gates;
+  for (const auto& name : ch["gate_names"].as<std::vector<std::string>>()) {
+    const auto c = nom[name]["nominal_location"].as<std::vector<std::vector<double>>>();
+    std::array<Eigen::Vector3d, 4> k;
+    for (int i = 0; i < 4; ++i) k[i] = Eigen::Vector3d(c[i][0], c[i][1], c[i][2]);
+    gates.push_back(gateFromCorners(name, k, Eigen::Vector3d::UnitX()));
+  }
+  orientGates(&gates, *start);
+  return gates;
+}
+
+VehicleState stateAt(const Eigen::Vector3d& p, double t = 0.0, double yaw = 0.0) {
+  VehicleState s;
+  s.t = t;
+  s.p = p;
+  s.q = Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
+  return s;
+}
+
+template <int S>
+void zigzag(typename MinDerivativeSpline<S>::State* start, typename MinDerivativeSpline<S>::State* end,
+            Eigen::Matrix3Xd* pts) {
+  start->setZero();
+  end->setZero();
+  start->col(0) = Eigen::Vector3d(0, 0, 2);
+  end->col(0) = Eigen::Vector3d(40, 0, 2);
+  pts->resize(3, 7);
+  for (int i = 0; i < 7; ++i) pts->col(i) = Eigen::Vector3d(5.0 * (i + 1), (i % 2 ? 4.0 : -4.0), 2.0 + (i % 3));
+}
+}  // namespace
+
+TEST(PlannerParams, LoadsTheConfig) {
+  const PlannerParams p = params();
+  EXPECT_GT(p.limits.v_max, 0.0);
+  EXPECT_EQ(p.allocation.method, TimeAllocationParams::Method::Thesis);
+  EXPECT_DOUBLE_EQ(p.gates.collision_radius, 0.15);
+  EXPECT_LE(p.short_horizon.sample_interval, p.short_horizon.horizon);
+}
+
+TEST(PlannerParams, BadValuesNameFileKeyValue) {
+  std::ifstream f(kConfig);
+  const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  auto expectError = [&](const std::string& from, const std::string& to, const std::string& key) {
+    std::string bad = text;
+    const size_t at = bad.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    bad.replace(at, from.size(), to);
+    try {
+      PlannerParams::fromYaml(YamlFile::fromString(bad, "planner_bad.yaml"));
+      FAIL() << "accepted " << to;
+    } catch (const ConfigError& e) {
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find("planner_bad.yaml"), std::string::npos) << msg;
+      EXPECT_NE(msg.find(key), std::string::npos) << msg;
+    }
+  };
+  expectError("v_max: 12.0", "v_max: -3.0", "v_max");
+  expectError("method: thesis", "method: fastest", "method");
+  expectError("sample_interval: 0.1", "sample_interval: 2.0", "sample_interval");
+  expectError("rate: 60.0", "rate: 10.0", "rate");
+  expectError("a_max: 15.0", "a_max: .nan", "a_max");
+  expectError("  yaw_rate_max: 3.0 ", "", "yaw_rate_max");  // missing key
+}
+
+TEST(TimeAllocation, ThesisRespectsSpeedAndAcceleration) {
+  const PlannerParams p = params();
+  MinAccelerationSpline::State s, e;
+  Eigen::Matrix3Xd pts;
+  zigzag<2>(&s, &e, &pts);
+  TimeAllocator<2> alloc(p.limits, p.allocation);
+  Trajectory tr;
+  const AllocationResult r = alloc.thesis(s, e, pts, &tr);
+  ASSERT_TRUE(r.solved);
+  EXPECT_TRUE(r.within_limits);
+  EXPECT_GT(r.iterations, 1);  // nominal speed alone breaks the limits on this course
+  const LimitReport rep = evaluateLimits(tr, 200);  // denser than the allocation's samples
+  EXPECT_LE(rep.max_speed, p.limits.v_max * 1.01);
+  EXPECT_LE(rep.max_accel, p.limits.a_max * 1.01);
+  // Same for minimum snap.
+  MinSnapSpline::State s4, e4;
+  zigzag<4>(&s4, &e4, &pts);
+  TimeAllocator<4> alloc4(p.limits, p.allocation);
+  ASSERT_TRUE(alloc4.thesis(s4, e4, pts, &tr).within_limits);
+  const LimitReport rep4 = evaluateLimits(tr, 200);
+  EXPECT_LE(rep4.max_speed, p.limits.v_max * 1.01);
+  EXPECT_LE(rep4.max_accel, p.limits.a_max * 1.01);
+}
+
+TEST(TimeAllocation, OptimizedIsNeverSlowerAndRespectsLimits) {
+  PlannerParams p = params();
+  for (int S : {2, 4}) {
+    Eigen::Matrix3Xd pts;
+    Trajectory t1, t2;
+    AllocationResult r1, r2;
+    if (S == 2) {
+      MinAccelerationSpline::State s, e;
+      zigzag<2>(&s, &e, &pts);
+      TimeAllocator<2> a(p.limits, p.allocation);
+      r1 = a.thesis(s, e, pts, &t1);
+      r2 = a.optimized(s, e, pts, &t2);
+    } else {
+      MinSnapSpline::State s, e;
+      zigzag<4>(&s, &e, &pts);
+      TimeAllocator<4> a(p.limits, p.allocation);
+      r1 = a.thesis(s, e, pts, &t1);
+      r2 = a.optimized(s, e, pts, &t2);
+    }
+    ASSERT_TRUE(r1.solved && r2.solved);
+    EXPECT_LE(t2.duration(), t1.duration() + 1e-12) << "S=" << S;
+    const LimitReport l1 = evaluateLimits(t1, 200), l2 = evaluateLimits(t2, 200);
+    EXPECT_LE(l2.max_speed, std::max(p.limits.v_max, l1.max_speed) * 1.01);
+    EXPECT_LE(l2.max_accel, std::max(p.limits.a_max, l1.max_accel) * 1.01);
+    EXPECT_LE(l2.max_thrust_accel, std::max(p.limits.thrust_accel_max, l1.max_thrust_accel) * 1.01);
+    if (S == 4) {
+      EXPECT_TRUE(r2.optimized_used);  // min snap: a real gain on this course
+    }
+    std::printf("S=%d thesis %.3f s, optimized %.3f s (used %d)\n", S, t1.duration(), t2.duration(),
+                r2.optimized_used);
+  }
+}
+
+TEST(Yaw, FollowsVelocityUnwrappedAndRateLimited) {
+  PlannerParams p = params();
+  // Two laps of a circle (radius 5, 2 rad/s... speed 5 m/s): yaw must keep growing past pi.
+  const int N = 40;
+  const double R = 5.0, w = 0.6;
+  Eigen::Matrix3Xd pts(3, N - 1);
+  const double Tp = 4 * M_PI / w / N;
+  for (int i = 1; i < N; ++i) {
+    const double a = w * Tp * i;
+    pts.col(i - 1) = Eigen::Vector3d(R * std::sin(a), R * (1 - std::cos(a)), 2);
+  }
+  MinSnapSpline::State s, e;
+  s.setZero();
+  e.setZero();
+  s.col(0) = Eigen::Vector3d(0, 0, 2);
+  s.col(1) = Eigen::Vector3d(R * w, 0, 0);
+  e.col(0) = Eigen::Vector3d(0, 0, 2);
+  e.col(1) = Eigen::Vector3d(R * w, 0, 0);
+  MinSnapSpline sp;
+  Trajectory tr;
+  ASSERT_TRUE(sp.solve(s, e, pts, Eigen::VectorXd::Constant(N, Tp), &tr));
+  assignYawFromVelocity(&tr, 0.0, p.yaw);
+  double prev = tr.yaw(0.0), max_rate = 0.0;
+  for (double t = 0.01; t <= tr.duration(); t += 0.01) {
+    const double y = tr.yaw(t);
+    EXPECT_LT(std::abs(y - prev), 0.1);  // no 2 pi jumps
+    max_rate = std::max(max_rate, std::abs(tr.yaw(t, 1)));
+    const Eigen::Vector3d v = tr.derivative(t, 1);
+    EXPECT_LT(std::abs(wrapAngle(y - std::atan2(v.y(), v.x()))), 0.05) << t;  // eq. 6.2
+    prev = y;
+  }
+  EXPECT_GT(tr.yaw(tr.duration()), 4 * M_PI - 0.1);  // unwrapped: two full turns
+  EXPECT_LT(max_rate, p.yaw.yaw_rate_max * 1.1);
+
+  // Rate limit: start facing backwards; the heading turns at most yaw_rate_max.
+  assignYawFromVelocity(&tr, M_PI, p.yaw);
+  for (double t = 0.0; t <= 0.5; t += 0.01) EXPECT_LT(std::abs(tr.yaw(t, 1)), p.yaw.yaw_rate_max * 1.1);
+  EXPECT_NEAR(std::abs(wrapAngle(tr.yaw(0.5) - M_PI)), 0.5 * p.yaw.yaw_rate_max, 0.1 * p.yaw.yaw_rate_max);
+
+  // Hovering: the last yaw is kept.
+  MinSnapSpline::State h;
+  h.setZero();
+  h.col(0) = Eigen::Vector3d(1, 2, 3);
+  Eigen::Matrix3Xd none(3, 0);
+  ASSERT_TRUE(sp.solve(h, h, none, Eigen::VectorXd::Constant(1, 2.0), &tr));
+  assignYawFromVelocity(&tr, 1.234, p.yaw);
+  for (double t = 0.0; t <= 2.0; t += 0.1) EXPECT_NEAR(tr.yaw(t), 1.234, 1e-9);
+}
+
+TEST(Gates, FromCornersOfTheAlphaPilotCourse) {
+  Eigen::Vector3d start;
+  const auto gates = alphapilotGates(&start);
+  ASSERT_EQ(gates.size(), 11u);
+  EXPECT_EQ(gates[0].name, "Gate10");
+  // Gate10: 1.8 m wide, 1.846 m high, plane y = 3.63, flown along +y from the start.
+  EXPECT_NEAR(gates[0].half_width, 0.9, 1e-3);
+  EXPECT_NEAR(gates[0].half_height, 0.923, 1e-3);
+  EXPECT_GT(gates[0].normal.y(), 0.99);
+  for (const auto& g : gates) EXPECT_TRUE(isValid(g)) << g.name;
+}
+
+TEST(LongHorizon, ThroughAllAlphaPilotGatesInsideTheOpenings) {
+  const PlannerParams p = params();
+  Eigen::Vector3d start;
+  const auto gates = alphapilotGates(&start);
+  LongHorizonPlanner planner(p);
+  Trajectory tr;
+  ASSERT_TRUE(planner.plan(stateAt(start, 5.0, M_PI / 2), gates, &tr));
+  EXPECT_DOUBLE_EQ(tr.t0(), 5.0);
+  EXPECT_EQ(tr.order(), 3);
+  EXPECT_EQ(planner.waypoints().size(), 33u);  // 11 gates x (approach, centre, exit)
+  EXPECT_TRUE(planner.lastAllocation().within_limits);
+  EXPECT_LT((tr.position(5.0) - start).norm(), 1e-9);
+  double t = tr.t0();
+  for (const auto& g : gates) {
+    const GateCrossing c = findCrossing(tr, g, t, tr.endTime());
+    ASSERT_TRUE(c.crossed) << g.name;
+    // The path passes the centre waypoint exactly; the 0.15 m sphere clears the frame.
+    EXPECT_TRUE(c.inside(p.gates.collision_radius)) << g.name << " clearance " << c.clearance;
+    EXPECT_LT(c.offset.norm(), 1e-6) << g.name;
+    // Near-perpendicular crossing thanks to the approach / exit points.
+    EXPECT_GT(tr.derivative(c.t, 1).normalized().dot(g.normal), 0.9) << g.name;
+    t = c.t + 1e-3;
+  }
+  const LimitReport rep = evaluateLimits(tr, 100);
+  EXPECT_LE(rep.max_speed, p.limits.v_max * 1.01);
+  EXPECT_LE(rep.max_accel, p.limits.a_max * 1.01);
+  std::printf("AlphaPilot course: %.2f s, max speed %.2f m/s, max acc %.2f m/s^2\n", tr.duration(),
+              rep.max_speed, rep.max_accel);
+}
+
+TEST(LongHorizon, DropsPassedWaypointsAndRejectsBadInput) {
+  const PlannerParams p = params();
+  Eigen::Vector3d start;
+  const auto gates = alphapilotGates(&start);
+  LongHorizonPlanner planner(p);
+  Trajectory tr;
+  // Just past Gate10's centre: its approach point and centre are behind.
+  const Eigen::Vector3d past = gates[0].center + 0.3 * gates[0].normal;
+  VehicleState s = stateAt(past, 0.0, M_PI / 2);
+  s.v = 5.0 * gates[0].normal;
+  ASSERT_TRUE(planner.plan(s, gates, &tr));
+  EXPECT_EQ(planner.waypoints().size(), 31u);
+  EXPECT_FALSE(planner.waypoints()[0].center);
+  EXPECT_LT((tr.derivative(0.0, 1) - s.v).norm(), 1e-9);
+  const uint64_t id = tr.id();
+  s.p.x() = NAN;
+  EXPECT_FALSE(planner.plan(s, gates, &tr));
+  EXPECT_EQ(tr.id(), id);  // last good trajectory kept
+  EXPECT_FALSE(planner.plan(stateAt(start), {}, &tr));
+  auto bad = gates;
+  bad[3].center.z() = INFINITY;
+  EXPECT_FALSE(planner.plan(stateAt(start), bad, &tr));
+}
+
+TEST(ShortHorizon, StartsAtTheDroneStateAndEndsOnTheLongTrajectory) {
+  const PlannerParams p = params();
+  Eigen::Vector3d start;
+  const auto gates = alphapilotGates(&start);
+  LongHorizonPlanner lp(p);
+  Trajectory lt;
+  ASSERT_TRUE(lp.plan(stateAt(start, 0.0, M_PI / 2), gates, &lt));
+  ShortHorizonPlanner sp(p);
+  Trajectory st;
+  // The drone 2 s into the race, a bit off the long trajectory.
+  VehicleState s = stateAt(lt.position(2.0) + Eigen::Vector3d(0.1, -0.05, 0.08), 2.0, M_PI / 2);
+  s.v = lt.derivative(2.0, 1) + Eigen::Vector3d(0.2, 0.1, 0.0);
+  s.a = Eigen::Vector3d(0.5, -0.3, 0.2);
+  ASSERT_TRUE(sp.update(lt, s, &st));
+  EXPECT_NEAR(sp.progressTime(), 2.0, 0.05);
+  EXPECT_DOUBLE_EQ(st.t0(), 2.0);
+  EXPECT_EQ(st.order(), 7);
+  EXPECT_EQ(st.pieces(), static_cast<int>(std::lround(p.short_horizon.horizon / p.short_horizon.sample_interval)));
+  EXPECT_LT((st.position(2.0) - s.p).norm(), 1e-9);
+  EXPECT_LT((st.derivative(2.0, 1) - s.v).norm(), 1e-9);
+  EXPECT_LT((st.derivative(2.0, 2) - s.a).norm(), 1e-9);
+  const double te = sp.progressTime() + p.short_horizon.horizon;
+  for (int k = 0; k <= 2; ++k)
+    EXPECT_LT((st.derivative(st.endTime(), k) - lt.derivative(te, k)).norm(), 1e-6 * (1 + lt.derivative(te, k).norm()));
+  for (int i = 1; i < st.pieces(); ++i)  // waypoints sampled from the long trajectory every t_d
+    EXPECT_LT((st.pieceDerivative(i, 0, 0) - lt.position(sp.progressTime() + i * p.short_horizon.sample_interval)).norm(), 1e-9);
+  const FlatReference ref = st.reference(2.0);
+  EXPECT_TRUE(isValid(ref));
+  EXPECT_LT((ref.p - s.p).norm(), 1e-9);
+
+  // Progress is tracked in a window: a later state moves t_c forward.
+  s.t = 2.1;
+  s.p = lt.position(2.1);
+  ASSERT_TRUE(sp.update(lt, s, &st));
+  EXPECT_NEAR(sp.progressTime(), 2.1, 0.02);
+  // A replaced long trajectory (new id, starting at the drone) resets the search.
+  Trajectory lt2;
+  ASSERT_TRUE(lp.plan(s, gates, &lt2));
+  ASSERT_NE(lt2.id(), lt.id());
+  ASSERT_TRUE(sp.update(lt2, s, &st));
+  EXPECT_NEAR(sp.progressTime(), lt2.t0(), 0.02);
+  // Invalid state: nothing new.
+  s.v.x() = NAN;
+  const uint64_t id = st.id();
+  EXPECT_FALSE(sp.update(lt2, s, &st));
+  EXPECT_EQ(st.id(), id);
+}
+
+TEST(GateSequencer, AdvancesOnlyOnARealCrossing) {
+  GateWaypoint g;
+  g.name = "G";
+  g.center = Eigen::Vector3d(10, 0, 2);
+  g.normal = Eigen::Vector3d::UnitX();
+  g.half_width = g.half_height = 0.9;
+  GateWaypoint g2 = g;
+  g2.center.x() = 20;
+  GateSequencer seq(0.3);
+  seq.setGates({g, g2});
+  // Approaching without crossing.
+  for (double x = 5; x < 9.99; x += 0.5) EXPECT_FALSE(seq.update({x, 0, 2}));
+  // Crossing the plane outside the opening (2 m to the side): no.
+  EXPECT_FALSE(seq.update({9.9, 2.0, 2}));
+  EXPECT_FALSE(seq.update({10.1, 2.0, 2}));
+  EXPECT_EQ(seq.nextIndex(), 0);
+  // Backwards through the opening: no.
+  EXPECT_FALSE(seq.update({10.1, 0.0, 2}));
+  EXPECT_FALSE(seq.update({9.9, 0.0, 2}));
+  EXPECT_EQ(seq.nextIndex(), 0);
+  // Through the opening (inside margin: 1.1 m off centre < 0.9 + 0.3): yes.
+  EXPECT_TRUE(seq.update({10.1, 1.1, 2}));
+  EXPECT_EQ(seq.nextIndex(), 1);
+  EXPECT_EQ(seq.remaining().size(), 1u);
+  // Passing the next gate's plane far above: no. NaN ignored.
+  EXPECT_FALSE(seq.update({19.9, 0, 6}));
+  EXPECT_FALSE(seq.update({20.1, 0, 6}));
+  EXPECT_FALSE(seq.update({NAN, 0, 2}));
+  EXPECT_FALSE(seq.update({19.9, 0, 2}));
+  EXPECT_TRUE(seq.update({20.1, 0, 2}));
+  EXPECT_TRUE(seq.finished());
+  EXPECT_TRUE(seq.remaining().empty());
+}
