@@ -23,6 +23,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <limits>
 #include <memory>
 #include <string>
@@ -92,14 +93,39 @@ class ControllerNode {
     return true;
   }
 
+  // The short-horizon planner answers each control tick's odometry with a reference of the same
+  // stamp. A state whose reference has not arrived yet waits for it (so the command for a tick
+  // always uses that tick's reference, whatever the machine load), until the next state comes:
+  // then it is served with the newest reference (the staleness check below still applies).
   void onReference(const drone_racing::FlatReference& m) {
     ref_ = fromMsg(m);
     have_ref_ = true;
+    if (pending_ && ref_.t >= pending_->header.stamp.toSec() - 1e-6) {
+      const nav_msgs::Odometry o = *pending_;
+      pending_.reset();
+      serve(o);
+    }
   }
 
   void onOdometry(const nav_msgs::Odometry& m) {
     const VehicleState s = fromMsg(m);
     if (decimation_ > 1 && std::isfinite(s.t) && std::llround(s.t / dt_) % decimation_ != 0) return;
+    if (pending_) {
+      const nav_msgs::Odometry o = *pending_;
+      pending_.reset();
+      serve(o);
+    }
+    if (have_ref_ && isValid(s) && ref_.t < s.t - 1e-6 && reference_subscribed()) {
+      pending_ = m;
+      return;
+    }
+    serve(m);
+  }
+
+  bool reference_subscribed() const { return ref_sub_.getNumPublishers() > 0; }
+
+  void serve(const nav_msgs::Odometry& m) {
+    const VehicleState s = fromMsg(m);
     RateThrustCommand cmd;
     bool normal = false;
     const double now = ros::Time::now().toSec();
@@ -145,6 +171,7 @@ class ControllerNode {
   std::unique_ptr<Controller> controller_;
   double timeout_ = 0.05, arm_duration_ = 0.2, dt_ = 1.0 / 960.0;
   int decimation_ = 1;
+  std::optional<nav_msgs::Odometry> pending_;
   double first_t_ = std::numeric_limits<double>::quiet_NaN();
   FlatReference ref_, hold_;
   bool have_ref_ = false, have_hold_ = false;

@@ -37,13 +37,9 @@ class GatePerceptionNode {
     const CameraIntrinsics camera = CameraIntrinsics::fromYaml(vehicle.child("camera"));
 
     std::vector<std::string> race;
-    const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(30.0);
-    while (!nh.getParam("/uav/gate_names", race)) {
-      if (!ros::ok() || ros::WallTime::now() > give_up)
-        throw ConfigError("rosparam /uav/gate_names not set (is the simulator bridge running?)");
-      ROS_INFO_THROTTLE(5.0, "gate_perception_node: waiting for /uav/gate_names");
-      ros::WallDuration(0.1).sleep();
-    }
+    waitForParam(nh, "/uav/gate_names");
+    if (!nh.getParam("/uav/gate_names", race) || race.empty())
+      throw ConfigError("rosparam /uav/gate_names is not a non-empty list of gate names");
     std::map<std::string, GateCorners> nominal;
     for (const std::string& name : race) {
       XmlRpc::XmlRpcValue v;

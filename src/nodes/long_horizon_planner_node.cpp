@@ -42,6 +42,7 @@ class LongHorizonNode {
   // Nominal gates, in race order, as the simulator's rosparams give them.
   void loadNominalGates(ros::NodeHandle& nh) {
     std::vector<std::string> names;
+    waitForParam(nh, "/uav/gate_names");
     if (!nh.getParam("/uav/gate_names", names) || names.empty())
       throw std::runtime_error("rosparam /uav/gate_names (race order) is not set or empty");
     for (const auto& name : names) {

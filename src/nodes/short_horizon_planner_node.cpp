@@ -4,6 +4,7 @@
 //   params: ~config (config/planner.yaml)
 //   in:  /drone_racing/odometry, /drone_racing/long_horizon/trajectory
 //   out: /drone_racing/reference (drone_racing/FlatReference), /drone_racing/short_horizon/path
+#include <cmath>
 #include <drone_racing/FlatReference.h>
 #include <drone_racing/PolynomialTrajectory.h>
 #include <nav_msgs/Odometry.h>
@@ -23,6 +24,13 @@ class ShortHorizonNode {
   ShortHorizonNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) {
     params_ = PlannerParams::fromYaml(loadConfigParam(pnh, "config"));
     planner_ = std::make_unique<ShortHorizonPlanner>(params_);
+    // Plan on the odometry messages whose stamps fall on the controller's ticks (every
+    // `decimation`-th step of the vehicle's integration.dt), as the controller node does.
+    decimation_ = pnh.param("decimation", params_.short_horizon.decimation);
+    if (decimation_ < 1 || decimation_ > 96)
+      throw ConfigError("~decimation: value " + std::to_string(decimation_) + " outside [1, 96]");
+    std::string vehicle;
+    if (pnh.getParam("vehicle", vehicle)) dt_ = YamlFile::load(vehicle).child("integration").getDouble("dt", 1e-5, 0.1);
     ref_pub_ = nh.advertise<drone_racing::FlatReference>("/drone_racing/reference", 10);
     path_pub_ = nh.advertise<nav_msgs::Path>("/drone_racing/short_horizon/path", 1);
     long_sub_ = nh.subscribe("/drone_racing/long_horizon/trajectory", 2, &ShortHorizonNode::onLong, this,
@@ -42,8 +50,8 @@ class ShortHorizonNode {
   }
 
   void onOdometry(const nav_msgs::Odometry& m) {
-    if (++count_ % params_.short_horizon.decimation != 0) return;
     VehicleState s = fromMsg(m);
+    if (decimation_ > 1 && std::isfinite(s.t) && std::llround(s.t / dt_) % decimation_ != 0) return;
     if (!isValid(s)) {
       odom_drops_.drop("non-finite odometry");
       return;
@@ -99,11 +107,12 @@ class ShortHorizonNode {
   PlannerParams params_;
   std::unique_ptr<ShortHorizonPlanner> planner_;
   Trajectory long_, short_;
-  uint64_t count_ = 0;
   DropCounter odom_drops_{"odometry"}, long_drops_{"long-horizon trajectory"};
   ros::Publisher ref_pub_, path_pub_;
   ros::Subscriber long_sub_, odom_sub_;
   ros::Time last_path_;
+  int decimation_ = 1;
+  double dt_ = 1.0 / 960.0;
 };
 
 }  // namespace dr

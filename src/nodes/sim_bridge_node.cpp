@@ -182,7 +182,6 @@ class SimBridge {
     names.setSize(static_cast<int>(course_->raceGateNames().size()));
     for (size_t i = 0; i < course_->raceGateNames().size(); ++i)
       names[static_cast<int>(i)] = course_->raceGateNames()[i];
-    nh_.setParam("/uav/gate_names", names);
     nh_.setParam("/uav/gate_width", course_->gateWidth());
     nh_.setParam("/uav/timeout", course_->timeout());
     for (const Gate& g : course_->nominalGates()) {
@@ -196,6 +195,7 @@ class SimBridge {
     const auto& p = course_->initPosition();
     const auto& q = course_->initOrientation();
     nh_.setParam("/uav/flightgoggles_uav_dynamics/init_pose", xmlList({p.x(), p.y(), p.z(), q.x(), q.y(), q.z(), q.w()}));
+    nh_.setParam("/uav/gate_names", names);  // last: the racing nodes wait for it, then read the rest
   }
 
   void onCommand(const drone_racing::RateThrust::ConstPtr& msg) {

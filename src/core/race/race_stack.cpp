@@ -127,7 +127,9 @@ bool RaceStack::command(double t, RateThrustCommand* cmd) {
     ref_.t = t;
     ref_.p = s.p;
     ref_.yaw = yawOf(s.q);
-  } else if (short_planner_.update(long_, s, &short_)) {
+  } else if (s.a = (!short_.empty() && t >= short_.t0() && t <= short_.endTime()) ? short_.derivative(t, 2)
+                                                                                  : long_.derivative(t, 2),
+             short_planner_.update(long_, s, &short_)) {  // odometry has no acceleration: the reference's, as the node
     ref_ = short_.reference(t);
   } else if (!short_.empty()) {
     ref_ = short_.reference(t);  // keep the last good short horizon

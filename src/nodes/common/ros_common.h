@@ -35,6 +35,10 @@ YamlFile loadConfigParam(ros::NodeHandle& pnh, const std::string& param);
 // the process exits 1. Nodes wrap their construction in this.
 void runOrDie(const std::string& node, const std::function<void()>& f);
 
+// Waits (wall time, up to timeout s) until the simulator bridge has set the rosparam `key`;
+// throws ConfigError naming the key when it does not appear.
+void waitForParam(ros::NodeHandle& nh, const std::string& key, double timeout = 30.0);
+
 // Throttled-warning counter for dropped bad messages.
 struct DropCounter {
   std::string what;
