@@ -1,0 +1,60 @@
+// The whole racer against the simulator core in one process (the batch racer's path):
+// the race completes, gates in order, and perception converges on the true gates.
+#include <gtest/gtest.h>
+
+#include "race/race_runner.h"
+
+using namespace dr;
+
+namespace {
+const std::string kConfig = std::string(DR_SOURCE_DIR) + "/config";
+
+Course course(uint64_t seed) {
+  Course c = Course::load(kConfig + "/alphapilot/challenge_final.yaml", kConfig + "/alphapilot/nominal_gate_locations.yaml");
+  c.setTrueFromSeed(seed);
+  return c;
+}
+}  // namespace
+
+TEST(Race, GeometricCompletesSeed0AndGateEstimatesConverge) {
+  RaceConfig cfg = RaceConfig::defaults(kConfig);
+  SimParams sp = SimParams::fromYaml(YamlFile::load(cfg.vehicle));
+  RaceRunResult r = flyRace(sp, course(0), cfg);
+  ASSERT_EQ(r.referee.outcome(), Referee::Outcome::Completed) << Referee::outcomeName(r.referee.outcome());
+  EXPECT_EQ(r.referee.gatesPassed(), 11);
+  double last = 0;
+  for (const auto& g : r.referee.gates()) {
+    EXPECT_TRUE(g.passed) << g.name;
+    EXPECT_GT(g.time, last) << g.name;
+    last = g.time;
+  }
+  EXPECT_LT(r.referee.lapTime(), 40.0);
+  // Seed 0 moves gates by up to ~3 m; every race gate's estimate ends within 0.3 m of the truth.
+  for (const auto& g : r.gates) {
+    EXPECT_GT(g.accepted, 10u) << g.name;
+    EXPECT_LT(g.error, 0.3) << g.name;
+  }
+  EXPECT_EQ(r.invalid_commands, 0);
+}
+
+TEST(Race, NominalRacerFailsWithoutPerceptionOnAPerturbedCourse) {
+  // The same racer with the camera off flies the nominal map: on seed 0 Gate1 is 3 m off, so
+  // it cannot complete. This is what perception is for (and shows the test above can fail).
+  RaceConfig cfg = RaceConfig::defaults(kConfig);
+  SimParams sp = SimParams::fromYaml(YamlFile::load(cfg.vehicle));
+  sp.camera_enabled = false;
+  RaceRunResult r = flyRace(sp, course(0), cfg);
+  EXPECT_LT(r.referee.gatesPassed(), 11);
+}
+
+TEST(Race, BadConfigFileIsNamed) {
+  RaceConfig cfg = RaceConfig::defaults(kConfig);
+  cfg.planner_file = "/nonexistent/planner.yaml";
+  SimParams sp = SimParams::fromYaml(YamlFile::load(cfg.vehicle));
+  try {
+    flyRace(sp, course(0), cfg);
+    FAIL() << "no error for a missing planner file";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/planner.yaml"), std::string::npos);
+  }
+}
