@@ -121,15 +121,16 @@ bool RaceStack::command(double t, RateThrustCommand* cmd) {
   have_state_ = true;
   last_state_ = s;
   if (sequencer_.update(s.p) || long_.empty()) replan(s);
+  // Odometry carries no acceleration: use the reference's, as the short-horizon node does.
+  const bool in_short = !short_.empty() && t >= short_.t0() && t <= short_.endTime();
+  if (!long_.empty()) s.a = in_short ? short_.derivative(t, 2) : long_.derivative(t, 2);
   if (long_.empty()) {
     // Nothing to fly yet: hold the position where the state first appeared.
     ref_ = FlatReference();
     ref_.t = t;
     ref_.p = s.p;
     ref_.yaw = yawOf(s.q);
-  } else if (s.a = (!short_.empty() && t >= short_.t0() && t <= short_.endTime()) ? short_.derivative(t, 2)
-                                                                                  : long_.derivative(t, 2),
-             short_planner_.update(long_, s, &short_)) {  // odometry has no acceleration: the reference's, as the node
+  } else if (short_planner_.update(long_, s, &short_)) {
     ref_ = short_.reference(t);
   } else if (!short_.empty()) {
     ref_ = short_.reference(t);  // keep the last good short horizon
