@@ -132,19 +132,7 @@ class LongHorizonNode {
     const ros::Time now = ros::Time::now();
     if (path_pub_.getNumSubscribers() > 0 && (now - last_path_).toSec() > 0.1) {
       last_path_ = now;
-      nav_msgs::Path path;
-      path.header.stamp = ros::Time(tr.t0());
-      path.header.frame_id = "world";
-      for (const FlatReference& r : tr.sample(0.05)) {
-        geometry_msgs::PoseStamped ps;
-        ps.header = path.header;
-        ps.pose.position.x = r.p.x();
-        ps.pose.position.y = r.p.y();
-        ps.pose.position.z = r.p.z();
-        ps.pose.orientation.z = std::sin(0.5 * r.yaw);
-        ps.pose.orientation.w = std::cos(0.5 * r.yaw);
-        path.poses.push_back(ps);
-      }
+      const nav_msgs::Path path = toPathMsg(tr, 0.05, ros::Time(tr.t0()));
       path_pub_.publish(path);
     }
     if (marker_pub_.getNumSubscribers() > 0) {

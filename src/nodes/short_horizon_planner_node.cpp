@@ -88,19 +88,7 @@ class ShortHorizonNode {
         stamp >= last_path_)
       return;
     last_path_ = stamp;
-    nav_msgs::Path path;
-    path.header.stamp = stamp;
-    path.header.frame_id = "world";
-    for (const FlatReference& r : short_.sample(0.02)) {
-      geometry_msgs::PoseStamped ps;
-      ps.header = path.header;
-      ps.pose.position.x = r.p.x();
-      ps.pose.position.y = r.p.y();
-      ps.pose.position.z = r.p.z();
-      ps.pose.orientation.z = std::sin(0.5 * r.yaw);
-      ps.pose.orientation.w = std::cos(0.5 * r.yaw);
-      path.poses.push_back(ps);
-    }
+    const nav_msgs::Path path = toPathMsg(short_, 0.02, stamp);
     path_pub_.publish(path);
   }
 

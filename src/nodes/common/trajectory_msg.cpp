@@ -1,5 +1,7 @@
 #include "common/trajectory_msg.h"
 
+#include <cmath>
+
 #include <stdexcept>
 
 namespace dr {
@@ -22,6 +24,23 @@ bool fromMsg(const drone_racing::PolynomialTrajectory& m, Trajectory* out) {
   } catch (const std::invalid_argument&) {
     return false;
   }
+}
+
+nav_msgs::Path toPathMsg(const Trajectory& t, double dt, const ros::Time& stamp) {
+  nav_msgs::Path path;
+  path.header.stamp = stamp;
+  path.header.frame_id = "world";
+  for (const FlatReference& r : t.sample(dt)) {
+    geometry_msgs::PoseStamped ps;
+    ps.header = path.header;
+    ps.pose.position.x = r.p.x();
+    ps.pose.position.y = r.p.y();
+    ps.pose.position.z = r.p.z();
+    ps.pose.orientation.z = std::sin(0.5 * r.yaw);
+    ps.pose.orientation.w = std::cos(0.5 * r.yaw);
+    path.poses.push_back(ps);
+  }
+  return path;
 }
 
 }  // namespace dr
