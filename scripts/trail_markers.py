@@ -6,11 +6,12 @@ Subscribes  /uav/ground_truth/odometry (nav_msgs/Odometry)
 Publishes   /drone_racing/trail            (visualization_msgs/Marker LINE_STRIP, per-point colours:
                                             blue at ~speed_min, red at ~speed_max; latched, ~rate Hz wall time)
             /drone_racing/reference/marker (visualization_msgs/Marker: sphere at the reference position,
-                                            ns reference id 0, and its velocity as an arrow, id 1; latched)
+                                            ns reference id 0, and its velocity as an arrow, id 1)
 Parameters  ~rate (Hz, 10), ~speed_min / ~speed_max (m/s, colour scale, 0 / 12), ~min_spacing (m between
-            trail points, 0.05), ~max_points (oldest dropped, 20000), ~line_width (m, 0.15),
-            ~reference_diameter (m, 0.4).
-The trail is cleared when ground-truth time jumps backwards (a new race on the same master).
+            trail points, 0.05), ~max_points (oldest dropped, 20000), ~line_width (m, 0.3),
+            ~reference_diameter (m, 0.6), ~reset_jump (m, 5).
+The trail is cleared when ground-truth time jumps backwards or the position jumps by more than
+~reset_jump between two messages (a new race on the same master).
 
     rosrun drone_racing trail_markers.py      (or scripts/trail_markers.py with a ROS master)
 """
@@ -42,15 +43,17 @@ class TrailMarkers:
             raise ValueError(f"~speed_max ({self.vmax}) must be > ~speed_min ({self.vmin})")
         self.spacing = self._param("~min_spacing", 0.05, 0.0, 10.0)
         self.max_points = int(self._param("~max_points", 20000, 2, 1e6))
-        self.width = self._param("~line_width", 0.15, 0.001, 5.0)
-        self.ref_diameter = self._param("~reference_diameter", 0.4, 0.01, 5.0)
+        self.width = self._param("~line_width", 0.3, 0.001, 5.0)
+        self.ref_diameter = self._param("~reference_diameter", 0.6, 0.01, 5.0)
+        self.reset_jump = self._param("~reset_jump", 5.0, 0.1, 1000.0)
 
         self.lock = threading.Lock()
         self.points, self.colours = [], []
         self.last_stamp = None
+        self.last_pos = None
         self.dirty = False
         self.trail_pub = rospy.Publisher("/drone_racing/trail", Marker, queue_size=1, latch=True)
-        self.ref_pub = rospy.Publisher("/drone_racing/reference/marker", Marker, queue_size=1, latch=True)
+        self.ref_pub = rospy.Publisher("/drone_racing/reference/marker", Marker, queue_size=2)
         self.last_ref_pub = 0.0
         rospy.Subscriber("/uav/ground_truth/odometry", Odometry, self.on_odometry, queue_size=200)
         rospy.Subscriber("/drone_racing/reference", FlatReference, self.on_reference, queue_size=10)
@@ -72,6 +75,11 @@ class TrailMarkers:
             if self.last_stamp is not None and stamp < self.last_stamp - 1e-6:
                 self.points, self.colours = [], []  # time went backwards: a new race
             self.last_stamp = stamp
+            if self.last_pos is not None:
+                q = self.last_pos
+                if (p.x - q.x) ** 2 + (p.y - q.y) ** 2 + (p.z - q.z) ** 2 > self.reset_jump ** 2:
+                    self.points, self.colours = [], []  # teleported: a new race
+            self.last_pos = Point(p.x, p.y, p.z)
             if self.points:
                 q = self.points[-1]
                 if (p.x - q.x) ** 2 + (p.y - q.y) ** 2 + (p.z - q.z) ** 2 < self.spacing ** 2:
