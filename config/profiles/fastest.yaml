@@ -1,0 +1,50 @@
+# Profile fastest: the fastest found that completes every race of seeds 0:99 without a collision.
+# Changes from planner.yaml: v_max 18 (near the 18.9 m/s drag limit), a_max 25, nominal_speed 13,
+# approach_distance 0 (centre-only waypoints: the approach/exit points force a slow-down at every gate),
+# thrust_accel_max 34 (only enforced by method optimized), min_waypoint_distance 1.0 (drop the gate
+# waypoint 1 m before its plane; 0.5 dips into the ground or Gate1 on ~10 % of seeds, 1.25-1.5 are faster but hit
+# on 2-3 % of seeds 0:99).
+# Measured (batch_racer --seeds 0:99 --profile config/profiles/fastest.yaml, geometric): 100/100 completed,
+# 0 collisions, lap min 19.149 / median 19.620 / max 21.095 s, leaderboard 90.800. With --pixel-noise 1
+# --dropout 0.1: 99/100 (seed 52 hit Gate22), median 19.618 s. --controller small_angle: 0/20 (use geometric).
+# Point-mass bound (scripts/point_mass_bound.py): >= 10.75 s, estimate 14.2 s.
+#
+# Trajectory generation (thesis ch. 5 and 6.3). Units: m, s, rad.
+limits:
+  v_max: 18.0            # m/s, sampled |v| of every trajectory
+  a_max: 25.0            # m/s^2, sampled |a|
+  thrust_accel_min: 1.0   # m/s^2, T_min / m, |a + g z| (keeps the thrust direction defined)
+  thrust_accel_max: 34.0  # m/s^2, T_max / m (vehicle 36.98 N / 1 kg); enforced only by method optimized
+  body_rate_max: 6.0      # rad/s, roll/pitch rate of the flat trajectory
+time_allocation:
+  method: thesis          # thesis (eqs 5.13-5.15) | optimized (Ceres, warm-started from thesis)
+  nominal_speed: 13.0     # v_m, m/s: T_i = alpha_i d_i / v_m
+  alpha_growth: 1.1       # alpha_i of a violating piece grows by at least this per iteration
+  max_iterations: 40
+  min_piece_duration: 0.2 # s
+  samples_per_piece: 16
+  smoothness_weight: 0.01  # (optimized) int |p^(n)|^2 relative to the warm start's, times its total time
+  penalty_weight: 100000.0 # (optimized) limit penalties (cubic hinge on relative violation, x time)
+  limit_margin: 0.95       # (optimized) penalties act at 95 % of each limit
+  max_solver_iterations: 60
+gates:
+  approach_distance: 0.0     # m before and after each gate centre, along its normal (0: centre only)
+  collision_radius: 0.15     # m, FlightGoggles collision sphere
+  sequencer_margin: 0.3      # m, opening enlarged by this before a crossing counts
+  min_waypoint_distance: 1.0 # m, leading waypoints nearer (or behind the drone) are dropped
+  end_speed: 3.0             # m/s along the last gate's normal at the end of the long horizon
+yaw:
+  yaw_rate_max: 3.0       # rad/s
+  min_speed: 0.5          # m/s horizontal; slower: keep the last yaw
+  sample_dt: 0.02         # s
+long_horizon:
+  rate: 60.0              # Hz, re-solve timer (also re-solved on every gate update)
+  max_deviation: 1.0      # m, re-solve from the previous plan while the drone is this close to it, else from the drone
+short_horizon:
+  horizon: 1.0            # t_h, s
+  max_deviation: 1.0      # m, start from the last short horizon while the drone is this close to it
+  sample_interval: 0.1    # t_d, s
+  search_window: 0.3      # s, t_c search around the last t_c (6.3.2)
+  search_step: 0.005      # s
+  decimation: 1           # plan on every k-th odometry message
+  path_rate: 10.0         # Hz, /drone_racing/short_horizon/path
