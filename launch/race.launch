@@ -68,6 +68,7 @@
   </node>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find drone_racing)/config/race.rviz"/>
+  <node if="$(arg rviz)" pkg="drone_racing" type="trail_markers.py" name="trail_markers" output="screen"/>
   <node if="$(arg record)" pkg="rosbag" type="record" name="record"
         args="-O $(arg bag) /clock /tf /tf_static /drone_racing/odometry /drone_racing/reference /drone_racing/race_status /drone_racing/gate_estimates /drone_racing/long_horizon/trajectory /uav/input/rateThrust /uav/ground_truth/odometry /uav/camera/left/ir_beacons"/>
 </launch>

@@ -104,9 +104,17 @@ class StateEstimatorNode {
   void pose(const ros::Time& stamp, const Eigen::Vector3d& p, const Eigen::Quaterniond& q,
             const StateEstimator::Mat6& cov) {
     if (!estimator_->onPose(stamp.toSec(), p, q, cov)) {
+      // The bridge republishes its start state while it waits for the first command; answer each
+      // repeat (a subscriber that connected after the first one would otherwise never get odometry
+      // and the lockstep start would deadlock).
+      if (!imu_seen_ && stamp == last_pose_stamp_) {
+        publish(stamp);
+        return;
+      }
       drops_.drop("pose message (not finite, not newer, or older than the IMU buffer)");
       return;
     }
+    last_pose_stamp_ = stamp;
     if (!imu_seen_) publish(stamp);  // before arming: no IMU yet, publish at the pose rate
   }
 
@@ -148,6 +156,7 @@ class StateEstimatorNode {
   ros::Publisher odom_pub_;
   ros::Subscriber imu_sub_, pose_sub_;
   ros::Timer watchdog_;
+  ros::Time last_pose_stamp_;  // last accepted pose (0 = none)
 };
 
 }  // namespace dr

@@ -15,7 +15,7 @@ set -u
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 export PATH="/usr/bin:/bin:$PATH"
 
-usage() { sed -n '2,12p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+usage() { sed -n '2,13p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 
 OUT="" CHECK_ONLY="" WAIT=15 REQUIRE="green,orange,cyan,yellow" MIN_PIXELS=20 TRUE_GATES=1
 CONFIG="$ROOT/config/race.rviz"
