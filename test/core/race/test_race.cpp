@@ -28,7 +28,7 @@ TEST(Race, GeometricCompletesSeed0AndGateEstimatesConverge) {
     EXPECT_GT(g.time, last) << g.name;
     last = g.time;
   }
-  EXPECT_LT(r.referee.lapTime(), 40.0);
+  EXPECT_LT(r.referee.lapTime(), 25.0);  // fastest profile: 19.6 s median over seeds 0-99
   // Seed 0 moves gates by up to ~3 m; every race gate's estimate ends within 0.3 m of the truth.
   for (const auto& g : r.gates) {
     EXPECT_GT(g.accepted, 10u) << g.name;
