@@ -20,6 +20,8 @@
   <arg name="results"   default="$(env HOME)/.ros/race_results.yaml"/>
   <arg name="exit_on_finish" default="true"/>
   <arg name="noise_seed" default="1"/>
+  <arg name="pixel_noise" default="0.0"/>   <!-- px, beacon pixel noise (FlightGoggles: 0) -->
+  <arg name="dropout" default="0.0"/>       <!-- probability a beacon is not reported -->
 
   <param name="use_sim_time" value="true"/>
 
@@ -36,6 +38,10 @@
     <param name="results" value="$(arg results)"/>
     <param name="exit_on_finish" value="$(arg exit_on_finish)"/>
     <param name="noise_seed" value="$(arg noise_seed)"/>
+    <!-- noisy delayed pose sensor (/uav/sensors/pose) for estimator:=ekf -->
+    <param name="pose_sensor" value="$(find drone_racing)/config/estimator.yaml"/>
+    <param name="pixel_noise_std" value="$(arg pixel_noise)"/>
+    <param name="dropout_probability" value="$(arg dropout)"/>
   </node>
 
   <node pkg="drone_racing" type="state_estimator_node" name="state_estimator" output="screen">

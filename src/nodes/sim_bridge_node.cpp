@@ -23,6 +23,7 @@
 #include <condition_variable>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include "common/ros_common.h"
@@ -139,6 +140,13 @@ class SimBridge {
     const double dt = params_.vehicle.dt;
     auto wall_start = std::chrono::steady_clock::now();
     publishState();  // t = 0, so the estimator can start before the first command
+    if (pose_sensor_) {
+      // The pose sensor is initialised at rest: its first sample (t = 0) is delivered at once, so
+      // an estimator that needs it can answer before the first command (lockstep start).
+      const auto& s0 = sim_->quadrotor().state();
+      pose_sensor_->push(0.0, s0.p, s0.q);
+      for (const PoseMeasurement& m : pose_sensor_->poll(pose_sensor_->params().latency)) publishPose(m);
+    }
     while (ros::ok()) {
       if (sim_->steps() % control_period_steps_ == 0) {
         // Lockstep waits for every control period's command; both modes wait for the first one.
@@ -229,6 +237,7 @@ class SimBridge {
         if (now - last_republish > std::chrono::milliseconds(100)) {
           lock.unlock();
           publishState();
+          if (last_pose_) publishPose(*last_pose_);
           lock.lock();
           last_republish = now;
           ROS_INFO_THROTTLE(5.0, "[race] waiting for the first command on /uav/input/rateThrust");
@@ -334,19 +343,22 @@ class SimBridge {
     if (out.collision) collision_pub_.publish(std_msgs::Empty());
     if (pose_sensor_) {
       pose_sensor_->push(t, s.p, s.q);
-      for (const PoseMeasurement& m : pose_sensor_->poll(t)) {
-        geometry_msgs::PoseWithCovarianceStamped pm;
-        pm.header.stamp = ros::Time(m.t);
-        pm.header.frame_id = "world";
-        pm.pose.pose.position = point(m.p);
-        pm.pose.pose.orientation = quat(m.q);
-        for (int i = 0; i < 6; ++i)
-          for (int j = 0; j < 6; ++j) pm.pose.covariance[6 * i + j] = m.covariance(i, j);
-        pose_pub_.publish(pm);
-      }
+      for (const PoseMeasurement& m : pose_sensor_->poll(t)) publishPose(m);
     }
     if (sim_->steps() % 48 == 0 || out.finished) publishStatus(out.finished);  // 20 Hz
     if (sim_->steps() % 32 == 0) publishVehicleMarker();                       // 30 Hz
+  }
+
+  void publishPose(const PoseMeasurement& m) {
+    geometry_msgs::PoseWithCovarianceStamped pm;
+    pm.header.stamp = ros::Time(m.t);
+    pm.header.frame_id = "world";
+    pm.pose.pose.position = point(m.p);
+    pm.pose.pose.orientation = quat(m.q);
+    for (int i = 0; i < 6; ++i)
+      for (int j = 0; j < 6; ++j) pm.pose.covariance[6 * i + j] = m.covariance(i, j);
+    pose_pub_.publish(pm);
+    last_pose_ = m;
   }
 
   sensor_msgs::CameraInfo cameraInfo(const ros::Time& stamp) const {
@@ -494,6 +506,7 @@ class SimBridge {
   std::unique_ptr<Course> course_;
   std::unique_ptr<Simulator> sim_;
   std::unique_ptr<PoseSensor> pose_sensor_;
+  std::optional<PoseMeasurement> last_pose_;
   std::string pacing_, results_path_;
   double rtf_ = 1.0, lockstep_timeout_ = 0.5, first_command_timeout_ = 60.0, max_time_ = 0.0;
   int control_period_steps_ = 4, lockstep_timeouts_ = 0;

@@ -16,6 +16,7 @@
 //   vehicle      path of config/vehicle/flightgoggles.yaml (IMU noise, process noise, gravity)
 //   pose_source  odometry (default) | tf   (mode pose_differencing)
 #include <geometry_msgs/PoseWithCovarianceStamped.h>
+#include <rosgraph_msgs/Clock.h>
 #include <sensor_msgs/Imu.h>
 #include <tf2_ros/transform_listener.h>
 
@@ -45,6 +46,9 @@ class StateEstimatorNode {
     if (ekf) {
       pose_sub_ = nh.subscribe("/uav/sensors/pose", 100, &StateEstimatorNode::onPoseSensor, this,
                                ros::TransportHints().tcpNoDelay());
+      // Before arming there is no IMU and the pose sensor is slower than the control rate: until the
+      // IMU starts, odometry goes out on every /clock tick (the simulator's step), from the last pose.
+      clock_sub_ = nh.subscribe("/clock", 100, &StateEstimatorNode::onClock, this, ros::TransportHints().tcpNoDelay());
     } else if (pose_source_ == "odometry") {
       pose_sub_ = nh.subscribe("/uav/ground_truth/odometry", 200, &StateEstimatorNode::onTruth, this,
                                ros::TransportHints().tcpNoDelay());
@@ -70,6 +74,10 @@ class StateEstimatorNode {
     }
     imu_seen_ = true;
     publish(m.header.stamp);
+  }
+
+  void onClock(const rosgraph_msgs::Clock& m) {
+    if (!imu_seen_ && have_pose_) publish(m.clock);
   }
 
   void onTruth(const nav_msgs::Odometry& m) {
@@ -115,7 +123,10 @@ class StateEstimatorNode {
       return;
     }
     last_pose_stamp_ = stamp;
-    if (!imu_seen_) publish(stamp);  // before arming: no IMU yet, publish at the pose rate
+    have_pose_ = true;
+    // Before arming: no IMU yet. pose_differencing publishes at the pose rate (every step); the EKF's
+    // delayed poses carry old stamps, so it publishes on /clock instead (onClock).
+    if (!imu_seen_ && !clock_sub_) publish(stamp);
   }
 
   void publish(const ros::Time& stamp) {
@@ -157,6 +168,8 @@ class StateEstimatorNode {
   ros::Subscriber imu_sub_, pose_sub_;
   ros::Timer watchdog_;
   ros::Time last_pose_stamp_;  // last accepted pose (0 = none)
+  bool have_pose_ = false;
+  ros::Subscriber clock_sub_;
 };
 
 }  // namespace dr
