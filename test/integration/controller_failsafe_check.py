@@ -1,0 +1,96 @@
+#!/usr/bin/env python3
+"""rostest for the controller node's fail-safes, alone: no reference yet -> it holds the first
+position (finite command, thrust near m g after arming); a NaN reference, a NaN state or a
+stale reference -> the level-hover command (thrust m g, zero rates); never NaN."""
+import math
+import sys
+import time
+import unittest
+
+import rospy
+import rostest
+from drone_racing.msg import FlatReference, RateThrust
+from nav_msgs.msg import Odometry
+from rosgraph_msgs.msg import Clock
+
+HOVER = 9.81
+
+
+class ControllerFailsafe(unittest.TestCase):
+    def setUp(self):
+        self.cmds = []
+        self.clock = rospy.Publisher("/clock", Clock, queue_size=10, latch=True)
+        self.odom = rospy.Publisher("/drone_racing/odometry", Odometry, queue_size=10, latch=False)
+        self.ref = rospy.Publisher("/drone_racing/reference", FlatReference, queue_size=10)
+        rospy.Subscriber("/uav/input/rateThrust", RateThrust, self.cmds.append)
+        start = time.time()
+        while (self.odom.get_num_connections() == 0 or self.ref.get_num_connections() == 0) and time.time() - start < 30:
+            time.sleep(0.05)
+
+    def send_state(self, t, x=0.0, nan=False):
+        c = Clock()
+        c.clock = rospy.Time.from_sec(t)
+        self.clock.publish(c)
+        m = Odometry()
+        m.header.stamp = rospy.Time.from_sec(t)
+        m.header.frame_id = "world"
+        m.pose.pose.position.x = float("nan") if nan else x
+        m.pose.pose.position.z = 2.0
+        m.pose.pose.orientation.w = 1.0
+        n = len(self.cmds)
+        self.odom.publish(m)
+        return n
+
+    def send_ref(self, t, x=0.0, nan=False):
+        r = FlatReference()
+        r.header.stamp = rospy.Time.from_sec(t)
+        r.position.x = float("nan") if nan else x
+        r.position.z = 2.0
+        self.ref.publish(r)
+
+    def wait_cmd(self, n):
+        start = time.time()
+        while len(self.cmds) <= n and time.time() - start < 5:
+            time.sleep(0.01)
+        self.assertGreater(len(self.cmds), n, "no command")
+        c = self.cmds[-1]
+        vals = [c.angular_rates.x, c.angular_rates.y, c.angular_rates.z, c.thrust.z]
+        self.assertTrue(all(math.isfinite(v) for v in vals), "NaN in command %s" % vals)
+        return c
+
+    def assert_hover(self, c):
+        self.assertAlmostEqual(c.thrust.z, HOVER, delta=1e-6)
+        self.assertEqual((c.angular_rates.x, c.angular_rates.y, c.angular_rates.z), (0.0, 0.0, 0.0))
+
+    def test_failsafes(self):
+        # No reference yet: hold the first position; after arm_duration the thrust is ~m g.
+        t = 1.0
+        for k in range(10):
+            c = self.wait_cmd(self.send_state(t + 0.05 * k))
+        self.assertAlmostEqual(c.thrust.z, HOVER, delta=0.2)
+        # A good reference at the state's stamp: normal tracking of a 1 m offset (tilts towards +x).
+        t = 2.0
+        self.send_ref(t, x=1.0)
+        time.sleep(0.1)
+        c = self.wait_cmd(self.send_state(t))
+        self.assertGreater(c.angular_rates.y, 0.0)  # pitch rate towards +x (body y, nose down)
+        # NaN reference -> level hover.
+        t = 2.01
+        self.send_ref(t, nan=True)
+        time.sleep(0.1)
+        self.assert_hover(self.wait_cmd(self.send_state(t)))
+        # NaN state -> level hover.
+        t = 2.02
+        self.send_ref(t, x=0.0)
+        time.sleep(0.1)
+        self.assert_hover(self.wait_cmd(self.send_state(t, nan=True)))
+        # Stale reference (0.2 s old, timeout 0.05 s) -> level hover once the next state arrives,
+        # although the drone is 1 m off the reference (tracking would tilt it).
+        n = self.send_state(2.22, x=-1.0)
+        self.send_state(2.23, x=-1.0)
+        self.assert_hover(self.wait_cmd(n))
+
+
+if __name__ == "__main__":
+    rospy.init_node("controller_failsafe_check")
+    rostest.rosrun("drone_racing", "controller_failsafe_check", ControllerFailsafe, sys.argv)
