@@ -4,7 +4,9 @@
 //   batch_racer [--seeds 0:99 | --seeds 0,4,7 | --gates-dir DIR] [--controller geometric|small_angle]
 //               [--estimator pose_differencing|ekf] [--profile config/planner.yaml] [--config-dir config]
 //               [--pixel-noise PX] [--dropout P] [--mislabel P] [--out DIR] [--noise-seed N]
+//               [--log race.csv]  (60 Hz log of the last race: state, reference, gate-estimate errors)
 #include <algorithm>
+#include <cmath>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -31,7 +33,7 @@ struct RaceSpec {
   std::cerr << "batch_racer: " << why << "\n"
             << "usage: batch_racer [--seeds A:B | --seeds a,b,c | --gates-dir DIR] [--controller K] [--estimator M]\n"
             << "       [--profile FILE] [--config-dir DIR] [--pixel-noise PX] [--dropout P] [--mislabel P]\n"
-            << "       [--out DIR] [--noise-seed N] [--decimation K]\n";
+            << "       [--out DIR] [--noise-seed N] [--decimation K] [--max-time S] [--verbose] [--log CSV]\n";
   std::exit(2);
 }
 
@@ -100,6 +102,7 @@ int main(int argc, char** argv) {
   uint64_t noise_seed = 1;
   int decimation = 4;
   double max_time = 0;
+  std::string log_csv;
   bool verbose = false;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
@@ -122,6 +125,7 @@ int main(int argc, char** argv) {
       else if (a == "--decimation") decimation = std::stoi(next());
       else if (a == "--max-time") max_time = std::stod(next());
       else if (a == "--verbose") verbose = true;
+      else if (a == "--log") log_csv = next();
       else if (a == "--help" || a == "-h") usage("help");
       else usage("unknown argument " + a);
     } catch (const std::logic_error&) {
@@ -149,7 +153,7 @@ int main(int argc, char** argv) {
     std::printf("batch_racer: %zu races, %s controller, %s estimator, profile %s, pixel noise %.2f px, dropout %.2f\n",
                 races.size(), controller.c_str(), estimator.c_str(), cfg.planner_file.c_str(),
                 sp.camera.pixel_noise_std, sp.camera.dropout_probability);
-    std::vector<double> laps, scores;
+    std::vector<double> laps, scores, pass_errors;
     int completed = 0, collisions = 0, timeouts = 0, other = 0;
     auto wall0 = std::chrono::steady_clock::now();
     for (size_t i = 0; i < races.size(); ++i) {
@@ -163,6 +167,7 @@ int main(int argc, char** argv) {
       opt.noise_seed = noise_seed + r.seed;
       opt.max_sim_time = max_time;
       opt.verbose = verbose;
+      opt.record = !log_csv.empty();
       RaceRunResult res = flyRace(sp, course, cfg, opt);
       double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const Referee& ref = res.referee;
@@ -178,6 +183,8 @@ int main(int argc, char** argv) {
         ++other;
       }
       scores.push_back(ref.score());
+      for (const auto& e : res.gates)
+        if (std::isfinite(e.error_at_pass)) pass_errors.push_back(e.error_at_pass);
       std::printf("[%3zu/%zu] %-22s %-10s %2d/%zu gates  lap %7.3f s  score %7.3f  vmax %5.2f m/s  gate err %.2f m  (%.2f s wall)%s%s\n",
                   i + 1, races.size(), r.label.c_str(), outcome.c_str(), ref.gatesPassed(), ref.gates().size(),
                   ref.outcome() == Referee::Outcome::Completed ? ref.lapTime() : 0.0, ref.score(), ref.maxSpeed(),
@@ -185,8 +192,23 @@ int main(int argc, char** argv) {
                   ref.collisionWith().c_str());
       if (verbose)
         for (const auto& e : res.gates)
-          std::printf("    %-7s accepted %4u rejected %4u  error %.2f m\n", e.name.c_str(), e.accepted, e.rejected, e.error);
+          std::printf("    %-7s accepted %4u rejected %4u  error at the pass %.3f m, at the end %.3f m\n", e.name.c_str(),
+                      e.accepted, e.rejected, e.error_at_pass, e.error);
       std::fflush(stdout);
+      if (!log_csv.empty()) {  // 60 Hz log of the (last) race: state, reference, gate-estimate errors
+        FILE* f = std::fopen(log_csv.c_str(), "w");
+        if (!f) throw std::runtime_error(log_csv + ": cannot write");
+        std::fprintf(f, "t,x,y,z,speed,ref_x,ref_y,ref_z");
+        for (const auto& g : course.raceGateNames()) std::fprintf(f, ",err_%s", g.c_str());
+        std::fprintf(f, "\n");
+        for (const auto& l : res.log) {
+          std::fprintf(f, "%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f", l.t, l.p.x(), l.p.y(), l.p.z(), l.v.norm(),
+                       l.ref_p.x(), l.ref_p.y(), l.ref_p.z());
+          for (double e : l.gate_error) std::fprintf(f, ",%.4f", e);
+          std::fprintf(f, "\n");
+        }
+        std::fclose(f);
+      }
       if (!out_dir.empty()) {
         std::string name = r.kind == "seed" ? "seed_" + std::to_string(r.seed) : fs::path(r.file).stem().string();
         std::string path = out_dir + "/" + name + ".yaml";
@@ -208,6 +230,10 @@ int main(int argc, char** argv) {
       std::printf("lap time: min %.3f s, median %.3f s, max %.3f s (completed races)\n", percentile(laps, 0),
                   percentile(laps, 0.5), percentile(laps, 1));
     std::printf("leaderboard score (mean of the best 5): %.3f\n", leaderboard);
+    if (!pass_errors.empty())
+      std::printf("gate estimate error when the gate is passed: median %.3f m, p95 %.3f m, max %.3f m (%zu passes)\n",
+                  percentile(pass_errors, 0.5), percentile(pass_errors, 0.95), percentile(pass_errors, 1.0),
+                  pass_errors.size());
     std::printf("wall time %.1f s: %.1f races per minute\n", wall, races.size() / wall * 60.0);
     return completed == static_cast<int>(races.size()) ? 0 : 3;
   } catch (const std::exception& e) {

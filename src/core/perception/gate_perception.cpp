@@ -154,6 +154,13 @@ GatePerceptionParams GatePerceptionParams::fromYaml(const YamlFile& file) {
   p.use_three_markers = y.getBool("use_three_markers");
   p.max_prior_angle = y.getDouble("max_prior_angle_deg", 0.0, 180.0) * kDeg;
   p.refine = y.getBool("refine");
+  p.filter = y.getEnum("filter", "moving_average", {"moving_average", "kalman"}) == "kalman" ? GatePerceptionParams::Filter::Kalman
+                                                                                             : GatePerceptionParams::Filter::MovingAverage;
+  if (p.filter == GatePerceptionParams::Filter::Kalman) {
+    p.initial_std = y.getDouble("initial_std", 0.01, 100.0);
+    p.sigma_min = y.getDouble("sigma_min", 1e-4, 10.0);
+    p.sigma_per_m2 = y.getDouble("sigma_per_m2", 0.0, 1.0);
+  }
   return p;
 }
 
@@ -356,9 +363,15 @@ void GatePerception::update(double t, const std::vector<MarkerPixel>& markers,
       ++e.rejected;
       continue;
     }
-    const double a = params_.moving_average_alpha;
-    e.center = a * e.center + (1.0 - a) * z.center;  // moving average (sec. 6.2)
-    e.yaw = wrapAngle(e.yaw + (1.0 - a) * wrapAngle(z.yaw - e.yaw));  // same average on the yaw
+    double gain = 1.0 - params_.moving_average_alpha;  // moving average (sec. 6.2): g = a g_prev + (1 - a) g_new
+    if (params_.filter == Params::Filter::Kalman) {
+      if (e.accepted == 0 && e.variance == 0.0) e.variance = params_.initial_std * params_.initial_std;
+      const double sigma = params_.sigma_min + params_.sigma_per_m2 * z.distance * z.distance;
+      gain = e.variance / (e.variance + sigma * sigma);
+      e.variance *= 1.0 - gain;
+    }
+    e.center += gain * (z.center - e.center);
+    e.yaw = wrapAngle(e.yaw + gain * wrapAngle(z.yaw - e.yaw));  // the same gain on the yaw
     applyEstimate(&e, gates_.at(name));
     ++e.accepted;
     e.last_update = t;

@@ -71,6 +71,14 @@ struct GatePerceptionParams {
   bool use_three_markers = false;    // 3 markers: P3P, solution chosen by the prior; false = skip
   double max_prior_angle = 0;        // rad, a solution must be this close to the prior orientation
   bool refine = true;                // refine IPPE's solutions with Levenberg-Marquardt (reprojection error)
+  // Filter after the trust ball: the thesis's moving average, or a per-gate Kalman filter (beyond the
+  // thesis) whose measurement noise grows with distance, sigma(d) = sigma_min + sigma_per_m2 d^2
+  // (the PnP error model measured in docs/perception.md), from a prior of initial_std around nominal.
+  enum class Filter { MovingAverage, Kalman };
+  Filter filter = Filter::MovingAverage;
+  double initial_std = 0;            // m, Kalman prior around the nominal centre
+  double sigma_min = 0;              // m
+  double sigma_per_m2 = 0;           // 1/m
   static GatePerceptionParams fromYaml(const YamlFile& file);  // config/perception.yaml
 };
 
@@ -86,6 +94,7 @@ class GatePerception {
     uint32_t accepted = 0;           // measurements that passed PnP checks and the trust ball
     uint32_t rejected = 0;           // measurements rejected by PnP checks or the trust ball
     double last_update = 0.0;        // s, time of the last accepted measurement (0 if none)
+    double variance = 0.0;           // m^2, Kalman filter's variance of the centre (per axis)
   };
 
   // Counters over all frames (for diagnostics).

@@ -1,6 +1,7 @@
 #include "race/race_runner.h"
 
 #include <cstdio>
+#include <limits>
 
 namespace dr {
 
@@ -28,13 +29,19 @@ RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const R
   RaceRunResult result{sim.referee()};
   std::vector<MarkerPixel> pixels;
   const int k = std::max(1, config.control_decimation);
+  std::vector<double> error_at_pass(course.raceGateNames().size(), std::numeric_limits<double>::quiet_NaN());
   while (true) {
     if (sim.steps() % k == 0) {
       RateThrustCommand cmd;
       stack.command(sim.time(), &cmd);
       sim.setCommand(cmd);
     }
+    const int passed_before = sim.referee().nextGate();
     Simulator::StepOutput out = sim.step();
+    for (int g = passed_before; g < sim.referee().nextGate(); ++g) {  // gates the referee just counted
+      const auto& e = stack.perception().estimates()[g];
+      error_at_pass[g] = (e.center - course.trueGate(e.name).center()).norm();
+    }
     deliverState();
     if (out.imu) stack.onImu(out.imu_sample.t, out.imu_sample.accel, out.imu_sample.gyro);
     if (out.camera) {
@@ -43,7 +50,10 @@ RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const R
       stack.onMarkers(sim.time(), pixels);
       if (options.record) {
         const auto& s = sim.quadrotor().state();
-        result.log.push_back({sim.time(), s.p, s.v, stack.reference().p});
+        std::vector<double> err;
+        for (const auto& e : stack.perception().estimates())
+          err.push_back((e.center - course.trueGate(e.name).center()).norm());
+        result.log.push_back({sim.time(), s.p, s.v, stack.reference().p, err});
       }
     }
     if (options.verbose && sim.steps() % 960 == 0) {
@@ -68,7 +78,7 @@ RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const R
   for (const auto& e : stack.perception().estimates()) {
     const double err = (e.center - course.trueGate(e.name).center()).norm();
     result.maxGateError = std::max(result.maxGateError, err);
-    result.gates.push_back({e.name, e.accepted, e.rejected, err});
+    result.gates.push_back({e.name, e.accepted, e.rejected, err, error_at_pass[result.gates.size()]});
   }
   return result;
 }

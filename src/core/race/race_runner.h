@@ -22,6 +22,7 @@ struct RaceRunOptions {
 struct RaceLogSample {
   double t;
   Eigen::Vector3d p, v, ref_p;
+  std::vector<double> gate_error;  // m, |estimated - true centre| per race gate (race order)
 };
 
 struct RaceRunResult {
@@ -34,6 +35,7 @@ struct RaceRunResult {
     std::string name;
     uint32_t accepted, rejected;
     double error;  // m, |estimated centre - true centre| at the end
+    double error_at_pass;  // m, the same when the referee counted the gate (NaN if never)
   };
   std::vector<GateEstimateReport> gates;
 };

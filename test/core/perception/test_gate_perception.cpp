@@ -18,7 +18,12 @@ const std::string kDir = std::string(DR_SOURCE_DIR) + "/config/";
 CameraIntrinsics camera() {
   return CameraIntrinsics::fromYaml(YamlFile::load(kDir + "vehicle/flightgoggles.yaml").child("camera"));
 }
-GatePerceptionParams params() { return GatePerceptionParams::fromYaml(YamlFile::load(kDir + "perception.yaml")); }
+// The thesis's filter (moving average) unless a test asks for the Kalman filter.
+GatePerceptionParams params(GatePerceptionParams::Filter f = GatePerceptionParams::Filter::MovingAverage) {
+  GatePerceptionParams p = GatePerceptionParams::fromYaml(YamlFile::load(kDir + "perception.yaml"));
+  p.filter = f;
+  return p;
+}
 std::map<std::string, GateCorners> nominal() {
   return loadNominalGates(YamlFile::load(kDir + "alphapilot/nominal_gate_locations.yaml"));
 }
@@ -218,6 +223,31 @@ TEST(Filter, MovingAverageConvergesAtAlpha) {
   // Corners: nominal shape moved by the estimate, close to the truth after 30 updates.
   const auto* e = gp.estimate("Gate21");
   for (int k = 0; k < 4; ++k) EXPECT_LT((e->corners[k] - truth[k]).norm(), 0.1);
+}
+
+TEST(Filter, KalmanTrustsNearMeasurementsMoreThanFarOnes) {
+  // The same 1 m offset measured from 5 m and from 25 m: the near view moves the estimate almost all the
+  // way (prior 1.5 m, sigma(5 m) = 0.045 m), the far one much less (sigma(25 m) = 0.645 m); repeated far
+  // views converge too.
+  const auto nom = nominal();
+  const Eigen::Vector3d c0 = centerOf(nom.at("Gate13"));
+  const GateCorners truth = moved(nom.at("Gate13"), {1.0, 0.0, 0.0}, 0.0);
+  auto params_k = params(GatePerceptionParams::Filter::Kalman);
+  ASSERT_GT(params_k.sigma_per_m2, 0.0);
+  double moved_by[2];
+  int i = 0;
+  for (double d : {5.0, 25.0}) {
+    GatePerception gp(params_k, camera(), defaultBodyToCamera(), nom, kRace);
+    const Pose pose = facing(truth, d);
+    gp.update(1.0, projectMarkers(camera(), worldCamera(pose), "Gate13", truth), pose.p, pose.q);
+    moved_by[i++] = gp.estimate("Gate13")->center.x() - c0.x();
+    for (int k = 0; k < 50; ++k)
+      gp.update(1.0 + k, projectMarkers(camera(), worldCamera(pose), "Gate13", truth), pose.p, pose.q);
+    EXPECT_NEAR(gp.estimate("Gate13")->center.x() - c0.x(), 1.0, 0.05) << "from " << d << " m";
+  }
+  EXPECT_GT(moved_by[0], 0.99);
+  EXPECT_LT(moved_by[1], 0.9);
+  EXPECT_GT(moved_by[1], 0.5);
 }
 
 TEST(Filter, MislabelledMarkerDoesNotMoveTheWrongGate) {
