@@ -46,6 +46,7 @@ dr_module(control dr_common)
 dr_module(perception dr_common ${OpenCV_LIBS})
 dr_module(estimation dr_common)
 dr_module(race dr_sim dr_planning dr_control dr_perception dr_estimation)
+target_compile_definitions(dr_common PRIVATE DR_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 set(DR_CORE_LIBS dr_race dr_sim dr_dynamics dr_planning dr_control dr_perception dr_estimation dr_common)
 
 # ---- ROS glue shared by the nodes (message conversions, parameter loading) ----

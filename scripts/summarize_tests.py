@@ -34,6 +34,10 @@ for f in files:
         if int(suite.get("errors", 0) or 0) > 0 and ff == 0 and fp == 0:
             ff += 1
             print(f"[test] ERROR in {os.path.basename(f)}: suite reports errors")
+    if os.path.basename(f).startswith("rostest-"):
+        # rostest's own file repeats each test node's rosunit file: count only its failures
+        # (a test node that crashed before writing its results shows up here alone).
+        fp = 0
     passed += fp
     failed += ff
     print(f"[test] {os.path.basename(f)}: {fp} passed, {ff} failed")

@@ -146,14 +146,6 @@ class GatePerceptionNode {
     publish(m.header.stamp);
   }
 
-  static geometry_msgs::Point point(const Eigen::Vector3d& v) {
-    geometry_msgs::Point p;
-    p.x = v.x();
-    p.y = v.y();
-    p.z = v.z();
-    return p;
-  }
-
   void publish(const ros::Time& stamp) {
     drone_racing::GateEstimateArray arr;
     arr.header.stamp = stamp;
@@ -163,8 +155,8 @@ class GatePerceptionNode {
     for (const auto& e : perception_->estimates()) {
       drone_racing::GateEstimate g;
       g.name = e.name;
-      g.center = point(e.center);
-      for (const auto& c : e.corners) g.corners.push_back(point(c));
+      g.center = toPoint(e.center);
+      for (const auto& c : e.corners) g.corners.push_back(toPoint(c));
       g.accepted = e.accepted;
       g.rejected = e.rejected;
       g.last_update = e.last_update > 0 ? ros::Time(e.last_update) : ros::Time(0);
@@ -192,8 +184,8 @@ class GatePerceptionNode {
         const Eigen::Vector3d da = a - e.center, db = b - e.center;
         return std::atan2(da.dot(w), da.dot(u)) < std::atan2(db.dot(w), db.dot(u));
       });
-      for (const auto& p : c) mk.points.push_back(point(p));
-      mk.points.push_back(point(c[0]));
+      for (const auto& p : c) mk.points.push_back(toPoint(p));
+      mk.points.push_back(toPoint(c[0]));
       viz.markers.push_back(mk);
     }
     est_pub_.publish(arr);

@@ -33,23 +33,6 @@
 namespace dr {
 namespace {
 
-geometry_msgs::Point point(const Eigen::Vector3d& v) {
-  geometry_msgs::Point p;
-  p.x = v.x();
-  p.y = v.y();
-  p.z = v.z();
-  return p;
-}
-
-geometry_msgs::Quaternion quat(const Eigen::Quaterniond& q) {
-  geometry_msgs::Quaternion m;
-  m.w = q.w();
-  m.x = q.x();
-  m.y = q.y();
-  m.z = q.z();
-  return m;
-}
-
 XmlRpc::XmlRpcValue xmlList(const std::vector<double>& v) {
   XmlRpc::XmlRpcValue l;
   l.setSize(static_cast<int>(v.size()));
@@ -286,7 +269,7 @@ class SimBridge {
     tf.transform.translation.x = s.p.x();
     tf.transform.translation.y = s.p.y();
     tf.transform.translation.z = s.p.z();
-    tf.transform.rotation = quat(s.q);
+    tf.transform.rotation = toQuaternion(s.q);
     tf_.sendTransform(tf);
     truth_pub_.publish(toMsg(sim_->truthState(), "world", "uav/imu"));
   }
@@ -353,8 +336,8 @@ class SimBridge {
     geometry_msgs::PoseWithCovarianceStamped pm;
     pm.header.stamp = ros::Time(m.t);
     pm.header.frame_id = "world";
-    pm.pose.pose.position = point(m.p);
-    pm.pose.pose.orientation = quat(m.q);
+    pm.pose.pose.position = toPoint(m.p);
+    pm.pose.pose.orientation = toQuaternion(m.q);
     for (int i = 0; i < 6; ++i)
       for (int j = 0; j < 6; ++j) pm.pose.covariance[6 * i + j] = m.covariance(i, j);
     pose_pub_.publish(pm);
@@ -403,7 +386,7 @@ class SimBridge {
     tf.header.stamp = ros::Time(0);
     tf.header.frame_id = "uav/imu";
     tf.child_frame_id = "uav/camera/left";
-    tf.transform.rotation = quat(params_.camera.q_body_camera);
+    tf.transform.rotation = toQuaternion(params_.camera.q_body_camera);
     static_tf_.sendTransform(tf);
   }
 
@@ -424,7 +407,7 @@ class SimBridge {
       m.color.a = 1.0;
       m.pose.orientation.w = 1.0;
       auto order = g.cyclicOrder();
-      for (int k = 0; k <= 4; ++k) m.points.push_back(point(g.corners[order[k % 4]]));
+      for (int k = 0; k <= 4; ++k) m.points.push_back(toPoint(g.corners[order[k % 4]]));
       arr.markers.push_back(m);
     };
     const auto& names = course_->raceGateNames();
@@ -439,8 +422,8 @@ class SimBridge {
       m.ns = "gate_frames";
       m.id = id++;
       m.type = visualization_msgs::Marker::CUBE;
-      m.pose.position = point(box.center);
-      m.pose.orientation = quat(Eigen::Quaterniond(box.axes));
+      m.pose.position = toPoint(box.center);
+      m.pose.orientation = toQuaternion(Eigen::Quaterniond(box.axes));
       m.scale.x = 2 * box.half.x();
       m.scale.y = 2 * box.half.y();
       m.scale.z = 2 * box.half.z();
@@ -462,8 +445,8 @@ class SimBridge {
     m.ns = "vehicle";
     m.id = 0;
     m.type = visualization_msgs::Marker::ARROW;
-    m.pose.position = point(s.p);
-    m.pose.orientation = quat(s.q);
+    m.pose.position = toPoint(s.p);
+    m.pose.orientation = toQuaternion(s.q);
     m.scale.x = 0.5;
     m.scale.y = 0.1;
     m.scale.z = 0.1;

@@ -96,7 +96,7 @@ double percentile(std::vector<double> v, double q) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string config_dir = "config", profile, out_dir, controller = "geometric", estimator = "pose_differencing";
+  std::string config_dir = repositoryRoot() + "/config", profile, out_dir, controller = "geometric", estimator = "pose_differencing";
   std::vector<RaceSpec> races;
   double pixel_noise = -1, dropout = -1, mislabel = -1;
   uint64_t noise_seed = 1;

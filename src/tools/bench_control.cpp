@@ -14,12 +14,6 @@ using namespace dr;
 
 namespace {
 
-std::string sourceDir() {
-  const std::string f = __FILE__;
-  const auto k = f.rfind("/src/tools/");
-  return k == std::string::npos ? std::string(".") : f.substr(0, k);
-}
-
 struct Inputs {
   std::vector<VehicleState> states;
   std::vector<FlatReference> refs;
@@ -53,8 +47,8 @@ const Inputs& inputs() {
 }
 
 void run(benchmark::State& st, const std::string& kind, bool ff, bool drag) {
-  const YamlFile vehicle = YamlFile::load(sourceDir() + "/config/vehicle/flightgoggles.yaml");
-  const YamlFile config = YamlFile::load(sourceDir() + "/config/controller.yaml");
+  const YamlFile vehicle = YamlFile::load(repositoryRoot() + "/config/vehicle/flightgoggles.yaml");
+  const YamlFile config = YamlFile::load(repositoryRoot() + "/config/controller.yaml");
   auto c = makeController(kind, config, ControlLimits::fromYaml(vehicle, config), ControllerOverrides{ff, drag});
   const Inputs& in = inputs();
   size_t i = 0;
@@ -72,8 +66,8 @@ void BM_GeometricFeedforward(benchmark::State& st) { run(st, "geometric", true, 
 void BM_GeometricFeedforwardDrag(benchmark::State& st) { run(st, "geometric", true, true); }
 
 void BM_ApplyLimits(benchmark::State& st) {
-  const YamlFile vehicle = YamlFile::load(sourceDir() + "/config/vehicle/flightgoggles.yaml");
-  const YamlFile config = YamlFile::load(sourceDir() + "/config/controller.yaml");
+  const YamlFile vehicle = YamlFile::load(repositoryRoot() + "/config/vehicle/flightgoggles.yaml");
+  const YamlFile config = YamlFile::load(repositoryRoot() + "/config/controller.yaml");
   const ControlLimits l = ControlLimits::fromYaml(vehicle, config);
   RateThrustCommand c;
   c.rates = {3, -20, 1};

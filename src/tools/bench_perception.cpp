@@ -3,7 +3,7 @@
 // pose update with the 20 ms latency (re-propagation over the buffered steps), one pose-
 // differencing step.
 //   bench_perception [--root=REPO] [--benchmark_filter=...]   (REPO: the repository root holding
-//   config/; default $DR_ROOT, else the current directory)
+//   config/; default $DR_ROOT, else the source tree it was built from)
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
@@ -129,7 +129,7 @@ BENCHMARK(BM_PoseDifferencingStep);
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (const char* env = std::getenv("DR_ROOT")) kRoot = env;
+  kRoot = dr::repositoryRoot();
   std::vector<char*> args;
   for (int i = 0; i < argc; ++i) {
     if (std::strncmp(argv[i], "--root=", 7) == 0)

@@ -2,7 +2,7 @@
 // RK4), and for the full Simulator (collision, referee, IMU, rangefinder) with the IR camera over
 // all 23 gates with occlusion, hovering at the start pose of the AlphaPilot course (Gate10 in view).
 //   bench_sim [--root=REPO] [--benchmark_filter=...]   (REPO: the repository root holding config/;
-//   default $DR_ROOT, else the current directory)
+//   default $DR_ROOT, else the source tree it was built from)
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
@@ -117,7 +117,7 @@ BENCHMARK(BM_CameraFrame);
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (const char* env = std::getenv("DR_ROOT")) kRoot = env;
+  kRoot = dr::repositoryRoot();
   std::vector<char*> args;
   for (int i = 0; i < argc; ++i) {
     if (std::strncmp(argv[i], "--root=", 7) == 0) kRoot = argv[i] + 7;

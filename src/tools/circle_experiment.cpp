@@ -24,17 +24,10 @@ using namespace dr;
 
 namespace {
 
-// Repository root, from this file's path (tools get no DR_SOURCE_DIR macro).
-std::string sourceDir() {
-  const std::string f = __FILE__;
-  const auto k = f.rfind("/src/tools/");
-  return k == std::string::npos ? std::string(".") : f.substr(0, k);
-}
-
 struct Options {
   std::string controller = "geometric";
-  std::string config = sourceDir() + "/config/controller.yaml";
-  std::string vehicle = sourceDir() + "/config/vehicle/flightgoggles.yaml";
+  std::string config = repositoryRoot() + "/config/controller.yaml";
+  std::string vehicle = repositoryRoot() + "/config/vehicle/flightgoggles.yaml";
   double speed = 10.0, radius = 10.0, altitude = 5.0;
   double laps = 3.0;
   double ramp = -1.0;  // s; < 0: automatic (peak tangential acceleration 3 m/s^2, >= 2 s)

@@ -1,10 +1,16 @@
 #include "common/config.h"
 
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 
 namespace dr {
+
+std::string repositoryRoot() {
+  if (const char* env = std::getenv("DR_ROOT")) return env;
+  return DR_SOURCE_DIR;
+}
 
 YamlFile YamlFile::load(const std::string& path) {
   std::ifstream in(path);

@@ -57,4 +57,8 @@ class YamlFile {
   std::string prefix_;
 };
 
+// The repository root holding config/: $DR_ROOT if set, else the source tree this was built from.
+// Tools default their config paths to it (each also takes an explicit path).
+std::string repositoryRoot();
+
 }  // namespace dr

@@ -20,13 +20,8 @@ nav_msgs::Odometry toMsg(const VehicleState& s, const std::string& frame, const 
   m.header.stamp = ros::Time(s.t);
   m.header.frame_id = frame;
   m.child_frame_id = child;
-  m.pose.pose.position.x = s.p.x();
-  m.pose.pose.position.y = s.p.y();
-  m.pose.pose.position.z = s.p.z();
-  m.pose.pose.orientation.w = s.q.w();
-  m.pose.pose.orientation.x = s.q.x();
-  m.pose.pose.orientation.y = s.q.y();
-  m.pose.pose.orientation.z = s.q.z();
+  m.pose.pose.position = toPoint(s.p);
+  m.pose.pose.orientation = toQuaternion(s.q);
   m.twist.twist.linear.x = s.v.x();
   m.twist.twist.linear.y = s.v.y();
   m.twist.twist.linear.z = s.v.z();
@@ -42,6 +37,23 @@ static geometry_msgs::Vector3 vec(const Eigen::Vector3d& v) {
   m.x = v.x();
   m.y = v.y();
   m.z = v.z();
+  return m;
+}
+
+geometry_msgs::Point toPoint(const Eigen::Vector3d& v) {
+  geometry_msgs::Point p;
+  p.x = v.x();
+  p.y = v.y();
+  p.z = v.z();
+  return p;
+}
+
+geometry_msgs::Quaternion toQuaternion(const Eigen::Quaterniond& q) {
+  geometry_msgs::Quaternion m;
+  m.w = q.w();
+  m.x = q.x();
+  m.y = q.y();
+  m.z = q.z();
   return m;
 }
 
@@ -61,9 +73,7 @@ drone_racing::FlatReference toMsg(const FlatReference& r, const std::string& fra
   drone_racing::FlatReference m;
   m.header.stamp = ros::Time(r.t);
   m.header.frame_id = frame;
-  m.position.x = r.p.x();
-  m.position.y = r.p.y();
-  m.position.z = r.p.z();
+  m.position = toPoint(r.p);
   m.velocity = vec(r.v);
   m.acceleration = vec(r.a);
   m.jerk = vec(r.j);

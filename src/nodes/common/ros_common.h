@@ -23,6 +23,9 @@ nav_msgs::Odometry toMsg(const VehicleState& s, const std::string& frame = "worl
 FlatReference fromMsg(const drone_racing::FlatReference& m);
 drone_racing::FlatReference toMsg(const FlatReference& r, const std::string& frame = "world");
 
+geometry_msgs::Point toPoint(const Eigen::Vector3d& v);
+geometry_msgs::Quaternion toQuaternion(const Eigen::Quaterniond& q);
+
 RateThrustCommand fromMsg(const drone_racing::RateThrust& m);
 drone_racing::RateThrust toMsg(const RateThrustCommand& c);
 
