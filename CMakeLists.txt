@@ -10,7 +10,7 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
 find_package(catkin REQUIRED COMPONENTS
   roscpp std_msgs geometry_msgs sensor_msgs nav_msgs visualization_msgs rosgraph_msgs
-  tf2 tf2_ros tf2_eigen message_generation)
+  tf2 tf2_ros tf2_eigen message_generation dynamic_reconfigure)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(OpenCV REQUIRED COMPONENTS core calib3d)
 find_package(Ceres REQUIRED)
@@ -20,6 +20,7 @@ add_message_files(FILES
   RateThrust.msg IRMarker.msg IRMarkerArray.msg GateEstimate.msg GateEstimateArray.msg
   PolynomialTrajectory.msg FlatReference.msg RaceStatus.msg)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)
+generate_dynamic_reconfigure_options(cfg/Controller.cfg)
 
 catkin_package(CATKIN_DEPENDS message_runtime roscpp std_msgs geometry_msgs sensor_msgs nav_msgs)
 
@@ -54,7 +55,7 @@ file(GLOB ROS_SOURCES CONFIGURE_DEPENDS src/nodes/common/*.cpp)
 add_library(drone_racing_ros ${ROS_SOURCES})
 target_include_directories(drone_racing_ros PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src/nodes ${catkin_INCLUDE_DIRS} ${CATKIN_DEVEL_PREFIX}/include)
 target_link_libraries(drone_racing_ros PUBLIC ${DR_CORE_LIBS} ${catkin_LIBRARIES})
-add_dependencies(drone_racing_ros ${PROJECT_NAME}_generate_messages_cpp)
+add_dependencies(drone_racing_ros ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg)
 
 # ---- one executable per node: src/nodes/<name>_node.cpp ----
 file(GLOB NODE_SOURCES CONFIGURE_DEPENDS src/nodes/*_node.cpp)

@@ -26,6 +26,7 @@
   <depend>tf2_eigen</depend>
   <depend>eigen</depend>
   <depend>yaml-cpp</depend>
+  <depend>dynamic_reconfigure</depend>
 
   <test_depend>rostest</test_depend>
   <test_depend>rospy</test_depend>

@@ -19,6 +19,8 @@
 // Fail safe: no reference yet -> hold the position (and yaw) of the first state received;
 // state or reference stale or not finite -> level hover (thrust m g, zero rates) + ROS_ERROR_THROTTLE.
 // Never publishes NaN.
+#include <drone_racing/ControllerConfig.h>
+#include <dynamic_reconfigure/server.h>
 #include <std_srvs/Empty.h>
 
 #include <algorithm>
@@ -57,6 +59,10 @@ class ControllerNode {
     ref_sub_ = nh.subscribe("/drone_racing/reference", 10, &ControllerNode::onReference, this,
                             ros::TransportHints().tcpNoDelay());
     reload_srv_ = pnh_.advertiseService("reload", &ControllerNode::onReload, this);
+    // Run-time gains (cfg/Controller.cfg): the server starts from the file's values.
+    dyn_ = std::make_unique<dynamic_reconfigure::Server<drone_racing::ControllerConfig>>(dyn_mutex_, pnh_);
+    dyn_->updateConfig(configFromFile());
+    dyn_->setCallback([this](drone_racing::ControllerConfig& c, uint32_t) { onReconfigure(c); });
     ROS_INFO("controller_node: %s controller, thrust [%.2f, %.2f] N, tilt <= %.0f deg, timeout %.3f s",
              controller_->name().c_str(), limits_.min_thrust, limits_.max_thrust,
              limits_.max_tilt * 180.0 / M_PI, timeout_);
@@ -76,10 +82,62 @@ class ControllerNode {
       auto c = makeController(kind, yaml, limits);
       limits_ = limits;
       controller_ = std::move(c);
+      kind_ = kind;
+      config_path_ = config;
       return true;
     } catch (const std::exception& e) {
       *error = e.what();
       return false;
+    }
+  }
+
+  // Gain names of the active controller's section of config/controller.yaml.
+  struct GainKeys {
+    const char *kp, *kv, *katt;
+  };
+  GainKeys keys() const {
+    return kind_ == "small_angle" ? GainKeys{"kp", "kd", "k_attitude"} : GainKeys{"kp", "kv", "k_r"};
+  }
+
+  drone_racing::ControllerConfig configFromFile() const {
+    drone_racing::ControllerConfig c;
+    const YamlFile y = YamlFile::load(config_path_).child(kind_);
+    const GainKeys k = keys();
+    const Eigen::Vector3d kp = y.getVector3(k.kp), kv = y.getVector3(k.kv), ka = y.getVector3(k.katt);
+    c.kp_xy = kp.x();
+    c.kp_z = kp.z();
+    c.kv_xy = kv.x();
+    c.kv_z = kv.z();
+    c.katt_xy = ka.x();
+    c.katt_z = ka.z();
+    c.feedforward = y.getBool("feedforward");
+    c.drag_feedforward = y.getBool("drag_feedforward");
+    c.inner_loop_boost = y.getDouble("inner_loop_boost", 1.0, 10.0);
+    return c;
+  }
+
+  // A new controller from the file with the reconfigured gains; validated like the file.
+  void onReconfigure(const drone_racing::ControllerConfig& c) {
+    try {
+      YAML::Node root = YAML::Clone(YAML::LoadFile(config_path_));
+      YAML::Node sec = root[kind_];
+      const GainKeys k = keys();
+      sec[k.kp] = std::vector<double>{c.kp_xy, c.kp_xy, c.kp_z};
+      sec[k.kv] = std::vector<double>{c.kv_xy, c.kv_xy, c.kv_z};
+      sec[k.katt] = std::vector<double>{c.katt_xy, c.katt_xy, c.katt_z};
+      sec["feedforward"] = static_cast<bool>(c.feedforward);
+      sec["drag_feedforward"] = static_cast<bool>(c.drag_feedforward);
+      sec["inner_loop_boost"] = c.inner_loop_boost;
+      const YamlFile yaml(root, config_path_ + " (dynamic_reconfigure)", "");
+      ControlLimits limits = ControlLimits::fromYaml(*vehicle_, yaml);
+      auto next = makeController(kind_, yaml, limits);
+      limits_ = limits;
+      controller_ = std::move(next);
+      ROS_INFO("controller_node: gains kp (%.2f, %.2f) kv (%.2f, %.2f) katt (%.2f, %.2f) ff %d drag %d boost %.2f",
+               c.kp_xy, c.kp_z, c.kv_xy, c.kv_z, c.katt_xy, c.katt_z, c.feedforward, c.drag_feedforward,
+               c.inner_loop_boost);
+    } catch (const std::exception& e) {
+      ROS_ERROR("controller_node: reconfigure rejected, keeping the running controller: %s", e.what());
     }
   }
 
@@ -90,6 +148,7 @@ class ControllerNode {
       return false;
     }
     ROS_INFO("controller_node: reloaded, %s controller", controller_->name().c_str());
+    if (dyn_) dyn_->updateConfig(configFromFile());
     return true;
   }
 
@@ -178,6 +237,9 @@ class ControllerNode {
   ros::Publisher pub_;
   ros::Subscriber odom_sub_, ref_sub_;
   ros::ServiceServer reload_srv_;
+  std::string kind_, config_path_;
+  boost::recursive_mutex dyn_mutex_;
+  std::unique_ptr<dynamic_reconfigure::Server<drone_racing::ControllerConfig>> dyn_;
 };
 
 }  // namespace dr

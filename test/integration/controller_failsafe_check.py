@@ -90,6 +90,29 @@ class ControllerFailsafe(unittest.TestCase):
         self.send_state(2.23, x=-1.0)
         self.assert_hover(self.wait_cmd(n))
 
+    def test_gains_change_at_run_time(self):
+        # dynamic_reconfigure: a smaller position gain gives a smaller tilt rate for the same 2 cm error
+        # (small enough that the rate limit does not clip it).
+        import dynamic_reconfigure.client
+        client = dynamic_reconfigure.client.Client("controller", timeout=30)
+
+        def pitch_rate(t):
+            self.send_ref(t, x=0.02)
+            time.sleep(0.1)
+            return self.wait_cmd(self.send_state(t)).angular_rates.y
+
+        for k in range(6):  # past arming
+            self.wait_cmd(self.send_state(10.0 + 0.05 * k))
+        base = pitch_rate(11.0)
+        client.update_configuration({"kp_xy": 5.0})
+        soft = pitch_rate(11.01)
+        client.update_configuration({"kp_xy": 20.0})
+        again = pitch_rate(11.02)
+        self.assertGreater(base, 0.0)
+        self.assertLess(base, 9.0)  # not clipped by the 10 rad/s rate limit
+        self.assertLess(soft, 0.5 * base)
+        self.assertAlmostEqual(again, base, delta=0.05 * base)
+
 
 if __name__ == "__main__":
     rospy.init_node("controller_failsafe_check")
