@@ -17,7 +17,6 @@
 
 #include "common/ros_common.h"
 #include "common/trajectory_msg.h"
-#include "planning/gate_sequencer.h"
 #include "planning/long_horizon.h"
 
 namespace dr {
@@ -26,8 +25,6 @@ class LongHorizonNode {
  public:
   LongHorizonNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) {
     params_ = PlannerParams::fromYaml(loadConfigParam(pnh, "config"));
-    planner_ = std::make_unique<LongHorizonPlanner>(params_);
-    sequencer_ = std::make_unique<GateSequencer>(params_.gates.sequencer_margin);
     loadNominalGates(nh);
     traj_pub_ = nh.advertise<drone_racing::PolynomialTrajectory>("/drone_racing/long_horizon/trajectory", 1);
     path_pub_ = nh.advertise<nav_msgs::Path>("/drone_racing/long_horizon/path", 1);
@@ -42,6 +39,7 @@ class LongHorizonNode {
   // Nominal gates, in race order, as the simulator's rosparams give them.
   void loadNominalGates(ros::NodeHandle& nh) {
     std::vector<std::string> names;
+    std::vector<LongHorizonTracker::Corners> corners;
     waitForParam(nh, "/uav/gate_names");
     if (!nh.getParam("/uav/gate_names", names) || names.empty())
       throw std::runtime_error("rosparam /uav/gate_names (race order) is not set or empty");
@@ -62,10 +60,11 @@ class LongHorizonNode {
       }
       if (!c[0].allFinite() || !c[1].allFinite() || !c[2].allFinite() || !c[3].allFinite())
         throw std::runtime_error("rosparam " + key + " has a non-finite value");
-      gates_.push_back(gateFromCorners(name, c, Eigen::Vector3d::UnitX()));
-      index_[name] = static_cast<int>(gates_.size()) - 1;
+      corners.push_back(c);
+      index_[name] = static_cast<int>(corners.size()) - 1;
     }
-    ROS_INFO("long_horizon_planner: %zu race gates", gates_.size());
+    tracker_ = std::make_unique<LongHorizonTracker>(params_, names, corners);
+    ROS_INFO("long_horizon_planner: %zu race gates", corners.size());
   }
 
   void onOdometry(const nav_msgs::Odometry& m) {
@@ -74,14 +73,7 @@ class LongHorizonNode {
       odom_drops_.drop("non-finite odometry");
       return;
     }
-    if (!oriented_) {  // gate normals point along the race, from the first known position
-      orientGates(&gates_, s.p);
-      sequencer_->setGates(gates_);
-      oriented_ = true;
-    }
-    sequencer_->update(s.p);
-    state_ = s;
-    have_state_ = true;
+    tracker_->updateState(s);
   }
 
   void onGates(const drone_racing::GateEstimateArray& m) {
@@ -93,42 +85,34 @@ class LongHorizonNode {
         gate_drops_.drop("gate " + e.name + " estimate without 4 corners");
         continue;
       }
-      std::array<Eigen::Vector3d, 4> c;
+      LongHorizonTracker::Corners c;
       for (int i = 0; i < 4; ++i) c[i] = {e.corners[i].x, e.corners[i].y, e.corners[i].z};
-      GateWaypoint& g = gates_[it->second];
-      const GateWaypoint ng = gateFromCorners(e.name, c, g.normal);  // keep the flight direction
-      if (!isValid(ng)) {
+      if (!tracker_->setGateCorners(it->second, c)) {
         gate_drops_.drop("gate " + e.name + " estimate not finite or degenerate");
         continue;
       }
-      g = ng;
       changed = true;
     }
-    if (changed) {
-      sequencer_->setGates(gates_);
-      plan();
-    }
+    if (changed) plan();
   }
 
   void plan() {
-    if (!have_state_) {
+    if (!tracker_->haveState()) {
       ROS_WARN_THROTTLE(2.0, "long_horizon_planner: no odometry yet on /drone_racing/odometry, not planning");
       return;
     }
-    if (sequencer_->finished()) {
+    if (tracker_->finished()) {
       ROS_WARN_THROTTLE(5.0, "long_horizon_planner: all gates passed, nothing left to plan");
       return;
     }
-    Trajectory tr;
-    const VehicleState start = replanStart(last_, state_, params_.long_horizon.max_deviation);
-    if (!planner_->plan(start, sequencer_->remaining(), &tr)) {
+    if (!tracker_->plan()) {
       ROS_WARN_THROTTLE(1.0, "long_horizon_planner: solve failed, keeping the last trajectory");
       return;
     }
-    if (!planner_->lastAllocation().within_limits)
+    if (!tracker_->planner().lastAllocation().within_limits)
       ROS_WARN_THROTTLE(2.0, "long_horizon_planner: time allocation did not reach the limits (boundary state)");
-    last_ = tr;
-    traj_pub_.publish(toMsg(tr, static_cast<uint32_t>(sequencer_->nextIndex())));
+    const Trajectory& tr = tracker_->trajectory();
+    traj_pub_.publish(toMsg(tr, static_cast<uint32_t>(tracker_->nextIndex())));
     const ros::Time now = ros::Time::now();
     if (path_pub_.getNumSubscribers() > 0 && (now - last_path_).toSec() > 0.1) {
       last_path_ = now;
@@ -149,7 +133,7 @@ class LongHorizonNode {
       mk.color.r = 1.0;
       mk.color.g = 0.5;
       mk.color.a = 1.0;
-      for (const PathWaypoint& w : planner_->waypoints()) {
+      for (const PathWaypoint& w : tracker_->planner().waypoints()) {
         geometry_msgs::Point p;
         p.x = w.p.x();
         p.y = w.p.y();
@@ -162,18 +146,13 @@ class LongHorizonNode {
   }
 
   PlannerParams params_;
-  std::unique_ptr<LongHorizonPlanner> planner_;
-  std::unique_ptr<GateSequencer> sequencer_;
-  std::vector<GateWaypoint> gates_;
+  std::unique_ptr<LongHorizonTracker> tracker_;
   std::map<std::string, int> index_;
-  bool oriented_ = false, have_state_ = false;
-  VehicleState state_;
   DropCounter odom_drops_{"odometry"}, gate_drops_{"gate estimate"};
   ros::Publisher traj_pub_, path_pub_, marker_pub_;
   ros::Subscriber odom_sub_, gates_sub_;
   ros::Timer timer_;
   ros::Time last_path_;
-  Trajectory last_;  // the last published plan: re-solves start from it (replanStart)
 };
 
 }  // namespace dr

@@ -1,5 +1,7 @@
 #include "planning/long_horizon.h"
 
+#include <stdexcept>
+
 #include "planning/yaw.h"
 
 namespace dr {
@@ -50,6 +52,52 @@ bool LongHorizonPlanner::plan(const VehicleState& state, const std::vector<GateW
   *out = std::move(tr);
   waypoints_ = std::move(w);
   result_ = res;
+  return true;
+}
+
+}  // namespace dr
+
+namespace dr {
+
+LongHorizonTracker::LongHorizonTracker(const PlannerParams& params, const std::vector<std::string>& names,
+                                       const std::vector<Corners>& nominal)
+    : params_(params), planner_(params), sequencer_(params.gates.sequencer_margin) {
+  if (names.size() != nominal.size() || names.empty())
+    throw std::invalid_argument("LongHorizonTracker: " + std::to_string(names.size()) + " gate names for " +
+                                std::to_string(nominal.size()) + " corner sets");
+  for (size_t i = 0; i < names.size(); ++i) {
+    gates_.push_back(gateFromCorners(names[i], nominal[i], Eigen::Vector3d::UnitX()));
+    if (!isValid(gates_.back())) throw std::invalid_argument("LongHorizonTracker: gate " + names[i] + " is degenerate");
+  }
+  sequencer_.setGates(gates_);
+}
+
+bool LongHorizonTracker::setGateCorners(size_t i, const Corners& corners) {
+  if (i >= gates_.size()) return false;
+  const GateWaypoint g = gateFromCorners(gates_[i].name, corners, gates_[i].normal);  // keep the flight direction
+  if (!isValid(g)) return false;
+  gates_[i] = g;
+  sequencer_.setGates(gates_);
+  return true;
+}
+
+bool LongHorizonTracker::updateState(const VehicleState& s) {
+  if (!isValid(s)) return false;
+  if (!have_state_) {  // gate normals point along the race, from the first known position
+    orientGates(&gates_, s.p);
+    sequencer_.setGates(gates_);
+  }
+  state_ = s;
+  have_state_ = true;
+  return sequencer_.update(s.p);
+}
+
+bool LongHorizonTracker::plan() {
+  if (!have_state_ || sequencer_.finished()) return false;
+  Trajectory tr;
+  const VehicleState start = replanStart(last_, state_, params_.long_horizon.max_deviation);
+  if (!planner_.plan(start, sequencer_.remaining(), &tr)) return false;
+  last_ = std::move(tr);
   return true;
 }
 

@@ -1,9 +1,12 @@
 // Long-horizon planner (thesis ch. 5): a minimum-acceleration spline from the
 // current state through every remaining gate in race order.
 #pragma once
+#include <array>
+#include <string>
 #include <vector>
 
 #include "common/types.h"
+#include "planning/gate_sequencer.h"
 #include "planning/gates.h"
 #include "planning/planner_params.h"
 #include "planning/time_allocation.h"
@@ -41,6 +44,46 @@ class LongHorizonPlanner {
   TimeAllocator<2> allocator_;
   std::vector<PathWaypoint> waypoints_;
   AllocationResult result_;
+};
+
+}  // namespace dr
+
+namespace dr {
+
+// What the long-horizon node does between messages, as one ROS-free object shared by the node
+// and the batch racer: the race gates (nominal at start, then the perception's estimates), the gate
+// sequencer, and re-solves through the remaining gates from replanStart().
+class LongHorizonTracker {
+ public:
+  using Corners = std::array<Eigen::Vector3d, 4>;
+  // Race gates in order with their nominal corners.
+  LongHorizonTracker(const PlannerParams& params, const std::vector<std::string>& names,
+                     const std::vector<Corners>& nominal);
+
+  // A new estimate of race gate i; the gate keeps its flight direction. False (ignored) if degenerate.
+  bool setGateCorners(size_t i, const Corners& corners);
+  // The estimated state: orients the gates along the race on the first call (from this position),
+  // then advances the sequencer. True if the next gate was just passed.
+  bool updateState(const VehicleState& s);
+  // Re-solves from the last state; false (the last trajectory kept) with no state yet, all gates
+  // passed, or a failed solve.
+  bool plan();
+
+  const Trajectory& trajectory() const { return last_; }
+  int nextIndex() const { return sequencer_.nextIndex(); }
+  bool finished() const { return sequencer_.finished(); }
+  bool haveState() const { return have_state_; }
+  const std::vector<GateWaypoint>& gates() const { return gates_; }
+  const LongHorizonPlanner& planner() const { return planner_; }
+
+ private:
+  PlannerParams params_;
+  LongHorizonPlanner planner_;
+  GateSequencer sequencer_;
+  std::vector<GateWaypoint> gates_;
+  bool have_state_ = false;
+  VehicleState state_;
+  Trajectory last_;
 };
 
 }  // namespace dr

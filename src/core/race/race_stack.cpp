@@ -17,24 +17,18 @@ RaceConfig RaceConfig::defaults(const std::string& dir) {
   return c;
 }
 
-std::vector<GateWaypoint> raceGateWaypoints(const std::vector<std::string>& names,
-                                            const std::vector<GateCorners>& corners,
-                                            const Eigen::Vector3d& start) {
-  std::vector<GateWaypoint> gates;
-  Eigen::Vector3d prev = start;
-  for (size_t i = 0; i < names.size(); ++i) {
-    GateWaypoint g = gateFromCorners(names[i], corners[i], Eigen::Vector3d::UnitX());
-    Eigen::Vector3d dir = g.center - prev;
-    if (dir.norm() < 1e-9) dir = Eigen::Vector3d::UnitX();
-    g = gateFromCorners(names[i], corners[i], dir);
-    prev = g.center;
-    gates.push_back(g);
+namespace {
+std::vector<GateCorners> raceCorners(const std::map<std::string, GateCorners>& nominal,
+                                     const std::vector<std::string>& race_gates) {
+  std::vector<GateCorners> corners;
+  for (const auto& n : race_gates) {
+    auto it = nominal.find(n);
+    if (it == nominal.end()) throw ConfigError("race gate '" + n + "' is not in the nominal gate map");
+    corners.push_back(it->second);
   }
-  orientGates(&gates, start);
-  return gates;
+  return corners;
 }
 
-namespace {
 GatePerception makePerception(const RaceConfig& c, const std::map<std::string, GateCorners>& nominal,
                               const std::vector<std::string>& race) {
   YamlFile vehicle = YamlFile::load(c.vehicle);
@@ -51,23 +45,16 @@ RaceStack::RaceStack(const RaceConfig& config, const std::map<std::string, GateC
       estimator_(StateEstimatorParams::fromYaml(YamlFile::load(config.estimator_file),
                                                 YamlFile::load(config.vehicle), config.estimator)),
       perception_(makePerception(config, nominal, race_gates)),
-      sequencer_(planner_params_.gates.sequencer_margin),
-      long_planner_(planner_params_),
-      short_planner_(planner_params_),
-      race_gates_(race_gates),
-      start_(start) {
+      tracker_(planner_params_, race_gates, raceCorners(nominal, race_gates)),
+      short_planner_(planner_params_) {
   YamlFile vehicle = YamlFile::load(config.vehicle);
   YamlFile ctrl = YamlFile::load(config.controller_file);
   ControlLimits limits = ControlLimits::fromYaml(vehicle, ctrl);
   controller_ = makeController(config.controller, ctrl, limits);
   hover_thrust_ = limits.hoverThrust();
-  std::vector<GateCorners> corners;
-  for (const auto& n : race_gates) {
-    auto it = nominal.find(n);
-    if (it == nominal.end()) throw ConfigError("race gate '" + n + "' is not in the nominal gate map");
-    corners.push_back(it->second);
-  }
-  sequencer_.setGates(raceGateWaypoints(race_gates, corners, start));
+  VehicleState s0;
+  s0.p = start;
+  tracker_.updateState(s0);  // orient the gates along the race from the start
 }
 
 void RaceStack::onTruthPose(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
@@ -92,22 +79,17 @@ void RaceStack::onMarkers(double t, const std::vector<MarkerPixel>& markers) {
   VehicleState s;
   if (!estimator_.state(t, &s)) return;
   perception_.update(t, markers, s.p, s.q);
-  std::vector<GateCorners> corners;
-  for (const auto& e : perception_.estimates()) corners.push_back(e.corners);
-  sequencer_.setGates(raceGateWaypoints(race_gates_, corners, start_));
-  replan(s);
+  const auto& estimates = perception_.estimates();
+  for (size_t i = 0; i < estimates.size(); ++i) tracker_.setGateCorners(i, estimates[i].corners);
+  tracker_.updateState(s);  // the latest state, as the node has its latest odometry
+  replan();
 }
 
-void RaceStack::replan(const VehicleState& s) {
-  if (sequencer_.finished()) return;
-  Trajectory t;
-  const VehicleState start = replanStart(long_, s, planner_params_.long_horizon.max_deviation);
-  if (long_planner_.plan(start, sequencer_.remaining(), &t)) {
-    long_ = t;
+void RaceStack::replan() {
+  if (tracker_.plan())
     ++replans_;
-  } else {
+  else if (tracker_.haveState() && !tracker_.finished())
     ++failed_plans_;
-  }
 }
 
 bool RaceStack::command(double t, RateThrustCommand* cmd) {
@@ -120,7 +102,8 @@ bool RaceStack::command(double t, RateThrustCommand* cmd) {
   }
   have_state_ = true;
   last_state_ = s;
-  if (sequencer_.update(s.p) || long_.empty()) replan(s);
+  const Trajectory& long_ = tracker_.trajectory();
+  if (tracker_.updateState(s) || long_.empty()) replan();
   // Odometry carries no acceleration: use the reference's, as the short-horizon node does.
   const bool in_short = !short_.empty() && t >= short_.t0() && t <= short_.endTime();
   if (!long_.empty()) s.a = in_short ? short_.derivative(t, 2) : long_.derivative(t, 2);

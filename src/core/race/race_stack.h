@@ -14,7 +14,6 @@
 #include "control/controller.h"
 #include "estimation/state_estimator.h"
 #include "perception/gate_perception.h"
-#include "planning/gate_sequencer.h"
 #include "planning/long_horizon.h"
 #include "planning/short_horizon.h"
 
@@ -30,11 +29,6 @@ struct RaceConfig {
   // Files relative to the repository's config/ folder.
   static RaceConfig defaults(const std::string& config_dir);
 };
-
-// Race gates in order as GateWaypoints (normals along the flight direction from start).
-std::vector<GateWaypoint> raceGateWaypoints(const std::vector<std::string>& names,
-                                            const std::vector<GateCorners>& corners,
-                                            const Eigen::Vector3d& start);
 
 class RaceStack {
  public:
@@ -53,8 +47,8 @@ class RaceStack {
   bool command(double t, RateThrustCommand* cmd);
 
   const GatePerception& perception() const { return perception_; }
-  const GateSequencer& sequencer() const { return sequencer_; }
-  const Trajectory& longTrajectory() const { return long_; }
+  const LongHorizonTracker& longHorizon() const { return tracker_; }
+  const Trajectory& longTrajectory() const { return tracker_.trajectory(); }
   const Trajectory& shortTrajectory() const { return short_; }
   const FlatReference& reference() const { return ref_; }
   const StateEstimator& estimator() const { return estimator_; }
@@ -64,18 +58,15 @@ class RaceStack {
   const RaceConfig& config() const { return config_; }
 
  private:
-  void replan(const VehicleState& s);
+  void replan();
   RaceConfig config_;
   PlannerParams planner_params_;
   StateEstimator estimator_;
   GatePerception perception_;
-  GateSequencer sequencer_;
-  LongHorizonPlanner long_planner_;
+  LongHorizonTracker tracker_;
   ShortHorizonPlanner short_planner_;
   std::unique_ptr<Controller> controller_;
-  std::vector<std::string> race_gates_;
-  Eigen::Vector3d start_;
-  Trajectory long_, short_;
+  Trajectory short_;
   FlatReference ref_;
   double hover_thrust_ = 0;
   double first_command_t_ = std::numeric_limits<double>::quiet_NaN();
