@@ -18,4 +18,11 @@ if [ $rc -ne 0 ]; then
   echo "[build] FAILED (full log: $log)"
   exit 1
 fi
+# catkin caches the environment for `make run_tests` (build/catkin_generated/setup_cached.sh) at the
+# first configure, before devel/ holds the generated Python messages and libraries: on a fresh clone it
+# has PYTHONPATH='' and the rostest nodes cannot import drone_racing.msg. Configure once more then.
+if grep -q "^export PYTHONPATH=''" "$DR_WS/build/catkin_generated/setup_cached.sh" 2>/dev/null; then
+  echo "[build] re-configuring so the cached test environment sees devel/"
+  (cd "$DR_WS/build" && cmake . > /dev/null) || { echo "[build] FAILED (re-configure)"; exit 1; }
+fi
 echo "[build] ok"

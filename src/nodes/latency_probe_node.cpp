@@ -4,6 +4,8 @@
 //   in:  /uav/camera/left/ir_beacons, /drone_racing/gate_estimates, /drone_racing/long_horizon/trajectory,
 //        /drone_racing/odometry, /drone_racing/reference, /uav/input/rateThrust, /drone_racing/race_status
 //   params: ~out (YAML file for the figures; empty: print only),
+//           ~tcp_nodelay (default true; false subscribes like a node without tcpNoDelay(), to see
+//           what Nagle's algorithm on the publisher's side costs that link),
 //           ~raw (optional CSV of every arrival: topic,stamp_ns,steady_wall_ns, for offline analysis)
 // Figures (microseconds, count / median / p90 / p99 / max):
 //   gate_to_trajectory: gate estimate arrival -> first long trajectory arriving after it whose
@@ -13,10 +15,17 @@
 //   odometry_to_command: odometry arrival -> rateThrust with the same stamp (planner + controller)
 //   reference_to_command: reference arrival -> rateThrust with the same stamp (controller)
 //   beacons_to_gate_estimate: ir_beacons arrival -> gate estimates with the same stamp (perception)
+//   clock_lag_at_odometry (sim us): odometry stamp - ros::Time::now() when it arrives, i.e. how far
+//                       this node's /clock (roscpp's own subscription, as in every node) trails the state
 // The probe's own transport latency (one hop to the probe) is in both ends of every pair, so each
 // difference is the node's processing plus one hop (its publish -> the next subscriber), not the
 // raw hop from the upstream publisher. Arrivals are stamped in the callbacks (AsyncSpinner), so
 // the probe's callback-queue wait is in both ends too, unless the probe itself falls behind.
+// Not cancelled: a publisher writes its subscribers one after another, so the probe's place in that
+// order (set by connection order, per run) biases a pair by up to a few hundred us; the `negative`
+// counts show it. Run the probe at real-time priority (latency.launch probe_prefix:="chrt -f 10")
+// so its own scheduling does not dominate; it handles ~2600 messages/s (~20 % of a core here).
+// Steady clock: ros::SteadyTime (monotonic ros::WallTime).
 // Results are printed and written when the race status says finished, or else at shutdown.
 #include <drone_racing/GateEstimateArray.h>
 #include <drone_racing/IRMarkerArray.h>
@@ -75,7 +84,7 @@ class LatencyProbe {
   LatencyProbe(ros::NodeHandle& nh, ros::NodeHandle& pnh) {
     out_ = pnh.param<std::string>("out", "");
     raw_ = pnh.param<std::string>("raw", "");
-    const auto hints = ros::TransportHints().tcpNoDelay();
+    const auto hints = ros::TransportHints().tcpNoDelay(pnh.param("tcp_nodelay", true));
     subs_.push_back(nh.subscribe("/uav/camera/left/ir_beacons", 100, &LatencyProbe::onBeacons, this, hints));
     subs_.push_back(nh.subscribe("/drone_racing/gate_estimates", 100, &LatencyProbe::onGates, this, hints));
     subs_.push_back(nh.subscribe("/drone_racing/long_horizon/trajectory", 100, &LatencyProbe::onTrajectory, this, hints));
@@ -120,6 +129,7 @@ class LatencyProbe {
     std::unordered_map<int64_t, int64_t> gate_by_stamp;
     for (const Event& g : gates_) gate_by_stamp.emplace(g.stamp_ns, g.wall_ns);
     rows.emplace_back("beacons_to_gate_estimate", pairs(beacons_, gate_by_stamp, &gate_no_beacons));
+    rows.emplace_back("clock_lag_at_odometry_sim", stats(clock_lag_));
 
     std::ostringstream y;
     y << "# latency_probe_node: arrival-to-arrival latencies on the steady wall clock, microseconds\n"
@@ -210,7 +220,13 @@ class LatencyProbe {
     std::lock_guard<std::mutex> lock(mu_);
     if (!reported_) trajectories_.push_back({static_cast<int64_t>(m.header.stamp.toNSec()), w});
   }
-  void onOdometry(const nav_msgs::Odometry& m) { record(&odometry_, m.header.stamp, nowNs()); }
+  void onOdometry(const nav_msgs::Odometry& m) {
+    const int64_t w = nowNs();
+    const ros::Time sim_now = ros::Time::now();
+    record(&odometry_, m.header.stamp, w);
+    std::lock_guard<std::mutex> lock(mu_);
+    if (!reported_ && !sim_now.isZero()) clock_lag_.push_back((m.header.stamp - sim_now).toSec() * 1e6);
+  }
   void onReference(const drone_racing::FlatReference& m) { record(&references_, m.header.stamp, nowNs()); }
   void onCommand(const drone_racing::RateThrust& m) { record(&commands_, m.header.stamp, nowNs()); }
   void onStatus(const drone_racing::RaceStatus& m) {
@@ -224,6 +240,7 @@ class LatencyProbe {
   std::atomic<bool> finished_{false};
   std::atomic<size_t> n_beacons_{0};
   std::vector<Event> gates_, trajectories_;  // in arrival order
+  std::vector<double> clock_lag_;            // sim us
   ByStamp beacons_, odometry_, references_, commands_;
 };
 
