@@ -3,6 +3,7 @@
 //
 //   batch_racer [--seeds 0:99 | --seeds 0,4,7 | --gates-dir DIR] [--controller geometric|small_angle]
 //               [--estimator pose_differencing|ekf] [--profile config/planner.yaml] [--config-dir config]
+//               [--perception config/perception.yaml]
 //               [--pixel-noise PX] [--dropout P] [--mislabel P] [--out DIR] [--noise-seed N]
 //               [--log race.csv]  (60 Hz log of the last race: state, reference, gate-estimate errors)
 #include <algorithm>
@@ -32,7 +33,7 @@ struct RaceSpec {
 [[noreturn]] void usage(const std::string& why) {
   std::cerr << "batch_racer: " << why << "\n"
             << "usage: batch_racer [--seeds A:B | --seeds a,b,c | --gates-dir DIR] [--controller K] [--estimator M]\n"
-            << "       [--profile FILE] [--config-dir DIR] [--pixel-noise PX] [--dropout P] [--mislabel P]\n"
+            << "       [--profile FILE] [--perception FILE] [--config-dir DIR] [--pixel-noise PX] [--dropout P] [--mislabel P]\n"
             << "       [--out DIR] [--noise-seed N] [--decimation K] [--max-time S] [--verbose] [--log CSV]\n";
   std::exit(2);
 }
@@ -96,6 +97,7 @@ double percentile(std::vector<double> v, double q) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  std::string perception_file;
   std::string config_dir = repositoryRoot() + "/config", profile, out_dir, controller = "geometric", estimator = "pose_differencing";
   std::vector<RaceSpec> races;
   double pixel_noise = -1, dropout = -1, mislabel = -1;
@@ -116,6 +118,7 @@ int main(int argc, char** argv) {
       else if (a == "--controller") controller = next();
       else if (a == "--estimator") estimator = next();
       else if (a == "--profile") profile = next();
+      else if (a == "--perception") perception_file = next();
       else if (a == "--config-dir") config_dir = next();
       else if (a == "--pixel-noise") pixel_noise = std::stod(next());
       else if (a == "--dropout") dropout = std::stod(next());
@@ -139,6 +142,7 @@ int main(int argc, char** argv) {
   try {
     RaceConfig cfg = RaceConfig::defaults(config_dir);
     if (!profile.empty()) cfg.planner_file = profile;
+    if (!perception_file.empty()) cfg.perception_file = perception_file;
     cfg.controller = controller;
     cfg.estimator = estimator;
     cfg.control_decimation = decimation;
@@ -154,7 +158,7 @@ int main(int argc, char** argv) {
                 races.size(), controller.c_str(), estimator.c_str(), cfg.planner_file.c_str(),
                 sp.camera.pixel_noise_std, sp.camera.dropout_probability);
     std::vector<double> laps, scores, pass_errors;
-    int completed = 0, collisions = 0, timeouts = 0, other = 0;
+    int completed = 0, all_gates = 0, collisions = 0, timeouts = 0, other = 0;
     auto wall0 = std::chrono::steady_clock::now();
     for (size_t i = 0; i < races.size(); ++i) {
       const RaceSpec& r = races[i];
@@ -174,6 +178,7 @@ int main(int argc, char** argv) {
       std::string outcome = Referee::outcomeName(ref.outcome());
       if (ref.outcome() == Referee::Outcome::Completed) {
         ++completed;
+        if (ref.gatesPassed() == static_cast<int>(ref.gates().size())) ++all_gates;
         laps.push_back(ref.lapTime());
       } else if (ref.outcome() == Referee::Outcome::Collision) {
         ++collisions;
@@ -224,8 +229,9 @@ int main(int argc, char** argv) {
     std::sort(best.rbegin(), best.rend());
     best.resize(std::min<size_t>(5, best.size()));
     double leaderboard = best.empty() ? 0 : std::accumulate(best.begin(), best.end(), 0.0) / best.size();
-    std::printf("\nsummary: %zu races: %d completed (%.1f %%), %d collisions, %d timeouts, %d other\n", races.size(),
-                completed, 100.0 * completed / races.size(), collisions, timeouts, other);
+    std::printf("\nsummary: %zu races: %d completed (%.1f %%; %d with every gate, FlightGoggles also counts a race whose "
+                "last gate fired after a skipped one), %d collisions, %d timeouts, %d other\n",
+                races.size(), completed, 100.0 * completed / races.size(), all_gates, collisions, timeouts, other);
     if (!laps.empty())
       std::printf("lap time: min %.3f s, median %.3f s, max %.3f s (completed races)\n", percentile(laps, 0),
                   percentile(laps, 0.5), percentile(laps, 1));

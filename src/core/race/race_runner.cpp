@@ -26,7 +26,7 @@ RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const R
     }
   };
   deliverState();
-  RaceRunResult result{sim.referee()};
+  RaceRunResult result{sim.referee(), 0, 0, 0, 0.0, {}, 0.0, {}};
   std::vector<MarkerPixel> pixels;
   const int k = std::max(1, config.control_decimation);
   std::vector<double> error_at_pass(course.raceGateNames().size(), std::numeric_limits<double>::quiet_NaN());

@@ -1,5 +1,9 @@
 #include "sim/course.h"
 
+#include <limits>
+
+#include <algorithm>
+
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -206,13 +210,39 @@ void Course::setTrueNominal() {
   true_source_ = "nominal";
 }
 
+// The corners of `located` in the order of `nominal`: a marker keeps its ID wherever the gate is moved,
+// but some gate-locations files list a gate's corners in another order (the original 2019-02 draws list
+// them cyclically where the nominal file does not). Picks the permutation that best matches the two
+// shapes about their centres (perturbations turn a gate by a few degrees, never by a half turn).
+std::array<Eigen::Vector3d, 4> matchCornerOrder(const std::array<Eigen::Vector3d, 4>& nominal,
+                                                const std::array<Eigen::Vector3d, 4>& located) {
+  Eigen::Vector3d cn = Eigen::Vector3d::Zero(), cl = Eigen::Vector3d::Zero();
+  for (int k = 0; k < 4; ++k) {
+    cn += nominal[k] / 4.0;
+    cl += located[k] / 4.0;
+  }
+  std::array<int, 4> perm = {0, 1, 2, 3}, best = perm;
+  double best_cost = std::numeric_limits<double>::infinity();
+  do {
+    double cost = 0.0;
+    for (int k = 0; k < 4; ++k) cost += ((located[perm[k]] - cl) - (nominal[k] - cn)).squaredNorm();
+    if (cost < best_cost) {
+      best_cost = cost;
+      best = perm;
+    }
+  } while (std::next_permutation(perm.begin(), perm.end()));
+  std::array<Eigen::Vector3d, 4> out;
+  for (int k = 0; k < 4; ++k) out[k] = located[best[k]];
+  return out;
+}
+
 void Course::setTrueFromLocations(const std::string& path) {
   const YamlFile f = YamlFile::load(path);
   std::vector<Gate> gates = nominal_;
   for (const std::string& name : f.keys()) {
     const int i = gateIndex(name);
     if (i < 0) f.fail(name, "gate '" + name + "' is not in " + nominal_file_);
-    gates[i].corners = readCorners(f.child(name), "location");
+    gates[i].corners = matchCornerOrder(nominal_[i].corners, readCorners(f.child(name), "location"));
   }
   for (const auto& n : race_names_)
     if (!f.has(n)) f.fail(n, "race gate '" + n + "' missing");

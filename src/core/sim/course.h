@@ -41,6 +41,10 @@ std::array<Eigen::Vector3d, 4> perturbCorners(const std::array<Eigen::Vector3d, 
 // gate's nominal corner mean matches the official nominal file. pivot_model "corner_mean" skips them.
 Eigen::Vector2d flightGogglesPivot(const std::string& name, const std::array<Eigen::Vector3d, 4>& nominal_corners);
 
+// `located` reordered to the corner order of `nominal` (marker IDs follow the physical corners).
+std::array<Eigen::Vector3d, 4> matchCornerOrder(const std::array<Eigen::Vector3d, 4>& nominal,
+                                                const std::array<Eigen::Vector3d, 4>& located);
+
 class Course {
  public:
   // Nominal course; the true gates start equal to the nominal ones.

@@ -43,18 +43,16 @@ TEST(Course, LoadsChallengeAndNominalGatesUnchanged) {
 }
 
 namespace {
-// Largest corner distance between the course's true gates and a gate-locations file. With
-// any_order, corners are matched to the nearest corner (the original 2019-02 files list the
-// corners of Gates 14 and 22 in another order).
-double maxErrorAgainst(const Course& c, const std::string& locations, std::string* worst, bool any_order = false) {
+// Largest corner distance, corner by corner, between the course's true gates and a gate-locations
+// file. The loader puts each gate's corners in the nominal order (the original 2019-02 files list
+// many gates' corners in another order), so no matching is needed here.
+double maxErrorAgainst(const Course& c, const std::string& locations, std::string* worst) {
   Course ref = c;
   ref.setTrueFromLocations(locations);
   double e = 0;
   for (size_t i = 0; i < c.trueGates().size(); ++i)
     for (int k = 0; k < 4; ++k) {
-      double d = (c.trueGates()[i].corners[k] - ref.trueGates()[i].corners[k]).norm();
-      if (any_order)
-        for (int j = 0; j < 4; ++j) d = std::min(d, (c.trueGates()[i].corners[k] - ref.trueGates()[i].corners[j]).norm());
+      const double d = (c.trueGates()[i].corners[k] - ref.trueGates()[i].corners[k]).norm();
       if (d > e) {
         e = d;
         *worst = c.trueGates()[i].name;
@@ -82,7 +80,6 @@ TEST(Course, PerturbationReproducesAllOfficialDraws) {
   for (auto model : {Course::PivotModel::FlightGoggles, Course::PivotModel::CornerMean}) {
     const bool fg = model == Course::PivotModel::FlightGoggles;
     for (const char* dir : {"regenerated_2019-03-16", "original_2019-02"}) {
-      const bool original = std::string(dir) == "original_2019-02";
       double worst_all = 0;
       std::string worst_gate;
       for (int k = 0; k < 25; ++k) {
@@ -90,7 +87,7 @@ TEST(Course, PerturbationReproducesAllOfficialDraws) {
         const std::string base = dataPath(std::string("alphapilot/official_draws/") + dir + "/");
         c.setTrueFromPerturbation(base + "perturbed_gates_" + std::to_string(k) + ".yaml");
         std::string worst;
-        const double e = maxErrorAgainst(c, base + "gate_locations_" + std::to_string(k) + ".yaml", &worst, original);
+        const double e = maxErrorAgainst(c, base + "gate_locations_" + std::to_string(k) + ".yaml", &worst);
         EXPECT_LT(e, fg ? 0.1 : 0.115) << dir << " draw " << k << " " << worst;
         if (!fg && worst != "Gate14" && worst != "Gate22") {
           EXPECT_LT(e, 0.02) << dir << " draw " << k << " " << worst;
