@@ -9,7 +9,7 @@ endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
 find_package(catkin REQUIRED COMPONENTS
-  roscpp std_msgs geometry_msgs sensor_msgs nav_msgs visualization_msgs rosgraph_msgs
+  roscpp std_msgs geometry_msgs sensor_msgs nav_msgs visualization_msgs rosgraph_msgs diagnostic_msgs
   tf2 tf2_ros tf2_eigen message_generation dynamic_reconfigure)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(OpenCV REQUIRED COMPONENTS core calib3d)

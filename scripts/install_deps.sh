@@ -11,7 +11,7 @@ PACKAGES=(
   ros-core-dev ros-message-generation catkin python3-catkin-pkg
   libtf2-ros-dev libtf2-eigen-dev libtf2-geometry-msgs-dev
   libnav-msgs-dev libsensor-msgs-dev libgeometry-msgs-dev libvisualization-msgs-dev
-  libstd-msgs-dev libros-rosgraph-msgs-dev libdynamic-reconfigure-config-init-mutex-dev
+  libstd-msgs-dev libros-rosgraph-msgs-dev libdiagnostic-msgs-dev libdynamic-reconfigure-config-init-mutex-dev
   python3-dynamic-reconfigure librosbag-dev
   python3-rostest python3-roslaunch rosbash python3-rosbag python3-rospy python3-yaml
   # math, vision, config, tests, benchmarks

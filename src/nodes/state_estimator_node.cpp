@@ -15,6 +15,7 @@
 //   config       path of config/estimator.yaml
 //   vehicle      path of config/vehicle/flightgoggles.yaml (IMU noise, process noise, gravity)
 //   pose_source  odometry (default) | tf   (mode pose_differencing)
+#include <diagnostic_msgs/DiagnosticArray.h>
 #include <geometry_msgs/PoseWithCovarianceStamped.h>
 #include <rosgraph_msgs/Clock.h>
 #include <sensor_msgs/Imu.h>
@@ -40,6 +41,7 @@ class StateEstimatorNode {
       throw ConfigError("~pose_source: value '" + pose_source_ + "' is not one of odometry | tf");
 
     odom_pub_ = nh.advertise<nav_msgs::Odometry>("/drone_racing/odometry", 100);
+    diag_pub_ = nh.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10);
     imu_sub_ = nh.subscribe("/uav/sensors/imu", 200, &StateEstimatorNode::onImu, this,
                             ros::TransportHints().tcpNoDelay());
     const bool ekf = params.mode == StateEstimatorParams::Mode::Ekf;
@@ -149,12 +151,28 @@ class StateEstimatorNode {
   }
 
   // Inputs may stop altogether: judge staleness on the node's clock and say why.
+  // Also publishes /diagnostics (20 Hz): OK while odometry flows, ERROR with the reason when it stops.
   void onWatchdog(const ros::TimerEvent&) {
     const double now = ros::Time::now().toSec();
     VehicleState s;
     std::string why;
-    if (estimator_->latestInput() > -1e299 && !estimator_->state(now, &s, &why))
-      ROS_ERROR_THROTTLE(1.0, "state_estimator_node: no odometry: %s", why.c_str());
+    const bool started = estimator_->latestInput() > -1e299;
+    const bool ok = started && estimator_->state(now, &s, &why);
+    if (started && !ok) ROS_ERROR_THROTTLE(1.0, "state_estimator_node: no odometry: %s", why.c_str());
+    diagnostic_msgs::DiagnosticArray arr;
+    arr.header.stamp = ros::Time::now();
+    diagnostic_msgs::DiagnosticStatus st;
+    st.name = "state_estimator: odometry";
+    st.hardware_id = "uav";
+    st.level = ok ? diagnostic_msgs::DiagnosticStatus::OK
+                  : (started ? diagnostic_msgs::DiagnosticStatus::ERROR : diagnostic_msgs::DiagnosticStatus::WARN);
+    st.message = ok ? "publishing" : (started ? "stopped: " + why : "waiting for the first input");
+    diagnostic_msgs::KeyValue kv;
+    kv.key = "dropped inputs";
+    kv.value = std::to_string(estimator_->droppedInputs());
+    st.values.push_back(kv);
+    arr.status.push_back(st);
+    diag_pub_.publish(arr);
   }
 
   std::unique_ptr<StateEstimator> estimator_;
@@ -164,7 +182,7 @@ class StateEstimatorNode {
   ros::Time last_tf_;
   bool imu_seen_ = false;
   DropCounter drops_{"state_estimator_node inputs"};
-  ros::Publisher odom_pub_;
+  ros::Publisher odom_pub_, diag_pub_;
   ros::Subscriber imu_sub_, pose_sub_;
   ros::Timer watchdog_;
   ros::Time last_pose_stamp_;  // last accepted pose (0 = none)

@@ -12,6 +12,7 @@ import rospy
 import rostest
 import yaml
 from drone_racing.msg import FlatReference, GateEstimateArray
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from nav_msgs.msg import Odometry
 
 START = np.array([18.0, -23.0, 5.3])
@@ -70,6 +71,9 @@ class PerceptionFlight(unittest.TestCase):
 
         rospy.Subscriber("/drone_racing/odometry", Odometry, on_odom, tcp_nodelay=True, queue_size=100)
         rospy.Subscriber("/drone_racing/gate_estimates", GateEstimateArray, on_gates)
+        diag = []
+        rospy.Subscriber("/diagnostics", DiagnosticArray,
+                         lambda m: diag.extend((st.name, st.level) for st in m.status))
         start = time.time()
         while not rospy.is_shutdown() and time.time() - start < 240 and pos.get("t", 0.0) < 14.0:
             time.sleep(0.05)
@@ -84,7 +88,8 @@ class PerceptionFlight(unittest.TestCase):
                 print("%s: %d accepted, %d rejected, %.1f m away, error %.3f m" % (name, acc, rej, d, err))
                 self.assertLess(err, 0.3, name)
                 checked.append(name)
-        self.assertIn("Gate10", checked)  # perturbed by 0.59 m in this draw: the nominal map fails the bound
+        self.assertIn("Gate10", checked)
+        self.assertIn(("state_estimator: odometry", DiagnosticStatus.OK), diag)  # the estimator reports it is healthy  # perturbed by 0.59 m in this draw: the nominal map fails the bound
 
 
 if __name__ == "__main__":
