@@ -5,7 +5,7 @@
 # waypoint 1 m before its plane; 0.5 dips into the ground or Gate1 on ~10 % of seeds, 1.25-1.5 are faster but hit
 # on 2-3 % of seeds 0:99).
 # Measured (batch_racer --seeds 0:99 --profile config/profiles/fastest.yaml, geometric): 100/100 completed,
-# 0 collisions, lap min 19.149 / median 19.620 / max 21.095 s, leaderboard 90.800. With --pixel-noise 1
+# 0 collisions, lap min 19.160 / median 19.630 / max 26.389 s (seed 72 skips a gate), leaderboard 90.797. With --pixel-noise 1
 # --dropout 0.1: 98/100 (seeds 85 and 90 hit the ground), median 19.53 s (Kalman gate filter). --controller small_angle: 0/20 (use geometric).
 # Point-mass bound (scripts/point_mass_bound.py): >= 10.75 s, estimate 14.2 s.
 #
