@@ -36,32 +36,10 @@ class GatePerceptionNode {
     const auto params = GatePerceptionParams::fromYaml(config);
     const CameraIntrinsics camera = CameraIntrinsics::fromYaml(vehicle.child("camera"));
 
-    std::vector<std::string> race;
-    waitForParam(nh, "/uav/gate_names");
-    if (!nh.getParam("/uav/gate_names", race) || race.empty())
-      throw ConfigError("rosparam /uav/gate_names is not a non-empty list of gate names");
+    const RaceGateParams gates = loadRaceGateParams(nh);
+    const std::vector<std::string>& race = gates.names;
     std::map<std::string, GateCorners> nominal;
-    for (const std::string& name : race) {
-      XmlRpc::XmlRpcValue v;
-      const std::string key = "/uav/" + name + "/nominal_location";
-      if (!nh.getParam(key, v) || v.getType() != XmlRpc::XmlRpcValue::TypeArray || v.size() != 4)
-        throw ConfigError("rosparam " + key + ": expected [[x,y,z] x4]");
-      GateCorners c;
-      for (int k = 0; k < 4; ++k) {
-        if (v[k].getType() != XmlRpc::XmlRpcValue::TypeArray || v[k].size() != 3)
-          throw ConfigError("rosparam " + key + ": corner " + std::to_string(k) + " is not [x, y, z]");
-        for (int i = 0; i < 3; ++i) {
-          XmlRpc::XmlRpcValue& e = v[k][i];
-          if (e.getType() == XmlRpc::XmlRpcValue::TypeDouble)
-            c[k][i] = static_cast<double>(e);
-          else if (e.getType() == XmlRpc::XmlRpcValue::TypeInt)
-            c[k][i] = static_cast<int>(e);
-          else
-            throw ConfigError("rosparam " + key + ": corner " + std::to_string(k) + " has a non-number");
-        }
-      }
-      nominal[name] = c;
-    }
+    for (size_t i = 0; i < race.size(); ++i) nominal[race[i]] = gates.corners[i];
     perception_ = std::make_unique<GatePerception>(params, camera, defaultBodyToCamera(), nominal, race);
 
     est_pub_ = nh.advertise<drone_racing::GateEstimateArray>("/drone_racing/gate_estimates", 10);

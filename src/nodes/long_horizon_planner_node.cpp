@@ -38,33 +38,10 @@ class LongHorizonNode {
  private:
   // Nominal gates, in race order, as the simulator's rosparams give them.
   void loadNominalGates(ros::NodeHandle& nh) {
-    std::vector<std::string> names;
-    std::vector<LongHorizonTracker::Corners> corners;
-    waitForParam(nh, "/uav/gate_names");
-    if (!nh.getParam("/uav/gate_names", names) || names.empty())
-      throw std::runtime_error("rosparam /uav/gate_names (race order) is not set or empty");
-    for (const auto& name : names) {
-      const std::string key = "/uav/" + name + "/nominal_location";
-      XmlRpc::XmlRpcValue v;
-      if (!nh.getParam(key, v) || v.getType() != XmlRpc::XmlRpcValue::TypeArray || v.size() != 4)
-        throw std::runtime_error("rosparam " + key + " must be [[x,y,z] x4]");
-      std::array<Eigen::Vector3d, 4> c;
-      for (int i = 0; i < 4; ++i) {
-        if (v[i].getType() != XmlRpc::XmlRpcValue::TypeArray || v[i].size() != 3)
-          throw std::runtime_error("rosparam " + key + "[" + std::to_string(i) + "] must be [x,y,z]");
-        for (int k = 0; k < 3; ++k) {
-          XmlRpc::XmlRpcValue& e = v[i][k];
-          c[i][k] = e.getType() == XmlRpc::XmlRpcValue::TypeInt ? static_cast<double>(static_cast<int>(e))
-                                                                 : static_cast<double>(e);
-        }
-      }
-      if (!c[0].allFinite() || !c[1].allFinite() || !c[2].allFinite() || !c[3].allFinite())
-        throw std::runtime_error("rosparam " + key + " has a non-finite value");
-      corners.push_back(c);
-      index_[name] = static_cast<int>(corners.size()) - 1;
-    }
-    tracker_ = std::make_unique<LongHorizonTracker>(params_, names, corners);
-    ROS_INFO("long_horizon_planner: %zu race gates", corners.size());
+    const RaceGateParams gates = loadRaceGateParams(nh);
+    for (size_t i = 0; i < gates.names.size(); ++i) index_[gates.names[i]] = static_cast<int>(i);
+    tracker_ = std::make_unique<LongHorizonTracker>(params_, gates.names, gates.corners);
+    ROS_INFO("long_horizon_planner: %zu race gates", gates.names.size());
   }
 
   void onOdometry(const nav_msgs::Odometry& m) {

@@ -51,7 +51,6 @@ RaceStack::RaceStack(const RaceConfig& config, const std::map<std::string, GateC
   YamlFile ctrl = YamlFile::load(config.controller_file);
   ControlLimits limits = ControlLimits::fromYaml(vehicle, ctrl);
   controller_ = makeController(config.controller, ctrl, limits);
-  hover_thrust_ = limits.hoverThrust();
   VehicleState s0;
   s0.p = start;
   tracker_.updateState(s0);  // orient the gates along the race from the start
@@ -68,11 +67,6 @@ void RaceStack::onImu(double t, const Eigen::Vector3d& accel, const Eigen::Vecto
 void RaceStack::onPoseMeasurement(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q,
                                   const Eigen::Matrix<double, 6, 6>& cov) {
   if (config_.estimator == "ekf") estimator_.onPose(t, p, q, cov);
-}
-
-bool RaceStack::lastState(VehicleState* s) const {
-  if (have_state_) *s = last_state_;
-  return have_state_;
 }
 
 void RaceStack::onMarkers(double t, const std::vector<MarkerPixel>& markers) {
@@ -94,14 +88,10 @@ void RaceStack::replan() {
 
 bool RaceStack::command(double t, RateThrustCommand* cmd) {
   VehicleState s;
-  cmd->t = t;
   if (!estimator_.state(t, &s)) {
-    cmd->rates.setZero();
-    cmd->thrust = hover_thrust_;
+    *cmd = hoverCommand(controller_->limits(), t);  // the controller node's fail-safe
     return false;
   }
-  have_state_ = true;
-  last_state_ = s;
   const Trajectory& long_ = tracker_.trajectory();
   if (tracker_.updateState(s) || long_.empty()) replan();
   // Odometry carries no acceleration: use the reference's, as the short-horizon node does.

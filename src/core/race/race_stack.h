@@ -52,7 +52,6 @@ class RaceStack {
   const Trajectory& shortTrajectory() const { return short_; }
   const FlatReference& reference() const { return ref_; }
   const StateEstimator& estimator() const { return estimator_; }
-  bool lastState(VehicleState* s) const;
   int replans() const { return replans_; }
   int failedPlans() const { return failed_plans_; }
   const RaceConfig& config() const { return config_; }
@@ -68,10 +67,7 @@ class RaceStack {
   std::unique_ptr<Controller> controller_;
   Trajectory short_;
   FlatReference ref_;
-  double hover_thrust_ = 0;
   double first_command_t_ = std::numeric_limits<double>::quiet_NaN();
-  bool have_state_ = false;
-  VehicleState last_state_;
   int replans_ = 0, failed_plans_ = 0;
 };
 

@@ -135,6 +135,36 @@ void waitForParam(ros::NodeHandle& nh, const std::string& key, double timeout) {
   }
 }
 
+RaceGateParams loadRaceGateParams(ros::NodeHandle& nh) {
+  RaceGateParams g;
+  waitForParam(nh, "/uav/gate_names");
+  if (!nh.getParam("/uav/gate_names", g.names) || g.names.empty())
+    throw ConfigError("rosparam /uav/gate_names is not a non-empty list of gate names");
+  for (const std::string& name : g.names) {
+    const std::string key = "/uav/" + name + "/nominal_location";
+    XmlRpc::XmlRpcValue v;
+    if (!nh.getParam(key, v) || v.getType() != XmlRpc::XmlRpcValue::TypeArray || v.size() != 4)
+      throw ConfigError("rosparam " + key + ": expected [[x,y,z] x4]");
+    std::array<Eigen::Vector3d, 4> c;
+    for (int k = 0; k < 4; ++k) {
+      if (v[k].getType() != XmlRpc::XmlRpcValue::TypeArray || v[k].size() != 3)
+        throw ConfigError("rosparam " + key + ": corner " + std::to_string(k) + " is not [x, y, z]");
+      for (int i = 0; i < 3; ++i) {
+        XmlRpc::XmlRpcValue& e = v[k][i];
+        if (e.getType() == XmlRpc::XmlRpcValue::TypeDouble)
+          c[k][i] = static_cast<double>(e);
+        else if (e.getType() == XmlRpc::XmlRpcValue::TypeInt)
+          c[k][i] = static_cast<int>(e);
+        else
+          throw ConfigError("rosparam " + key + ": corner " + std::to_string(k) + " has a non-number");
+      }
+      if (!c[k].allFinite()) throw ConfigError("rosparam " + key + ": corner " + std::to_string(k) + " is not finite");
+    }
+    g.corners.push_back(c);
+  }
+  return g;
+}
+
 void DropCounter::drop(const std::string& why) {
   ++count;
   ROS_WARN_THROTTLE(1.0, "dropped %s (%lu so far): %s", what.c_str(), static_cast<unsigned long>(count),

@@ -6,7 +6,9 @@
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
 
+#include <array>
 #include <functional>
+#include <vector>
 #include <string>
 
 #include "common/config.h"
@@ -41,6 +43,15 @@ void runOrDie(const std::string& node, const std::function<void()>& f);
 // Waits (wall time, up to timeout s) until the simulator bridge has set the rosparam `key`;
 // throws ConfigError naming the key when it does not appear.
 void waitForParam(ros::NodeHandle& nh, const std::string& key, double timeout = 30.0);
+
+// The race gates the simulator bridge put on the parameter server, as FlightGoggles did:
+// /uav/gate_names (waited for, race order) and each /uav/GateN/nominal_location [[x,y,z] x4].
+// Throws ConfigError naming the parameter on a missing, malformed or non-finite value.
+struct RaceGateParams {
+  std::vector<std::string> names;
+  std::vector<std::array<Eigen::Vector3d, 4>> corners;  // nominal, same order as names
+};
+RaceGateParams loadRaceGateParams(ros::NodeHandle& nh);
 
 // Throttled-warning counter for dropped bad messages.
 struct DropCounter {
