@@ -9,7 +9,7 @@ endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
 find_package(catkin REQUIRED COMPONENTS
-  roscpp std_msgs geometry_msgs sensor_msgs nav_msgs visualization_msgs rosgraph_msgs diagnostic_msgs
+  roscpp std_msgs std_srvs geometry_msgs sensor_msgs nav_msgs visualization_msgs rosgraph_msgs diagnostic_msgs
   tf2 tf2_ros tf2_eigen message_generation dynamic_reconfigure)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(OpenCV REQUIRED COMPONENTS core calib3d)
@@ -93,6 +93,10 @@ if(CATKIN_ENABLE_TESTING)
         DR_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
     endif()
   endforeach()
+
+  # install_deps.sh, package.xml and what the code imports, links and runs agree (a bare machine works)
+  catkin_run_tests_target(deps check_deps check_deps.xml COMMAND
+    "/usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test/deps/check_deps.py --junit ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/check_deps.xml")
 
   find_package(rostest REQUIRED)
   file(GLOB ROSTESTS CONFIGURE_DEPENDS test/integration/*.test)

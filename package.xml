@@ -10,12 +10,17 @@
   <maintainer email="dev@drone-racing.local">drone_racing developers</maintainer>
   <license>BSD-3-Clause</license>
 
+  <!-- scripts/install_deps.sh installs exactly the Debian packages these keys resolve to (plus the C++
+       toolchain); test/deps/check_deps.py checks the two lists against each other and against the code. -->
   <buildtool_depend>catkin</buildtool_depend>
+  <buildtool_depend>cmake</buildtool_depend>
   <build_depend>message_generation</build_depend>
+  <build_depend>benchmark</build_depend>                <!-- src/tools/bench_* -->
   <exec_depend>message_runtime</exec_depend>
 
   <depend>roscpp</depend>
   <depend>std_msgs</depend>
+  <depend>std_srvs</depend>
   <depend>geometry_msgs</depend>
   <depend>sensor_msgs</depend>
   <depend>nav_msgs</depend>
@@ -25,12 +30,32 @@
   <depend>tf2</depend>
   <depend>tf2_ros</depend>
   <depend>tf2_eigen</depend>
+  <depend>dynamic_reconfigure</depend>
   <depend>eigen</depend>
   <depend>yaml-cpp</depend>
-  <depend>dynamic_reconfigure</depend>
+  <depend>libopencv-dev</depend>
+  <depend>libceres-dev</depend>
 
-  <test_depend>rostest</test_depend>
-  <test_depend>rospy</test_depend>
-  <exec_depend>rviz</exec_depend>
+  <!-- launch files, scripts/ (race.sh, reports, rviz trail) -->
+  <exec_depend>roslaunch</exec_depend>
+  <exec_depend>rospy</exec_depend>
   <exec_depend>rosbag</exec_depend>
+  <exec_depend>rviz</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+  <!-- campaigns: scripts/campaign.py (Dask distributed), scripts/tune.py (Optuna) -->
+  <exec_depend>python3-distributed</exec_depend>
+  <exec_depend>python3-optuna</exec_depend>
+  <exec_depend>python3-pandas</exec_depend>
+
+  <!-- test/: gtest units, rostest races, the rviz screenshot under Xvfb -->
+  <test_depend>gtest</test_depend>
+  <test_depend>rostest</test_depend>
+  <test_depend>rosbash</test_depend>
+  <test_depend>rostopic</test_depend>
+  <test_depend>python3-rospkg</test_depend>
+  <test_depend>xvfb</test_depend>
+  <test_depend>x11-apps</test_depend>
+  <test_depend>imagemagick</test_depend>
 </package>

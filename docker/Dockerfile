@@ -1,14 +1,14 @@
-# drone_racing on a bare Debian bookworm: the same install script and the same
-# build the README commands and CI use.
+# drone_racing on a bare Debian bookworm: the same install script, build and test command the
+# README commands and CI use. FlightGoggles' AlphaPilot data is never part of the repository (nor of
+# the image): mount it at run time. From the repository root:
 #   docker build -f docker/Dockerfile -t drone_racing .
-#   docker run --rm drone_racing                      # flies the default race
-#   docker run --rm drone_racing ./scripts/test.sh    # runs every test
+#   docker run --rm -v $PWD/../shared/alphapilot:/data:ro drone_racing                     # every test
+#   docker run --rm -v $PWD/../shared/alphapilot:/data:ro drone_racing ./scripts/race.sh   # the default race
 FROM debian:bookworm
-ENV DEBIAN_FRONTEND=noninteractive
+ENV DEBIAN_FRONTEND=noninteractive DR_ALPHAPILOT_DATA=/data
 WORKDIR /drone_racing
 COPY scripts/install_deps.sh scripts/install_deps.sh
-RUN apt-get update -q && apt-get install -y -q --no-install-recommends ca-certificates \
-    && bash scripts/install_deps.sh && rm -rf /var/lib/apt/lists/*
+RUN bash scripts/install_deps.sh && rm -rf /var/lib/apt/lists/*
 COPY . .
 RUN ./scripts/build.sh && ./scripts/build.sh tests
-CMD ["./scripts/race.sh"]
+CMD ["./scripts/test.sh"]

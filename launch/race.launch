@@ -1,12 +1,14 @@
 <!-- The full race: simulator bridge + every racing node, on sim time.
      roslaunch drone_racing race.launch [seed:=3] [controller:=small_angle] [rviz:=true] ... -->
 <launch>
-  <arg name="challenge" default="$(find drone_racing)/config/alphapilot/challenge_final.yaml"/>
-  <arg name="nominal"   default="$(find drone_racing)/config/alphapilot/nominal_gate_locations.yaml"/>
+  <!-- FlightGoggles' AlphaPilot files (never copied here): this folder, else $DR_ALPHAPILOT_DATA, else ../shared/alphapilot -->
+  <arg name="alphapilot_data" default=""/>
+  <arg name="challenge" default=""/>   <!-- default: <alphapilot_data>/challenge_final.yaml -->
+  <arg name="nominal"   default=""/>   <!-- default: <alphapilot_data>/nominal_gate_locations.yaml -->
   <!-- true gates: seed | locations | perturbation | nominal -->
   <arg name="gates"     default="seed"/>
   <arg name="seed"      default="0"/>
-  <arg name="gates_file" default=""/>
+  <arg name="gates_file" default=""/>   <!-- absolute, or inside alphapilot_data (e.g. testvectors/gate_locations_1.yaml) -->
   <arg name="vehicle"   default="$(find drone_racing)/config/vehicle/flightgoggles.yaml"/>
   <arg name="profile"   default="$(find drone_racing)/config/profiles/fastest.yaml"/>  <!-- planner profile: config/profiles/ -->
   <arg name="controller" default="geometric"/>          <!-- geometric | small_angle -->
@@ -27,6 +29,7 @@
 
   <node pkg="drone_racing" type="sim_bridge_node" name="sim_bridge" output="screen" required="$(arg exit_on_finish)">
     <param name="vehicle" value="$(arg vehicle)"/>
+    <param name="alphapilot_data" value="$(arg alphapilot_data)"/>
     <param name="challenge" value="$(arg challenge)"/>
     <param name="nominal" value="$(arg nominal)"/>
     <param name="gates" value="$(arg gates)"/>

@@ -5,19 +5,26 @@
 set -euo pipefail
 
 PACKAGES=(
-  # build
-  build-essential cmake git
-  # ROS 1 (Debian's own packages)
-  ros-core-dev ros-message-generation catkin python3-catkin-pkg
-  libtf2-ros-dev libtf2-eigen-dev libtf2-geometry-msgs-dev
-  libnav-msgs-dev libsensor-msgs-dev libgeometry-msgs-dev libvisualization-msgs-dev
-  libstd-msgs-dev libros-rosgraph-msgs-dev libdiagnostic-msgs-dev libdynamic-reconfigure-config-init-mutex-dev
-  python3-dynamic-reconfigure librosbag-dev
-  python3-rostest python3-roslaunch rosbash python3-rosbag python3-rospy python3-yaml
-  # math, vision, config, tests, benchmarks
-  libeigen3-dev libopencv-dev libceres-dev libyaml-cpp-dev libgtest-dev libbenchmark-dev
-  # rviz, headless display, screenshots, plots
-  rviz librviz-dev xvfb x11-apps imagemagick python3-matplotlib python3-numpy
+  # The Debian packages that package.xml's keys resolve to, and nothing more
+  # (test/deps/check_deps.py, in the test suite, checks both lists against each other and the code).
+  # C++ toolchain and catkin (buildtool_depend catkin, cmake)
+  build-essential cmake catkin
+  # depend: ROS C++ headers and libraries (the -dev packages)
+  libroscpp-dev libstd-msgs-dev libstd-srvs-dev libgeometry-msgs-dev libsensor-msgs-dev libnav-msgs-dev
+  libvisualization-msgs-dev libros-rosgraph-msgs-dev libdiagnostic-msgs-dev
+  libtf2-dev libtf2-ros-dev libtf2-eigen-dev libdynamic-reconfigure-config-init-mutex-dev
+  ros-message-generation ros-message-runtime
+  # depend: math, vision, config (eigen, yaml-cpp, libopencv-dev, libceres-dev); build_depend benchmark
+  libeigen3-dev libyaml-cpp-dev libopencv-dev libceres-dev libbenchmark-dev
+  # Python message modules imported by scripts/ and test/ (the -dev packages bring only C++ headers)
+  python3-std-msgs python3-geometry-msgs python3-sensor-msgs python3-nav-msgs
+  python3-visualization-msgs python3-rosgraph-msgs python3-diagnostic-msgs python3-dynamic-reconfigure
+  # exec_depend: launch, scripts, reports, rviz
+  python3-roslaunch python3-rospy python3-rosbag rviz python3-yaml python3-numpy python3-matplotlib
+  # exec_depend: campaigns (scripts/campaign.py on Dask, scripts/tune.py on Optuna)
+  python3-distributed python3-optuna python3-pandas
+  # test_depend: gtest, rostest, rosrun, rostopic, rospkg, the rviz screenshot under Xvfb
+  libgtest-dev python3-rostest librostest-dev rosbash python3-rostopic python3-rospkg xvfb x11-apps imagemagick
 )
 
 missing=()

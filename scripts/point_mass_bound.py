@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Point-mass lower bound and estimate of the lap time of the AlphaPilot final course.
 
-Course: start at rest at init_pose (config/alphapilot/challenge_final.yaml), then every race gate
+Course: start at rest at init_pose (challenge_final.yaml of the AlphaPilot data), then every race gate
 centre (mean of the 4 nominal corners, nominal_gate_locations.yaml) in race order. Lap = time at the
 last gate centre. Vehicle: point mass, thrust acceleration |f| <= F = Tmax/m = 36.98 m/s^2,
 a = f - g z - c |v| v with c = 0.1 1/m (drag), g = 9.81 m/s^2. No other limit (no rate, no
@@ -36,15 +36,17 @@ import os
 
 import yaml
 
+from alphapilot_data import data_file
+
 F = 36.98  # m/s^2, Tmax / m
 G = 9.81
 C = 0.1  # 1/m, drag coefficient: a_drag = -C |v| v
 
 
-def load_course(root):
-    with open(os.path.join(root, "config/alphapilot/challenge_final.yaml")) as f:
+def load_course(data):
+    with open(data_file("challenge_final.yaml", data)) as f:
         ch = yaml.safe_load(f)
-    with open(os.path.join(root, "config/alphapilot/nominal_gate_locations.yaml")) as f:
+    with open(data_file("nominal_gate_locations.yaml", data)) as f:
         nom = yaml.safe_load(f)
     start = ch["flightgoggles_uav_dynamics"]["init_pose"][:3]
     pts = [tuple(start)]
@@ -132,11 +134,11 @@ def speed_profile_estimate(pts, corner_tol, ds=0.005):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--root", default=os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+    ap.add_argument("--data", default="", help="AlphaPilot data folder (default: $DR_ALPHAPILOT_DATA or ../shared/alphapilot)")
     ap.add_argument("--corner-tol", type=float, default=0.5, help="m, estimate: fillet distance from a gate centre")
     ap.add_argument("--slack", type=float, default=0.75, help="m, per-gate slack for the looser bound")
     args = ap.parse_args()
-    names, pts = load_course(args.root)
+    names, pts = load_course(args.data)
     L = sum(norm(sub(pts[i + 1], pts[i])) for i in range(len(pts) - 1))
     A = F + G
     print("course: start -> %s, polyline length %.2f m" % (" -> ".join(names), L))

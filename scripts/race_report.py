@@ -30,15 +30,14 @@ import sys
 import numpy as np
 import yaml
 
+from alphapilot_data import data_file
+
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.collections import LineCollection  # noqa: E402
 
-REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-DEFAULT_NOMINAL = os.path.join(REPO, "config/alphapilot/nominal_gate_locations.yaml")
-DEFAULT_CHALLENGE = os.path.join(REPO, "config/alphapilot/challenge_final.yaml")
 OUTCOMES = {0: "running", 1: "completed", 2: "collision", 3: "timeout", 4: "interrupted", 5: "waiting"}
 
 
@@ -190,9 +189,9 @@ def bag_report(args):
     base = os.path.splitext(os.path.basename(args.input))[0]
     out_dir = args.out or os.path.dirname(os.path.abspath(args.input))
     os.makedirs(out_dir, exist_ok=True)
-    challenge = load_yaml(args.challenge) or {}
+    challenge = load_yaml(data_file(args.challenge, args.data)) or {}
     race_names = list(challenge.get("gate_names", []))
-    nominal = load_nominal(args.nominal)
+    nominal = load_nominal(data_file(args.nominal, args.data))
     true_gates = load_true_gates(args.gates_file, nominal) if args.gates_file else None
     files = []
 
@@ -372,8 +371,11 @@ def main(argv=None):
     ap.add_argument("input", help="race bag, batch_racer --out folder, or one results YAML")
     ap.add_argument("--out", help="folder for the PNGs (default: beside the input)")
     ap.add_argument("--gates-file", help="true gates: gate_locations_*.yaml or perturbed_gates_*.yaml (bag mode)")
-    ap.add_argument("--nominal", default=DEFAULT_NOMINAL, help="nominal gate file (bag mode)")
-    ap.add_argument("--challenge", default=DEFAULT_CHALLENGE, help="challenge file with gate_names (bag mode)")
+    ap.add_argument("--nominal", default="nominal_gate_locations.yaml",
+                    help="nominal gate file (bag mode; relative: inside the AlphaPilot data folder)")
+    ap.add_argument("--challenge", default="challenge_final.yaml",
+                    help="challenge file with gate_names (bag mode; relative: inside the AlphaPilot data folder)")
+    ap.add_argument("--data", default="", help="AlphaPilot data folder (default: $DR_ALPHAPILOT_DATA or ../shared/alphapilot)")
     ap.add_argument("--per-race", action="store_true", help="results mode: one table row per race")
     args = ap.parse_args(argv)
     try:

@@ -1,5 +1,5 @@
 # FlightGoggles v2 vehicle as flown in the AlphaPilot 2019 qualifier.
-# Every number is from config/alphapilot/drone.yaml (FlightGoggles' own file) and its
+# Every number is from FlightGoggles' own drone.yaml (../shared/alphapilot/drone.yaml) and its
 # README unless marked otherwise. Units in the comments. Loaded by dynamics/vehicle_params.
 vehicle:
   mass: 1.0                    # kg

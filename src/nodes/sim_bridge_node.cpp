@@ -45,10 +45,16 @@ class SimBridge {
   SimBridge() : pnh_("~") {
     YamlFile vehicle = loadConfigParam(pnh_, "vehicle");
     params_ = SimParams::fromYaml(vehicle);
-    std::string challenge = requireParam("challenge"), nominal = requireParam("nominal");
+    // FlightGoggles' files: ~challenge / ~nominal if given, else from the AlphaPilot data folder
+    // (~alphapilot_data, $DR_ALPHAPILOT_DATA or ../shared/alphapilot); a relative ~gates_file is in that folder.
+    const std::string data = pnh_.param<std::string>("alphapilot_data", "");
+    std::string challenge = pnh_.param<std::string>("challenge", ""), nominal = pnh_.param<std::string>("nominal", "");
+    if (challenge.empty()) challenge = alphapilotFile("challenge_final.yaml", data);
+    if (nominal.empty()) nominal = alphapilotFile("nominal_gate_locations.yaml", data);
     course_ = std::make_unique<Course>(Course::load(challenge, nominal));
     std::string gates = pnh_.param<std::string>("gates", "seed");
     std::string gates_file = pnh_.param<std::string>("gates_file", "");
+    if (!gates_file.empty()) gates_file = alphapilotFile(gates_file, data);
     int seed = pnh_.param("seed", 0);
     if (gates == "seed") {
       if (seed < 0) throw ConfigError("~seed: value " + std::to_string(seed) + " must be >= 0");
@@ -160,13 +166,6 @@ class SimBridge {
   }
 
  private:
-  std::string requireParam(const std::string& name) {
-    std::string v;
-    if (!pnh_.getParam(name, v) || v.empty())
-      throw ConfigError("required parameter " + pnh_.resolveName(name) + " (a file path) is not set");
-    return v;
-  }
-
   // FlightGoggles puts the nominal gates and their bounds on the parameter server (never the truth).
   void setGateParams() {
     XmlRpc::XmlRpcValue names;

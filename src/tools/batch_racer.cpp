@@ -5,14 +5,24 @@
 //               [--estimator pose_differencing|ekf] [--profile config/planner.yaml] [--config-dir config]
 //               [--perception config/perception.yaml]
 //               [--pixel-noise PX] [--dropout P] [--mislabel P] [--out DIR] [--noise-seed N]
+//               [--data DIR]  (FlightGoggles' AlphaPilot files; default $DR_ALPHAPILOT_DATA or ../shared/alphapilot)
 //               [--log race.csv]  (60 Hz log of the last race: state, reference, gate-estimate errors)
+//               [--jobs N]  (races flown on N threads, default: all cores; results identical to --jobs 1)
+//               [--csv FILE]  (one row per race: settings, outcome, gates, lap, per-gate times; pandas-readable)
+//               [--quiet]  (no progress line with rate and ETA on stderr)
 #include <algorithm>
+#include <atomic>
+#include <condition_variable>
+#include <memory>
+#include <mutex>
+#include <thread>
 #include <cmath>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <numeric>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -34,7 +44,7 @@ struct RaceSpec {
   std::cerr << "batch_racer: " << why << "\n"
             << "usage: batch_racer [--seeds A:B | --seeds a,b,c | --gates-dir DIR] [--controller K] [--estimator M]\n"
             << "       [--profile FILE] [--perception FILE] [--config-dir DIR] [--pixel-noise PX] [--dropout P] [--mislabel P]\n"
-            << "       [--out DIR] [--noise-seed N] [--decimation K] [--max-time S] [--verbose] [--log CSV]\n";
+            << "       [--jobs N] [--csv FILE] [--quiet] [--data DIR] [--out DIR] [--noise-seed N] [--decimation K] [--max-time S] [--verbose] [--log CSV]\n";
   std::exit(2);
 }
 
@@ -85,6 +95,20 @@ std::vector<RaceSpec> parseDir(const std::string& dir) {
   return out;
 }
 
+std::string fmt(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.4f", v);
+  return b;
+}
+
+// A CSV field: quoted when it holds a comma or a quote.
+std::string csvField(const std::string& v) {
+  if (v.find_first_of(",\"\n") == std::string::npos) return v;
+  std::string q = "\"";
+  for (char c : v) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return NAN;
   std::sort(v.begin(), v.end());
@@ -104,7 +128,9 @@ int main(int argc, char** argv) {
   uint64_t noise_seed = 1;
   int decimation = 4;
   double max_time = 0;
-  std::string log_csv;
+  std::string log_csv, data_dir, csv;
+  int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  bool progress = true;
   bool verbose = false;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
@@ -120,6 +146,10 @@ int main(int argc, char** argv) {
       else if (a == "--profile") profile = next();
       else if (a == "--perception") perception_file = next();
       else if (a == "--config-dir") config_dir = next();
+      else if (a == "--data") data_dir = next();
+      else if (a == "--jobs") jobs = std::stoi(next());
+      else if (a == "--csv") csv = next();
+      else if (a == "--quiet") progress = false;
       else if (a == "--pixel-noise") pixel_noise = std::stod(next());
       else if (a == "--dropout") dropout = std::stod(next());
       else if (a == "--mislabel") mislabel = std::stod(next());
@@ -136,6 +166,7 @@ int main(int argc, char** argv) {
     }
   }
   if (races.empty()) races = parseSeeds("0:9");
+  if (jobs < 1 || jobs > 1024) usage("--jobs " + std::to_string(jobs) + " is not within 1..1024");
   if (controller != "geometric" && controller != "small_angle") usage("--controller " + controller);
   if (estimator != "pose_differencing" && estimator != "ekf") usage("--estimator " + estimator);
 
@@ -150,35 +181,90 @@ int main(int argc, char** argv) {
     if (pixel_noise >= 0) sp.camera.pixel_noise_std = pixel_noise;
     if (dropout >= 0) sp.camera.dropout_probability = dropout;
     if (mislabel >= 0) sp.camera.mislabel_probability = mislabel;
-    Course base = Course::load(config_dir + "/alphapilot/challenge_final.yaml",
-                               config_dir + "/alphapilot/nominal_gate_locations.yaml");
+    Course base = Course::load(alphapilotFile("challenge_final.yaml", data_dir),
+                               alphapilotFile("nominal_gate_locations.yaml", data_dir));
     if (!out_dir.empty()) fs::create_directories(out_dir);
 
-    std::printf("batch_racer: %zu races, %s controller, %s estimator, profile %s, pixel noise %.2f px, dropout %.2f\n",
-                races.size(), controller.c_str(), estimator.c_str(), cfg.planner_file.c_str(),
+    std::printf("batch_racer: %zu races on %d jobs, %s controller, %s estimator, profile %s, pixel noise %.2f px, "
+                "dropout %.2f\n",
+                races.size(), jobs, controller.c_str(), estimator.c_str(), cfg.planner_file.c_str(),
                 sp.camera.pixel_noise_std, sp.camera.dropout_probability);
+    std::fflush(stdout);
+    // Each race is independent (its own course copy, simulator and stack, seeded by its spec), so the
+    // races are flown on `jobs` threads and reported in race order: the output, the table and the
+    // summary are the same for any --jobs.
+    struct Slot {
+      explicit Slot(const Course& c) : course(c) {}
+      std::optional<RaceRunResult> res;
+      Course course;
+      double wall = 0;
+      bool done = false;
+    };
+    std::vector<std::unique_ptr<Slot>> slots(races.size());
+    std::mutex mu;
+    std::condition_variable cv;
+    std::atomic<size_t> next_race{0};
+    std::string worker_error;
+    auto worker = [&]() {
+      for (size_t i; (i = next_race++) < races.size();) {
+        auto slot = std::make_unique<Slot>(base);
+        try {
+          const RaceSpec& r = races[i];
+          if (r.kind == "seed") slot->course.setTrueFromSeed(r.seed);
+          else if (r.kind == "locations") slot->course.setTrueFromLocations(r.file);
+          else slot->course.setTrueFromPerturbation(r.file);
+          auto t0 = std::chrono::steady_clock::now();
+          RaceRunOptions opt;
+          opt.noise_seed = noise_seed + r.seed;
+          opt.max_sim_time = max_time;
+          opt.verbose = verbose && jobs == 1;
+          opt.record = !log_csv.empty() && i + 1 == races.size();
+          slot->res.emplace(flyRace(sp, slot->course, cfg, opt));
+          slot->wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        } catch (const std::exception& e) {
+          std::lock_guard<std::mutex> lock(mu);
+          if (worker_error.empty()) worker_error = races[i].label + ": " + e.what();
+          next_race = races.size();
+        }
+        std::lock_guard<std::mutex> lock(mu);
+        slot->done = slot->res.has_value();
+        slots[i] = std::move(slot);
+        cv.notify_all();
+      }
+    };
+    auto wall0 = std::chrono::steady_clock::now();
+    std::vector<std::thread> pool;
+    for (int k = 0; k < jobs; ++k) pool.emplace_back(worker);
+
+    FILE* table = nullptr;
+    if (!csv.empty()) {
+      table = std::fopen(csv.c_str(), "w");
+      if (!table) throw std::runtime_error(csv + ": cannot write");
+      std::fprintf(table, "race,kind,seed,file,noise_seed,controller,estimator,profile,perception,pixel_noise,dropout,"
+                          "mislabel,outcome,gates_passed,gates_total,all_gates,lap_time,score,max_speed,mean_speed,"
+                          "collision_with,end_time,gate_times,max_gate_error,wall_time\n");
+    }
     std::vector<double> laps, scores, pass_errors;
     int completed = 0, all_gates = 0, collisions = 0, timeouts = 0, other = 0;
-    auto wall0 = std::chrono::steady_clock::now();
     for (size_t i = 0; i < races.size(); ++i) {
+      std::unique_lock<std::mutex> lock(mu);
+      cv.wait(lock, [&] { return (slots[i] && slots[i]->done) || !worker_error.empty(); });
+      if (!worker_error.empty()) {
+        lock.unlock();
+        for (auto& t : pool) t.join();
+        throw std::runtime_error(worker_error);
+      }
+      std::unique_ptr<Slot> slot = std::move(slots[i]);
+      lock.unlock();
       const RaceSpec& r = races[i];
-      Course course = base;
-      if (r.kind == "seed") course.setTrueFromSeed(r.seed);
-      else if (r.kind == "locations") course.setTrueFromLocations(r.file);
-      else course.setTrueFromPerturbation(r.file);
-      auto t0 = std::chrono::steady_clock::now();
-      RaceRunOptions opt;
-      opt.noise_seed = noise_seed + r.seed;
-      opt.max_sim_time = max_time;
-      opt.verbose = verbose;
-      opt.record = !log_csv.empty();
-      RaceRunResult res = flyRace(sp, course, cfg, opt);
-      double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const RaceRunResult& res = *slot->res;
+      const Course& course = slot->course;
       const Referee& ref = res.referee;
       std::string outcome = Referee::outcomeName(ref.outcome());
+      const bool every_gate = ref.gatesPassed() == static_cast<int>(ref.gates().size());
       if (ref.outcome() == Referee::Outcome::Completed) {
         ++completed;
-        if (ref.gatesPassed() == static_cast<int>(ref.gates().size())) ++all_gates;
+        if (every_gate) ++all_gates;
         laps.push_back(ref.lapTime());
       } else if (ref.outcome() == Referee::Outcome::Collision) {
         ++collisions;
@@ -193,14 +279,34 @@ int main(int argc, char** argv) {
       std::printf("[%3zu/%zu] %-22s %-10s %2d/%zu gates  lap %7.3f s  score %7.3f  vmax %5.2f m/s  gate err %.2f m  (%.2f s wall)%s%s\n",
                   i + 1, races.size(), r.label.c_str(), outcome.c_str(), ref.gatesPassed(), ref.gates().size(),
                   ref.outcome() == Referee::Outcome::Completed ? ref.lapTime() : 0.0, ref.score(), ref.maxSpeed(),
-                  res.maxGateError, wall, ref.collisionWith().empty() ? "" : " hit ",
+                  res.maxGateError, slot->wall, ref.collisionWith().empty() ? "" : " hit ",
                   ref.collisionWith().c_str());
       if (verbose)
         for (const auto& e : res.gates)
           std::printf("    %-7s accepted %4u rejected %4u  error at the pass %.3f m, at the end %.3f m\n", e.name.c_str(),
                       e.accepted, e.rejected, e.error_at_pass, e.error);
       std::fflush(stdout);
-      if (!log_csv.empty()) {  // 60 Hz log of the (last) race: state, reference, gate-estimate errors
+      if (progress && (i + 1) % std::max<size_t>(1, races.size() / 20) == 0 && i + 1 < races.size()) {
+        const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+        const double rate = (i + 1) / el;
+        std::fprintf(stderr, "batch_racer: %zu/%zu races, %.1f races/min, ETA %.0f s\n", i + 1, races.size(),
+                     rate * 60.0, (races.size() - i - 1) / rate);
+      }
+      if (table) {
+        std::string times;
+        for (const auto& g : ref.gates()) times += (times.empty() ? "" : ";") + (g.passed ? fmt(g.time) : std::string("nan"));
+        std::fprintf(table, "%s,%s,%llu,%s,%llu,%s,%s,%s,%s,%g,%g,%g,%s,%d,%zu,%d,%.6f,%.6f,%.4f,%.4f,%s,%.6f,%s,%.4f,%.3f\n",
+                     csvField(r.label).c_str(), r.kind.c_str(), static_cast<unsigned long long>(r.seed),
+                     csvField(r.file).c_str(), static_cast<unsigned long long>(noise_seed + r.seed),
+                     controller.c_str(), estimator.c_str(), csvField(cfg.planner_file).c_str(),
+                     csvField(cfg.perception_file).c_str(), sp.camera.pixel_noise_std, sp.camera.dropout_probability,
+                     sp.camera.mislabel_probability, outcome.c_str(), ref.gatesPassed(), ref.gates().size(),
+                     every_gate ? 1 : 0, ref.outcome() == Referee::Outcome::Completed ? ref.lapTime() : NAN,
+                     ref.score(), ref.maxSpeed(), ref.meanSpeed(), csvField(ref.collisionWith()).c_str(),
+                     ref.raceTime(), times.c_str(), res.maxGateError, slot->wall);
+        std::fflush(table);
+      }
+      if (!log_csv.empty() && i + 1 == races.size()) {  // 60 Hz log of the last race: state, reference, gate errors
         FILE* f = std::fopen(log_csv.c_str(), "w");
         if (!f) throw std::runtime_error(log_csv + ": cannot write");
         std::fprintf(f, "t,x,y,z,speed,ref_x,ref_y,ref_z");
@@ -224,6 +330,8 @@ int main(int argc, char** argv) {
         std::fclose(f);
       }
     }
+    for (auto& t : pool) t.join();
+    if (table) std::fclose(table);
     double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
     std::vector<double> best = scores;
     std::sort(best.rbegin(), best.rend());
@@ -240,7 +348,7 @@ int main(int argc, char** argv) {
       std::printf("gate estimate error when the gate is passed: median %.3f m, p95 %.3f m, max %.3f m (%zu passes)\n",
                   percentile(pass_errors, 0.5), percentile(pass_errors, 0.95), percentile(pass_errors, 1.0),
                   pass_errors.size());
-    std::printf("wall time %.1f s: %.1f races per minute\n", wall, races.size() / wall * 60.0);
+    std::printf("wall time %.1f s: %.1f races per minute on %d jobs\n", wall, races.size() / wall * 60.0, jobs);
     return completed == static_cast<int>(races.size()) ? 0 : 3;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "batch_racer: %s\n", e.what());

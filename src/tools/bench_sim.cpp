@@ -25,8 +25,8 @@ dr::SimParams simParams() {
 }
 
 dr::Course course() {
-  dr::Course c = dr::Course::load(kRoot + "/config/alphapilot/challenge_final.yaml",
-                                  kRoot + "/config/alphapilot/nominal_gate_locations.yaml");
+  dr::Course c = dr::Course::load(dr::alphapilotFile("challenge_final.yaml"),
+                                  dr::alphapilotFile("nominal_gate_locations.yaml"));
   c.setTrueFromSeed(1);
   return c;
 }

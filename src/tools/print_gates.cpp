@@ -1,18 +1,19 @@
 // Prints the true gates of an AlphaPilot course in FlightGoggles' gate-locations format
 // (GateN: location: [[x, y, z] x4]), loadable again with --locations.
-//   print_gates --challenge F --nominal F [--locations F | --perturbation F | --seed N]
+//   print_gates [--data DIR] [--challenge F --nominal F] [--locations F | --perturbation F | --seed N]
 //               [--pivots flightgoggles|corner_mean]
 #include <cstdio>
 #include <cstring>
 #include <iostream>
 #include <string>
 
+#include "common/config.h"
 #include "sim/course.h"
 
 namespace {
 int usage(const char* msg) {
   std::fprintf(stderr,
-               "print_gates: %s\nusage: print_gates --challenge F --nominal F "
+               "print_gates: %s\nusage: print_gates [--data DIR] [--challenge F --nominal F] "
                "[--locations F | --perturbation F | --seed N] [--pivots flightgoggles|corner_mean]\n",
                msg);
   return 2;
@@ -20,12 +21,13 @@ int usage(const char* msg) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string challenge, nominal, locations, perturbation, seed, pivots = "flightgoggles";
+  std::string data, challenge, nominal, locations, perturbation, seed, pivots = "flightgoggles";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (i + 1 >= argc) return usage(("missing value after " + a).c_str());
     const std::string v = argv[++i];
-    if (a == "--challenge") challenge = v;
+    if (a == "--data") data = v;
+    else if (a == "--challenge") challenge = v;
     else if (a == "--nominal") nominal = v;
     else if (a == "--locations") locations = v;
     else if (a == "--perturbation") perturbation = v;
@@ -33,11 +35,12 @@ int main(int argc, char** argv) {
     else if (a == "--pivots") pivots = v;
     else return usage(("unknown option " + a).c_str());
   }
-  if (challenge.empty() || nominal.empty()) return usage("--challenge and --nominal are required");
   if (!locations.empty() + !perturbation.empty() + !seed.empty() > 1)
     return usage("give at most one of --locations, --perturbation, --seed");
   if (pivots != "flightgoggles" && pivots != "corner_mean") return usage(("bad --pivots " + pivots).c_str());
   try {
+    if (challenge.empty()) challenge = dr::alphapilotFile("challenge_final.yaml", data);
+    if (nominal.empty()) nominal = dr::alphapilotFile("nominal_gate_locations.yaml", data);
     dr::Course c = dr::Course::load(challenge, nominal,
                                     pivots == "corner_mean" ? dr::Course::PivotModel::CornerMean
                                                             : dr::Course::PivotModel::FlightGoggles);

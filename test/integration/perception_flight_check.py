@@ -3,17 +3,22 @@
 reference flies from the start towards Gate10 at 3 m/s and stops 8 m before it. The gate
 estimates of the race gates seen well must converge to their true (perturbed) centres,
 read from the gate-locations file the simulator flies, within 0.3 m."""
+import os
 import sys
 import time
 import unittest
 
 import numpy as np
+import rospkg
 import rospy
 import rostest
 import yaml
 from drone_racing.msg import FlatReference, GateEstimateArray
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from nav_msgs.msg import Odometry
+
+sys.path.insert(0, os.path.join(rospkg.RosPack().get_path("drone_racing"), "scripts"))
+from alphapilot_data import data_file  # noqa: E402
 
 START = np.array([18.0, -23.0, 5.3])
 SPEED, DIST = 3.0, 18.0  # m/s, m along +y (Gate10's centre is ~27 m ahead)
@@ -45,7 +50,7 @@ def reference(t):
 
 class PerceptionFlight(unittest.TestCase):
     def test_gate_estimates_converge(self):
-        gates_file = rospy.get_param("~gates_file")
+        gates_file = data_file(rospy.get_param("~gates_file"))
         with open(gates_file) as f:
             truth = {k: np.mean(np.array(v["location"], dtype=float), axis=0) for k, v in yaml.safe_load(f).items()}
         est = {}

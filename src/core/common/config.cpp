@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -10,6 +11,28 @@ namespace dr {
 std::string repositoryRoot() {
   if (const char* env = std::getenv("DR_ROOT")) return env;
   return DR_SOURCE_DIR;
+}
+
+std::string alphapilotDataDir(const std::string& given) {
+  const char* env = std::getenv("DR_ALPHAPILOT_DATA");
+  std::error_code ec;  // the clone's sibling shared/, through the workspace's symlink if built there
+  const std::string fallback =
+      (std::filesystem::weakly_canonical(repositoryRoot() + "/..", ec) / "shared" / "alphapilot").string();
+  std::string dir, source;
+  if (!given.empty()) dir = given, source = "the given folder";
+  else if (env && *env) dir = env, source = "DR_ALPHAPILOT_DATA";
+  else dir = fallback, source = "the default folder";
+  if (std::ifstream(dir + "/challenge_final.yaml")) return dir;
+  throw ConfigError("AlphaPilot data not found: " + source + " '" + dir +
+                    "' has no challenge_final.yaml (tried: given folder '" + given + "', DR_ALPHAPILOT_DATA='" +
+                    (env ? env : "") + "', default '" + fallback +
+                    "'). Point the stack at FlightGoggles' AlphaPilot files with DR_ALPHAPILOT_DATA=DIR, "
+                    "the tools' --data DIR or the launch argument alphapilot_data:=DIR");
+}
+
+std::string alphapilotFile(const std::string& path, const std::string& given) {
+  if (!path.empty() && path[0] == '/') return path;
+  return alphapilotDataDir(given) + "/" + path;
 }
 
 YamlFile YamlFile::load(const std::string& path) {

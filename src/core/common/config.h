@@ -61,4 +61,12 @@ class YamlFile {
 // Tools default their config paths to it (each also takes an explicit path).
 std::string repositoryRoot();
 
+// Where FlightGoggles' AlphaPilot data lives (challenge file, nominal gates, official draws, test
+// vectors; never copied into this repository). The first of: `given` (a tool flag or node parameter,
+// if not empty), $DR_ALPHAPILOT_DATA, <repository root>/../shared/alphapilot. Throws ConfigError
+// naming every place tried when the chosen folder has no challenge_final.yaml.
+std::string alphapilotDataDir(const std::string& given = "");
+// A file of that folder: an absolute path is kept, a relative one is taken inside the folder.
+std::string alphapilotFile(const std::string& path, const std::string& given = "");
+
 }  // namespace dr

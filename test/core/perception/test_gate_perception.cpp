@@ -25,7 +25,7 @@ GatePerceptionParams params(GatePerceptionParams::Filter f = GatePerceptionParam
   return p;
 }
 std::map<std::string, GateCorners> nominal() {
-  return loadNominalGates(YamlFile::load(kDir + "alphapilot/nominal_gate_locations.yaml"));
+  return loadNominalGates(YamlFile::load(alphapilotFile("nominal_gate_locations.yaml")));
 }
 const std::vector<std::string> kRace = {"Gate10", "Gate21", "Gate2",  "Gate13", "Gate9", "Gate14",
                                         "Gate1",  "Gate22", "Gate15", "Gate23", "Gate6"};
@@ -335,7 +335,7 @@ std::map<std::string, GateCorners> trueGates(const std::string& file) {
 
 TEST(DISABLED_Figures, ErrorVsDistance) {
   const auto nom = nominal();
-  const auto truth = trueGates(kDir + "alphapilot/testvectors/gate_locations_0.yaml");
+  const auto truth = trueGates(alphapilotFile("testvectors/gate_locations_0.yaml"));
   std::mt19937 rng(11);
   std::normal_distribution<double> n01;
   std::uniform_real_distribution<double> u(-1, 1);
@@ -381,7 +381,7 @@ TEST(DISABLED_Figures, ErrorVsDistance) {
 // set), half are offset by 20..200 px. Three race gates per frame, 6..25 m, 1 px noise.
 TEST(DISABLED_Figures, OutlierRejection) {
   const auto nom = nominal();
-  const auto truth = trueGates(kDir + "alphapilot/testvectors/gate_locations_0.yaml");
+  const auto truth = trueGates(alphapilotFile("testvectors/gate_locations_0.yaml"));
   std::mt19937 rng(5);
   std::normal_distribution<double> n01;
   std::uniform_real_distribution<double> u(0, 1);

@@ -3,6 +3,7 @@
 
 #include <fstream>
 
+#include "common/config.h"
 #include "planning/gate_sequencer.h"
 #include "planning/gates.h"
 #include "planning/long_horizon.h"
@@ -19,8 +20,8 @@ PlannerParams params() { return PlannerParams::load(kConfig); }
 
 // The AlphaPilot final course: nominal gates in race order (challenge files).
 std::vector<GateWaypoint> alphapilotGates(Eigen::Vector3d* start) {
-  const YAML::Node ch = YAML::LoadFile(std::string(DR_SOURCE_DIR) + "/config/alphapilot/challenge_final.yaml");
-  const YAML::Node nom = YAML::LoadFile(std::string(DR_SOURCE_DIR) + "/config/alphapilot/nominal_gate_locations.yaml");
+  const YAML::Node ch = YAML::LoadFile(alphapilotFile("challenge_final.yaml"));
+  const YAML::Node nom = YAML::LoadFile(alphapilotFile("nominal_gate_locations.yaml"));
   const auto ip = ch["flightgoggles_uav_dynamics"]["init_pose"].as<std::vector<double>>();
   *start = Eigen::Vector3d(ip[0], ip[1], ip[2]);
   std::vector<GateWaypoint> gates;

@@ -10,7 +10,7 @@ namespace {
 const std::string kConfig = std::string(DR_SOURCE_DIR) + "/config";
 
 Course course(uint64_t seed) {
-  Course c = Course::load(kConfig + "/alphapilot/challenge_final.yaml", kConfig + "/alphapilot/nominal_gate_locations.yaml");
+  Course c = Course::load(alphapilotFile("challenge_final.yaml"), alphapilotFile("nominal_gate_locations.yaml"));
   c.setTrueFromSeed(seed);
   return c;
 }

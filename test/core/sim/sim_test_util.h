@@ -10,9 +10,10 @@
 
 namespace dr_test {
 
-inline std::string dataPath(const std::string& rel) { return std::string(DR_SOURCE_DIR) + "/config/" + rel; }
-inline std::string challengePath() { return dataPath("alphapilot/challenge_final.yaml"); }
-inline std::string nominalPath() { return dataPath("alphapilot/nominal_gate_locations.yaml"); }
+// FlightGoggles' AlphaPilot files, where they live (DR_ALPHAPILOT_DATA or ../shared/alphapilot).
+inline std::string alphapilotPath(const std::string& rel) { return dr::alphapilotFile(rel); }
+inline std::string challengePath() { return alphapilotPath("challenge_final.yaml"); }
+inline std::string nominalPath() { return alphapilotPath("nominal_gate_locations.yaml"); }
 inline dr::Course nominalCourse() { return dr::Course::load(challengePath(), nominalPath()); }
 
 // Writes text to a fresh file under /tmp and returns its path.

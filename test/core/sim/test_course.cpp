@@ -65,12 +65,12 @@ double maxErrorAgainst(const Course& c, const std::string& locations, std::strin
 TEST(Course, PerturbationReproducesTestvectors) {
   for (int k = 0; k < 3; ++k) {
     Course c = nominalCourse();
-    c.setTrueFromPerturbation(dataPath("alphapilot/testvectors/perturbed_gates_" + std::to_string(k) + ".yaml"));
+    c.setTrueFromPerturbation(alphapilotPath("testvectors/perturbed_gates_" + std::to_string(k) + ".yaml"));
     std::string worst;
-    const double e = maxErrorAgainst(c, dataPath("alphapilot/testvectors/gate_locations_" + std::to_string(k) + ".yaml"), &worst);
+    const double e = maxErrorAgainst(c, alphapilotPath("testvectors/gate_locations_" + std::to_string(k) + ".yaml"), &worst);
     std::printf("[ testvector %d ] max corner error %.4f m (%s)\n", k, e, worst.c_str());
     EXPECT_LT(e, 0.1) << worst;
-    EXPECT_EQ(c.trueSource(), dataPath("alphapilot/testvectors/perturbed_gates_" + std::to_string(k) + ".yaml"));
+    EXPECT_EQ(c.trueSource(), alphapilotPath("testvectors/perturbed_gates_" + std::to_string(k) + ".yaml"));
   }
 }
 
@@ -84,7 +84,7 @@ TEST(Course, PerturbationReproducesAllOfficialDraws) {
       std::string worst_gate;
       for (int k = 0; k < 25; ++k) {
         Course c = Course::load(challengePath(), nominalPath(), model);
-        const std::string base = dataPath(std::string("alphapilot/official_draws/") + dir + "/");
+        const std::string base = alphapilotPath(std::string("official_draws/") + dir + "/");
         c.setTrueFromPerturbation(base + "perturbed_gates_" + std::to_string(k) + ".yaml");
         std::string worst;
         const double e = maxErrorAgainst(c, base + "gate_locations_" + std::to_string(k) + ".yaml", &worst);
