@@ -14,6 +14,8 @@ PACKAGES=(
   libvisualization-msgs-dev libros-rosgraph-msgs-dev libdiagnostic-msgs-dev
   libtf2-dev libtf2-ros-dev libtf2-eigen-dev libdynamic-reconfigure-config-init-mutex-dev
   ros-message-generation ros-message-runtime
+  # the .msg definitions our messages depend on (generate_messages DEPENDENCIES std_msgs geometry_msgs)
+  ros-std-msgs ros-geometry-msgs
   # depend: math, vision, config (eigen, yaml-cpp, libopencv-dev, libceres-dev); build_depend benchmark
   libeigen3-dev libyaml-cpp-dev libopencv-dev libceres-dev libbenchmark-dev
   # Python message modules imported by scripts/ and test/ (the -dev packages bring only C++ headers)

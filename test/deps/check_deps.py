@@ -142,6 +142,21 @@ def cmake_packages():
     return out
 
 
+def message_dependencies():
+    """Packages named in generate_messages(DEPENDENCIES ...): their .msg definitions are read at build time."""
+    text = re.sub(r"#.*", "", open(os.path.join(ROOT, "CMakeLists.txt")).read())
+    out = []
+    for args in re.findall(r"generate_messages\(([^)]*)\)", text):
+        words = args.split()
+        out += words[words.index("DEPENDENCIES") + 1:] if "DEPENDENCIES" in words else []
+    return out
+
+
+def msg_definition(pkg):
+    hits = sorted(glob.glob(f"/usr/share/{pkg}/msg/*.msg"))
+    return hits[0] if hits else None
+
+
 def cmake_config_file(name):
     pats = [f"{name}Config.cmake", f"{name.lower()}-config.cmake", f"{name}-config.cmake", f"Find{name}.cmake"]
     for d in ["/usr/share", "/usr/lib/cmake", "/usr/lib/x86_64-linux-gnu/cmake", "/usr/lib/aarch64-linux-gnu/cmake",
@@ -235,6 +250,9 @@ def main():
             if "build" not in xml.get(c, set()):
                 cases["package_xml_declares_catkin_components"].append(
                     f"catkin component {c} has no depend/build_depend in package.xml")
+    for pkg in message_dependencies():  # ros-*-msgs: the .msg files (lib*-msgs-dev has only headers)
+        f = msg_definition(pkg)
+        need(f"message definitions of {pkg} (generate_messages)", owner(f) if f else None, "cmake_packages_installed")
     # catkin_add_gtest builds GoogleTest from its sources.
     need("GoogleTest sources (catkin_add_gtest)",
          owner("/usr/src/googletest") if os.path.exists("/usr/src/googletest") else None, "cmake_packages_installed")
@@ -274,6 +292,8 @@ def main():
             f = module_file(key)
             if f and owner(f):
                 derived.add(owner(f))
+        if key in message_dependencies() and msg_definition(key):  # ros-*-msgs beside lib*-msgs-dev
+            derived.add(owner(msg_definition(key)))
         if key in cmake_names:  # its CMake config (librostest-dev beside python3-rostest)
             f = cmake_config_file(key)
             if f and owner(f):
