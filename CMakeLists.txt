@@ -88,7 +88,7 @@ if(CATKIN_ENABLE_TESTING)
     file(GLOB tsrcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test/core/${m}/*.cpp)
     if(tsrcs)
       catkin_add_gtest(test_${m} ${tsrcs})
-      target_link_libraries(test_${m} dr_${m} dr_sim gtest_main)
+      target_link_libraries(test_${m} ${DR_CORE_LIBS} gtest_main)
       target_compile_definitions(test_${m} PRIVATE
         DR_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
     endif()
@@ -97,6 +97,14 @@ if(CATKIN_ENABLE_TESTING)
   # install_deps.sh, package.xml and what the code imports, links and runs agree (a bare machine works)
   catkin_run_tests_target(deps check_deps check_deps.xml COMMAND
     "/usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test/deps/check_deps.py --junit ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/check_deps.xml")
+
+  # Python tests of the tools and of campaigns (test/tools, test/campaign): each writes its JUnit XML.
+  foreach(t tools/test_batch_racer)
+    get_filename_component(n ${t} NAME)
+    catkin_run_tests_target(python ${n} ${n}.xml COMMAND
+      "/usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test/${t}.py --junit ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/${n}.xml"
+      DEPENDENCIES batch_racer)
+  endforeach()
 
   find_package(rostest REQUIRED)
   file(GLOB ROSTESTS CONFIGURE_DEPENDS test/integration/*.test)

@@ -58,4 +58,7 @@
   <test_depend>xvfb</test_depend>
   <test_depend>x11-apps</test_depend>
   <test_depend>imagemagick</test_depend>
+  <!-- scripts/sanitize.sh: ASan + UBSan build and libFuzzer targets -->
+  <test_depend>clang</test_depend>
+  <test_depend>libclang-rt-14-dev</test_depend>
 </package>

@@ -1,9 +1,22 @@
 #!/usr/bin/env bash
-# The test command: installs what is missing, builds, then runs every test
-# (gtest units without a master, then rostest integration races) and prints
-# "N passed, N failed". Exit code 0 only if everything passed.
+# The test command: installs what is missing, builds, then runs every test (gtest units without a
+# master, the dependency check, the Python tests of the tools and campaigns, then the rostest
+# integration races) and prints "N passed, N failed". Exit code 0 only if everything passed.
+#   scripts/test.sh [--sanitize | --no-sanitize]
+# --sanitize adds the sanitizer stage (scripts/sanitize.sh: ASan + UBSan build of the core, its gtest
+# units, a few batch races and a short run of each fuzz target); it is on by default when CI=true
+# (CI and ../shared/tools/fresh_check.sh) and off otherwise.
 set -uo pipefail
 source "$(dirname "$0")/env.sh"
+sanitize=0
+[ "${CI:-}" = "true" ] && sanitize=1
+for a in "$@"; do
+  case "$a" in
+    --sanitize) sanitize=1 ;;
+    --no-sanitize) sanitize=0 ;;
+    *) echo "usage: scripts/test.sh [--sanitize | --no-sanitize]"; exit 2 ;;
+  esac
+done
 bash "$DR_ROOT/scripts/install_deps.sh" || exit 1
 bash "$DR_ROOT/scripts/build.sh" || exit 1
 bash "$DR_ROOT/scripts/build.sh" tests || exit 1
@@ -13,6 +26,11 @@ rm -rf "$results"
 cd "$DR_WS/build"
 echo "[test] running unit and integration tests (results in $results)"
 start=$(date +%s)
-make -j1 run_tests 2>&1 | grep -E "^\[ *(RUN|OK|FAILED|PASSED) |^\[ROSTEST\]|^\[Testcase|FAILURE|Error|^SUMMARY|^ \* RESULT|^\[drone_racing" | grep -v "^\[       OK \]" || true
+make -j1 run_tests 2>&1 | grep -E "^\[ *(RUN|OK|FAILED|PASSED) |^\[ROSTEST\]|^\[Testcase|FAILURE|Error|^SUMMARY|^ \* RESULT|^\[drone_racing|^\[deps\].*FAILED|^(FAIL|ERROR):" | grep -v "^\[       OK \]" || true
 echo "[test] wall time $(( $(date +%s) - start )) s"
+if [ "$sanitize" -eq 1 ]; then
+  s0=$(date +%s)
+  bash "$DR_ROOT/scripts/sanitize.sh" "$results/sanitize"
+  echo "[test] sanitizer stage wall time $(( $(date +%s) - s0 )) s"
+fi
 python3 "$DR_ROOT/scripts/summarize_tests.py" "$results"

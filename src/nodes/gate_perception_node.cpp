@@ -63,11 +63,11 @@ class GatePerceptionNode {
     c.fy = m.K[4];
     c.cx = m.K[2];
     c.cy = m.K[5];
-    if (!(c.fx > 0 && c.fy > 0 && c.width > 0 && c.height > 0)) {
-      ROS_WARN_THROTTLE(5.0, "gate_perception_node: camera_info with bad intrinsics ignored");
+    if (!perception_->setCamera(c)) {
+      ROS_WARN_THROTTLE(5.0, "gate_perception_node: camera_info with bad intrinsics ignored (%dx%d fx %g fy %g cx %g cy %g)",
+                        c.width, c.height, c.fx, c.fy, c.cx, c.cy);
       return;
     }
-    perception_->setCamera(c);
     have_info_ = true;
     ROS_INFO("gate_perception_node: camera from camera_info: %dx%d fx %.2f fy %.2f cx %.1f cy %.1f", c.width,
              c.height, c.fx, c.fy, c.cx, c.cy);
@@ -84,7 +84,11 @@ class GatePerceptionNode {
     if (have_tf_) return;
     try {
       const auto tf = tf_buffer_.lookupTransform("uav/imu", "uav/camera/left", ros::Time(0));
-      perception_->setBodyToCamera(tf2::transformToEigen(tf));
+      if (!perception_->setBodyToCamera(tf2::transformToEigen(tf))) {
+        ROS_WARN_THROTTLE(5.0, "gate_perception_node: tf uav/imu -> uav/camera/left is not a finite rigid transform; "
+                               "keeping the FlightGoggles default");
+        return;
+      }
       have_tf_ = true;
       ROS_INFO("gate_perception_node: body -> camera from tf");
     } catch (const tf2::TransformException&) {

@@ -23,6 +23,7 @@
 #include <iostream>
 #include <numeric>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -46,6 +47,22 @@ struct RaceSpec {
             << "       [--profile FILE] [--perception FILE] [--config-dir DIR] [--pixel-noise PX] [--dropout P] [--mislabel P]\n"
             << "       [--jobs N] [--csv FILE] [--quiet] [--data DIR] [--out DIR] [--noise-seed N] [--decimation K] [--max-time S] [--verbose] [--log CSV]\n";
   std::exit(2);
+}
+
+// A flag's number: the whole text must be a finite number within [lo, hi] (the range the YAML path checks).
+double number(const std::string& flag, const std::string& text, double lo, double hi) {
+  size_t used = 0;
+  double v = NAN;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::logic_error&) {
+  }
+  if (used != text.size() || !std::isfinite(v) || v < lo || v > hi) {
+    std::ostringstream s;
+    s << flag << " '" << text << "' is not a number within [" << lo << ", " << hi << "]";
+    usage(s.str());
+  }
+  return v;
 }
 
 std::vector<RaceSpec> parseSeeds(const std::string& s) {
@@ -147,16 +164,16 @@ int main(int argc, char** argv) {
       else if (a == "--perception") perception_file = next();
       else if (a == "--config-dir") config_dir = next();
       else if (a == "--data") data_dir = next();
-      else if (a == "--jobs") jobs = std::stoi(next());
+      else if (a == "--jobs") jobs = static_cast<int>(number(a, next(), 1, 1024));
       else if (a == "--csv") csv = next();
       else if (a == "--quiet") progress = false;
-      else if (a == "--pixel-noise") pixel_noise = std::stod(next());
-      else if (a == "--dropout") dropout = std::stod(next());
-      else if (a == "--mislabel") mislabel = std::stod(next());
+      else if (a == "--pixel-noise") pixel_noise = number(a, next(), 0.0, 100.0);
+      else if (a == "--dropout") dropout = number(a, next(), 0.0, 1.0);
+      else if (a == "--mislabel") mislabel = number(a, next(), 0.0, 1.0);
       else if (a == "--out") out_dir = next();
-      else if (a == "--noise-seed") noise_seed = std::stoull(next());
-      else if (a == "--decimation") decimation = std::stoi(next());
-      else if (a == "--max-time") max_time = std::stod(next());
+      else if (a == "--noise-seed") noise_seed = static_cast<uint64_t>(number(a, next(), 0.0, 9007199254740992.0));
+      else if (a == "--decimation") decimation = static_cast<int>(number(a, next(), 1, 100));
+      else if (a == "--max-time") max_time = number(a, next(), 0.0, 1e6);
       else if (a == "--verbose") verbose = true;
       else if (a == "--log") log_csv = next();
       else if (a == "--help" || a == "-h") usage("help");

@@ -30,7 +30,11 @@ LOCAL_MODULES = {"drone_racing"} | {os.path.splitext(os.path.basename(p))[0]
                                     + glob.glob(os.path.join(ROOT, "test", "**", "*.py"), recursive=True)}
 # Programs that scripts/ and test/ run (beyond the shell's own); each must come from an installed package.
 PROGRAMS = ["cmake", "make", "g++", "catkin_make", "roslaunch", "rostest", "rosrun", "rostopic", "rosbag",
-            "rviz", "Xvfb", "xwd", "convert"]
+            "rviz", "Xvfb", "xwd", "convert", "clang++", "dask-scheduler", "dask-worker"]
+# Files the build links that no find_package names: the sanitizer and libFuzzer runtimes of clang
+# (scripts/sanitize.sh links -fsanitize=address,undefined,fuzzer).
+FILES = ["/usr/lib/llvm-*/lib/clang/*/lib/linux/libclang_rt.fuzzer-x86_64.a",
+         "/usr/lib/llvm-*/lib/clang/*/lib/linux/libclang_rt.asan-x86_64.a"]
 # rosdep keys of package.xml that are not ROS packages: the Debian package each resolves to on bookworm.
 ROSDEP_SYSTEM = {"eigen": "libeigen3-dev", "yaml-cpp": "libyaml-cpp-dev", "gtest": "libgtest-dev",
                  "opencv": "libopencv-dev", "ceres-solver": "libceres-dev", "benchmark": "libbenchmark-dev"}
@@ -132,8 +136,9 @@ def module_file(mod):
 
 
 def cmake_packages():
-    """[(package, [components])] of find_package() calls in CMakeLists.txt."""
-    text = re.sub(r"#.*", "", open(os.path.join(ROOT, "CMakeLists.txt")).read())
+    """[(package, [components])] of find_package() calls in CMakeLists.txt and the sanitizer build's."""
+    text = "".join(re.sub(r"#.*", "", open(os.path.join(ROOT, f)).read())
+                   for f in ("CMakeLists.txt", "test/sanitize/CMakeLists.txt"))
     out = []
     for args in re.findall(r"find_package\(([^)]*)\)", text):
         words = args.split()
@@ -266,6 +271,10 @@ def main():
     for prog in PROGRAMS:
         path = run(["bash", "-c", f"PATH=/usr/bin:/bin:/usr/sbin:/sbin command -v {prog}"]).strip()
         need(f"program {prog}", owner(path) if path else None, "programs_installed")
+
+    for pattern in FILES:
+        hits = sorted(glob.glob(pattern))
+        need(f"file {pattern}", owner(hits[-1]) if hits else None, "programs_installed")
 
     cases["package_xml_entries_installed_and_used"] = []
     for key, tags in sorted(xml.items()):

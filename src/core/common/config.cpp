@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 namespace dr {
@@ -35,22 +36,48 @@ std::string alphapilotFile(const std::string& path, const std::string& given) {
   return alphapilotDataDir(given) + "/" + path;
 }
 
+namespace {
+// yaml-cpp keeps both entries of a key written twice and answers lookups with the first: a file
+// that says two things is refused instead. Map keys must be scalars (names), at any depth.
+void checkKeys(const YAML::Node& n, const std::string& file, const std::string& path, int depth = 0) {
+  if (depth > 64) throw ConfigError(file + ": nested deeper than 64 levels at '" + path + "'");
+  if (n.IsSequence()) {
+    for (size_t i = 0; i < n.size(); ++i) checkKeys(n[i], file, path + "[" + std::to_string(i) + "]", depth + 1);
+  } else if (n.IsMap()) {
+    std::set<std::string> seen;
+    for (const auto& kv : n) {
+      if (!kv.first.IsScalar())
+        throw ConfigError(file + ": a key under '" + path + "' is not a name (a list or a map is used as a key)");
+      const std::string key = path.empty() ? kv.first.Scalar() : path + "." + kv.first.Scalar();
+      if (!seen.insert(kv.first.Scalar()).second) throw ConfigError(file + ": key '" + key + "' is given twice");
+      checkKeys(kv.second, file, key, depth + 1);
+    }
+  }
+}
+}  // namespace
+
 YamlFile YamlFile::load(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw ConfigError(path + ": cannot open file");
+  YAML::Node root;
   try {
-    return YamlFile(YAML::LoadFile(path), path, "");
+    root = YAML::LoadFile(path);
   } catch (const YAML::Exception& e) {
     throw ConfigError(path + ": malformed YAML: " + e.what());
   }
+  checkKeys(root, path, "");
+  return YamlFile(root, path, "");
 }
 
 YamlFile YamlFile::fromString(const std::string& text, const std::string& name) {
+  YAML::Node root;
   try {
-    return YamlFile(YAML::Load(text), name, "");
+    root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw ConfigError(name + ": malformed YAML: " + e.what());
   }
+  checkKeys(root, name, "");
+  return YamlFile(root, name, "");
 }
 
 std::string YamlFile::where(const std::string& key) const {
@@ -81,7 +108,7 @@ YamlFile YamlFile::child(const std::string& key) const {
 std::vector<std::string> YamlFile::keys() const {
   std::vector<std::string> out;
   if (!node_.IsMap()) return out;
-  for (const auto& kv : node_) out.push_back(kv.first.as<std::string>());
+  for (const auto& kv : node_) out.push_back(kv.first.Scalar());  // keys are scalars (checkKeys)
   return out;
 }
 
@@ -189,7 +216,10 @@ std::vector<std::string> YamlFile::getStrings(const std::string& key) const {
   YAML::Node n = get(key);
   if (!n.IsSequence()) fail(key, "expected a list of strings, got '" + show(n) + "'");
   std::vector<std::string> out;
-  for (const auto& e : n) out.push_back(e.as<std::string>());
+  for (const auto& e : n) {
+    if (!e.IsScalar()) fail(key, "element '" + show(e) + "' is not a string");
+    out.push_back(e.Scalar());
+  }
   return out;
 }
 

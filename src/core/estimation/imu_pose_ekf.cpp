@@ -60,8 +60,13 @@ bool ImuPoseEkf::onImu(double t, const Eigen::Vector3d& f, const Eigen::Vector3d
     return false;
   };
   if (!std::isfinite(t) || !f.allFinite() || !w.allFinite()) return fail("IMU sample not finite");
+  if (f.norm() > kMaxSpecificForce || w.norm() > kMaxBodyRate) return fail("IMU sample beyond the sensor's range");
   if (!initialized()) return fail("no pose yet");
   const State& last = buffer_.back();
+  if (!finite(last)) {  // cannot happen through the gates below; recover all the same
+    reset();
+    return fail("state was not finite: re-initialising from the next pose");
+  }
   if (t <= last.t) return fail("IMU sample not newer than the state");
   State next;
   if (last.has_imu && t - last.t > params_.max_imu_dt) {
@@ -71,6 +76,7 @@ bool ImuPoseEkf::onImu(double t, const Eigen::Vector3d& f, const Eigen::Vector3d
   } else {
     propagate(last, t, &next);
   }
+  if (!finite(next)) return fail("IMU sample makes the state non-finite");
   next.f = f;
   next.w = w;
   next.has_imu = true;
@@ -79,7 +85,13 @@ bool ImuPoseEkf::onImu(double t, const Eigen::Vector3d& f, const Eigen::Vector3d
   return true;
 }
 
-void ImuPoseEkf::correct(State* s, const Eigen::Vector3d& zp, const Eigen::Quaterniond& zq, const Mat6& R) const {
+bool ImuPoseEkf::finite(const State& s) {
+  return std::isfinite(s.t) && s.p.allFinite() && s.v.allFinite() && s.q.coeffs().allFinite() && s.ba.allFinite() &&
+         s.bg.allFinite() && s.P.allFinite();
+}
+
+double ImuPoseEkf::correct(State* s, const Eigen::Vector3d& zp, const Eigen::Quaterniond& zq, const Mat6& R,
+                           double max_nis) const {
   Eigen::Matrix<double, 6, 1> r;
   r.head<3>() = zp - s->p;
   r.tail<3>() = logq(s->q.conjugate() * zq);
@@ -87,7 +99,10 @@ void ImuPoseEkf::correct(State* s, const Eigen::Vector3d& zp, const Eigen::Quate
   H.block<3, 3>(0, 0).setIdentity();
   H.block<3, 3>(3, 6).setIdentity();
   const Mat6 S = H * s->P * H.transpose() + R;
-  const Eigen::Matrix<double, 15, 6> K = s->P * H.transpose() * S.ldlt().solve(Mat6::Identity());
+  const Mat6 S_inv = S.ldlt().solve(Mat6::Identity());
+  const double nis = r.dot(S_inv * r);
+  if (!(nis <= max_nis)) return nis;  // NaN fails too
+  const Eigen::Matrix<double, 15, 6> K = s->P * H.transpose() * S_inv;
   const Eigen::Matrix<double, 15, 1> dx = K * r;
   s->p += dx.segment<3>(0);
   s->v += dx.segment<3>(3);
@@ -97,6 +112,7 @@ void ImuPoseEkf::correct(State* s, const Eigen::Vector3d& zp, const Eigen::Quate
   const Mat15 IKH = Mat15::Identity() - K * H;
   s->P = IKH * s->P * IKH.transpose() + K * R * K.transpose();  // Joseph form
   s->P = 0.5 * (s->P + s->P.transpose());
+  return nis;
 }
 
 bool ImuPoseEkf::onPose(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q, const Mat6& R,
@@ -133,7 +149,20 @@ bool ImuPoseEkf::onPose(double t, const Eigen::Vector3d& p, const Eigen::Quatern
     while (i > 0 && buffer_[i].t > t + 1e-9) --i;
     if (i + 1 < buffer_.size() && buffer_[i + 1].t - t < t - buffer_[i].t) ++i;
   }
-  correct(&buffer_[i], p, qn, R);
+  State corrected = buffer_[i];
+  const double nis = correct(&corrected, p, qn, R, params_.pose_gate_chi2);
+  if (!(nis <= params_.pose_gate_chi2) || !finite(corrected)) {
+    ++gated_poses_;
+    if (++consecutive_gated_ >= params_.pose_gate_resets) {  // every pose disagrees: the filter diverged
+      ++resets_;
+      consecutive_gated_ = 0;
+      reset();
+      return onPose(t, p, qn, R, why);
+    }
+    return fail("pose rejected by the Mahalanobis gate");
+  }
+  consecutive_gated_ = 0;
+  buffer_[i] = corrected;
   for (size_t j = i + 1; j < buffer_.size(); ++j) {  // re-propagate to now with the stored samples
     State next;
     propagate(buffer_[j - 1], buffer_[j].t, &next);

@@ -14,6 +14,10 @@
 
 namespace dr {
 
+// Physically possible IMU readings of a racing quadrotor (a reading beyond them is a fault, not data):
+constexpr double kMaxSpecificForce = 1000.0;  // m/s^2 (~100 g; FlightGoggles' vehicle reaches ~4 g)
+constexpr double kMaxBodyRate = 100.0;        // rad/s (FlightGoggles' rate limits are ~20 rad/s)
+
 struct ImuPoseEkfParams {
   double accel_variance = 0;       // (m/s^2)^2, accelerometer white noise per sample
   double gyro_variance = 0;        // (rad/s)^2, gyro white noise per sample
@@ -26,6 +30,12 @@ struct ImuPoseEkfParams {
   double gravity = 0;              // m/s^2
   double buffer_duration = 0;      // s, how old a pose may be and still be applied in the past
   double max_imu_dt = 0;           // s, a larger gap between IMU samples is not integrated
+  // Mahalanobis gate of a pose: a squared normalised innovation (6 dof) above this is rejected; after
+  // pose_gate_resets consecutive rejections the filter re-initialises from the pose (it had diverged).
+  // The gate is for faults (a pose metres off its 5 cm noise gives ~1e4), not for tuning: a tight gate
+  // (chi2(6) at p = 1e-6 is 35.9) rejects the start-up transient and makes the filter diverge.
+  double pose_gate_chi2 = 1e4;
+  int pose_gate_resets = 20;
   bool compensate_latency = true;  // false: apply each pose to the newest state (ignore delay)
 };
 
@@ -58,17 +68,23 @@ class ImuPoseEkf {
               std::string* why = nullptr);
 
   bool initialized() const { return !buffer_.empty(); }
+  void reset() { buffer_.clear(); }  // the next pose initialises again
   const State& current() const { return buffer_.back(); }  // requires initialized()
   uint64_t dropped_poses() const { return dropped_poses_; }
+  uint64_t gated_poses() const { return gated_poses_; }  // rejected by the Mahalanobis gate
+  uint64_t resets() const { return resets_; }            // re-initialisations after divergence
 
   // One propagation step of `s` by dt with its stored IMU sample (public for benchmarks).
   void propagate(const State& s, double t_next, State* out) const;
 
  private:
-  void correct(State* s, const Eigen::Vector3d& p, const Eigen::Quaterniond& q, const Mat6& R) const;
+  // Returns the squared normalised innovation; applies the correction only if it is <= max_nis.
+  double correct(State* s, const Eigen::Vector3d& p, const Eigen::Quaterniond& q, const Mat6& R, double max_nis) const;
+  static bool finite(const State& s);
   Params params_;
   std::deque<State> buffer_;
-  uint64_t dropped_poses_ = 0;
+  uint64_t dropped_poses_ = 0, gated_poses_ = 0, resets_ = 0;
+  int consecutive_gated_ = 0;
 };
 
 }  // namespace dr

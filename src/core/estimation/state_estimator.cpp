@@ -4,6 +4,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "common/gate_corners.h"
+
 namespace dr {
 
 namespace {
@@ -60,14 +62,41 @@ StateEstimator::StateEstimator(const Params& params) : params_(params), ekf_(par
   if (!(params.stale_timeout > 0)) throw std::invalid_argument("stale_timeout must be > 0");
 }
 
+StreamClock::Verdict StreamClock::check(double t) {
+  if (!std::isfinite(t)) return Verdict::Reject;
+  if (!started_ || (t > last_ && t - last_ <= max_jump_)) {
+    started_ = true;
+    last_ = t;
+    candidates_ = 0;
+    return Verdict::Accept;
+  }
+  // Off the stream's time: a candidate for a new time base if it continues the previous off sample.
+  if (candidates_ > 0 && t > candidate_ && t - candidate_ <= max_jump_) ++candidates_;
+  else candidates_ = 1;
+  candidate_ = t;
+  if (candidates_ < confirm_) return Verdict::Reject;
+  last_ = t;
+  candidates_ = 0;
+  return Verdict::Rebase;
+}
+
 double StateEstimator::latestInput() const {
   return std::max(have_imu_ ? last_imu_t_ : -1e300, have_pose_ ? last_pose_t_ : -1e300);
 }
 
 bool StateEstimator::onImu(double t, const Eigen::Vector3d& f, const Eigen::Vector3d& w) {
-  if (!std::isfinite(t) || !f.allFinite() || !w.allFinite() || (have_imu_ && t <= last_imu_t_)) {
+  if (!f.allFinite() || !w.allFinite() || f.norm() > kMaxSpecificForce || w.norm() > kMaxBodyRate) {
     ++dropped_;
     return false;
+  }
+  const StreamClock::Verdict v = imu_clock_.check(t);
+  if (v == StreamClock::Verdict::Reject) {
+    ++dropped_;
+    return false;
+  }
+  if (v == StreamClock::Verdict::Rebase) {  // the IMU clock really moved: start over from the next pose
+    ++rebases_;
+    ekf_.reset();
   }
   if (params_.mode == Params::Mode::Ekf) {
     if (!ekf_.onImu(t, f, w)) {
@@ -87,10 +116,19 @@ bool StateEstimator::onPose(double t, const Eigen::Vector3d& p, const Eigen::Qua
 }
 
 bool StateEstimator::onPose(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q, const Mat6& cov) {
-  if (!std::isfinite(t) || !p.allFinite() || !q.coeffs().allFinite() || q.norm() < 0.5 || !cov.allFinite() ||
-      (have_pose_ && t <= last_pose_t_)) {
+  if (!insideArena(p) || !q.coeffs().allFinite() || q.norm() < 0.5 || q.norm() > 2.0 || !cov.allFinite()) {
     ++dropped_;
     return false;
+  }
+  const StreamClock::Verdict verdict = pose_clock_.check(t);
+  if (verdict == StreamClock::Verdict::Reject) {
+    ++dropped_;
+    return false;
+  }
+  if (verdict == StreamClock::Verdict::Rebase) {
+    ++rebases_;
+    ekf_.reset();
+    have_pose_ = false;  // restarts the velocity filter below
   }
   const Eigen::Quaterniond qn = q.normalized();
   if (params_.mode == Params::Mode::Ekf) {
@@ -106,7 +144,8 @@ bool StateEstimator::onPose(double t, const Eigen::Vector3d& p, const Eigen::Qua
     }
   } else {
     const double dt = t - last_pose_t_;
-    if (!have_pose_ || dt > params_.max_pose_gap) {
+    // (Re)start with no velocity after a gap, or when the pose jumped faster than anything flies.
+    if (!have_pose_ || dt > params_.max_pose_gap || (p - (x_ + v_ * dt)).norm() > kMaxPoseSpeed * dt) {
       x_ = p;  // (re)start: no velocity information yet
       v_.setZero();
     } else {

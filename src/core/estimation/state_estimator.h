@@ -16,6 +16,29 @@
 
 namespace dr {
 
+// Timestamps of one input stream: a sample is taken when it moves the stream's time forward by at most
+// max_jump. One stamp far ahead (a forged or corrupt message) is dropped and does not block the good
+// samples after it; a stream whose clock really moved (a restart, a jump back) is re-based once
+// `confirm` consecutive samples agree on the new time.
+class StreamClock {
+ public:
+  enum class Verdict { Accept, Rebase, Reject };
+  explicit StreamClock(double max_jump = 1.0, int confirm = 3) : max_jump_(max_jump), confirm_(confirm) {}
+  Verdict check(double t);
+  bool started() const { return started_; }
+  double last() const { return last_; }
+
+ private:
+  double max_jump_;
+  int confirm_;
+  bool started_ = false;
+  double last_ = 0, candidate_ = 0;
+  int candidates_ = 0;
+};
+
+// A pose farther than this from the arena origin, or a pose jump faster than this, is not a pose.
+constexpr double kMaxPoseSpeed = 200.0;  // m/s
+
 struct StateEstimatorParams {
   enum class Mode { PoseDifferencing, Ekf };
   Mode mode = Mode::PoseDifferencing;
@@ -65,6 +88,7 @@ class StateEstimator {
 
   double latestInput() const;
   uint64_t droppedInputs() const { return dropped_; }
+  uint64_t rebases() const { return rebases_; }  // input clocks re-based after a real jump
   const Params& params() const { return params_; }
   const ImuPoseEkf& ekf() const { return ekf_; }
 
@@ -74,6 +98,8 @@ class StateEstimator {
   // common
   double last_imu_t_ = -1, last_pose_t_ = -1;
   bool have_imu_ = false, have_pose_ = false;
+  StreamClock imu_clock_, pose_clock_;
+  uint64_t rebases_ = 0;
   Eigen::Vector3d accel_ = Eigen::Vector3d::Zero(), gyro_ = Eigen::Vector3d::Zero();
   uint64_t dropped_ = 0;
   // pose_differencing

@@ -7,6 +7,7 @@
 #include <opencv2/core/eigen.hpp>
 #include <stdexcept>
 
+#include "common/gate_corners.h"
 #include "common/types.h"
 
 namespace dr {
@@ -106,26 +107,7 @@ std::map<std::string, GateCorners> loadNominalGates(const YamlFile& file) {
   std::map<std::string, GateCorners> gates;
   for (const std::string& name : file.keys()) {
     if (name.rfind("Gate", 0) != 0) continue;
-    const YamlFile g = file.child(name);
-    const YAML::Node loc = g.node()["nominal_location"];
-    if (!loc.IsDefined() || !loc.IsSequence() || loc.size() != 4)
-      g.fail("nominal_location", "expected 4 corners [[x,y,z] x4]");
-    GateCorners c;
-    for (size_t k = 0; k < 4; ++k) {
-      if (!loc[k].IsSequence() || loc[k].size() != 3)
-        g.fail("nominal_location", "corner " + std::to_string(k) + " is not [x, y, z]");
-      for (int i = 0; i < 3; ++i) {
-        double v = std::numeric_limits<double>::quiet_NaN();
-        try {
-          v = loc[k][i].as<double>();
-        } catch (const YAML::Exception&) {
-        }
-        if (!std::isfinite(v))
-          g.fail("nominal_location", "corner " + std::to_string(k) + " has a non-numeric coordinate");
-        c[k][i] = v;
-      }
-    }
-    gates[name] = c;
+    gates[name] = readGateCorners(file.child(name), "nominal_location");  // the course loader's rules
   }
   return gates;
 }
@@ -194,8 +176,21 @@ GatePerception::GatePerception(const Params& params, const CameraIntrinsics& cam
   }
 }
 
-void GatePerception::setCamera(const CameraIntrinsics& camera) { camera_ = camera; }
-void GatePerception::setBodyToCamera(const Eigen::Isometry3d& T) { T_body_camera_ = T; }
+bool GatePerception::setCamera(const CameraIntrinsics& c) {
+  const bool ok = c.width > 0 && c.height > 0 && std::isfinite(c.fx) && std::isfinite(c.fy) && c.fx > 0 && c.fy > 0 &&
+                  std::isfinite(c.cx) && std::isfinite(c.cy);
+  if (ok) camera_ = c;
+  return ok;
+}
+
+bool GatePerception::setBodyToCamera(const Eigen::Isometry3d& T) {
+  // A rigid transform: finite, with an orthonormal rotation (a NaN or a scaled rotation from a bad tf is refused).
+  const bool ok = T.matrix().allFinite() &&
+                  (T.linear() * T.linear().transpose() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < 1e-6 &&
+                  T.translation().norm() < 10.0;
+  if (ok) T_body_camera_ = T;
+  return ok;
+}
 
 const GatePerception::Estimate* GatePerception::estimate(const std::string& name) const {
   auto it = index_.find(name);
@@ -216,6 +211,11 @@ bool GatePerception::measure(const std::string& name, const std::vector<MarkerPi
   };
   auto git = gates_.find(name);
   if (git == gates_.end()) return reject("not a race gate");
+  if (!T_world_camera.matrix().allFinite()) return reject("camera pose is not finite");
+  for (const MarkerPixel& m : markers) {
+    if (m.id < 1 || m.id > 4) return reject("marker id " + std::to_string(m.id) + " is not 1..4");
+    if (!m.px.allFinite()) return reject("marker pixel is not finite");
+  }
   const Gate& gate = git->second;
   const Estimate& prior = estimates_[index_.at(name)];
   const Eigen::Matrix3d R_prior = rotZ(prior.yaw);
@@ -320,7 +320,11 @@ bool GatePerception::measure(const std::string& name, const std::vector<MarkerPi
 void GatePerception::update(double t, const std::vector<MarkerPixel>& markers,
                             const Eigen::Vector3d& p_world_body, const Eigen::Quaterniond& q_world_body) {
   ++stats_.frames;
-  if (!p_world_body.allFinite() || !q_world_body.coeffs().allFinite() || !std::isfinite(t)) return;
+  const double qn = q_world_body.norm();
+  if (!p_world_body.allFinite() || !q_world_body.coeffs().allFinite() || !std::isfinite(t) || qn < 0.5 || qn > 2.0) {
+    ++stats_.rejected_frames;
+    return;
+  }
   Eigen::Isometry3d T_world_body = Eigen::Isometry3d::Identity();
   T_world_body.linear() = q_world_body.normalized().toRotationMatrix();
   T_world_body.translation() = p_world_body;
@@ -359,7 +363,8 @@ void GatePerception::update(double t, const std::vector<MarkerPixel>& markers,
       ++e.rejected;
       continue;
     }
-    if ((z.center - e.center).norm() > params_.trust_ball_radius) {  // trust ball (sec. 6.2)
+    // Trust ball (sec. 6.2), written so that a NaN distance fails it.
+    if (!z.center.allFinite() || !std::isfinite(z.yaw) || !((z.center - e.center).norm() <= params_.trust_ball_radius)) {
       ++e.rejected;
       continue;
     }

@@ -103,6 +103,7 @@ class GatePerception {
     uint64_t ignored_markers = 0;    // gate not on the course (or unknown)
     uint64_t malformed_markers = 0;  // id outside 1..4, duplicate id, non-finite pixel
     uint64_t skipped_gates = 0;      // too few usable markers for a measurement
+    uint64_t rejected_frames = 0;    // non-finite time or vehicle pose: the frame is not used
   };
 
   // Throws std::invalid_argument if a race gate has no nominal corners or an input is not finite.
@@ -126,8 +127,9 @@ class GatePerception {
   const Stats& stats() const { return stats_; }
   const Params& params() const { return params_; }
 
-  void setCamera(const CameraIntrinsics& camera);           // e.g. from camera_info
-  void setBodyToCamera(const Eigen::Isometry3d& T_body_camera);  // e.g. from tf
+  // e.g. from camera_info / tf; a non-finite or degenerate value is refused (false) and the old one kept.
+  bool setCamera(const CameraIntrinsics& camera);
+  bool setBodyToCamera(const Eigen::Isometry3d& T_body_camera);
 
  private:
   struct Gate {

@@ -1,5 +1,7 @@
 #include "planning/long_horizon.h"
 
+#include "common/gate_corners.h"
+
 #include <stdexcept>
 
 #include "planning/yaw.h"
@@ -66,6 +68,8 @@ LongHorizonTracker::LongHorizonTracker(const PlannerParams& params, const std::v
     throw std::invalid_argument("LongHorizonTracker: " + std::to_string(names.size()) + " gate names for " +
                                 std::to_string(nominal.size()) + " corner sets");
   for (size_t i = 0; i < names.size(); ++i) {
+    const std::string why = checkGateCorners(nominal[i]);
+    if (!why.empty()) throw std::invalid_argument("LongHorizonTracker: gate " + names[i] + ": " + why);
     gates_.push_back(gateFromCorners(names[i], nominal[i], Eigen::Vector3d::UnitX()));
     if (!isValid(gates_.back())) throw std::invalid_argument("LongHorizonTracker: gate " + names[i] + " is degenerate");
   }
@@ -73,7 +77,7 @@ LongHorizonTracker::LongHorizonTracker(const PlannerParams& params, const std::v
 }
 
 bool LongHorizonTracker::setGateCorners(size_t i, const Corners& corners) {
-  if (i >= gates_.size()) return false;
+  if (i >= gates_.size() || !checkGateCorners(corners).empty()) return false;
   const GateWaypoint g = gateFromCorners(gates_[i].name, corners, gates_[i].normal);  // keep the flight direction
   if (!isValid(g)) return false;
   gates_[i] = g;

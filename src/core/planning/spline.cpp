@@ -51,13 +51,14 @@ bool MinDerivativeSpline<S>::solve(const State& start, const State& end,
                                    const Eigen::Ref<const Eigen::VectorXd>& durations,
                                    Trajectory* out, double t0) {
   const int N = static_cast<int>(durations.size());
-  if (N < 1 || points.cols() != N - 1 || !start.allFinite() || !end.allFinite() ||
-      !points.allFinite() || !std::isfinite(t0))
+  auto bounded = [](const auto& m) { return m.allFinite() && (m.size() == 0 || m.cwiseAbs().maxCoeff() <= kMaxValue); };
+  if (N < 1 || N > kMaxPieces || points.cols() != N - 1 || !bounded(start) || !bounded(end) || !bounded(points) ||
+      !std::isfinite(t0) || std::abs(t0) > 1e9)
     return false;
   double sum = 0.0;
   for (int i = 0; i < N; ++i) {
     const double T = durations[i];
-    if (!(T > 0.0) || !std::isfinite(T)) return false;
+    if (!(T >= kMinDuration && T <= kMaxDuration)) return false;  // NaN fails too
     sum += T;
   }
   const Square& Qt = unitCostHessian();
@@ -136,6 +137,8 @@ bool MinDerivativeSpline<S>::solve(const State& start, const State& end,
   }
   rhs_[0] = z0_;
   rhs_[N] = zN_;
+  for (int j = 0; j <= N; ++j)
+    if (!rhs_[j].allFinite()) return false;  // an ill-conditioned system: refuse rather than emit NaN
 
   // Coefficients of each piece from its Hermite end states (real time).
   out->reset(t0, kOrder, N);

@@ -33,10 +33,16 @@ class MinDerivativeSpline {
   // Boundary state: column k is the k-th derivative (k = 0 .. S-1), rows x, y, z.
   using State = Eigen::Matrix<double, 3, S>;
 
+  // Limits of a well-posed solve (bounded work and finite coefficients): at most kMaxPieces pieces,
+  // each duration within [kMinDuration, kMaxDuration] s, every boundary value and waypoint within
+  // kMaxValue in magnitude.
+  static constexpr int kMaxPieces = 100000;
+  static constexpr double kMinDuration = 1e-3, kMaxDuration = 1e4, kMaxValue = 1e9;
+
   // points: 3 x (N-1) inner waypoints; durations: N > 0 values, each > 0.
   // Writes an N-piece trajectory starting at absolute time t0 (yaw coefficients
   // zero) into *out, reusing its memory. Returns false (out untouched) on bad input
-  // (sizes, non-positive or non-finite values).
+  // (sizes, values outside the limits above, non-finite values) and if the solution is not finite.
   bool solve(const State& start, const State& end, const Eigen::Ref<const Eigen::Matrix3Xd>& points,
              const Eigen::Ref<const Eigen::VectorXd>& durations, Trajectory* out, double t0 = 0.0);
 

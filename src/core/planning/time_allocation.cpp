@@ -72,6 +72,11 @@ AllocationResult TimeAllocator<S>::thesis(const State& start, const State& end, 
                                           Trajectory* out, double t0, Eigen::VectorXd* durations_out) {
   AllocationResult res;
   const int N = static_cast<int>(points.cols()) + 1;
+  if (N > MinDerivativeSpline<S>::kMaxPieces) {
+    res.error = std::to_string(N) + " pieces: more than the spline's limit of " +
+                std::to_string(MinDerivativeSpline<S>::kMaxPieces);
+    return res;
+  }
   Eigen::VectorXd d(N), T(N), alpha = Eigen::VectorXd::Ones(N);
   for (int i = 0; i < N; ++i) {
     const Eigen::Vector3d a = i == 0 ? Eigen::Vector3d(start.col(0)) : Eigen::Vector3d(points.col(i - 1));
@@ -91,13 +96,20 @@ AllocationResult TimeAllocator<S>::thesis(const State& start, const State& end, 
   // with the shorter total time is kept.
   Trajectory best, tr;
   bool best_ok = false;
+  std::string refused;
   for (int mode = 0; mode < 2; ++mode) {
     alpha.setOnes();
     bool ok = false;
     for (int it = 0; it < params_.max_iterations && !ok; ++it) {
       for (int i = 0; i < N; ++i)  // eq. 5.13: T_i = alpha_i d_i / v_m
         T[i] = std::max(alpha[i] * d[i] / params_.nominal_speed, params_.min_piece_duration * alpha[i]);
-      if (!spline_.solve(start, end, points, T, &tr, t0)) return res;
+      if (!spline_.solve(start, end, points, T, &tr, t0)) {
+        refused = "spline solve refused the durations or waypoints (outside its limits or not finite)";
+        res.error = refused;
+        if (!res.solved) return res;  // the waypoints themselves: nothing to allocate
+        ok = false;                   // this mode diverged (durations beyond the spline's limits)
+        break;
+      }
       res.solved = true;
       ++res.iterations;
       ok = true;
@@ -118,6 +130,7 @@ AllocationResult TimeAllocator<S>::thesis(const State& start, const State& end, 
     }
   }
   res.within_limits = best_ok;
+  res.error = best_ok ? "" : refused;
   tr = std::move(best);
   *out = std::move(tr);
   res.total_time = out->duration();
@@ -208,6 +221,11 @@ AllocationResult TimeAllocator<S>::optimized(const State& start, const State& en
   AllocationResult base = thesis(start, end, points, out, t0, &T1);
   if (!base.solved) return base;
   const int N = static_cast<int>(T1.size());
+  if (N > kMaxOptimizedPieces) {
+    base.error = "optimized allocation refused for " + std::to_string(N) + " pieces (limit " +
+                 std::to_string(kMaxOptimizedPieces) + ": its numeric gradient is O(N^2)); thesis allocation used";
+    return base;
+  }
 
   std::vector<double> x(N);
   for (int i = 0; i < N; ++i) x[i] = std::log(T1[i]);
@@ -221,6 +239,7 @@ AllocationResult TimeAllocator<S>::optimized(const State& start, const State& en
   ceres::GradientProblemSolver::Options opt;
   opt.line_search_direction_type = ceres::LBFGS;
   opt.max_num_iterations = params_.max_solver_iterations;
+  opt.max_solver_time_in_seconds = kMaxOptimizedSeconds;
   opt.function_tolerance = 1e-8;
   opt.logging_type = ceres::SILENT;
   ceres::GradientProblemSolver::Summary summary;

@@ -9,6 +9,7 @@
 //      whenever (2) is not faster or breaks a limit that (1) meets.
 #pragma once
 #include <Eigen/Dense>
+#include <string>
 
 #include "planning/planner_params.h"
 #include "planning/spline.h"
@@ -32,7 +33,15 @@ struct AllocationResult {
   bool optimized_used = false; // (2) result kept (false: thesis, or fallback to it)
   int iterations = 0;
   double total_time = 0.0;
+  std::string error;           // why a request was refused or cut short ("" if not)
 };
+
+// Bounds on the work of one allocation (the long horizon must never block the pipeline):
+// (2)'s numeric gradient costs O(N^2) spline solves per iteration, so it is refused beyond
+// kMaxOptimizedPieces pieces (the thesis allocation is returned, with the reason in `error`),
+// and Ceres stops after kMaxOptimizedSeconds of wall time.
+constexpr int kMaxOptimizedPieces = 64;
+constexpr double kMaxOptimizedSeconds = 0.5;
 
 template <int S>
 class TimeAllocator {

@@ -37,6 +37,22 @@ Trajectory::Trajectory(double t0, int order, std::vector<double> durations,
       throw std::invalid_argument("Trajectory: duration " + std::to_string(T) + " not positive");
   for (double c : coefficients)
     if (!std::isfinite(c)) throw std::invalid_argument("Trajectory: coefficient not finite");
+  if (std::abs(t0) > 1e9) throw std::invalid_argument("Trajectory: t0 " + std::to_string(t0) + " s is absurd");
+  // A trajectory from outside (a message) must stay within kMaxValue on every piece: sum |c_k| T^k
+  // bounds |p(s)| over [0, T], so evaluating it can never overflow.
+  for (size_t i = 0; i < durations.size(); ++i) {
+    if (durations[i] > kMaxPieceDuration)
+      throw std::invalid_argument("Trajectory: piece " + std::to_string(i) + " lasts " + std::to_string(durations[i]) +
+                                  " s (limit " + std::to_string(kMaxPieceDuration) + " s)");
+    for (int d = 0; d < kDims; ++d) {
+      double bound = 0.0, pw = 1.0;
+      for (int k = 0; k <= order; ++k, pw *= durations[i])
+        bound += std::abs(coefficients[(i * kDims + d) * (order + 1) + k]) * pw;
+      if (!(bound <= kMaxValue))
+        throw std::invalid_argument("Trajectory: piece " + std::to_string(i) + " reaches beyond |" +
+                                    std::to_string(kMaxValue) + "| (absurd coefficients)");
+    }
+  }
   t0_ = t0;
   order_ = order;
   durations_ = std::move(durations);
@@ -121,7 +137,7 @@ FlatReference Trajectory::reference(double t) const {
 
 std::vector<FlatReference> Trajectory::sample(double dt) const {
   std::vector<FlatReference> out;
-  if (empty() || !(dt > 0.0)) return out;
+  if (empty() || !(dt > 0.0) || !(total_ / dt <= kMaxSamples)) return out;  // bounded work (NaN refused)
   const int n = static_cast<int>(std::floor(total_ / dt + 1e-9));
   out.reserve(n + 2);
   for (int k = 0; k <= n; ++k) out.push_back(reference(t0_ + k * dt));

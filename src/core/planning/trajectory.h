@@ -18,8 +18,13 @@ class Trajectory {
   static constexpr int kDims = 4;  // x, y, z, yaw
   static constexpr int kYaw = 3;
 
+  // Limits of a trajectory built from outside data (a message): pieces of at most kMaxPieceDuration s
+  // whose position and yaw stay within kMaxValue (m, rad).
+  static constexpr double kMaxPieceDuration = 1e4, kMaxValue = 1e6;
+
   Trajectory() = default;
-  // Throws std::invalid_argument on size mismatch, non-positive or non-finite durations.
+  // Throws std::invalid_argument on size mismatch, non-positive or non-finite durations, or values
+  // beyond the limits above.
   Trajectory(double t0, int order, std::vector<double> durations, std::vector<double> coefficients);
 
   // Resizes to `pieces` pieces of degree `order` (coefficients left as they are, to be
@@ -53,7 +58,9 @@ class Trajectory {
   // Position, velocity, acceleration, jerk, yaw and yaw rate at t (thesis: the
   // short-horizon reference the controller tracks).
   FlatReference reference(double t) const;
-  // One reference every dt from t0 to the end (the end included).
+  // One reference every dt from t0 to the end (the end included); empty if dt is not positive or the
+  // trajectory would need more than kMaxSamples samples.
+  static constexpr double kMaxSamples = 1e6;
   std::vector<FlatReference> sample(double dt) const;
   // State at the start / end of piece i (local time 0 / T_i), derivative k.
   Eigen::Vector3d pieceDerivative(int piece, double s, int k) const;

@@ -10,11 +10,15 @@ void assignYawFromVelocity(Trajectory* tr, double yaw0, const YawParams& p) {
   const int N = tr->pieces();
   if (N == 0) return;
   const int order = tr->order();
-  // Sample grid: K_i steps per piece; samples shared at the joints.
+  // Sample grid: K_i steps per piece; samples shared at the joints. Bounded work: a trajectory longer
+  // than kMaxYawSamples x sample_dt is sampled more coarsely.
+  constexpr double kMaxYawSamples = 200000;
+  const double dt_sample = std::max(p.sample_dt, tr->duration() / kMaxYawSamples);
+  if (!(dt_sample > 0) || !std::isfinite(dt_sample)) return;
   std::vector<int> K(N), first(N + 1);
   first[0] = 0;
   for (int i = 0; i < N; ++i) {
-    K[i] = std::max(3, static_cast<int>(std::ceil(tr->durations()[i] / p.sample_dt)));
+    K[i] = static_cast<int>(std::clamp(std::ceil(tr->durations()[i] / dt_sample), 3.0, kMaxYawSamples));
     first[i + 1] = first[i] + K[i];
   }
   const int M = first[N] + 1;
@@ -54,11 +58,11 @@ void assignYawFromVelocity(Trajectory* tr, double yaw0, const YawParams& p) {
     if (dg <= 3) {  // cubic Hermite
       ct.setZero();
       ct[0] = y0;
-      ct[1] = r0;
       if (dg == 3) {
+        ct[1] = r0;
         ct[2] = 3 * (y1 - y0) - 2 * r0 - r1;
         ct[3] = 2 * (y0 - y1) + r0 + r1;
-      } else {  // lower orders: linear
+      } else if (dg >= 1) {  // lower orders: linear (order 0: constant)
         ct[1] = y1 - y0;
       }
     } else {

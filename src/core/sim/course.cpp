@@ -10,6 +10,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "common/gate_corners.h"
+
 namespace dr {
 
 Eigen::Vector3d Gate::center() const {
@@ -76,39 +78,6 @@ Eigen::Vector2d flightGogglesPivot(const std::string& name, const std::array<Eig
 
 namespace {
 
-std::string show(const YAML::Node& n) {
-  std::stringstream s;
-  s << n;
-  return s.str();
-}
-
-// [[x,y,z] x4] under file/key, with errors naming both.
-std::array<Eigen::Vector3d, 4> readCorners(const YamlFile& gate, const std::string& key) {
-  if (!gate.has(key)) gate.fail(key, "missing");
-  const YAML::Node n = gate.node()[key];
-  if (!n.IsSequence() || n.size() != 4)
-    gate.fail(key, "expected a list of 4 corners [[x, y, z] x4], got '" + show(n) + "'");
-  std::array<Eigen::Vector3d, 4> c;
-  for (size_t k = 0; k < 4; ++k) {
-    if (!n[k].IsSequence() || n[k].size() != 3)
-      gate.fail(key, "corner " + std::to_string(k) + " is not [x, y, z]: '" + show(n[k]) + "'");
-    for (size_t i = 0; i < 3; ++i) {
-      double v;
-      try {
-        v = n[k][i].as<double>();
-      } catch (const YAML::Exception&) {
-        gate.fail(key, "corner " + std::to_string(k) + " value '" + show(n[k][i]) + "' is not a number");
-      }
-      if (!std::isfinite(v)) gate.fail(key, "corner " + std::to_string(k) + " value is not finite");
-      c[k](i) = v;
-    }
-  }
-  // Degenerate corner sets (repeated or collinear points) have no plane.
-  if ((c[2] - c[0]).cross(c[1] - c[0]).norm() < 1e-6)
-    gate.fail(key, "corners 0, 1, 2 are collinear or repeated: '" + show(n) + "'");
-  return c;
-}
-
 GatePerturbation parsePerturbation(const YamlFile& file, const std::string& key) {
   const std::string s = file.getString(key);
   GatePerturbation p;
@@ -142,8 +111,15 @@ Course Course::load(const std::string& challenge_yaml, const std::string& nomina
   const std::vector<double> pose = ch.child("flightgoggles_uav_dynamics").getDoubles("init_pose", 7);
   c.init_p_ = Eigen::Vector3d(pose[0], pose[1], pose[2]);
   c.init_q_ = Eigen::Quaterniond(pose[6], pose[3], pose[4], pose[5]);  // file order x y z w
-  if (c.init_q_.norm() < 1e-6) ch.fail("flightgoggles_uav_dynamics.init_pose", "quaternion has zero norm");
+  if (std::abs(c.init_q_.norm() - 1.0) > 0.01)
+    ch.fail("flightgoggles_uav_dynamics.init_pose",
+            "quaternion [" + std::to_string(pose[3]) + ", " + std::to_string(pose[4]) + ", " + std::to_string(pose[5]) +
+                ", " + std::to_string(pose[6]) + "] (x y z w) is not a unit quaternion (norm " +
+                std::to_string(c.init_q_.norm()) + ")");
   c.init_q_.normalize();
+  if (!insideArena(c.init_p_))
+    ch.fail("flightgoggles_uav_dynamics.init_pose", "start position is outside the arena (|x|, |y|, |z| <= " +
+                                                        std::to_string(static_cast<int>(kArenaLimit)) + " m)");
   c.challenge_name_ = ch.getString("challenge_name", "");
   c.timeout_ = ch.getDouble("timeout", 1e-3, 1e6);
   c.gate_width_ = ch.getDouble("gate_width", 1e-3, 100.0);
@@ -156,10 +132,12 @@ Course Course::load(const std::string& challenge_yaml, const std::string& nomina
     const YamlFile g = nom.child(name);
     Gate gate;
     gate.name = name;
-    gate.corners = readCorners(g, "nominal_location");
+    gate.corners = readGateCorners(g, "nominal_location");
     const std::vector<double> b = g.getDoubles("perturbation_bound", 3);
     for (int i = 0; i < 3; ++i)
-      if (b[i] < 0) g.fail("perturbation_bound", "negative bound " + std::to_string(b[i]));
+      if (b[i] < 0 || b[i] > (i < 2 ? 100.0 : 180.0))
+        g.fail("perturbation_bound", "bound " + std::to_string(b[i]) + " is outside [0, " +
+                                         (i < 2 ? "100] m" : "180] deg"));
     gate.perturbation_bound = Eigen::Vector3d(b[0], b[1], b[2]);
     gate.pivot = pivots == PivotModel::FlightGoggles ? flightGogglesPivot(name, gate.corners)
                                                      : Eigen::Vector2d(gate.center().head<2>());
@@ -242,7 +220,7 @@ void Course::setTrueFromLocations(const std::string& path) {
   for (const std::string& name : f.keys()) {
     const int i = gateIndex(name);
     if (i < 0) f.fail(name, "gate '" + name + "' is not in " + nominal_file_);
-    gates[i].corners = matchCornerOrder(nominal_[i].corners, readCorners(f.child(name), "location"));
+    gates[i].corners = matchCornerOrder(nominal_[i].corners, readGateCorners(f.child(name), "location"));
   }
   for (const auto& n : race_names_)
     if (!f.has(n)) f.fail(n, "race gate '" + n + "' missing");
@@ -250,13 +228,19 @@ void Course::setTrueFromLocations(const std::string& path) {
   true_source_ = path;
 }
 
-void Course::setTrueFromPerturbation(const std::string& path) {
+void Course::setTrueFromPerturbation(const std::string& path, double bound_scale) {
   const YamlFile f = YamlFile::load(path);
   std::vector<Gate> gates = nominal_;
   for (const std::string& name : f.keys()) {
     const int i = gateIndex(name);
     if (i < 0) f.fail(name, "gate '" + name + "' is not in " + nominal_file_);
     const GatePerturbation p = parsePerturbation(f, name);
+    const Eigen::Vector3d bound = bound_scale * nominal_[i].perturbation_bound, v(p.dx, p.dy, p.yaw_deg);
+    for (int k = 0; k < 3; ++k)
+      if (std::abs(v[k]) > bound[k] + 1e-9)
+        f.fail(name, std::string("perturbation ") + (k == 0 ? "dx" : k == 1 ? "dy" : "yaw_deg") + " " +
+                         std::to_string(v[k]) + " exceeds the gate's bound " + std::to_string(bound[k]) +
+                         (bound_scale != 1.0 ? " (" + std::to_string(bound_scale) + " x perturbation_bound)" : ""));
     gates[i].corners = perturbCorners(nominal_[i].corners, p, nominal_[i].pivot);
     gates[i].pivot += Eigen::Vector2d(p.dx, p.dy);
   }

@@ -54,7 +54,8 @@ class Course {
 
   // Replace the true gates. Race gates must appear in the file; other gates missing from it stay nominal.
   void setTrueFromLocations(const std::string& gate_locations_yaml);      // GateN: location: [[x,y,z] x4]
-  void setTrueFromPerturbation(const std::string& perturbed_gates_yaml);  // GateN: "dx,dy,yaw_deg"
+  // GateN: "dx,dy,yaw_deg", each within bound_scale x the gate's perturbation_bound (else ConfigError).
+  void setTrueFromPerturbation(const std::string& perturbed_gates_yaml, double bound_scale = 1.0);
   void setTrueFromSeed(uint64_t seed);  // uniform within each gate's bound, std::mt19937_64
   void setTrueNominal();
 

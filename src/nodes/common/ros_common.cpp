@@ -2,6 +2,8 @@
 
 #include <cstdlib>
 
+#include "common/gate_corners.h"
+
 namespace dr {
 
 VehicleState fromMsg(const nav_msgs::Odometry& m) {
@@ -158,8 +160,9 @@ RaceGateParams loadRaceGateParams(ros::NodeHandle& nh) {
         else
           throw ConfigError("rosparam " + key + ": corner " + std::to_string(k) + " has a non-number");
       }
-      if (!c[k].allFinite()) throw ConfigError("rosparam " + key + ": corner " + std::to_string(k) + " is not finite");
     }
+    const std::string why = checkGateCorners(c);  // the same rules as the course files
+    if (!why.empty()) throw ConfigError("rosparam " + key + ": " + why);
     g.corners.push_back(c);
   }
   return g;

@@ -309,3 +309,82 @@ TEST(DISABLED_Figures, EkfConsistencyAndAccuracy) {
     std::printf("%-22s %12.3f %12.4f %12.4f %12.4f\n", comp ? "buffer + re-propagate" : "ignored", nees, rp, rv, rq);
   }
 }
+
+// ---- hardening: one bad sample never breaks an estimator for good --------------------------------
+
+namespace {
+// A vehicle at rest at (1, 2, 3): IMU at 960 Hz, pose at 96 Hz, from t0 for n IMU steps.
+void feedRest(StateEstimator* est, double t0, int n, const Eigen::Vector3d& p = {1, 2, 3}) {
+  const double dt = 1.0 / 960;
+  for (int k = 0; k < n; ++k) {
+    const double t = t0 + k * dt;
+    if (k % 10 == 0) est->onPose(t, p, Eigen::Quaterniond::Identity());
+    est->onImu(t, {0, 0, 9.81}, {0, 0, 0});
+  }
+}
+}  // namespace
+
+TEST(EstimatorHardening, OneStampFarAheadDoesNotMakeTheInputsStaleForever) {
+  for (const std::string mode : {"pose_differencing", "ekf"}) {
+    StateEstimator est(params(mode));
+    feedRest(&est, 0.0, 960);
+    VehicleState s;
+    ASSERT_TRUE(est.state(&s)) << mode << ": " << est.reason();
+    EXPECT_FALSE(est.onImu(1e6, {0, 0, 9.81}, {0, 0, 0}));                 // forged IMU stamp
+    EXPECT_FALSE(est.onPose(1e6, {1, 2, 3}, Eigen::Quaterniond::Identity()));  // forged pose stamp
+    feedRest(&est, 1.0, 96);  // 0.1 s of good input
+    EXPECT_TRUE(est.state(&s)) << mode << ": " << est.reason();
+    EXPECT_NEAR(s.t, 1.0 + 95.0 / 960, 1e-9) << mode;
+    EXPECT_LT((s.p - Eigen::Vector3d(1, 2, 3)).norm(), 0.05) << mode;
+  }
+}
+
+TEST(EstimatorHardening, AClockThatReallyJumpsIsRebased) {
+  for (const std::string mode : {"pose_differencing", "ekf"}) {
+    StateEstimator est(params(mode));
+    feedRest(&est, 100.0, 960);
+    feedRest(&est, 5.0, 960);  // the simulator restarted: time went back 96 s
+    VehicleState s;
+    EXPECT_TRUE(est.state(&s)) << mode << ": " << est.reason();
+    EXPECT_NEAR(s.t, 5.0 + 959.0 / 960, 1e-9) << mode;
+    EXPECT_GE(est.rebases(), 1u);
+  }
+}
+
+TEST(EstimatorHardening, AbsurdFiniteSamplesAreRejectedAndTheStateStaysFinite) {
+  for (const std::string mode : {"pose_differencing", "ekf"}) {
+    StateEstimator est(params(mode));
+    feedRest(&est, 0.0, 960);
+    const double t = 1.0;
+    EXPECT_FALSE(est.onImu(t, {0, 0, 1e300}, {0, 0, 0}));
+    EXPECT_FALSE(est.onImu(t, {0, 0, 9.81}, {1e300, 0, 0}));
+    EXPECT_FALSE(est.onPose(t, {1e300, 2, 3}, Eigen::Quaterniond::Identity()));
+    EXPECT_FALSE(est.onPose(t, {1, 2, 3}, Eigen::Quaterniond(1e200, 0, 0, 0)));
+    feedRest(&est, t, 96);
+    VehicleState s;
+    ASSERT_TRUE(est.state(&s)) << mode << ": " << est.reason();
+    EXPECT_TRUE(s.p.allFinite() && s.v.allFinite() && s.q.coeffs().allFinite()) << mode;
+    EXPECT_LT((s.p - Eigen::Vector3d(1, 2, 3)).norm(), 0.05) << mode;
+    EXPECT_LT(s.v.norm(), 0.5) << mode;
+    if (mode == "ekf") {
+      EXPECT_TRUE(est.ekf().current().P.allFinite());
+    }
+  }
+}
+
+TEST(EstimatorHardening, EkfGatesAPoseFarOffAndReinitialisesWhenEveryPoseDisagrees) {
+  StateEstimator est(params("ekf"));
+  feedRest(&est, 0.0, 960);
+  EXPECT_FALSE(est.onPose(1.0, {101, 2, 3}, Eigen::Quaterniond::Identity()));  // 100 m off: gated
+  EXPECT_EQ(est.ekf().gated_poses(), 1u);
+  VehicleState s;
+  feedRest(&est, 1.0 + 1.0 / 960, 96);
+  ASSERT_TRUE(est.state(&s));
+  EXPECT_LT((s.p - Eigen::Vector3d(1, 2, 3)).norm(), 0.05);  // the outlier left no trace
+  // The pose source moved for good (e.g. the map frame was re-anchored): after the gate's reset
+  // count of disagreeing poses the filter starts over from them instead of flying blind.
+  feedRest(&est, 2.0, 960, {40, 2, 3});
+  ASSERT_TRUE(est.state(&s)) << est.reason();
+  EXPECT_GE(est.ekf().resets(), 1u);
+  EXPECT_LT((s.p - Eigen::Vector3d(40, 2, 3)).norm(), 0.05);
+}

@@ -457,3 +457,59 @@ TEST(DISABLED_Figures, OutlierRejection) {
                 worst_accepted, clean_rejected, clean, final_err);
   }
 }
+
+// ---- hardening: one bad value never breaks a gate estimate for good -------------------------------
+
+TEST(PerceptionHardening, NonFiniteCameraOrPoseIsRefusedAndGoodFramesStillConverge) {
+  const auto nom = nominal();
+  GatePerception perc(params(GatePerceptionParams::Filter::Kalman), camera(), defaultBodyToCamera(), nom, kRace);
+  const GateCorners truth = moved(nom.at("Gate10"), Eigen::Vector3d(0.5, -0.3, 0.0), 0.05);
+  const Pose pose = facing(truth, 8.0);
+  const auto markers = projectMarkers(camera(), worldCamera(pose), "Gate10", truth);
+  ASSERT_EQ(markers.size(), 4u);
+
+  Eigen::Isometry3d bad = defaultBodyToCamera();
+  bad.linear()(0, 0) = NAN;
+  EXPECT_FALSE(perc.setBodyToCamera(bad));  // a NaN from tf: refused, the old transform kept
+  Eigen::Isometry3d scaled = defaultBodyToCamera();
+  scaled.linear() *= 2.0;
+  EXPECT_FALSE(perc.setBodyToCamera(scaled));  // not a rotation
+  CameraIntrinsics cam = camera();
+  cam.fx = NAN;
+  EXPECT_FALSE(perc.setCamera(cam));
+
+  perc.update(0.0, markers, pose.p, Eigen::Quaterniond(NAN, 0, 0, 0));  // NaN vehicle attitude
+  perc.update(0.0, markers, Eigen::Vector3d(NAN, 0, 0), pose.q);        // NaN vehicle position
+  EXPECT_EQ(perc.stats().rejected_frames, 2u);
+  std::vector<MarkerPixel> nan_px = markers;
+  nan_px[0].px.x() = NAN;
+  perc.update(0.01, nan_px, pose.p, pose.q);  // one NaN pixel: that marker is dropped, not the gate's estimate
+  EXPECT_TRUE(perc.estimate("Gate10")->center.allFinite());
+  for (int k = 0; k < 60; ++k) perc.update(0.02 + k / 60.0, markers, pose.p, pose.q);
+  const auto* e = perc.estimate("Gate10");
+  ASSERT_TRUE(e->center.allFinite());
+  EXPECT_LT((e->center - centerOf(truth)).norm(), 0.05);
+  EXPECT_GE(e->accepted, 60u);
+}
+
+TEST(PerceptionHardening, MeasureRefusesMarkerIdsOutsideOneToFour) {
+  const auto nom = nominal();
+  GatePerception perc(params(), camera(), defaultBodyToCamera(), nom, kRace);
+  const Pose pose = facing(nom.at("Gate10"), 8.0);
+  auto markers = projectMarkers(camera(), worldCamera(pose), "Gate10", nom.at("Gate10"));
+  ASSERT_EQ(markers.size(), 4u);
+  GateMeasurement z;
+  std::string why;
+  ASSERT_TRUE(perc.measure("Gate10", markers, worldCamera(pose), &z, &why)) << why;
+  for (int id : {0, 7, -1, 1 << 30}) {
+    auto bad = markers;
+    bad[2].id = id;
+    EXPECT_FALSE(perc.measure("Gate10", bad, worldCamera(pose), &z, &why)) << id;
+    EXPECT_NE(why.find("not 1..4"), std::string::npos) << why;
+    perc.update(0.0, bad, pose.p, pose.q);  // through update(): counted as malformed, no crash
+  }
+  Eigen::Isometry3d nan_cam = worldCamera(pose);
+  nan_cam.translation().x() = NAN;
+  EXPECT_FALSE(perc.measure("Gate10", markers, nan_cam, &z, &why));
+  EXPECT_GE(perc.stats().malformed_markers, 4u);
+}

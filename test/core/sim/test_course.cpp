@@ -85,7 +85,9 @@ TEST(Course, PerturbationReproducesAllOfficialDraws) {
       for (int k = 0; k < 25; ++k) {
         Course c = Course::load(challengePath(), nominalPath(), model);
         const std::string base = alphapilotPath(std::string("official_draws/") + dir + "/");
-        c.setTrueFromPerturbation(base + "perturbed_gates_" + std::to_string(k) + ".yaml");
+        // The withdrawn 2019-02 draws were drawn from twice the published bounds (up to 1.9994 x).
+        const double scale = std::string(dir) == "original_2019-02" ? 2.0 : 1.0;
+        c.setTrueFromPerturbation(base + "perturbed_gates_" + std::to_string(k) + ".yaml", scale);
         std::string worst;
         const double e = maxErrorAgainst(c, base + "gate_locations_" + std::to_string(k) + ".yaml", &worst);
         EXPECT_LT(e, fg ? 0.1 : 0.115) << dir << " draw " << k << " " << worst;
@@ -195,7 +197,7 @@ TEST(Course, BadFilesNameFileKeyAndValue) {
   EXPECT_TRUE(contains(e, "loc_unknown.yaml") && contains(e, "Gate77")) << e;
   const std::string loc_bad = writeTemp("loc_bad.yaml", "Gate10:\n  location: [[0, 0, 1], [0, 0, 1], [0, 0, 1], [0, 0, 0]]\n");
   e = errorOf([&] { c.setTrueFromLocations(loc_bad); });
-  EXPECT_TRUE(contains(e, "loc_bad.yaml") && contains(e, "Gate10.location") && contains(e, "collinear")) << e;
+  EXPECT_TRUE(contains(e, "loc_bad.yaml") && contains(e, "Gate10.location") && contains(e, "degenerate")) << e;
   e = errorOf([&] { c.setTrueFromLocations("/nonexistent/gates.yaml"); });
   EXPECT_TRUE(contains(e, "/nonexistent/gates.yaml")) << e;
   // A failed load leaves the course unchanged.

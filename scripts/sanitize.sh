@@ -1,0 +1,86 @@
+#!/usr/bin/env bash
+# The sanitizer stage of the test command (scripts/test.sh --sanitize; on by default in CI): builds the
+# ROS-free core with AddressSanitizer + UndefinedBehaviorSanitizer (-fno-sanitize-recover, clang if
+# installed, else g++) from test/sanitize/CMakeLists.txt, then runs every gtest unit, a few batch races,
+# and with clang each libFuzzer target of test/fuzz/ for FUZZ_SECONDS (default 20) from its corpus
+# (test/fuzz/corpus/<target>; new inputs go to a scratch copy, not into the repository).
+# JUnit XML per step into RESULTS_DIR (default .ws/sanitize/results); exit 0 only if all are clean.
+#   scripts/sanitize.sh [RESULTS_DIR]
+set -uo pipefail
+source "$(dirname "$0")/env.sh"
+out="${1:-$DR_WS/sanitize/results}"
+build="$DR_WS/sanitize/build"
+FUZZ_SECONDS="${FUZZ_SECONDS:-20}"
+mkdir -p "$out" "$build"
+CXX=g++
+command -v clang++ >/dev/null && CXX=clang++
+log="$build/build.log"
+echo "[sanitize] ASan + UBSan build of the core with $CXX in $build (log: $log)"
+if ! { cmake -S "$DR_ROOT/test/sanitize" -B "$build" -DCMAKE_CXX_COMPILER="$CXX" -DCMAKE_BUILD_TYPE=None \
+       && make -C "$build" -j"${DR_JOBS:-2}"; } > "$log" 2>&1; then
+  grep -E -A5 "error|Error" "$log" | head -40
+  echo "[sanitize] FAILED to build (log: $log)"
+  exit 1
+fi
+export ASAN_OPTIONS="detect_leaks=1:exitcode=86:strict_string_checks=1"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+
+junit() {  # name, ok (0/1), message file
+  local name="$1" ok="$2" msg="$3"
+  {
+    echo "<testsuite name=\"sanitize\" tests=\"1\" failures=\"$((1 - ok))\" errors=\"0\">"
+    echo "  <testcase classname=\"sanitize\" name=\"$name\">"
+    if [ "$ok" -eq 0 ]; then
+      echo "    <failure message=\"$name: see the log\"><![CDATA["
+      tail -n 60 "$msg" | sed 's/]]>/]] >/g'
+      echo "]]></failure>"
+    fi
+    echo "  </testcase>"
+    echo "</testsuite>"
+  } > "$out/sanitize_$name.xml"
+  [ "$ok" -eq 1 ] && echo "[sanitize] $name: clean" || echo "[sanitize] $name: FAILED ($msg)"
+}
+clean_run() {  # log file: no sanitizer report in it
+  ! grep -qE "ERROR: (Address|Leak)Sanitizer|runtime error:|fuzz property violated" "$1"
+}
+
+status=0
+for t in "$build"/test_*; do
+  [ -f "$t" ] && [ -x "$t" ] || continue  # not the logs beside them
+  name=$(basename "$t")
+  "$t" --gtest_output="xml:$out/sanitized_$name.xml" > "$build/$name.log" 2>&1
+  rc=$?
+  if [ $rc -ne 0 ] || ! clean_run "$build/$name.log"; then
+    echo "[sanitize] $name: exit $rc"; grep -E -m5 "Sanitizer|runtime error|FAILED" "$build/$name.log"; status=1
+    clean_run "$build/$name.log" || junit "$name" 0 "$build/$name.log"
+  else
+    echo "[sanitize] $name: clean"
+  fi
+done
+
+"$build/batch_racer" --seeds 0:3 --jobs 2 --quiet > "$build/batch.log" 2>&1
+rc=$?
+if { [ $rc -eq 0 ] || [ $rc -eq 3 ]; } && clean_run "$build/batch.log"; then
+  junit batch_races 1 "$build/batch.log"; grep -E "^summary|^lap time" "$build/batch.log" | sed 's/^/[sanitize]   /'
+else
+  junit batch_races 0 "$build/batch.log"; status=1
+fi
+
+for f in "$build"/fuzz_*; do
+  [ -x "$f" ] || continue
+  name=$(basename "$f")
+  corpus="$DR_ROOT/test/fuzz/corpus/$name"
+  scratch="$build/corpus_$name"
+  rm -rf "$scratch"; mkdir -p "$scratch" "$build/artifacts"
+  "$f" -max_total_time="$FUZZ_SECONDS" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+       -artifact_prefix="$build/artifacts/$name-" "$scratch" "$corpus" > "$build/$name.log" 2>&1
+  rc=$?
+  runs=$(grep -m1 -oE "stat::number_of_executed_units: *[0-9]+" "$build/$name.log" | grep -oE "[0-9]+$")
+  if [ $rc -eq 0 ] && clean_run "$build/$name.log"; then
+    junit "$name" 1 "$build/$name.log"; echo "[sanitize]   $name: ${runs:-?} inputs in ${FUZZ_SECONDS} s"
+  else
+    junit "$name" 0 "$build/$name.log"; status=1
+    ls "$build/artifacts/$name-"* 2>/dev/null | sed 's/^/[sanitize]   crash input: /'
+  fi
+done
+exit $status

@@ -1,0 +1,57 @@
+#!/usr/bin/env python3
+"""batch_racer as a user runs it: --jobs N gives the same races, race for race, as --jobs 1 (only the
+wall-time column differs), and every bad flag value is refused with exit 2 and a message naming the
+flag and the value (the YAML path range-checks the same values).
+
+  test_batch_racer.py [--junit FILE]"""
+import csv
+import io
+import os
+import subprocess
+import sys
+import unittest
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.realpath(__file__))), "campaign"))
+from campaign_testing import BATCH_RACER, ENV, main  # noqa: E402
+
+
+def run(*args):
+    return subprocess.run([BATCH_RACER, *args], capture_output=True, text=True, env=ENV, timeout=600)
+
+
+def table(jobs, path):
+    p = run("--seeds", "0:7", "--max-time", "8", "--jobs", str(jobs), "--csv", path, "--quiet")
+    assert p.returncode in (0, 3), p.stderr
+    with open(path) as f:
+        rows = list(csv.DictReader(f))
+    for r in rows:
+        r.pop("wall_time")
+    return rows, p.stdout
+
+
+class BatchRacer(unittest.TestCase):
+    def test_jobs_give_the_same_races(self):
+        one, out1 = table(1, "/tmp/dr_test_jobs_%d_1.csv" % os.getpid())
+        two, out2 = table(2, "/tmp/dr_test_jobs_%d_2.csv" % os.getpid())
+        self.assertEqual(len(one), 8)
+        self.assertEqual(one, two)  # every column of every race, in race order
+        # The printed per-race lines agree too, but for their wall times.
+        strip = lambda s: [ln.split("(")[0] for ln in s.splitlines() if ln.startswith("[")]  # noqa: E731
+        self.assertEqual(strip(out1), strip(out2))
+        self.assertTrue(any(float(r["gates_passed"]) > 0 for r in one))  # the races really flew
+
+    def test_bad_flag_values_are_refused(self):
+        cases = [("--dropout", "5"), ("--mislabel", "-0.5"), ("--pixel-noise", "nan"), ("--noise-seed", "-1"),
+                 ("--jobs", "0"), ("--max-time", "inf"), ("--decimation", "3x"), ("--dropout", "")]
+        for flag, value in cases:
+            p = run("--seeds", "0", flag, value)
+            self.assertEqual(p.returncode, 2, f"{flag} {value!r}: {p.stdout} {p.stderr}")
+            self.assertIn(flag, p.stderr)
+            self.assertIn(f"'{value}'", p.stderr)
+        p = run("--seeds", "0", "--estimator", "vio")
+        self.assertEqual(p.returncode, 2)
+        self.assertIn("--estimator", p.stderr)
+
+
+if __name__ == "__main__":
+    main(__name__)
