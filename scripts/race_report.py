@@ -19,7 +19,17 @@ Results (batch_racer --out DIR, or one race.launch results YAML):
      DIR/results_outcomes.png   outcome counts
   and prints outcome counts and lap-time / score / speed statistics (markdown); --per-race adds a row per race.
 
---out defaults to the bag's (or results folder's) directory. Exit status 1 on unreadable input.
+Campaign (scripts/campaign.py --out FILE.csv, or batch_racer --csv FILE.csv):
+    scripts/race_report.py results/campaign.csv [--out DIR] [--nominal FILE] [--challenge FILE]
+  -> DIR/<csv>_lap_times.png  lap-time histogram of completed races (one per settings entry if several)
+     DIR/<csv>_outcomes.png   outcome counts (grouped by settings entry if several)
+     DIR/<csv>_failures.png   where the failures happen: top view of the nominal gates and the course
+                              start -> gate 1 -> ... -> gate N; each race that did not complete is counted on
+                              the segment it was flying when it stopped: the one leading to the gate after the
+                              last gate it passed (from gate_times; gates_passed if the table has none)
+  and prints outcome counts (per settings entry), lap-time statistics and the failures per segment.
+
+--out defaults to the bag's (or results folder's, or table's) directory. Exit status 1 on unreadable input.
 """
 import argparse
 import glob
@@ -365,16 +375,166 @@ def results_report(args):
     return 0
 
 
+# -------------------------------------------------------------------------------------------- campaign
+def stop_segment(row):
+    """Segment a race was on when it stopped: k = index of the gate after the last one passed (0: start ->
+    gate 1, number of gates: after the last gate)."""
+    times = str(row.get("gate_times", "") or "")
+    if times:
+        passed = [i for i, t in enumerate(times.split(";")) if t.strip().lower() != "nan"]
+        return passed[-1] + 1 if passed else 0
+    return int(row["gates_passed"])
+
+
+def campaign_report(args):
+    from campaign import CampaignError, counts, read_table  # pandas only in this mode
+    try:
+        df = read_table(args.input)
+    except CampaignError as e:
+        raise InputError(str(e))
+    missing = [c for c in ("outcome", "gates_passed", "gates_total", "all_gates", "lap_time") if c not in df.columns]
+    if missing:
+        raise InputError(f"{args.input}: not a campaign or batch_racer --csv table (no column {', '.join(missing)})")
+    if df.empty:
+        raise InputError(f"{args.input}: no races")
+    out_dir = args.out or os.path.dirname(os.path.abspath(args.input))
+    os.makedirs(out_dir, exist_ok=True)
+    base = os.path.splitext(os.path.basename(args.input))[0]
+    challenge = load_yaml(data_file(args.challenge, args.data)) or {}
+    race_names = list(challenge.get("gate_names", []))
+    nominal = load_nominal(data_file(args.nominal, args.data))
+    unknown = [n for n in race_names if n not in nominal]
+    if not race_names or unknown:
+        raise InputError(f"{args.challenge}: gate_names {race_names} empty or not all in {args.nominal} ({unknown})")
+    totals = sorted(df.gates_total.unique())
+    if totals != [len(race_names)]:
+        raise InputError(f"{args.input}: races of {totals} gates, but the challenge file lists {len(race_names)}")
+    if "name" not in df.columns:
+        df["name"] = ""
+    groups = list(dict.fromkeys(df["name"]))  # settings entries in table order
+    files = []
+
+    # lap-time histogram
+    fig, ax = plt.subplots(figsize=(7, 4))
+    done = df[df.outcome == "completed"]
+    laps = done.lap_time.dropna()
+    if len(laps):
+        bins = np.linspace(laps.min(), laps.max() + 1e-6, max(5, min(30, len(laps) // 3)) + 1)
+        for k, g in enumerate(groups):
+            x = done.lap_time[done["name"] == g].dropna()
+            label = f"{g}: median {x.median():.2f} s" if len(groups) > 1 and len(x) else None
+            ax.hist(x, bins=bins, color=f"C{k}", edgecolor="k", alpha=0.6 if len(groups) > 1 else 1.0,
+                    histtype="stepfilled" if len(groups) > 1 else "bar", label=label)
+        if len(groups) == 1:
+            ax.axvline(laps.median(), color="k", ls="--", lw=1, label=f"median {laps.median():.2f} s")
+        ax.legend(fontsize=8)
+    else:
+        ax.text(0.5, 0.5, "no completed race", ha="center", va="center", transform=ax.transAxes)
+    ax.set_xlabel("lap time [s]")
+    ax.set_ylabel("races")
+    ax.set_title(f"lap times: {len(done)} of {len(df)} races completed")
+    files.append(os.path.join(out_dir, f"{base}_lap_times.png"))
+    fig.savefig(files[-1], dpi=120, bbox_inches="tight")
+    plt.close(fig)
+
+    # outcome counts
+    names = sorted(df.outcome.unique(), key=lambda k: (k != "completed", k))
+    colours = {"completed": "tab:green", "collision": "tab:red", "timeout": "tab:orange"}
+    fig, ax = plt.subplots(figsize=(max(6, 1.5 * len(names) * len(groups)), 4))
+    width = 0.8 / len(groups)
+    for k, g in enumerate(groups):
+        part = df[df["name"] == g]
+        x = np.arange(len(names)) + (k - (len(groups) - 1) / 2) * width
+        bars = ax.bar(x, [int((part.outcome == o).sum()) for o in names], width,
+                      color=[colours.get(o, "tab:gray") for o in names] if len(groups) == 1 else f"C{k}",
+                      label=str(g) if len(groups) > 1 else None, edgecolor="k")
+        ax.bar_label(bars)
+    ax.set_xticks(np.arange(len(names)), names)
+    if len(groups) > 1:
+        ax.legend(fontsize=8)
+    ax.set_ylabel("races")
+    ax.set_title(f"outcomes of {len(df)} races")
+    files.append(os.path.join(out_dir, f"{base}_outcomes.png"))
+    fig.savefig(files[-1], dpi=120, bbox_inches="tight")
+    plt.close(fig)
+
+    # failure map: per course segment, the races that stopped on it
+    n = len(race_names)
+    init = (challenge.get("flightgoggles_uav_dynamics") or {}).get("init_pose")
+    centres = [nominal[g].mean(axis=0)[:2] for g in race_names]
+    points = [np.asarray(init[:2], dtype=float)] if init else [centres[0]]
+    points += centres
+    failed = df[df.outcome != "completed"]
+    seg = {}  # segment -> rows
+    for _, row in failed.iterrows():
+        seg.setdefault(stop_segment(row), []).append(row)
+    fig, ax = plt.subplots(figsize=(9, 11))
+    draw_gates(ax, nominal, race_names, {"color": "0.55", "lw": 2.0, "names": True}, "nominal gates")
+    path = np.array(points)
+    ax.plot(path[:, 0], path[:, 1], color="0.7", lw=1, ls="--", zorder=1, label="course (gate centres)")
+    ax.plot(path[0, 0], path[0, 1], "k^", ms=8, label="start", zorder=7)
+    most = max([len(v) for v in seg.values()] + [1])
+    cmap = plt.get_cmap("Reds")
+    for k, rows in sorted(seg.items()):
+        a, b = (path[k], path[k + 1]) if k < n else (path[n], path[n])
+        colour = cmap(0.35 + 0.65 * len(rows) / most)
+        ax.plot([a[0], b[0]], [a[1], b[1]], color=colour, lw=2 + 8 * len(rows) / most, solid_capstyle="round",
+                zorder=5)
+        ax.annotate(str(len(rows)), (a + b) / 2, fontsize=10, fontweight="bold", ha="center", va="center",
+                    color="k", zorder=8, bbox={"boxstyle": "round", "fc": "w", "ec": colour})
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="best", fontsize=8)
+    ax.set_title(f"{base}: {len(failed)} of {len(df)} races did not complete; count per segment where they stopped")
+    files.append(os.path.join(out_dir, f"{base}_failures.png"))
+    fig.savefig(files[-1], dpi=120, bbox_inches="tight")
+    plt.close(fig)
+
+    def lap(v):
+        return "-" if not math.isfinite(v) else f"{v:.2f}"
+
+    print(f"## Campaign: {args.input} ({len(df)} races)\n")
+    rows = []
+    for g in groups if len(groups) > 1 else [None]:
+        c = counts(df if g is None else df[df["name"] == g])
+        rows.append(([] if g is None else [g]) + [c["races"], c["completed"], c["all_gates"], c["collisions"],
+                                                  c["timeouts"], c["other"], lap(c["lap_min"]),
+                                                  lap(c["lap_median"]), lap(c["lap_max"])])
+    print(markdown_table(([] if len(groups) == 1 else ["settings"]) +
+                         ["races", "completed", "every gate", "collisions", "timeouts", "other",
+                          "lap min [s]", "lap median [s]", "lap max [s]"], rows))
+    if len(failed):
+        print("\nWhere the races that did not complete stopped (segment flown when the race ended):\n")
+        table = []
+        for k, rs in sorted(seg.items()):
+            frm = "start" if k == 0 else race_names[k - 1]
+            to = race_names[k] if k < n else "(after the last gate)"
+            out = [r["outcome"] for r in rs]
+            hits = {}
+            for r in rs:
+                if r.get("collision_with"):
+                    hits[r["collision_with"]] = hits.get(r["collision_with"], 0) + 1
+            table.append([f"{k}: {frm} -> {to}", len(rs), out.count("collision"), out.count("timeout"),
+                          len(rs) - out.count("collision") - out.count("timeout"),
+                          ", ".join(f"{h} ({c})" for h, c in sorted(hits.items(), key=lambda kv: -kv[1])) or "-"])
+        print(markdown_table(["segment", "failures", "collisions", "timeouts", "other", "hit"], table))
+    print("\nFigures: " + ", ".join(files))
+    return 0
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0], epilog=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("input", help="race bag, batch_racer --out folder, or one results YAML")
+    ap.add_argument("input", help="race bag, batch_racer --out folder, one results YAML, or a campaign CSV")
     ap.add_argument("--out", help="folder for the PNGs (default: beside the input)")
     ap.add_argument("--gates-file", help="true gates: gate_locations_*.yaml or perturbed_gates_*.yaml (bag mode)")
     ap.add_argument("--nominal", default="nominal_gate_locations.yaml",
-                    help="nominal gate file (bag mode; relative: inside the AlphaPilot data folder)")
+                    help="nominal gate file (bag and campaign modes; relative: inside the AlphaPilot data folder)")
     ap.add_argument("--challenge", default="challenge_final.yaml",
-                    help="challenge file with gate_names (bag mode; relative: inside the AlphaPilot data folder)")
+                    help="challenge file with gate_names (bag and campaign modes; relative: inside the AlphaPilot "
+                         "data folder)")
     ap.add_argument("--data", default="", help="AlphaPilot data folder (default: $DR_ALPHAPILOT_DATA or ../shared/alphapilot)")
     ap.add_argument("--per-race", action="store_true", help="results mode: one table row per race")
     args = ap.parse_args(argv)
@@ -383,6 +543,8 @@ def main(argv=None):
             raise InputError(f"{args.input}: no such file or folder")
         if os.path.isfile(args.input) and args.input.endswith(".bag"):
             return bag_report(args)
+        if os.path.isfile(args.input) and args.input.endswith(".csv"):
+            return campaign_report(args)
         return results_report(args)
     except InputError as e:
         print(f"race_report: {e}", file=sys.stderr)
