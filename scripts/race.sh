@@ -12,7 +12,8 @@ results="${DR_RESULTS:-$DR_ROOT/results/race_results.yaml}"
 mkdir -p "$(dirname "$results")"
 rm -f "$results"
 export ROS_LOG_DIR="${ROS_LOG_DIR:-$DR_ROOT/results/ros_log}"
-port=$(( 11311 + RANDOM % 1000 ))
+# A free port for this race's own master (never the default 11311 another ROS session may use).
+port=$(python3 -c "import socket; s = socket.socket(); s.bind(('127.0.0.1', 0)); print(s.getsockname()[1])")
 export ROS_MASTER_URI="http://localhost:$port"
 echo "[race] roslaunch drone_racing race.launch results:=$results $* (master port $port)"
 start=$(date +%s.%N)
@@ -25,3 +26,8 @@ if [ ! -f "$results" ]; then
 fi
 echo "[race] wall time $(python3 -c "print(round($end - $start, 1))") s; results in $results:"
 cat "$results"
+# Exit status: 0 only for a completed race (a collision, a timeout or an interruption is a failure).
+if ! grep -q "^outcome: completed" "$results"; then
+  echo "[race] the race did not complete: $(grep -m1 '^outcome:' "$results" || echo 'no outcome')"
+  exit 1
+fi

@@ -55,6 +55,19 @@ class InputError(Exception):
     pass
 
 
+def save_top_view(fig, ax, title, path):
+    """The common finish of a top-view figure (equal axes in metres, grid, legend), saved to path."""
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="best", fontsize=8)
+    ax.set_title(title)
+    fig.savefig(path, dpi=120, bbox_inches="tight")
+    plt.close(fig)
+    return path
+
+
 # ----------------------------------------------------------------------------------------------- gates
 def load_yaml(path):
     try:
@@ -224,15 +237,7 @@ def bag_report(args):
     ax.add_collection(lc)
     fig.colorbar(lc, ax=ax, shrink=0.6, label="speed [m/s]")
     ax.plot(tr[0, 1], tr[0, 2], "k^", ms=8, label="start", zorder=7)
-    ax.set_aspect("equal")
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
-    ax.grid(alpha=0.3)
-    ax.legend(loc="best", fontsize=8)
-    ax.set_title(f"{base}: top view")
-    files.append(os.path.join(out_dir, f"{base}_top.png"))
-    fig.savefig(files[-1], dpi=120, bbox_inches="tight")
-    plt.close(fig)
+    files.append(save_top_view(fig, ax, f"{base}: top view", os.path.join(out_dir, f"{base}_top.png")))
 
     # speed
     fig, ax = plt.subplots(figsize=(10, 4))
@@ -482,15 +487,8 @@ def campaign_report(args):
                 zorder=5)
         ax.annotate(str(len(rows)), (a + b) / 2, fontsize=10, fontweight="bold", ha="center", va="center",
                     color="k", zorder=8, bbox={"boxstyle": "round", "fc": "w", "ec": colour})
-    ax.set_aspect("equal")
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
-    ax.grid(alpha=0.3)
-    ax.legend(loc="best", fontsize=8)
-    ax.set_title(f"{base}: {len(failed)} of {len(df)} races did not complete; count per segment where they stopped")
-    files.append(os.path.join(out_dir, f"{base}_failures.png"))
-    fig.savefig(files[-1], dpi=120, bbox_inches="tight")
-    plt.close(fig)
+    files.append(save_top_view(fig, ax, f"{base}: {len(failed)} of {len(df)} races did not complete; count per segment "
+                               "where they stopped", os.path.join(out_dir, f"{base}_failures.png")))
 
     def lap(v):
         return "-" if not math.isfinite(v) else f"{v:.2f}"

@@ -1,5 +1,6 @@
 #include "common/ros_common.h"
 
+#include <cstdio>
 #include <cstdlib>
 
 #include "common/gate_corners.h"
@@ -117,10 +118,15 @@ YamlFile loadConfigParam(ros::NodeHandle& pnh, const std::string& param) {
 }
 
 void runOrDie(const std::string& node, const std::function<void()>& f) {
+  // Keeps roscpp up while f() unwinds: the NodeHandles of an object whose constructor throws are
+  // destroyed before the catch, and the last one shuts roscpp (and its console) down with them.
+  ros::NodeHandle keep_alive;
   try {
     f();
   } catch (const std::exception& e) {
     ROS_FATAL("%s: %s", node.c_str(), e.what());
+    std::fprintf(stderr, "[FATAL] %s: %s\n", node.c_str(), e.what());  // also when rosconsole is gone
+    std::fflush(stderr);
     ros::shutdown();
     std::exit(1);
   }
