@@ -22,11 +22,13 @@
 #include <cstdio>
 #include <condition_variable>
 #include <memory>
+#include <fstream>
 #include <mutex>
 #include <optional>
 #include <thread>
 
 #include "common/ros_common.h"
+#include "sim/command_gate.h"
 #include "sim/pose_sensor.h"
 #include "sim/simulator.h"
 
@@ -114,6 +116,8 @@ class SimBridge {
     cmd_sub_ = nh_.subscribe("/uav/input/rateThrust", 100, &SimBridge::onCommand, this,
                              ros::TransportHints().tcpNoDelay());
     bad_commands_.what = "rate-thrust commands";
+    gate_ = std::make_unique<CommandGate>(CommandGateParams::forVehicle(params_.vehicle));
+    max_rate_ = params_.vehicle.max_body_rate_command;
 
     publishStaticTf();
     publishGateMarkers();
@@ -151,6 +155,10 @@ class SimBridge {
         std::this_thread::sleep_until(due);
       }
       Simulator::StepOutput out = sim_->step();
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        sim_time_ = sim_->time();
+      }
       publishStep(out);
       logGateEvents();
       if (max_time_ > 0 && sim_->time() >= max_time_ && !out.finished) {
@@ -190,12 +198,20 @@ class SimBridge {
 
   void onCommand(const drone_racing::RateThrust::ConstPtr& msg) {
     RateThrustCommand c = fromMsg(*msg);
-    if (!isValid(c)) {
-      bad_commands_.drop("NaN, infinite or negative thrust (thrust " + std::to_string(c.thrust) + ")");
-      return;
-    }
     {
       std::lock_guard<std::mutex> lock(mutex_);
+      // Only the current period's command, clamped to the vehicle (sim/command_gate.h).
+      const CommandGate::Verdict v = gate_->check(&c, sim_time_, pacing_ == "lockstep");
+      if (v == CommandGate::Verdict::NotFinite || v == CommandGate::Verdict::Future ||
+          v == CommandGate::Verdict::Past) {
+        bad_commands_.drop(std::string(CommandGate::name(v)) + " (stamp " + std::to_string(c.t) + " s, sim time " +
+                           std::to_string(sim_time_) + " s, thrust " + std::to_string(c.thrust) + " N)");
+        return;
+      }
+      if (v == CommandGate::Verdict::Clamped)
+        ROS_WARN_THROTTLE(1.0, "[race] command clamped to the vehicle's limits (%lu so far): thrust <= %.2f N, "
+                               "|rate| <= %.1f rad/s",
+                          static_cast<unsigned long>(gate_->count(v)), params_.vehicle.maxThrust(), max_rate_);
       command_ = c;
       have_command_ = true;
       last_stamp_ = std::max(last_stamp_, c.t);
@@ -470,9 +486,21 @@ class SimBridge {
              Referee::outcomeName(ref.outcome()).c_str(), ref.gatesPassed(), ref.gates().size(),
              ref.outcome() == Referee::Outcome::Completed ? ref.lapTime() : 0.0, ref.score(), ref.maxSpeed(),
              sim_->time(), sim_->invalidCommands() + static_cast<int>(bad_commands_.count), lockstep_timeouts_);
+    ROS_INFO("[race] commands: %lu accepted, %lu clamped, %lu not finite, %lu stamped in the future, %lu in the past",
+             static_cast<unsigned long>(gate_->count(CommandGate::Verdict::Accepted)),
+             static_cast<unsigned long>(gate_->count(CommandGate::Verdict::Clamped)),
+             static_cast<unsigned long>(gate_->count(CommandGate::Verdict::NotFinite)),
+             static_cast<unsigned long>(gate_->count(CommandGate::Verdict::Future)),
+             static_cast<unsigned long>(gate_->count(CommandGate::Verdict::Past)));
     if (!results_path_.empty()) {
       try {
         ref.writeResultsYaml(results_path_);
+        std::ofstream(results_path_, std::ios::app)  // ours, beside FlightGoggles' keys
+            << "commands:\n  accepted: " << gate_->count(CommandGate::Verdict::Accepted)
+            << "\n  clamped: " << gate_->count(CommandGate::Verdict::Clamped)
+            << "\n  not_finite: " << gate_->count(CommandGate::Verdict::NotFinite)
+            << "\n  future: " << gate_->count(CommandGate::Verdict::Future)
+            << "\n  past: " << gate_->count(CommandGate::Verdict::Past) << "\n";
         ROS_INFO("[race] results written to %s", results_path_.c_str());
       } catch (const std::exception& e) {
         ROS_ERROR("cannot write results: %s", e.what());
@@ -501,6 +529,8 @@ class SimBridge {
   RateThrustCommand command_;
   std::atomic<bool> have_command_{false};
   double last_stamp_ = -1.0;
+  double sim_time_ = 0.0, max_rate_ = 0.0;  // sim_time_: the clock as the command callback sees it
+  std::unique_ptr<CommandGate> gate_;
   DropCounter bad_commands_;
 
   ros::Publisher clock_pub_, imu_pub_, beacons_pub_, info_pub_, range_pub_, collision_pub_, truth_pub_,

@@ -3,6 +3,8 @@
 #include <cstdio>
 #include <limits>
 
+#include "sim/command_gate.h"
+
 namespace dr {
 
 RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const RaceConfig& config,
@@ -30,11 +32,13 @@ RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const R
   std::vector<MarkerPixel> pixels;
   const int k = std::max(1, config.control_decimation);
   std::vector<double> error_at_pass(course.raceGateNames().size(), std::numeric_limits<double>::quiet_NaN());
+  CommandGate gate(CommandGateParams::forVehicle(sim_params.vehicle));  // as the bridge accepts commands
   while (true) {
     if (sim.steps() % k == 0) {
       RateThrustCommand cmd;
       stack.command(sim.time(), &cmd);
-      sim.setCommand(cmd);
+      const CommandGate::Verdict v = gate.check(&cmd, sim.time(), true);
+      if (v == CommandGate::Verdict::Accepted || v == CommandGate::Verdict::Clamped) sim.setCommand(cmd);
     }
     const int passed_before = sim.referee().nextGate();
     Simulator::StepOutput out = sim.step();
