@@ -8,6 +8,20 @@ namespace dr {
 
 bool insideArena(const Eigen::Vector3d& p) { return p.allFinite() && p.cwiseAbs().maxCoeff() <= kArenaLimit; }
 
+std::array<int, 4> cyclicOrder(const Corners4& c) {
+  int diag = 1;
+  for (int k = 2; k < 4; ++k)
+    if ((c[k] - c[0]).squaredNorm() > (c[diag] - c[0]).squaredNorm()) diag = k;
+  std::array<int, 4> o{0, 0, diag, 0};
+  int j = 1;
+  for (int k = 1; k < 4; ++k)
+    if (k != diag) {
+      o[j] = k;
+      j = 3;
+    }
+  return o;
+}
+
 std::string checkGateCorners(const Corners4& c) {
   for (int k = 0; k < 4; ++k) {
     if (!c[k].allFinite()) return "corner " + std::to_string(k) + " is not finite";
@@ -15,13 +29,8 @@ std::string checkGateCorners(const Corners4& c) {
       return "corner " + std::to_string(k) + " is outside the arena (|x|, |y|, |z| <= " +
              std::to_string(static_cast<int>(kArenaLimit)) + " m)";
   }
-  // The corner farthest from corner 0 is its diagonal; the other two are its neighbours.
-  int diag = 1;
-  for (int k = 2; k < 4; ++k)
-    if ((c[k] - c[0]).squaredNorm() > (c[diag] - c[0]).squaredNorm()) diag = k;
-  int a = -1, b = -1;
-  for (int k = 1; k < 4; ++k)
-    if (k != diag) (a < 0 ? a : b) = k;
+  const std::array<int, 4> o = cyclicOrder(c);
+  const int a = o[1], diag = o[2], b = o[3];
   const Eigen::Vector3d e1 = c[a] - c[0], e2 = c[b] - c[0];
   const double d = (c[diag] - c[0]).norm();
   if (e1.norm() < 0.05 || e2.norm() < 0.05) return "two corners are closer than 5 cm (a degenerate opening)";

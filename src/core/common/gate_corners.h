@@ -17,6 +17,10 @@ using Corners4 = std::array<Eigen::Vector3d, 4>;
 constexpr double kArenaLimit = 1000.0;
 bool insideArena(const Eigen::Vector3d& p);
 
+// Corner indices in cyclic order starting at corner 0 (corner lists are not always cyclic): the corner
+// farthest from corner 0 is its diagonal, the other two are its neighbours.
+std::array<int, 4> cyclicOrder(const Corners4& c);
+
 // "" if the corners are finite, inside the arena and form a non-degenerate rectangle (in any corner
 // order): edges of at least 5 cm, the four corners coplanar and the opening rectangular within
 // 5 cm + 5 % of its diagonal. Otherwise the reason.

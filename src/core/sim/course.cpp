@@ -22,20 +22,7 @@ Eigen::Vector3d Gate::normal() const {
   return (corners[2] - corners[0]).cross(corners[1] - corners[0]).normalized();
 }
 
-std::array<int, 4> Gate::cyclicOrder() const {
-  // The corner farthest from corner 0 is its diagonal; the other two are its neighbours.
-  int diag = 1;
-  for (int k = 2; k < 4; ++k)
-    if ((corners[k] - corners[0]).squaredNorm() > (corners[diag] - corners[0]).squaredNorm()) diag = k;
-  std::array<int, 4> o{0, 0, diag, 0};
-  int j = 1;
-  for (int k = 1; k < 4; ++k)
-    if (k != diag) {
-      o[j] = k;
-      j = 3;
-    }
-  return o;
-}
+std::array<int, 4> Gate::cyclicOrder() const { return dr::cyclicOrder(corners); }
 
 namespace {
 // The two edges from corner 0: (width edge, height edge), width = the more horizontal one.
