@@ -18,7 +18,7 @@ find_package(yaml-cpp REQUIRED)
 
 add_message_files(FILES
   RateThrust.msg IRMarker.msg IRMarkerArray.msg GateEstimate.msg GateEstimateArray.msg
-  PolynomialTrajectory.msg FlatReference.msg RaceStatus.msg)
+  PolynomialTrajectory.msg FlatReference.msg RaceStatus.msg LockstepTick.msg)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 generate_dynamic_reconfigure_options(cfg/Controller.cfg)
 

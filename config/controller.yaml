@@ -9,6 +9,13 @@ limits:
   max_tilt_deg: 80.0           # deg, thrust axis from world z (15 m/s on R = 10 m needs ~73 deg)
   max_rates: [10.0, 10.0, 6.0] # rad/s, body roll, pitch, yaw rate commands
 
+failsafe:                      # controller watchdog (controller node ~timeout): an input fell silent
+  hover_time: 1.0              # s of level hover before the descent
+  descent_speed: 0.5           # m/s
+  land_height: 0.2             # m, where the descent ends
+  level_gain: 5.0              # 1/s, body rate per rad of tilt while flying blind (no state: dead reckoning)
+  vertical_gain: 2.0           # 1/s, vertical acceleration per m/s of vertical-speed error (blind)
+
 small_angle:                   # thesis 4.16-4.21, 4.35-4.37 (same gains as geometric: compare the laws)
   kp: [20.0, 20.0, 20.0]       # 1/s^2, position error -> commanded acceleration
   kd: [8.0, 8.0, 8.0]          # 1/s, velocity error -> commanded acceleration

@@ -14,6 +14,13 @@
   <arg name="controller" default="geometric"/>          <!-- geometric | small_angle -->
   <arg name="estimator" default="pose_differencing"/>    <!-- pose_differencing | ekf -->
   <arg name="pacing"    default="lockstep"/>             <!-- lockstep | realtime -->
+  <arg name="controller_config" default="$(find drone_racing)/config/controller.yaml"/>
+  <arg name="perception_config" default="$(find drone_racing)/config/perception.yaml"/>
+  <arg name="estimator_config"  default="$(find drone_racing)/config/estimator.yaml"/>
+  <!-- Every racing node is required: one that dies (or refuses its config) ends the race, and
+       results.yaml names it (nodes:, lost_nodes:). None is respawned: the perception and long-horizon
+       nodes hold the race's progress (gate estimates, next gate), and a respawned estimator or controller
+       would re-arm mid-flight; a lost node is a failed race, reported, not hidden. -->
   <arg name="real_time_factor" default="1.0"/>
   <arg name="control_decimation" default="4"/>           <!-- controller every 4th IMU step: 240 Hz -->
   <arg name="rviz"      default="false"/>
@@ -21,11 +28,12 @@
   <arg name="bag"       default="$(env HOME)/.ros/race.bag"/>
   <arg name="results"   default="$(env HOME)/.ros/race_results.yaml"/>
   <arg name="exit_on_finish" default="true"/>
-  <arg name="noise_seed" default="1"/>
+  <arg name="noise_seed" default="$(eval int(arg('seed')) + 1)"/>  <!-- the batch racer's: noise seed = seed + 1 -->
   <arg name="pixel_noise" default="0.0"/>   <!-- px, beacon pixel noise (FlightGoggles: 0) -->
   <arg name="dropout" default="0.0"/>       <!-- probability a beacon is not reported -->
 
   <param name="use_sim_time" value="true"/>
+  <arg name="lockstep" value="$(eval pacing == 'lockstep')"/>
 
   <node pkg="drone_racing" type="sim_bridge_node" name="sim_bridge" output="screen" required="$(arg exit_on_finish)">
     <param name="vehicle" value="$(arg vehicle)"/>
@@ -36,42 +44,49 @@
     <param name="seed" value="$(arg seed)"/>
     <param name="gates_file" value="$(arg gates_file)"/>
     <param name="pacing" value="$(arg pacing)"/>
+    <!-- the nodes in the lockstep chain (watched in both pacings: /diagnostics, results.yaml) -->
+    <rosparam param="lockstep_nodes">[state_estimator, gate_perception, long_horizon_planner, short_horizon_planner, controller]</rosparam>
     <param name="real_time_factor" value="$(arg real_time_factor)"/>
     <param name="control_period_steps" value="$(arg control_decimation)"/>
     <param name="results" value="$(arg results)"/>
     <param name="exit_on_finish" value="$(arg exit_on_finish)"/>
     <param name="noise_seed" value="$(arg noise_seed)"/>
     <!-- noisy delayed pose sensor (/uav/sensors/pose) for estimator:=ekf -->
-    <param name="pose_sensor" value="$(find drone_racing)/config/estimator.yaml"/>
+    <param name="pose_sensor" value="$(arg estimator_config)"/>
     <param name="pixel_noise_std" value="$(arg pixel_noise)"/>
     <param name="dropout_probability" value="$(arg dropout)"/>
   </node>
 
-  <node pkg="drone_racing" type="state_estimator_node" name="state_estimator" output="screen">
+  <node pkg="drone_racing" type="state_estimator_node" name="state_estimator" output="screen" required="true">
+    <param name="lockstep" value="$(arg lockstep)"/>
     <param name="mode" value="$(arg estimator)"/>
-    <param name="config" value="$(find drone_racing)/config/estimator.yaml"/>
+    <param name="config" value="$(arg estimator_config)"/>
     <param name="vehicle" value="$(arg vehicle)"/>
   </node>
 
-  <node pkg="drone_racing" type="gate_perception_node" name="gate_perception" output="screen">
-    <param name="config" value="$(find drone_racing)/config/perception.yaml"/>
+  <node pkg="drone_racing" type="gate_perception_node" name="gate_perception" output="screen" required="true">
+    <param name="lockstep" value="$(arg lockstep)"/>
+    <param name="config" value="$(arg perception_config)"/>
     <param name="vehicle" value="$(arg vehicle)"/>
   </node>
 
-  <node pkg="drone_racing" type="long_horizon_planner_node" name="long_horizon_planner" output="screen">
+  <node pkg="drone_racing" type="long_horizon_planner_node" name="long_horizon_planner" output="screen" required="true">
+    <param name="lockstep" value="$(arg lockstep)"/>
     <param name="config" value="$(arg profile)"/>
     <param name="vehicle" value="$(arg vehicle)"/>
   </node>
 
-  <node pkg="drone_racing" type="short_horizon_planner_node" name="short_horizon_planner" output="screen">
+  <node pkg="drone_racing" type="short_horizon_planner_node" name="short_horizon_planner" output="screen" required="true">
+    <param name="lockstep" value="$(arg lockstep)"/>
     <param name="config" value="$(arg profile)"/>
     <param name="vehicle" value="$(arg vehicle)"/>
     <param name="decimation" value="$(arg control_decimation)"/>
   </node>
 
-  <node pkg="drone_racing" type="controller_node" name="controller" output="screen">
+  <node pkg="drone_racing" type="controller_node" name="controller" output="screen" required="true">
+    <param name="lockstep" value="$(arg lockstep)"/>
     <param name="controller" value="$(arg controller)"/>
-    <param name="config" value="$(find drone_racing)/config/controller.yaml"/>
+    <param name="config" value="$(arg controller_config)"/>
     <param name="vehicle" value="$(arg vehicle)"/>
     <param name="decimation" value="$(arg control_decimation)"/>
   </node>

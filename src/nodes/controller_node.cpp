@@ -12,14 +12,20 @@
 //   controller    small_angle | geometric
 //   config        path of config/controller.yaml (gains, limits)
 //   vehicle       path of config/vehicle/flightgoggles.yaml (mass, gravity, thrust range, drag)
-//   timeout       s, default 0.05: a state or reference older than this -> fail safe
+//   timeout       s, default 0.05: a state or reference older than this -> fail safe (watchdog)
+//   lockstep      bool, default false: lockstep pacing (common/lockstep.h): one command per control tick,
+//                 after that tick's odometry and reference, even when one of them is silent
 //   arm_duration  s, default 0.2: for this long after the first odometry the thrust is raised to the
 //                 vehicle's min_arming_thrust (FlightGoggles arms on the first command >= 9.9 N,
 //                 more than the hover thrust); 0 disables.
-// Fail safe: no reference yet -> hold the position (and yaw) of the first state received;
-// state or reference stale or not finite -> level hover (thrust m g, zero rates) + ROS_ERROR_THROTTLE.
-// Never publishes NaN.
+// Fail safe (watchdog, control/failsafe.h, section failsafe of the config file): no reference yet ->
+// hold the position (and yaw) of the first state received; the state silent, stale or not finite for
+// ~timeout -> level hover by dead reckoning, then a controlled descent; the reference silent -> hold the
+// position where it stopped, then descend. An ERROR names the silent input (and /diagnostics says it);
+// in realtime pacing /clock drives the watchdog when odometry stops. Never publishes NaN.
+#include <diagnostic_msgs/DiagnosticArray.h>
 #include <drone_racing/ControllerConfig.h>
+#include <rosgraph_msgs/Clock.h>
 #include <dynamic_reconfigure/server.h>
 #include <std_srvs/Empty.h>
 
@@ -30,8 +36,10 @@
 #include <memory>
 #include <string>
 
+#include "common/lockstep.h"
 #include "common/ros_common.h"
 #include "control/controller.h"
+#include "control/failsafe.h"
 #include "control/limits.h"
 
 namespace dr {
@@ -53,11 +61,21 @@ class ControllerNode {
                         ", " + std::to_string(arm_duration_) + ")");
     std::string error;
     if (!load(&error)) throw ConfigError(error);
-    pub_ = nh.advertise<drone_racing::RateThrust>("/uav/input/rateThrust", 10);
-    odom_sub_ = nh.subscribe("/drone_racing/odometry", 10, &ControllerNode::onOdometry, this,
-                             ros::TransportHints().tcpNoDelay());
-    ref_sub_ = nh.subscribe("/drone_racing/reference", 10, &ControllerNode::onReference, this,
-                            ros::TransportHints().tcpNoDelay());
+    lockstep_ = std::make_unique<Lockstep>(nh, pnh_.param("lockstep", false),
+                                           std::vector<std::string>{"sim_bridge", "state_estimator",
+                                                                    "short_horizon_planner"});
+    cmd_out_ = lockstep_->advertise<drone_racing::RateThrust>("/uav/input/rateThrust", 10);
+    odom_sub_ = lockstep_->subscribe<nav_msgs::Odometry>("/drone_racing/odometry", "state_estimator",
+                                                         [this](const nav_msgs::Odometry& m) { onOdometry(m); }, 10);
+    ref_sub_ = lockstep_->subscribe<drone_racing::FlatReference>(
+        "/drone_racing/reference", "short_horizon_planner",
+        [this](const drone_racing::FlatReference& m) { onReference(m); }, 10);
+    if (lockstep_->enabled())
+      lockstep_->setTickHandler([this](const ros::Time& t) { serveTick(t); });
+    else
+      clock_sub_ = nh.subscribe("/clock", 10, &ControllerNode::onClock, this, ros::TransportHints().tcpNoDelay());
+    diag_pub_ = nh.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10);
+    diag_timer_ = nh.createWallTimer(ros::WallDuration(0.1), &ControllerNode::publishDiagnostics, this);
     reload_srv_ = pnh_.advertiseService("reload", &ControllerNode::onReload, this);
     // Run-time gains (cfg/Controller.cfg): the server starts from the file's values.
     dyn_ = std::make_unique<dynamic_reconfigure::Server<drone_racing::ControllerConfig>>(dyn_mutex_, pnh_);
@@ -80,6 +98,8 @@ class ControllerNode {
       const YamlFile yaml = YamlFile::load(config);
       ControlLimits limits = ControlLimits::fromYaml(*vehicle_, yaml);
       auto c = makeController(kind, yaml, limits);
+      failsafe_params_ = FailSafeParams::fromYaml(yaml);
+      failsafe_ = std::make_unique<FailSafe>(failsafe_params_, limits);
       limits_ = limits;
       controller_ = std::move(c);
       kind_ = kind;
@@ -152,13 +172,14 @@ class ControllerNode {
     return true;
   }
 
-  // The short-horizon planner answers each control tick's odometry with a reference of the same
-  // stamp. A state whose reference has not arrived yet waits for it (so the command for a tick
-  // always uses that tick's reference, whatever the machine load), until the next state comes:
-  // then it is served with the newest reference (the staleness check below still applies).
+  // Realtime: the short-horizon planner answers each control tick's odometry with a reference of the
+  // same stamp. A state whose reference has not arrived yet waits for it (so the command for a tick uses
+  // that tick's reference), until the next state comes: then it is served with the newest reference.
+  // Lockstep: inputs are only stored; serveTick() answers the tick once both have been handed over.
   void onReference(const drone_racing::FlatReference& m) {
     ref_ = fromMsg(m);
     have_ref_ = true;
+    if (lockstep_->enabled()) return;
     if (pending_ && ref_.t >= pending_->header.stamp.toSec() - 1e-6) {
       const nav_msgs::Odometry o = *pending_;
       pending_.reset();
@@ -166,62 +187,125 @@ class ControllerNode {
     }
   }
 
+  bool onGrid(double t) const {
+    return decimation_ <= 1 || !std::isfinite(t) || std::llround(t / dt_) % decimation_ == 0;
+  }
+
   void onOdometry(const nav_msgs::Odometry& m) {
     const VehicleState s = fromMsg(m);
-    if (decimation_ > 1 && std::isfinite(s.t) && std::llround(s.t / dt_) % decimation_ != 0) return;
+    if (!onGrid(s.t)) return;
+    if (lockstep_->enabled()) {
+      latest_ = m;
+      return;
+    }
     if (pending_) {
       const nav_msgs::Odometry o = *pending_;
       pending_.reset();
       serve(o);
     }
-    if (have_ref_ && isValid(s) && ref_.t < s.t - 1e-6 && reference_subscribed()) {
+    if (have_ref_ && isValid(s) && ref_.t < s.t - 1e-6 && ref_sub_.getNumPublishers() > 0) {
       pending_ = m;
       return;
     }
     serve(m);
   }
 
-  bool reference_subscribed() const { return ref_sub_.getNumPublishers() > 0; }
-
   void serve(const nav_msgs::Odometry& m) {
     const VehicleState s = fromMsg(m);
-    RateThrustCommand cmd;
-    bool normal = false;
     const double now = ros::Time::now().toSec();
-    if (!isValid(s)) {
-      ROS_ERROR_THROTTLE(1.0, "controller_node: state not finite (or bad quaternion): level hover");
-      cmd = hoverCommand(limits_, s.t);
-    } else if (now > 0.0 && now - s.t > timeout_) {
-      ROS_ERROR_THROTTLE(1.0, "controller_node: state %.3f s old (timeout %.3f s): level hover", now - s.t,
-                         timeout_);
-      cmd = hoverCommand(limits_, s.t);
-    } else if (!have_ref_) {
+    publishCommand(decide(std::isfinite(s.t) ? s.t : now, now, &s), m.header.stamp);
+  }
+
+  // Lockstep: the command for tick t, from the newest odometry (the tick's, unless the estimator is silent).
+  void serveTick(const ros::Time& t) {
+    const VehicleState s = latest_ ? fromMsg(*latest_) : VehicleState();
+    publishCommand(decide(t.toSec(), t.toSec(), latest_ ? &s : nullptr), t);
+  }
+
+  // Realtime watchdog: odometry stopped, /clock goes on: answer the control ticks with the fail-safe.
+  void onClock(const rosgraph_msgs::Clock& m) {
+    const double t = m.clock.toSec();
+    if (!have_state_ || !onGrid(t) || t - last_state_t_ <= timeout_) return;
+    publishCommand(decide(t, t, nullptr), m.clock);
+  }
+
+  void publishCommand(RateThrustCommand cmd, const ros::Time& stamp) {
+    cmd.t = stamp.toSec();
+    if (!isValid(cmd)) cmd = hoverCommand(limits_, stamp.toSec());
+    drone_racing::RateThrust out = toMsg(cmd);
+    out.header.stamp = stamp;  // exactly the tick's (odometry's) stamp
+    lockstep_->publish(cmd_out_, out);
+    if (!lockstep_->enabled()) lockstep_->tickDone(stamp);
+  }
+
+  // The command at time t for state *s (nullptr: none), judged at `now`. The watchdog lives here.
+  RateThrustCommand decide(double t, double now, const VehicleState* s) {
+    const bool state_ok = s && isValid(*s) && !(now > 0.0 && now - s->t > timeout_);
+    if (!state_ok) {
+      if (!have_state_) return hoverCommand(limits_, t);  // nothing known yet: level hover at rest
+      if (!failsafe_->blindActive())
+        ROS_ERROR("controller_node: no state on /drone_racing/odometry since t = %.3f s (%s): fail safe, level "
+                  "hover by dead reckoning, then a descent at %.2f m/s",
+                  last_state_t_, s && !isValid(*s) ? "not finite" : "silent", failsafe_params_.descent_speed);
+      DR_ERROR_THROTTLE(1.0, "controller_node: still no state on /drone_racing/odometry (last at %.3f s, now %.3f s)",
+                        last_state_t_, now);
+      status_ = "no state on /drone_racing/odometry since " + std::to_string(last_state_t_) + " s";
+      return failsafe_->blind(t, last_good_);
+    }
+    if (failsafe_->blindActive()) {
+      ROS_WARN("controller_node: state back on /drone_racing/odometry at t = %.3f s", s->t);
+      failsafe_->reset();
+    }
+    have_state_ = true;
+    last_state_t_ = s->t;
+    last_good_ = *s;
+    if (std::isnan(first_t_)) first_t_ = s->t;
+    RateThrustCommand cmd;
+    if (!have_ref_) {
       if (!have_hold_) {
-        hold_ = holdReference(s);
+        hold_ = holdReference(*s);
         have_hold_ = true;
         ROS_INFO("controller_node: no reference yet, holding (%.2f, %.2f, %.2f)", hold_.p.x(), hold_.p.y(),
                  hold_.p.z());
       }
-      cmd = controller_->compute(s, hold_);
-      normal = true;
-    } else if (!isValid(ref_)) {
-      ROS_ERROR_THROTTLE(1.0, "controller_node: reference not finite: level hover");
-      cmd = hoverCommand(limits_, s.t);
-    } else if (s.t - ref_.t > timeout_) {
-      ROS_ERROR_THROTTLE(1.0, "controller_node: reference %.3f s old (timeout %.3f s): level hover",
-                         s.t - ref_.t, timeout_);
-      cmd = hoverCommand(limits_, s.t);
+      cmd = controller_->compute(*s, hold_);
+    } else if (!isValid(ref_) || s->t - ref_.t > timeout_) {
+      if (!failsafe_->holdActive())
+        ROS_ERROR("controller_node: no reference on /drone_racing/reference since t = %.3f s (%s): fail safe, "
+                  "holding (%.2f, %.2f, %.2f), then a descent at %.2f m/s",
+                  ref_.t, isValid(ref_) ? "silent" : "not finite", s->p.x(), s->p.y(), s->p.z(),
+                  failsafe_params_.descent_speed);
+      status_ = "no reference on /drone_racing/reference since " + std::to_string(ref_.t) + " s";
+      cmd = controller_->compute(*s, failsafe_->hold(t, *s));
+      return cmd;
     } else {
-      cmd = controller_->compute(s, ref_);
-      normal = true;
+      if (failsafe_->holdActive()) {
+        ROS_WARN("controller_node: reference back on /drone_racing/reference at t = %.3f s", ref_.t);
+        failsafe_->reset();
+      }
+      cmd = controller_->compute(*s, ref_);
     }
-    if (std::isnan(first_t_) && isValid(s)) first_t_ = s.t;
-    if (normal) cmd.thrust = armingThrust(cmd.thrust, s.t - first_t_, arm_duration_, limits_);
-    cmd.t = s.t;
-    if (!isValid(cmd) || !std::isfinite(cmd.t)) cmd = hoverCommand(limits_, std::isfinite(s.t) ? s.t : now);
-    drone_racing::RateThrust out = toMsg(cmd);
-    out.header.stamp = m.header.stamp;  // exactly the odometry's stamp
-    pub_.publish(out);
+    status_.clear();
+    cmd.thrust = armingThrust(cmd.thrust, s->t - first_t_, arm_duration_, limits_);
+    return cmd;
+  }
+
+  void publishDiagnostics(const ros::WallTimerEvent&) {
+    diagnostic_msgs::DiagnosticArray arr;
+    arr.header.stamp = ros::Time::now();
+    diagnostic_msgs::DiagnosticStatus st;
+    st.name = "controller: watchdog";
+    st.hardware_id = "uav";
+    st.level = status_.empty() ? diagnostic_msgs::DiagnosticStatus::OK : diagnostic_msgs::DiagnosticStatus::ERROR;
+    st.message = status_.empty() ? (have_state_ ? "tracking" : "waiting for the first state") : "fail safe: " + status_;
+    for (const std::string& n : lockstep_->lost()) {
+      diagnostic_msgs::KeyValue kv;
+      kv.key = "lockstep: lost";
+      kv.value = n;
+      st.values.push_back(kv);
+    }
+    arr.status.push_back(st);
+    diag_pub_.publish(arr);
   }
 
   ros::NodeHandle pnh_;
@@ -230,11 +314,21 @@ class ControllerNode {
   std::unique_ptr<Controller> controller_;
   double timeout_ = 0.05, arm_duration_ = 0.2, dt_ = 1.0 / 960.0;
   int decimation_ = 1;
-  std::optional<nav_msgs::Odometry> pending_;
+  std::optional<nav_msgs::Odometry> pending_, latest_;
+  std::unique_ptr<Lockstep> lockstep_;
+  int cmd_out_ = 0;
+  std::unique_ptr<FailSafe> failsafe_;
+  FailSafeParams failsafe_params_;
+  VehicleState last_good_;
+  double last_state_t_ = 0.0;
+  bool have_state_ = false;
+  std::string status_;
+  ros::Subscriber clock_sub_;
+  ros::Publisher diag_pub_;
+  ros::WallTimer diag_timer_;
   double first_t_ = std::numeric_limits<double>::quiet_NaN();
   FlatReference ref_, hold_;
   bool have_ref_ = false, have_hold_ = false;
-  ros::Publisher pub_;
   ros::Subscriber odom_sub_, ref_sub_;
   ros::ServiceServer reload_srv_;
   std::string kind_, config_path_;

@@ -23,6 +23,7 @@
 #include <deque>
 #include <memory>
 
+#include "common/lockstep.h"
 #include "common/ros_common.h"
 #include "perception/gate_perception.h"
 
@@ -42,13 +43,16 @@ class GatePerceptionNode {
     for (size_t i = 0; i < race.size(); ++i) nominal[race[i]] = gates.corners[i];
     perception_ = std::make_unique<GatePerception>(params, camera, defaultBodyToCamera(), nominal, race);
 
-    est_pub_ = nh.advertise<drone_racing::GateEstimateArray>("/drone_racing/gate_estimates", 10);
+    // Lockstep: a tick's odometry is handed over before its beacons (the pose they are seen from).
+    lockstep_ = std::make_unique<Lockstep>(nh, pnh.param("lockstep", false),
+                                           std::vector<std::string>{"state_estimator", "sim_bridge"});
+    est_out_ = lockstep_->advertise<drone_racing::GateEstimateArray>("/drone_racing/gate_estimates", 10);
     marker_pub_ = nh.advertise<visualization_msgs::MarkerArray>("/drone_racing/gate_estimates/markers", 1);
-    beacon_sub_ = nh.subscribe("/uav/camera/left/ir_beacons", 10, &GatePerceptionNode::onBeacons, this,
-                               ros::TransportHints().tcpNoDelay());
+    odom_sub_ = lockstep_->subscribe<nav_msgs::Odometry>("/drone_racing/odometry", "state_estimator",
+                                                         [this](const nav_msgs::Odometry& m) { onOdometry(m); }, 200);
+    beacon_sub_ = lockstep_->subscribe<drone_racing::IRMarkerArray>(
+        "/uav/camera/left/ir_beacons", "sim_bridge", [this](const drone_racing::IRMarkerArray& m) { onBeacons(m); }, 10);
     info_sub_ = nh.subscribe("/uav/camera/left/camera_info", 1, &GatePerceptionNode::onCameraInfo, this);
-    odom_sub_ = nh.subscribe("/drone_racing/odometry", 200, &GatePerceptionNode::onOdometry, this,
-                             ros::TransportHints().tcpNoDelay());
     ROS_INFO("gate_perception_node: %zu race gates, trust ball %.1f m, alpha %.2f", race.size(),
              params.trust_ball_radius, params.moving_average_alpha);
   }
@@ -63,8 +67,15 @@ class GatePerceptionNode {
     c.fy = m.K[4];
     c.cx = m.K[2];
     c.cy = m.K[5];
+    const CameraIntrinsics& cur = perception_->camera();
+    auto near = [](double a, double b) { return std::abs(a - b) <= 1e-9 * std::max(1.0, std::abs(b)); };
+    if (c.width == cur.width && c.height == cur.height && near(c.fx, cur.fx) && near(c.fy, cur.fy) &&
+        near(c.cx, cur.cx) && near(c.cy, cur.cy)) {  // confirms the file's: keep its very numbers (batch racer's)
+      have_info_ = true;
+      return;
+    }
     if (!perception_->setCamera(c)) {
-      ROS_WARN_THROTTLE(5.0, "gate_perception_node: camera_info with bad intrinsics ignored (%dx%d fx %g fy %g cx %g cy %g)",
+      DR_WARN_THROTTLE(5.0, "gate_perception_node: camera_info with bad intrinsics ignored (%dx%d fx %g fy %g cx %g cy %g)",
                         c.width, c.height, c.fx, c.fy, c.cx, c.cy);
       return;
     }
@@ -84,8 +95,13 @@ class GatePerceptionNode {
     if (have_tf_) return;
     try {
       const auto tf = tf_buffer_.lookupTransform("uav/imu", "uav/camera/left", ros::Time(0));
-      if (!perception_->setBodyToCamera(tf2::transformToEigen(tf))) {
-        ROS_WARN_THROTTLE(5.0, "gate_perception_node: tf uav/imu -> uav/camera/left is not a finite rigid transform; "
+      const Eigen::Isometry3d T = tf2::transformToEigen(tf);
+      if (T.isApprox(defaultBodyToCamera(), 1e-9)) {  // keep the very numbers the batch racer uses
+        have_tf_ = true;
+        return;
+      }
+      if (!perception_->setBodyToCamera(T)) {
+        DR_WARN_THROTTLE(5.0, "gate_perception_node: tf uav/imu -> uav/camera/left is not a finite rigid transform; "
                                "keeping the FlightGoggles default");
         return;
       }
@@ -100,14 +116,14 @@ class GatePerceptionNode {
     lookupBodyToCamera();
     const double t = m.header.stamp.toSec();
     if (odom_.empty()) {
-      ROS_WARN_THROTTLE(2.0, "gate_perception_node: no odometry yet, beacons ignored");
+      DR_WARN_THROTTLE(2.0, "gate_perception_node: no odometry yet, beacons ignored");
       return;
     }
     const VehicleState* best = &odom_.back();  // the pose nearest to the beacon stamp
     for (const auto& s : odom_)
       if (std::abs(s.t - t) < std::abs(best->t - t)) best = &s;
     if (std::abs(best->t - t) > 0.1) {
-      ROS_WARN_THROTTLE(2.0, "gate_perception_node: odometry %.3f s from the beacon stamp, beacons ignored",
+      DR_WARN_THROTTLE(2.0, "gate_perception_node: odometry %.3f s from the beacon stamp, beacons ignored",
                         best->t - t);
       return;
     }
@@ -170,7 +186,8 @@ class GatePerceptionNode {
       mk.points.push_back(toPoint(c[0]));
       viz.markers.push_back(mk);
     }
-    est_pub_.publish(arr);
+    lockstep_->publish(est_out_, arr);
+    if (!lockstep_->enabled()) lockstep_->tickDone(stamp);
     marker_pub_.publish(viz);
   }
 
@@ -179,7 +196,9 @@ class GatePerceptionNode {
   std::unique_ptr<GatePerception> perception_;
   std::deque<VehicleState> odom_;
   bool have_info_ = false, have_tf_ = false;
-  ros::Publisher est_pub_, marker_pub_;
+  std::unique_ptr<Lockstep> lockstep_;
+  int est_out_ = 0;
+  ros::Publisher marker_pub_;
   ros::Subscriber beacon_sub_, info_sub_, odom_sub_;
 };
 

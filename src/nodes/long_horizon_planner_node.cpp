@@ -1,6 +1,8 @@
 // Long-horizon planner node (thesis ch. 5 / 7): minimum-acceleration spline from the
 // estimated state through every remaining race gate, re-solved on each gate update
-// and on a timer (>= 60 Hz).
+// and on a timer (>= 60 Hz). Lockstep (~lockstep): re-solved exactly when the batch racer does
+// (race/race_stack.cpp): on each beacon frame's gate update, and at a control tick when a gate was
+// passed or there is no trajectory yet; at most one trajectory per tick.
 //   params: ~config (config/planner.yaml); /uav/gate_names, /uav/GateN/nominal_location
 //   in:  /drone_racing/odometry (nav_msgs/Odometry), /drone_racing/gate_estimates
 //   out: /drone_racing/long_horizon/trajectory, /drone_racing/long_horizon/path,
@@ -14,7 +16,9 @@
 
 #include <map>
 #include <memory>
+#include <optional>
 
+#include "common/lockstep.h"
 #include "common/ros_common.h"
 #include "common/trajectory_msg.h"
 #include "planning/long_horizon.h"
@@ -26,13 +30,21 @@ class LongHorizonNode {
   LongHorizonNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) {
     params_ = PlannerParams::fromYaml(loadConfigParam(pnh, "config"));
     loadNominalGates(nh);
-    traj_pub_ = nh.advertise<drone_racing::PolynomialTrajectory>("/drone_racing/long_horizon/trajectory", 1);
+    lockstep_ = std::make_unique<Lockstep>(nh, pnh.param("lockstep", false),
+                                           std::vector<std::string>{"sim_bridge", "state_estimator",
+                                                                    "gate_perception"});
+    traj_out_ = lockstep_->advertise<drone_racing::PolynomialTrajectory>("/drone_racing/long_horizon/trajectory", 1);
     path_pub_ = nh.advertise<nav_msgs::Path>("/drone_racing/long_horizon/path", 1);
     marker_pub_ = nh.advertise<visualization_msgs::MarkerArray>("/drone_racing/long_horizon/waypoints", 1);
-    odom_sub_ = nh.subscribe("/drone_racing/odometry", 10, &LongHorizonNode::onOdometry, this,
-                             ros::TransportHints().tcpNoDelay());
-    gates_sub_ = nh.subscribe("/drone_racing/gate_estimates", 10, &LongHorizonNode::onGates, this);
-    timer_ = nh.createTimer(ros::Duration(1.0 / params_.long_horizon.rate), [this](const ros::TimerEvent&) { plan(); });
+    odom_sub_ = lockstep_->subscribe<nav_msgs::Odometry>("/drone_racing/odometry", "state_estimator",
+                                                         [this](const nav_msgs::Odometry& m) { onOdometry(m); }, 10);
+    gates_sub_ = lockstep_->subscribe<drone_racing::GateEstimateArray>(
+        "/drone_racing/gate_estimates", "gate_perception",
+        [this](const drone_racing::GateEstimateArray& m) { onGates(m); }, 10);
+    if (lockstep_->enabled())
+      lockstep_->setTickHandler([this](const ros::Time& t) { onTick(t); });
+    else
+      timer_ = nh.createTimer(ros::Duration(1.0 / params_.long_horizon.rate), [this](const ros::TimerEvent&) { plan(); });
   }
 
  private:
@@ -50,7 +62,23 @@ class LongHorizonNode {
       odom_drops_.drop("non-finite odometry");
       return;
     }
+    if (lockstep_->enabled()) {
+      latest_ = s;  // used at the tick (the last one handed over is the tick's)
+      return;
+    }
     tracker_->updateState(s);
+  }
+
+  // Lockstep: the batch racer's calls, in its order (RaceStack::onMarkers, then RaceStack::command).
+  void onTick(const ros::Time&) {
+    bool planned = false;
+    if (gates_this_tick_) {
+      gates_this_tick_ = false;
+      if (latest_) tracker_->updateState(*latest_);
+      planned = solve() || planned;
+    }
+    if (latest_ && (tracker_->updateState(*latest_) || tracker_->trajectory().empty())) planned = solve() || planned;
+    if (planned) publish();
   }
 
   void onGates(const drone_racing::GateEstimateArray& m) {
@@ -70,26 +98,40 @@ class LongHorizonNode {
       }
       changed = true;
     }
+    if (lockstep_->enabled()) {
+      gates_this_tick_ = true;  // re-planned at the tick, changed or not (as the batch racer)
+      return;
+    }
     if (changed) plan();
   }
 
   void plan() {
+    if (solve()) publish();
+  }
+
+  bool solve() {
     if (!tracker_->haveState()) {
-      ROS_WARN_THROTTLE(2.0, "long_horizon_planner: no odometry yet on /drone_racing/odometry, not planning");
-      return;
+      DR_WARN_THROTTLE(2.0, "long_horizon_planner: no odometry yet on /drone_racing/odometry, not planning");
+      return false;
     }
     if (tracker_->finished()) {
-      ROS_WARN_THROTTLE(5.0, "long_horizon_planner: all gates passed, nothing left to plan");
-      return;
+      DR_WARN_THROTTLE(5.0, "long_horizon_planner: all gates passed, nothing left to plan");
+      return false;
     }
     if (!tracker_->plan()) {
-      ROS_WARN_THROTTLE(1.0, "long_horizon_planner: solve failed, keeping the last trajectory");
-      return;
+      DR_WARN_THROTTLE(1.0, "long_horizon_planner: solve failed, keeping the last trajectory");
+      return false;
     }
     if (!tracker_->planner().lastAllocation().within_limits)
-      ROS_WARN_THROTTLE(2.0, "long_horizon_planner: time allocation did not reach the limits (boundary state)");
+      DR_WARN_THROTTLE(2.0, "long_horizon_planner: time allocation did not reach the limits (boundary state)");
+    return true;
+  }
+
+  void publish() {
     const Trajectory& tr = tracker_->trajectory();
-    traj_pub_.publish(toMsg(tr, static_cast<uint32_t>(tracker_->nextIndex())));
+    const auto msg = toMsg(tr, static_cast<uint32_t>(tracker_->nextIndex()));
+    lockstep_->publish(traj_out_, msg);
+    if (!lockstep_->enabled()) lockstep_->tickDone(msg.header.stamp);
     const ros::Time now = ros::Time::now();
     if (path_pub_.getNumSubscribers() > 0 && (now - last_path_).toSec() > 0.1) {
       last_path_ = now;
@@ -126,7 +168,11 @@ class LongHorizonNode {
   std::unique_ptr<LongHorizonTracker> tracker_;
   std::map<std::string, int> index_;
   DropCounter odom_drops_{"odometry"}, gate_drops_{"gate estimate"};
-  ros::Publisher traj_pub_, path_pub_, marker_pub_;
+  std::unique_ptr<Lockstep> lockstep_;
+  int traj_out_ = 0;
+  std::optional<VehicleState> latest_;
+  bool gates_this_tick_ = false;
+  ros::Publisher path_pub_, marker_pub_;
   ros::Subscriber odom_sub_, gates_sub_;
   ros::Timer timer_;
   ros::Time last_path_;

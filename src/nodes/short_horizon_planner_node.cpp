@@ -13,6 +13,7 @@
 
 #include <memory>
 
+#include "common/lockstep.h"
 #include "common/ros_common.h"
 #include "common/trajectory_msg.h"
 #include "planning/short_horizon.h"
@@ -31,12 +32,18 @@ class ShortHorizonNode {
       throw ConfigError("~decimation: value " + std::to_string(decimation_) + " outside [1, 96]");
     std::string vehicle;
     if (pnh.getParam("vehicle", vehicle)) dt_ = YamlFile::load(vehicle).child("integration").getDouble("dt", 1e-5, 0.1);
-    ref_pub_ = nh.advertise<drone_racing::FlatReference>("/drone_racing/reference", 10);
+    // Lockstep: a tick's long-horizon trajectory is handed over before its odometry (as the batch
+    // racer re-plans the long horizon before the short one).
+    lockstep_ = std::make_unique<Lockstep>(nh, pnh.param("lockstep", false),
+                                           std::vector<std::string>{"sim_bridge", "long_horizon_planner",
+                                                                    "state_estimator"});
+    ref_out_ = lockstep_->advertise<drone_racing::FlatReference>("/drone_racing/reference", 10);
     path_pub_ = nh.advertise<nav_msgs::Path>("/drone_racing/short_horizon/path", 1);
-    long_sub_ = nh.subscribe("/drone_racing/long_horizon/trajectory", 2, &ShortHorizonNode::onLong, this,
-                             ros::TransportHints().tcpNoDelay());
-    odom_sub_ = nh.subscribe("/drone_racing/odometry", 10, &ShortHorizonNode::onOdometry, this,
-                             ros::TransportHints().tcpNoDelay());
+    long_sub_ = lockstep_->subscribe<drone_racing::PolynomialTrajectory>(
+        "/drone_racing/long_horizon/trajectory", "long_horizon_planner",
+        [this](const drone_racing::PolynomialTrajectory& m) { onLong(m); }, 2);
+    odom_sub_ = lockstep_->subscribe<nav_msgs::Odometry>("/drone_racing/odometry", "state_estimator",
+                                                         [this](const nav_msgs::Odometry& m) { onOdometry(m); }, 10);
   }
 
  private:
@@ -57,7 +64,7 @@ class ShortHorizonNode {
       return;
     }
     if (long_.empty()) {
-      ROS_WARN_THROTTLE(2.0, "short_horizon_planner: no long-horizon trajectory yet, no reference");
+      DR_WARN_THROTTLE(2.0, "short_horizon_planner: no long-horizon trajectory yet, no reference");
       return;
     }
     // Odometry carries no acceleration: start from the reference's (continuity).
@@ -67,18 +74,19 @@ class ShortHorizonNode {
     if (planner_->update(long_, s, &out)) {
       short_ = std::move(out);
     } else {
-      ROS_WARN_THROTTLE(1.0, "short_horizon_planner: update failed, keeping the last short-horizon trajectory");
+      DR_WARN_THROTTLE(1.0, "short_horizon_planner: update failed, keeping the last short-horizon trajectory");
       if (short_.empty()) return;
     }
     FlatReference ref = short_.reference(s.t);
     ref.t = s.t;
     if (!isValid(ref)) {
-      ROS_WARN_THROTTLE(1.0, "short_horizon_planner: non-finite reference not published");
+      DR_WARN_THROTTLE(1.0, "short_horizon_planner: non-finite reference not published");
       return;
     }
     drone_racing::FlatReference msg = toMsg(ref);
     msg.header.stamp = m.header.stamp;
-    ref_pub_.publish(msg);
+    lockstep_->publish(ref_out_, msg);
+    if (!lockstep_->enabled()) lockstep_->tickDone(m.header.stamp);
     publishPath(m.header.stamp);
   }
 
@@ -96,7 +104,9 @@ class ShortHorizonNode {
   std::unique_ptr<ShortHorizonPlanner> planner_;
   Trajectory long_, short_;
   DropCounter odom_drops_{"odometry"}, long_drops_{"long-horizon trajectory"};
-  ros::Publisher ref_pub_, path_pub_;
+  std::unique_ptr<Lockstep> lockstep_;
+  int ref_out_ = 0;
+  ros::Publisher path_pub_;
   ros::Subscriber long_sub_, odom_sub_;
   ros::Time last_path_;
   int decimation_ = 1;

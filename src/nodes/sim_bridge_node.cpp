@@ -1,7 +1,11 @@
 // sim_bridge: the FlightGoggles-style simulator as a ROS node. Wraps dr::Simulator (src/core/sim)
 // and speaks FlightGoggles' topics and frames; publishes /clock. Pacing: `lockstep` (each control
-// period waits, with a timeout, for the racer's command stamped for that period, so a race does not
-// depend on machine load) or `realtime` (with a real-time factor).
+// period publishes a lockstep tick (common/lockstep.h) and waits, with a timeout, for the racer's command
+// stamped for that period; every racing node is in the chain, so a race does not depend on machine load
+// and is the batch racer's race) or `realtime` (with a real-time factor).
+// Either way it watches the racing nodes' ticks (~lockstep_nodes): a node that is gone or falls behind is
+// reported on /diagnostics and in results.yaml (nodes:).
+#include <diagnostic_msgs/DiagnosticArray.h>
 #include <drone_racing/IRMarkerArray.h>
 #include <drone_racing/RaceStatus.h>
 #include <drone_racing/RateThrust.h>
@@ -13,11 +17,13 @@
 #include <sensor_msgs/Imu.h>
 #include <sensor_msgs/Range.h>
 #include <std_msgs/Empty.h>
+#include <tf2_msgs/TFMessage.h>
 #include <tf2_ros/static_transform_broadcaster.h>
-#include <tf2_ros/transform_broadcaster.h>
 #include <visualization_msgs/MarkerArray.h>
 
 #include <atomic>
+#include <csignal>
+#include <map>
 #include <chrono>
 #include <cstdio>
 #include <condition_variable>
@@ -27,6 +33,7 @@
 #include <optional>
 #include <thread>
 
+#include "common/lockstep.h"
 #include "common/ros_common.h"
 #include "sim/command_gate.h"
 #include "sim/pose_sensor.h"
@@ -34,6 +41,9 @@
 
 namespace dr {
 namespace {
+
+std::atomic<bool> g_sigint{false};
+void onSigint(int) { g_sigint = true; }
 
 XmlRpc::XmlRpcValue xmlList(const std::vector<double>& v) {
   XmlRpc::XmlRpcValue l;
@@ -94,23 +104,37 @@ class SimBridge {
     if (control_period_steps_ < 1 || control_period_steps_ > 96)
       throw ConfigError("~control_period_steps: value " + std::to_string(control_period_steps_) +
                         " outside [1, 96]");
-    lockstep_timeout_ = pnh_.param("lockstep_timeout", 0.5);
+    // Longer than the racing nodes' own lockstep timeout (1 s): when one of them is lost the others
+    // answer after theirs, and the controller's fail-safe command comes in time.
+    lockstep_timeout_ = pnh_.param("lockstep_timeout", 3.0);
     first_command_timeout_ = pnh_.param("first_command_timeout", 60.0);
     results_path_ = pnh_.param<std::string>("results", "");
     exit_on_finish_ = pnh_.param("exit_on_finish", true);
     max_time_ = pnh_.param("max_sim_time", 0.0);  // 0 = only the challenge timeout
 
     if (!results_path_.empty()) std::remove(results_path_.c_str());  // never leave a stale result
+    nodes_timeout_ = pnh_.param("node_timeout", 1.0);
+    std::vector<std::string> nodes;
+    pnh_.param("lockstep_nodes", nodes, nodes);
     setGateParams();
-    clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 100);
-    imu_pub_ = nh_.advertise<sensor_msgs::Imu>("/uav/sensors/imu", 100);
-    beacons_pub_ = nh_.advertise<drone_racing::IRMarkerArray>("/uav/camera/left/ir_beacons", 10);
-    info_pub_ = nh_.advertise<sensor_msgs::CameraInfo>("/uav/camera/left/camera_info", 10);
-    range_pub_ = nh_.advertise<sensor_msgs::Range>("/uav/sensors/downward_laser_rangefinder", 10);
-    collision_pub_ = nh_.advertise<std_msgs::Empty>("/uav/collision", 10, true);
-    truth_pub_ = nh_.advertise<nav_msgs::Odometry>("/uav/ground_truth/odometry", 100);
-    pose_pub_ = nh_.advertise<geometry_msgs::PoseWithCovarianceStamped>("/uav/sensors/pose", 100);
-    status_pub_ = nh_.advertise<drone_racing::RaceStatus>("/drone_racing/race_status", 10, true);
+    // Every message of a period is listed in its lockstep tick (also the ones no racing node reads:
+    // a recorder in the chain gets them all).
+    lockstep_ = std::make_unique<Lockstep>(nh_, pacing_ == "lockstep", std::vector<std::string>{});
+    clock_pub_ = lockstep_->advertise<rosgraph_msgs::Clock>("/clock", 100);
+    tf_pub_ = lockstep_->advertise<tf2_msgs::TFMessage>("/tf", 100);
+    truth_pub_ = lockstep_->advertise<nav_msgs::Odometry>("/uav/ground_truth/odometry", 100);
+    pose_pub_ = lockstep_->advertise<geometry_msgs::PoseWithCovarianceStamped>("/uav/sensors/pose", 100);
+    imu_pub_ = lockstep_->advertise<sensor_msgs::Imu>("/uav/sensors/imu", 100);
+    beacons_pub_ = lockstep_->advertise<drone_racing::IRMarkerArray>("/uav/camera/left/ir_beacons", 10);
+    info_pub_ = lockstep_->advertise<sensor_msgs::CameraInfo>("/uav/camera/left/camera_info", 10);
+    range_pub_ = lockstep_->advertise<sensor_msgs::Range>("/uav/sensors/downward_laser_rangefinder", 10);
+    collision_pub_ = lockstep_->advertise<std_msgs::Empty>("/uav/collision", 10, true);
+    status_pub_ = lockstep_->advertise<drone_racing::RaceStatus>("/drone_racing/race_status", 10, true);
+    diag_pub_ = nh_.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10);
+    for (const std::string& n : nodes) {
+      watched_[n].sub = nh_.subscribe<drone_racing::LockstepTick>(
+          lockstepTopic(n), 1000, [this, n](const drone_racing::LockstepTick::ConstPtr& m) { onNodeTick(n, *m); });
+    }
     gates_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("/drone_racing/sim/gates", 1, true);
     vehicle_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("/drone_racing/sim/vehicle", 10);
     cmd_sub_ = nh_.subscribe("/uav/input/rateThrust", 100, &SimBridge::onCommand, this,
@@ -131,6 +155,7 @@ class SimBridge {
     ros::AsyncSpinner spinner(1);
     spinner.start();
     const double dt = params_.vehicle.dt;
+    if (pacing_ == "lockstep") waitForNodes();
     auto wall_start = std::chrono::steady_clock::now();
     publishState();  // t = 0, so the estimator can start before the first command
     if (pose_sensor_) {
@@ -140,8 +165,10 @@ class SimBridge {
       pose_sensor_->push(0.0, s0.p, s0.q);
       for (const PoseMeasurement& m : pose_sensor_->poll(pose_sensor_->params().latency)) publishPose(m);
     }
-    while (ros::ok()) {
+    while (ros::ok() && !g_sigint) {
       if (sim_->steps() % control_period_steps_ == 0) {
+        checkNodes();
+        lockstep_->tickDone(ros::Time(sim_->time()));  // lockstep: the racing nodes' turn; realtime: heartbeat
         // Lockstep waits for every control period's command; both modes wait for the first one.
         if (pacing_ == "lockstep" || !have_command_) {
           if (!waitForCommand(sim_->time())) break;
@@ -169,6 +196,12 @@ class SimBridge {
         finish();
         break;
       }
+    }
+    if (g_sigint && !finished_) {  // roslaunch ends the race (a required node died, or Ctrl-C)
+      checkNodes();
+      ROS_WARN("[race] interrupted at t = %.3f s", sim_->time());
+      sim_->interrupt();
+      finish();
     }
     spinner.stop();
   }
@@ -209,7 +242,7 @@ class SimBridge {
         return;
       }
       if (v == CommandGate::Verdict::Clamped)
-        ROS_WARN_THROTTLE(1.0, "[race] command clamped to the vehicle's limits (%lu so far): thrust <= %.2f N, "
+        DR_WARN_THROTTLE(1.0, "[race] command clamped to the vehicle's limits (%lu so far): thrust <= %.2f N, "
                                "|rate| <= %.1f rad/s",
                           static_cast<unsigned long>(gate_->count(v)), params_.vehicle.maxThrust(), max_rate_);
       command_ = c;
@@ -225,21 +258,24 @@ class SimBridge {
     auto start = std::chrono::steady_clock::now();
     auto last_republish = start;
     std::unique_lock<std::mutex> lock(mutex_);
-    while (ros::ok()) {
+    while (ros::ok() && !g_sigint) {
       if (have_command_ && last_stamp_ >= t - tol) return true;
       cv_.wait_for(lock, std::chrono::milliseconds(20));
       auto now = std::chrono::steady_clock::now();
       double waited = std::chrono::duration<double>(now - start).count();
       if (!have_command_) {
-        // Before the first command: keep publishing the initial state so the racer can start.
-        if (now - last_republish > std::chrono::milliseconds(100)) {
+        // Before the first command (realtime): keep publishing the initial state so the racer can start.
+        // Lockstep does not: its nodes were connected before t = 0 (waitForNodes) and a repeat would
+        // not be in the tick.
+        if (pacing_ == "realtime" && now - last_republish > std::chrono::milliseconds(100)) {
           lock.unlock();
           publishState();
           if (last_pose_) publishPose(*last_pose_);
           lock.lock();
           last_republish = now;
-          ROS_INFO_THROTTLE(5.0, "[race] waiting for the first command on /uav/input/rateThrust");
+          DR_INFO_THROTTLE(5.0, "[race] waiting for the first command on /uav/input/rateThrust");
         }
+        if (pacing_ == "lockstep") DR_INFO_THROTTLE(5.0, "[race] waiting for the first command on /uav/input/rateThrust");
         if (waited > first_command_timeout_) {
           ROS_ERROR("no command on /uav/input/rateThrust within %.0f s: ending the run", first_command_timeout_);
           lock.unlock();
@@ -249,12 +285,107 @@ class SimBridge {
         }
       } else if (waited > lockstep_timeout_) {
         ++lockstep_timeouts_;
-        ROS_WARN_THROTTLE(1.0, "lockstep: no command for t = %.4f s within %.2f s wall (%d times): using the last one",
+        DR_WARN_THROTTLE(1.0, "lockstep: no command for t = %.4f s within %.2f s wall (%d times): using the last one",
                           t, lockstep_timeout_, lockstep_timeouts_);
         return true;
       }
     }
+    if (g_sigint) return false;
     return false;
+  }
+
+  // Lockstep start: every racing node says it is connected (a `ready` tick) before t = 0.
+  void waitForNodes() {
+    auto start = ros::WallTime::now();
+    while (ros::ok() && !g_sigint) {
+      std::string missing;
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        for (const auto& [name, w] : watched_)
+          if (!w.ready) missing += " " + name;
+      }
+      if (missing.empty()) break;
+      const double waited = (ros::WallTime::now() - start).toSec();
+      if (waited > first_command_timeout_) {
+        ROS_ERROR("[race] lockstep: not ready after %.0f s:%s; starting without them (the race is not repeatable)",
+                  waited, missing.c_str());
+        break;
+      }
+      DR_INFO_THROTTLE(5.0, "[race] lockstep: waiting for the racing nodes:%s", missing.c_str());
+      ros::WallDuration(0.01).sleep();
+    }
+    ros::WallDuration(0.2).sleep();  // the publishers' side of the last connections
+  }
+
+  void onNodeTick(const std::string& name, const drone_racing::LockstepTick& m) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    Watched& w = watched_[name];
+    w.seen = true;
+    w.last_wall = ros::WallTime::now();
+    if (m.ready) {
+      w.ready = true;
+      return;
+    }
+    w.ready = true;
+    w.last_tick = std::max(w.last_tick, m.header.stamp.toSec());
+  }
+
+  // At each control tick: a racing node whose process is gone, that stopped ticking (lockstep) or that
+  // is far behind the simulator (realtime) is lost; one a few periods behind is reported as behind.
+  void checkNodes() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const double t = sim_->time(), period = control_period_steps_ * params_.vehicle.dt;
+    const ros::WallTime now = ros::WallTime::now();
+    for (auto& [name, w] : watched_) {
+      if (!w.seen || w.lost) continue;
+      std::string why;
+      const double lag = w.last_tick < 0 ? 0.0 : t - w.last_tick;
+      if (w.sub.getNumPublishers() == 0) {
+        why = "gone (its tick topic has no publisher: the process ended)";
+      } else if (pacing_ == "lockstep" && w.last_tick >= 0 && lag > period + 1e-9 &&
+                 (now - w.last_wall).toSec() > nodes_timeout_) {
+        why = "stalled (no tick for " + std::to_string((now - w.last_wall).toSec()) + " s of wall time)";
+      } else if (pacing_ == "realtime" && w.last_tick >= 0) {
+        w.max_lag = std::max(w.max_lag, lag);
+        if (lag > 0.5) why = "behind the simulator by " + std::to_string(lag) + " s";
+        else if (lag > 3 * period + 1e-9)
+          DR_WARN_THROTTLE(2.0, "[race] %s is %.3f s behind the simulator (realtime pacing)", name.c_str(), lag);
+      }
+      if (!why.empty()) {
+        w.lost = true;
+        w.why = why + ", at t = " + std::to_string(t) + " s";
+        ROS_ERROR("[race] racing node %s lost: %s", name.c_str(), w.why.c_str());
+      }
+    }
+    if ((now - last_diag_).toSec() < 0.5) return;
+    last_diag_ = now;
+    diagnostic_msgs::DiagnosticArray arr;
+    arr.header.stamp = ros::Time(t);
+    for (const auto& [name, w] : watched_) {
+      diagnostic_msgs::DiagnosticStatus st;
+      st.name = "sim_bridge: node " + name;
+      st.hardware_id = "uav";
+      const double lag = w.last_tick < 0 ? 0.0 : t - w.last_tick;
+      if (w.lost) {
+        st.level = st.ERROR;
+        st.message = "lost: " + w.why;
+      } else if (!w.seen) {
+        st.level = st.WARN;
+        st.message = "not seen yet";
+      } else if (lag > 3 * period + 1e-9) {
+        st.level = st.WARN;
+        st.message = "behind by " + std::to_string(lag) + " s";
+      } else {
+        st.level = st.OK;
+        st.message = "ticking";
+      }
+      diagnostic_msgs::KeyValue kv;
+      kv.key = "max lag (s)";
+      kv.value = std::to_string(w.max_lag);
+      st.values.push_back(kv);
+      arr.status.push_back(st);
+    }
+    diag_pub_.publish(arr);
   }
 
   // "[race] gate k of N" once per gate that fired (failed ones when a later gate skipped them).
@@ -275,7 +406,7 @@ class SimBridge {
     const ros::Time stamp(sim_->time());
     rosgraph_msgs::Clock clock;
     clock.clock = stamp;
-    clock_pub_.publish(clock);
+    lockstep_->publish(clock_pub_, clock);
     const auto& s = sim_->quadrotor().state();
     geometry_msgs::TransformStamped tf;
     tf.header.stamp = stamp;
@@ -285,8 +416,10 @@ class SimBridge {
     tf.transform.translation.y = s.p.y();
     tf.transform.translation.z = s.p.z();
     tf.transform.rotation = toQuaternion(s.q);
-    tf_.sendTransform(tf);
-    truth_pub_.publish(toMsg(sim_->truthState(), "world", "uav/imu"));
+    tf2_msgs::TFMessage tfm;
+    tfm.transforms.push_back(tf);
+    lockstep_->publish(tf_pub_, tfm);
+    lockstep_->publish(truth_pub_, toMsg(sim_->truthState(), "world", "uav/imu"));
   }
 
   void publishStep(const Simulator::StepOutput& out) {
@@ -294,6 +427,10 @@ class SimBridge {
     const double t = sim_->time();
     const ros::Time stamp(t);
     const auto& s = sim_->quadrotor().state();
+    if (pose_sensor_) {  // before the IMU sample, as the batch racer delivers them
+      pose_sensor_->push(t, s.p, s.q);
+      for (const PoseMeasurement& m : pose_sensor_->poll(t)) publishPose(m);
+    }
     if (out.imu) {
       sensor_msgs::Imu imu;
       imu.header.stamp = stamp;
@@ -309,7 +446,7 @@ class SimBridge {
         imu.angular_velocity_covariance[4 * i] = params_.vehicle.gyro_variance;
         imu.linear_acceleration_covariance[4 * i] = params_.vehicle.accel_variance;
       }
-      imu_pub_.publish(imu);
+      lockstep_->publish(imu_pub_, imu);
     }
     if (out.camera) {
       drone_racing::IRMarkerArray arr;
@@ -324,8 +461,8 @@ class SimBridge {
         mk.z = 0.0f;
         arr.markers.push_back(mk);
       }
-      beacons_pub_.publish(arr);
-      info_pub_.publish(cameraInfo(stamp));
+      lockstep_->publish(beacons_pub_, arr);
+      lockstep_->publish(info_pub_, cameraInfo(stamp));
     }
     if (out.range) {
       sensor_msgs::Range r;
@@ -336,13 +473,9 @@ class SimBridge {
       r.min_range = 0.0f;
       r.max_range = static_cast<float>(params_.range_max);
       r.range = static_cast<float>(out.range_value);
-      range_pub_.publish(r);
+      lockstep_->publish(range_pub_, r);
     }
-    if (out.collision) collision_pub_.publish(std_msgs::Empty());
-    if (pose_sensor_) {
-      pose_sensor_->push(t, s.p, s.q);
-      for (const PoseMeasurement& m : pose_sensor_->poll(t)) publishPose(m);
-    }
+    if (out.collision) lockstep_->publish(collision_pub_, std_msgs::Empty());
     if (sim_->steps() % 48 == 0 || out.finished) publishStatus(out.finished);  // 20 Hz
     if (sim_->steps() % 32 == 0) publishVehicleMarker();                       // 30 Hz
   }
@@ -355,7 +488,7 @@ class SimBridge {
     pm.pose.pose.orientation = toQuaternion(m.q);
     for (int i = 0; i < 6; ++i)
       for (int j = 0; j < 6; ++j) pm.pose.covariance[6 * i + j] = m.covariance(i, j);
-    pose_pub_.publish(pm);
+    lockstep_->publish(pose_pub_, pm);
     last_pose_ = m;
   }
 
@@ -393,7 +526,7 @@ class SimBridge {
     st.race_time = ref.started() ? ref.raceTime() : 0.0;
     st.lap_time = ref.outcome() == Referee::Outcome::Completed ? ref.lapTime() : 0.0;
     st.score = ref.score();
-    status_pub_.publish(st);
+    lockstep_->publish(status_pub_, st);
   }
 
   void publishStaticTf() {
@@ -478,7 +611,21 @@ class SimBridge {
     vehicle_pub_.publish(arr);
   }
 
+  // results.yaml: each watched racing node, ok or why it was lost, and its largest lag (realtime).
+  std::string nodesYaml() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (watched_.empty()) return "";
+    std::string y = "nodes:\n", lost;
+    for (const auto& [name, w] : watched_) {
+      y += "  " + name + ": {status: " + (w.lost ? "lost" : (w.seen ? "ok" : "never_seen")) +
+           ", max_lag: " + std::to_string(w.max_lag) + (w.lost ? ", reason: \"" + w.why + "\"" : "") + "}\n";
+      if (w.lost) lost += (lost.empty() ? "" : ", ") + name;
+    }
+    return y + "lost_nodes: [" + lost + "]\n";
+  }
+
   void finish() {
+    finished_ = true;
     const Referee& ref = sim_->referee();
     publishStatus(true);
     ROS_INFO("[race] finished: %s, %d of %zu gates, lap time %.3f s, score %.3f, max speed %.2f m/s, "
@@ -500,7 +647,8 @@ class SimBridge {
             << "\n  clamped: " << gate_->count(CommandGate::Verdict::Clamped)
             << "\n  not_finite: " << gate_->count(CommandGate::Verdict::NotFinite)
             << "\n  future: " << gate_->count(CommandGate::Verdict::Future)
-            << "\n  past: " << gate_->count(CommandGate::Verdict::Past) << "\n";
+            << "\n  past: " << gate_->count(CommandGate::Verdict::Past) << "\n"
+            << nodesYaml();
         ROS_INFO("[race] results written to %s", results_path_.c_str());
       } catch (const std::exception& e) {
         ROS_ERROR("cannot write results: %s", e.what());
@@ -508,7 +656,7 @@ class SimBridge {
     }
     // Let latched status and the last messages go out before the node exits.
     ros::WallDuration(0.3).sleep();
-    if (exit_on_finish_) ros::shutdown();
+    if (exit_on_finish_ || g_sigint) ros::shutdown();
   }
 
   ros::NodeHandle nh_, pnh_;
@@ -520,7 +668,7 @@ class SimBridge {
   std::string pacing_, results_path_;
   double rtf_ = 1.0, lockstep_timeout_ = 0.5, first_command_timeout_ = 60.0, max_time_ = 0.0;
   int control_period_steps_ = 4, lockstep_timeouts_ = 0;
-  bool exit_on_finish_ = true;
+  bool exit_on_finish_ = true, finished_ = false;
   uint64_t noise_seed_ = 1;
   std::vector<bool> logged_;
 
@@ -533,10 +681,22 @@ class SimBridge {
   std::unique_ptr<CommandGate> gate_;
   DropCounter bad_commands_;
 
-  ros::Publisher clock_pub_, imu_pub_, beacons_pub_, info_pub_, range_pub_, collision_pub_, truth_pub_,
-      pose_pub_, status_pub_, gates_pub_, vehicle_pub_;
+  std::unique_ptr<Lockstep> lockstep_;
+  int clock_pub_ = 0, tf_pub_ = 0, imu_pub_ = 0, beacons_pub_ = 0, info_pub_ = 0, range_pub_ = 0,
+      collision_pub_ = 0, truth_pub_ = 0, pose_pub_ = 0, status_pub_ = 0;
+  ros::Publisher gates_pub_, vehicle_pub_, diag_pub_;
   ros::Subscriber cmd_sub_;
-  tf2_ros::TransformBroadcaster tf_;
+  // The racing nodes' ticks (lockstep chain or heartbeats): gone, stalled or behind -> /diagnostics, results.
+  struct Watched {
+    ros::Subscriber sub;
+    bool seen = false, ready = false, lost = false;
+    double last_tick = -1.0, max_lag = 0.0;
+    ros::WallTime last_wall;
+    std::string why;
+  };
+  std::map<std::string, Watched> watched_;
+  double nodes_timeout_ = 1.0;
+  ros::WallTime last_diag_;
   tf2_ros::StaticTransformBroadcaster static_tf_;
 };
 
@@ -544,7 +704,11 @@ class SimBridge {
 }  // namespace dr
 
 int main(int argc, char** argv) {
-  ros::init(argc, argv, "sim_bridge");
+  // Our own SIGINT handler: when roslaunch ends the race (a required node died), results.yaml is
+  // still written (outcome interrupted, the lost node named).
+  ros::init(argc, argv, "sim_bridge", ros::init_options::NoSigintHandler);
+  std::signal(SIGINT, dr::onSigint);
+  std::signal(SIGTERM, dr::onSigint);
   std::unique_ptr<dr::SimBridge> bridge;
   dr::runOrDie("sim_bridge", [&] { bridge = std::make_unique<dr::SimBridge>(); });
   bridge->run();

@@ -9,12 +9,14 @@
 // Publishes   /drone_racing/odometry (nav_msgs/Odometry): one per IMU message, stamped with it,
 //             pose and linear twist in world, angular twist in body, with covariances. Before the
 //             first IMU message (FlightGoggles sends IMU only once armed) one per pose message.
-//             When inputs stop (stale_timeout) nothing is published and ROS_ERROR_THROTTLE says why.
+//             When inputs stop (stale_timeout) nothing is published and a throttled ERROR says why.
 // Private parameters:
 //   mode         pose_differencing | ekf (overrides the config file's)
 //   config       path of config/estimator.yaml
 //   vehicle      path of config/vehicle/flightgoggles.yaml (IMU noise, process noise, gravity)
 //   pose_source  odometry (default) | tf   (mode pose_differencing)
+//   lockstep     bool (default false): lockstep pacing (common/lockstep.h); odometry at every control
+//                tick, from the inputs the simulator sent up to it, in the order it sent them
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <geometry_msgs/PoseWithCovarianceStamped.h>
 #include <rosgraph_msgs/Clock.h>
@@ -23,6 +25,7 @@
 
 #include <memory>
 
+#include "common/lockstep.h"
 #include "common/ros_common.h"
 #include "estimation/state_estimator.h"
 
@@ -40,24 +43,35 @@ class StateEstimatorNode {
     if (pose_source_ != "odometry" && pose_source_ != "tf")
       throw ConfigError("~pose_source: value '" + pose_source_ + "' is not one of odometry | tf");
 
-    odom_pub_ = nh.advertise<nav_msgs::Odometry>("/drone_racing/odometry", 100);
+    lockstep_ = std::make_unique<Lockstep>(nh, pnh.param("lockstep", false), std::vector<std::string>{"sim_bridge"});
+    odom_out_ = lockstep_->advertise<nav_msgs::Odometry>("/drone_racing/odometry", 100);
     diag_pub_ = nh.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10);
-    imu_sub_ = nh.subscribe("/uav/sensors/imu", 200, &StateEstimatorNode::onImu, this,
-                            ros::TransportHints().tcpNoDelay());
+    imu_sub_ = lockstep_->subscribe<sensor_msgs::Imu>("/uav/sensors/imu", "sim_bridge",
+                                                      [this](const sensor_msgs::Imu& m) { onImu(m); }, 200);
     const bool ekf = params.mode == StateEstimatorParams::Mode::Ekf;
+    ekf_mode_ = ekf;
     if (ekf) {
-      pose_sub_ = nh.subscribe("/uav/sensors/pose", 100, &StateEstimatorNode::onPoseSensor, this,
-                               ros::TransportHints().tcpNoDelay());
+      pose_sub_ = lockstep_->subscribe<geometry_msgs::PoseWithCovarianceStamped>(
+          "/uav/sensors/pose", "sim_bridge",
+          [this](const geometry_msgs::PoseWithCovarianceStamped& m) { onPoseSensor(m); }, 100);
       // Before arming there is no IMU and the pose sensor is slower than the control rate: until the
-      // IMU starts, odometry goes out on every /clock tick (the simulator's step), from the last pose.
-      clock_sub_ = nh.subscribe("/clock", 100, &StateEstimatorNode::onClock, this, ros::TransportHints().tcpNoDelay());
+      // IMU starts, odometry goes out on every /clock tick (the simulator's step), from the last pose
+      // (in lockstep: at every control tick).
+      if (!lockstep_->enabled())
+        clock_sub_ = nh.subscribe("/clock", 100, &StateEstimatorNode::onClock, this, ros::TransportHints().tcpNoDelay());
     } else if (pose_source_ == "odometry") {
-      pose_sub_ = nh.subscribe("/uav/ground_truth/odometry", 200, &StateEstimatorNode::onTruth, this,
-                               ros::TransportHints().tcpNoDelay());
+      pose_sub_ = lockstep_->subscribe<nav_msgs::Odometry>("/uav/ground_truth/odometry", "sim_bridge",
+                                                           [this](const nav_msgs::Odometry& m) { onTruth(m); }, 200);
     } else {
+      if (lockstep_->enabled())
+        ROS_WARN("state_estimator_node: pose from tf is outside the lockstep chain: the race is not repeatable");
       tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
       tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_);
     }
+    // Lockstep: every control tick gets its odometry, stamped with the tick (before arming there is no IMU).
+    lockstep_->setTickHandler([this](const ros::Time& t) {
+      if (last_published_ != t) publish(t);
+    });
     watchdog_ = nh.createTimer(ros::Duration(0.05), &StateEstimatorNode::onWatchdog, this);
     ROS_INFO("state_estimator_node: mode %s, pose from %s, stale_timeout %.3f s", ekf ? "ekf" : "pose_differencing",
              ekf ? "/uav/sensors/pose" : (pose_source_ == "tf" ? "tf world -> uav/imu" : "/uav/ground_truth/odometry"),
@@ -128,14 +142,14 @@ class StateEstimatorNode {
     have_pose_ = true;
     // Before arming: no IMU yet. pose_differencing publishes at the pose rate (every step); the EKF's
     // delayed poses carry old stamps, so it publishes on /clock instead (onClock).
-    if (!imu_seen_ && !clock_sub_) publish(stamp);
+    if (!imu_seen_ && !clock_sub_ && !(lockstep_->enabled() && ekf_mode_)) publish(stamp);
   }
 
   void publish(const ros::Time& stamp) {
     VehicleState s;
     std::string why;
     if (!estimator_->state(stamp.toSec(), &s, &why)) {
-      ROS_ERROR_THROTTLE(1.0, "state_estimator_node: not publishing odometry: %s", why.c_str());
+      DR_ERROR_THROTTLE(1.0, "state_estimator_node: not publishing odometry: %s", why.c_str());
       return;
     }
     nav_msgs::Odometry o = toMsg(s);
@@ -147,7 +161,9 @@ class StateEstimatorNode {
         o.pose.covariance[6 * i + j] = P(i, j);
         o.twist.covariance[6 * i + j] = T(i, j);
       }
-    odom_pub_.publish(o);
+    lockstep_->publish(odom_out_, o);
+    last_published_ = stamp;
+    if (!lockstep_->enabled()) lockstep_->tickDone(stamp);
   }
 
   // Inputs may stop altogether: judge staleness on the node's clock and say why.
@@ -158,7 +174,7 @@ class StateEstimatorNode {
     std::string why;
     const bool started = estimator_->latestInput() > -1e299;
     const bool ok = started && estimator_->state(now, &s, &why);
-    if (started && !ok) ROS_ERROR_THROTTLE(1.0, "state_estimator_node: no odometry: %s", why.c_str());
+    if (started && !ok) DR_ERROR_THROTTLE(1.0, "state_estimator_node: no odometry: %s", why.c_str());
     diagnostic_msgs::DiagnosticArray arr;
     arr.header.stamp = ros::Time::now();
     diagnostic_msgs::DiagnosticStatus st;
@@ -182,7 +198,11 @@ class StateEstimatorNode {
   ros::Time last_tf_;
   bool imu_seen_ = false;
   DropCounter drops_{"state_estimator_node inputs"};
-  ros::Publisher odom_pub_, diag_pub_;
+  ros::Publisher diag_pub_;
+  std::unique_ptr<Lockstep> lockstep_;
+  int odom_out_ = 0;
+  ros::Time last_published_{0, 1};  // never a tick stamp before the first publish
+  bool ekf_mode_ = false;
   ros::Subscriber imu_sub_, pose_sub_;
   ros::Timer watchdog_;
   ros::Time last_pose_stamp_;  // last accepted pose (0 = none)

@@ -36,6 +36,25 @@ struct RateThrustCommand {
   double thrust = 0.0;                              // N, collective, along body z
 };
 
+// A time as a ROS header stamp carries it (whole nanoseconds: ros::Time::fromSec, then toSec). The batch
+// racer hands its racer these numbers, the very ones the nodes receive, so that a lockstep ROS race and a
+// batch race are the same computation.
+inline double stampTime(double t) {
+  if (!(t >= 0.0) || t > 4294967295.0) return t;
+  const double sec = std::floor(t);
+  uint64_t nsec = static_cast<uint64_t>(std::round((t - sec) * 1e9));
+  const uint64_t s = static_cast<uint64_t>(sec) + nsec / 1000000000ull;
+  nsec %= 1000000000ull;
+  return static_cast<double>(s) + 1e-9 * static_cast<double>(nsec);
+}
+
+// A value as a float32 message field carries it (FlightGoggles' IRMarker pixels). Through a volatile:
+// GCC 12 at -O3 dropped a plain (double)(float) round trip here.
+inline double asFloat32(double v) {
+  volatile float f = static_cast<float>(v);
+  return f;
+}
+
 inline bool allFinite(const Eigen::Ref<const Eigen::MatrixXd>& m) { return m.allFinite(); }
 
 inline bool isValid(const RateThrustCommand& c) {

@@ -129,6 +129,7 @@ class GatePerception {
 
   // e.g. from camera_info / tf; a non-finite or degenerate value is refused (false) and the old one kept.
   bool setCamera(const CameraIntrinsics& camera);
+  const CameraIntrinsics& camera() const { return camera_; }
   bool setBodyToCamera(const Eigen::Isometry3d& T_body_camera);
 
  private:

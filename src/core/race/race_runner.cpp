@@ -1,6 +1,7 @@
 #include "race/race_runner.h"
 
 #include <cstdio>
+#include <cstdlib>
 #include <limits>
 
 #include "sim/command_gate.h"
@@ -21,10 +22,10 @@ RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const R
 
   auto deliverState = [&] {
     const auto& s = sim.quadrotor().state();
-    stack.onTruthPose(sim.time(), s.p, s.q);
+    stack.onTruthPose(stampTime(sim.time()), s.p, s.q);
     if (pose_sensor) {
       pose_sensor->push(sim.time(), s.p, s.q);
-      for (const PoseMeasurement& m : pose_sensor->poll(sim.time())) stack.onPoseMeasurement(m.t, m.p, m.q, m.covariance);
+      for (const PoseMeasurement& m : pose_sensor->poll(sim.time())) stack.onPoseMeasurement(stampTime(m.t), m.p, m.q, m.covariance);
     }
   };
   deliverState();
@@ -36,7 +37,7 @@ RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const R
   while (true) {
     if (sim.steps() % k == 0) {
       RateThrustCommand cmd;
-      stack.command(sim.time(), &cmd);
+      stack.command(stampTime(sim.time()), &cmd);  // times as the nodes get them
       const CommandGate::Verdict v = gate.check(&cmd, sim.time(), true);
       if (v == CommandGate::Verdict::Accepted || v == CommandGate::Verdict::Clamped) sim.setCommand(cmd);
     }
@@ -47,11 +48,13 @@ RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const R
       error_at_pass[g] = (e.center - course.trueGate(e.name).center()).norm();
     }
     deliverState();
-    if (out.imu) stack.onImu(out.imu_sample.t, out.imu_sample.accel, out.imu_sample.gyro);
+    if (out.imu) stack.onImu(stampTime(out.imu_sample.t), out.imu_sample.accel, out.imu_sample.gyro);
     if (out.camera) {
       pixels.clear();
-      for (const auto& m : out.markers) pixels.push_back({m.gate, m.id, m.px});
-      stack.onMarkers(sim.time(), pixels);
+      // Pixels as FlightGoggles' IRMarker carries them (float32), as the perception node gets them.
+      for (const auto& m : out.markers)
+        pixels.push_back({m.gate, m.id, Eigen::Vector2d(asFloat32(m.px.x()), asFloat32(m.px.y()))});
+      stack.onMarkers(stampTime(sim.time()), pixels);
       if (options.record) {
         const auto& s = sim.quadrotor().state();
         std::vector<double> err;

@@ -1,6 +1,8 @@
 #include "race/race_stack.h"
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 
 #include "control/limits.h"
@@ -69,9 +71,16 @@ void RaceStack::onPoseMeasurement(double t, const Eigen::Vector3d& p, const Eige
   if (config_.estimator == "ekf") estimator_.onPose(t, p, q, cov);
 }
 
+// The state as the nodes receive it: nav_msgs/Odometry carries no acceleration.
+bool RaceStack::odometry(double t, VehicleState* s) const {
+  if (!estimator_.state(t, s)) return false;
+  s->a.setZero();
+  return true;
+}
+
 void RaceStack::onMarkers(double t, const std::vector<MarkerPixel>& markers) {
   VehicleState s;
-  if (!estimator_.state(t, &s)) return;
+  if (!odometry(t, &s)) return;
   perception_.update(t, markers, s.p, s.q);
   const auto& estimates = perception_.estimates();
   for (size_t i = 0; i < estimates.size(); ++i) tracker_.setGateCorners(i, estimates[i].corners);
@@ -88,7 +97,7 @@ void RaceStack::replan() {
 
 bool RaceStack::command(double t, RateThrustCommand* cmd) {
   VehicleState s;
-  if (!estimator_.state(t, &s)) {
+  if (!odometry(t, &s)) {
     *cmd = hoverCommand(controller_->limits(), t);  // the controller node's fail-safe
     return false;
   }

@@ -58,6 +58,7 @@ class RaceStack {
 
  private:
   void replan();
+  bool odometry(double t, VehicleState* s) const;
   RaceConfig config_;
   PlannerParams planner_params_;
   StateEstimator estimator_;

@@ -138,7 +138,7 @@ void waitForParam(ros::NodeHandle& nh, const std::string& key, double timeout) {
     if (!ros::ok() || ros::WallTime::now() > give_up)
       throw ConfigError("rosparam " + key + " not set within " + std::to_string(timeout) +
                         " s (is the simulator bridge running?)");
-    ROS_INFO_THROTTLE(5.0, "%s: waiting for rosparam %s", ros::this_node::getName().c_str(), key.c_str());
+    DR_INFO_THROTTLE(5.0, "%s: waiting for rosparam %s", ros::this_node::getName().c_str(), key.c_str());
     ros::WallDuration(0.05).sleep();
   }
 }
@@ -176,7 +176,7 @@ RaceGateParams loadRaceGateParams(ros::NodeHandle& nh) {
 
 void DropCounter::drop(const std::string& why) {
   ++count;
-  ROS_WARN_THROTTLE(1.0, "dropped %s (%lu so far): %s", what.c_str(), static_cast<unsigned long>(count),
+  DR_WARN_THROTTLE(1.0, "dropped %s (%lu so far): %s", what.c_str(), static_cast<unsigned long>(count),
                     why.c_str());
 }
 

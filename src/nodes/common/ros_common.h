@@ -14,6 +14,22 @@
 #include "common/config.h"
 #include "common/types.h"
 
+// Throttled logging on wall time: ROS_*_THROTTLE use ros::Time, which is the simulator's /clock in
+// a race (it stands still while a node waits for it, so "waiting for ..." would never print).
+// The first call prints at once.
+#define DR_LOG_THROTTLE(level, period, ...)                                      \
+  do {                                                                           \
+    static double dr_last_log_ = -1e18;                                          \
+    const double dr_now_ = ::ros::WallTime::now().toSec();                       \
+    if (dr_now_ - dr_last_log_ >= (period)) {                                    \
+      dr_last_log_ = dr_now_;                                                    \
+      ROS_LOG(level, ROSCONSOLE_DEFAULT_NAME, __VA_ARGS__);                      \
+    }                                                                            \
+  } while (0)
+#define DR_INFO_THROTTLE(period, ...) DR_LOG_THROTTLE(::ros::console::levels::Info, period, __VA_ARGS__)
+#define DR_WARN_THROTTLE(period, ...) DR_LOG_THROTTLE(::ros::console::levels::Warn, period, __VA_ARGS__)
+#define DR_ERROR_THROTTLE(period, ...) DR_LOG_THROTTLE(::ros::console::levels::Error, period, __VA_ARGS__)
+
 namespace dr {
 
 // Odometry (pose in world, twist: linear in world, angular in body, as the

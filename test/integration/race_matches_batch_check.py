@@ -1,0 +1,62 @@
+#!/usr/bin/env python3
+"""rostest: a lockstep ROS race is the batch racer's race. Waits for the ROS race's results.yaml, flies
+the same seed with batch_racer (same configuration files, same noise seed), and compares the outcome,
+every gate time and the lap time: equal to the control period (in practice: equal)."""
+import csv
+import os
+import subprocess
+import sys
+import tempfile
+import time
+import unittest
+
+import rospy
+import rostest
+import yaml
+
+CONTROL_PERIOD = 4.0 / 960.0
+
+
+def batch_racer():
+    """The batch_racer of the first catkin prefix that has one (devel or install space)."""
+    for prefix in os.environ.get("CMAKE_PREFIX_PATH", "").split(":"):
+        exe = os.path.join(prefix, "lib", "drone_racing", "batch_racer")
+        if prefix and os.access(exe, os.X_OK):
+            return exe
+    raise RuntimeError("no lib/drone_racing/batch_racer under CMAKE_PREFIX_PATH")
+
+
+class RaceMatchesBatch(unittest.TestCase):
+    def test_same_race(self):
+        results = rospy.get_param("~results")
+        seed = int(rospy.get_param("~seed"))
+        controller = rospy.get_param("~controller", "geometric")
+        start = time.time()
+        while not rospy.is_shutdown() and time.time() - start < 600 and not os.path.exists(results):
+            time.sleep(0.2)
+        time.sleep(0.5)
+        self.assertTrue(os.path.exists(results), "the ROS race wrote no %s" % results)
+        with open(results) as f:
+            ros = yaml.safe_load(f)
+        with tempfile.TemporaryDirectory() as d:
+            table = os.path.join(d, "batch.csv")
+            subprocess.run([batch_racer(), "--seeds", "%d:%d" % (seed, seed),
+                            "--controller", controller, "--csv", table, "--quiet"], check=True,
+                           stdout=subprocess.DEVNULL)
+            with open(table) as f:
+                batch = next(csv.DictReader(f))
+        print("ROS: %s lap %s; batch: %s lap %s" % (ros["outcome"], ros.get("lap_time"), batch["outcome"],
+                                                    batch["lap_time"]))
+        self.assertEqual(ros["outcome"], batch["outcome"])
+        self.assertEqual(int(ros["gates_passed"]), int(batch["gates_passed"]))
+        batch_times = [float(x) for x in batch["gate_times"].split(";") if x]
+        ros_times = [float(ros["Gate%d" % i]["Time"]) for i in range(len(batch_times))]
+        for i, (a, b) in enumerate(zip(ros_times, batch_times)):
+            self.assertLess(abs(a - b), CONTROL_PERIOD, "gate %d: ROS %.6f s, batch %.6f s" % (i, a, b))
+        if ros["outcome"] == "completed":
+            self.assertLess(abs(float(ros["lap_time"]) - float(batch["lap_time"])), CONTROL_PERIOD)
+
+
+if __name__ == "__main__":
+    rospy.init_node("race_matches_batch_check")
+    rostest.rosrun("drone_racing", "race_matches_batch_check", RaceMatchesBatch, sys.argv)
