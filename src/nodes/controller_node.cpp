@@ -225,7 +225,10 @@ class ControllerNode {
   // Realtime watchdog: odometry stopped, /clock goes on: answer the control ticks with the fail-safe.
   void onClock(const rosgraph_msgs::Clock& m) {
     const double t = m.clock.toSec();
-    if (!have_state_ || !onGrid(t) || t - last_state_t_ <= timeout_) return;
+    // Silent in sim time and in wall time (a clock that jumps ahead of a state about to arrive is not silence).
+    if (!have_state_ || !onGrid(t) || t - last_state_t_ <= timeout_ ||
+        (ros::WallTime::now() - last_state_wall_).toSec() <= timeout_)
+      return;
     publishCommand(decide(t, t, nullptr), m.clock);
   }
 
@@ -258,6 +261,7 @@ class ControllerNode {
     }
     have_state_ = true;
     last_state_t_ = s->t;
+    last_state_wall_ = ros::WallTime::now();
     last_good_ = *s;
     if (std::isnan(first_t_)) first_t_ = s->t;
     RateThrustCommand cmd;
@@ -321,6 +325,7 @@ class ControllerNode {
   FailSafeParams failsafe_params_;
   VehicleState last_good_;
   double last_state_t_ = 0.0;
+  ros::WallTime last_state_wall_;
   bool have_state_ = false;
   std::string status_;
   ros::Subscriber clock_sub_;

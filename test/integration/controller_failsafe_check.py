@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """rostest for the controller node's fail-safes, alone: no reference yet -> it holds the first
-position (finite command, thrust near m g after arming); a NaN reference, a NaN state or a
-stale reference -> the level-hover command (thrust m g, zero rates); never NaN."""
+position (finite command, thrust near m g after arming); a NaN or stale reference -> it holds the
+point where the drone is (level, thrust m g); a NaN state -> dead-reckoned level hover; the state
+silent while /clock goes on -> the watchdog answers every tick (level hover, then a descent: thrust
+below m g), says so in an ERROR naming /drone_racing/odometry and on /diagnostics; never NaN."""
 import math
 import sys
 import time
@@ -11,7 +13,8 @@ import rospy
 import rostest
 from drone_racing.msg import FlatReference, RateThrust
 from nav_msgs.msg import Odometry
-from rosgraph_msgs.msg import Clock
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from rosgraph_msgs.msg import Clock, Log
 
 HOVER = 9.81
 
@@ -59,8 +62,9 @@ class ControllerFailsafe(unittest.TestCase):
         return c
 
     def assert_hover(self, c):
-        self.assertAlmostEqual(c.thrust.z, HOVER, delta=1e-6)
-        self.assertEqual((c.angular_rates.x, c.angular_rates.y, c.angular_rates.z), (0.0, 0.0, 0.0))
+        self.assertAlmostEqual(c.thrust.z, HOVER, delta=1e-3)
+        for r in (c.angular_rates.x, c.angular_rates.y, c.angular_rates.z):
+            self.assertAlmostEqual(r, 0.0, delta=1e-6)
 
     def test_failsafes(self):
         # No reference yet: hold the first position; after arm_duration the thrust is ~m g.
@@ -89,6 +93,38 @@ class ControllerFailsafe(unittest.TestCase):
         n = self.send_state(2.22, x=-1.0)
         self.send_state(2.23, x=-1.0)
         self.assert_hover(self.wait_cmd(n))
+
+    def test_state_watchdog(self):
+        logs, diags = [], []
+        rospy.Subscriber("/rosout", Log, logs.append)
+        rospy.Subscriber("/diagnostics", DiagnosticArray, diags.append)
+        t0 = 20.0
+        self.send_ref(t0 + 0.05)  # a reference ahead of the states: each is served at once
+        time.sleep(0.1)
+        for k in range(6):
+            self.wait_cmd(self.send_state(t0 + 0.01 * k))
+        last = t0 + 0.05
+        n = len(self.cmds)
+        t = last
+        while t < last + 2.5:  # the estimator is silent; the clock goes on at 100 Hz
+            t += 0.01
+            c = Clock()
+            c.clock = rospy.Time.from_sec(t)
+            self.clock.publish(c)
+            time.sleep(0.01)
+        time.sleep(0.3)
+        blind = [c for c in self.cmds[n:] if c.header.stamp.to_sec() > last + 0.05]
+        self.assertGreater(len(blind), 100, "the watchdog does not answer the ticks")
+        for c in blind:
+            self.assertTrue(all(math.isfinite(v) for v in (c.thrust.z, c.angular_rates.x, c.angular_rates.y)))
+        hover = [c for c in blind if c.header.stamp.to_sec() < last + 0.9]
+        descent = [c for c in blind if c.header.stamp.to_sec() > last + 1.1]
+        self.assertTrue(all(abs(c.thrust.z - HOVER) < 0.05 for c in hover), "level hover first")
+        self.assertTrue(any(c.thrust.z < HOVER - 0.5 for c in descent), "then a descent")
+        errors = [m.msg for m in logs if m.level == Log.ERROR and "/drone_racing/odometry" in m.msg]
+        self.assertTrue(errors, "no ERROR naming the silent input")
+        watch = [s for a in diags for s in a.status if s.name == "controller: watchdog"]
+        self.assertTrue(any(s.level == DiagnosticStatus.ERROR and "odometry" in s.message for s in watch))
 
     def test_gains_change_at_run_time(self):
         # dynamic_reconfigure: a smaller position gain gives a smaller tilt rate for the same 2 cm error
