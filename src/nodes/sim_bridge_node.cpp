@@ -17,7 +17,7 @@
 #include <sensor_msgs/Imu.h>
 #include <sensor_msgs/Range.h>
 #include <std_msgs/Empty.h>
-#include <tf2_msgs/TFMessage.h>
+#include <tf2_ros/transform_broadcaster.h>
 #include <tf2_ros/static_transform_broadcaster.h>
 #include <visualization_msgs/MarkerArray.h>
 
@@ -121,7 +121,6 @@ class SimBridge {
     // a recorder in the chain gets them all).
     lockstep_ = std::make_unique<Lockstep>(nh_, pacing_ == "lockstep", std::vector<std::string>{});
     clock_pub_ = lockstep_->advertise<rosgraph_msgs::Clock>("/clock", 100);
-    tf_pub_ = lockstep_->advertise<tf2_msgs::TFMessage>("/tf", 100);
     truth_pub_ = lockstep_->advertise<nav_msgs::Odometry>("/uav/ground_truth/odometry", 100);
     pose_pub_ = lockstep_->advertise<geometry_msgs::PoseWithCovarianceStamped>("/uav/sensors/pose", 100);
     imu_pub_ = lockstep_->advertise<sensor_msgs::Imu>("/uav/sensors/imu", 100);
@@ -416,9 +415,7 @@ class SimBridge {
     tf.transform.translation.y = s.p.y();
     tf.transform.translation.z = s.p.z();
     tf.transform.rotation = toQuaternion(s.q);
-    tf2_msgs::TFMessage tfm;
-    tfm.transforms.push_back(tf);
-    lockstep_->publish(tf_pub_, tfm);
+    tf_.sendTransform(tf);  // not in the lockstep tick (tf2_ros's own publisher)
     lockstep_->publish(truth_pub_, toMsg(sim_->truthState(), "world", "uav/imu"));
   }
 
@@ -682,7 +679,8 @@ class SimBridge {
   DropCounter bad_commands_;
 
   std::unique_ptr<Lockstep> lockstep_;
-  int clock_pub_ = 0, tf_pub_ = 0, imu_pub_ = 0, beacons_pub_ = 0, info_pub_ = 0, range_pub_ = 0,
+  tf2_ros::TransformBroadcaster tf_;
+  int clock_pub_ = 0, imu_pub_ = 0, beacons_pub_ = 0, info_pub_ = 0, range_pub_ = 0,
       collision_pub_ = 0, truth_pub_ = 0, pose_pub_ = 0, status_pub_ = 0;
   ros::Publisher gates_pub_, vehicle_pub_, diag_pub_;
   ros::Subscriber cmd_sub_;
