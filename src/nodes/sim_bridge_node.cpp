@@ -289,7 +289,6 @@ class SimBridge {
         return true;
       }
     }
-    if (g_sigint) return false;
     return false;
   }
 
@@ -321,11 +320,8 @@ class SimBridge {
     Watched& w = watched_[name];
     w.seen = true;
     w.last_wall = ros::WallTime::now();
-    if (m.ready) {
-      w.ready = true;
-      return;
-    }
-    w.ready = true;
+    w.ready = true;  // a `ready` tick, or any tick
+    if (m.ready) return;
     w.last_tick = std::max(w.last_tick, m.header.stamp.toSec());
   }
 
