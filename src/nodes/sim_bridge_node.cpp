@@ -263,18 +263,17 @@ class SimBridge {
       auto now = std::chrono::steady_clock::now();
       double waited = std::chrono::duration<double>(now - start).count();
       if (!have_command_) {
-        // Before the first command (realtime): keep publishing the initial state so the racer can start.
-        // Lockstep does not: its nodes were connected before t = 0 (waitForNodes) and a repeat would
-        // not be in the tick.
-        if (pacing_ == "realtime" && now - last_republish > std::chrono::milliseconds(100)) {
+        // Before the first command: keep publishing the initial state so the racer can start, unless the
+        // racer is a lockstep chain (~lockstep_nodes): its nodes were connected before t = 0
+        // (waitForNodes) and a repeat would break the batch race's message sequence.
+        if ((pacing_ == "realtime" || watched_.empty()) && now - last_republish > std::chrono::milliseconds(100)) {
           lock.unlock();
           publishState();
           if (last_pose_) publishPose(*last_pose_);
           lock.lock();
           last_republish = now;
-          DR_INFO_THROTTLE(5.0, "[race] waiting for the first command on /uav/input/rateThrust");
         }
-        if (pacing_ == "lockstep") DR_INFO_THROTTLE(5.0, "[race] waiting for the first command on /uav/input/rateThrust");
+        DR_INFO_THROTTLE(5.0, "[race] waiting for the first command on /uav/input/rateThrust");
         if (waited > first_command_timeout_) {
           ROS_ERROR("no command on /uav/input/rateThrust within %.0f s: ending the run", first_command_timeout_);
           lock.unlock();

@@ -66,11 +66,19 @@ class ControllerFailsafe(unittest.TestCase):
         for r in (c.angular_rates.x, c.angular_rates.y, c.angular_rates.z):
             self.assertAlmostEqual(r, 0.0, delta=1e-6)
 
+    def fly(self, t0, t1):
+        """States every 10 ms from t0 to t1 (each answered). The sim clock must not run more than the
+        timeout (50 ms) ahead of the last state while the test sleeps, or the controller's clock watchdog
+        rightly answers the clock with a blind hover first (which is what test_state_watchdog checks)."""
+        c, k = None, 0
+        while t0 + 0.01 * k <= t1 + 1e-9:
+            c = self.wait_cmd(self.send_state(t0 + 0.01 * k))
+            k += 1
+        return c
+
     def test_failsafes(self):
         # No reference yet: hold the first position; after arm_duration the thrust is ~m g.
-        t = 1.0
-        for k in range(10):
-            c = self.wait_cmd(self.send_state(t + 0.05 * k))
+        c = self.fly(1.0, 1.99)
         self.assertAlmostEqual(c.thrust.z, HOVER, delta=0.2)
         # A good reference at the state's stamp: normal tracking of a 1 m offset (tilts towards +x).
         t = 2.0
@@ -137,8 +145,7 @@ class ControllerFailsafe(unittest.TestCase):
             time.sleep(0.1)
             return self.wait_cmd(self.send_state(t)).angular_rates.y
 
-        for k in range(6):  # past arming
-            self.wait_cmd(self.send_state(10.0 + 0.05 * k))
+        self.fly(10.0, 10.99)  # past arming
         base = pitch_rate(11.0)
         client.update_configuration({"kp_xy": 5.0})
         soft = pitch_rate(11.01)
