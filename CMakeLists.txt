@@ -9,60 +9,57 @@ endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
 find_package(catkin REQUIRED COMPONENTS
-  roscpp std_msgs std_srvs geometry_msgs sensor_msgs nav_msgs visualization_msgs rosgraph_msgs diagnostic_msgs
-  tf2 tf2_ros tf2_eigen message_generation dynamic_reconfigure)
+  diagnostic_msgs dynamic_reconfigure geometry_msgs message_generation nav_msgs roscpp rosgraph_msgs sensor_msgs
+  std_msgs std_srvs tf2 tf2_eigen tf2_ros visualization_msgs)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(OpenCV REQUIRED COMPONENTS core calib3d)
 find_package(Ceres REQUIRED)
 find_package(yaml-cpp REQUIRED)
 
 add_message_files(FILES
-  RateThrust.msg IRMarker.msg IRMarkerArray.msg GateEstimate.msg GateEstimateArray.msg
-  PolynomialTrajectory.msg FlatReference.msg RaceStatus.msg LockstepTick.msg)
-generate_messages(DEPENDENCIES std_msgs geometry_msgs)
+  FlatReference.msg GateEstimate.msg GateEstimateArray.msg IRMarker.msg IRMarkerArray.msg LockstepTick.msg
+  PolynomialTrajectory.msg RaceStatus.msg RateThrust.msg)
+generate_messages(DEPENDENCIES geometry_msgs std_msgs)
 generate_dynamic_reconfigure_options(cfg/Controller.cfg)
 
-catkin_package(CATKIN_DEPENDS message_runtime roscpp std_msgs geometry_msgs sensor_msgs nav_msgs)
+# Run-time dependencies of what this package installs (its messages, nodes, launch files).
+catkin_package(CATKIN_DEPENDS diagnostic_msgs dynamic_reconfigure geometry_msgs message_runtime nav_msgs roscpp
+  rosgraph_msgs sensor_msgs std_msgs std_srvs visualization_msgs)
 
 # ---- ROS-free core: one library per module under src/core (see DESIGN.md) ----
 # Each module globs its own folder, so a module can be built and tested alone
-# (`scripts/build.sh test_planning`).
-function(dr_module name)
+# (`bash scripts/build.sh test_planning`). DR_DEPS_<module>: what it links.
+set(DR_DEPS_common Eigen3::Eigen yaml-cpp)
+set(DR_DEPS_dynamics dr_common)
+set(DR_DEPS_sim dr_dynamics ${OpenCV_LIBS})
+set(DR_DEPS_planning dr_common Ceres::ceres)
+set(DR_DEPS_control dr_common)
+set(DR_DEPS_perception dr_common ${OpenCV_LIBS})
+set(DR_DEPS_estimation dr_common)
+set(DR_DEPS_race dr_sim dr_planning dr_control dr_perception dr_estimation)
+foreach(name common dynamics sim planning control perception estimation race)
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/core/${name}/*.cpp)
-  if(srcs)
-    add_library(dr_${name} ${srcs})
-    target_include_directories(dr_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src/core)
-    target_link_libraries(dr_${name} PUBLIC ${ARGN})
-  else()  # header-only (or not written yet)
-    add_library(dr_${name} INTERFACE)
-    target_include_directories(dr_${name} INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/src/core)
-    target_link_libraries(dr_${name} INTERFACE ${ARGN})
-  endif()
-endfunction()
-dr_module(common Eigen3::Eigen yaml-cpp)
-dr_module(dynamics dr_common)
-dr_module(sim dr_dynamics ${OpenCV_LIBS})
-dr_module(planning dr_common Ceres::ceres)
-dr_module(control dr_common)
-dr_module(perception dr_common ${OpenCV_LIBS})
-dr_module(estimation dr_common)
-dr_module(race dr_sim dr_planning dr_control dr_perception dr_estimation)
+  add_library(dr_${name} ${srcs})
+  target_include_directories(dr_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src/core)
+  target_link_libraries(dr_${name} PUBLIC ${DR_DEPS_${name}})
+endforeach()
 target_compile_definitions(dr_common PRIVATE DR_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 set(DR_CORE_LIBS dr_race dr_sim dr_dynamics dr_planning dr_control dr_perception dr_estimation dr_common)
 
 # ---- ROS glue shared by the nodes (message conversions, parameter loading) ----
 file(GLOB ROS_SOURCES CONFIGURE_DEPENDS src/nodes/common/*.cpp)
-add_library(drone_racing_ros ${ROS_SOURCES})
-target_include_directories(drone_racing_ros PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src/nodes ${catkin_INCLUDE_DIRS} ${CATKIN_DEVEL_PREFIX}/include)
-target_link_libraries(drone_racing_ros PUBLIC ${DR_CORE_LIBS} ${catkin_LIBRARIES})
-add_dependencies(drone_racing_ros ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg)
+add_library(${PROJECT_NAME}_ros ${ROS_SOURCES})
+include_directories(${catkin_INCLUDE_DIRS})
+target_include_directories(${PROJECT_NAME}_ros PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src/nodes)
+target_link_libraries(${PROJECT_NAME}_ros PUBLIC ${DR_CORE_LIBS} ${catkin_LIBRARIES})
+add_dependencies(${PROJECT_NAME}_ros ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg)
 
 # ---- one executable per node: src/nodes/<name>_node.cpp ----
 file(GLOB NODE_SOURCES CONFIGURE_DEPENDS src/nodes/*_node.cpp)
 foreach(src ${NODE_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} drone_racing_ros)
+  target_link_libraries(${name} ${PROJECT_NAME}_ros)
 endforeach()
 
 # ---- command-line tools: src/tools/<name>.cpp; bench_* link Google Benchmark ----
@@ -80,6 +77,33 @@ foreach(src ${TOOL_SOURCES})
     target_link_libraries(${name} ${DR_CORE_LIBS})
   endif()
 endforeach()
+
+# ---- the loopback bind shim (src/net/loopback_bind.c), preloaded by scripts/race_launch.py ----
+add_library(dr_loopback MODULE src/net/loopback_bind.c)
+target_link_libraries(dr_loopback ${CMAKE_DL_LIBS})
+set_target_properties(dr_loopback PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_LIB_DESTINATION})
+
+# ---- install space: `catkin_make install` gives a working package (test/integration/install_space.test) ----
+set(DR_EXECUTABLES ${NODE_SOURCES} ${TOOL_SOURCES})
+set(DR_INSTALL_TARGETS)
+foreach(src ${DR_EXECUTABLES})
+  get_filename_component(name ${src} NAME_WE)
+  if(TARGET ${name})
+    list(APPEND DR_INSTALL_TARGETS ${name})
+  endif()
+endforeach()
+install(TARGETS ${DR_INSTALL_TARGETS} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(TARGETS dr_common dr_control dr_dynamics dr_estimation dr_loopback dr_perception dr_planning dr_race dr_sim
+  ${PROJECT_NAME}_ros
+  ARCHIVE DESTINATION ${CATKIN_GLOBAL_LIB_DESTINATION} LIBRARY DESTINATION ${CATKIN_GLOBAL_LIB_DESTINATION})
+catkin_install_python(PROGRAMS
+  scripts/campaign.py scripts/plot_flight.py scripts/plot_gate_convergence.py scripts/point_mass_bound.py
+  scripts/race_launch.py scripts/race_report.py scripts/trail_markers.py scripts/tune.py
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(FILES scripts/alphapilot_data.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(PROGRAMS scripts/race.sh DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(FILES scripts/env.sh DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 # ---- tests: gtest units (no master) and rostest integration ----
 if(CATKIN_ENABLE_TESTING)

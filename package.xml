@@ -58,6 +58,8 @@
   <test_depend>xvfb</test_depend>
   <test_depend>x11-apps</test_depend>
   <test_depend>imagemagick</test_depend>
+  <test_depend>catkin-lint</test_depend>               <!-- test/deps/check_deps.py: catkin_lint -W2 -->
+  <test_depend>iproute2</test_depend>                  <!-- test/integration/network_check.py: two network namespaces -->
   <!-- scripts/sanitize.sh: ASan + UBSan build and libFuzzer targets -->
   <test_depend>clang</test_depend>
   <test_depend>libclang-rt-14-dev</test_depend>

@@ -10,5 +10,5 @@ WORKDIR /drone_racing
 COPY scripts/install_deps.sh scripts/install_deps.sh
 RUN bash scripts/install_deps.sh && rm -rf /var/lib/apt/lists/*
 COPY . .
-RUN ./scripts/build.sh && ./scripts/build.sh tests
+RUN bash scripts/build.sh && bash scripts/build.sh tests
 CMD ["./scripts/test.sh"]

@@ -31,65 +31,75 @@
   <arg name="noise_seed" default="$(eval int(arg('seed')) + 1)"/>  <!-- the batch racer's: noise seed = seed + 1 -->
   <arg name="pixel_noise" default="0.0"/>   <!-- px, beacon pixel noise (FlightGoggles: 0) -->
   <arg name="dropout" default="0.0"/>       <!-- probability a beacon is not reported -->
+  <arg name="max_sim_time" default="0.0"/>  <!-- s; end the race (interrupted) at this sim time; 0 = the challenge timeout -->
+  <!-- Which half runs here: a two-host race starts sim:=true racer:=false on one host and sim:=false
+       racer:=true on the other (README "Network exposure"). -->
+  <arg name="sim"   default="true"/>
+  <arg name="racer" default="true"/>
 
   <param name="use_sim_time" value="true"/>
   <arg name="lockstep" value="$(eval pacing == 'lockstep')"/>
 
-  <node pkg="drone_racing" type="sim_bridge_node" name="sim_bridge" output="screen" required="$(arg exit_on_finish)">
-    <param name="vehicle" value="$(arg vehicle)"/>
-    <param name="alphapilot_data" value="$(arg alphapilot_data)"/>
-    <param name="challenge" value="$(arg challenge)"/>
-    <param name="nominal" value="$(arg nominal)"/>
-    <param name="gates" value="$(arg gates)"/>
-    <param name="seed" value="$(arg seed)"/>
-    <param name="gates_file" value="$(arg gates_file)"/>
-    <param name="pacing" value="$(arg pacing)"/>
-    <!-- the nodes in the lockstep chain (watched in both pacings: /diagnostics, results.yaml) -->
-    <rosparam param="lockstep_nodes">[state_estimator, gate_perception, long_horizon_planner, short_horizon_planner, controller]</rosparam>
-    <param name="real_time_factor" value="$(arg real_time_factor)"/>
-    <param name="control_period_steps" value="$(arg control_decimation)"/>
-    <param name="results" value="$(arg results)"/>
-    <param name="exit_on_finish" value="$(arg exit_on_finish)"/>
-    <param name="noise_seed" value="$(arg noise_seed)"/>
-    <!-- noisy delayed pose sensor (/uav/sensors/pose) for estimator:=ekf -->
-    <param name="pose_sensor" value="$(arg estimator_config)"/>
-    <param name="pixel_noise_std" value="$(arg pixel_noise)"/>
-    <param name="dropout_probability" value="$(arg dropout)"/>
-  </node>
+  <group if="$(arg sim)">
+    <node pkg="drone_racing" type="sim_bridge_node" name="sim_bridge" output="screen" required="$(arg exit_on_finish)">
+      <param name="vehicle" value="$(arg vehicle)"/>
+      <param name="alphapilot_data" value="$(arg alphapilot_data)"/>
+      <param name="challenge" value="$(arg challenge)"/>
+      <param name="nominal" value="$(arg nominal)"/>
+      <param name="gates" value="$(arg gates)"/>
+      <param name="seed" value="$(arg seed)"/>
+      <param name="gates_file" value="$(arg gates_file)"/>
+      <param name="pacing" value="$(arg pacing)"/>
+      <!-- the nodes in the lockstep chain (watched in both pacings: /diagnostics, results.yaml) -->
+      <rosparam param="lockstep_nodes">[state_estimator, gate_perception, long_horizon_planner, short_horizon_planner, controller]</rosparam>
+      <param name="real_time_factor" value="$(arg real_time_factor)"/>
+      <param name="control_period_steps" value="$(arg control_decimation)"/>
+      <param name="results" value="$(arg results)"/>
+      <param name="exit_on_finish" value="$(arg exit_on_finish)"/>
+      <param name="noise_seed" value="$(arg noise_seed)"/>
+      <!-- noisy delayed pose sensor (/uav/sensors/pose) for estimator:=ekf -->
+      <param name="pose_sensor" value="$(arg estimator_config)"/>
+      <param name="pixel_noise_std" value="$(arg pixel_noise)"/>
+      <param name="dropout_probability" value="$(arg dropout)"/>
+      <param name="max_sim_time" value="$(arg max_sim_time)"/>
+    </node>
+  </group>
 
-  <node pkg="drone_racing" type="state_estimator_node" name="state_estimator" output="screen" required="true">
-    <param name="lockstep" value="$(arg lockstep)"/>
-    <param name="mode" value="$(arg estimator)"/>
-    <param name="config" value="$(arg estimator_config)"/>
-    <param name="vehicle" value="$(arg vehicle)"/>
-  </node>
+  <group if="$(arg racer)">
+    <node pkg="drone_racing" type="state_estimator_node" name="state_estimator" output="screen" required="true">
+      <param name="lockstep" value="$(arg lockstep)"/>
+      <param name="mode" value="$(arg estimator)"/>
+      <param name="config" value="$(arg estimator_config)"/>
+      <param name="vehicle" value="$(arg vehicle)"/>
+    </node>
 
-  <node pkg="drone_racing" type="gate_perception_node" name="gate_perception" output="screen" required="true">
-    <param name="lockstep" value="$(arg lockstep)"/>
-    <param name="config" value="$(arg perception_config)"/>
-    <param name="vehicle" value="$(arg vehicle)"/>
-  </node>
+    <node pkg="drone_racing" type="gate_perception_node" name="gate_perception" output="screen" required="true">
+      <param name="lockstep" value="$(arg lockstep)"/>
+      <param name="config" value="$(arg perception_config)"/>
+      <param name="vehicle" value="$(arg vehicle)"/>
+    </node>
 
-  <node pkg="drone_racing" type="long_horizon_planner_node" name="long_horizon_planner" output="screen" required="true">
-    <param name="lockstep" value="$(arg lockstep)"/>
-    <param name="config" value="$(arg profile)"/>
-    <param name="vehicle" value="$(arg vehicle)"/>
-  </node>
+    <node pkg="drone_racing" type="long_horizon_planner_node" name="long_horizon_planner" output="screen" required="true">
+      <param name="lockstep" value="$(arg lockstep)"/>
+      <param name="config" value="$(arg profile)"/>
+      <param name="vehicle" value="$(arg vehicle)"/>
+    </node>
 
-  <node pkg="drone_racing" type="short_horizon_planner_node" name="short_horizon_planner" output="screen" required="true">
-    <param name="lockstep" value="$(arg lockstep)"/>
-    <param name="config" value="$(arg profile)"/>
-    <param name="vehicle" value="$(arg vehicle)"/>
-    <param name="decimation" value="$(arg control_decimation)"/>
-  </node>
+    <node pkg="drone_racing" type="short_horizon_planner_node" name="short_horizon_planner" output="screen" required="true">
+      <param name="lockstep" value="$(arg lockstep)"/>
+      <param name="config" value="$(arg profile)"/>
+      <param name="vehicle" value="$(arg vehicle)"/>
+      <param name="decimation" value="$(arg control_decimation)"/>
+    </node>
 
-  <node pkg="drone_racing" type="controller_node" name="controller" output="screen" required="true">
-    <param name="lockstep" value="$(arg lockstep)"/>
-    <param name="controller" value="$(arg controller)"/>
-    <param name="config" value="$(arg controller_config)"/>
-    <param name="vehicle" value="$(arg vehicle)"/>
-    <param name="decimation" value="$(arg control_decimation)"/>
-  </node>
+    <node pkg="drone_racing" type="controller_node" name="controller" output="screen" required="true">
+      <param name="lockstep" value="$(arg lockstep)"/>
+      <param name="controller" value="$(arg controller)"/>
+      <param name="config" value="$(arg controller_config)"/>
+      <param name="vehicle" value="$(arg vehicle)"/>
+      <param name="decimation" value="$(arg control_decimation)"/>
+    </node>
+  </group>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find drone_racing)/config/race.rviz"/>
   <node if="$(arg rviz)" pkg="drone_racing" type="trail_markers.py" name="trail_markers" output="screen"/>

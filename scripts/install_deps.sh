@@ -27,6 +27,8 @@ PACKAGES=(
   python3-distributed python3-optuna python3-pandas
   # test_depend: gtest, rostest, rosrun, rostopic, rospkg, the rviz screenshot under Xvfb
   libgtest-dev python3-rostest librostest-dev rosbash python3-rostopic python3-rospkg xvfb x11-apps imagemagick
+  # test_depend: catkin_lint (test/deps/check_deps.py), ip for the two-host network-namespace race
+  catkin-lint iproute2
   # test_depend: the sanitizer stage (scripts/sanitize.sh): clang, its ASan/UBSan/libFuzzer runtimes
   clang libclang-rt-14-dev
 )

@@ -4,7 +4,7 @@
   scripts/install_deps.sh (PACKAGES=(...), Debian package names), package.xml (ROS / rosdep keys with
   their tags), and what the code really uses: the Python modules imported by test/ and scripts/ (also
   inside `python3 - <<EOF` blocks of shell scripts), the find_package() packages and catkin COMPONENTS of
-  CMakeLists.txt, and the programs the scripts and tests call.
+  CMakeLists.txt, and the programs the scripts and tests call. And catkin_lint -W2 finds nothing.
 
 Each used thing is mapped to the Debian package that owns its file (dpkg -S); that package must be in
 the dependency closure of install_deps.sh's list (computed from dpkg's own database, offline). Every
@@ -30,7 +30,7 @@ LOCAL_MODULES = {"drone_racing"} | {os.path.splitext(os.path.basename(p))[0]
                                     + glob.glob(os.path.join(ROOT, "test", "**", "*.py"), recursive=True)}
 # Programs that scripts/ and test/ run (beyond the shell's own); each must come from an installed package.
 PROGRAMS = ["cmake", "make", "g++", "catkin_make", "roslaunch", "rostest", "rosrun", "rostopic", "rosbag",
-            "rviz", "Xvfb", "xwd", "convert", "clang++", "dask-scheduler", "dask-worker"]
+            "rviz", "Xvfb", "xwd", "convert", "clang++", "dask-scheduler", "dask-worker", "catkin_lint", "ip"]
 # Files the build links that no find_package names: the sanitizer and libFuzzer runtimes of clang
 # (scripts/sanitize.sh links -fsanitize=address,undefined,fuzzer).
 FILES = ["/usr/lib/llvm-*/lib/clang/*/lib/linux/libclang_rt.fuzzer-x86_64.a",
@@ -48,7 +48,10 @@ def run(cmd):
 
 def owner(path):
     """Debian package that installed `path` (resolving symlinks), or None."""
-    for p in (path, os.path.realpath(path)):
+    real = os.path.realpath(path)
+    merged = [real.replace("/usr/" + d + "/", "/" + d + "/", 1) for d in ("bin", "sbin", "lib")
+              if real.startswith("/usr/" + d + "/")]  # merged /usr: dpkg may know it as /bin/ip
+    for p in [path, real] + merged:
         out = run(["dpkg", "-S", p])
         for line in out.splitlines():
             if ": " in line and not line.startswith("diversion"):
@@ -321,6 +324,16 @@ def main():
             if not lost:
                 cases["install_deps_nothing_more"].append(
                     f"{p}: listed in install_deps.sh but nothing imports, links or runs a file of it")
+
+    # catkin_lint at its most verbose level, every problem (notices too) counted: the build files follow
+    # catkin's rules (dependencies exported, everything executable installed). The clone's folder name is
+    # whoever cloned it's choice (package_path_name).
+    cases["catkin_lint"] = []
+    out = subprocess.run(["catkin_lint", "-W2", "--strict", "--offline", "--ignore", "package_path_name", ROOT],
+                         capture_output=True, text=True)
+    problems = [l for l in (out.stdout + out.stderr).splitlines() if l.startswith("drone_racing:")]
+    if out.returncode != 0 or problems:
+        cases["catkin_lint"] += problems or [f"catkin_lint exit code {out.returncode}: {out.stderr.strip()}"]
 
     failed = 0
     for name, errs in cases.items():

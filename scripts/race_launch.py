@@ -1,0 +1,119 @@
+#!/usr/bin/env python3
+"""roslaunch with an exit status and loopback sockets.
+
+  rosrun drone_racing race_launch.py [--port P] [LAUNCH_FILE | PKG FILE] [name:=value ...]
+
+Launches race.launch of drone_racing (or the given launch file) as roslaunch does, with two
+differences a racer needs:
+- The exit status says what happened: 0 when every process ended with code 0, 1 when a node died
+  with another code (each is named: a config error, a crash). Plain roslaunch returns 0 when a
+  required node dies (its process monitor only ends the launch).
+- Every socket listens on loopback (README "Network exposure"): unless ROS_IP or ROS_HOSTNAME is set,
+  ROS_HOSTNAME=localhost and ROS_IP=127.0.0.1, and the bind shim libdr_loopback.so is preloaded into
+  every process, so that roscpp's XML-RPC servers, which always bind all interfaces, listen on the
+  ROS_IP address too. With ROS_IP set to a host's address (a two-host race) they listen on that one.
+A master is started on a free port (or --port); --master URI joins a running one instead.
+"""
+import argparse
+import glob
+import os
+import socket
+import sys
+
+
+def shim_path():
+    """libdr_loopback.so from the workspace (devel or install space) this script runs from."""
+    for prefix in os.environ.get("CMAKE_PREFIX_PATH", "").split(os.pathsep):
+        p = os.path.join(prefix, "lib", "libdr_loopback.so")
+        if prefix and os.path.isfile(p):
+            return p
+    here = os.path.dirname(os.path.realpath(__file__))
+    hits = glob.glob(os.path.join(here, "..", ".ws", "devel", "lib", "libdr_loopback.so"))
+    return os.path.realpath(hits[0]) if hits else None
+
+
+def loopback_env(env):
+    """The environment of a loopback race (changed in place); returns a list of notes."""
+    notes = []
+    if not env.get("ROS_IP") and not env.get("ROS_HOSTNAME"):
+        env["ROS_HOSTNAME"], env["ROS_IP"] = "localhost", "127.0.0.1"
+    shim = shim_path()
+    if shim is None:
+        notes.append("libdr_loopback.so not found (build the workspace): roscpp's XML-RPC servers will "
+                     "listen on all interfaces")
+    elif shim not in env.get("LD_PRELOAD", "").split():
+        env["LD_PRELOAD"] = (shim + " " + env.get("LD_PRELOAD", "")).strip()
+    return notes
+
+
+def free_port():
+    s = socket.socket()
+    s.bind(("127.0.0.1", 0))
+    port = s.getsockname()[1]
+    s.close()
+    return port
+
+
+def main(argv):
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--port", type=int, default=0, help="port of the master started here (default: a free one)")
+    parser.add_argument("--master", default="", help="join the running master at this URI instead "
+                        "(the racer's host of a two-host race)")
+    parser.add_argument("rest", nargs="*", help="[LAUNCH_FILE | PKG FILE] [name:=value ...]")
+    opts = parser.parse_args(argv)
+    files = [a for a in opts.rest if ":=" not in a]
+    args = [a for a in opts.rest if ":=" in a]
+    if not files:
+        files = ["drone_racing", "race.launch"]
+
+    for note in loopback_env(os.environ):
+        print("[launch] WARNING: " + note, file=sys.stderr)
+    if opts.master:
+        port = None
+        os.environ["ROS_MASTER_URI"] = opts.master
+    else:
+        port = opts.port or free_port()
+        os.environ["ROS_MASTER_URI"] = "http://%s:%d" % (os.environ.get("ROS_HOSTNAME") or os.environ["ROS_IP"], port)
+    print("[launch] master %s, ROS_IP=%s ROS_HOSTNAME=%s" % (os.environ["ROS_MASTER_URI"], os.environ.get("ROS_IP", ""),
+                                                             os.environ.get("ROS_HOSTNAME", "")), file=sys.stderr)
+
+    import roslaunch
+    import roslaunch.parent
+    import roslaunch.pmon
+    import roslaunch.rlutil
+    from roslaunch.core import RLException
+
+    try:
+        launch_file = roslaunch.rlutil.resolve_launch_arguments(files)[0]
+    except RLException as e:
+        print("[launch] %s" % e, file=sys.stderr)
+        return 2
+
+    died = []
+
+    class Deaths(roslaunch.pmon.ProcessListener):
+        def process_died(self, name, exit_code):
+            if exit_code not in (0, None):
+                died.append((name, exit_code))
+
+    uuid = roslaunch.rlutil.get_or_generate_uuid(None, False)
+    roslaunch.configure_logging(uuid)
+    parent = roslaunch.parent.ROSLaunchParent(uuid, [(launch_file, args)], port=port, process_listeners=[Deaths()])
+    try:
+        parent.start()
+        parent.spin()
+    except RLException as e:
+        print("[launch] %s" % e, file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        pass
+    finally:
+        parent.shutdown()
+    for name, code in died:
+        print("[launch] ERROR: process %s exited with code %s" % (name, code), file=sys.stderr)
+    return 1 if died else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

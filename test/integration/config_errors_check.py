@@ -1,0 +1,82 @@
+#!/usr/bin/env python3
+"""rostest: a broken setting of the full race launch reaches the console (file, key, value) and the
+launch exits non-zero (scripts/race_launch.py; plain roslaunch returns 0 when a required node dies).
+Each case launches race.launch on its own master and port. (race.sh's exit status: install_space.test.)"""
+import os
+import subprocess
+import sys
+import tempfile
+import unittest
+
+import rospkg
+import rospy
+import rostest
+import yaml
+
+ROOT = rospkg.RosPack().get_path("drone_racing")
+LAUNCHER = os.path.join(ROOT, "scripts", "race_launch.py")
+
+
+def launch(*args, timeout=120):
+    """(exit code, console) of a race launch with these arguments."""
+    results = tempfile.mktemp(suffix=".yaml", prefix="dr_config_errors_")
+    env = dict(os.environ)
+    env.pop("ROS_MASTER_URI", None)
+    try:
+        p = subprocess.run(["/usr/bin/python3", LAUNCHER, "drone_racing", "race.launch", "results:=" + results]
+                           + list(args), capture_output=True, text=True, timeout=timeout, env=env)
+    except subprocess.TimeoutExpired as e:
+        return None, "still running after %d s: %s" % (timeout, e.stdout)
+    return p.returncode, p.stdout + p.stderr
+
+
+class ConfigErrors(unittest.TestCase):
+    def setUp(self):
+        self.tmp = tempfile.mkdtemp(prefix="dr_config_errors_")
+
+    def write(self, name, text):
+        path = os.path.join(self.tmp, name)
+        with open(path, "w") as f:
+            f.write(text)
+        return path
+
+    def assert_fails_naming(self, code, out, *words):
+        self.assertIsNotNone(code, out)
+        self.assertNotEqual(code, 0, "the launch exited 0:\n" + out[-3000:])
+        for w in words:
+            self.assertIn(w, out, "the console does not name %r:\n%s" % (w, out[-3000:]))
+        self.assertIn("[launch] ERROR: process", out)  # the launcher names the node that died
+
+    def test_negative_mass(self):
+        with open(os.path.join(ROOT, "config", "vehicle", "flightgoggles.yaml")) as f:
+            text = f.read().replace("  mass: 1.0 ", "  mass: -1.0 ", 1)
+        self.assertIn("mass: -1.0", text)
+        path = self.write("vehicle.yaml", text)
+        code, out = launch("vehicle:=" + path)
+        self.assert_fails_naming(code, out, path, "vehicle.mass", "-1")
+
+    def test_three_corner_gate(self):
+        data = os.environ.get("DR_ALPHAPILOT_DATA") or os.path.join(ROOT, "..", "shared", "alphapilot")
+        with open(os.path.join(data, "testvectors", "gate_locations_0.yaml")) as f:
+            gates = yaml.safe_load(f)
+        gates["Gate13"]["location"] = gates["Gate13"]["location"][:3]
+        path = self.write("gates.yaml", yaml.safe_dump(gates))
+        code, out = launch("gates:=locations", "gates_file:=" + path)
+        self.assert_fails_naming(code, out, path, "Gate13", "3")
+
+    def test_unknown_pacing(self):
+        code, out = launch("pacing:=fast")
+        self.assert_fails_naming(code, out, "pacing", "fast")
+
+    def test_broken_profile(self):
+        with open(os.path.join(ROOT, "config", "profiles", "fastest.yaml")) as f:
+            text = f.read().replace("  v_max: 18.0 ", "  v_max: -18.0 ", 1)
+        self.assertIn("v_max: -18.0", text)
+        path = self.write("profile.yaml", text)
+        code, out = launch("profile:=" + path)
+        self.assert_fails_naming(code, out, path, "v_max", "-18")
+
+
+if __name__ == "__main__":
+    rospy.init_node("config_errors_check")
+    rostest.rosrun("drone_racing", "config_errors_check", ConfigErrors, sys.argv)
