@@ -90,6 +90,7 @@ def main(argv):
         print("[launch] %s" % e, file=sys.stderr)
         return 2
 
+    print("[launch] %s %s" % (launch_file, " ".join(args)), file=sys.stderr)
     died = []
 
     class Deaths(roslaunch.pmon.ProcessListener):

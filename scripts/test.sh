@@ -20,6 +20,7 @@ done
 bash "$DR_ROOT/scripts/install_deps.sh" || exit 1
 bash "$DR_ROOT/scripts/build.sh" || exit 1
 bash "$DR_ROOT/scripts/build.sh" tests || exit 1
+bash "$DR_ROOT/scripts/build.sh" install || exit 1  # the install space test/integration/install_space.test races from
 set +u; source "$DR_WS/devel/setup.bash"; set -u
 results="$DR_WS/build/test_results/drone_racing"
 rm -rf "$results"
