@@ -9,8 +9,8 @@ endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
 find_package(catkin REQUIRED COMPONENTS
-  diagnostic_msgs dynamic_reconfigure geometry_msgs message_generation nav_msgs roscpp rosgraph_msgs sensor_msgs
-  std_msgs std_srvs tf2 tf2_eigen tf2_ros visualization_msgs)
+  diagnostic_msgs dynamic_reconfigure geometry_msgs message_generation nav_msgs rosbag_storage roscpp rosgraph_msgs
+  sensor_msgs std_msgs std_srvs tf2 tf2_eigen tf2_msgs tf2_ros topic_tools visualization_msgs)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(OpenCV REQUIRED COMPONENTS core calib3d)
 find_package(Ceres REQUIRED)
@@ -23,8 +23,8 @@ generate_messages(DEPENDENCIES geometry_msgs std_msgs)
 generate_dynamic_reconfigure_options(cfg/Controller.cfg)
 
 # Run-time dependencies of what this package installs (its messages, nodes, launch files).
-catkin_package(CATKIN_DEPENDS diagnostic_msgs dynamic_reconfigure geometry_msgs message_runtime nav_msgs roscpp
-  rosgraph_msgs sensor_msgs std_msgs std_srvs visualization_msgs)
+catkin_package(CATKIN_DEPENDS diagnostic_msgs dynamic_reconfigure geometry_msgs message_runtime nav_msgs
+  rosbag_storage roscpp rosgraph_msgs sensor_msgs std_msgs std_srvs tf2_msgs topic_tools visualization_msgs)
 
 # ---- ROS-free core: one library per module under src/core (see DESIGN.md) ----
 # Each module globs its own folder, so a module can be built and tested alone

@@ -30,6 +30,9 @@
   <depend>tf2</depend>
   <depend>tf2_ros</depend>
   <depend>tf2_eigen</depend>
+  <depend>tf2_msgs</depend>
+  <depend>rosbag_storage</depend>   <!-- race_recorder_node: lockstep bags -->
+  <depend>topic_tools</depend>
   <depend>dynamic_reconfigure</depend>
   <depend>eigen</depend>
   <depend>yaml-cpp</depend>

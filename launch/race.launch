@@ -52,6 +52,7 @@
       <param name="pacing" value="$(arg pacing)"/>
       <!-- the nodes in the lockstep chain (watched in both pacings: /diagnostics, results.yaml) -->
       <rosparam param="lockstep_nodes">[state_estimator, gate_perception, long_horizon_planner, short_horizon_planner, controller]</rosparam>
+      <rosparam if="$(arg record)" param="lockstep_followers">[race_recorder]</rosparam>
       <param name="real_time_factor" value="$(arg real_time_factor)"/>
       <param name="control_period_steps" value="$(arg control_decimation)"/>
       <param name="results" value="$(arg results)"/>
@@ -103,6 +104,12 @@
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find drone_racing)/config/race.rviz"/>
   <node if="$(arg rviz)" pkg="drone_racing" type="trail_markers.py" name="trail_markers" output="screen"/>
-  <node if="$(arg record)" pkg="rosbag" type="record" name="record"
-        args="-O $(arg bag) /clock /tf /tf_static /drone_racing/odometry /drone_racing/reference /drone_racing/race_status /drone_racing/gate_estimates /drone_racing/long_horizon/trajectory /uav/input/rateThrust /uav/ground_truth/odometry /uav/camera/left/ir_beacons"/>
+  <!-- record:=true: race_recorder, the last node of the lockstep chain (the simulator waits for it), so a
+       lockstep bag holds every message of its topics (~topics; default: clock, tf, truth, IMU, beacons,
+       estimator odometry, gate estimates, both trajectories' outputs, commands, race status). -->
+  <node if="$(arg record)" pkg="drone_racing" type="race_recorder_node" name="race_recorder" output="screen"
+        required="true">
+    <param name="lockstep" value="$(arg lockstep)"/>
+    <param name="bag" value="$(arg bag)"/>
+  </node>
 </launch>

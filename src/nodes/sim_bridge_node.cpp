@@ -17,7 +17,7 @@
 #include <sensor_msgs/Imu.h>
 #include <sensor_msgs/Range.h>
 #include <std_msgs/Empty.h>
-#include <tf2_ros/transform_broadcaster.h>
+#include <tf2_msgs/TFMessage.h>
 #include <tf2_ros/static_transform_broadcaster.h>
 #include <visualization_msgs/MarkerArray.h>
 
@@ -114,13 +114,17 @@ class SimBridge {
 
     if (!results_path_.empty()) std::remove(results_path_.c_str());  // never leave a stale result
     nodes_timeout_ = pnh_.param("node_timeout", 1.0);
-    std::vector<std::string> nodes;
+    std::vector<std::string> nodes, followers;
     pnh_.param("lockstep_nodes", nodes, nodes);
+    // Nodes downstream of the controller that the simulator waits for too, one control period behind
+    // (race_recorder: so that a lockstep bag holds every message).
+    pnh_.param("lockstep_followers", followers, followers);
     setGateParams();
     // Every message of a period is listed in its lockstep tick (also the ones no racing node reads:
     // a recorder in the chain gets them all).
     lockstep_ = std::make_unique<Lockstep>(nh_, pacing_ == "lockstep", std::vector<std::string>{});
     clock_pub_ = lockstep_->advertise<rosgraph_msgs::Clock>("/clock", 100);
+    tf_pub_ = lockstep_->advertise<tf2_msgs::TFMessage>("/tf", 100);
     truth_pub_ = lockstep_->advertise<nav_msgs::Odometry>("/uav/ground_truth/odometry", 100);
     pose_pub_ = lockstep_->advertise<geometry_msgs::PoseWithCovarianceStamped>("/uav/sensors/pose", 100);
     imu_pub_ = lockstep_->advertise<sensor_msgs::Imu>("/uav/sensors/imu", 100);
@@ -130,10 +134,12 @@ class SimBridge {
     collision_pub_ = lockstep_->advertise<std_msgs::Empty>("/uav/collision", 10, true);
     status_pub_ = lockstep_->advertise<drone_racing::RaceStatus>("/drone_racing/race_status", 10, true);
     diag_pub_ = nh_.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10);
+    nodes.insert(nodes.end(), followers.begin(), followers.end());
     for (const std::string& n : nodes) {
       watched_[n].sub = nh_.subscribe<drone_racing::LockstepTick>(
           lockstepTopic(n), 1000, [this, n](const drone_racing::LockstepTick::ConstPtr& m) { onNodeTick(n, *m); });
     }
+    for (const std::string& n : followers) watched_[n].follower = true;
     gates_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("/drone_racing/sim/gates", 1, true);
     vehicle_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("/drone_racing/sim/vehicle", 10);
     cmd_sub_ = nh_.subscribe("/uav/input/rateThrust", 100, &SimBridge::onCommand, this,
@@ -257,8 +263,12 @@ class SimBridge {
     auto start = std::chrono::steady_clock::now();
     auto last_republish = start;
     std::unique_lock<std::mutex> lock(mutex_);
+    const double previous = t - control_period_steps_ * params_.vehicle.dt;
     while (ros::ok() && !g_sigint) {
-      if (have_command_ && last_stamp_ >= t - tol) return true;
+      // Lockstep: the command for t, and the followers done with the previous tick.
+      if (have_command_ && last_stamp_ >= t - tol &&
+          (pacing_ != "lockstep" || previous < -tol || followersAt(previous, lock, 0.0)))
+        return true;
       cv_.wait_for(lock, std::chrono::milliseconds(20));
       auto now = std::chrono::steady_clock::now();
       double waited = std::chrono::duration<double>(now - start).count();
@@ -322,6 +332,21 @@ class SimBridge {
     w.ready = true;  // a `ready` tick, or any tick
     if (m.ready) return;
     w.last_tick = std::max(w.last_tick, m.header.stamp.toSec());
+    if (w.follower) cv_.notify_all();
+  }
+
+  // Lockstep: the followers have handled tick t (a lost one is not waited for); false after `timeout` s.
+  bool followersAt(double t, std::unique_lock<std::mutex>& lock, double timeout) {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout);
+    const double tol = 0.25 * params_.vehicle.dt;
+    auto behind = [&] {
+      for (const auto& [name, w] : watched_)
+        if (w.follower && !w.lost && w.last_tick < t - tol) return true;
+      return false;
+    };
+    while (behind() && ros::ok() && !g_sigint)
+      if (cv_.wait_until(lock, until) == std::cv_status::timeout) return !behind();
+    return true;
   }
 
   // At each control tick: a racing node whose process is gone, that stopped ticking (lockstep) or that
@@ -410,7 +435,9 @@ class SimBridge {
     tf.transform.translation.y = s.p.y();
     tf.transform.translation.z = s.p.z();
     tf.transform.rotation = toQuaternion(s.q);
-    tf_.sendTransform(tf);  // not in the lockstep tick (tf2_ros's own publisher)
+    tf2_msgs::TFMessage tfs;  // /tf as tf2_ros's broadcaster sends it, but listed in the tick (a recorder gets all)
+    tfs.transforms.push_back(tf);
+    lockstep_->publish(tf_pub_, tfs);
     lockstep_->publish(truth_pub_, toMsg(sim_->truthState(), "world", "uav/imu"));
   }
 
@@ -605,9 +632,11 @@ class SimBridge {
 
   // results.yaml: each watched racing node, ok or why it was lost, and its largest lag (realtime).
   std::string nodesYaml() {
+    std::string y = "published:  # messages per topic (a complete bag has as many)\n", lost;
+    for (const auto& [topic, n] : lockstep_->publishedCounts()) y += "  " + topic + ": " + std::to_string(n) + "\n";
     std::lock_guard<std::mutex> lock(mutex_);
-    if (watched_.empty()) return "";
-    std::string y = "nodes:\n", lost;
+    if (watched_.empty()) return y;
+    y += "nodes:\n";
     for (const auto& [name, w] : watched_) {
       y += "  " + name + ": {status: " + (w.lost ? "lost" : (w.seen ? "ok" : "never_seen")) +
            ", max_lag: " + std::to_string(w.max_lag) + (w.lost ? ", reason: \"" + w.why + "\"" : "") + "}\n";
@@ -646,6 +675,13 @@ class SimBridge {
         ROS_ERROR("cannot write results: %s", e.what());
       }
     }
+    if (pacing_ == "lockstep" && !g_sigint) {
+      // A last tick lists the final messages (status); the followers (recorder) get them before the exit.
+      lockstep_->tickDone(ros::Time(sim_->time()));
+      std::unique_lock<std::mutex> lock(mutex_);
+      if (!followersAt(sim_->time(), lock, 5.0))
+        ROS_WARN("[race] lockstep: a follower did not finish the last tick within 5 s (the bag may miss its end)");
+    }
     // Let latched status and the last messages go out before the node exits.
     ros::WallDuration(0.3).sleep();
     if (exit_on_finish_ || g_sigint) ros::shutdown();
@@ -674,15 +710,14 @@ class SimBridge {
   DropCounter bad_commands_;
 
   std::unique_ptr<Lockstep> lockstep_;
-  tf2_ros::TransformBroadcaster tf_;
-  int clock_pub_ = 0, imu_pub_ = 0, beacons_pub_ = 0, info_pub_ = 0, range_pub_ = 0,
+  int clock_pub_ = 0, tf_pub_ = 0, imu_pub_ = 0, beacons_pub_ = 0, info_pub_ = 0, range_pub_ = 0,
       collision_pub_ = 0, truth_pub_ = 0, pose_pub_ = 0, status_pub_ = 0;
   ros::Publisher gates_pub_, vehicle_pub_, diag_pub_;
   ros::Subscriber cmd_sub_;
   // The racing nodes' ticks (lockstep chain or heartbeats): gone, stalled or behind -> /diagnostics, results.
   struct Watched {
     ros::Subscriber sub;
-    bool seen = false, ready = false, lost = false;
+    bool seen = false, ready = false, lost = false, follower = false;
     double last_tick = -1.0, max_lag = 0.0;
     ros::WallTime last_wall;
     std::string why;

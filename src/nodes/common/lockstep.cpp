@@ -70,6 +70,7 @@ bool Lockstep::complete(const Upstream& u) const {
 }
 
 void Lockstep::dispatch(const drone_racing::LockstepTick& tick) {
+  if (dispatch_hook_) dispatch_hook_(tick.header.stamp);
   for (uint8_t i : tick.sequence) {
     if (i >= tick.topics.size()) continue;
     auto q = queues_.find(tick.topics[i]);

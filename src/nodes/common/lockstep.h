@@ -68,18 +68,28 @@ class Lockstep {
   int advertise(const std::string& topic, uint32_t queue, bool latch = false) {
     pubs_.push_back(nh_.advertise<M>(topic, enabled_ ? std::max<uint32_t>(queue, 10000) : queue, latch));
     topics_.push_back(ros::names::resolve(topic));
+    published_.push_back(0);
     return static_cast<int>(pubs_.size()) - 1;
   }
   template <class M>
   void publish(int index, const M& m) {
     pubs_[index].publish(m);
     sequence_.push_back(static_cast<uint8_t>(index));
+    ++published_[index];
+  }
+  // Messages published on each output so far: (topic, count), in advertise order.
+  std::vector<std::pair<std::string, uint64_t>> publishedCounts() const {
+    std::vector<std::pair<std::string, uint64_t>> out;
+    for (size_t i = 0; i < topics_.size(); ++i) out.emplace_back(topics_[i], published_[i]);
+    return out;
   }
   const ros::Publisher& publisher(int index) const { return pubs_[index]; }
 
   // Lockstep: called for each control tick once all its inputs were handed over; the tick is then
   // published. Realtime: not called; the node calls tickDone() itself (heartbeat).
   void setTickHandler(const std::function<void(const ros::Time&)>& f) { handler_ = f; }
+  // Lockstep: called with a tick's time before the messages it lists are handed over (a recorder stamps them).
+  void setDispatchHook(const std::function<void(const ros::Time&)>& f) { dispatch_hook_ = f; }
   void tickDone(const ros::Time& t);
 
   bool ready() const { return ready_; }
@@ -114,8 +124,9 @@ class Lockstep {
   std::vector<ros::Publisher> pubs_;
   std::vector<std::string> topics_;
   std::vector<uint8_t> sequence_;
+  std::vector<uint64_t> published_;
   ros::Publisher tick_pub_;
-  std::function<void(const ros::Time&)> handler_;
+  std::function<void(const ros::Time&)> handler_, dispatch_hook_;
   std::set<std::string> lost_;
   double last_handled_ = -1.0;
   bool ready_ = false, in_advance_ = false;
