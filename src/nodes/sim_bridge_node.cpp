@@ -119,6 +119,11 @@ class SimBridge {
     // Nodes downstream of the controller that the simulator waits for too, one control period behind
     // (race_recorder: so that a lockstep bag holds every message).
     pnh_.param("lockstep_followers", followers, followers);
+    // In a lockstep chain only the chain's last racing node (the controller) may command the drone:
+    // a command from another publisher is dropped and counted (a forger cannot shift the race).
+    command_source_ = pnh_.param<std::string>("command_source", nodes.empty() || pacing_ != "lockstep"
+                                                                    ? std::string() : nodes.back());
+    if (!command_source_.empty() && command_source_[0] != '/') command_source_ = "/" + command_source_;
     setGateParams();
     // Every message of a period is listed in its lockstep tick (also the ones no racing node reads:
     // a recorder in the chain gets them all).
@@ -142,8 +147,12 @@ class SimBridge {
     for (const std::string& n : followers) watched_[n].follower = true;
     gates_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("/drone_racing/sim/gates", 1, true);
     vehicle_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("/drone_racing/sim/vehicle", 10);
-    cmd_sub_ = nh_.subscribe("/uav/input/rateThrust", 100, &SimBridge::onCommand, this,
-                             ros::TransportHints().tcpNoDelay());
+    // (A boost::function of the event: a bare lambda would bind to the shared_ptr overload, which has no
+    // publisher name.)
+    const boost::function<void(const ros::MessageEvent<drone_racing::RateThrust const>&)> on_command =
+        [this](const ros::MessageEvent<drone_racing::RateThrust const>& e) { onCommand(e); };
+    cmd_sub_ = nh_.subscribe<drone_racing::RateThrust>("/uav/input/rateThrust", 100, on_command, ros::VoidConstPtr(),
+                                                       ros::TransportHints().tcpNoDelay());
     bad_commands_.what = "rate-thrust commands";
     gate_ = std::make_unique<CommandGate>(CommandGateParams::forVehicle(params_.vehicle));
     max_rate_ = params_.vehicle.max_body_rate_command;
@@ -234,10 +243,16 @@ class SimBridge {
     nh_.setParam("/uav/gate_names", names);  // last: the racing nodes wait for it, then read the rest
   }
 
-  void onCommand(const drone_racing::RateThrust::ConstPtr& msg) {
-    RateThrustCommand c = fromMsg(*msg);
+  void onCommand(const ros::MessageEvent<drone_racing::RateThrust const>& e) {
+    RateThrustCommand c = fromMsg(*e.getMessage());
     {
       std::lock_guard<std::mutex> lock(mutex_);
+      if (!command_source_.empty() && e.getPublisherName() != command_source_) {
+        ++foreign_commands_;
+        DR_WARN_THROTTLE(1.0, "[race] command from %s, not %s: dropped (%lu so far)", e.getPublisherName().c_str(),
+                         command_source_.c_str(), static_cast<unsigned long>(foreign_commands_));
+        return;
+      }
       // Only the current period's command, clamped to the vehicle (sim/command_gate.h).
       const CommandGate::Verdict v = gate_->check(&c, sim_time_, pacing_ == "lockstep");
       if (v == CommandGate::Verdict::NotFinite || v == CommandGate::Verdict::Future ||
@@ -654,12 +669,15 @@ class SimBridge {
              Referee::outcomeName(ref.outcome()).c_str(), ref.gatesPassed(), ref.gates().size(),
              ref.outcome() == Referee::Outcome::Completed ? ref.lapTime() : 0.0, ref.score(), ref.maxSpeed(),
              sim_->time(), sim_->invalidCommands() + static_cast<int>(bad_commands_.count), lockstep_timeouts_);
-    ROS_INFO("[race] commands: %lu accepted, %lu clamped, %lu not finite, %lu stamped in the future, %lu in the past",
+    ROS_INFO("[race] commands: %lu accepted, %lu clamped, %lu not finite, %lu stamped in the future, %lu in the past, "
+             "%lu from another node than %s",
              static_cast<unsigned long>(gate_->count(CommandGate::Verdict::Accepted)),
              static_cast<unsigned long>(gate_->count(CommandGate::Verdict::Clamped)),
              static_cast<unsigned long>(gate_->count(CommandGate::Verdict::NotFinite)),
              static_cast<unsigned long>(gate_->count(CommandGate::Verdict::Future)),
-             static_cast<unsigned long>(gate_->count(CommandGate::Verdict::Past)));
+             static_cast<unsigned long>(gate_->count(CommandGate::Verdict::Past)),
+             static_cast<unsigned long>(foreign_commands_),
+             command_source_.empty() ? "(any accepted)" : command_source_.c_str());
     if (!results_path_.empty()) {
       try {
         ref.writeResultsYaml(results_path_);
@@ -668,7 +686,8 @@ class SimBridge {
             << "\n  clamped: " << gate_->count(CommandGate::Verdict::Clamped)
             << "\n  not_finite: " << gate_->count(CommandGate::Verdict::NotFinite)
             << "\n  future: " << gate_->count(CommandGate::Verdict::Future)
-            << "\n  past: " << gate_->count(CommandGate::Verdict::Past) << "\n"
+            << "\n  past: " << gate_->count(CommandGate::Verdict::Past)
+            << "\n  foreign: " << foreign_commands_ << "\n"
             << nodesYaml();
         ROS_INFO("[race] results written to %s", results_path_.c_str());
       } catch (const std::exception& e) {
@@ -708,6 +727,8 @@ class SimBridge {
   double sim_time_ = 0.0, max_rate_ = 0.0;  // sim_time_: the clock as the command callback sees it
   std::unique_ptr<CommandGate> gate_;
   DropCounter bad_commands_;
+  std::string command_source_;  // "" = any publisher
+  uint64_t foreign_commands_ = 0;
 
   std::unique_ptr<Lockstep> lockstep_;
   int clock_pub_ = 0, tf_pub_ = 0, imu_pub_ = 0, beacons_pub_ = 0, info_pub_ = 0, range_pub_ = 0,

@@ -55,6 +55,8 @@ class RaceMatchesBatch(unittest.TestCase):
             self.assertLess(abs(a - b), CONTROL_PERIOD, "gate %d: ROS %.6f s, batch %.6f s" % (i, a, b))
         if ros["outcome"] == "completed":
             self.assertLess(abs(float(ros["lap_time"]) - float(batch["lap_time"])), CONTROL_PERIOD)
+        # With a forger on the command topic (race_forged_commands.test): its commands were dropped.
+        self.assertGreaterEqual(int(ros["commands"].get("foreign", 0)), int(rospy.get_param("~min_foreign_commands", 0)))
 
 
 if __name__ == "__main__":
