@@ -12,7 +12,7 @@ PACKAGES=(
   # depend: ROS C++ headers and libraries (the -dev packages)
   libroscpp-dev libstd-msgs-dev libstd-srvs-dev libgeometry-msgs-dev libsensor-msgs-dev libnav-msgs-dev
   libvisualization-msgs-dev libros-rosgraph-msgs-dev libdiagnostic-msgs-dev
-  libtf2-dev libtf2-ros-dev libtf2-eigen-dev libtf2-msgs-dev librosbag-storage-dev libtopic-tools-dev libdynamic-reconfigure-config-init-mutex-dev
+  libtf2-dev libtf2-ros-dev libtf2-eigen-dev libtf2-msgs-dev librosbag-storage-dev librosbag-storage4d libtopic-tools-dev libdynamic-reconfigure-config-init-mutex-dev
   ros-message-generation ros-message-runtime
   # the .msg definitions our messages depend on (generate_messages DEPENDENCIES std_msgs geometry_msgs)
   ros-std-msgs ros-geometry-msgs

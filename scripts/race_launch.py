@@ -21,12 +21,21 @@ import socket
 import sys
 
 
-def shim_path():
-    """libdr_loopback.so from the workspace (devel or install space) this script runs from."""
+def prefix_file(rel):
+    """`rel` under the first catkin prefix (devel or install space) of CMAKE_PREFIX_PATH that has it, or None.
+    (rosrun can be ambiguous here: the workspace lives inside the package folder.)"""
     for prefix in os.environ.get("CMAKE_PREFIX_PATH", "").split(os.pathsep):
-        p = os.path.join(prefix, "lib", "libdr_loopback.so")
+        p = os.path.join(prefix, rel)
         if prefix and os.path.isfile(p):
             return p
+    return None
+
+
+def shim_path():
+    """libdr_loopback.so from the workspace (devel or install space) this script runs from."""
+    p = prefix_file(os.path.join("lib", "libdr_loopback.so"))
+    if p:
+        return p
     here = os.path.dirname(os.path.realpath(__file__))
     hits = glob.glob(os.path.join(here, "..", ".ws", "devel", "lib", "libdr_loopback.so"))
     return os.path.realpath(hits[0]) if hits else None

@@ -189,11 +189,16 @@ def package_xml():
     return deps
 
 
+# Header folders that another ROS package installs: rosbag_storage's headers are <rosbag/...>.
+INCLUDE_OWNER = {"rosbag": "rosbag_storage"}
+
+
 def cpp_ros_includes():
     """ROS packages whose headers src/ includes (<pkg/...h> where /usr/share/pkg/package.xml exists)."""
     pkgs = set()
     for p in glob.glob(os.path.join(ROOT, "src", "**", "*.[ch]*"), recursive=True):
         for inc in re.findall(r"#include\s*<(\w+)/", open(p).read()):
+            inc = INCLUDE_OWNER.get(inc, inc)
             if inc != "drone_racing" and os.path.exists(f"/usr/share/{inc}/package.xml"):
                 pkgs.add(inc)
     return pkgs

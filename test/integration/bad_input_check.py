@@ -13,11 +13,14 @@ import rospy
 import rostest
 
 ROOT = rospkg.RosPack().get_path("drone_racing")
+sys.path.insert(0, os.path.join(ROOT, "scripts"))
+from race_launch import prefix_file  # noqa: E402
 
 
 def run(node, *args):
     try:
-        p = subprocess.run(["rosrun", "drone_racing", node] + list(args), capture_output=True, text=True, timeout=60)
+        p = subprocess.run([prefix_file("lib/drone_racing/" + node)] + list(args), capture_output=True, text=True,
+                           timeout=60)
     except subprocess.TimeoutExpired as e:
         return None, "still running after 60 s: %s" % (e.stdout or "")
     return p.returncode, p.stdout + p.stderr

@@ -15,6 +15,8 @@ import yaml
 
 ROOT = rospkg.RosPack().get_path("drone_racing")
 LAUNCHER = os.path.join(ROOT, "scripts", "race_launch.py")
+sys.path.insert(0, os.path.join(ROOT, "scripts"))
+from alphapilot_data import data_file  # noqa: E402
 
 
 def launch(*args, timeout=120):
@@ -47,17 +49,20 @@ class ConfigErrors(unittest.TestCase):
             self.assertIn(w, out, "the console does not name %r:\n%s" % (w, out[-3000:]))
         self.assertIn("[launch] ERROR: process", out)  # the launcher names the node that died
 
+    def broken_copy(self, rel, old, new):
+        """A copy of the package's file `rel` with `old` replaced by `new` (once)."""
+        with open(os.path.join(ROOT, rel)) as f:
+            text = f.read()
+        self.assertIn(old, text)
+        return self.write(os.path.basename(rel), text.replace(old, new, 1))
+
     def test_negative_mass(self):
-        with open(os.path.join(ROOT, "config", "vehicle", "flightgoggles.yaml")) as f:
-            text = f.read().replace("  mass: 1.0 ", "  mass: -1.0 ", 1)
-        self.assertIn("mass: -1.0", text)
-        path = self.write("vehicle.yaml", text)
+        path = self.broken_copy("config/vehicle/flightgoggles.yaml", "  mass: 1.0 ", "  mass: -1.0 ")
         code, out = launch("vehicle:=" + path)
         self.assert_fails_naming(code, out, path, "vehicle.mass", "-1")
 
     def test_three_corner_gate(self):
-        data = os.environ.get("DR_ALPHAPILOT_DATA") or os.path.join(ROOT, "..", "shared", "alphapilot")
-        with open(os.path.join(data, "testvectors", "gate_locations_0.yaml")) as f:
+        with open(data_file("testvectors/gate_locations_0.yaml")) as f:
             gates = yaml.safe_load(f)
         gates["Gate13"]["location"] = gates["Gate13"]["location"][:3]
         path = self.write("gates.yaml", yaml.safe_dump(gates))
@@ -69,10 +74,7 @@ class ConfigErrors(unittest.TestCase):
         self.assert_fails_naming(code, out, "pacing", "fast")
 
     def test_broken_profile(self):
-        with open(os.path.join(ROOT, "config", "profiles", "fastest.yaml")) as f:
-            text = f.read().replace("  v_max: 18.0 ", "  v_max: -18.0 ", 1)
-        self.assertIn("v_max: -18.0", text)
-        path = self.write("profile.yaml", text)
+        path = self.broken_copy("config/profiles/fastest.yaml", "  v_max: 18.0 ", "  v_max: -18.0 ")
         code, out = launch("profile:=" + path)
         self.assert_fails_naming(code, out, path, "v_max", "-18")
 

@@ -10,20 +10,23 @@ import tempfile
 import time
 import unittest
 
+import rospkg
 import rospy
 import rostest
 import yaml
+
+sys.path.insert(0, os.path.join(rospkg.RosPack().get_path("drone_racing"), "scripts"))
+from race_launch import prefix_file  # noqa: E402
 
 CONTROL_PERIOD = 4.0 / 960.0
 
 
 def batch_racer():
     """The batch_racer of the first catkin prefix that has one (devel or install space)."""
-    for prefix in os.environ.get("CMAKE_PREFIX_PATH", "").split(":"):
-        exe = os.path.join(prefix, "lib", "drone_racing", "batch_racer")
-        if prefix and os.access(exe, os.X_OK):
-            return exe
-    raise RuntimeError("no lib/drone_racing/batch_racer under CMAKE_PREFIX_PATH")
+    exe = prefix_file("lib/drone_racing/batch_racer")
+    if exe is None:
+        raise RuntimeError("no lib/drone_racing/batch_racer under CMAKE_PREFIX_PATH")
+    return exe
 
 
 class RaceMatchesBatch(unittest.TestCase):
