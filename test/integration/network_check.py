@@ -9,6 +9,7 @@
 - Two hosts: the simulator (master + sim_bridge) in one network namespace, the racer in another, joined
   by a veth pair, each with its own ROS_IP: the lockstep race completes. Needs root and `ip netns`;
   skipped with a message otherwise."""
+import ctypes
 import os
 import signal
 import socket
@@ -153,6 +154,10 @@ class Network(unittest.TestCase):
                  ["ip", "-n", ns_racer, "addr", "add", ip_racer + "/24", "dev", veth_racer],
                  ["ip", "-n", ns_sim, "link", "set", veth_sim, "up"], ["ip", "-n", ns_racer, "link", "set", veth_racer, "up"],
                  ["ip", "-n", ns_sim, "link", "set", "lo", "up"], ["ip", "-n", ns_racer, "link", "set", "lo", "up"]]
+        # `ip netns add` makes /run/netns a mount point; leave the machine as it was (a bind mount left
+        # behind keeps a chroot, e.g. fresh_check's, from being removed).
+        had_mount = os.path.ismount("/run/netns")
+        had_dir = os.path.isdir("/run/netns")
         try:
             for cmd in setup:
                 r = subprocess.run(cmd, capture_output=True, text=True)
@@ -163,6 +168,10 @@ class Network(unittest.TestCase):
         finally:
             for ns in (ns_sim, ns_racer):
                 subprocess.run(["ip", "netns", "del", ns], capture_output=True)
+            if not had_mount and os.path.isdir("/run/netns") and not os.listdir("/run/netns"):
+                ctypes.CDLL(None, use_errno=True).umount(b"/run/netns")
+                if not had_dir:
+                    os.rmdir("/run/netns")
 
     def two_host_race(self, ns_sim, ns_racer, ip_sim, ip_racer):
         port = 11411
