@@ -123,7 +123,7 @@ if(CATKIN_ENABLE_TESTING)
     "/usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test/deps/check_deps.py --junit ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/check_deps.xml")
 
   # Python tests of the tools and of campaigns (test/tools, test/campaign): each writes its JUnit XML.
-  foreach(t tools/test_batch_racer campaign/test_runner campaign/test_worker_loss campaign/test_tune
+  foreach(t tools/test_batch_racer tools/test_msg_md5 campaign/test_runner campaign/test_worker_loss campaign/test_tune
           campaign/test_errors campaign/test_report)
     get_filename_component(n ${t} NAME)
     catkin_run_tests_target(python ${n} ${n}.xml COMMAND

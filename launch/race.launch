@@ -32,15 +32,19 @@
   <arg name="pixel_noise" default="0.0"/>   <!-- px, beacon pixel noise (FlightGoggles: 0) -->
   <arg name="dropout" default="0.0"/>       <!-- probability a beacon is not reported -->
   <arg name="max_sim_time" default="0.0"/>  <!-- s; end the race (interrupted) at this sim time; 0 = the challenge timeout -->
-  <!-- Which half runs here: a two-host race starts sim:=true racer:=false on one host and sim:=false
-       racer:=true on the other (README "Network exposure"). -->
-  <arg name="sim"   default="true"/>
+  <!-- The simulator: ours (sim_bridge) | flightgoggles (FlightGoggles runs it: no sim_bridge, the racing
+       nodes read FlightGoggles' interfaces, realtime on its clock) | none (another host runs it).
+       A two-host race starts racer:=false on the simulator's host and sim:=none on the racer's
+       (README "Network exposure"). -->
+  <arg name="sim"   default="ours"/>
   <arg name="racer" default="true"/>
+  <arg name="pose_source" default="$(eval 'tf' if sim == 'flightgoggles' else 'odometry')"/>  <!-- FlightGoggles has no ground-truth odometry topic: tf world -> uav/imu -->
 
   <param name="use_sim_time" value="true"/>
-  <arg name="lockstep" value="$(eval pacing == 'lockstep')"/>
+  <!-- FlightGoggles paces by its own clock: the racing nodes then run as in realtime pacing. -->
+  <arg name="lockstep" value="$(eval pacing == 'lockstep' and sim != 'flightgoggles')"/>
 
-  <group if="$(arg sim)">
+  <group if="$(eval sim == 'ours')">
     <node pkg="drone_racing" type="sim_bridge_node" name="sim_bridge" output="screen" required="$(arg exit_on_finish)">
       <param name="vehicle" value="$(arg vehicle)"/>
       <param name="alphapilot_data" value="$(arg alphapilot_data)"/>
@@ -70,6 +74,7 @@
     <node pkg="drone_racing" type="state_estimator_node" name="state_estimator" output="screen" required="true">
       <param name="lockstep" value="$(arg lockstep)"/>
       <param name="mode" value="$(arg estimator)"/>
+      <param name="pose_source" value="$(arg pose_source)"/>
       <param name="config" value="$(arg estimator_config)"/>
       <param name="vehicle" value="$(arg vehicle)"/>
     </node>

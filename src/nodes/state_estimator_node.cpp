@@ -67,6 +67,9 @@ class StateEstimatorNode {
         ROS_WARN("state_estimator_node: pose from tf is outside the lockstep chain: the race is not repeatable");
       tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
       tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_);
+      // The pose is read from tf at each IMU sample and, before the IMU starts (FlightGoggles publishes
+      // none until the drone is armed, and none until the first command), at each /clock tick.
+      clock_sub_ = nh.subscribe("/clock", 100, &StateEstimatorNode::onClock, this, ros::TransportHints().tcpNoDelay());
     }
     // Lockstep: every control tick gets its odometry, stamped with the tick (before arming there is no IMU).
     lockstep_->setTickHandler([this](const ros::Time& t) {
@@ -93,7 +96,9 @@ class StateEstimatorNode {
   }
 
   void onClock(const rosgraph_msgs::Clock& m) {
-    if (!imu_seen_ && have_pose_) publish(m.clock);
+    if (imu_seen_) return;
+    if (tf_buffer_) pollTf();
+    if (have_pose_) publish(m.clock);
   }
 
   void onTruth(const nav_msgs::Odometry& m) {
@@ -115,7 +120,8 @@ class StateEstimatorNode {
   void pollTf() {
     try {
       const auto tf = tf_buffer_->lookupTransform("world", "uav/imu", ros::Time(0));
-      if (tf.header.stamp <= last_tf_) return;
+      if (have_tf_ && tf.header.stamp <= last_tf_) return;
+      have_tf_ = true;
       last_tf_ = tf.header.stamp;
       const auto& p = tf.transform.translation;
       const auto& q = tf.transform.rotation;
@@ -196,6 +202,7 @@ class StateEstimatorNode {
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   ros::Time last_tf_;
+  bool have_tf_ = false;
   bool imu_seen_ = false;
   DropCounter drops_{"state_estimator_node inputs"};
   ros::Publisher diag_pub_;

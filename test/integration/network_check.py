@@ -187,7 +187,7 @@ class Network(unittest.TestCase):
                 "    except OSError: time.sleep(0.1)\n" % master)
         subprocess.run(["ip", "netns", "exec", ns_racer, "/usr/bin/python3", "-c", wait], timeout=60)
         racer = subprocess.Popen(["ip", "netns", "exec", ns_racer, "/usr/bin/python3", LAUNCHER, "--master", master,
-                                  "drone_racing", "race.launch", "sim:=false"],
+                                  "drone_racing", "race.launch", "sim:=none"],
                                  env=clean_env(ROS_IP=ip_racer), stdout=log_racer, stderr=subprocess.STDOUT,
                                  start_new_session=True)
         try:

@@ -1,0 +1,50 @@
+#!/usr/bin/env python3
+"""FlightGoggles stand-in (flightgoggles_standin.test): our sim_bridge runs with its typed topics moved to
+/standin/...; this node re-publishes them as FlightGoggles does, under FlightGoggles' message type names
+(flightgoggles/IRMarkerArray on /uav/camera/left/ir_beacons), and takes the racer's commands on
+/uav/input/rateThrust as FlightGoggles' dynamics node does, typed mav_msgs/RateThrust, forwarding them to
+the simulator. The racer (race.launch sim:=flightgoggles) only ever talks to FlightGoggles' types."""
+import rospy
+from genpy.dynamic import generate_dynamic
+
+from drone_racing.msg import IRMarkerArray, RateThrust
+
+
+def flightgoggles_types():
+    """mav_msgs/RateThrust and flightgoggles/IRMarker(Array), built at run time from FlightGoggles' layouts."""
+    rate = generate_dynamic("mav_msgs/RateThrust", RateThrust._full_text)["mav_msgs/RateThrust"]
+    text = IRMarkerArray._full_text.replace("IRMarker[] markers", "flightgoggles/IRMarker[] markers", 1)
+    text = text.replace("MSG: drone_racing/IRMarker", "MSG: flightgoggles/IRMarker")
+    markers = generate_dynamic("flightgoggles/IRMarkerArray", text)
+    return rate, markers["flightgoggles/IRMarkerArray"], markers["flightgoggles/IRMarker"]
+
+
+def main():
+    rospy.init_node("flightgoggles")
+    FgRate, FgArray, FgMarker = flightgoggles_types()
+    beacons = rospy.Publisher("/uav/camera/left/ir_beacons", FgArray, queue_size=10, tcp_nodelay=True)
+    to_sim = rospy.Publisher("/standin/rateThrust", RateThrust, queue_size=100, tcp_nodelay=True)
+
+    def on_beacons(m):
+        out = FgArray()
+        out.header = m.header
+        for k in m.markers:
+            f = FgMarker()
+            f.landmarkID, f.markerID, f.x, f.y, f.z = k.landmarkID, k.markerID, k.x, k.y, k.z
+            out.markers.append(f)
+        beacons.publish(out)
+
+    def on_command(m):
+        c = RateThrust()
+        c.header, c.angular_rates, c.thrust = m.header, m.angular_rates, m.thrust
+        to_sim.publish(c)
+
+    rospy.Subscriber("/standin/ir_beacons", IRMarkerArray, on_beacons, queue_size=10, tcp_nodelay=True)
+    rospy.Subscriber("/uav/input/rateThrust", FgRate, on_command, queue_size=100, tcp_nodelay=True)
+    rospy.loginfo("flightgoggles stand-in: %s, %s (md5 %s, %s)", FgRate._type, FgArray._type, FgRate._md5sum,
+                  FgArray._md5sum)
+    rospy.spin()
+
+
+if __name__ == "__main__":
+    main()

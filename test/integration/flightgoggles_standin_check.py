@@ -1,0 +1,44 @@
+#!/usr/bin/env python3
+"""rostest (flightgoggles_standin.test): the racer launched with sim:=flightgoggles flies a full race
+against a simulator that speaks FlightGoggles' interfaces only (types mav_msgs/RateThrust and
+flightgoggles/IRMarkerArray, pose by tf, no ground-truth odometry, no lockstep): it completes. And the
+racer's topics are typed as FlightGoggles' on the master where FlightGoggles owns them."""
+import os
+import sys
+import time
+import unittest
+
+import rosgraph
+import rospy
+import rostest
+import yaml
+
+
+class FlightGogglesStandIn(unittest.TestCase):
+    def test_race_completes_through_flightgoggles_interfaces(self):
+        results = rospy.get_param("~results")
+        start = time.time()
+        types = {}
+        master = rosgraph.Master("/flightgoggles_standin_check")
+        while not rospy.is_shutdown() and time.time() - start < 300 and not os.path.exists(results):
+            if time.time() - start > 5 and not types:
+                types = dict(master.getTopicTypes())
+            time.sleep(0.2)
+        time.sleep(0.5)
+        self.assertTrue(os.path.exists(results), "the race wrote no %s" % results)
+        with open(results) as f:
+            res = yaml.safe_load(f)
+        print("through the FlightGoggles stand-in: %s, lap %s, %s gates" % (res["outcome"], res.get("lap_time"),
+                                                                         res.get("gates_passed")))
+        self.assertEqual(res["outcome"], "completed")
+        self.assertEqual(res["gates_passed"], 11)
+        self.assertGreater(res["commands"]["accepted"], 1000)
+        # The racer's odometry came from tf (FlightGoggles has no ground-truth topic), and the beacons it got
+        # were FlightGoggles-typed.
+        self.assertEqual(types.get("/uav/camera/left/ir_beacons"), "flightgoggles/IRMarkerArray", types)
+        self.assertNotIn("/uav/ground_truth/odometry", types)
+
+
+if __name__ == "__main__":
+    rospy.init_node("flightgoggles_standin_check")
+    rostest.rosrun("drone_racing", "flightgoggles_standin_check", FlightGogglesStandIn, sys.argv)
