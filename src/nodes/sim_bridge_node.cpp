@@ -503,10 +503,11 @@ class SimBridge {
       r.header.stamp = stamp;
       r.header.frame_id = "uav/imu";
       r.radiation_type = sensor_msgs::Range::INFRARED;
-      r.field_of_view = 0.01f;
-      r.min_range = 0.0f;
-      r.max_range = static_cast<float>(params_.range_max);
-      r.range = static_cast<float>(out.range_value);
+      // FlightGoggles' convention: negative along -z of uav/imu, -(max + 1) when nothing is hit.
+      r.field_of_view = 0.0f;
+      r.min_range = static_cast<float>(-params_.range_max);
+      r.max_range = 0.0f;
+      r.range = static_cast<float>(flightgogglesRange(out.range_value, params_.range_max));
       lockstep_->publish(range_pub_, r);
     }
     if (out.collision) lockstep_->publish(collision_pub_, std_msgs::Empty());

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """rostest for the simulator bridge alone: flies a scripted rate + thrust sequence
 (arm and climb, a short open-loop forward flight, level off) and checks the sensor
-streams and the results file. Commands answer each ground-truth step so that the
+streams (rates; the rangefinder in FlightGoggles' negative convention) and the results file. Commands answer each ground-truth step so that the
 lockstep pacing has the command for every control period."""
 import math
 import os
@@ -42,8 +42,9 @@ class ScriptedFlight(unittest.TestCase):
         rospy.Subscriber("/uav/sensors/imu", Imu, lambda m: self.count("imu", m.header.stamp.to_sec()))
         rospy.Subscriber("/uav/camera/left/ir_beacons", IRMarkerArray,
                          lambda m: self.count("beacons", m.header.stamp.to_sec()))
+        self.ranges = []
         rospy.Subscriber("/uav/sensors/downward_laser_rangefinder", Range,
-                         lambda m: self.count("range", m.header.stamp.to_sec()))
+                         lambda m: (self.count("range", m.header.stamp.to_sec()), self.ranges.append(m.range)))
         rospy.Subscriber("/clock", Clock, self.on_clock)
         rospy.Subscriber("/drone_racing/race_status", RaceStatus, self.on_status)
         rospy.Subscriber("/uav/ground_truth/odometry", Odometry, self.on_truth, tcp_nodelay=True)
@@ -97,6 +98,9 @@ class ScriptedFlight(unittest.TestCase):
         self.assertEqual(self.clock_back, 0)
         self.assertTrue(self.status.armed)
         self.assertGreater(self.max_z, 5.3 + 0.3)  # it climbed from the 5.3 m start
+        # FlightGoggles' rangefinder convention: -(distance + noise), -21 m when nothing is within 20 m.
+        self.assertTrue(all(-21.0 <= r <= 0.0 for r in self.ranges), (min(self.ranges), max(self.ranges)))
+        self.assertLess(min(self.ranges), -5.0)  # the ground, 5.3 m and more below
 
 
 if __name__ == "__main__":

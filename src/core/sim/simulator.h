@@ -2,6 +2,7 @@
 // rangefinder + IMU, stepped at the vehicle's fixed 1/960 s. Camera and rangefinder fire every
 // 16th step (60 Hz); the IMU every step once armed.
 #pragma once
+#include <cmath>
 #include <Eigen/Dense>
 #include <cstdint>
 #include <memory>
@@ -33,6 +34,13 @@ struct SimParams {
 
   static SimParams fromYaml(const YamlFile& vehicle_yaml);  // config/vehicle/flightgoggles.yaml
 };
+
+// A rangefinder reading as FlightGoggles publishes it on /uav/sensors/downward_laser_rangefinder: the
+// distance along the body's -z axis, negative (-(d + noise)), and -(range_max + 1) (-21 m) when nothing is
+// within range. range_value: the simulator's (>= 0, +inf when nothing is hit).
+inline double flightgogglesRange(double range_value, double range_max) {
+  return std::isfinite(range_value) ? -range_value : -(range_max + 1.0);
+}
 
 struct ImuSample {
   double t = 0;

@@ -2,6 +2,8 @@
 // collisions with frames and ground, determinism.
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <cmath>
 
 #include "sim/simulator.h"
@@ -130,6 +132,25 @@ TEST(Simulator, ImuAndRangefinderStatisticsAtHover) {
   EXPECT_NEAR(rvar, 0.009, 0.002);
   std::printf("[ sensors ] %d IMU samples, %d ranges: accel var %.5f, range mean %.4f var %.5f\n", n, nr, var.x(),
               rmean, rvar);
+}
+
+TEST(Simulator, RangefinderInFlightGogglesConvention) {
+  // FlightGoggles publishes -(d + noise) along -z of uav/imu, and -21 m when nothing is within 20 m.
+  EXPECT_DOUBLE_EQ(flightgogglesRange(2.0, 20.0), -2.0);
+  EXPECT_DOUBLE_EQ(flightgogglesRange(0.0, 20.0), 0.0);
+  EXPECT_DOUBLE_EQ(flightgogglesRange(std::numeric_limits<double>::infinity(), 20.0), -21.0);
+  // In flight: the simulator's reading (>= 0) maps to its negative, never to a positive value.
+  const Course c = twoGateCourse();
+  Simulator sim(loadSim(), c, 7);
+  arm(sim);
+  int n = 0;
+  for (int i = 0; i < 960; ++i) {
+    const auto out = sim.step();
+    if (!out.range) continue;
+    ++n;
+    EXPECT_NEAR(flightgogglesRange(out.range_value, sim.params().range_max), -2.0, 0.5);
+  }
+  EXPECT_EQ(n, 60);
 }
 
 TEST(Simulator, FlyingThroughTheOpeningsCompletesTheCourse) {
