@@ -110,9 +110,14 @@ double Referee::meanSpeed() const {
 std::string Referee::resultsYaml() const {
   // FlightGoggles' reporter keys: Gate<i> (index in the race list) with Name, Success, Time,
   // Location; Result: Challenge Completed | Timed out | Collision | Interrupted.
+  // As FlightGoggles' reporter (80b1a48): a gate appears once it is passed, or skipped (Success False)
+  // because a later one was passed; the gates after the last one passed are left out.
   std::string out;
   char buf[256];
-  for (size_t i = 0; i < results_.size(); ++i) {
+  size_t reached = 0;
+  for (size_t i = 0; i < results_.size(); ++i)
+    if (results_[i].passed) reached = i + 1;
+  for (size_t i = 0; i < reached; ++i) {
     const GateResult& r = results_[i];
     out += "Gate" + std::to_string(i) + ":\n  Name: " + r.name + "\n  Success: '" + (r.passed ? "True" : "False") + "'\n";
     if (r.passed) {

@@ -145,3 +145,22 @@ TEST(Referee, ResultsYamlInFlightGogglesStyle) {
   ASSERT_EQ(rc.gates().size(), 11u);
   EXPECT_EQ(rc.gates()[0].name, "Gate10");
 }
+
+TEST(Referee, UnreachedGatesAreLeftOutOfTheResults) {
+  // FlightGoggles' reporter writes a gate once it is passed or skipped, never one not reached yet.
+  Referee r(threeGates(), 0.3, 300.0);
+  r.start(0.0);
+  r.update(1.0, {0, 10, 2}, kV);  // passes G1, skipping G0; G2 is never reached
+  r.collision(1.5, "ground");
+  const YAML::Node y = YAML::Load(r.resultsYaml());
+  EXPECT_EQ(y["Gate0"]["Success"].as<std::string>(), "False");
+  EXPECT_EQ(y["Gate1"]["Success"].as<std::string>(), "True");
+  EXPECT_FALSE(y["Gate2"]);
+  EXPECT_EQ(y["Result"].as<std::string>(), "Collision");
+  Referee none(threeGates(), 0.3, 300.0);
+  none.start(0.0);
+  none.interrupt(2.0);
+  const YAML::Node n = YAML::Load(none.resultsYaml());
+  EXPECT_FALSE(n["Gate0"]);
+  EXPECT_EQ(n["Result"].as<std::string>(), "Interrupted");
+}
