@@ -8,7 +8,6 @@ import sys
 import time
 import unittest
 
-import rosgraph
 import rospy
 import rostest
 import yaml
@@ -19,10 +18,9 @@ class FlightGogglesStandIn(unittest.TestCase):
         results = rospy.get_param("~results")
         start = time.time()
         types = {}
-        master = rosgraph.Master("/flightgoggles_standin_check")
         while not rospy.is_shutdown() and time.time() - start < 300 and not os.path.exists(results):
             if time.time() - start > 5 and not types:
-                types = dict(master.getTopicTypes())
+                types = dict(rospy.get_published_topics())
             time.sleep(0.2)
         time.sleep(0.5)
         self.assertTrue(os.path.exists(results), "the race wrote no %s" % results)
