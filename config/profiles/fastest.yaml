@@ -6,7 +6,7 @@
 # on 2-3 % of seeds 0:99).
 # Measured (batch_racer --seeds 0:99 --profile config/profiles/fastest.yaml, geometric): 100/100 completed,
 # 0 collisions, lap min 19.160 / median 19.630 / max 26.389 s (seed 72 skips a gate), leaderboard 90.797. With --pixel-noise 1
-# --dropout 0.1: 98/100 (seeds 85 and 90 hit the ground), median 19.53 s (Kalman gate filter). --controller small_angle: 0/20 (use geometric).
+# --dropout 0.1: 98/100 (seeds 85 and 90 hit the ground), median 19.52 s (Kalman gate filter). --controller small_angle: 0/20 (use geometric).
 # Point-mass bound (scripts/point_mass_bound.py): >= 10.75 s, estimate 14.2 s.
 #
 # Trajectory generation (thesis ch. 5 and 6.3). Units: m, s, rad.

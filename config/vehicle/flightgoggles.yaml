@@ -55,3 +55,5 @@ camera:
   pixel_noise_std: 0.0         # px, 0 = noise-free as FlightGoggles
   dropout_probability: 0.0     # each marker is dropped with this probability
   mislabel_probability: 0.0    # each marker gets a wrong gate ID with this probability
+  latency: 0.0                 # s, render to arrival (stamped with the render time). FlightGoggles' render
+                               # round trip is about one frame (1/60 s); 0 until issue 12 moves the airframe

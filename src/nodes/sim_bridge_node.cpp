@@ -483,8 +483,9 @@ class SimBridge {
       lockstep_->publish(imu_pub_, imu);
     }
     if (out.camera) {
+      const ros::Time rendered(out.camera_stamp);  // = stamp unless the vehicle file sets camera.latency
       drone_racing::IRMarkerArray arr;
-      arr.header.stamp = stamp;
+      arr.header.stamp = rendered;
       arr.header.frame_id = "uav/camera/left";
       for (const auto& m : out.markers) {
         drone_racing::IRMarker mk;
@@ -496,7 +497,7 @@ class SimBridge {
         arr.markers.push_back(mk);
       }
       lockstep_->publish(beacons_pub_, arr);
-      lockstep_->publish(info_pub_, cameraInfo(stamp));
+      lockstep_->publish(info_pub_, cameraInfo(rendered));
     }
     if (out.range) {
       sensor_msgs::Range r;

@@ -132,7 +132,7 @@ int main(int argc, char** argv) {
     std::printf("imu_variance_at_hover:  # per axis, %zu samples of the simulator's IMU\n", acc.size());
     std::printf("  accelerometer: [%.5f, %.5f, %.5f]  # (m/s^2)^2\n", va(0), va(1), va(2));
     std::printf("  gyroscope: [%.5f, %.5f, %.5f]  # (rad/s)^2\n", vg(0), vg(1), vg(2));
-    std::printf("beacon_latency: 0.0  # s, render to arrival: the simulator has none yet (issue 12, item 5)\n");
+    std::printf("beacon_latency: %.5f  # s, render to arrival (camera.latency)\n", sp.camera.latency);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "vehicle_probe: %s\n", e.what());
     return 1;

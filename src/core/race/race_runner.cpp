@@ -54,7 +54,7 @@ RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const R
       // Pixels as FlightGoggles' IRMarker carries them (float32), as the perception node gets them.
       for (const auto& m : out.markers)
         pixels.push_back({m.gate, m.id, Eigen::Vector2d(asFloat32(m.px.x()), asFloat32(m.px.y()))});
-      stack.onMarkers(stampTime(sim.time()), pixels);
+      stack.onMarkers(stampTime(out.camera_stamp), pixels);  // the render time (= now without latency)
       if (options.record) {
         const auto& s = sim.quadrotor().state();
         std::vector<double> err;

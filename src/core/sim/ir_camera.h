@@ -24,6 +24,9 @@ struct CameraParams {
   double mislabel_probability;        // per marker
   Eigen::Quaterniond q_body_camera;   // optical frame (z forward, x right, y down) -> body
   double min_depth = 0.01;            // m, markers closer along the optical axis are not seen
+  // s, render to arrival: a frame rendered at t arrives latency later, stamped t (FlightGoggles' render
+  // round trip is about one frame; key camera.latency, optional, default 0).
+  double latency = 0.0;
 
   static CameraParams fromYaml(const YamlFile& vehicle_file);  // section `camera`
   Eigen::Matrix3d K() const;

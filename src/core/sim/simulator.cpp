@@ -48,7 +48,8 @@ Simulator::Simulator(const SimParams& params, const Course& course, uint64_t see
       camera_(params.camera, course.trueGates(), &frames_, mixSeed(seed, 1)),
       referee_(course),
       rng_(mixSeed(seed, 2)),
-      decimation_(static_cast<int>(std::lround(1.0 / (params.camera.rate * params.vehicle.dt)))) {
+      decimation_(static_cast<int>(std::lround(1.0 / (params.camera.rate * params.vehicle.dt)))),
+      latency_steps_(std::lround(params.camera.latency / params.vehicle.dt)) {
   quad_.reset(course.initPosition(), course.initOrientation(), 0.0);
 }
 
@@ -91,16 +92,20 @@ Simulator::StepOutput Simulator::step() {
     }
   }
   if (steps_ % decimation_ == 0) {
-    if (params_.camera_enabled) {
-      out.camera = true;
-      out.markers = camera_.observe(s.p, s.q);
-    }
+    if (params_.camera_enabled) frames_in_flight_.push_back({steps_ + latency_steps_, t, camera_.observe(s.p, s.q)});
     out.range = true;
     const Eigen::Vector3d down = -(s.q * Eigen::Vector3d::UnitZ());
     double r = frames_.raycast(s.p, down, params_.range_max, params_.rangefinder_sees_gates);
     if (std::isfinite(r) && params_.rangefinder_noise)
       r = std::max(0.0, r + std::sqrt(params_.range_variance) * normal_(rng_));
     out.range_value = r;
+  }
+  // Beacon frames arrive latency after their render, stamped with the render time (one per output).
+  if (!frames_in_flight_.empty() && frames_in_flight_.front().deliver_step <= steps_) {
+    out.camera = true;
+    out.camera_stamp = frames_in_flight_.front().stamp;
+    out.markers = std::move(frames_in_flight_.front().markers);
+    frames_in_flight_.pop_front();
   }
   out.finished = referee_.finished();
   return out;

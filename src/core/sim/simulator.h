@@ -5,6 +5,7 @@
 #include <cmath>
 #include <Eigen/Dense>
 #include <cstdint>
+#include <deque>
 #include <memory>
 #include <random>
 #include <vector>
@@ -55,6 +56,7 @@ class Simulator {
     ImuSample imu_sample;
     bool camera = false;
     std::vector<IRMarkerObs> markers;
+    double camera_stamp = 0;  // s, when the beacons were rendered (now - camera latency): their stamp
     bool range = false;
     double range_value = 0;  // m; +inf when nothing within range_max (REP 117)
     bool collision = false;  // this step
@@ -90,6 +92,13 @@ class Simulator {
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
   int decimation_;
+  long latency_steps_;  // camera latency in steps
+  struct Frame {
+    long deliver_step;
+    double stamp;
+    std::vector<IRMarkerObs> markers;
+  };
+  std::deque<Frame> frames_in_flight_;  // rendered, not delivered yet
   long steps_ = 0;
   int invalid_commands_ = 0;
 };

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <limits>
+#include <map>
 
 #include <cmath>
 
@@ -101,6 +102,42 @@ TEST(Simulator, SensorRatesAndArming) {
   EXPECT_FALSE(sim.setCommand(cmd(-1)));
   EXPECT_FALSE(sim.setCommand(cmd(std::nan(""))));
   EXPECT_EQ(sim.invalidCommands(), 2);
+}
+
+TEST(Simulator, BeaconsArriveAfterTheCameraLatencyStampedWithTheRenderTime) {
+  // A frame rendered at t arrives camera.latency later, stamped t, with the markers of the pose at t:
+  // the same markers the zero-latency simulator delivers at t (same seed, same flight).
+  const Course c = nominalCourse();
+  SimParams late = loadSim();
+  late.camera.latency = 1.0 / 60.0;  // one frame = 16 steps
+  Simulator now(loadSim(), c, 3), delayed(late, c, 3);
+  arm(now);
+  arm(delayed);
+  std::vector<std::pair<double, size_t>> sent, got;  // (stamp, markers)
+  std::vector<double> arrival;
+  for (int i = 0; i < 960; ++i) {
+    const auto a = now.step(), b = delayed.step();
+    if (a.camera) {
+      EXPECT_EQ(a.camera_stamp, now.time());  // no latency: stamped now
+      sent.push_back({a.camera_stamp, a.markers.size()});
+    }
+    if (b.camera) {
+      got.push_back({b.camera_stamp, b.markers.size()});
+      arrival.push_back(delayed.time());
+    }
+  }
+  std::map<double, size_t> rendered(sent.begin(), sent.end());
+  ASSERT_EQ(got.size(), 60u);  // the first one was rendered during arming
+  int matched = 0;
+  for (size_t k = 0; k < got.size(); ++k) {
+    EXPECT_NEAR(arrival[k] - got[k].first, 16 * late.vehicle.dt, 1e-9);  // one frame late
+    auto it = rendered.find(got[k].first);                             // stamped with a render time
+    if (it == rendered.end()) continue;
+    EXPECT_EQ(got[k].second, it->second);  // the markers of the pose at that time
+    ++matched;
+  }
+  EXPECT_EQ(matched, 59);
+  EXPECT_GT(sent.front().second, 0u);
 }
 
 TEST(Simulator, ImuAndRangefinderStatisticsAtHover) {
