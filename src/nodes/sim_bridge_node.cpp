@@ -308,8 +308,12 @@ class SimBridge {
         }
       } else if (waited > lockstep_timeout_) {
         ++lockstep_timeouts_;
-        DR_WARN_THROTTLE(1.0, "lockstep: no command for t = %.4f s within %.2f s wall (%d times): using the last one",
-                          t, lockstep_timeout_, lockstep_timeouts_);
+        if (last_stamp_ >= t - tol)  // the command is there; a follower (the recorder) is not done
+          DR_WARN_THROTTLE(1.0, "lockstep: a follower has not finished t = %.4f s within %.2f s wall (%d times): "
+                                "going on without it", previous, lockstep_timeout_, lockstep_timeouts_);
+        else
+          DR_WARN_THROTTLE(1.0, "lockstep: no command for t = %.4f s within %.2f s wall (%d times): using the last one",
+                           t, lockstep_timeout_, lockstep_timeouts_);
         return true;
       }
     }
@@ -647,7 +651,8 @@ class SimBridge {
     vehicle_pub_.publish(arr);
   }
 
-  // results.yaml: each watched racing node, ok or why it was lost, and its largest lag (realtime).
+  // results.yaml, beside FlightGoggles' keys: the messages published per lockstep topic, and each watched
+  // racing node, ok or why it was lost, with its largest lag (realtime).
   std::string nodesYaml() {
     std::string y = "published:  # messages per topic (a complete bag has as many)\n", lost;
     for (const auto& [topic, n] : lockstep_->publishedCounts()) y += "  " + topic + ": " + std::to_string(n) + "\n";
@@ -715,7 +720,7 @@ class SimBridge {
   std::unique_ptr<PoseSensor> pose_sensor_;
   std::optional<PoseMeasurement> last_pose_;
   std::string pacing_, results_path_;
-  double rtf_ = 1.0, lockstep_timeout_ = 0.5, first_command_timeout_ = 60.0, max_time_ = 0.0;
+  double rtf_ = 1.0, lockstep_timeout_ = 3.0, first_command_timeout_ = 60.0, max_time_ = 0.0;
   int control_period_steps_ = 4, lockstep_timeouts_ = 0;
   bool exit_on_finish_ = true, finished_ = false;
   uint64_t noise_seed_ = 1;

@@ -140,6 +140,22 @@ TEST(Simulator, BeaconsArriveAfterTheCameraLatencyStampedWithTheRenderTime) {
   EXPECT_GT(sent.front().second, 0u);
 }
 
+TEST(Simulator, CameraLatencyIsOptionalAndRangeChecked) {
+  const std::string base = "camera: {width: 1024, height: 768, fx: 548.4, fy: 548.4, cx: 512, cy: 384, rate: 60, "
+                           "pixel_noise_std: 0, dropout_probability: 0, mislabel_probability: 0";
+  EXPECT_EQ(CameraParams::fromYaml(YamlFile::fromString(base + "}", "v.yaml")).latency, 0.0);  // absent: none
+  EXPECT_DOUBLE_EQ(CameraParams::fromYaml(YamlFile::fromString(base + ", latency: 0.02}", "v.yaml")).latency, 0.02);
+  try {
+    CameraParams::fromYaml(YamlFile::fromString(base + ", latency: 2.5}", "v.yaml"));
+    FAIL() << "a 2.5 s camera latency was accepted";
+  } catch (const ConfigError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("v.yaml"), std::string::npos) << what;
+    EXPECT_NE(what.find("camera.latency"), std::string::npos) << what;
+    EXPECT_NE(what.find("2.5"), std::string::npos) << what;
+  }
+}
+
 TEST(Simulator, ImuAndRangefinderStatisticsAtHover) {
   const Course c = twoGateCourse();
   Simulator sim(loadSim(), c, 7);
