@@ -1,5 +1,5 @@
-# State estimator (src/core/estimation/state_estimator.h). IMU noise, process noise and gravity
-# come from config/vehicle/flightgoggles.yaml; only the estimator's own choices are here.
+# State estimator (src/core/estimation/state_estimator.h). The IMU's white noise and gravity come
+# from config/vehicle/flightgoggles.yaml; only the estimator's own choices are here.
 state_estimator:
   mode: pose_differencing        # pose_differencing (thesis: ground-truth pose) | ekf (IMU + noisy pose)
   stale_timeout: 0.1             # s, no pose or no IMU for this long: state() false, node stops publishing
@@ -18,6 +18,10 @@ state_estimator:
     rate_std: 0.055              # rad/s (gyro white noise, sqrt 0.003)
 
   ekf:
+    # Velocity change the accelerometer does not see, (m/s)^2/s. 0 for FlightGoggles: its linear process
+    # noise is part of the specific force the accelerometer reads (variance 0.48 (m/s^2)^2 at 960 Hz), so
+    # integrating the reading follows the velocity up to the sensor's own 0.005 (m/s^2)^2 white noise.
+    velocity_process_noise: 0.0
     accel_bias_walk: 1.0e-6      # (m/s^2)^2/s (FlightGoggles' IMU has no bias; keep it small)
     gyro_bias_walk: 1.0e-8       # (rad/s)^2/s
     init_velocity_std: 0.5       # m/s at initialisation (vehicle at rest before arming)

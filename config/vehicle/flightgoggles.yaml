@@ -4,7 +4,7 @@
 vehicle:
   mass: 1.0                    # kg
   inertia: [0.0049, 0.0049, 0.0049]   # kg m^2, diagonal
-  moment_arm: 0.08             # m, X frame (rotor at 45 deg, distance arm from the centre)
+  moment_arm: 0.08             # m, lever of each rotor on roll and on pitch (as FlightGoggles uses it)
   motor_time_constant: 0.02    # s, first-order rotor speed response
   thrust_coefficient: 1.91e-6  # N / (rad/s)^2
   torque_coefficient: 2.6e-7   # N m / (rad/s)^2
@@ -55,5 +55,5 @@ camera:
   pixel_noise_std: 0.0         # px, 0 = noise-free as FlightGoggles
   dropout_probability: 0.0     # each marker is dropped with this probability
   mislabel_probability: 0.0    # each marker gets a wrong gate ID with this probability
-  latency: 0.0                 # s, render to arrival (stamped with the render time). FlightGoggles' render
-                               # round trip is about one frame (1/60 s); 0 until issue 12 moves the airframe
+  latency: 0.01666666666666666667  # s, render to arrival (frames are stamped with the render time): one
+                               # frame, FlightGoggles' render round trip (a multiple of dt: 16 steps)

@@ -5,7 +5,7 @@
 //             /uav/camera/left/camera_info  (sensor_msgs/CameraInfo; until one arrives the
 //                                            ~vehicle file's camera section is used)
 //             /drone_racing/odometry        (nav_msgs/Odometry, the estimator's; the one nearest
-//                                            to the beacon stamp is used)
+//                                            to the beacon stamp, the render time, is used)
 // Publishes   /drone_racing/gate_estimates          (drone_racing/GateEstimateArray, race order,
 //                                                    one per beacon message)
 //             /drone_racing/gate_estimates/markers  (visualization_msgs/MarkerArray)
@@ -31,6 +31,8 @@ namespace dr {
 
 class GatePerceptionNode {
  public:
+  static constexpr double kHistory = 0.5, kMaxPoseGap = 0.1;  // s: odometry kept; largest gap to a frame's stamp
+
   GatePerceptionNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) : tf_listener_(tf_buffer_) {
     const YamlFile config = loadConfigParam(pnh, "config");
     const YamlFile vehicle = loadConfigParam(pnh, "vehicle");
@@ -88,7 +90,7 @@ class GatePerceptionNode {
     const VehicleState s = fromMsg(m);
     if (!isValid(s)) return;
     odom_.push_back(s);
-    while (odom_.size() > 2 && odom_.back().t - odom_.front().t > 0.5) odom_.pop_front();
+    while (odom_.size() > 2 && odom_.back().t - odom_.front().t > kHistory) odom_.pop_front();
   }
 
   void lookupBodyToCamera() {
@@ -119,12 +121,10 @@ class GatePerceptionNode {
       DR_WARN_THROTTLE(2.0, "gate_perception_node: no odometry yet, beacons ignored");
       return;
     }
-    const VehicleState* best = &odom_.back();  // the pose nearest to the beacon stamp
-    for (const auto& s : odom_)
-      if (std::abs(s.t - t) < std::abs(best->t - t)) best = &s;
-    if (std::abs(best->t - t) > 0.1) {
-      DR_WARN_THROTTLE(2.0, "gate_perception_node: odometry %.3f s from the beacon stamp, beacons ignored",
-                        best->t - t);
+    const VehicleState* best = stateNearest(odom_, t, kMaxPoseGap);  // the pose the frame was rendered at
+    if (!best) {
+      DR_WARN_THROTTLE(2.0, "gate_perception_node: no odometry within %.1f s of the beacon stamp %.3f (latest %.3f), "
+                        "beacons ignored", kMaxPoseGap, t, odom_.back().t);
       return;
     }
     std::vector<MarkerPixel> markers;

@@ -5,7 +5,8 @@
 // - rate-step rise times, 10-90 %, noise off, from hover: roll 10 rad/s at 34 N collective; the same with
 //   4 rad/s yaw on top (the yaw axis's rise); a small 5 rad/s roll step at m g
 // - top level speed at full thrust (drag balance, analytic)
-// - accelerometer and gyro variance per axis at hover (the simulator's IMU samples, 10 s, noise on)
+// - accelerometer and gyro variance per axis at hover (the simulator's IMU samples, 10 s, noise on), and
+//   the rotor-command spread there (RMS of the commands about the hover speed: the gyro noise in the loop)
 // - beacon latency (render to arrival) of the simulator's camera
 #include <cmath>
 #include <cstdio>
@@ -35,6 +36,7 @@ RateThrustCommand command(double t, double thrust, const Eigen::Vector3d& rates)
 Quadrotor hovering(VehicleParams p) {
   p.angular_process_noise = 0.0;
   p.linear_process_noise = 0.0;
+  p.imu_noise = false;
   Quadrotor q(p, 1);
   q.reset(Eigen::Vector3d(0, 0, 100), Eigen::Quaterniond::Identity());
   const double arm = std::max(p.hoverThrust(), p.min_arming_thrust + 1e-3);
@@ -99,6 +101,7 @@ int main(int argc, char** argv) {
     noisy.camera_enabled = false;
     dr::Simulator sim(noisy, course, 7);
     std::vector<Eigen::Vector3d> acc, gyr;
+    double spread2 = 0;
     while (sim.time() < 12.0) {
       // A slow climb (0.05 m/s^2) off the ground: a constant offset, not variance.
       const double thrust = sim.time() < 0.5 ? p.min_arming_thrust + 0.01 : p.mass * (p.gravity + 0.05);
@@ -108,6 +111,8 @@ int main(int argc, char** argv) {
       if (out.imu && sim.time() > 2.0) {
         acc.push_back(out.imu_sample.accel);
         gyr.push_back(out.imu_sample.gyro);
+        const Eigen::Vector4d c = sim.quadrotor().rotorSpeedCommand();
+        spread2 += (c.array() - c.mean()).square().sum() / 4;
       }
     }
     auto variance = [](const std::vector<Eigen::Vector3d>& x) {
@@ -132,6 +137,8 @@ int main(int argc, char** argv) {
     std::printf("imu_variance_at_hover:  # per axis, %zu samples of the simulator's IMU\n", acc.size());
     std::printf("  accelerometer: [%.5f, %.5f, %.5f]  # (m/s^2)^2\n", va(0), va(1), va(2));
     std::printf("  gyroscope: [%.5f, %.5f, %.5f]  # (rad/s)^2\n", vg(0), vg(1), vg(2));
+    std::printf("rotor_command_spread_at_hover: %.2f  # rad/s RMS about the four commands' mean\n",
+                std::sqrt(spread2 / static_cast<double>(acc.size())));
     std::printf("beacon_latency: %.5f  # s, render to arrival (camera.latency)\n", sp.camera.latency);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "vehicle_probe: %s\n", e.what());

@@ -5,23 +5,22 @@
 
 namespace dr {
 
-Eigen::Matrix<double, 3, 4> Quadrotor::rotorPositions(double arm) {
-  const double a = arm / std::sqrt(2.0);  // rotors at 45 deg off the body axes
-  Eigen::Matrix<double, 3, 4> r;
-  r << a, -a, -a, a,  //
-      a, a, -a, -a,   //
-      0, 0, 0, 0;
-  return r;  // columns: front-left, back-left, back-right, front-right
+Eigen::Matrix<double, 2, 4> Quadrotor::rotorLevers(double arm) {
+  Eigen::Matrix<double, 2, 4> r;  // columns: front-left, back-left, back-right, front-right
+  r << arm, arm, -arm, -arm,      // roll:  left rotors raise the left side
+      -arm, arm, arm, -arm;       // pitch: back rotors pitch the nose down (+y torque)
+  return r;
 }
 
-Eigen::Vector4d Quadrotor::yawSigns() { return Eigen::Vector4d(1, -1, 1, -1); }  // diagonal pairs spin alike
+// FlightGoggles' yaw torque -w0^2 + w1^2 - w2^2 + w3^2: diagonal pairs spin alike.
+Eigen::Vector4d Quadrotor::yawSigns() { return Eigen::Vector4d(-1, 1, -1, 1); }
 
 Quadrotor::Quadrotor(const VehicleParams& params, uint64_t seed) : params_(params), rng_(seed) {
-  rotor_pos_ = rotorPositions(params_.moment_arm);
+  const Eigen::Matrix<double, 2, 4> lever = rotorLevers(params_.moment_arm);
   const Eigen::Vector4d s = yawSigns();
   for (int i = 0; i < 4; ++i) {
-    mix_(0, i) = params_.thrust_coefficient * rotor_pos_(1, i);   // roll torque  = y F
-    mix_(1, i) = -params_.thrust_coefficient * rotor_pos_(0, i);  // pitch torque = -x F
+    mix_(0, i) = params_.thrust_coefficient * lever(0, i);
+    mix_(1, i) = params_.thrust_coefficient * lever(1, i);
     mix_(2, i) = params_.torque_coefficient * s(i);
     mix_(3, i) = params_.thrust_coefficient;
   }
@@ -39,6 +38,9 @@ void Quadrotor::reset(const Eigen::Vector3d& p, const Eigen::Quaterniond& q, dou
   lpf_xd_.setZero();
   integral_.setZero();
   accel_world_.setZero();
+  kick_.setZero();
+  imu_ = ImuSample();
+  imu_.t = t;
   cmd_ = RateThrustCommand();
   t_ = t;
   reset_t_ = t;
@@ -49,7 +51,8 @@ void Quadrotor::reset(const Eigen::Vector3d& p, const Eigen::Quaterniond& q, dou
 bool Quadrotor::setCommand(const RateThrustCommand& cmd) {
   if (!isValid(cmd)) return false;
   cmd_ = cmd;
-  if (!armed_ && cmd.thrust >= params_.min_arming_thrust && t_ - reset_t_ >= params_.reset_timeout - 1e-12) {
+  // As FlightGoggles: strictly after reset_timeout, thrust at or above min_arming_thrust.
+  if (!armed_ && cmd.thrust >= params_.min_arming_thrust && t_ - reset_t_ > params_.reset_timeout + 1e-12) {
     armed_ = true;
     arm_time_ = t_;
   }
@@ -59,15 +62,17 @@ bool Quadrotor::setCommand(const RateThrustCommand& cmd) {
 void Quadrotor::setState(const State& s) {
   state_ = s;
   state_.q.normalize();
+  kick_.setZero();
   accel_world_ = Eigen::Vector3d(derivative(state_).v);
 }
 
 void Quadrotor::updateInnerLoop() {
   const double dt = params_.dt;
-  // 2nd-order low-pass x'' = gp (u - x) - gq x', backward Euler as FlightGoggles' LowPassFilter.
+  // 2nd-order low-pass x'' = gp (u - x) - gq x', backward Euler as FlightGoggles' LowPassFilter, fed
+  // the gyro sample the IMU published at the previous step (noise and all), as FlightGoggles does.
   const double gp = params_.lpf_gain_p, gq = params_.lpf_gain_q;
   const double det = gp * dt * dt + gq * dt + 1.0;
-  const Eigen::Vector3d u = state_.w;
+  const Eigen::Vector3d u = imu_.gyro;
   const Eigen::Vector3d xd = (lpf_xd_ + gp * dt * (u - lpf_x_)) / det;
   lpf_x_ = (dt * (lpf_xd_ + gq * lpf_x_) + lpf_x_ + dt * dt * gp * u) / det;
   lpf_xd_ = xd;
@@ -90,7 +95,7 @@ Quadrotor::Deriv Quadrotor::derivative(const State& s) const {
   const Eigen::Matrix3d R = s.q.toRotationMatrix();
   d.p = s.v;
   d.v = R.col(2) * (wrench(3) / params_.mass) - Eigen::Vector3d(0, 0, params_.gravity) -
-        params_.drag_coefficient * s.v.norm() * s.v;
+        params_.drag_coefficient * s.v.norm() * s.v + kick_;
   const Eigen::Quaterniond qd(0.0, s.w.x(), s.w.y(), s.w.z());
   d.q = 0.5 * (s.q * qd).coeffs();
   const Eigen::Vector3d Iw = params_.inertia.cwiseProduct(s.w);
@@ -130,18 +135,32 @@ void Quadrotor::step() {
     k.rotor = (k1.rotor + 2 * k2.rotor + 2 * k3.rotor + k4.rotor) / 6;
     state_ = add(state_, k, dt);
   }
+  Eigen::Vector3d kick = Eigen::Vector3d::Zero();
   if (params_.process_noise) {
-    // Variance per second, scaled by 1/dt: white acceleration noise of variance q/dt over one step.
-    const double sl = std::sqrt(params_.linear_process_noise * dt);
+    // White accelerations of variance q/dt per step (q per second), as FlightGoggles: the angular one
+    // enters the rate at once; the linear one is part of the specific force the accelerometer reads
+    // now and acts on the velocity over the next step.
     const double sa = std::sqrt(params_.angular_process_noise * dt);
-    for (int i = 0; i < 3; ++i) state_.v(i) += sl * normal_(rng_);
     for (int i = 0; i < 3; ++i) state_.w(i) += sa * normal_(rng_);
+    const double sl = std::sqrt(params_.linear_process_noise / dt);
+    for (int i = 0; i < 3; ++i) kick(i) = sl * normal_(rng_);
   }
+  kick_.setZero();
   accel_world_ = derivative(state_).v;
+  kick_ = kick;
+  // IMU sample of this step.
+  imu_.t = t_;
+  imu_.accel = specificForceBody();
+  imu_.gyro = state_.w;
+  if (params_.imu_noise) {
+    const double sf = std::sqrt(params_.accel_variance), sg = std::sqrt(params_.gyro_variance);
+    for (int i = 0; i < 3; ++i) imu_.accel(i) += sf * normal_(rng_);
+    for (int i = 0; i < 3; ++i) imu_.gyro(i) += sg * normal_(rng_);
+  }
 }
 
 Eigen::Vector3d Quadrotor::specificForceBody() const {
-  const Eigen::Vector3d a = armed_ ? accel_world_ : Eigen::Vector3d::Zero();
+  const Eigen::Vector3d a = armed_ ? accelerationWorld() : Eigen::Vector3d::Zero();
   return state_.q.conjugate() * (a + Eigen::Vector3d(0, 0, params_.gravity));
 }
 
@@ -152,7 +171,7 @@ VehicleState Quadrotor::vehicleState() const {
   s.v = state_.v;
   s.q = state_.q;
   s.w = state_.w;
-  s.a = armed_ ? accel_world_ : Eigen::Vector3d::Zero();
+  s.a = armed_ ? accel_world_ : Eigen::Vector3d::Zero();  // without the process-noise kick
   return s;
 }
 

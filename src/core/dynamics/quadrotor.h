@@ -1,5 +1,9 @@
 // FlightGoggles v2 quadrotor (AlphaPilot 2019): rigid body, X-frame mixer, first-order motors,
-// quadratic drag, gyro low-pass + rate PID inner loop, process noise, arming. Fixed step params.dt.
+// quadratic drag, gyro low-pass + rate PID inner loop, process noise, IMU, arming. Fixed step params.dt.
+// As FlightGoggles' flightgoggles_uav_dynamics node: each rotor's thrust acts with lever moment_arm on
+// roll and pitch, rotors FL, BL, BR, FR spin -,+,-,+ in yaw, the rate loop's low-pass filter is fed
+// the IMU's gyro sample of the previous step, and the accelerometer reads the specific force including
+// the linear process-noise kick (which then acts over the next step).
 // Frames: world z up; body x forward, y left, z up; q maps body to world.
 #pragma once
 #include <Eigen/Dense>
@@ -10,6 +14,12 @@
 #include "dynamics/vehicle_params.h"
 
 namespace dr {
+
+struct ImuSample {
+  double t = 0;
+  Eigen::Vector3d accel = Eigen::Vector3d::Zero();  // specific force, body, m/s^2
+  Eigen::Vector3d gyro = Eigen::Vector3d::Zero();   // body rates, rad/s
+};
 
 class Quadrotor {
  public:
@@ -34,8 +44,12 @@ class Quadrotor {
   double time() const { return t_; }
   bool armed() const { return armed_; }
   double armTime() const { return arm_time_; }  // NaN until armed
-  Eigen::Vector3d specificForceBody() const;    // ideal accelerometer reading (body)
-  Eigen::Vector3d accelerationWorld() const { return accel_world_; }  // of the current state
+  Eigen::Vector3d specificForceBody() const;    // accelerometer reading without its white noise (body)
+  // Acceleration over the next step (world), including the process-noise kick drawn this step.
+  Eigen::Vector3d accelerationWorld() const { return accel_world_ + kick_; }
+  // The IMU sample of the last step (zero before arming): what the bridge publishes and the rate
+  // loop's filter reads at the next step. White noise per params accel/gyro_variance and imu_noise.
+  const ImuSample& imu() const { return imu_; }
   VehicleState vehicleState() const;            // t, p, v, q, w, a (world)
   const VehicleParams& params() const { return params_; }
 
@@ -45,8 +59,9 @@ class Quadrotor {
   const RateThrustCommand& command() const { return cmd_; }
   // Overwrite the physical state (tests and tools; does not change arming).
   void setState(const State& s);
-  // Rotor positions (body, m) and yaw-torque signs, for the X frame at 45 deg.
-  static Eigen::Matrix<double, 3, 4> rotorPositions(double arm);
+  // Roll and pitch levers (body y and -x, m) and yaw-torque signs of rotors FL, BL, BR, FR, as
+  // FlightGoggles: the lever of each rotor on roll and on pitch is moment_arm itself.
+  static Eigen::Matrix<double, 2, 4> rotorLevers(double arm);
   static Eigen::Vector4d yawSigns();
 
  private:
@@ -64,11 +79,12 @@ class Quadrotor {
   State state_;
   Eigen::Matrix4d mix_;      // rotor speed^2 -> (torque x, y, z, thrust)
   Eigen::Matrix4d mix_inv_;  // (torque, thrust) -> rotor speed^2
-  Eigen::Matrix<double, 3, 4> rotor_pos_;
   Eigen::Vector3d lpf_x_ = Eigen::Vector3d::Zero(), lpf_xd_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d integral_ = Eigen::Vector3d::Zero();
   Eigen::Vector4d rotor_cmd_ = Eigen::Vector4d::Zero();
-  Eigen::Vector3d accel_world_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d accel_world_ = Eigen::Vector3d::Zero();  // deterministic part
+  Eigen::Vector3d kick_ = Eigen::Vector3d::Zero();         // linear process noise held over the next step
+  ImuSample imu_;
   RateThrustCommand cmd_;
   double t_ = 0, reset_t_ = 0, arm_time_;
   bool armed_ = false;

@@ -9,7 +9,7 @@ namespace dr {
 struct VehicleParams {
   double mass;                   // kg
   Eigen::Vector3d inertia;       // kg m^2, diagonal
-  double moment_arm;             // m, rotor distance from the centre (X frame, rotors at 45 deg)
+  double moment_arm;             // m, each rotor's lever on roll and on pitch (as FlightGoggles)
   double motor_time_constant;    // s
   double thrust_coefficient;     // N / (rad/s)^2
   double torque_coefficient;     // N m / (rad/s)^2
@@ -26,6 +26,7 @@ struct VehicleParams {
   double dt;  // s, fixed integration step (1/960)
   enum class Integrator { Euler, RK4 } integrator;
   bool process_noise;
+  bool imu_noise = true;  // IMU white noise (tests switch it off)
 
   double lpf_gain_p, lpf_gain_q;  // 1/s^2, 1/s
   Eigen::Vector3d kp, ki, kd, integral_bound;

@@ -43,7 +43,7 @@ StateEstimatorParams StateEstimatorParams::fromYaml(const YamlFile& file, const 
   const YamlFile imu = vehicle.child("imu");
   p.ekf.accel_variance = imu.getDouble("accelerometer_variance", 0.0, 100.0);
   p.ekf.gyro_variance = imu.getDouble("gyroscope_variance", 0.0, 100.0);
-  p.ekf.linear_process_noise = vehicle.child("vehicle").getDouble("linear_process_noise", 0.0, 100.0);
+  p.ekf.linear_process_noise = e.getDouble("velocity_process_noise", 0.0, 100.0);
   p.ekf.gravity = vehicle.child("vehicle").getDouble("gravity", 9.0, 10.0);
   p.ekf.accel_bias_walk = e.getDouble("accel_bias_walk", 0.0, 1.0);
   p.ekf.gyro_bias_walk = e.getDouble("gyro_bias_walk", 0.0, 1.0);

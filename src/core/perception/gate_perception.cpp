@@ -383,4 +383,12 @@ void GatePerception::update(double t, const std::vector<MarkerPixel>& markers,
   }
 }
 
+const VehicleState* stateNearest(const std::deque<VehicleState>& history, double t, double max_gap) {
+  if (history.empty()) return nullptr;
+  const VehicleState* best = &history.back();
+  for (const auto& s : history)
+    if (std::abs(s.t - t) < std::abs(best->t - t)) best = &s;
+  return std::abs(best->t - t) <= max_gap ? best : nullptr;
+}
+
 }  // namespace dr

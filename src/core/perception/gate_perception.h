@@ -9,11 +9,13 @@
 #include <Eigen/Geometry>
 #include <array>
 #include <cstdint>
+#include <deque>
 #include <map>
 #include <string>
 #include <vector>
 
 #include "common/config.h"
+#include "common/types.h"
 
 namespace dr {
 
@@ -147,5 +149,11 @@ class GatePerception {
   std::vector<Estimate> estimates_;
   Stats stats_;
 };
+
+// The pose a beacon frame was rendered at: of the odometry states kept (t = message stamp), the
+// one nearest to the frame's stamp t (the latest on a tie), or nullptr when none is within max_gap s.
+// Frames arrive camera.latency after their render; the latest state would misplace every gate by
+// the distance flown since.
+const VehicleState* stateNearest(const std::deque<VehicleState>& history, double t, double max_gap);
 
 }  // namespace dr

@@ -59,16 +59,30 @@ RaceStack::RaceStack(const RaceConfig& config, const std::map<std::string, GateC
 }
 
 void RaceStack::onTruthPose(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
-  if (config_.estimator == "pose_differencing") estimator_.onPose(t, p, q);
+  if (config_.estimator != "pose_differencing") return;
+  estimator_.onPose(t, p, q);
+  if (!imu_seen_) recordOdometry(t);  // the estimator node publishes at the pose rate until the IMU starts
 }
 
 void RaceStack::onImu(double t, const Eigen::Vector3d& accel, const Eigen::Vector3d& gyro) {
-  estimator_.onImu(t, accel, gyro);
+  if (!estimator_.onImu(t, accel, gyro)) return;
+  imu_seen_ = true;
+  recordOdometry(t);  // one odometry message per IMU sample
 }
 
 void RaceStack::onPoseMeasurement(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q,
                                   const Eigen::Matrix<double, 6, 6>& cov) {
   if (config_.estimator == "ekf") estimator_.onPose(t, p, q, cov);
+}
+
+// The odometry messages the perception node has received: it looks up the one nearest to a beacon
+// frame's stamp (frames arrive camera.latency after their render).
+void RaceStack::recordOdometry(double t) {
+  VehicleState s;
+  if ((!odom_.empty() && odom_.back().t >= t) || !odometry(t, &s)) return;
+  s.t = t;
+  odom_.push_back(s);
+  while (odom_.size() > 2 && odom_.back().t - odom_.front().t > kOdometryHistory) odom_.pop_front();
 }
 
 // The state as the nodes receive it: nav_msgs/Odometry carries no acceleration.
@@ -79,12 +93,12 @@ bool RaceStack::odometry(double t, VehicleState* s) const {
 }
 
 void RaceStack::onMarkers(double t, const std::vector<MarkerPixel>& markers) {
-  VehicleState s;
-  if (!odometry(t, &s)) return;
-  perception_.update(t, markers, s.p, s.q);
+  const VehicleState* seen_from = stateNearest(odom_, t, kMaxPoseGap);  // as the perception node
+  if (!seen_from) return;
+  perception_.update(t, markers, seen_from->p, seen_from->q);
   const auto& estimates = perception_.estimates();
   for (size_t i = 0; i < estimates.size(); ++i) tracker_.setGateCorners(i, estimates[i].corners);
-  tracker_.updateState(s);  // the latest state, as the node has its latest odometry
+  tracker_.updateState(odom_.back());  // the latest state, as the planner node has its latest odometry
   replan();
 }
 
@@ -96,6 +110,7 @@ void RaceStack::replan() {
 }
 
 bool RaceStack::command(double t, RateThrustCommand* cmd) {
+  recordOdometry(t);  // in lockstep every control tick has its odometry
   VehicleState s;
   if (!odometry(t, &s)) {
     *cmd = hoverCommand(controller_->limits(), t);  // the controller node's fail-safe

@@ -3,6 +3,7 @@
 // the same rates. The headless batch racer flies it against the simulator core; it is
 // a composition of the core classes, never a second implementation of one.
 #pragma once
+#include <deque>
 #include <limits>
 #include <map>
 #include <memory>
@@ -35,6 +36,9 @@ class RaceStack {
   RaceStack(const RaceConfig& config, const std::map<std::string, GateCorners>& nominal_gates,
             const std::vector<std::string>& race_gates, const Eigen::Vector3d& start);
 
+  // The perception node's odometry look-up: history kept (s) and the largest gap to a frame's stamp.
+  static constexpr double kOdometryHistory = 0.5, kMaxPoseGap = 0.1;
+
   // Estimator inputs.
   void onTruthPose(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q);  // pose_differencing
   void onImu(double t, const Eigen::Vector3d& accel, const Eigen::Vector3d& gyro);
@@ -59,6 +63,7 @@ class RaceStack {
  private:
   void replan();
   bool odometry(double t, VehicleState* s) const;
+  void recordOdometry(double t);
   RaceConfig config_;
   PlannerParams planner_params_;
   StateEstimator estimator_;
@@ -70,6 +75,8 @@ class RaceStack {
   FlatReference ref_;
   double first_command_t_ = std::numeric_limits<double>::quiet_NaN();
   int replans_ = 0, failed_plans_ = 0;
+  bool imu_seen_ = false;
+  std::deque<VehicleState> odom_;  // odometry as the perception node has it (t = message stamp)
 };
 
 }  // namespace dr

@@ -80,16 +80,9 @@ Simulator::StepOutput Simulator::step() {
     } else {
       referee_.update(t, s.p, s.v);
     }
-    // IMU: one sample per step, white noise, only once armed.
+    // IMU: the vehicle's sample of this step (the rate loop reads its gyro at the next step), once armed.
     out.imu = true;
-    out.imu_sample.t = t;
-    out.imu_sample.accel = quad_.specificForceBody();
-    out.imu_sample.gyro = s.w;
-    if (params_.imu_noise) {
-      const double sa = std::sqrt(params_.vehicle.accel_variance), sg = std::sqrt(params_.vehicle.gyro_variance);
-      for (int i = 0; i < 3; ++i) out.imu_sample.accel(i) += sa * normal_(rng_);
-      for (int i = 0; i < 3; ++i) out.imu_sample.gyro(i) += sg * normal_(rng_);
-    }
+    out.imu_sample = quad_.imu();
   }
   if (steps_ % decimation_ == 0) {
     if (params_.camera_enabled) frames_in_flight_.push_back({steps_ + latency_steps_, t, camera_.observe(s.p, s.q)});

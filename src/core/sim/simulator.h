@@ -30,7 +30,6 @@ struct SimParams {
   double imu_rate;         // Hz (must equal 1 / dt: one sample per step)
   bool rangefinder_sees_gates = true;  // the ray also stops at gate bars, not only the ground
   bool camera_enabled = true;
-  bool imu_noise = true;
   bool rangefinder_noise = true;
 
   static SimParams fromYaml(const YamlFile& vehicle_yaml);  // config/vehicle/flightgoggles.yaml
@@ -42,12 +41,6 @@ struct SimParams {
 inline double flightgogglesRange(double range_value, double range_max) {
   return std::isfinite(range_value) ? -range_value : -(range_max + 1.0);
 }
-
-struct ImuSample {
-  double t = 0;
-  Eigen::Vector3d accel = Eigen::Vector3d::Zero();  // specific force, body, m/s^2
-  Eigen::Vector3d gyro = Eigen::Vector3d::Zero();   // body rates, rad/s
-};
 
 class Simulator {
  public:

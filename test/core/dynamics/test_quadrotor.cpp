@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <vector>
 
 #include "dynamics/quadrotor.h"
 
@@ -14,6 +15,7 @@ namespace {
 VehicleParams loadParams(bool noise = false) {
   VehicleParams p = VehicleParams::fromYaml(YamlFile::load(DR_SOURCE_DIR "/config/vehicle/flightgoggles.yaml"));
   p.process_noise = noise;
+  p.imu_noise = noise;
   return p;
 }
 
@@ -28,7 +30,7 @@ RateThrustCommand cmd(double thrust, const Eigen::Vector3d& rates = Eigen::Vecto
 // thrust 9.9 N) and switch to hover thrust before the first step.
 void armAt(Quadrotor& quad, const Eigen::Vector3d& p0, const Eigen::Quaterniond& q0 = Eigen::Quaterniond::Identity()) {
   quad.reset(p0, q0, 0.0);
-  while (quad.time() < quad.params().reset_timeout) quad.step();
+  while (quad.time() <= quad.params().reset_timeout + 1e-9) quad.step();  // arming is strictly after it
   ASSERT_TRUE(quad.setCommand(cmd(quad.params().hoverThrust())));
   ASSERT_FALSE(quad.armed());
   ASSERT_TRUE(quad.setCommand(cmd(quad.params().min_arming_thrust)));
@@ -83,13 +85,45 @@ TEST(VehicleParams, BadValuesNameFileKeyAndValue) {
   EXPECT_NE(e.find("rate_pid.kp"), std::string::npos) << e;
 }
 
-TEST(Quadrotor, MixerIsConsistentXFrame) {
-  const Eigen::Matrix<double, 3, 4> r = Quadrotor::rotorPositions(0.08);
-  for (int i = 0; i < 4; ++i) {
-    EXPECT_NEAR(r.col(i).norm(), 0.08, 1e-12);
-    EXPECT_NEAR(std::abs(r(0, i)), std::abs(r(1, i)), 1e-12);  // 45 deg
+// FlightGoggles' flightgoggles_uav_dynamics_node (proceedState): with rotors FL, BL, BR, FR,
+//   roll  = l kT / Jx ( w0^2 + w1^2 - w2^2 - w3^2)
+//   pitch = l kT / Jy (-w0^2 + w1^2 + w2^2 - w3^2)
+//   yaw   = kQ / Jz   (-w0^2 + w1^2 - w2^2 + w3^2)
+// with l = moment_arm itself. One Euler step from rest at given rotor speeds gives these exactly.
+TEST(Quadrotor, TorquesAreFlightGogglesEquations) {
+  const VehicleParams p = loadParams();
+  const double l = p.moment_arm, kT = p.thrust_coefficient, kQ = p.torque_coefficient;
+  const std::vector<Eigen::Vector4d> speeds = {{1300, 1100, 900, 1000}, {2200, 0, 2200, 0}, {800, 1500, 1200, 1900}};
+  for (const Eigen::Vector4d& w : speeds) {
+    Quadrotor quad(p, 1);
+    armAt(quad, Eigen::Vector3d(0, 0, 50));
+    Quadrotor::State s = quad.state();
+    s.rotor_speed = w;
+    quad.setState(s);
+    quad.step();
+    const Eigen::Vector4d w2 = w.cwiseAbs2();
+    const Eigen::Vector3d alpha(l * kT / p.inertia(0) * (w2(0) + w2(1) - w2(2) - w2(3)),
+                                l * kT / p.inertia(1) * (-w2(0) + w2(1) + w2(2) - w2(3)),
+                                kQ / p.inertia(2) * (-w2(0) + w2(1) - w2(2) + w2(3)));
+    const Eigen::Vector3d got = quad.state().w / p.dt;
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(got(i), alpha(i), 1e-9 * std::max(1.0, alpha.norm())) << "axis " << i;
   }
-  EXPECT_NEAR(Quadrotor::yawSigns().sum(), 0.0, 1e-12);
+}
+
+// The mixer is FlightGoggles' allocation: a positive yaw-rate command speeds up BL and FR
+// (motorSpeedsSquared +Mz / (4 kQ)), a positive roll command FL and BL, a positive pitch BL and BR.
+TEST(Quadrotor, MixerSpeedsUpTheRotorsFlightGogglesDoes) {
+  const VehicleParams p = loadParams();
+  const std::vector<std::pair<Eigen::Vector3d, Eigen::Vector4d>> cases = {
+      {{1, 0, 0}, {1, 1, -1, -1}}, {{0, 1, 0}, {-1, 1, 1, -1}}, {{0, 0, 1}, {-1, 1, -1, 1}}};
+  for (const auto& [rates, sign] : cases) {
+    Quadrotor quad(p, 1);
+    armAt(quad, Eigen::Vector3d(0, 0, 50));
+    quad.setCommand(cmd(p.hoverThrust(), rates));
+    quad.step();
+    const Eigen::Vector4d d = quad.rotorSpeedCommand() - Eigen::Vector4d::Constant(p.hoverPropSpeed());
+    for (int i = 0; i < 4; ++i) EXPECT_GT(d(i) * sign(i), 1.0) << "rotor " << i << " rates " << rates.transpose();
+  }
 }
 
 TEST(Quadrotor, DoesNotMoveOrArmBeforeTimeout) {
@@ -188,14 +222,13 @@ namespace {
 // low-pass, PID on the filtered rate, torque = J alpha, mixed onto 4 first-order motors with
 // F = kT w^2) integrated with a 1 us explicit Euler step. Returns the rate at every 1/960 s.
 std::vector<double> referenceRateStep(const VehicleParams& p, int axis, double r, double seconds) {
-  const Eigen::Matrix<double, 3, 4> pos = Quadrotor::rotorPositions(p.moment_arm);
+  const Eigen::Matrix<double, 2, 4> lev = Quadrotor::rotorLevers(p.moment_arm);
   const Eigen::Vector4d sgn = Quadrotor::yawSigns();
   // Per-rotor torque per unit w^2 on this axis, and the command split: the 4 rotors change
   // w^2 by +-d with d = tau / (4 |lever|), thrust unchanged.
   Eigen::Vector4d lever;
   for (int i = 0; i < 4; ++i)
-    lever(i) = axis == 0 ? p.thrust_coefficient * pos(1, i)
-                         : axis == 1 ? -p.thrust_coefficient * pos(0, i) : p.torque_coefficient * sgn(i);
+    lever(i) = axis < 2 ? p.thrust_coefficient * lev(axis, i) : p.torque_coefficient * sgn(i);
   const double J = p.inertia(axis), wh2 = p.hoverThrust() / (4 * p.thrust_coefficient);
   double x = 0, xd = 0, integ = 0, w = 0;
   Eigen::Vector4d rotor = Eigen::Vector4d::Constant(std::sqrt(wh2));
@@ -340,7 +373,7 @@ TEST(Quadrotor, ProcessNoiseVarianceGrowsPerSecond) {
   for (int k = 0; k < runs; ++k) {
     Quadrotor quad(p, 1000 + k);
     quad.reset(Eigen::Vector3d::Zero(), Eigen::Quaterniond::Identity());
-    run(quad, p.reset_timeout);
+    run(quad, p.reset_timeout + p.dt);  // arming is strictly after the timeout
     quad.setCommand(cmd(0.0));
     ASSERT_TRUE(quad.armed());
     Quadrotor::State s = quad.state();
@@ -350,4 +383,84 @@ TEST(Quadrotor, ProcessNoiseVarianceGrowsPerSecond) {
     sum2 += quad.state().v.squaredNorm() / 3.0;
   }
   EXPECT_NEAR(sum2 / runs, p.linear_process_noise, 0.3 * p.linear_process_noise);
+}
+
+// The rate loop's low-pass filter is fed the gyro sample the IMU published at the previous step
+// (FlightGoggles: lpf_.proceedState(imuMeasurement_.angular_velocity)), not the true rate: the
+// filter state follows the recursion on those samples exactly.
+TEST(Quadrotor, LowPassFilterIsFedThePreviousGyroSample) {
+  VehicleParams p = loadParams();
+  p.imu_noise = true;  // the true rate stays 0 at hover; only the gyro samples are not
+  Quadrotor quad(p, 3);
+  armAt(quad, Eigen::Vector3d(0, 0, 50));
+  const double dt = p.dt, gp = p.lpf_gain_p, gq = p.lpf_gain_q, det = gp * dt * dt + gq * dt + 1.0;
+  Eigen::Vector3d x = quad.filteredRate(), xd = Eigen::Vector3d::Zero(), max_err = Eigen::Vector3d::Zero();
+  for (int k = 0; k < 500; ++k) {
+    const Eigen::Vector3d u = quad.imu().gyro;  // published at the previous step
+    quad.step();
+    const Eigen::Vector3d xd_new = (xd + gp * dt * (u - x)) / det;
+    x = (dt * (xd + gq * x) + x + dt * dt * gp * u) / det;
+    xd = xd_new;
+    max_err = max_err.cwiseMax((quad.filteredRate() - x).cwiseAbs());
+  }
+  EXPECT_LT(max_err.maxCoeff(), 1e-12);
+  EXPECT_GT(quad.filteredRate().norm(), 1e-3);  // the noise did reach the filter
+}
+
+// FlightGoggles' accelerometer reads the specific force including the linear process noise, which
+// then drives the velocity over the next step: integrating the (noise-free) accelerometer gives the
+// velocity exactly, and its variance at hover is q / dt + the sensor's own (0.48 + 0.005 (m/s^2)^2).
+TEST(Quadrotor, AccelerometerReadsTheProcessNoiseKick) {
+  VehicleParams p = loadParams(true);
+  p.imu_noise = false;
+  Quadrotor quad(p, 5);
+  armAt(quad, Eigen::Vector3d(0, 0, 50));
+  quad.step();  // the first sample comes with the first armed step
+  double max_residual = 0, max_kick = 0;
+  for (int k = 0; k < 2000; ++k) {
+    const Eigen::Vector3d v0 = quad.state().v;
+    const Eigen::Vector3d a = quad.state().q * quad.imu().accel - Eigen::Vector3d(0, 0, p.gravity);
+    quad.step();
+    const Eigen::Vector3d dv = quad.state().v - v0;
+    max_residual = std::max(max_residual, (dv - p.dt * a).norm());
+    max_kick = std::max(max_kick, dv.norm());
+  }
+  EXPECT_LT(max_residual, 1e-12);
+  EXPECT_GT(max_kick, 1e-4);  // the kicks are there
+
+  VehicleParams n = loadParams(true);  // all noise on
+  Quadrotor hover(n, 6);
+  armAt(hover, Eigen::Vector3d(0, 0, 50));
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero(), sum2 = Eigen::Vector3d::Zero();
+  const int samples = 20000;
+  for (int k = 0; k < samples; ++k) {
+    hover.step();
+    sum += hover.imu().accel;
+    sum2 += hover.imu().accel.cwiseAbs2();
+  }
+  const Eigen::Vector3d var = sum2 / samples - (sum / samples).cwiseAbs2();
+  const double expected = n.linear_process_noise / n.dt + n.accel_variance;
+  std::printf("[ accelerometer ] variance at hover %.4f %.4f %.4f, expected %.4f (m/s^2)^2\n", var(0), var(1),
+              var(2), expected);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(var(i), expected, 0.05 * expected) << "axis " << i;
+}
+
+// With the gyro noise in the loop the rotor commands at hover jitter by a few rad/s (FlightGoggles:
+// about 4 rad/s RMS); fed the true rate they would move by process noise alone (0.4 rad/s).
+TEST(Quadrotor, HoverRotorCommandsCarryTheGyroNoise) {
+  const VehicleParams p = loadParams(true);
+  Quadrotor quad(p, 8);
+  armAt(quad, Eigen::Vector3d(0, 0, 50));
+  run(quad, 1.0);
+  double sum2 = 0;
+  const int samples = 5000;
+  for (int k = 0; k < samples; ++k) {
+    quad.setCommand(cmd(p.hoverThrust()));
+    quad.step();
+    sum2 += (quad.rotorSpeedCommand() - Eigen::Vector4d::Constant(p.hoverPropSpeed())).squaredNorm() / 4;
+  }
+  const double rms = std::sqrt(sum2 / samples);
+  std::printf("[ hover ] rotor-command spread %.2f rad/s RMS\n", rms);
+  EXPECT_GT(rms, 2.0);
+  EXPECT_LT(rms, 8.0);
 }

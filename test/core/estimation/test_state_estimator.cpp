@@ -32,13 +32,17 @@ struct EkfRun {
 };
 
 // One seeded EKF run on the synthetic flight with the noisy delayed pose sensor.
-EkfRun runEkf(uint64_t seed, double duration, bool compensate, const std::vector<double>& check_times) {
+// velocity_q < 0: the estimator file's velocity_process_noise; kick_in_accel: FlightGoggles' accelerometer.
+EkfRun runEkf(uint64_t seed, double duration, bool compensate, const std::vector<double>& check_times,
+              double velocity_q = -1, bool kick_in_accel = true) {
   auto p = params("ekf");
   p.ekf.compensate_latency = compensate;
+  if (velocity_q >= 0) p.ekf.linear_process_noise = velocity_q;
   std::mt19937_64 rng(seed * 7919);
   std::normal_distribution<double> n01;
   Flight::Options fo;
   fo.seed = seed;
+  fo.kick_in_accel = kick_in_accel;
   // Biases drawn from the filter's prior, so that the prior is honest.
   for (int i = 0; i < 3; ++i) {
     fo.accel_bias(i) = p.ekf.init_accel_bias_std * n01(rng);
@@ -92,6 +96,7 @@ TEST(Config, LoadsBothModesAndNamesBadKeys) {
   EXPECT_EQ(params("ekf").mode, StateEstimatorParams::Mode::Ekf);
   EXPECT_EQ(params("pose_differencing").mode, StateEstimatorParams::Mode::PoseDifferencing);
   EXPECT_DOUBLE_EQ(params("ekf").ekf.accel_variance, 0.005);  // from the vehicle file
+  EXPECT_DOUBLE_EQ(params("ekf").ekf.linear_process_noise, 0.0);  // the accelerometer sees the kick
   try {
     StateEstimatorParams::fromYaml(estimatorYaml(), vehicleYaml(), "kalman");
     FAIL();
@@ -252,6 +257,26 @@ TEST(Ekf, LatencyCompensationMatters) {
   EXPECT_LT(with.position_rmse, 0.05);
   EXPECT_LT(with.position_rmse * 2.0, without.position_rmse);
   EXPECT_GT(without.nees_mean / 15, 3.0);
+}
+
+// FlightGoggles' accelerometer reads its linear process noise (0.48 (m/s^2)^2 per sample), so the
+// estimator must not add it again as unmeasured velocity noise: with the vehicle's 0.0005 (m/s)^2/s
+// it is over-cautious (NEES well below 1); a vehicle whose kicks are unseen needs it.
+TEST(Ekf, ProcessNoiseThatTheAccelerometerSeesIsNotAddedTwice) {
+  double seen_tuned = 0, seen_doubled = 0, unseen_tuned = 0, unseen_untuned = 0;
+  const int runs = 6;
+  for (int r = 1; r <= runs; ++r) {
+    seen_tuned += runEkf(r, 6.0, true, {}, -1, true).nees_mean / 15 / runs;
+    seen_doubled += runEkf(r, 6.0, true, {}, 0.0005, true).nees_mean / 15 / runs;
+    unseen_tuned += runEkf(r, 6.0, true, {}, 0.0005, false).nees_mean / 15 / runs;
+    unseen_untuned += runEkf(r, 6.0, true, {}, 0.0, false).nees_mean / 15 / runs;
+  }
+  std::printf("[ ekf ] NEES/dof: kick seen, q 0 %.3f, q 0.0005 %.3f; kick unseen, q 0.0005 %.3f, q 0 %.3f\n",
+              seen_tuned, seen_doubled, unseen_tuned, unseen_untuned);
+  EXPECT_NEAR(seen_tuned, 1.0, 0.2);
+  EXPECT_LT(seen_doubled, 0.8);
+  EXPECT_NEAR(unseen_tuned, 1.0, 0.2);
+  EXPECT_GT(unseen_untuned, 1.5);
 }
 
 // ---- figures for the notes (run: test_estimation --gtest_also_run_disabled_tests

@@ -28,9 +28,10 @@ RateThrustCommand cmd(double thrust, const Eigen::Vector3d& rates = Eigen::Vecto
   return c;
 }
 
-// Steps until the reset timeout has passed, then arms (9.9 N) and switches to hover thrust.
+// Steps until the reset timeout has passed (arming is strictly after it), then arms (9.9 N) and
+// switches to hover thrust.
 void arm(Simulator& sim) {
-  while (sim.time() < sim.params().vehicle.reset_timeout) sim.step();
+  while (sim.time() <= sim.params().vehicle.reset_timeout + 1e-9) sim.step();
   sim.setCommand(cmd(sim.params().vehicle.min_arming_thrust));
   ASSERT_TRUE(sim.quadrotor().armed());
   sim.setCommand(cmd(sim.params().vehicle.hoverThrust()));
@@ -79,7 +80,7 @@ TEST(Simulator, SensorRatesAndArming) {
     range += out.range;
   }
   EXPECT_EQ(imu, 0);
-  EXPECT_EQ(camera, 6);
+  EXPECT_EQ(camera, 5);  // rendered at steps 16, 32, ..., 96, each arriving one frame (16 steps) later
   EXPECT_EQ(range, 6);
   EXPECT_FALSE(sim.referee().started());
   arm(sim);
@@ -108,9 +109,10 @@ TEST(Simulator, BeaconsArriveAfterTheCameraLatencyStampedWithTheRenderTime) {
   // A frame rendered at t arrives camera.latency later, stamped t, with the markers of the pose at t:
   // the same markers the zero-latency simulator delivers at t (same seed, same flight).
   const Course c = nominalCourse();
-  SimParams late = loadSim();
-  late.camera.latency = 1.0 / 60.0;  // one frame = 16 steps
-  Simulator now(loadSim(), c, 3), delayed(late, c, 3);
+  SimParams late = loadSim(), at_once = loadSim();
+  late.camera.latency = 1.0 / 60.0;  // one frame = 16 steps (the default)
+  at_once.camera.latency = 0.0;
+  Simulator now(at_once, c, 3), delayed(late, c, 3);
   arm(now);
   arm(delayed);
   std::vector<std::pair<double, size_t>> sent, got;  // (stamp, markers)
@@ -165,7 +167,10 @@ TEST(Simulator, ImuAndRangefinderStatisticsAtHover) {
   int n = 0, nr = 0;
   std::vector<Eigen::Vector3d> acc;
   std::vector<double> ranges;
+  const double y0 = sim.truthState().p.y();
   for (int i = 0; i < 20 * 960; ++i) {
+    // The gyro noise reaches the rate loop (as in FlightGoggles): hold the hover with the test pilot.
+    if (i % 4 == 0) sim.setCommand(pilot(sim.truthState(), 2.0, y0, 0.0));
     const auto out = sim.step();
     ASSERT_TRUE(out.imu);
     acc.push_back(out.imu_sample.accel);
