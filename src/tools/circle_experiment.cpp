@@ -85,6 +85,7 @@ Result fly(const Options& o, const VehicleParams& vp, const ControlLimits& limit
   auto controller = makeController(o.controller, config, limits, o.overrides);
   VehicleParams params = vp;
   params.process_noise = params.process_noise && o.noise;
+  params.imu_noise = o.noise;  // the gyro noise reaches the rate loop (as in FlightGoggles)
   Quadrotor quad(params, o.seed);
   CircleReference ref{o.speed, o.radius, o.ramp, o.altitude};
   if (o.step_axis >= 0) ref = CircleReference{0.0, o.radius, 0.0, o.altitude};
