@@ -3,6 +3,9 @@
 <launch>
   <!-- FlightGoggles' AlphaPilot files (never copied here): this folder, else $DR_ALPHAPILOT_DATA, else ../shared/alphapilot -->
   <arg name="alphapilot_data" default=""/>
+  <!-- The course: a course file (config/courses/; README "Courses"); default the AlphaPilot final course.
+       challenge:= / nominal:= give FlightGoggles' pair of files instead. -->
+  <arg name="course" default=""/>      <!-- default: config/courses/alphapilot_final.yaml -->
   <arg name="challenge" default=""/>   <!-- default: <alphapilot_data>/challenge_final.yaml -->
   <arg name="nominal"   default=""/>   <!-- default: <alphapilot_data>/nominal_gate_locations.yaml -->
   <!-- true gates: seed | locations | perturbation | nominal -->
@@ -48,6 +51,7 @@
     <node pkg="drone_racing" type="sim_bridge_node" name="sim_bridge" output="screen" required="$(arg exit_on_finish)">
       <param name="vehicle" value="$(arg vehicle)"/>
       <param name="alphapilot_data" value="$(arg alphapilot_data)"/>
+      <param name="course" value="$(arg course)"/>
       <param name="challenge" value="$(arg challenge)"/>
       <param name="nominal" value="$(arg nominal)"/>
       <param name="gates" value="$(arg gates)"/>

@@ -51,7 +51,7 @@ class LongHorizonNode {
   // Nominal gates, in race order, as the simulator's rosparams give them.
   void loadNominalGates(ros::NodeHandle& nh) {
     const RaceGateParams gates = loadRaceGateParams(nh);
-    for (size_t i = 0; i < gates.names.size(); ++i) index_[gates.names[i]] = static_cast<int>(i);
+    for (size_t i = 0; i < gates.names.size(); ++i) index_[gates.names[i]].push_back(static_cast<int>(i));
     tracker_ = std::make_unique<LongHorizonTracker>(params_, gates.names, gates.corners);
     ROS_INFO("long_horizon_planner: %zu race gates", gates.names.size());
   }
@@ -92,7 +92,9 @@ class LongHorizonNode {
       }
       LongHorizonTracker::Corners c;
       for (int i = 0; i < 4; ++i) c[i] = {e.corners[i].x, e.corners[i].y, e.corners[i].z};
-      if (!tracker_->setGateCorners(it->second, c)) {
+      bool ok = true;
+      for (int slot : it->second) ok = tracker_->setGateCorners(slot, c) && ok;  // each time the race passes it
+      if (!ok) {
         gate_drops_.drop("gate " + e.name + " estimate not finite or degenerate");
         continue;
       }
@@ -166,7 +168,7 @@ class LongHorizonNode {
 
   PlannerParams params_;
   std::unique_ptr<LongHorizonTracker> tracker_;
-  std::map<std::string, int> index_;
+  std::map<std::string, std::vector<int>> index_;  // gate -> its places in the race (laps, repeats)
   DropCounter odom_drops_{"odometry"}, gate_drops_{"gate estimate"};
   std::unique_ptr<Lockstep> lockstep_;
   int traj_out_ = 0;

@@ -57,13 +57,22 @@ class SimBridge {
   SimBridge() : pnh_("~") {
     YamlFile vehicle = loadConfigParam(pnh_, "vehicle");
     params_ = SimParams::fromYaml(vehicle);
-    // FlightGoggles' files: ~challenge / ~nominal if given, else from the AlphaPilot data folder
-    // (~alphapilot_data, $DR_ALPHAPILOT_DATA or ../shared/alphapilot); a relative ~gates_file is in that folder.
+    // The course: ~course (a course file, config/courses/README.md), else FlightGoggles' ~challenge +
+    // ~nominal if given, else config/courses/alphapilot_final.yaml (the AlphaPilot final course from the
+    // AlphaPilot data folder: ~alphapilot_data, $DR_ALPHAPILOT_DATA or ../shared/alphapilot). A relative
+    // ~gates_file is in that folder.
     const std::string data = pnh_.param<std::string>("alphapilot_data", "");
+    const std::string course = pnh_.param<std::string>("course", "");
     std::string challenge = pnh_.param<std::string>("challenge", ""), nominal = pnh_.param<std::string>("nominal", "");
-    if (challenge.empty()) challenge = alphapilotFile("challenge_final.yaml", data);
-    if (nominal.empty()) nominal = alphapilotFile("nominal_gate_locations.yaml", data);
-    course_ = std::make_unique<Course>(Course::load(challenge, nominal));
+    if (!course.empty() && (!challenge.empty() || !nominal.empty()))
+      throw ConfigError("~course and ~challenge/~nominal: give one course, not both");
+    if (!challenge.empty() || !nominal.empty()) {
+      if (challenge.empty()) challenge = alphapilotFile("challenge_final.yaml", data);
+      if (nominal.empty()) nominal = alphapilotFile("nominal_gate_locations.yaml", data);
+      course_ = std::make_unique<Course>(Course::load(challenge, nominal));
+    } else {
+      course_ = std::make_unique<Course>(Course::loadFile(course.empty() ? Course::defaultFile() : course, data));
+    }
     std::string gates = pnh_.param<std::string>("gates", "seed");
     std::string gates_file = pnh_.param<std::string>("gates_file", "");
     if (!gates_file.empty()) gates_file = alphapilotFile(gates_file, data);

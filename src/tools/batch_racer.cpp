@@ -43,7 +43,7 @@ struct RaceSpec {
 
 [[noreturn]] void usage(const std::string& why) {
   std::cerr << "batch_racer: " << why << "\n"
-            << "usage: batch_racer [--seeds A:B | --seeds a,b,c | --gates-dir DIR] [--controller K] [--estimator M]\n"
+            << "usage: batch_racer [--course FILE] [--seeds A:B | --seeds a,b,c | --gates-dir DIR] [--controller K] [--estimator M]\n"
             << "       [--profile FILE] [--perception FILE] [--config-dir DIR] [--pixel-noise PX] [--dropout P] [--mislabel P]\n"
             << "       [--jobs N] [--csv FILE] [--quiet] [--data DIR] [--out DIR] [--noise-seed N] [--decimation K] [--max-time S] [--verbose] [--log CSV]\n";
   std::exit(2);
@@ -145,7 +145,7 @@ int main(int argc, char** argv) {
   uint64_t noise_seed = 1;
   int decimation = 4;
   double max_time = 0;
-  std::string log_csv, data_dir, csv;
+  std::string log_csv, data_dir, csv, course_file;
   int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   bool progress = true;
   bool verbose = false;
@@ -158,6 +158,7 @@ int main(int argc, char** argv) {
     try {
       if (a == "--seeds") races = parseSeeds(next());
       else if (a == "--gates-dir") races = parseDir(next());
+      else if (a == "--course") course_file = next();
       else if (a == "--controller") controller = next();
       else if (a == "--estimator") estimator = next();
       else if (a == "--profile") profile = next();
@@ -198,11 +199,12 @@ int main(int argc, char** argv) {
     if (pixel_noise >= 0) sp.camera.pixel_noise_std = pixel_noise;
     if (dropout >= 0) sp.camera.dropout_probability = dropout;
     if (mislabel >= 0) sp.camera.mislabel_probability = mislabel;
-    Course base = Course::load(alphapilotFile("challenge_final.yaml", data_dir),
-                               alphapilotFile("nominal_gate_locations.yaml", data_dir));
+    Course base = Course::loadFile(course_file.empty() ? Course::defaultFile() : course_file, data_dir);
     if (!out_dir.empty()) fs::create_directories(out_dir);
 
-    std::printf("batch_racer: %zu races on %d jobs, %s controller, %s estimator, profile %s, pixel noise %.2f px, "
+    std::printf("batch_racer: course '%s' (%zu gates a lap, %d laps), ", base.challengeName().c_str(),
+                static_cast<size_t>(base.gatesPerLap()), base.laps());
+    std::printf("%zu races on %d jobs, %s controller, %s estimator, profile %s, pixel noise %.2f px, "
                 "dropout %.2f\n",
                 races.size(), jobs, controller.c_str(), estimator.c_str(), cfg.planner_file.c_str(),
                 sp.camera.pixel_noise_std, sp.camera.dropout_probability);
@@ -327,7 +329,7 @@ int main(int argc, char** argv) {
         FILE* f = std::fopen(log_csv.c_str(), "w");
         if (!f) throw std::runtime_error(log_csv + ": cannot write");
         std::fprintf(f, "t,x,y,z,speed,ref_x,ref_y,ref_z");
-        for (const auto& g : course.raceGateNames()) std::fprintf(f, ",err_%s", g.c_str());
+        for (const auto& g : res.gates) std::fprintf(f, ",err_%s", g.name.c_str());  // one per gate (estimates)
         std::fprintf(f, "\n");
         for (const auto& l : res.log) {
           std::fprintf(f, "%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f", l.t, l.p.x(), l.p.y(), l.p.z(), l.v.norm(),

@@ -106,7 +106,8 @@ Eigen::Isometry3d defaultBodyToCamera() {
 std::map<std::string, GateCorners> loadNominalGates(const YamlFile& file) {
   std::map<std::string, GateCorners> gates;
   for (const std::string& name : file.keys()) {
-    if (name.rfind("Gate", 0) != 0) continue;
+    const YAML::Node n = file.node()[name];
+    if (!n.IsMap() || !n["nominal_location"]) continue;  // any gate name, as FlightGoggles' files
     gates[name] = readGateCorners(file.child(name), "nominal_location");  // the course loader's rules
   }
   return gates;
@@ -158,7 +159,7 @@ GatePerception::GatePerception(const Params& params, const CameraIntrinsics& cam
     auto it = nominal_gates.find(name);
     if (it == nominal_gates.end())
       throw std::invalid_argument("race gate '" + name + "' has no nominal corners");
-    if (index_.count(name)) throw std::invalid_argument("race gate '" + name + "' listed twice");
+    if (index_.count(name)) continue;  // a gate the race passes again (laps, figure-eights): one estimate
     Gate g;
     g.nominal_center.setZero();
     for (const auto& c : it->second) {

@@ -38,7 +38,7 @@ Eigen::Isometry3d defaultBodyToCamera();
 
 using GateCorners = std::array<Eigen::Vector3d, 4>;  // world, in the nominal file's order
 
-// All gates of a nominal-locations file: `GateN: {nominal_location: [[x,y,z] x4], ...}`.
+// All gates of a nominal-locations file: `<name>: {nominal_location: [[x,y,z] x4], ...}` (any name).
 std::map<std::string, GateCorners> loadNominalGates(const YamlFile& file);
 
 // One IR marker as the camera reports it: gate name, marker id 1..4 (= nominal corner index + 1).
@@ -124,7 +124,8 @@ class GatePerception {
                const Eigen::Isometry3d& T_world_camera, GateMeasurement* out,
                std::string* why = nullptr) const;
 
-  const std::vector<Estimate>& estimates() const { return estimates_; }  // race order
+  // One per race gate, in the order of first appearance in the race (a gate passed again has one estimate).
+  const std::vector<Estimate>& estimates() const { return estimates_; }
   const Estimate* estimate(const std::string& name) const;  // nullptr if not a race gate
   const Stats& stats() const { return stats_; }
   const Params& params() const { return params_; }

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
+#include <map>
 
 #include "sim/command_gate.h"
 
@@ -32,7 +33,7 @@ RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const R
   RaceRunResult result{sim.referee(), 0, 0, 0, 0.0, {}, 0.0, {}};
   std::vector<MarkerPixel> pixels;
   const int k = std::max(1, config.control_decimation);
-  std::vector<double> error_at_pass(course.raceGateNames().size(), std::numeric_limits<double>::quiet_NaN());
+  std::map<std::string, double> error_at_pass;  // per gate: the worst over its passes
   CommandGate gate(CommandGateParams::forVehicle(sim_params.vehicle));  // as the bridge accepts commands
   while (true) {
     if (sim.steps() % k == 0) {
@@ -44,8 +45,10 @@ RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const R
     const int passed_before = sim.referee().nextGate();
     Simulator::StepOutput out = sim.step();
     for (int g = passed_before; g < sim.referee().nextGate(); ++g) {  // gates the referee just counted
-      const auto& e = stack.perception().estimates()[g];
-      error_at_pass[g] = (e.center - course.trueGate(e.name).center()).norm();
+      const auto& e = *stack.perception().estimate(course.raceGateNames()[g]);
+      const double err = (e.center - course.trueGate(e.name).center()).norm();
+      auto it = error_at_pass.find(e.name);
+      if (it == error_at_pass.end() || err > it->second) error_at_pass[e.name] = err;
     }
     deliverState();
     if (out.imu) stack.onImu(stampTime(out.imu_sample.t), out.imu_sample.accel, out.imu_sample.gyro);
@@ -85,7 +88,9 @@ RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const R
   for (const auto& e : stack.perception().estimates()) {
     const double err = (e.center - course.trueGate(e.name).center()).norm();
     result.maxGateError = std::max(result.maxGateError, err);
-    result.gates.push_back({e.name, e.accepted, e.rejected, err, error_at_pass[result.gates.size()]});
+    auto it = error_at_pass.find(e.name);
+    result.gates.push_back({e.name, e.accepted, e.rejected, err,
+                            it == error_at_pass.end() ? std::numeric_limits<double>::quiet_NaN() : it->second});
   }
   return result;
 }

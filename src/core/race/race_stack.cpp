@@ -48,7 +48,8 @@ RaceStack::RaceStack(const RaceConfig& config, const std::map<std::string, GateC
                                                 YamlFile::load(config.vehicle), config.estimator)),
       perception_(makePerception(config, nominal, race_gates)),
       tracker_(planner_params_, race_gates, raceCorners(nominal, race_gates)),
-      short_planner_(planner_params_) {
+      short_planner_(planner_params_),
+      race_gates_(race_gates) {
   YamlFile vehicle = YamlFile::load(config.vehicle);
   YamlFile ctrl = YamlFile::load(config.controller_file);
   ControlLimits limits = ControlLimits::fromYaml(vehicle, ctrl);
@@ -96,8 +97,8 @@ void RaceStack::onMarkers(double t, const std::vector<MarkerPixel>& markers) {
   const VehicleState* seen_from = stateNearest(odom_, t, kMaxPoseGap);  // as the perception node
   if (!seen_from) return;
   perception_.update(t, markers, seen_from->p, seen_from->q);
-  const auto& estimates = perception_.estimates();
-  for (size_t i = 0; i < estimates.size(); ++i) tracker_.setGateCorners(i, estimates[i].corners);
+  for (size_t i = 0; i < race_gates_.size(); ++i)  // every occurrence of a gate in the race
+    tracker_.setGateCorners(i, perception_.estimate(race_gates_[i])->corners);
   tracker_.updateState(odom_.back());  // the latest state, as the planner node has its latest odometry
   replan();
 }

@@ -76,7 +76,8 @@ class RaceStack {
   double first_command_t_ = std::numeric_limits<double>::quiet_NaN();
   int replans_ = 0, failed_plans_ = 0;
   bool imu_seen_ = false;
-  std::deque<VehicleState> odom_;  // odometry as the perception node has it (t = message stamp)
+  std::deque<VehicleState> odom_;        // odometry as the perception node has it (t = message stamp)
+  std::vector<std::string> race_gates_;  // race order, every lap
 };
 
 }  // namespace dr

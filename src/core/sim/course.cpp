@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "common/gate_corners.h"
+#include "sim/gate_frames.h"
 
 namespace dr {
 
@@ -41,10 +42,18 @@ double Gate::halfHeight() const { return edges(*this).second.norm() / 2.0; }
 
 std::array<Eigen::Vector3d, 4> perturbCorners(const std::array<Eigen::Vector3d, 4>& corners,
                                               const GatePerturbation& p, const Eigen::Vector2d& pivot2) {
+  std::array<Eigen::Vector3d, 4> c = corners;
+  if (p.tilt_deg != 0.0) {  // about the width axis through the centre
+    Gate g;
+    g.corners = corners;
+    const Eigen::Vector3d m = g.center();
+    const Eigen::Matrix3d T = Eigen::AngleAxisd(p.tilt_deg * M_PI / 180.0, g.widthAxis()).toRotationMatrix();
+    for (auto& x : c) x = T * (x - m) + m;
+  }
   const Eigen::Vector3d pivot(pivot2.x(), pivot2.y(), 0.0);
   const Eigen::Matrix3d R = Eigen::AngleAxisd(-p.yaw_deg * M_PI / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   std::array<Eigen::Vector3d, 4> out;
-  for (int k = 0; k < 4; ++k) out[k] = R * (corners[k] - pivot) + pivot + Eigen::Vector3d(p.dx, p.dy, 0.0);
+  for (int k = 0; k < 4; ++k) out[k] = R * (c[k] - pivot) + pivot + Eigen::Vector3d(p.dx, p.dy, p.dz);
   return out;
 }
 
@@ -130,12 +139,98 @@ Course Course::load(const std::string& challenge_yaml, const std::string& nomina
                                                      : Eigen::Vector2d(gate.center().head<2>());
     c.nominal_.push_back(gate);
   }
-  for (size_t i = 0; i < c.race_names_.size(); ++i) {
+  for (size_t i = 0; i < c.race_names_.size(); ++i)
     if (c.gateIndex(c.race_names_[i]) < 0)
       ch.fail("gate_names", "gate '" + c.race_names_[i] + "' is not in " + nominal_yaml);
-    for (size_t j = 0; j < i; ++j)
-      if (c.race_names_[j] == c.race_names_[i]) ch.fail("gate_names", "gate '" + c.race_names_[i] + "' listed twice");
+  c.true_ = c.nominal_;
+  return c;
+}
+
+std::string Course::defaultFile() { return repositoryRoot() + "/config/courses/alphapilot_final.yaml"; }
+
+namespace {
+// A gate given as centre, heading of the flight direction through it (yaw_deg, about z), tilt about its
+// width axis (tilt_deg; 90 = lying flat, flown upwards) and opening size [width, height]. Corners in
+// cyclic order: upper left, upper right, lower right, lower left, seen along the flight direction.
+std::array<Eigen::Vector3d, 4> cornersFromCenter(const YamlFile& g) {
+  const Eigen::Vector3d c = g.getVector3("center");
+  const double yaw = g.getDouble("yaw_deg", 0.0, -360.0, 360.0) * M_PI / 180.0;
+  const double tilt = g.getDouble("tilt_deg", 0.0, -90.0, 90.0) * M_PI / 180.0;
+  const std::vector<double> size = g.getDoubles("size", 2);
+  for (int i = 0; i < 2; ++i)
+    if (!(size[i] >= 0.3 && size[i] <= 50.0))
+      g.fail("size", "opening " + std::string(i ? "height " : "width ") + std::to_string(size[i]) +
+                         " m is outside [0.3, 50] m");
+  const Eigen::Matrix3d R = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+                             Eigen::AngleAxisd(-tilt, Eigen::Vector3d::UnitY())).toRotationMatrix();
+  const double w = size[0] / 2, h = size[1] / 2;
+  return {c + R * Eigen::Vector3d(0, w, h), c + R * Eigen::Vector3d(0, -w, h), c + R * Eigen::Vector3d(0, -w, -h),
+          c + R * Eigen::Vector3d(0, w, -h)};
+}
+}  // namespace
+
+Course Course::loadFile(const std::string& path, const std::string& data_dir) {
+  const YamlFile file = YamlFile::load(path);
+  const YamlFile y = file.child("course");
+  if (y.has("flightgoggles")) {  // FlightGoggles' challenge + nominal gate files, unchanged
+    const YamlFile fg = y.child("flightgoggles");
+    Course c = load(alphapilotFile(fg.getString("challenge"), data_dir), alphapilotFile(fg.getString("nominal"), data_dir));
+    c.laps_ = y.getInt("laps", 1, 1, 100);
+    const std::vector<std::string> lap = c.race_names_;
+    for (int k = 1; k < c.laps_; ++k) c.race_names_.insert(c.race_names_.end(), lap.begin(), lap.end());
+    return c;
   }
+  Course c;
+  c.challenge_name_ = y.getString("name");
+  c.nominal_file_ = path;
+  c.laps_ = y.getInt("laps", 1, 1, 100);
+  c.timeout_ = y.getDouble("timeout", 300.0, 1.0, 1e5);
+  c.gate_width_ = y.getDouble("gate_width", 0.3, 0.01, 10.0);
+  const YamlFile start = y.child("start");
+  c.init_p_ = start.getVector3("position");
+  c.init_q_ = Eigen::Quaterniond(
+      Eigen::AngleAxisd(start.getDouble("yaw_deg", 0.0, -360.0, 360.0) * M_PI / 180.0, Eigen::Vector3d::UnitZ()));
+  if (!insideArena(c.init_p_) || c.init_p_.z() < 0)
+    start.fail("position", "start is outside the arena (z >= 0, |x|, |y|, |z| <= " +
+                               std::to_string(static_cast<int>(kArenaLimit)) + " m)");
+  const YamlFile gates = y.child("gates");
+  for (const std::string& name : gates.keys()) {
+    const YamlFile g = gates.child(name);
+    Gate gate;
+    gate.name = name;
+    if (g.has("corners") == g.has("center")) g.fail("corners", "give either corners: [[x, y, z] x4] or center:");
+    gate.corners = g.has("corners") ? readGateCorners(g, "corners") : cornersFromCenter(g);
+    const std::string why = checkGateCorners(gate.corners);
+    if (!why.empty()) g.fail(g.has("corners") ? "corners" : "center", why);
+    if (g.has("perturbation_bound")) {  // [dx m, dy m, yaw deg] or [dx, dy, yaw, dz m, tilt deg]
+      const YAML::Node n = g.node()["perturbation_bound"];
+      const std::vector<double> b = g.getDoubles("perturbation_bound", n.IsSequence() && n.size() == 5 ? 5 : 3);
+      const double hi[] = {100.0, 100.0, 180.0, 100.0, 45.0};
+      for (size_t i = 0; i < b.size(); ++i)
+        if (b[i] < 0 || b[i] > hi[i])
+          g.fail("perturbation_bound", "bound " + std::to_string(b[i]) + " is outside [0, " + std::to_string(hi[i]) + "]");
+      gate.perturbation_bound = Eigen::Vector3d(b[0], b[1], b[2]);
+      if (b.size() == 5) {
+        gate.bound_dz = b[3];
+        gate.bound_tilt_deg = b[4];
+      }
+    }
+    gate.pivot = gate.center().head<2>();
+    c.nominal_.push_back(gate);
+  }
+  if (c.nominal_.empty()) y.fail("gates", "no gate");
+  const std::vector<std::string> lap = y.getStrings("order");
+  if (lap.empty()) y.fail("order", "empty list");
+  for (const std::string& n : lap)
+    if (c.gateIndex(n) < 0) y.fail("order", "gate '" + n + "' is not defined under gates:");
+  for (size_t i = 1; i < lap.size(); ++i)
+    if (lap[i] == lap[i - 1]) y.fail("order", "gate '" + lap[i] + "' follows itself");
+  for (int k = 0; k < c.laps_; ++k) c.race_names_.insert(c.race_names_.end(), lap.begin(), lap.end());
+  // The start must be clear of every gate frame (the vehicle would collide before it moves).
+  const GateFrames frames(c.nominal_, GateFrameParams());
+  const int hit = frames.sphereContact(c.init_p_, 0.3);
+  if (hit >= 0) start.fail("position", "start is inside the frame of gate '" + c.nominal_[hit].name + "'");
+  if (hit == GateFrames::kGround) start.fail("position", "start is within 0.3 m of the ground (z = 0)");
   c.true_ = c.nominal_;
   return c;
 }
@@ -249,6 +344,8 @@ void Course::setTrueFromSeed(uint64_t seed) {
     p.dx = draw(nominal_[i].perturbation_bound.x());
     p.dy = draw(nominal_[i].perturbation_bound.y());
     p.yaw_deg = draw(nominal_[i].perturbation_bound.z());
+    p.dz = draw(nominal_[i].bound_dz);  // course files only: FlightGoggles' bounds draw nothing here
+    p.tilt_deg = draw(nominal_[i].bound_tilt_deg);
     true_[i].corners = perturbCorners(nominal_[i].corners, p, nominal_[i].pivot);
     true_[i].pivot += Eigen::Vector2d(p.dx, p.dy);
   }

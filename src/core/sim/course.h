@@ -1,6 +1,8 @@
-// The AlphaPilot course as FlightGoggles defines it: challenge file (start pose, race gate order,
-// timeout, gate_width), nominal gates with perturbation bounds, and the true (perturbed) gates,
-// from a gate-locations file, a perturbation file, a seeded draw, or nominal.
+// A race course: start pose, the gates (4 corners each, any name, any attitude) with perturbation
+// bounds, the gate order of one lap (repeats allowed), the number of laps, timeout and gate_width; and
+// the true (perturbed) gates, from a gate-locations file, a perturbation file, a seeded draw, or nominal.
+// Loaded from a course file (config/courses/*.yaml, Course::loadFile) or from FlightGoggles' challenge +
+// nominal gate files unchanged (Course::load; the AlphaPilot final course is such a pair).
 #pragma once
 #include <Eigen/Dense>
 #include <array>
@@ -16,6 +18,7 @@ struct Gate {
   std::string name;
   std::array<Eigen::Vector3d, 4> corners;  // the IR markers; corner k is marker ID "k+1"
   Eigen::Vector3d perturbation_bound = Eigen::Vector3d::Zero();  // max |dx| m, |dy| m, |yaw| deg
+  double bound_dz = 0, bound_tilt_deg = 0;  // max |dz| m, |tilt| deg (course files; FlightGoggles: 0)
   Eigen::Vector2d pivot = Eigen::Vector2d::Zero();  // world x, y of the vertical yaw axis of a perturbation
 
   Eigen::Vector3d center() const;  // corner mean
@@ -29,9 +32,10 @@ struct Gate {
   double halfHeight() const;
 };
 
-// A perturbation of one gate: corners' = Rz(-yaw) (corners - pivot) + pivot + (dx, dy, 0).
+// A perturbation of one gate: corners' = Rz(-yaw) (T(corners) - pivot) + pivot + (dx, dy, dz), where T
+// tilts the gate by tilt_deg about its width axis through its centre (FlightGoggles: dz = tilt = 0).
 struct GatePerturbation {
-  double dx = 0, dy = 0, yaw_deg = 0;
+  double dx = 0, dy = 0, yaw_deg = 0, dz = 0, tilt_deg = 0;
 };
 std::array<Eigen::Vector3d, 4> perturbCorners(const std::array<Eigen::Vector3d, 4>& corners,
                                               const GatePerturbation& p, const Eigen::Vector2d& pivot);
@@ -51,6 +55,12 @@ class Course {
   enum class PivotModel { FlightGoggles, CornerMean };
   static Course load(const std::string& challenge_yaml, const std::string& nominal_yaml,
                      PivotModel pivots = PivotModel::FlightGoggles);
+  // A course file (format: config/courses/README.md). `flightgoggles: {challenge, nominal}` in it names
+  // FlightGoggles' pair instead, relative paths inside the AlphaPilot data folder (data_dir as
+  // alphapilotDataDir). Every error names the file, the gate and the key.
+  static Course loadFile(const std::string& course_yaml, const std::string& data_dir = "");
+  // The default course: config/courses/alphapilot_final.yaml of the repository.
+  static std::string defaultFile();
 
   // Replace the true gates. Race gates must appear in the file; other gates missing from it stay nominal.
   void setTrueFromLocations(const std::string& gate_locations_yaml);      // GateN: location: [[x,y,z] x4]
@@ -64,7 +74,9 @@ class Course {
   const Gate& nominalGate(const std::string& name) const;  // throws std::out_of_range
   const Gate& trueGate(const std::string& name) const;
   int gateIndex(const std::string& name) const;  // -1 if unknown
-  const std::vector<std::string>& raceGateNames() const { return race_names_; }
+  const std::vector<std::string>& raceGateNames() const { return race_names_; }  // every lap, in order
+  int laps() const { return laps_; }
+  int gatesPerLap() const { return static_cast<int>(race_names_.size()) / laps_; }
   std::vector<Gate> trueRaceGates() const;     // in race order
   std::vector<Gate> nominalRaceGates() const;  // in race order
 
@@ -81,6 +93,7 @@ class Course {
  private:
   std::vector<Gate> nominal_, true_;
   std::vector<std::string> race_names_;
+  int laps_ = 1;
   Eigen::Vector3d init_p_;
   Eigen::Quaterniond init_q_;
   double timeout_ = 0, gate_width_ = 0;

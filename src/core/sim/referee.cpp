@@ -1,5 +1,6 @@
 #include "sim/referee.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -9,10 +10,13 @@
 namespace dr {
 
 Referee::Referee(const Course& course, double inflation)
-    : Referee(course.trueRaceGates(), course.gateWidth(), course.timeout(), inflation) {}
+    : Referee(course.trueRaceGates(), course.gateWidth(), course.timeout(), inflation, course.gatesPerLap()) {}
 
-Referee::Referee(const std::vector<Gate>& race_gates, double gate_width, double timeout, double inflation)
+Referee::Referee(const std::vector<Gate>& race_gates, double gate_width, double timeout, double inflation,
+                 int gates_per_lap)
     : gates_(race_gates), gate_width_(gate_width), timeout_(timeout), inflation_(inflation) {
+  const int n = static_cast<int>(gates_.size());
+  gates_per_lap_ = gates_per_lap > 0 && n % gates_per_lap == 0 ? gates_per_lap : std::max(1, n);
   for (const Gate& g : gates_) {
     GateResult r;
     r.name = g.name;
@@ -48,13 +52,16 @@ int Referee::update(double t, const Eigen::Vector3d& p, const Eigen::Vector3d& v
   max_speed_ = std::max(max_speed_, speed);
   last_t_ = t;
   int fired = 0;
+  if (blocked_ >= 0 && !isEvent(gates_[blocked_], p, inflation_, gate_width_)) blocked_ = -1;
   for (size_t i = next_; i < gates_.size(); ++i) {
+    if (blocked_ >= 0 && gates_[i].name == gates_[blocked_].name) continue;  // the same pass, not the next
     if (!isEvent(gates_[i], p, inflation_, gate_width_)) continue;
     for (size_t j = next_; j < i; ++j) results_[j].failed = true;
     results_[i].passed = true;
     results_[i].time = t - t_start_;
     results_[i].location = p;
     next_ = static_cast<int>(i) + 1;
+    blocked_ = static_cast<int>(i);
     fired = 1;
     break;
   }
@@ -98,6 +105,25 @@ int Referee::gatesPassed() const {
 
 double Referee::lapTime() const {
   return outcome_ == Outcome::Completed ? lap_time_ : std::numeric_limits<double>::quiet_NaN();
+}
+
+std::vector<double> Referee::lapSplits() const {
+  std::vector<double> out;
+  double prev = 0.0;
+  for (int k = 0; k < laps(); ++k) {
+    bool whole = true;
+    for (int i = k * gates_per_lap_; i < (k + 1) * gates_per_lap_; ++i) whole = whole && results_[i].passed;
+    const GateResult& last = results_[(k + 1) * gates_per_lap_ - 1];
+    out.push_back(whole ? last.time - prev : std::numeric_limits<double>::quiet_NaN());
+    if (last.passed) prev = last.time;
+  }
+  return out;
+}
+
+int Referee::lapsCompleted() const {
+  int n = 0;
+  for (double s : lapSplits()) n += std::isfinite(s);
+  return n;
 }
 
 double Referee::score() const { return outcome_ == Outcome::Completed ? 10.0 * gatesPassed() - lap_time_ : 0.0; }
@@ -144,6 +170,16 @@ std::string Referee::resultsYaml() const {
   std::snprintf(buf, sizeof(buf), "score: %.6f\nmax_speed: %.6f\nmean_speed: %.6f\ngates_passed: %d\n", score(),
                 maxSpeed(), meanSpeed(), gatesPassed());
   out += buf;
+  // Ours, beyond FlightGoggles' keys: laps (each lap's duration; .nan unless every gate of it passed).
+  std::snprintf(buf, sizeof(buf), "laps: %d\nlaps_completed: %d\nlap_splits: [", laps(), lapsCompleted());
+  out += buf;
+  const std::vector<double> splits = lapSplits();
+  for (size_t k = 0; k < splits.size(); ++k) {
+    if (std::isfinite(splits[k])) std::snprintf(buf, sizeof(buf), "%s%.6f", k ? ", " : "", splits[k]);
+    else std::snprintf(buf, sizeof(buf), "%s.nan", k ? ", " : "");
+    out += buf;
+  }
+  out += "]\n";
   return out;
 }
 

@@ -3,6 +3,9 @@
 // than gate_width to the plane through corners 0, 1, 2 (no direction check); gates count in
 // order, and if a later gate fires first the skipped ones are failed. The clock starts at arming.
 // Outcome: completed (the last gate fired), timeout, collision (ends the run) or interrupted.
+// Several laps, and gates that recur in the order: the race list is every lap's gates in order; a lap
+// counts only with each of its gates passed in order (none skipped); a gate that just fired fires again
+// only after the vehicle has left its event region (else one pass would also count its next occurrence).
 #pragma once
 #include <Eigen/Dense>
 #include <string>
@@ -25,7 +28,9 @@ class Referee {
 
   // Race gates (true locations) in order, gate_width and timeout from the course.
   explicit Referee(const Course& course, double inflation = 0.1);
-  Referee(const std::vector<Gate>& race_gates, double gate_width, double timeout, double inflation = 0.1);
+  // gates_per_lap 0: one lap of all race gates.
+  Referee(const std::vector<Gate>& race_gates, double gate_width, double timeout, double inflation = 0.1,
+          int gates_per_lap = 0);
 
   void start(double t_arm);  // the race clock starts
   // One check at sim time t (s) with the vehicle at p (m) moving at v (m/s). No-op before start()
@@ -46,6 +51,11 @@ class Referee {
   int gatesPassed() const;
   double raceTime() const { return last_t_ - t_start_; }  // s since arming (to the end if finished)
   double lapTime() const;   // race clock of the last gate; NaN unless completed
+  int laps() const { return static_cast<int>(gates_.size()) / gates_per_lap_; }
+  // Duration of each lap (race clock from the previous lap's last gate, or from arming); NaN for a lap
+  // not finished or with a skipped gate.
+  std::vector<double> lapSplits() const;
+  int lapsCompleted() const;  // laps with every gate in order
   double score() const;     // 10 x gates passed - lap time if completed, else 0
   double maxSpeed() const { return max_speed_; }
   double meanSpeed() const;  // time average of |v| since arming
@@ -60,7 +70,8 @@ class Referee {
   double gate_width_, timeout_, inflation_;
   bool started_ = false;
   Outcome outcome_ = Outcome::Running;
-  int next_ = 0;
+  int next_ = 0, gates_per_lap_ = 1;
+  int blocked_ = -1;  // race index of the gate that just fired, until the vehicle leaves its event region
   double t_start_ = 0, last_t_ = 0, lap_time_ = 0;
   double max_speed_ = 0, speed_integral_ = 0;
   std::string collision_with_;
