@@ -1,8 +1,8 @@
 #!/usr/bin/python3
-"""Point-mass lower bound and estimate of the lap time of the AlphaPilot final course.
+"""Point-mass lower bound and estimate of the race time of a course (default: the AlphaPilot final course).
 
-Course: start at rest at init_pose (challenge_final.yaml of the AlphaPilot data), then every race gate
-centre (mean of the 4 nominal corners, nominal_gate_locations.yaml) in race order. Lap = time at the
+Course (--course FILE, config/courses/): start at rest at its start position, then every race gate
+centre (mean of the 4 nominal corners) in race order, every lap. Lap = time at the
 last gate centre. Vehicle: point mass, thrust acceleration |f| <= F = Tmax/m = 36.98 m/s^2,
 a = f - g z - c |v| v with c = 0.1 1/m (drag), g = 9.81 m/s^2. No other limit (no rate, no
 attitude, no v_max, no motor lag).
@@ -34,26 +34,16 @@ import argparse
 import math
 import os
 
-import yaml
-
-from alphapilot_data import data_file
+import course_file
 
 F = 36.98  # m/s^2, Tmax / m
 G = 9.81
 C = 0.1  # 1/m, drag coefficient: a_drag = -C |v| v
 
 
-def load_course(data):
-    with open(data_file("challenge_final.yaml", data)) as f:
-        ch = yaml.safe_load(f)
-    with open(data_file("nominal_gate_locations.yaml", data)) as f:
-        nom = yaml.safe_load(f)
-    start = ch["flightgoggles_uav_dynamics"]["init_pose"][:3]
-    pts = [tuple(start)]
-    for name in ch["gate_names"]:
-        c = nom[name]["nominal_location"]
-        pts.append(tuple(sum(k[i] for k in c) / 4.0 for i in range(3)))
-    return ch["gate_names"], pts
+def load_course(data, path=""):
+    _, start, order, gates, _ = course_file.load(path, data)
+    return order, [tuple(start)] + [course_file.center(gates[n]) for n in order]
 
 
 def sub(a, b):
@@ -107,6 +97,8 @@ def speed_profile_estimate(pts, corner_tol, ds=0.005):
     vcap = [math.sqrt(a_lim * r) if r < math.inf else math.inf for r in radius]
 
     def tangential(v, r):
+        if r <= 0.0:  # a reversal (turn of 180 deg at the point): the point mass stops there
+            return a_lim if v == 0.0 else 0.0
         lat = v * v / r if r < math.inf else 0.0
         return math.sqrt(max(0.0, a_lim * a_lim - lat * lat))
 
@@ -134,11 +126,12 @@ def speed_profile_estimate(pts, corner_tol, ds=0.005):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--course", default="", help="course file (default: config/courses/alphapilot_final.yaml)")
     ap.add_argument("--data", default="", help="AlphaPilot data folder (default: $DR_ALPHAPILOT_DATA or ../shared/alphapilot)")
     ap.add_argument("--corner-tol", type=float, default=0.5, help="m, estimate: fillet distance from a gate centre")
     ap.add_argument("--slack", type=float, default=0.75, help="m, per-gate slack for the looser bound")
     args = ap.parse_args()
-    names, pts = load_course(args.data)
+    names, pts = load_course(args.data, args.course)
     L = sum(norm(sub(pts[i + 1], pts[i])) for i in range(len(pts) - 1))
     A = F + G
     print("course: start -> %s, polyline length %.2f m" % (" -> ".join(names), L))

@@ -2,7 +2,7 @@
 """Race report: PNG figures and a markdown summary from a race bag or from batch-racer results.
 
 Bag (roslaunch drone_racing race.launch record:=true [bag:=FILE]):
-    scripts/race_report.py ~/.ros/race.bag [--out DIR] [--gates-file FILE] [--nominal FILE] [--challenge FILE]
+    scripts/race_report.py ~/.ros/race.bag [--out DIR] [--gates-file FILE] [--course FILE | --nominal FILE --challenge FILE]
   -> DIR/<bag>_top.png    top view: nominal gates (grey), true gates (--gates-file: gate_locations_*.yaml or
                           perturbed_gates_*.yaml, green), last gate estimates (dashed), flown path by speed
      DIR/<bag>_speed.png  ground-truth and reference speed over time
@@ -20,7 +20,7 @@ Results (batch_racer --out DIR, or one race.launch results YAML):
   and prints outcome counts and lap-time / score / speed statistics (markdown); --per-race adds a row per race.
 
 Campaign (scripts/campaign.py --out FILE.csv, or batch_racer --csv FILE.csv):
-    scripts/race_report.py results/campaign.csv [--out DIR] [--nominal FILE] [--challenge FILE]
+    scripts/race_report.py results/campaign.csv [--out DIR] [--course FILE | --nominal FILE --challenge FILE]
   -> DIR/<csv>_lap_times.png  lap-time histogram of completed races (one per settings entry if several)
      DIR/<csv>_outcomes.png   outcome counts (grouped by settings entry if several)
      DIR/<csv>_failures.png   where the failures happen: top view of the nominal gates and the course
@@ -40,6 +40,7 @@ import sys
 import numpy as np
 import yaml
 
+import course_file
 from alphapilot_data import data_file
 
 import matplotlib
@@ -89,6 +90,19 @@ def load_nominal(path):
     if not isinstance(data, dict) or not data:
         raise InputError(f"{path}: expected a map of gates")
     return {n: corners_of(path, n, v, "nominal_location") for n, v in data.items()}
+
+
+def load_course(args):
+    """(race order, {gate: 4x3 nominal corners}, start [x, y, z] or None): --course, else the pair."""
+    if args.course:
+        try:
+            _, start, order, gates, _ = course_file.load(args.course, args.data)
+        except (course_file.CourseError, KeyError, TypeError, OSError) as e:
+            raise InputError(f"{args.course}: {e}")
+        return order, {n: np.asarray(c, dtype=float) for n, c in gates.items()}, start
+    challenge = load_yaml(data_file(args.challenge, args.data)) or {}
+    init = (challenge.get("flightgoggles_uav_dynamics") or {}).get("init_pose")
+    return list(challenge.get("gate_names", [])), load_nominal(data_file(args.nominal, args.data)), init
 
 
 def load_true_gates(path, nominal):
@@ -212,9 +226,7 @@ def bag_report(args):
     base = os.path.splitext(os.path.basename(args.input))[0]
     out_dir = args.out or os.path.dirname(os.path.abspath(args.input))
     os.makedirs(out_dir, exist_ok=True)
-    challenge = load_yaml(data_file(args.challenge, args.data)) or {}
-    race_names = list(challenge.get("gate_names", []))
-    nominal = load_nominal(data_file(args.nominal, args.data))
+    race_names, nominal, _ = load_course(args)
     true_gates = load_true_gates(args.gates_file, nominal) if args.gates_file else None
     files = []
 
@@ -405,15 +417,14 @@ def campaign_report(args):
     out_dir = args.out or os.path.dirname(os.path.abspath(args.input))
     os.makedirs(out_dir, exist_ok=True)
     base = os.path.splitext(os.path.basename(args.input))[0]
-    challenge = load_yaml(data_file(args.challenge, args.data)) or {}
-    race_names = list(challenge.get("gate_names", []))
-    nominal = load_nominal(data_file(args.nominal, args.data))
+    race_names, nominal, init = load_course(args)
+    where = args.course or args.challenge
     unknown = [n for n in race_names if n not in nominal]
     if not race_names or unknown:
-        raise InputError(f"{args.challenge}: gate_names {race_names} empty or not all in {args.nominal} ({unknown})")
+        raise InputError(f"{where}: gate_names {race_names} empty or not all in the nominal gates ({unknown})")
     totals = sorted(df.gates_total.unique())
     if totals != [len(race_names)]:
-        raise InputError(f"{args.input}: races of {totals} gates, but the challenge file lists {len(race_names)}")
+        raise InputError(f"{args.input}: races of {totals} gates, but the course lists {len(race_names)}")
     if "name" not in df.columns:
         df["name"] = ""
     groups = list(dict.fromkeys(df["name"]))  # settings entries in table order
@@ -465,7 +476,6 @@ def campaign_report(args):
 
     # failure map: per course segment, the races that stopped on it
     n = len(race_names)
-    init = (challenge.get("flightgoggles_uav_dynamics") or {}).get("init_pose")
     centres = [nominal[g].mean(axis=0)[:2] for g in race_names]
     points = [np.asarray(init[:2], dtype=float)] if init else [centres[0]]
     points += centres
@@ -528,6 +538,7 @@ def main(argv=None):
     ap.add_argument("input", help="race bag, batch_racer --out folder, one results YAML, or a campaign CSV")
     ap.add_argument("--out", help="folder for the PNGs (default: beside the input)")
     ap.add_argument("--gates-file", help="true gates: gate_locations_*.yaml or perturbed_gates_*.yaml (bag mode)")
+    ap.add_argument("--course", default="", help="course file (config/courses/); default: the --challenge/--nominal pair")
     ap.add_argument("--nominal", default="nominal_gate_locations.yaml",
                     help="nominal gate file (bag and campaign modes; relative: inside the AlphaPilot data folder)")
     ap.add_argument("--challenge", default="challenge_final.yaml",

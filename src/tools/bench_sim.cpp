@@ -1,8 +1,9 @@
 // Simulator speed: simulated seconds per wall second for the vehicle alone (Quadrotor, Euler and
 // RK4), and for the full Simulator (collision, referee, IMU, rangefinder) with the IR camera over
-// all 23 gates with occlusion, hovering at the start pose of the AlphaPilot course (Gate10 in view).
-//   bench_sim [--root=REPO] [--benchmark_filter=...]   (REPO: the repository root holding config/;
-//   default $DR_ROOT, else the source tree it was built from)
+// every gate of the course with occlusion, hovering at its start pose (AlphaPilot: Gate10 in view).
+//   bench_sim [--root=REPO] [--course=FILE] [--benchmark_filter=...]   (REPO: the repository root holding
+//   config/; default $DR_ROOT, else the source tree it was built from; FILE: a course file, default
+//   config/courses/alphapilot_final.yaml)
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
@@ -17,7 +18,7 @@
 
 namespace {
 
-std::string kRoot = ".";
+std::string kRoot = ".", kCourse;
 
 dr::SimParams simParams() {
   dr::SimParams p = dr::SimParams::fromYaml(dr::YamlFile::load(kRoot + "/config/vehicle/flightgoggles.yaml"));
@@ -25,8 +26,7 @@ dr::SimParams simParams() {
 }
 
 dr::Course course() {
-  dr::Course c = dr::Course::load(dr::alphapilotFile("challenge_final.yaml"),
-                                  dr::alphapilotFile("nominal_gate_locations.yaml"));
+  dr::Course c = dr::Course::loadFile(kCourse.empty() ? kRoot + "/config/courses/alphapilot_final.yaml" : kCourse);
   c.setTrueFromSeed(1);
   return c;
 }
@@ -87,7 +87,8 @@ void BM_Simulator(benchmark::State& state) {
   state.counters["sim_s_per_wall_s"] =
       benchmark::Counter(static_cast<double>(steps) * p.vehicle.dt, benchmark::Counter::kIsRate);
   state.counters["markers_per_frame"] = frames ? static_cast<double>(markers) / frames : 0.0;
-  state.SetLabel(p.camera_enabled ? "camera on (23 gates, occlusion)" : "camera off");
+  state.SetLabel(p.camera_enabled ? "camera on (" + std::to_string(c.nominalGates().size()) + " gates, occlusion)"
+                                  : std::string("camera off"));
 }
 BENCHMARK(BM_Simulator)->Arg(0)->Arg(1);
 
@@ -121,12 +122,14 @@ int main(int argc, char** argv) {
   std::vector<char*> args;
   for (int i = 0; i < argc; ++i) {
     if (std::strncmp(argv[i], "--root=", 7) == 0) kRoot = argv[i] + 7;
+    else if (std::strncmp(argv[i], "--course=", 9) == 0) kCourse = argv[i] + 9;
     else args.push_back(argv[i]);
   }
   int n = static_cast<int>(args.size());
   benchmark::Initialize(&n, args.data());
   try {
     simParams();
+    course();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_sim: %s (pass --root=REPO)\n", e.what());
     return 1;

@@ -1,7 +1,8 @@
-// Prints the true gates of an AlphaPilot course in FlightGoggles' gate-locations format
-// (GateN: location: [[x, y, z] x4]), loadable again with --locations.
-//   print_gates [--data DIR] [--challenge F --nominal F] [--locations F | --perturbation F | --seed N]
+// Prints the true gates of a course in FlightGoggles' gate-locations format
+// (<gate>: location: [[x, y, z] x4]), loadable again with --locations.
+//   print_gates [--course F | --challenge F --nominal F] [--data DIR] [--locations F | --perturbation F | --seed N]
 //               [--pivots flightgoggles|corner_mean]
+// Default course: config/courses/alphapilot_final.yaml (the AlphaPilot final course).
 #include <cstdio>
 #include <cstring>
 #include <iostream>
@@ -13,7 +14,7 @@
 namespace {
 int usage(const char* msg) {
   std::fprintf(stderr,
-               "print_gates: %s\nusage: print_gates [--data DIR] [--challenge F --nominal F] "
+               "print_gates: %s\nusage: print_gates [--course F | --challenge F --nominal F] [--data DIR] "
                "[--locations F | --perturbation F | --seed N] [--pivots flightgoggles|corner_mean]\n",
                msg);
   return 2;
@@ -21,12 +22,13 @@ int usage(const char* msg) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string data, challenge, nominal, locations, perturbation, seed, pivots = "flightgoggles";
+  std::string data, course, challenge, nominal, locations, perturbation, seed, pivots = "flightgoggles";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (i + 1 >= argc) return usage(("missing value after " + a).c_str());
     const std::string v = argv[++i];
     if (a == "--data") data = v;
+    else if (a == "--course") course = v;
     else if (a == "--challenge") challenge = v;
     else if (a == "--nominal") nominal = v;
     else if (a == "--locations") locations = v;
@@ -38,12 +40,17 @@ int main(int argc, char** argv) {
   if (!locations.empty() + !perturbation.empty() + !seed.empty() > 1)
     return usage("give at most one of --locations, --perturbation, --seed");
   if (pivots != "flightgoggles" && pivots != "corner_mean") return usage(("bad --pivots " + pivots).c_str());
+  if (!course.empty() && (!challenge.empty() || !nominal.empty()))
+    return usage("give --course or --challenge/--nominal, not both");
+  if (!course.empty() && pivots != "flightgoggles") return usage("--pivots applies to --challenge/--nominal");
   try {
-    if (challenge.empty()) challenge = dr::alphapilotFile("challenge_final.yaml", data);
-    if (nominal.empty()) nominal = dr::alphapilotFile("nominal_gate_locations.yaml", data);
-    dr::Course c = dr::Course::load(challenge, nominal,
-                                    pivots == "corner_mean" ? dr::Course::PivotModel::CornerMean
-                                                            : dr::Course::PivotModel::FlightGoggles);
+    const bool pair = !challenge.empty() || !nominal.empty() || pivots != "flightgoggles";
+    if (pair && challenge.empty()) challenge = dr::alphapilotFile("challenge_final.yaml", data);
+    if (pair && nominal.empty()) nominal = dr::alphapilotFile("nominal_gate_locations.yaml", data);
+    dr::Course c = pair ? dr::Course::load(challenge, nominal,
+                                           pivots == "corner_mean" ? dr::Course::PivotModel::CornerMean
+                                                                   : dr::Course::PivotModel::FlightGoggles)
+                        : dr::Course::loadFile(course.empty() ? dr::Course::defaultFile() : course, data);
     if (!locations.empty()) c.setTrueFromLocations(locations);
     if (!perturbation.empty()) c.setTrueFromPerturbation(perturbation);
     if (!seed.empty()) {

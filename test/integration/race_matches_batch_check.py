@@ -34,6 +34,10 @@ class RaceMatchesBatch(unittest.TestCase):
         results = rospy.get_param("~results")
         seed = int(rospy.get_param("~seed"))
         controller = rospy.get_param("~controller", "geometric")
+        extra = []  # the course and profile of the ROS race, if not the defaults
+        for key in ("course", "profile"):
+            if rospy.get_param("~" + key, ""):
+                extra += ["--" + key, rospy.get_param("~" + key)]
         start = time.time()
         while not rospy.is_shutdown() and time.time() - start < 600 and not os.path.exists(results):
             time.sleep(0.2)
@@ -44,7 +48,7 @@ class RaceMatchesBatch(unittest.TestCase):
         with tempfile.TemporaryDirectory() as d:
             table = os.path.join(d, "batch.csv")
             subprocess.run([batch_racer(), "--seeds", "%d:%d" % (seed, seed),
-                            "--controller", controller, "--csv", table, "--quiet"], check=True,
+                            "--controller", controller, "--csv", table, "--quiet"] + extra, check=True,
                            stdout=subprocess.DEVNULL)
             with open(table) as f:
                 batch = next(csv.DictReader(f))
@@ -58,6 +62,10 @@ class RaceMatchesBatch(unittest.TestCase):
             self.assertLess(abs(a - b), CONTROL_PERIOD, "gate %d: ROS %.6f s, batch %.6f s" % (i, a, b))
         if ros["outcome"] == "completed":
             self.assertLess(abs(float(ros["lap_time"]) - float(batch["lap_time"])), CONTROL_PERIOD)
+        if rospy.get_param("~expect_completed", False):  # every gate, every lap
+            self.assertEqual(ros["outcome"], "completed")
+            self.assertEqual(int(ros["gates_passed"]), int(batch["gates_total"]))
+            self.assertEqual(int(ros["laps_completed"]), int(ros["laps"]))
         # With a forger on the command topic (race_forged_commands.test): its commands were dropped.
         self.assertGreaterEqual(int(ros["commands"].get("foreign", 0)), int(rospy.get_param("~min_foreign_commands", 0)))
 

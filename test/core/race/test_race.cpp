@@ -58,3 +58,26 @@ TEST(Race, BadConfigFileIsNamed) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/planner.yaml"), std::string::npos);
   }
 }
+
+// Every course of the library through the whole racer (course files, laps, recurring gates, the
+// split-S's stacked gates, the slalom's 90 deg turns): at its nominal gates with the thesis profile it
+// completes with every gate in order and every lap counted, a perturbed draw included (seed 3).
+// (The default fast profile does not yet fly every course: README "Courses".)
+TEST(Race, EveryLibraryCourseIsFlownWithEveryGateAndLap) {
+  RaceConfig cfg = RaceConfig::defaults(kConfig);
+  cfg.planner_file = kConfig + "/profiles/thesis_normal.yaml";
+  const SimParams sp = SimParams::fromYaml(YamlFile::load(cfg.vehicle));
+  for (const char* name : {"alphapilot_final", "figure_eight", "split_s", "slalom"}) {
+    Course c = Course::loadFile(kConfig + "/courses/" + name + ".yaml");
+    for (int draw = 0; draw < 2; ++draw) {
+      if (draw == 1) c.setTrueFromSeed(3);
+      const RaceRunResult r = flyRace(sp, c, cfg);
+      EXPECT_EQ(r.referee.outcome(), Referee::Outcome::Completed) << name << " draw " << draw << ": "
+                                                                  << Referee::outcomeName(r.referee.outcome()) << " "
+                                                                  << r.referee.collisionWith();
+      EXPECT_EQ(r.referee.gatesPassed(), static_cast<int>(c.raceGateNames().size())) << name;
+      EXPECT_EQ(r.referee.lapsCompleted(), c.laps()) << name;
+      for (const auto& g : r.gates) EXPECT_LT(g.error, 0.3) << name << " " << g.name;
+    }
+  }
+}
