@@ -53,6 +53,19 @@ class CourseFiles(unittest.TestCase):
             self.assertGreater(bound, 1.0, path)
             self.assertLess(bound, estimate, path)
 
+    def test_the_readme_and_format_examples_load(self):
+        for doc, heading in (("README.md", "## Courses"), (os.path.join("config", "courses", "README.md"), "")):
+            with open(os.path.join(REPO, doc)) as f:
+                text = f.read()
+            text = text[text.index(heading):] if heading else text
+            example = re.search(r"```yaml\n(.*?)```", text, re.S).group(1)
+            path = "/tmp/dr_test_example_course.yaml"
+            with open(path, "w") as f:
+                f.write(example)
+            r = subprocess.run([tool("print_gates"), "--course", path], capture_output=True, text=True)
+            self.assertEqual(r.returncode, 0, "%s example: %s" % (doc, r.stderr))
+            self.assertGreaterEqual(len(yaml.safe_load(r.stdout)), 3)
+
     def test_a_broken_course_is_refused_with_its_key(self):
         bad = "/tmp/dr_test_broken_course.yaml"
         with open(bad, "w") as f:

@@ -23,17 +23,24 @@ VehicleState replanStart(const Trajectory& previous, const VehicleState& measure
   return s;
 }
 
+// m: a drone past a gate's plane counts as past the gate only within this distance of its centre line.
+constexpr double kNearGate = 3.0;
+
 bool LongHorizonPlanner::plan(const VehicleState& state, const std::vector<GateWaypoint>& gates, Trajectory* out) {
   if (!isValid(state) || gates.empty()) return false;
   for (const auto& g : gates)
     if (!isValid(g)) return false;
   std::vector<PathWaypoint> w = gateWaypoints(gates, params_.gates.approach_distance);
-  // Drop leading waypoints the drone is past (along their gate normal) or on top of.
+  // Drop leading waypoints the drone is on top of, or past (along their gate normal) while near the
+  // gate: a drone beside a gate's plane but far from the gate (a course that starts level with a gate,
+  // loops) has not passed it.
   const double dmin = params_.gates.min_waypoint_distance;
   size_t first = 0;
   while (first + 1 < w.size()) {
     const Eigen::Vector3d r = state.p - w[first].p;
-    if (r.dot(w[first].normal) > -dmin || r.norm() < dmin)
+    const double along = r.dot(w[first].normal);
+    const bool near = (r - along * w[first].normal).norm() < kNearGate;
+    if ((along > -dmin && near) || r.norm() < dmin)
       ++first;
     else
       break;

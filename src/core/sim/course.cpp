@@ -225,6 +225,9 @@ Course Course::loadFile(const std::string& path, const std::string& data_dir) {
     if (c.gateIndex(n) < 0) y.fail("order", "gate '" + n + "' is not defined under gates:");
   for (size_t i = 1; i < lap.size(); ++i)
     if (lap[i] == lap[i - 1]) y.fail("order", "gate '" + lap[i] + "' follows itself");
+  if (c.laps_ > 1 && lap.size() > 1 && lap.front() == lap.back())
+    y.fail("order", "gate '" + lap.front() + "' ends one lap and starts the next (it would follow itself)");
+  if (c.laps_ > 1 && lap.size() == 1) y.fail("order", "one gate flown several laps follows itself");
   for (int k = 0; k < c.laps_; ++k) c.race_names_.insert(c.race_names_.end(), lap.begin(), lap.end());
   // The start must be clear of every gate frame (the vehicle would collide before it moves).
   const GateFrames frames(c.nominal_, GateFrameParams());

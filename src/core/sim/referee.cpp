@@ -52,9 +52,8 @@ int Referee::update(double t, const Eigen::Vector3d& p, const Eigen::Vector3d& v
   max_speed_ = std::max(max_speed_, speed);
   last_t_ = t;
   int fired = 0;
-  if (blocked_ >= 0 && !isEvent(gates_[blocked_], p, inflation_, gate_width_)) blocked_ = -1;
   for (size_t i = next_; i < gates_.size(); ++i) {
-    if (blocked_ >= 0 && gates_[i].name == gates_[blocked_].name) continue;  // the same pass, not the next
+    if (blocked_ >= 0 && gates_[i].name == gates_[blocked_].name) continue;  // never twice in a row
     if (!isEvent(gates_[i], p, inflation_, gate_width_)) continue;
     for (size_t j = next_; j < i; ++j) results_[j].failed = true;
     results_[i].passed = true;

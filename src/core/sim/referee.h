@@ -4,8 +4,9 @@
 // order, and if a later gate fires first the skipped ones are failed. The clock starts at arming.
 // Outcome: completed (the last gate fired), timeout, collision (ends the run) or interrupted.
 // Several laps, and gates that recur in the order: the race list is every lap's gates in order; a lap
-// counts only with each of its gates passed in order (none skipped); a gate that just fired fires again
-// only after the vehicle has left its event region (else one pass would also count its next occurrence).
+// counts only with each of its gates passed in order (none skipped); the gate that fired last cannot fire
+// again before another one has (else one pass, or hovering in its plane, would count its next occurrence;
+// course files never list a gate twice in a row, across laps included).
 #pragma once
 #include <Eigen/Dense>
 #include <string>
@@ -71,7 +72,7 @@ class Referee {
   bool started_ = false;
   Outcome outcome_ = Outcome::Running;
   int next_ = 0, gates_per_lap_ = 1;
-  int blocked_ = -1;  // race index of the gate that just fired, until the vehicle leaves its event region
+  int blocked_ = -1;  // race index of the gate that fired last
   double t_start_ = 0, last_t_ = 0, lap_time_ = 0;
   double max_speed_ = 0, speed_integral_ = 0;
   std::string collision_with_;

@@ -142,6 +142,9 @@ TEST(CourseFile, MalformedCoursesNameFileGateAndKey) {
       {"badbound", std::string(kHead) + "  order: [A]\n  gates:\n    A: {center: [10, 0, 2], size: [2, 2], perturbation_bound: [1, 1]}\n",
        {"gates.A.perturbation_bound"}},
       {"laps0", "course:\n  name: t\n  laps: 0\n  start: {position: [0, 0, 2]}\n  order: [A]\n" + gates, {"laps", "0"}},
+      {"lapjoin", "course:\n  name: t\n  laps: 2\n  start: {position: [0, 0, 2]}\n  order: [A, B, A]\n" + gates +
+                      "    B: {center: [20, 0, 2], size: [2, 2]}\n",
+       {"order", "'A' ends one lap"}},
   };
   for (const Case& c : cases) {
     const std::string e = courseError(c.text, c.tag);
@@ -163,6 +166,8 @@ TEST(CourseFile, RefereeCountsLapsAndOnePassOnce) {
   auto fly = [&](double t, double x) { return r.update(t, Eigen::Vector3d(x, 0, 2), v); };
   EXPECT_EQ(fly(1.0, 10.0), 1);  // A, lap 1
   EXPECT_EQ(fly(1.1, 10.05), 0);  // still in A's event region: not lap 2's A
+  EXPECT_EQ(fly(1.2, 11.0), 0);
+  EXPECT_EQ(fly(1.3, 10.0), 0);   // back through A before B: still not lap 2's A
   EXPECT_EQ(fly(2.0, 20.0), 1);  // B: lap 1 done
   EXPECT_EQ(fly(3.0, 15.0), 0);
   EXPECT_EQ(fly(4.0, 10.0), 1);  // A again, lap 2
@@ -174,13 +179,21 @@ TEST(CourseFile, RefereeCountsLapsAndOnePassOnce) {
   EXPECT_DOUBLE_EQ(r.lapSplits()[1], 3.0);
   EXPECT_TRUE(contains(r.resultsYaml(), "laps_completed: 2"));
   // A lap with a skipped gate does not count, even though the race completes (FlightGoggles' rule).
-  Referee s(c);
+  const std::string text3 =
+      "course:\n  name: t\n  laps: 2\n  start: {position: [0, 0, 2]}\n  order: [A, B, C]\n  gates:\n"
+      "    A: {center: [10, 0, 2], size: [2, 2]}\n    B: {center: [20, 0, 2], size: [2, 2]}\n"
+      "    C: {center: [30, 0, 2], size: [2, 2]}\n";
+  Referee s(Course::loadFile(writeTemp("ref3_course.yaml", text3)));
   s.start(0.0);
-  s.update(1.0, Eigen::Vector3d(10, 0, 2), v);
-  s.update(2.0, Eigen::Vector3d(15, 0, 2), v);
-  s.update(3.0, Eigen::Vector3d(10, 0, 2), v);  // lap 2's A: lap 1's B is skipped
-  s.update(4.0, Eigen::Vector3d(20, 0, 2), v);
+  auto at = [&](double t, double x) { return s.update(t, Eigen::Vector3d(x, 0, 2), v); };
+  at(1.0, 10.0);  // A
+  at(2.0, 30.0);  // C: lap 1's B skipped
+  at(3.0, 10.0);  // lap 2: A, B, C
+  at(4.0, 20.0);
+  at(5.0, 30.0);
   EXPECT_EQ(s.outcome(), Referee::Outcome::Completed);
+  EXPECT_EQ(s.gatesPassed(), 5);
   EXPECT_EQ(s.lapsCompleted(), 1);
   EXPECT_TRUE(std::isnan(s.lapSplits()[0]));
+  EXPECT_DOUBLE_EQ(s.lapSplits()[1], 3.0);
 }
