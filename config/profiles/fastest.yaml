@@ -4,9 +4,11 @@
 # thrust_accel_max 34 (only enforced by method optimized), min_waypoint_distance 1.0 (drop the gate
 # waypoint 1 m before its plane; 0.5 dips into the ground or Gate1 on ~10 % of seeds, 1.25-1.5 are faster but hit
 # on 2-3 % of seeds 0:99).
-# Measured (batch_racer --seeds 0:99 --profile config/profiles/fastest.yaml, geometric): 100/100 completed,
-# 0 collisions, lap min 19.160 / median 19.630 / max 26.389 s (seed 72 skips a gate), leaderboard 90.797. With --pixel-noise 1
-# --dropout 0.1: 98/100 (seeds 85 and 90 hit the ground), median 19.52 s (Kalman gate filter). --controller small_angle: 0/20 (use geometric).
+# Measured on the FlightGoggles airframe (batch_racer --seeds 0:99 --profile config/profiles/fastest.yaml,
+# geometric): 100/100 completed with every gate, 0 collisions, lap min 19.103 / median 19.509 / max 20.498 s,
+# leaderboard 90.87. With --pixel-noise 1 --dropout 0.1: 100/100, median 19.43 s (Kalman gate filter).
+# --controller small_angle: 2/20 (use geometric). Tuned on the AlphaPilot course: on the other library
+# courses (config/courses/) it completes 23-60 % (README "Courses").
 # Point-mass bound (scripts/point_mass_bound.py): >= 10.75 s, estimate 14.2 s.
 #
 # Trajectory generation (thesis ch. 5 and 6.3). Units: m, s, rad.

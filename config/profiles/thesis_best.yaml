@@ -1,7 +1,7 @@
 # Profile thesis_best: the thesis's best speed (planner.yaml with v_max 14 and nominal_speed v_m 10;
 # approach points 1.0 m kept as in the thesis).
 # Measured (batch_racer --seeds 0:19 --profile config/profiles/thesis_best.yaml, geometric): 20/20 completed,
-# 0 collisions, lap min 29.606 / median 30.269 / max 30.957 s, vmax 12.7 m/s.
+# 0 collisions, lap min 29.740 / median 30.304 / max 30.849 s (FlightGoggles airframe).
 #
 # Trajectory generation (thesis ch. 5 and 6.3). Units: m, s, rad.
 limits:
