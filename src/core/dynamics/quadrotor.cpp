@@ -145,8 +145,7 @@ void Quadrotor::step() {
     const double sl = std::sqrt(params_.linear_process_noise / dt);
     for (int i = 0; i < 3; ++i) kick(i) = sl * normal_(rng_);
   }
-  kick_.setZero();
-  accel_world_ = derivative(state_).v;
+  accel_world_ = derivative(state_).v - kick_;  // without the kick that acted over this step
   kick_ = kick;
   // IMU sample of this step.
   imu_.t = t_;

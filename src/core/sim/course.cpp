@@ -74,6 +74,20 @@ Eigen::Vector2d flightGogglesPivot(const std::string& name, const std::array<Eig
 
 namespace {
 
+// One lap's order flown `laps` times. A gate may recur, but never follow itself (across laps too): the
+// referee would not count it twice in a row. Errors name `key` of `file`.
+std::vector<std::string> raceOrder(const YamlFile& file, const std::string& key, const std::vector<std::string>& lap,
+                                   int laps) {
+  if (lap.empty()) file.fail(key, "empty list of gates");
+  for (size_t i = 1; i < lap.size(); ++i)
+    if (lap[i] == lap[i - 1]) file.fail(key, "gate '" + lap[i] + "' follows itself");
+  if (laps > 1 && lap.front() == lap.back())
+    file.fail(key, "gate '" + lap.front() + "' ends one lap and starts the next (it would follow itself)");
+  std::vector<std::string> out;
+  for (int k = 0; k < laps; ++k) out.insert(out.end(), lap.begin(), lap.end());
+  return out;
+}
+
 GatePerturbation parsePerturbation(const YamlFile& file, const std::string& key) {
   const std::string s = file.getString(key);
   GatePerturbation p;
@@ -119,8 +133,7 @@ Course Course::load(const std::string& challenge_yaml, const std::string& nomina
   c.challenge_name_ = ch.getString("challenge_name", "");
   c.timeout_ = ch.getDouble("timeout", 1e-3, 1e6);
   c.gate_width_ = ch.getDouble("gate_width", 1e-3, 100.0);
-  c.race_names_ = ch.getStrings("gate_names");
-  if (c.race_names_.empty()) ch.fail("gate_names", "empty list");
+  c.race_names_ = raceOrder(ch, "gate_names", ch.getStrings("gate_names"), 1);
 
   const YamlFile nom = YamlFile::load(nominal_yaml);
   c.nominal_file_ = nominal_yaml;
@@ -176,8 +189,7 @@ Course Course::loadFile(const std::string& path, const std::string& data_dir) {
     const YamlFile fg = y.child("flightgoggles");
     Course c = load(alphapilotFile(fg.getString("challenge"), data_dir), alphapilotFile(fg.getString("nominal"), data_dir));
     c.laps_ = y.getInt("laps", 1, 1, 100);
-    const std::vector<std::string> lap = c.race_names_;
-    for (int k = 1; k < c.laps_; ++k) c.race_names_.insert(c.race_names_.end(), lap.begin(), lap.end());
+    c.race_names_ = raceOrder(y, "laps", c.race_names_, c.laps_);
     return c;
   }
   Course c;
@@ -220,15 +232,9 @@ Course Course::loadFile(const std::string& path, const std::string& data_dir) {
   }
   if (c.nominal_.empty()) y.fail("gates", "no gate");
   const std::vector<std::string> lap = y.getStrings("order");
-  if (lap.empty()) y.fail("order", "empty list");
   for (const std::string& n : lap)
     if (c.gateIndex(n) < 0) y.fail("order", "gate '" + n + "' is not defined under gates:");
-  for (size_t i = 1; i < lap.size(); ++i)
-    if (lap[i] == lap[i - 1]) y.fail("order", "gate '" + lap[i] + "' follows itself");
-  if (c.laps_ > 1 && lap.size() > 1 && lap.front() == lap.back())
-    y.fail("order", "gate '" + lap.front() + "' ends one lap and starts the next (it would follow itself)");
-  if (c.laps_ > 1 && lap.size() == 1) y.fail("order", "one gate flown several laps follows itself");
-  for (int k = 0; k < c.laps_; ++k) c.race_names_.insert(c.race_names_.end(), lap.begin(), lap.end());
+  c.race_names_ = raceOrder(y, "order", lap, c.laps_);
   // The start must be clear of every gate frame (the vehicle would collide before it moves).
   const GateFrames frames(c.nominal_, GateFrameParams());
   const int hit = frames.sphereContact(c.init_p_, 0.3);

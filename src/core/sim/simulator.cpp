@@ -26,6 +26,10 @@ SimParams SimParams::fromYaml(const YamlFile& file) {
       file.fail(rate == p.camera.rate ? "camera.rate" : "rangefinder.rate",
                 "value " + std::to_string(rate) + " Hz is not the step rate divided by an integer");
   }
+  const double latency_steps = p.camera.latency / p.vehicle.dt;
+  if (std::abs(latency_steps - std::round(latency_steps)) > 1e-6)
+    file.fail("camera.latency", "value " + std::to_string(p.camera.latency) + " s is not a whole number of steps (" +
+                                    std::to_string(p.vehicle.dt) + " s)");
   if (p.camera.rate != p.range_rate)
     file.fail("rangefinder.rate", "must equal camera.rate (both fire on the same steps)");
   return p;

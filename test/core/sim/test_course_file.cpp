@@ -146,6 +146,13 @@ TEST(CourseFile, MalformedCoursesNameFileGateAndKey) {
                       "    B: {center: [20, 0, 2], size: [2, 2]}\n",
        {"order", "'A' ends one lap"}},
   };
+  // FlightGoggles' pair follows the same order rules.
+  const std::string ch = writeTemp("twice_ch.yaml",
+                                   "flightgoggles_uav_dynamics:\n  init_pose: [0, 0, 2, 0, 0, 0, 1]\ntimeout: 30.0\n"
+                                   "gate_names: ['Gate10', 'Gate10']\ngate_width: 0.3\n");
+  const std::string twice = errorOf([&] { Course::load(ch, nominalPath()); });
+  EXPECT_TRUE(contains(twice, "twice_ch.yaml") && contains(twice, "gate_names") && contains(twice, "follows itself"))
+      << twice;
   for (const Case& c : cases) {
     const std::string e = courseError(c.text, c.tag);
     EXPECT_TRUE(contains(e, std::string(c.tag) + "_course.yaml")) << c.tag << ": " << e;

@@ -65,6 +65,10 @@ TEST(Simulator, ParamsFromTheVehicleFile) {
   n["camera"]["rate"] = 50.0;  // 960 / 50 is not an integer
   const std::string e = errorOf([&] { SimParams::fromYaml(YamlFile(n, "veh.yaml", "")); });
   EXPECT_TRUE(contains(e, "veh.yaml") && contains(e, "camera.rate")) << e;
+  n = YAML::Clone(YamlFile::load(DR_SOURCE_DIR "/config/vehicle/flightgoggles.yaml").node());
+  n["camera"]["latency"] = 0.02;  // 19.2 steps: not silently rounded
+  const std::string l = errorOf([&] { SimParams::fromYaml(YamlFile(n, "veh.yaml", "")); });
+  EXPECT_TRUE(contains(l, "veh.yaml") && contains(l, "camera.latency") && contains(l, "0.02")) << l;
 }
 
 TEST(Simulator, SensorRatesAndArming) {
@@ -147,15 +151,8 @@ TEST(Simulator, CameraLatencyIsOptionalAndRangeChecked) {
                            "pixel_noise_std: 0, dropout_probability: 0, mislabel_probability: 0";
   EXPECT_EQ(CameraParams::fromYaml(YamlFile::fromString(base + "}", "v.yaml")).latency, 0.0);  // absent: none
   EXPECT_DOUBLE_EQ(CameraParams::fromYaml(YamlFile::fromString(base + ", latency: 0.02}", "v.yaml")).latency, 0.02);
-  try {
-    CameraParams::fromYaml(YamlFile::fromString(base + ", latency: 2.5}", "v.yaml"));
-    FAIL() << "a 2.5 s camera latency was accepted";
-  } catch (const ConfigError& e) {
-    const std::string what = e.what();
-    EXPECT_NE(what.find("v.yaml"), std::string::npos) << what;
-    EXPECT_NE(what.find("camera.latency"), std::string::npos) << what;
-    EXPECT_NE(what.find("2.5"), std::string::npos) << what;
-  }
+  const std::string e = errorOf([&] { CameraParams::fromYaml(YamlFile::fromString(base + ", latency: 2.5}", "v.yaml")); });
+  EXPECT_TRUE(contains(e, "v.yaml") && contains(e, "camera.latency") && contains(e, "2.5")) << e;
 }
 
 TEST(Simulator, ImuAndRangefinderStatisticsAtHover) {
