@@ -328,12 +328,12 @@ int main(int argc, char** argv) {
       if (!log_csv.empty() && i + 1 == races.size()) {  // 60 Hz log of the last race: state, reference, gate errors
         FILE* f = std::fopen(log_csv.c_str(), "w");
         if (!f) throw std::runtime_error(log_csv + ": cannot write");
-        std::fprintf(f, "t,x,y,z,speed,ref_x,ref_y,ref_z");
+        std::fprintf(f, "t,x,y,z,speed,ref_x,ref_y,ref_z,yaw,ref_yaw");
         for (const auto& g : res.gates) std::fprintf(f, ",err_%s", g.name.c_str());  // one per gate (estimates)
         std::fprintf(f, "\n");
         for (const auto& l : res.log) {
-          std::fprintf(f, "%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f", l.t, l.p.x(), l.p.y(), l.p.z(), l.v.norm(),
-                       l.ref_p.x(), l.ref_p.y(), l.ref_p.z());
+          std::fprintf(f, "%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f", l.t, l.p.x(), l.p.y(), l.p.z(),
+                       l.v.norm(), l.ref_p.x(), l.ref_p.y(), l.ref_p.z(), l.yaw, l.ref_yaw);
           for (double e : l.gate_error) std::fprintf(f, ",%.4f", e);
           std::fprintf(f, "\n");
         }

@@ -49,7 +49,9 @@ void orientGates(std::vector<GateWaypoint>* gates, const Eigen::Vector3d& start)
   }
 }
 
-std::vector<PathWaypoint> gateWaypoints(const std::vector<GateWaypoint>& gates, double d) {
+std::vector<PathWaypoint> gateWaypoints(const std::vector<GateWaypoint>& gates, double d, double exit_distance,
+                                        double exit_turn_deg) {
+  const double cos_turn = std::cos(exit_turn_deg * M_PI / 180.0);
   std::vector<PathWaypoint> w;
   w.reserve(gates.size() * 3);
   for (size_t i = 0; i < gates.size(); ++i) {
@@ -57,6 +59,11 @@ std::vector<PathWaypoint> gateWaypoints(const std::vector<GateWaypoint>& gates, 
     if (d > 0) w.push_back({g.center - d * g.normal, g.normal, static_cast<int>(i), false});
     w.push_back({g.center, g.normal, static_cast<int>(i), true});
     if (d > 0) w.push_back({g.center + d * g.normal, g.normal, static_cast<int>(i), false});
+    if (d <= 0 && exit_distance > 0 && i + 1 < gates.size()) {
+      const Eigen::Vector3d to_next = gates[i + 1].center - g.center;
+      if (to_next.norm() > 1e-9 && to_next.normalized().dot(g.normal) < cos_turn)
+        w.push_back({g.center + exit_distance * g.normal, g.normal, static_cast<int>(i), false});
+    }
   }
   return w;
 }

@@ -15,6 +15,7 @@ struct GateWaypoint {
   Eigen::Vector3d center = Eigen::Vector3d::Zero();
   Eigen::Vector3d normal = Eigen::Vector3d::UnitX();  // unit, the direction of flight through the gate
   double half_width = 0.0, half_height = 0.0;         // opening, m (along widthAxis / heightAxis)
+  bool measured = true;  // false: still the nominal prior (no view accepted yet); see limits.v_unseen
 };
 
 // In-plane axes of a gate: width horizontal (z x normal), height = normal x width.
@@ -41,7 +42,10 @@ struct PathWaypoint {
 // Each gate centre, with an approach point centre - d n before it and an exit point
 // centre + d n after it when approach_distance d > 0, so the path crosses the gate
 // plane close to perpendicular (the spline passes the three collinear points).
-std::vector<PathWaypoint> gateWaypoints(const std::vector<GateWaypoint>& gates, double approach_distance);
+// With exit_distance > 0 (and approach_distance 0), also an exit point exit_distance past every gate
+// after which the race turns by more than exit_turn_deg (normal to the direction to the next gate).
+std::vector<PathWaypoint> gateWaypoints(const std::vector<GateWaypoint>& gates, double approach_distance,
+                                        double exit_distance = 0.0, double exit_turn_deg = 90.0);
 
 // Where a trajectory crosses a gate's plane (in the direction of the normal) near
 // the gate, in [t_begin, t_end].

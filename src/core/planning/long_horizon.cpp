@@ -2,6 +2,8 @@
 
 #include "common/gate_corners.h"
 
+#include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "planning/yaw.h"
@@ -11,10 +13,13 @@ namespace dr {
 LongHorizonPlanner::LongHorizonPlanner(const Params& params)
     : params_(params), allocator_(params.limits, params.allocation) {}
 
-VehicleState replanStart(const Trajectory& previous, const VehicleState& measured, double max_deviation) {
+VehicleState replanStart(const Trajectory& previous, const VehicleState& measured, double max_deviation,
+                         bool* from_previous) {
+  if (from_previous) *from_previous = false;
   if (previous.empty() || max_deviation <= 0.0 || measured.t > previous.endTime()) return measured;
   const FlatReference r = previous.reference(measured.t);
   if (!isValid(r) || (r.p - measured.p).norm() > max_deviation) return measured;
+  if (from_previous) *from_previous = true;
   VehicleState s = measured;
   s.p = r.p;
   s.v = r.v;
@@ -25,27 +30,45 @@ VehicleState replanStart(const Trajectory& previous, const VehicleState& measure
 
 // m: a drone past a gate's plane counts as past the gate only within this distance of its centre line.
 constexpr double kNearGate = 3.0;
+// m: a waypoint that moved farther than this since the last plan (a new gate estimate) ends its timing.
+constexpr double kKeepTimingShift = 0.3;
 
-bool LongHorizonPlanner::plan(const VehicleState& state, const std::vector<GateWaypoint>& gates, Trajectory* out) {
+bool LongHorizonPlanner::plan(const VehicleState& state, const std::vector<GateWaypoint>& gates, Trajectory* out,
+                              int first_slot, bool from_previous) {
   if (!isValid(state) || gates.empty()) return false;
   for (const auto& g : gates)
     if (!isValid(g)) return false;
-  std::vector<PathWaypoint> w = gateWaypoints(gates, params_.gates.approach_distance);
-  // Drop leading waypoints the drone is on top of, or past (along their gate normal) while near the
-  // gate: a drone beside a gate's plane but far from the gate (a course that starts level with a gate,
-  // loops) has not passed it.
+  std::vector<PathWaypoint> w = gateWaypoints(gates, params_.gates.approach_distance, params_.gates.exit_distance,
+                                              params_.gates.exit_turn_deg);
+  std::vector<long> keys(w.size());
+  for (size_t i = 0; i < w.size(); ++i)
+    keys[i] = 3L * (first_slot + w[i].gate) + (i > 0 && w[i - 1].gate == w[i].gate ? keys[i - 1] % 3 + 1 : 0);
+  // The last plan's arrival time at a waypoint key (NaN: not in it, or timing not kept).
+  const bool timed = params_.long_horizon.keep_pieces > 0 && from_previous;
+  auto arrival = [&](long key) {
+    if (timed)
+      for (size_t k = 0; k < keys_.size(); ++k)
+        if (keys_[k] == key) return arrival_[k];
+    return std::numeric_limits<double>::quiet_NaN();
+  };
+  // Drop leading waypoints the last plan had dropped or reaches within kMinLead; without its timing, those the
+  // drone is on top of, or past (along their gate normal) while near the gate: a drone beside a
+  // gate's plane but far from the gate (a course that starts level with a gate, loops) has not passed it.
   const double dmin = params_.gates.min_waypoint_distance;
   size_t first = 0;
   while (first + 1 < w.size()) {
+    const double ta = arrival(keys[first]);
     const Eigen::Vector3d r = state.p - w[first].p;
     const double along = r.dot(w[first].normal);
     const bool near = (r - along * w[first].normal).norm() < kNearGate;
-    if ((along > -dmin && near) || r.norm() < dmin)
+    const bool dropped_before = timed && !keys_.empty() && keys[first] < keys_.front();
+    if (dropped_before || (std::isfinite(ta) ? ta < state.t + kMinLead : ((along > -dmin && near) || r.norm() < dmin)))
       ++first;
     else
       break;
   }
   w.erase(w.begin(), w.begin() + first);
+  keys.erase(keys.begin(), keys.begin() + first);
 
   const int M = static_cast<int>(w.size());
   MinAccelerationSpline::State start, end;
@@ -54,10 +77,45 @@ bool LongHorizonPlanner::plan(const VehicleState& state, const std::vector<GateW
   Eigen::Matrix3Xd points(3, M - 1);
   for (int i = 0; i + 1 < M; ++i) points.col(i) = w[i].p;
 
+  // The last plan's durations, if it reaches every waypoint left, in order and ahead of now; with
+  // keep_pieces k, only the first k pieces keep theirs (the rest: d_i / v_m).
+  Eigen::VectorXd base(M);
+  bool keep = timed;
+  const int kept = std::min(M, params_.long_horizon.keep_pieces);
+  for (int i = kept; i < M; ++i) {
+    const Eigen::Vector3d from = i == 0 ? state.p : w[i - 1].p;
+    base[i] = std::max((w[i].p - from).norm() / params_.allocation.nominal_speed, params_.allocation.min_piece_duration);
+  }
+  for (int i = 0; i < kept && keep; ++i) {
+    const double ta = arrival(keys[i]);
+    base[i] = ta - (i == 0 ? state.t : arrival(keys[i - 1]));
+    keep = std::isfinite(ta) && base[i] >= 0.5 * kMinLead;
+    for (size_t k = 0; k < keys_.size() && keep; ++k)  // a gate that moved or was first seen: allocate anew
+      if (keys_[k] == keys[i])
+        keep = (waypoints_[k].p - w[i].p).norm() <= kKeepTimingShift && measured_[k] == gates[w[i].gate].measured;
+  }
+
+  // Pieces into a gate not measured yet approach it at most at v_unseen.
+  Eigen::VectorXd vcap = Eigen::VectorXd::Constant(M, 1e300);
+  bool capped = false;
+  if (params_.limits.v_unseen > 0.0)
+    for (int i = 0; i < M; ++i)
+      if (!gates[w[i].gate].measured) {
+        vcap[i] = params_.limits.v_unseen;
+        capped = true;
+      }
   Trajectory tr;
-  const AllocationResult res = allocator_.allocate(start, end, points, &tr, state.t);
+  const AllocationResult res =
+      allocator_.allocate(start, end, points, &tr, state.t, nullptr, keep ? &base : nullptr, capped ? &vcap : nullptr);
   if (!res.solved) return false;
   assignYawFromVelocity(&tr, yawOf(state.q), params_.yaw);
+  arrival_.resize(M);
+  double t = state.t;
+  for (int i = 0; i < M; ++i) arrival_[i] = t += tr.durations()[i];
+  keys_ = std::move(keys);
+  measured_.resize(M);
+  for (int i = 0; i < M; ++i) measured_[i] = gates[w[i].gate].measured;
+  kept_timing_ = keep;
   *out = std::move(tr);
   waypoints_ = std::move(w);
   result_ = res;
@@ -78,15 +136,17 @@ LongHorizonTracker::LongHorizonTracker(const PlannerParams& params, const std::v
     const std::string why = checkGateCorners(nominal[i]);
     if (!why.empty()) throw std::invalid_argument("LongHorizonTracker: gate " + names[i] + ": " + why);
     gates_.push_back(gateFromCorners(names[i], nominal[i], Eigen::Vector3d::UnitX()));
+    gates_.back().measured = false;  // the nominal prior until perception says otherwise
     if (!isValid(gates_.back())) throw std::invalid_argument("LongHorizonTracker: gate " + names[i] + " is degenerate");
   }
   sequencer_.setGates(gates_);
 }
 
-bool LongHorizonTracker::setGateCorners(size_t i, const Corners& corners) {
+bool LongHorizonTracker::setGateCorners(size_t i, const Corners& corners, bool measured) {
   if (i >= gates_.size() || !checkGateCorners(corners).empty()) return false;
-  const GateWaypoint g = gateFromCorners(gates_[i].name, corners, gates_[i].normal);  // keep the flight direction
+  GateWaypoint g = gateFromCorners(gates_[i].name, corners, gates_[i].normal);  // keep the flight direction
   if (!isValid(g)) return false;
+  g.measured = measured;
   gates_[i] = g;
   sequencer_.setGates(gates_);
   return true;
@@ -106,8 +166,9 @@ bool LongHorizonTracker::updateState(const VehicleState& s) {
 bool LongHorizonTracker::plan() {
   if (!have_state_ || sequencer_.finished()) return false;
   Trajectory tr;
-  const VehicleState start = replanStart(last_, state_, params_.long_horizon.max_deviation);
-  if (!planner_.plan(start, sequencer_.remaining(), &tr)) return false;
+  bool from_previous = false;
+  const VehicleState start = replanStart(last_, state_, params_.long_horizon.max_deviation, &from_previous);
+  if (!planner_.plan(start, sequencer_.remaining(), &tr, sequencer_.nextIndex(), from_previous)) return false;
   last_ = std::move(tr);
   return true;
 }

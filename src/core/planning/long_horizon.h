@@ -19,7 +19,9 @@ namespace dr {
 // it: in the simulator the drone sank 2 m in 3 s). So a re-solve starts from the previous
 // trajectory's p, v and yaw at state.t while the drone is within max_deviation of it, and from
 // the measured state otherwise (first plan, large disturbance). max_deviation 0: always measured.
-VehicleState replanStart(const Trajectory& previous, const VehicleState& measured, double max_deviation);
+// from_previous (optional) tells which of the two it is.
+VehicleState replanStart(const Trajectory& previous, const VehicleState& measured, double max_deviation,
+                         bool* from_previous = nullptr);
 
 class LongHorizonPlanner {
  public:
@@ -33,7 +35,15 @@ class LongHorizonPlanner {
   // last gate's normal. Time: by params.allocation. Yaw: along the velocity from the
   // state's yaw. t0 = state.t. Returns false (out untouched) on invalid input
   // (non-finite state or gates, no gate) or a failed solve.
-  bool plan(const VehicleState& state, const std::vector<GateWaypoint>& remaining_gates, Trajectory* out);
+  // Time-consistent re-plan (long_horizon.keep_timing, state taken from the last plan: from_previous):
+  // first_slot is the race slot of remaining_gates[0]; a waypoint the last plan also had keeps its
+  // arrival time, and is dropped once that time is less than kMinLead ahead. With the same gates
+  // the re-plan is then the last plan's tail (a minimum-acceleration spline's tail is optimal for
+  // its own boundary state and times); a moved gate only lengthens the pieces it makes break a limit.
+  bool plan(const VehicleState& state, const std::vector<GateWaypoint>& remaining_gates, Trajectory* out,
+            int first_slot = 0, bool from_previous = false);
+  static constexpr double kMinLead = 0.02;  // s
+  bool lastPlanKeptTiming() const { return kept_timing_; }
 
   const std::vector<PathWaypoint>& waypoints() const { return waypoints_; }  // of the last plan
   const AllocationResult& lastAllocation() const { return result_; }
@@ -43,6 +53,10 @@ class LongHorizonPlanner {
   Params params_;
   TimeAllocator<2> allocator_;
   std::vector<PathWaypoint> waypoints_;
+  std::vector<long> keys_;        // of waypoints_: slot * 3 + rank within the gate
+  std::vector<double> arrival_;   // absolute time the last plan reaches each of waypoints_
+  std::vector<bool> measured_;    // whether each of waypoints_' gates was measured then
+  bool kept_timing_ = false;
   AllocationResult result_;
 };
 
@@ -61,7 +75,8 @@ class LongHorizonTracker {
                      const std::vector<Corners>& nominal);
 
   // A new estimate of race gate i; the gate keeps its flight direction. False (ignored) if degenerate.
-  bool setGateCorners(size_t i, const Corners& corners);
+  // measured: the estimate rests on at least one accepted view (false: still the prior).
+  bool setGateCorners(size_t i, const Corners& corners, bool measured = true);
   // The estimated state: orients the gates along the race on the first call (from this position),
   // then advances the sequencer. True if the next gate was just passed.
   bool updateState(const VehicleState& s);

@@ -9,6 +9,8 @@ DynamicLimits DynamicLimits::fromYaml(const YamlFile& y) {
   l.thrust_accel_min = y.getDouble("thrust_accel_min", 0.0, 9.0);
   l.thrust_accel_max = y.getDouble("thrust_accel_max", 10.0, 100.0);
   l.body_rate_max = y.getDouble("body_rate_max", 0.1, 50.0);
+  l.tilt_max_deg = y.getDouble("tilt_max_deg", 90.0, 10.0, 180.0);
+  l.v_unseen = y.getDouble("v_unseen", 0.0, 0.0, 50.0);
   return l;
 }
 
@@ -16,6 +18,7 @@ TimeAllocationParams TimeAllocationParams::fromYaml(const YamlFile& y) {
   TimeAllocationParams p;
   p.method = y.getEnum("method", {"thesis", "optimized"}) == "thesis" ? Method::Thesis : Method::Optimized;
   p.nominal_speed = y.getDouble("nominal_speed", 0.1, 50.0);
+  p.all_limits = y.getBool("all_limits", false);
   p.alpha_growth = y.getDouble("alpha_growth", 1.001, 3.0);
   p.max_iterations = y.getInt("max_iterations", 1, 1000);
   p.min_piece_duration = y.getDouble("min_piece_duration", 1e-3, 10.0);
@@ -34,6 +37,8 @@ GateParams GateParams::fromYaml(const YamlFile& y) {
   p.sequencer_margin = y.getDouble("sequencer_margin", 0.0, 5.0);
   p.min_waypoint_distance = y.getDouble("min_waypoint_distance", 0.0, 10.0);
   p.end_speed = y.getDouble("end_speed", 0.0, 50.0);
+  p.exit_distance = y.getDouble("exit_distance", 0.0, 0.0, 10.0);
+  p.exit_turn_deg = y.getDouble("exit_turn_deg", 90.0, 0.0, 180.0);
   return p;
 }
 
@@ -42,6 +47,7 @@ YawParams YawParams::fromYaml(const YamlFile& y) {
   p.yaw_rate_max = y.getDouble("yaw_rate_max", 0.01, 50.0);
   p.min_speed = y.getDouble("min_speed", 0.0, 10.0);
   p.sample_dt = y.getDouble("sample_dt", 1e-4, 1.0);
+  p.look_ahead = y.getDouble("look_ahead", 0.0, 0.0, 5.0);
   return p;
 }
 
@@ -49,6 +55,7 @@ LongHorizonParams LongHorizonParams::fromYaml(const YamlFile& y) {
   LongHorizonParams p;
   p.rate = y.getDouble("rate", 60.0, 1000.0);  // the brief: at least 60 Hz
   p.max_deviation = y.getDouble("max_deviation", 0.0, 100.0);
+  p.keep_pieces = y.getInt("keep_pieces", 0, 0, 1000000);
   return p;
 }
 

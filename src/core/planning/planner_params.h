@@ -14,6 +14,10 @@ struct DynamicLimits {
   double thrust_accel_min = 0.0;  // m/s^2, collective thrust / mass lower bound, |a + g z|
   double thrust_accel_max = 0.0;  // m/s^2, upper bound (FlightGoggles: 36.98 N / 1 kg)
   double body_rate_max = 0.0;     // rad/s, roll/pitch rate |w_xy| = |j_perp| / |a + g z|
+  double tilt_max_deg = 90.0;     // deg, angle of a + g z from world z (a controller flies no steeper)
+  // m/s, speed limit on the pieces into a gate not measured yet (its prior is off by up to the
+  // perturbation bound; slower flight tilts the camera less and leaves time to react); 0: v_max.
+  double v_unseen = 0.0;
   static DynamicLimits fromYaml(const YamlFile& y);
 };
 
@@ -21,6 +25,7 @@ struct TimeAllocationParams {
   enum class Method { Thesis, Optimized };
   Method method = Method::Thesis;
   double nominal_speed = 0.0;       // v_m of eq. 5.13, m/s
+  bool all_limits = false;          // (1) also enforces thrust_accel_max and body_rate_max
   double alpha_growth = 0.0;        // minimum factor on alpha_i per iteration (> 1)
   int max_iterations = 0;           // thesis iterations
   double min_piece_duration = 0.0;  // s
@@ -38,6 +43,10 @@ struct GateParams {
   double sequencer_margin = 0.0;       // m, opening enlarged by this for a crossing to count
   double min_waypoint_distance = 0.0;  // m, leading waypoints closer than this (or behind) are dropped
   double end_speed = 0.0;              // m/s, speed along the last gate's normal at the end
+  // An exit point exit_distance past a gate along its normal where the race turns by more than
+  // exit_turn_deg to the next gate (the path then leaves the frame straight before it turns); 0: none.
+  double exit_distance = 0.0;          // m
+  double exit_turn_deg = 90.0;         // deg
   static GateParams fromYaml(const YamlFile& y);
 };
 
@@ -45,12 +54,16 @@ struct YawParams {
   double yaw_rate_max = 0.0;  // rad/s
   double min_speed = 0.0;     // m/s horizontal; below it the last yaw is kept
   double sample_dt = 0.0;     // s, yaw sampling step
+  double look_ahead = 0.0;    // s: face the trajectory's position this much later (0: the velocity)
   static YawParams fromYaml(const YamlFile& y);
 };
 
 struct LongHorizonParams {
   double rate = 0.0;  // Hz, re-solve timer (>= 60)
   double max_deviation = 0.0;  // m, re-solve from the previous plan while the drone is this close to it
+  // A re-solve from the previous plan keeps that plan's durations of its first keep_pieces pieces
+  // (only grown where a moved gate breaks a limit), instead of allocating them anew; 0: allocate anew.
+  int keep_pieces = 0;
   static LongHorizonParams fromYaml(const YamlFile& y);
 };
 

@@ -30,12 +30,38 @@ SampleValues sampleAt(const Trajectory& tr, int piece, double s) {
 }
 
 // Per-piece worst violation ratio for (1): max(|v|/v_lim, sqrt(|a|/a_lim)).
-double pieceRatio(const Trajectory& tr, int piece, int K, double vlim, double alim) {
+// The smallest time scale alpha (a -> a / alpha^2) that brings a + g z within the thrust limit flim and
+// within tilt_max of world z: both exact for one sample (a quadratic, and a linear condition, in 1/alpha^2).
+double thrustTiltRatio(const Eigen::Vector3d& a, double flim, double tilt_max) {
+  const double g = kGravity, aa = a.squaredNorm();
+  double r = 0.0;
+  if ((a + kG).norm() > flim && aa > 0.0) {  // |u a + g z| = flim, u = 1 / alpha^2
+    const double disc = a.z() * a.z() * g * g - aa * (g * g - flim * flim);
+    const double u = (-a.z() * g + std::sqrt(std::max(0.0, disc))) / aa;
+    r = std::max(r, u > 0.0 ? 1.0 / std::sqrt(u) : 1e3);
+  }
+  if (tilt_max < M_PI / 2) {  // u |a_xy| <= tan(tilt) (u a_z + g); 90 deg and more: not limited
+    const double need = a.head<2>().norm() / std::tan(tilt_max) - a.z();
+    if (need > 0.0) r = std::max(r, std::sqrt(need / g));
+  }
+  return r;
+}
+
+// Per-piece worst violation ratio for (1): max(|v|/v_lim, sqrt(|a|/a_lim)); with all_limits also the
+// thrust and tilt (thrustTiltRatio) and the body rate (rate / w_lim: about 1/alpha).
+// vtail: a speed limit on the second half of the piece (the approach to its end waypoint).
+double pieceRatio(const Trajectory& tr, int piece, int K, double vlim, double alim, bool all_limits = false,
+                  const DynamicLimits* lim = nullptr, double vtail = 1e300) {
   double r = 0.0;
   const double T = tr.durations()[piece];
   for (int k = 0; k <= K; ++k) {
     const SampleValues sv = sampleAt(tr, piece, T * k / K);
-    r = std::max({r, sv.speed / vlim, std::sqrt(sv.accel / alim)});
+    r = std::max({r, sv.speed / (2 * k >= K ? std::min(vlim, vtail) : vlim), std::sqrt(sv.accel / alim)});
+    if (all_limits && lim) {
+      const Eigen::Vector3d a = tr.pieceDerivative(piece, T * k / K, 2);
+      r = std::max({r, thrustTiltRatio(a, lim->thrust_accel_max, lim->tilt_max_deg * M_PI / 180.0),
+                    sv.rate / lim->body_rate_max});
+    }
   }
   return r;
 }
@@ -69,12 +95,23 @@ LimitReport evaluateLimits(const Trajectory& tr, int K) {
 
 template <int S>
 AllocationResult TimeAllocator<S>::thesis(const State& start, const State& end, const Eigen::Matrix3Xd& points,
-                                          Trajectory* out, double t0, Eigen::VectorXd* durations_out) {
+                                          Trajectory* out, double t0, Eigen::VectorXd* durations_out,
+                                          const Eigen::VectorXd* base, const Eigen::VectorXd* piece_vmax) {
   AllocationResult res;
   const int N = static_cast<int>(points.cols()) + 1;
+  if (base && (base->size() != N || !base->allFinite() || base->minCoeff() <= 0.0)) {
+    res.error = "base durations: " + std::to_string(base->size()) + " values for " + std::to_string(N) +
+                " pieces, or not finite and positive";
+    return res;
+  }
   if (N > MinDerivativeSpline<S>::kMaxPieces) {
     res.error = std::to_string(N) + " pieces: more than the spline's limit of " +
                 std::to_string(MinDerivativeSpline<S>::kMaxPieces);
+    return res;
+  }
+  if (piece_vmax && (piece_vmax->size() != N || !(piece_vmax->array() > 0.0).all())) {
+    res.error = "piece speed limits: " + std::to_string(piece_vmax->size()) + " values for " + std::to_string(N) +
+                " pieces, or not positive";
     return res;
   }
   Eigen::VectorXd d(N), T(N), alpha = Eigen::VectorXd::Ones(N);
@@ -102,7 +139,7 @@ AllocationResult TimeAllocator<S>::thesis(const State& start, const State& end, 
     bool ok = false;
     for (int it = 0; it < params_.max_iterations && !ok; ++it) {
       for (int i = 0; i < N; ++i)  // eq. 5.13: T_i = alpha_i d_i / v_m
-        T[i] = std::max(alpha[i] * d[i] / params_.nominal_speed, params_.min_piece_duration * alpha[i]);
+        T[i] = alpha[i] * (base ? (*base)[i] : std::max(d[i] / params_.nominal_speed, params_.min_piece_duration));
       if (!spline_.solve(start, end, points, T, &tr, t0)) {
         refused = "spline solve refused the durations or waypoints (outside its limits or not finite)";
         res.error = refused;
@@ -115,7 +152,8 @@ AllocationResult TimeAllocator<S>::thesis(const State& start, const State& end, 
       ok = true;
       double rmax = 0.0;
       for (int i = 0; i < N; ++i) {
-        const double r = pieceRatio(tr, i, params_.samples_per_piece, vlim, alim);
+        const double r = pieceRatio(tr, i, params_.samples_per_piece, vlim, alim, params_.all_limits, &limits_,
+                                    piece_vmax ? (*piece_vmax)[i] : 1e300);
         rmax = std::max(rmax, r);
         if (r > 1.0) {
           ok = false;
@@ -274,7 +312,9 @@ AllocationResult TimeAllocator<S>::optimized(const State& start, const State& en
 
 template <int S>
 AllocationResult TimeAllocator<S>::allocate(const State& start, const State& end, const Eigen::Matrix3Xd& points,
-                                            Trajectory* out, double t0, Eigen::VectorXd* durations) {
+                                            Trajectory* out, double t0, Eigen::VectorXd* durations,
+                                            const Eigen::VectorXd* base, const Eigen::VectorXd* piece_vmax) {
+  if (base || piece_vmax) return thesis(start, end, points, out, t0, durations, base, piece_vmax);
   return params_.method == TimeAllocationParams::Method::Optimized ? optimized(start, end, points, out, t0, durations)
                                                                     : thesis(start, end, points, out, t0, durations);
 }

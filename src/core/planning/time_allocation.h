@@ -51,14 +51,19 @@ class TimeAllocator {
       : limits_(limits), params_(params) {}
 
   // Waypoints: start state, inner points (3 x (N-1)), end state. Writes *out (t0)
-  // and, if given, the durations.
+  // and, if given, the durations. base: the durations alpha = 1 stands for (N values > 0; default
+  // max(d_i / v_m, min_piece_duration)), e.g. a previous plan's, which then only grow.
   AllocationResult thesis(const State& start, const State& end, const Eigen::Matrix3Xd& points,
-                          Trajectory* out, double t0 = 0.0, Eigen::VectorXd* durations = nullptr);
+                          Trajectory* out, double t0 = 0.0, Eigen::VectorXd* durations = nullptr,
+                          const Eigen::VectorXd* base = nullptr, const Eigen::VectorXd* piece_vmax = nullptr);
   AllocationResult optimized(const State& start, const State& end, const Eigen::Matrix3Xd& points,
                              Trajectory* out, double t0 = 0.0, Eigen::VectorXd* durations = nullptr);
-  // By params.method.
+  // By params.method; with base, (1) from those durations (no optimisation: they are kept).
+  // piece_vmax: a speed limit per piece on its second half, the approach to its end waypoint
+  // (N values; (1) only, as with base).
   AllocationResult allocate(const State& start, const State& end, const Eigen::Matrix3Xd& points,
-                            Trajectory* out, double t0 = 0.0, Eigen::VectorXd* durations = nullptr);
+                            Trajectory* out, double t0 = 0.0, Eigen::VectorXd* durations = nullptr,
+                            const Eigen::VectorXd* base = nullptr, const Eigen::VectorXd* piece_vmax = nullptr);
 
   const DynamicLimits& limits() const { return limits_; }
   const TimeAllocationParams& params() const { return params_; }

@@ -33,7 +33,12 @@ void assignYawFromVelocity(Trajectory* tr, double yaw0, const YawParams& p) {
       const double s = T * k / K[i];
       t[q] = tt + s;
       const double dt = t[q] - t[q - 1];
-      const Eigen::Vector3d v = tr->pieceDerivative(i, s, 1);
+      Eigen::Vector3d v = tr->pieceDerivative(i, s, 1);
+      if (p.look_ahead > 0.0) {  // the chord to a later point turns the camera into a turn earlier
+        const double ta = tr->t0() + t[q];
+        const Eigen::Vector3d c = tr->position(std::min(ta + p.look_ahead, tr->endTime())) - tr->position(ta);
+        if (std::hypot(c.x(), c.y()) > p.min_speed * p.look_ahead) v = c;
+      }
       double target = psi[q - 1];  // hold the last yaw when (nearly) hovering
       if (std::hypot(v.x(), v.y()) > p.min_speed)
         target = psi[q - 1] + wrapAngle(std::atan2(v.y(), v.x()) - psi[q - 1]);  // eq. 6.2, unwrapped

@@ -63,7 +63,7 @@ RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const R
         std::vector<double> err;
         for (const auto& e : stack.perception().estimates())
           err.push_back((e.center - course.trueGate(e.name).center()).norm());
-        result.log.push_back({sim.time(), s.p, s.v, stack.reference().p, err});
+        result.log.push_back({sim.time(), s.p, s.v, stack.reference().p, err, yawOf(s.q), stack.reference().yaw});
       }
     }
     if (options.verbose && sim.steps() % 960 == 0) {

@@ -341,3 +341,113 @@ TEST(GateSequencer, AdvancesOnlyOnARealCrossing) {
   EXPECT_TRUE(seq.finished());
   EXPECT_TRUE(seq.remaining().empty());
 }
+
+namespace {
+const std::string kGeneralist = std::string(DR_SOURCE_DIR) + "/config/profiles/generalist.yaml";
+
+// Largest angle of a + g z from world z on dense samples, deg.
+double maxTiltDeg(const Trajectory& tr) {
+  double m = 0.0;
+  for (double t = tr.t0(); t <= tr.endTime(); t += 0.002) {
+    const Eigen::Vector3d f = tr.derivative(t, 2) + Eigen::Vector3d(0, 0, kGravity);
+    m = std::max(m, std::acos(std::clamp(f.z() / f.norm(), -1.0, 1.0)) * 180.0 / M_PI);
+  }
+  return m;
+}
+}  // namespace
+
+TEST(TimeAllocation, AllLimitsHoldThrustTiltAndBodyRate) {
+  PlannerParams p = PlannerParams::load(kGeneralist);
+  MinAccelerationSpline::State s, e;
+  Eigen::Matrix3Xd pts;
+  zigzag<2>(&s, &e, &pts);
+  p.limits.tilt_max_deg = 45.0;
+  p.limits.body_rate_max = 3.0;
+  p.allocation.all_limits = false;
+  Trajectory loose, strict;
+  TimeAllocator<2>(p.limits, p.allocation).thesis(s, e, pts, &loose);
+  p.allocation.all_limits = true;
+  const AllocationResult r = TimeAllocator<2>(p.limits, p.allocation).thesis(s, e, pts, &strict);
+  ASSERT_TRUE(r.solved);
+  EXPECT_TRUE(r.within_limits);
+  // Speed and acceleration alone leave the zig-zag steeper and faster-turning than these limits.
+  EXPECT_GT(maxTiltDeg(loose), 50.0);
+  EXPECT_GT(evaluateLimits(loose, 200).max_body_rate, 3.3);
+  const LimitReport rep = evaluateLimits(strict, 200);
+  EXPECT_LE(maxTiltDeg(strict), 45.0 * 1.02);
+  EXPECT_LE(rep.max_body_rate, 3.0 * 1.03);
+  EXPECT_LE(rep.max_thrust_accel, p.limits.thrust_accel_max * 1.01);
+  EXPECT_GT(strict.duration(), loose.duration());
+}
+
+TEST(LongHorizon, KeptTimingReplansAreThePreviousPlansTail) {
+  PlannerParams p = PlannerParams::load(kGeneralist);
+  p.limits.v_unseen = 0.0;
+  Eigen::Vector3d start;
+  const auto gates = alphapilotGates(&start);
+  for (int keep : {1000, 0}) {
+    p.long_horizon.keep_pieces = keep;
+    LongHorizonPlanner planner(p);
+    Trajectory first, again;
+    ASSERT_TRUE(planner.plan(stateAt(start, 0.0, M_PI / 2), gates, &first));
+    // On the plan (replanStart from it), 0.3 s after the second gate.
+    const double tr = findCrossing(first, gates[1], 0.0, first.endTime()).t + 0.3;
+    ASSERT_GT(tr, 1.0);
+    bool from_previous = false;
+    const VehicleState s = replanStart(first, stateAt(first.position(tr), tr, M_PI / 2), 1.0, &from_previous);
+    ASSERT_TRUE(from_previous);
+    std::vector<GateWaypoint> rest(gates.begin() + 2, gates.end());
+    ASSERT_TRUE(planner.plan(s, rest, &again, 2, from_previous));
+    double worst = 0.0;
+    for (double t = tr; t < first.endTime(); t += 0.05) worst = std::max(worst, (again.position(t) - first.position(t)).norm());
+    if (keep) {
+      EXPECT_TRUE(planner.lastPlanKeptTiming());
+      EXPECT_NEAR(again.endTime(), first.endTime(), 1e-6);
+      EXPECT_LT(worst, 1e-5);  // the same trajectory: no re-timing at 60 Hz
+      // A gate moved by 1 m: allocated anew, and the plan goes through the new place.
+      rest[3].center += Eigen::Vector3d(0.0, 0.0, 1.0);
+      ASSERT_TRUE(planner.plan(s, rest, &again, 2, true));
+      EXPECT_FALSE(planner.lastPlanKeptTiming());
+      EXPECT_LT(findCrossing(again, rest[3], tr, again.endTime()).offset.norm(), 1e-6);
+    } else {
+      EXPECT_FALSE(planner.lastPlanKeptTiming());
+      EXPECT_GT(worst, 0.03);  // allocated anew from the state: the plan moves under the drone
+    }
+  }
+}
+
+TEST(LongHorizon, UnseenGatesAreApproachedAtVUnseen) {
+  PlannerParams p = PlannerParams::load(kGeneralist);
+  Eigen::Vector3d start;
+  auto gates = alphapilotGates(&start);
+  auto speedAt = [&](const std::vector<GateWaypoint>& g, int i) {
+    LongHorizonPlanner planner(p);
+    Trajectory tr;
+    EXPECT_TRUE(planner.plan(stateAt(start, 0.0, M_PI / 2), g, &tr));
+    double t = 0.0;
+    for (int k = 0; k <= i; ++k) t = findCrossing(tr, g[k], t + 1e-3, tr.endTime()).t;
+    return tr.derivative(t, 1).norm();
+  };
+  const double seen = speedAt(gates, 4);
+  gates[4].measured = false;
+  const double unseen = speedAt(gates, 4);
+  EXPECT_GT(seen, p.limits.v_unseen * 1.2);
+  EXPECT_LE(unseen, p.limits.v_unseen * 1.01);
+}
+
+TEST(Gates, ExitPointsOnlyWhereTheRaceTurnsSharply) {
+  GateWaypoint a, b, c;
+  a.center = {0, 0, 2};
+  b.center = {10, 1, 2};  // 6 deg off a's normal
+  c.center = {10, -4, 2};  // 90 deg off b's normal
+  for (auto* g : {&a, &b, &c}) {
+    g->normal = Eigen::Vector3d::UnitX();
+    g->half_width = g->half_height = 0.8;
+  }
+  const auto w = gateWaypoints({a, b, c}, 0.0, 1.0, 60.0);
+  ASSERT_EQ(w.size(), 4u);  // a, b, b's exit, c
+  EXPECT_EQ(w[2].gate, 1);
+  EXPECT_FALSE(w[2].center);
+  EXPECT_LT((w[2].p - Eigen::Vector3d(11, 1, 2)).norm(), 1e-12);
+  EXPECT_EQ(gateWaypoints({a, b, c}, 0.0).size(), 3u);  // off by default
+}

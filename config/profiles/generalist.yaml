@@ -1,0 +1,57 @@
+# Profile generalist: the fastest profile's limits, made to fly any course (config/courses/) without a
+# per-course profile. Changes from fastest.yaml:
+#  - time-consistent re-plans (long_horizon.keep_pieces): a re-solve from the previous plan keeps its
+#    durations, so the plan does not re-time itself 60 times a second; it is allocated anew only when
+#    a gate moves more than 0.3 m or is first seen;
+#  - the thesis allocation also enforces thrust, tilt (75 deg) and body rate (all_limits);
+#  - v_unseen 8: the approach to a gate not seen yet is flown at 8 m/s at most;
+#  - an exit point 1 m past every gate after which the race turns by more than 60 deg.
+# Measured (README "Courses"; batch_racer --course F --profile config/profiles/generalist.yaml --seeds 0:99):
+# MEASURED_LINE
+#
+# Trajectory generation (thesis ch. 5 and 6.3). Units: m, s, rad.
+limits:
+  v_max: 18.0            # m/s, sampled |v| of every trajectory
+  a_max: 25.0            # m/s^2, sampled |a|
+  thrust_accel_min: 1.0   # m/s^2, T_min / m, |a + g z| (keeps the thrust direction defined)
+  thrust_accel_max: 34.0  # m/s^2, T_max / m (vehicle 36.98 N / 1 kg); enforced only by method optimized
+  body_rate_max: 6.0      # rad/s, roll/pitch rate of the flat trajectory (enforced: all_limits)
+  tilt_max_deg: 75.0      # deg, a + g z from world z (the controller's limit is 80): no inverted pulls
+  v_unseen: 8.0           # m/s, approach speed to a gate with no accepted view yet (its prior may be off
+                          # by the perturbation bound; a slower drone tilts less, so its camera sees farther)
+time_allocation:
+  method: thesis          # thesis (eqs 5.13-5.15) | optimized (Ceres, warm-started from thesis)
+  all_limits: true        # (1) also enforces thrust_accel_max, tilt_max_deg and body_rate_max
+  nominal_speed: 13.0     # v_m, m/s: T_i = alpha_i d_i / v_m
+  alpha_growth: 1.1       # alpha_i of a violating piece grows by at least this per iteration
+  max_iterations: 40
+  min_piece_duration: 0.2 # s
+  samples_per_piece: 16
+  smoothness_weight: 0.01  # (optimized) int |p^(n)|^2 relative to the warm start's, times its total time
+  penalty_weight: 100000.0 # (optimized) limit penalties (cubic hinge on relative violation, x time)
+  limit_margin: 0.95       # (optimized) penalties act at 95 % of each limit
+  max_solver_iterations: 60
+gates:
+  approach_distance: 0.0     # m before and after each gate centre, along its normal (0: centre only)
+  collision_radius: 0.15     # m, FlightGoggles collision sphere
+  sequencer_margin: 0.3      # m, opening enlarged by this before a crossing counts
+  min_waypoint_distance: 1.0 # m, leading waypoints nearer (or behind the drone) are dropped
+  end_speed: 3.0             # m/s along the last gate's normal at the end of the long horizon
+  exit_distance: 1.0         # m, exit point past a gate after which the race turns by more than
+  exit_turn_deg: 60.0        # deg: the path leaves the frame straight before the turn (split-S, slalom)
+yaw:
+  yaw_rate_max: 3.0       # rad/s
+  min_speed: 0.5          # m/s horizontal; slower: keep the last yaw
+  sample_dt: 0.02         # s
+long_horizon:
+  rate: 60.0              # Hz, re-solve timer (also re-solved on every gate update)
+  max_deviation: 1.0      # m, re-solve from the previous plan while the drone is this close to it, else from the drone
+  keep_pieces: 1000       # a re-solve from the previous plan keeps its durations (time-consistent plans)
+short_horizon:
+  horizon: 1.0            # t_h, s
+  max_deviation: 1.0      # m, start from the last short horizon while the drone is this close to it
+  sample_interval: 0.1    # t_d, s
+  search_window: 0.3      # s, t_c search around the last t_c (6.3.2)
+  search_step: 0.005      # s
+  decimation: 1           # plan on every k-th odometry message
+  path_rate: 10.0         # Hz, /drone_racing/short_horizon/path
