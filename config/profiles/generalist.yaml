@@ -1,6 +1,6 @@
 # Profile generalist: the fastest profile's limits, made to fly any course (config/courses/) without a
 # per-course profile. Changes from fastest.yaml:
-#  - time-consistent re-plans (long_horizon.keep_pieces): a re-solve from the previous plan keeps its
+#  - time-consistent re-plans (long_horizon.keep_timing): a re-solve from the previous plan keeps its
 #    durations, so the plan does not re-time itself 60 times a second; it is allocated anew only when
 #    a gate moves more than 0.3 m or is first seen;
 #  - the thesis allocation also enforces thrust, tilt (75 deg) and body rate (all_limits);
@@ -46,7 +46,7 @@ yaw:
 long_horizon:
   rate: 60.0              # Hz, re-solve timer (also re-solved on every gate update)
   max_deviation: 1.0      # m, re-solve from the previous plan while the drone is this close to it, else from the drone
-  keep_pieces: 1000       # a re-solve from the previous plan keeps its durations (time-consistent plans)
+  keep_timing: true       # a re-solve from the previous plan keeps its durations (time-consistent plans)
 short_horizon:
   horizon: 1.0            # t_h, s
   max_deviation: 1.0      # m, start from the last short horizon while the drone is this close to it

@@ -156,6 +156,7 @@ class GatePerceptionNode {
       g.center = toPoint(e.center);
       for (const auto& c : e.corners) g.corners.push_back(toPoint(c));
       g.accepted = e.accepted;
+      g.uncertainty = perception_->uncertainty(e);
       g.rejected = e.rejected;
       g.last_update = e.last_update > 0 ? ros::Time(e.last_update) : ros::Time(0);
       arr.gates.push_back(g);

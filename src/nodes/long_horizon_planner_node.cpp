@@ -93,7 +93,7 @@ class LongHorizonNode {
       LongHorizonTracker::Corners c;
       for (int i = 0; i < 4; ++i) c[i] = {e.corners[i].x, e.corners[i].y, e.corners[i].z};
       bool ok = true;
-      for (int slot : it->second) ok = tracker_->setGateCorners(slot, c, e.accepted > 0) && ok;  // each time the race passes it
+      for (int slot : it->second) ok = tracker_->setGateCorners(slot, c, e.uncertainty) && ok;  // each time the race passes it
       if (!ok) {
         gate_drops_.drop("gate " + e.name + " estimate not finite or degenerate");
         continue;

@@ -143,6 +143,8 @@ GatePerceptionParams GatePerceptionParams::fromYaml(const YamlFile& file) {
     p.initial_std = y.getDouble("initial_std", 0.01, 100.0);
     p.sigma_min = y.getDouble("sigma_min", 1e-4, 10.0);
     p.sigma_per_m2 = y.getDouble("sigma_per_m2", 0.0, 1.0);
+  } else {
+    p.initial_std = y.getDouble("initial_std", 1.5, 0.01, 100.0);  // for uncertainty() only
   }
   return p;
 }
@@ -191,6 +193,12 @@ bool GatePerception::setBodyToCamera(const Eigen::Isometry3d& T) {
                   T.translation().norm() < 10.0;
   if (ok) T_body_camera_ = T;
   return ok;
+}
+
+double GatePerception::uncertainty(const Estimate& e) const {
+  if (e.accepted == 0) return params_.initial_std;
+  if (params_.filter == GatePerceptionParams::Filter::Kalman) return std::sqrt(e.variance);
+  return params_.initial_std * std::pow(params_.moving_average_alpha, static_cast<double>(e.accepted));
 }
 
 const GatePerception::Estimate* GatePerception::estimate(const std::string& name) const {

@@ -127,6 +127,10 @@ class GatePerception {
   // One per race gate, in the order of first appearance in the race (a gate passed again has one estimate).
   const std::vector<Estimate>& estimates() const { return estimates_; }
   const Estimate* estimate(const std::string& name) const;  // nullptr if not a race gate
+  // m, how far the estimate's centre may still be off, per axis: initial_std before any accepted view;
+  // then the Kalman filter's standard deviation, or for the moving average the prior's remaining
+  // weight alpha^n times initial_std.
+  double uncertainty(const Estimate& e) const;
   const Stats& stats() const { return stats_; }
   const Params& params() const { return params_; }
 

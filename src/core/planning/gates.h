@@ -15,7 +15,7 @@ struct GateWaypoint {
   Eigen::Vector3d center = Eigen::Vector3d::Zero();
   Eigen::Vector3d normal = Eigen::Vector3d::UnitX();  // unit, the direction of flight through the gate
   double half_width = 0.0, half_height = 0.0;         // opening, m (along widthAxis / heightAxis)
-  bool measured = true;  // false: still the nominal prior (no view accepted yet); see limits.v_unseen
+  double uncertainty = 0.0;  // m, how far the estimate may be off (perception); see limits.v_unseen
 };
 
 // In-plane axes of a gate: width horizontal (z x normal), height = normal x width.

@@ -3,6 +3,8 @@
 #include "common/gate_corners.h"
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <stdexcept>
 
@@ -30,8 +32,12 @@ VehicleState replanStart(const Trajectory& previous, const VehicleState& measure
 
 // m: a drone past a gate's plane counts as past the gate only within this distance of its centre line.
 constexpr double kNearGate = 3.0;
-// m: a waypoint that moved farther than this since the last plan (a new gate estimate) ends its timing.
-constexpr double kKeepTimingShift = 0.3;
+// m: a waypoint that moved more than this since the last plan (a new gate estimate) re-times its pieces.
+constexpr double kMovedWaypoint = 0.3;
+
+bool LongHorizonPlanner::uncertain(const GateWaypoint& g) const {
+  return params_.limits.v_unseen > 0.0 && g.uncertainty > params_.limits.unseen_std;
+}
 
 bool LongHorizonPlanner::plan(const VehicleState& state, const std::vector<GateWaypoint>& gates, Trajectory* out,
                               int first_slot, bool from_previous) {
@@ -44,7 +50,7 @@ bool LongHorizonPlanner::plan(const VehicleState& state, const std::vector<GateW
   for (size_t i = 0; i < w.size(); ++i)
     keys[i] = 3L * (first_slot + w[i].gate) + (i > 0 && w[i - 1].gate == w[i].gate ? keys[i - 1] % 3 + 1 : 0);
   // The last plan's arrival time at a waypoint key (NaN: not in it, or timing not kept).
-  const bool timed = params_.long_horizon.keep_pieces > 0 && from_previous;
+  const bool timed = params_.long_horizon.keep_timing && from_previous;
   auto arrival = [&](long key) {
     if (timed)
       for (size_t k = 0; k < keys_.size(); ++k)
@@ -77,44 +83,59 @@ bool LongHorizonPlanner::plan(const VehicleState& state, const std::vector<GateW
   Eigen::Matrix3Xd points(3, M - 1);
   for (int i = 0; i + 1 < M; ++i) points.col(i) = w[i].p;
 
-  // The last plan's durations, if it reaches every waypoint left, in order and ahead of now; with
-  // keep_pieces k, only the first k pieces keep theirs (the rest: d_i / v_m).
-  Eigen::VectorXd base(M);
-  bool keep = timed;
-  const int kept = std::min(M, params_.long_horizon.keep_pieces);
-  for (int i = kept; i < M; ++i) {
-    const Eigen::Vector3d from = i == 0 ? state.p : w[i - 1].p;
-    base[i] = std::max((w[i].p - from).norm() / params_.allocation.nominal_speed, params_.allocation.min_piece_duration);
-  }
-  for (int i = 0; i < kept && keep; ++i) {
+  // Durations: the last plan's, if it reaches every waypoint left, in order and ahead of now, and none
+  // of them moved more than kMovedWaypoint (a new gate estimate) or became certain or uncertain.
+  // Otherwise allocated anew, but the piece the drone is on keeps its duration if its end waypoint
+  // did not change: the allocation's growth cannot lower what a fixed start velocity asks of it, and
+  // a far gate's new estimate must not re-time it.
+  Eigen::VectorXd kept(M);
+  bool keep = timed, first_kept = timed;
+  for (int i = 0; i < M && keep; ++i) {
     const double ta = arrival(keys[i]);
-    base[i] = ta - (i == 0 ? state.t : arrival(keys[i - 1]));
-    keep = std::isfinite(ta) && base[i] >= 0.5 * kMinLead;
-    for (size_t k = 0; k < keys_.size() && keep; ++k)  // a gate that moved or was first seen: allocate anew
+    kept[i] = ta - (i == 0 ? state.t : arrival(keys[i - 1]));
+    keep = std::isfinite(ta) && kept[i] >= 0.5 * kMinLead;
+    for (size_t k = 0; k < keys_.size() && keep; ++k)
       if (keys_[k] == keys[i])
-        keep = (waypoints_[k].p - w[i].p).norm() <= kKeepTimingShift && measured_[k] == gates[w[i].gate].measured;
+        keep = (waypoints_[k].p - w[i].p).norm() <= kMovedWaypoint && uncertain_[k] == uncertain(gates[w[i].gate]);
+    if (i == 0) first_kept = keep;
   }
 
-  // Pieces into a gate not measured yet approach it at most at v_unseen.
-  Eigen::VectorXd vcap = Eigen::VectorXd::Constant(M, 1e300);
-  bool capped = false;
-  if (params_.limits.v_unseen > 0.0)
+  Trajectory tr;
+  AllocationResult res;
+  if (keep) {
+    res.solved = allocator_.spline().solve(start, end, points, kept, &tr, state.t);
+    if (!res.solved) return false;
+    const LimitReport rep = evaluateLimits(tr, params_.allocation.samples_per_piece);
+    res.within_limits = params_.allocation.all_limits ? rep.allWithin(params_.limits) : rep.speedAccelWithin(params_.limits);
+    res.total_time = tr.duration();
+  } else {
+    // Pieces into an uncertain gate approach it at most at v_unseen.
+    Eigen::VectorXd vcap = Eigen::VectorXd::Constant(M, 1e300);
+    bool capped = false;
     for (int i = 0; i < M; ++i)
-      if (!gates[w[i].gate].measured) {
+      if (uncertain(gates[w[i].gate])) {
         vcap[i] = params_.limits.v_unseen;
         capped = true;
       }
-  Trajectory tr;
-  const AllocationResult res =
-      allocator_.allocate(start, end, points, &tr, state.t, nullptr, keep ? &base : nullptr, capped ? &vcap : nullptr);
-  if (!res.solved) return false;
+    res = allocator_.allocate(start, end, points, &tr, state.t, nullptr, capped ? &vcap : nullptr,
+                              first_kept ? kept[0] : 0.0);
+    if (!res.solved) return false;
+  }
   assignYawFromVelocity(&tr, yawOf(state.q), params_.yaw);
   arrival_.resize(M);
   double t = state.t;
   for (int i = 0; i < M; ++i) arrival_[i] = t += tr.durations()[i];
+  if (std::getenv("DR_DEBUG_PLAN") && !keep) {
+    std::fprintf(stderr, "plan t=%.3f fresh from_prev=%d M=%d first=%ld v0=%.2f it=%d ok=%d T:", state.t, int(from_previous), M,
+                 keys.empty() ? -1L : keys[0], state.v.norm(), res.iterations, int(res.within_limits));
+    for (int i = 0; i < std::min(M, 4); ++i) std::fprintf(stderr, " %.3f", tr.durations()[i]);
+    std::fprintf(stderr, " prevT:");
+    for (int i = 0; i < std::min(M, 4); ++i) std::fprintf(stderr, " %.3f", arrival(keys[i]) - (i == 0 ? state.t : arrival(keys[i - 1])));
+    std::fprintf(stderr, "\n");
+  }
   keys_ = std::move(keys);
-  measured_.resize(M);
-  for (int i = 0; i < M; ++i) measured_[i] = gates[w[i].gate].measured;
+  uncertain_.resize(M);
+  for (int i = 0; i < M; ++i) uncertain_[i] = uncertain(gates[w[i].gate]);
   kept_timing_ = keep;
   *out = std::move(tr);
   waypoints_ = std::move(w);
@@ -136,17 +157,17 @@ LongHorizonTracker::LongHorizonTracker(const PlannerParams& params, const std::v
     const std::string why = checkGateCorners(nominal[i]);
     if (!why.empty()) throw std::invalid_argument("LongHorizonTracker: gate " + names[i] + ": " + why);
     gates_.push_back(gateFromCorners(names[i], nominal[i], Eigen::Vector3d::UnitX()));
-    gates_.back().measured = false;  // the nominal prior until perception says otherwise
+    gates_.back().uncertainty = 1e9;  // the nominal prior until perception says otherwise
     if (!isValid(gates_.back())) throw std::invalid_argument("LongHorizonTracker: gate " + names[i] + " is degenerate");
   }
   sequencer_.setGates(gates_);
 }
 
-bool LongHorizonTracker::setGateCorners(size_t i, const Corners& corners, bool measured) {
+bool LongHorizonTracker::setGateCorners(size_t i, const Corners& corners, double uncertainty) {
   if (i >= gates_.size() || !checkGateCorners(corners).empty()) return false;
   GateWaypoint g = gateFromCorners(gates_[i].name, corners, gates_[i].normal);  // keep the flight direction
   if (!isValid(g)) return false;
-  g.measured = measured;
+  g.uncertainty = uncertainty;
   gates_[i] = g;
   sequencer_.setGates(gates_);
   return true;

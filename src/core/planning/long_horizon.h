@@ -55,7 +55,8 @@ class LongHorizonPlanner {
   std::vector<PathWaypoint> waypoints_;
   std::vector<long> keys_;        // of waypoints_: slot * 3 + rank within the gate
   std::vector<double> arrival_;   // absolute time the last plan reaches each of waypoints_
-  std::vector<bool> measured_;    // whether each of waypoints_' gates was measured then
+  std::vector<bool> uncertain_;   // whether each of waypoints_' gates was uncertain() then
+  bool uncertain(const GateWaypoint& g) const;  // approached at v_unseen
   bool kept_timing_ = false;
   AllocationResult result_;
 };
@@ -75,8 +76,9 @@ class LongHorizonTracker {
                      const std::vector<Corners>& nominal);
 
   // A new estimate of race gate i; the gate keeps its flight direction. False (ignored) if degenerate.
-  // measured: the estimate rests on at least one accepted view (false: still the prior).
-  bool setGateCorners(size_t i, const Corners& corners, bool measured = true);
+  // uncertainty: m, how far the estimate may still be off (GatePerception::uncertainty; the nominal
+  // prior until the first call).
+  bool setGateCorners(size_t i, const Corners& corners, double uncertainty = 0.0);
   // The estimated state: orients the gates along the race on the first call (from this position),
   // then advances the sequencer. True if the next gate was just passed.
   bool updateState(const VehicleState& s);

@@ -11,6 +11,7 @@ DynamicLimits DynamicLimits::fromYaml(const YamlFile& y) {
   l.body_rate_max = y.getDouble("body_rate_max", 0.1, 50.0);
   l.tilt_max_deg = y.getDouble("tilt_max_deg", 90.0, 10.0, 180.0);
   l.v_unseen = y.getDouble("v_unseen", 0.0, 0.0, 50.0);
+  l.unseen_std = y.getDouble("unseen_std", 0.3, 0.0, 100.0);
   return l;
 }
 
@@ -55,7 +56,7 @@ LongHorizonParams LongHorizonParams::fromYaml(const YamlFile& y) {
   LongHorizonParams p;
   p.rate = y.getDouble("rate", 60.0, 1000.0);  // the brief: at least 60 Hz
   p.max_deviation = y.getDouble("max_deviation", 0.0, 100.0);
-  p.keep_pieces = y.getInt("keep_pieces", 0, 0, 1000000);
+  p.keep_timing = y.getBool("keep_timing", false);
   return p;
 }
 

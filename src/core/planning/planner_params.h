@@ -15,9 +15,11 @@ struct DynamicLimits {
   double thrust_accel_max = 0.0;  // m/s^2, upper bound (FlightGoggles: 36.98 N / 1 kg)
   double body_rate_max = 0.0;     // rad/s, roll/pitch rate |w_xy| = |j_perp| / |a + g z|
   double tilt_max_deg = 90.0;     // deg, angle of a + g z from world z (a controller flies no steeper)
-  // m/s, speed limit on the pieces into a gate not measured yet (its prior is off by up to the
-  // perturbation bound; slower flight tilts the camera less and leaves time to react); 0: v_max.
+  // m/s, speed limit on the approach to a gate whose estimate is still uncertain by more than
+  // unseen_std (a prior off by up to the perturbation bound, or one far view; slower flight tilts the
+  // camera less, so it sees farther, and leaves time to react); 0: v_max.
   double v_unseen = 0.0;
+  double unseen_std = 0.3;  // m
   static DynamicLimits fromYaml(const YamlFile& y);
 };
 
@@ -61,9 +63,9 @@ struct YawParams {
 struct LongHorizonParams {
   double rate = 0.0;  // Hz, re-solve timer (>= 60)
   double max_deviation = 0.0;  // m, re-solve from the previous plan while the drone is this close to it
-  // A re-solve from the previous plan keeps that plan's durations of its first keep_pieces pieces
-  // (only grown where a moved gate breaks a limit), instead of allocating them anew; 0: allocate anew.
-  int keep_pieces = 0;
+  // A re-solve from the previous plan keeps that plan's durations (a time-consistent plan: see
+  // LongHorizonPlanner::plan) instead of allocating them anew.
+  bool keep_timing = false;
   static LongHorizonParams fromYaml(const YamlFile& y);
 };
 

@@ -72,9 +72,18 @@ bool LimitReport::speedAccelWithin(const DynamicLimits& l, double tol) const {
   return max_speed <= l.v_max * (1 + tol) && max_accel <= l.a_max * (1 + tol);
 }
 
+bool LimitReport::notWorseThan(const LimitReport& o, const DynamicLimits& l, bool all, double tol) const {
+  auto ok = [&](double mine, double theirs, double lim) { return mine <= std::max(lim, theirs) * (1 + tol); };
+  return ok(max_speed, o.max_speed, l.v_max) && ok(max_accel, o.max_accel, l.a_max) &&
+         (!all || (ok(max_thrust_accel, o.max_thrust_accel, l.thrust_accel_max) &&
+                   ok(max_body_rate, o.max_body_rate, l.body_rate_max) &&
+                   (l.tilt_max_deg >= 90.0 || ok(max_tilt_deg, o.max_tilt_deg, l.tilt_max_deg))));
+}
+
 bool LimitReport::allWithin(const DynamicLimits& l, double tol) const {
   return speedAccelWithin(l, tol) && max_thrust_accel <= l.thrust_accel_max * (1 + tol) &&
-         min_thrust_accel >= l.thrust_accel_min * (1 - tol) && max_body_rate <= l.body_rate_max * (1 + tol);
+         min_thrust_accel >= l.thrust_accel_min * (1 - tol) && max_body_rate <= l.body_rate_max * (1 + tol) &&
+         (l.tilt_max_deg >= 90.0 || max_tilt_deg <= l.tilt_max_deg * (1 + tol));
 }
 
 LimitReport evaluateLimits(const Trajectory& tr, int K) {
@@ -88,6 +97,8 @@ LimitReport evaluateLimits(const Trajectory& tr, int K) {
       r.min_thrust_accel = std::min(r.min_thrust_accel, sv.thrust);
       r.max_thrust_accel = std::max(r.max_thrust_accel, sv.thrust);
       r.max_body_rate = std::max(r.max_body_rate, sv.rate);
+      const Eigen::Vector3d f = tr.pieceDerivative(i, T * k / K, 2) + kG;
+      r.max_tilt_deg = std::max(r.max_tilt_deg, std::atan2(f.head<2>().norm(), f.z()) * 180.0 / M_PI);
     }
   }
   return r;
@@ -96,14 +107,9 @@ LimitReport evaluateLimits(const Trajectory& tr, int K) {
 template <int S>
 AllocationResult TimeAllocator<S>::thesis(const State& start, const State& end, const Eigen::Matrix3Xd& points,
                                           Trajectory* out, double t0, Eigen::VectorXd* durations_out,
-                                          const Eigen::VectorXd* base, const Eigen::VectorXd* piece_vmax) {
+                                          const Eigen::VectorXd* piece_vmax, double first_duration) {
   AllocationResult res;
   const int N = static_cast<int>(points.cols()) + 1;
-  if (base && (base->size() != N || !base->allFinite() || base->minCoeff() <= 0.0)) {
-    res.error = "base durations: " + std::to_string(base->size()) + " values for " + std::to_string(N) +
-                " pieces, or not finite and positive";
-    return res;
-  }
   if (N > MinDerivativeSpline<S>::kMaxPieces) {
     res.error = std::to_string(N) + " pieces: more than the spline's limit of " +
                 std::to_string(MinDerivativeSpline<S>::kMaxPieces);
@@ -134,12 +140,14 @@ AllocationResult TimeAllocator<S>::thesis(const State& start, const State& end, 
   Trajectory best, tr;
   bool best_ok = false;
   std::string refused;
-  for (int mode = 0; mode < 2; ++mode) {
+  const int modes = 2;
+  for (int mode = 0; mode < modes; ++mode) {
     alpha.setOnes();
     bool ok = false;
     for (int it = 0; it < params_.max_iterations && !ok; ++it) {
       for (int i = 0; i < N; ++i)  // eq. 5.13: T_i = alpha_i d_i / v_m
-        T[i] = alpha[i] * (base ? (*base)[i] : std::max(d[i] / params_.nominal_speed, params_.min_piece_duration));
+        T[i] = alpha[i] * std::max(d[i] / params_.nominal_speed, params_.min_piece_duration);
+      if (first_duration > 0.0) T[0] = first_duration;
       if (!spline_.solve(start, end, points, T, &tr, t0)) {
         refused = "spline solve refused the durations or waypoints (outside its limits or not finite)";
         res.error = refused;
@@ -154,6 +162,7 @@ AllocationResult TimeAllocator<S>::thesis(const State& start, const State& end, 
       for (int i = 0; i < N; ++i) {
         const double r = pieceRatio(tr, i, params_.samples_per_piece, vlim, alim, params_.all_limits, &limits_,
                                     piece_vmax ? (*piece_vmax)[i] : 1e300);
+        if (i == 0 && first_duration > 0.0) continue;  // fixed: not judged
         rmax = std::max(rmax, r);
         if (r > 1.0) {
           ok = false;
@@ -162,7 +171,7 @@ AllocationResult TimeAllocator<S>::thesis(const State& start, const State& end, 
       }
       if (!ok && mode == 1) alpha *= std::clamp(rmax, params_.alpha_growth, 2.0);
     }
-    if ((ok && (!best_ok || tr.duration() < best.duration())) || (!best_ok && mode == 1)) {
+    if ((ok && (!best_ok || tr.duration() < best.duration())) || (!best_ok && mode == modes - 1)) {
       best = tr;
       best_ok = ok;
     }
@@ -313,8 +322,8 @@ AllocationResult TimeAllocator<S>::optimized(const State& start, const State& en
 template <int S>
 AllocationResult TimeAllocator<S>::allocate(const State& start, const State& end, const Eigen::Matrix3Xd& points,
                                             Trajectory* out, double t0, Eigen::VectorXd* durations,
-                                            const Eigen::VectorXd* base, const Eigen::VectorXd* piece_vmax) {
-  if (base || piece_vmax) return thesis(start, end, points, out, t0, durations, base, piece_vmax);
+                                            const Eigen::VectorXd* piece_vmax, double first_duration) {
+  if (piece_vmax || first_duration > 0.0) return thesis(start, end, points, out, t0, durations, piece_vmax, first_duration);
   return params_.method == TimeAllocationParams::Method::Optimized ? optimized(start, end, points, out, t0, durations)
                                                                     : thesis(start, end, points, out, t0, durations);
 }

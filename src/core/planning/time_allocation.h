@@ -22,6 +22,9 @@ struct LimitReport {
   double max_speed = 0.0, max_accel = 0.0;
   double min_thrust_accel = 1e300, max_thrust_accel = 0.0;  // |a + g z|
   double max_body_rate = 0.0;                               // |j_perp| / |a + g z|
+  double max_tilt_deg = 0.0;                                // angle of a + g z from world z (checked below 90)
+  // Every figure within its limit or not above o's (all: thrust, body rate and tilt too).
+  bool notWorseThan(const LimitReport& o, const DynamicLimits& l, bool all, double rel_tol = 1e-6) const;
   bool speedAccelWithin(const DynamicLimits& l, double rel_tol = 1e-6) const;
   bool allWithin(const DynamicLimits& l, double rel_tol = 1e-6) const;
 };
@@ -51,19 +54,17 @@ class TimeAllocator {
       : limits_(limits), params_(params) {}
 
   // Waypoints: start state, inner points (3 x (N-1)), end state. Writes *out (t0)
-  // and, if given, the durations. base: the durations alpha = 1 stands for (N values > 0; default
-  // max(d_i / v_m, min_piece_duration)), e.g. a previous plan's, which then only grow.
+  // and, if given, the durations. piece_vmax: a speed limit per piece on its second half, the
+  // approach to its end waypoint (N values). first_duration > 0: the first piece's duration, fixed.
   AllocationResult thesis(const State& start, const State& end, const Eigen::Matrix3Xd& points,
                           Trajectory* out, double t0 = 0.0, Eigen::VectorXd* durations = nullptr,
-                          const Eigen::VectorXd* base = nullptr, const Eigen::VectorXd* piece_vmax = nullptr);
+                          const Eigen::VectorXd* piece_vmax = nullptr, double first_duration = 0.0);
   AllocationResult optimized(const State& start, const State& end, const Eigen::Matrix3Xd& points,
                              Trajectory* out, double t0 = 0.0, Eigen::VectorXd* durations = nullptr);
-  // By params.method; with base, (1) from those durations (no optimisation: they are kept).
-  // piece_vmax: a speed limit per piece on its second half, the approach to its end waypoint
-  // (N values; (1) only, as with base).
+  // By params.method; with piece_vmax or first_duration (see thesis()), (1).
   AllocationResult allocate(const State& start, const State& end, const Eigen::Matrix3Xd& points,
                             Trajectory* out, double t0 = 0.0, Eigen::VectorXd* durations = nullptr,
-                            const Eigen::VectorXd* base = nullptr, const Eigen::VectorXd* piece_vmax = nullptr);
+                            const Eigen::VectorXd* piece_vmax = nullptr, double first_duration = 0.0);
 
   const DynamicLimits& limits() const { return limits_; }
   const TimeAllocationParams& params() const { return params_; }

@@ -99,7 +99,7 @@ void RaceStack::onMarkers(double t, const std::vector<MarkerPixel>& markers) {
   perception_.update(t, markers, seen_from->p, seen_from->q);
   for (size_t i = 0; i < race_gates_.size(); ++i)  // every occurrence of a gate in the race
     tracker_.setGateCorners(i, perception_.estimate(race_gates_[i])->corners,
-                            perception_.estimate(race_gates_[i])->accepted > 0);
+                            perception_.uncertainty(*perception_.estimate(race_gates_[i])));
   tracker_.updateState(odom_.back());  // the latest state, as the planner node has its latest odometry
   replan();
 }

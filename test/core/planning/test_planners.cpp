@@ -385,8 +385,8 @@ TEST(LongHorizon, KeptTimingReplansAreThePreviousPlansTail) {
   p.limits.v_unseen = 0.0;
   Eigen::Vector3d start;
   const auto gates = alphapilotGates(&start);
-  for (int keep : {1000, 0}) {
-    p.long_horizon.keep_pieces = keep;
+  for (bool keep : {true, false}) {
+    p.long_horizon.keep_timing = keep;
     LongHorizonPlanner planner(p);
     Trajectory first, again;
     ASSERT_TRUE(planner.plan(stateAt(start, 0.0, M_PI / 2), gates, &first));
@@ -429,7 +429,7 @@ TEST(LongHorizon, UnseenGatesAreApproachedAtVUnseen) {
     return tr.derivative(t, 1).norm();
   };
   const double seen = speedAt(gates, 4);
-  gates[4].measured = false;
+  gates[4].uncertainty = 1.5;
   const double unseen = speedAt(gates, 4);
   EXPECT_GT(seen, p.limits.v_unseen * 1.2);
   EXPECT_LE(unseen, p.limits.v_unseen * 1.01);
