@@ -13,7 +13,7 @@
   <arg name="seed"      default="0"/>
   <arg name="gates_file" default=""/>   <!-- absolute, or inside alphapilot_data (e.g. testvectors/gate_locations_1.yaml) -->
   <arg name="vehicle"   default="$(find drone_racing)/config/vehicle/flightgoggles.yaml"/>
-  <arg name="profile"   default="$(find drone_racing)/config/profiles/fastest.yaml"/>  <!-- planner profile: config/profiles/ -->
+  <arg name="profile"   default="$(find drone_racing)/config/profiles/generalist.yaml"/>  <!-- planner profile: config/profiles/ -->
   <arg name="controller" default="geometric"/>          <!-- geometric | small_angle -->
   <arg name="estimator" default="pose_differencing"/>    <!-- pose_differencing | ekf -->
   <arg name="pacing"    default="lockstep"/>             <!-- lockstep | realtime -->

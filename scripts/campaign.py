@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Campaign runner: many batch_racer races sharded over Dask distributed workers, one results table.
 
-    scripts/campaign.py --seeds 0:199 --profile config/profiles/fastest.yaml --out results/campaign.csv
+    scripts/campaign.py --seeds 0:199 --profile config/profiles/generalist.yaml --out results/campaign.csv
         [--workers 2] [--shard-size 10] [--pixel-noise 1 --dropout 0.1] [--gates-dir DIR]
         [--scheduler tcp://HOST:8786] [--batch-racer PATH] [--settings FILE.yaml]
 
@@ -403,7 +403,7 @@ def main(argv=None):
     ap.add_argument("--out", required=True, help="results table (CSV)")
     ap.add_argument("--seeds", help="A:B (inclusive) or a,b,c (default 0:9)")
     ap.add_argument("--gates-dir", help="folder of gate_locations_*.yaml or perturbed_gates_*.yaml")
-    ap.add_argument("--profile", help="planner profile YAML (batch_racer's default: config/profiles/fastest.yaml)")
+    ap.add_argument("--profile", help="planner profile YAML (batch_racer's default: config/profiles/generalist.yaml)")
     ap.add_argument("--perception", help="perception YAML")
     ap.add_argument("--controller", choices=["geometric", "small_angle"])
     ap.add_argument("--estimator", choices=["pose_differencing", "ekf"])

@@ -40,6 +40,7 @@ gates:
   exit_distance: 1.0         # m, exit point past a gate after which the race turns by more than
   exit_turn_deg: 60.0        # deg: the path leaves the frame straight before the turn (split-S, slalom)
 yaw:
+  look_ahead: 0.3
   yaw_rate_max: 3.0       # rad/s
   min_speed: 0.5          # m/s horizontal; slower: keep the last yaw
   sample_dt: 0.02         # s

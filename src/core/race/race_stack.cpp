@@ -13,7 +13,7 @@ RaceConfig RaceConfig::defaults(const std::string& dir) {
   RaceConfig c;
   c.vehicle = dir + "/vehicle/flightgoggles.yaml";
   c.controller_file = dir + "/controller.yaml";
-  c.planner_file = dir + "/profiles/fastest.yaml";  // the race default, as race.launch
+  c.planner_file = dir + "/profiles/generalist.yaml";  // the race default, as race.launch
   c.perception_file = dir + "/perception.yaml";
   c.estimator_file = dir + "/estimator.yaml";
   return c;

@@ -28,7 +28,7 @@ TEST(Race, GeometricCompletesSeed0AndGateEstimatesConverge) {
     EXPECT_GT(g.time, last) << g.name;
     last = g.time;
   }
-  EXPECT_LT(r.referee.lapTime(), 25.0);  // fastest profile: 19.6 s median over seeds 0-99
+  EXPECT_LT(r.referee.lapTime(), 25.0);  // default profile: 21.4 s median over seeds 0-99
   // Seed 0 moves gates by up to ~3 m; every race gate's estimate ends within 0.3 m of the truth.
   for (const auto& g : r.gates) {
     EXPECT_GT(g.accepted, 10u) << g.name;
@@ -60,17 +60,17 @@ TEST(Race, BadConfigFileIsNamed) {
 }
 
 // Every course of the library through the whole racer (course files, laps, recurring gates, the
-// split-S's stacked gates, the slalom's 90 deg turns): at its nominal gates with the thesis profile it
-// completes with every gate in order and every lap counted, a perturbed draw included (seed 3).
-// (The default fast profile does not yet fly every course: README "Courses".)
+// split-S's stacked gates, the slalom's 90 deg turns): at its nominal gates with the default profile,
+// no per-course setting, it completes with every gate in order and every lap counted, perturbed
+// draws included (seeds 3 and 10: on seed 10 the figure-eight's RB is first seen late; without the
+// look-ahead yaw it was hit).
 TEST(Race, EveryLibraryCourseIsFlownWithEveryGateAndLap) {
   RaceConfig cfg = RaceConfig::defaults(kConfig);
-  cfg.planner_file = kConfig + "/profiles/thesis_normal.yaml";
   const SimParams sp = SimParams::fromYaml(YamlFile::load(cfg.vehicle));
   for (const char* name : {"alphapilot_final", "figure_eight", "split_s", "slalom"}) {
     Course c = Course::loadFile(kConfig + "/courses/" + name + ".yaml");
-    for (int draw = 0; draw < 2; ++draw) {
-      if (draw == 1) c.setTrueFromSeed(3);
+    for (int draw : {-1, 3, 10}) {
+      if (draw >= 0) c.setTrueFromSeed(draw);
       const RaceRunResult r = flyRace(sp, c, cfg);
       EXPECT_EQ(r.referee.outcome(), Referee::Outcome::Completed) << name << " draw " << draw << ": "
                                                                   << Referee::outcomeName(r.referee.outcome()) << " "
