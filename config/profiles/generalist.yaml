@@ -1,24 +1,29 @@
 # Profile generalist: the fastest profile's limits, made to fly any course (config/courses/) without a
 # per-course profile. Changes from fastest.yaml:
 #  - time-consistent re-plans (long_horizon.keep_timing): a re-solve from the previous plan keeps its
-#    durations, so the plan does not re-time itself 60 times a second; it is allocated anew only when
-#    a gate moves more than 0.3 m or is first seen;
+#    durations, so the plan does not re-time itself 60 times a second; it is allocated anew (but for
+#    the piece the drone is on) only when a gate moves more than 0.3 m or changes certainty;
 #  - the thesis allocation also enforces thrust, tilt (75 deg) and body rate (all_limits);
-#  - v_unseen 8: the approach to a gate not seen yet is flown at 8 m/s at most;
-#  - an exit point 1 m past every gate after which the race turns by more than 60 deg.
-# Measured (README "Courses"; batch_racer --course F --profile config/profiles/generalist.yaml --seeds 0:99):
-# MEASURED_LINE
+#  - v_unseen 8: a gate whose estimate is uncertain by more than unseen_std is approached at 8 m/s at most;
+#  - an exit point 1 m past every gate after which the race turns by more than 60 deg;
+#  - look-ahead yaw 0.3 s: the camera turns into a turn before the drone.
+# Measured (README "Courses"; batch_racer --course F --seeds 0:99, FlightGoggles airframe, geometric):
+# 100/100 completed with every gate and 0 collisions on each library course; laps min / median / max:
+# alphapilot_final 20.75 / 21.39 / 25.82 s (leaderboard 89.15), figure_eight 19.84 / 20.46 / 21.09 s,
+# split_s 8.75 / 9.44 / 11.19 s, slalom 7.65 / 7.98 / 8.24 s. AlphaPilot official draws 25/25, median 21.49 s.
+# Sensitive: v_unseen 7 keeps 100/100 everywhere, 9.5 drops the figure-eight to 86/100.
 #
 # Trajectory generation (thesis ch. 5 and 6.3). Units: m, s, rad.
 limits:
   v_max: 18.0            # m/s, sampled |v| of every trajectory
   a_max: 25.0            # m/s^2, sampled |a|
   thrust_accel_min: 1.0   # m/s^2, T_min / m, |a + g z| (keeps the thrust direction defined)
-  thrust_accel_max: 34.0  # m/s^2, T_max / m (vehicle 36.98 N / 1 kg); enforced only by method optimized
+  thrust_accel_max: 34.0  # m/s^2, T_max / m (vehicle 36.98 N / 1 kg); enforced by all_limits
   body_rate_max: 6.0      # rad/s, roll/pitch rate of the flat trajectory (enforced: all_limits)
   tilt_max_deg: 75.0      # deg, a + g z from world z (the controller's limit is 80): no inverted pulls
-  v_unseen: 8.0           # m/s, approach speed to a gate with no accepted view yet (its prior may be off
-                          # by the perturbation bound; a slower drone tilts less, so its camera sees farther)
+  v_unseen: 8.0           # m/s, approach speed to a gate whose estimate is uncertain (the prior may be off by
+                          # the perturbation bound; a slower drone tilts less, so its camera sees farther)
+  unseen_std: 0.3         # m, "uncertain": perception's uncertainty above this (1.5 m before any view)
 time_allocation:
   method: thesis          # thesis (eqs 5.13-5.15) | optimized (Ceres, warm-started from thesis)
   all_limits: true        # (1) also enforces thrust_accel_max, tilt_max_deg and body_rate_max
