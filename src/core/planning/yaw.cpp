@@ -23,6 +23,25 @@ void assignYawFromVelocity(Trajectory* tr, double yaw0, const YawParams& p) {
   }
   const int M = first[N] + 1;
   std::vector<double> t(M), psi(M);
+  // With a look-ahead: every sample's time and position, and a cursor to the first sample L later.
+  std::vector<Eigen::Vector3d> pos;
+  std::vector<double> ts;
+  if (p.look_ahead > 0.0) {
+    pos.reserve(M);
+    ts.reserve(M);
+    pos.push_back(tr->pieceDerivative(0, 0.0, 0));
+    ts.push_back(0.0);
+    double start = 0.0;
+    for (int i = 0; i < N; ++i) {
+      const double T = tr->durations()[i];
+      for (int k = 1; k <= K[i]; ++k) {
+        pos.push_back(tr->pieceDerivative(i, T * k / K[i], 0));
+        ts.push_back(start + T * k / K[i]);
+      }
+      start += T;
+    }
+  }
+  int ahead = 0;
   double tt = 0.0;
   psi[0] = std::isfinite(yaw0) ? yaw0 : 0.0;
   t[0] = 0.0;
@@ -34,9 +53,9 @@ void assignYawFromVelocity(Trajectory* tr, double yaw0, const YawParams& p) {
       t[q] = tt + s;
       const double dt = t[q] - t[q - 1];
       Eigen::Vector3d v = tr->pieceDerivative(i, s, 1);
-      if (p.look_ahead > 0.0) {  // the chord to a later point turns the camera into a turn earlier
-        const double ta = tr->t0() + t[q];
-        const Eigen::Vector3d c = tr->position(std::min(ta + p.look_ahead, tr->endTime())) - tr->position(ta);
+      if (p.look_ahead > 0.0) {  // the chord to a later sample turns the camera into a turn earlier
+        while (ahead + 1 < M && ts[ahead] < ts[q] + p.look_ahead) ++ahead;
+        const Eigen::Vector3d c = pos[ahead] - pos[q];
         if (std::hypot(c.x(), c.y()) > p.min_speed * p.look_ahead) v = c;
       }
       double target = psi[q - 1];  // hold the last yaw when (nearly) hovering

@@ -179,6 +179,15 @@ TEST(Yaw, FollowsVelocityUnwrappedAndRateLimited) {
   EXPECT_GT(tr.yaw(tr.duration()), 4 * M_PI - 0.1);  // unwrapped: two full turns
   EXPECT_LT(max_rate, p.yaw.yaw_rate_max * 1.1);
 
+  // Look-ahead: the chord to the point L later on a circle leads the velocity by w L / 2.
+  YawParams la = p.yaw;
+  la.look_ahead = 0.5;
+  assignYawFromVelocity(&tr, 0.0, la);
+  for (double t = 2.0; t <= tr.duration() - 2.0; t += 0.25) {
+    const Eigen::Vector3d v = tr.derivative(t, 1);
+    EXPECT_NEAR(wrapAngle(tr.yaw(t) - std::atan2(v.y(), v.x())), w * la.look_ahead / 2, 0.03) << t;
+  }
+
   // Rate limit: start facing backwards; the heading turns at most yaw_rate_max.
   assignYawFromVelocity(&tr, M_PI, p.yaw);
   for (double t = 0.0; t <= 0.5; t += 0.01) EXPECT_LT(std::abs(tr.yaw(t, 1)), p.yaw.yaw_rate_max * 1.1);
