@@ -95,7 +95,8 @@ class LongHorizonNode {
       bool ok = true;
       for (int slot : it->second) ok = tracker_->setGateCorners(slot, c, e.uncertainty) && ok;  // each time the race passes it
       if (!ok) {
-        gate_drops_.drop("gate " + e.name + " estimate not finite or degenerate");
+        gate_drops_.drop("gate " + e.name + " estimate not finite or degenerate (corners or uncertainty " +
+                         std::to_string(e.uncertainty) + ")");
         continue;
       }
       changed = true;

@@ -3,8 +3,6 @@
 #include "common/gate_corners.h"
 
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <limits>
 #include <stdexcept>
 
@@ -125,14 +123,6 @@ bool LongHorizonPlanner::plan(const VehicleState& state, const std::vector<GateW
   arrival_.resize(M);
   double t = state.t;
   for (int i = 0; i < M; ++i) arrival_[i] = t += tr.durations()[i];
-  if (std::getenv("DR_DEBUG_PLAN") && !keep) {
-    std::fprintf(stderr, "plan t=%.3f fresh from_prev=%d M=%d first=%ld v0=%.2f it=%d ok=%d T:", state.t, int(from_previous), M,
-                 keys.empty() ? -1L : keys[0], state.v.norm(), res.iterations, int(res.within_limits));
-    for (int i = 0; i < std::min(M, 4); ++i) std::fprintf(stderr, " %.3f", tr.durations()[i]);
-    std::fprintf(stderr, " prevT:");
-    for (int i = 0; i < std::min(M, 4); ++i) std::fprintf(stderr, " %.3f", arrival(keys[i]) - (i == 0 ? state.t : arrival(keys[i - 1])));
-    std::fprintf(stderr, "\n");
-  }
   keys_ = std::move(keys);
   uncertain_.resize(M);
   for (int i = 0; i < M; ++i) uncertain_[i] = uncertain(gates[w[i].gate]);
@@ -164,7 +154,7 @@ LongHorizonTracker::LongHorizonTracker(const PlannerParams& params, const std::v
 }
 
 bool LongHorizonTracker::setGateCorners(size_t i, const Corners& corners, double uncertainty) {
-  if (i >= gates_.size() || !checkGateCorners(corners).empty()) return false;
+  if (i >= gates_.size() || !checkGateCorners(corners).empty() || !(uncertainty >= 0.0)) return false;
   GateWaypoint g = gateFromCorners(gates_[i].name, corners, gates_[i].normal);  // keep the flight direction
   if (!isValid(g)) return false;
   g.uncertainty = uncertainty;

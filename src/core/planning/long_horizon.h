@@ -77,7 +77,7 @@ class LongHorizonTracker {
 
   // A new estimate of race gate i; the gate keeps its flight direction. False (ignored) if degenerate.
   // uncertainty: m, how far the estimate may still be off (GatePerception::uncertainty; the nominal
-  // prior until the first call).
+  // prior until the first call); NaN or negative: refused.
   bool setGateCorners(size_t i, const Corners& corners, double uncertainty = 0.0);
   // The estimated state: orients the gates along the race on the first call (from this position),
   // then advances the sequencer. True if the next gate was just passed.

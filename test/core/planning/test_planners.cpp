@@ -442,6 +442,18 @@ TEST(LongHorizon, UnseenGatesAreApproachedAtVUnseen) {
   const double unseen = speedAt(gates, 4);
   EXPECT_GT(seen, p.limits.v_unseen * 1.2);
   EXPECT_LE(unseen, p.limits.v_unseen * 1.01);
+  // The tracker refuses an uncertainty that is not a number (the node drops that estimate with a message).
+  std::vector<std::string> names;
+  std::vector<LongHorizonTracker::Corners> corners;
+  for (const auto& g : gates) {
+    names.push_back(g.name);
+    const Eigen::Vector3d wa = gateWidthAxis(g) * g.half_width, ha = gateHeightAxis(g) * g.half_height;
+    corners.push_back({g.center + wa + ha, g.center - wa + ha, g.center - wa - ha, g.center + wa - ha});
+  }
+  LongHorizonTracker tracker(p, names, corners);
+  EXPECT_TRUE(tracker.setGateCorners(0, corners[0], 0.1));
+  EXPECT_FALSE(tracker.setGateCorners(0, corners[0], NAN));
+  EXPECT_FALSE(tracker.setGateCorners(0, corners[0], -1.0));
 }
 
 TEST(Gates, ExitPointsOnlyWhereTheRaceTurnsSharply) {
