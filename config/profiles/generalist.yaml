@@ -45,7 +45,7 @@ gates:
   exit_distance: 1.0         # m, exit point past a gate after which the race turns by more than
   exit_turn_deg: 60.0        # deg: the path leaves the frame straight before the turn (split-S, slalom)
 yaw:
-  look_ahead: 0.3
+  look_ahead: 0.3         # s, face the trajectory 0.3 s ahead (the camera turns into a turn before the drone)
   yaw_rate_max: 3.0       # rad/s
   min_speed: 0.5          # m/s horizontal; slower: keep the last yaw
   sample_dt: 0.02         # s

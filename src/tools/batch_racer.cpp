@@ -277,7 +277,6 @@ int main(int argc, char** argv) {
       lock.unlock();
       const RaceSpec& r = races[i];
       const RaceRunResult& res = *slot->res;
-      const Course& course = slot->course;
       const Referee& ref = res.referee;
       std::string outcome = Referee::outcomeName(ref.outcome());
       const bool every_gate = ref.gatesPassed() == static_cast<int>(ref.gates().size());

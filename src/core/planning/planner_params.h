@@ -14,7 +14,7 @@ struct DynamicLimits {
   double thrust_accel_min = 0.0;  // m/s^2, collective thrust / mass lower bound, |a + g z|
   double thrust_accel_max = 0.0;  // m/s^2, upper bound (FlightGoggles: 36.98 N / 1 kg)
   double body_rate_max = 0.0;     // rad/s, roll/pitch rate |w_xy| = |j_perp| / |a + g z|
-  double tilt_max_deg = 90.0;     // deg, angle of a + g z from world z (a controller flies no steeper)
+  double tilt_max_deg = 90.0;     // deg, angle of a + g z from world z (a controller flies no steeper); >= 90: none
   // m/s, speed limit on the approach to a gate whose estimate is still uncertain by more than
   // unseen_std (a prior off by up to the perturbation bound, or one far view; slower flight tilts the
   // camera less, so it sees farther, and leaves time to react); 0: v_max.
@@ -27,7 +27,7 @@ struct TimeAllocationParams {
   enum class Method { Thesis, Optimized };
   Method method = Method::Thesis;
   double nominal_speed = 0.0;       // v_m of eq. 5.13, m/s
-  bool all_limits = false;          // (1) also enforces thrust_accel_max and body_rate_max
+  bool all_limits = false;          // (1) also enforces thrust_accel_max, tilt_max_deg and body_rate_max
   double alpha_growth = 0.0;        // minimum factor on alpha_i per iteration (> 1)
   int max_iterations = 0;           // thesis iterations
   double min_piece_duration = 0.0;  // s

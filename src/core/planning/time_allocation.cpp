@@ -13,6 +13,7 @@ namespace {
 const Eigen::Vector3d kG(0.0, 0.0, kGravity);
 
 struct SampleValues {
+  Eigen::Vector3d a;
   double speed, accel, thrust, rate;
 };
 SampleValues sampleAt(const Trajectory& tr, int piece, double s) {
@@ -26,10 +27,9 @@ SampleValues sampleAt(const Trajectory& tr, int piece, double s) {
     const Eigen::Vector3d b = f / fn;
     rate = (j - j.dot(b) * b).norm() / fn;  // |d/dt (f/|f|)|: roll/pitch rate of the flat outputs
   }
-  return {v.norm(), a.norm(), fn, rate};
+  return {a, v.norm(), a.norm(), fn, rate};
 }
 
-// Per-piece worst violation ratio for (1): max(|v|/v_lim, sqrt(|a|/a_lim)).
 // The smallest time scale alpha (a -> a / alpha^2) that brings a + g z within the thrust limit flim and
 // within tilt_max of world z: both exact for one sample (a quadratic, and a linear condition, in 1/alpha^2).
 double thrustTiltRatio(const Eigen::Vector3d& a, double flim, double tilt_max) {
@@ -47,21 +47,19 @@ double thrustTiltRatio(const Eigen::Vector3d& a, double flim, double tilt_max) {
   return r;
 }
 
-// Per-piece worst violation ratio for (1): max(|v|/v_lim, sqrt(|a|/a_lim)); with all_limits also the
-// thrust and tilt (thrustTiltRatio) and the body rate (rate / w_lim: about 1/alpha).
+// Per-piece worst violation ratio for (1): max(|v|/v_lim, sqrt(|a|/a_lim)); with lim (all_limits) also
+// the thrust and tilt (thrustTiltRatio) and the body rate (rate / w_lim: about 1/alpha).
 // vtail: a speed limit on the second half of the piece (the approach to its end waypoint).
-double pieceRatio(const Trajectory& tr, int piece, int K, double vlim, double alim, bool all_limits = false,
-                  const DynamicLimits* lim = nullptr, double vtail = 1e300) {
+double pieceRatio(const Trajectory& tr, int piece, int K, double vlim, double alim, const DynamicLimits* lim,
+                  double vtail) {
   double r = 0.0;
   const double T = tr.durations()[piece];
   for (int k = 0; k <= K; ++k) {
     const SampleValues sv = sampleAt(tr, piece, T * k / K);
     r = std::max({r, sv.speed / (2 * k >= K ? std::min(vlim, vtail) : vlim), std::sqrt(sv.accel / alim)});
-    if (all_limits && lim) {
-      const Eigen::Vector3d a = tr.pieceDerivative(piece, T * k / K, 2);
-      r = std::max({r, thrustTiltRatio(a, lim->thrust_accel_max, lim->tilt_max_deg * M_PI / 180.0),
+    if (lim)
+      r = std::max({r, thrustTiltRatio(sv.a, lim->thrust_accel_max, lim->tilt_max_deg * M_PI / 180.0),
                     sv.rate / lim->body_rate_max});
-    }
   }
   return r;
 }
@@ -97,7 +95,7 @@ LimitReport evaluateLimits(const Trajectory& tr, int K) {
       r.min_thrust_accel = std::min(r.min_thrust_accel, sv.thrust);
       r.max_thrust_accel = std::max(r.max_thrust_accel, sv.thrust);
       r.max_body_rate = std::max(r.max_body_rate, sv.rate);
-      const Eigen::Vector3d f = tr.pieceDerivative(i, T * k / K, 2) + kG;
+      const Eigen::Vector3d f = sv.a + kG;
       r.max_tilt_deg = std::max(r.max_tilt_deg, std::atan2(f.head<2>().norm(), f.z()) * 180.0 / M_PI);
     }
   }
@@ -140,8 +138,7 @@ AllocationResult TimeAllocator<S>::thesis(const State& start, const State& end, 
   Trajectory best, tr;
   bool best_ok = false;
   std::string refused;
-  const int modes = 2;
-  for (int mode = 0; mode < modes; ++mode) {
+  for (int mode = 0; mode < 2; ++mode) {
     alpha.setOnes();
     bool ok = false;
     for (int it = 0; it < params_.max_iterations && !ok; ++it) {
@@ -160,8 +157,8 @@ AllocationResult TimeAllocator<S>::thesis(const State& start, const State& end, 
       ok = true;
       double rmax = 0.0;
       for (int i = 0; i < N; ++i) {
-        const double r = pieceRatio(tr, i, params_.samples_per_piece, vlim, alim, params_.all_limits, &limits_,
-                                    piece_vmax ? (*piece_vmax)[i] : 1e300);
+        const double r = pieceRatio(tr, i, params_.samples_per_piece, vlim, alim,
+                                    params_.all_limits ? &limits_ : nullptr, piece_vmax ? (*piece_vmax)[i] : 1e300);
         if (i == 0 && first_duration > 0.0) continue;  // fixed: not judged
         rmax = std::max(rmax, r);
         if (r > 1.0) {
@@ -171,7 +168,7 @@ AllocationResult TimeAllocator<S>::thesis(const State& start, const State& end, 
       }
       if (!ok && mode == 1) alpha *= std::clamp(rmax, params_.alpha_growth, 2.0);
     }
-    if ((ok && (!best_ok || tr.duration() < best.duration())) || (!best_ok && mode == modes - 1)) {
+    if ((ok && (!best_ok || tr.duration() < best.duration())) || (!best_ok && mode == 1)) {
       best = tr;
       best_ok = ok;
     }
@@ -302,11 +299,7 @@ AllocationResult TimeAllocator<S>::optimized(const State& start, const State& en
     const LimitReport r2 = evaluateLimits(tr2, K);
     const LimitReport r1 = evaluateLimits(*out, K);
     const double tol = 1e-6;
-    auto notWorse = [&](double v2, double v1, double lim) { return v2 <= std::max(lim, v1) * (1 + tol); };
-    const bool ok = notWorse(r2.max_speed, r1.max_speed, limits_.v_max) &&
-                    notWorse(r2.max_accel, r1.max_accel, limits_.a_max) &&
-                    notWorse(r2.max_thrust_accel, r1.max_thrust_accel, limits_.thrust_accel_max) &&
-                    notWorse(r2.max_body_rate, r1.max_body_rate, limits_.body_rate_max) &&
+    const bool ok = r2.notWorseThan(r1, limits_, true, tol) &&
                     r2.min_thrust_accel >= std::min(limits_.thrust_accel_min, r1.min_thrust_accel) * (1 - tol);
     if (ok && tr2.duration() < out->duration()) {
       *out = std::move(tr2);

@@ -23,38 +23,26 @@ void assignYawFromVelocity(Trajectory* tr, double yaw0, const YawParams& p) {
   }
   const int M = first[N] + 1;
   std::vector<double> t(M), psi(M);
-  // With a look-ahead: every sample's time and position, and a cursor to the first sample L later.
+  t[0] = 0.0;
+  for (int i = 0; i < N; ++i)  // sample times, trajectory-relative
+    for (int k = 1; k <= K[i]; ++k) t[first[i] + k] = t[first[i]] + tr->durations()[i] * k / K[i];
+  // With a look-ahead: every sample's position, and a cursor to the first sample L later.
   std::vector<Eigen::Vector3d> pos;
-  std::vector<double> ts;
   if (p.look_ahead > 0.0) {
     pos.reserve(M);
-    ts.reserve(M);
     pos.push_back(tr->pieceDerivative(0, 0.0, 0));
-    ts.push_back(0.0);
-    double start = 0.0;
-    for (int i = 0; i < N; ++i) {
-      const double T = tr->durations()[i];
-      for (int k = 1; k <= K[i]; ++k) {
-        pos.push_back(tr->pieceDerivative(i, T * k / K[i], 0));
-        ts.push_back(start + T * k / K[i]);
-      }
-      start += T;
-    }
+    for (int i = 0; i < N; ++i)
+      for (int k = 1; k <= K[i]; ++k) pos.push_back(tr->pieceDerivative(i, tr->durations()[i] * k / K[i], 0));
   }
   int ahead = 0;
-  double tt = 0.0;
   psi[0] = std::isfinite(yaw0) ? yaw0 : 0.0;
-  t[0] = 0.0;
   for (int i = 0; i < N; ++i) {
-    const double T = tr->durations()[i];
     for (int k = 1; k <= K[i]; ++k) {
       const int q = first[i] + k;
-      const double s = T * k / K[i];
-      t[q] = tt + s;
       const double dt = t[q] - t[q - 1];
-      Eigen::Vector3d v = tr->pieceDerivative(i, s, 1);
+      Eigen::Vector3d v = tr->pieceDerivative(i, tr->durations()[i] * k / K[i], 1);
       if (p.look_ahead > 0.0) {  // the chord to a later sample turns the camera into a turn earlier
-        while (ahead + 1 < M && ts[ahead] < ts[q] + p.look_ahead) ++ahead;
+        while (ahead + 1 < M && t[ahead] < t[q] + p.look_ahead) ++ahead;
         const Eigen::Vector3d c = pos[ahead] - pos[q];
         if (std::hypot(c.x(), c.y()) > p.min_speed * p.look_ahead) v = c;
       }
@@ -64,7 +52,6 @@ void assignYawFromVelocity(Trajectory* tr, double yaw0, const YawParams& p) {
       const double step = p.yaw_rate_max * dt;
       psi[q] = psi[q - 1] + std::clamp(target - psi[q - 1], -step, step);
     }
-    tt += T;
   }
   auto rateAt = [&](int q) {
     if (q == 0) return (psi[1] - psi[0]) / (t[1] - t[0]);

@@ -22,7 +22,7 @@ struct RaceRunOptions {
 struct RaceLogSample {
   double t;
   Eigen::Vector3d p, v, ref_p;
-  std::vector<double> gate_error;  // m, |estimated - true centre| per race gate (race order)
+  std::vector<double> gate_error;  // m, |estimated - true centre| per estimate (a recurring gate once)
   double yaw = 0, ref_yaw = 0;     // rad, true heading and the reference's
 };
 

@@ -1,6 +1,7 @@
 // Time allocation, yaw, gates, long/short horizon planners, sequencer, params.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <fstream>
 
 #include "common/config.h"
@@ -86,6 +87,27 @@ TEST(PlannerParams, BadValuesNameFileKeyValue) {
   expectError("rate: 60.0", "rate: 10.0", "rate");
   expectError("a_max: 15.0", "a_max: .nan", "a_max");
   expectError("  yaw_rate_max: 3.0 ", "", "yaw_rate_max");  // missing key
+  // The generalist profile's keys (optional elsewhere).
+  std::ifstream g(std::string(DR_SOURCE_DIR) + "/config/profiles/generalist.yaml");
+  const std::string gtext((std::istreambuf_iterator<char>(g)), std::istreambuf_iterator<char>());
+  for (const auto& [from, to, key] : std::vector<std::array<std::string, 3>>{
+           {"tilt_max_deg: 75.0", "tilt_max_deg: 5.0", "tilt_max_deg"},
+           {"v_unseen: 8.0", "v_unseen: .nan", "v_unseen"},
+           {"look_ahead: 0.3", "look_ahead: -1.0", "look_ahead"},
+           {"keep_timing: true", "keep_timing: often", "keep_timing"},
+           {"exit_turn_deg: 60.0", "exit_turn_deg: 200.0", "exit_turn_deg"}}) {
+    std::string bad = gtext;
+    const size_t at = bad.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    bad.replace(at, from.size(), to);
+    try {
+      PlannerParams::fromYaml(YamlFile::fromString(bad, "generalist_bad.yaml"));
+      FAIL() << "accepted " << to;
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("generalist_bad.yaml"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(TimeAllocation, ThesisRespectsSpeedAndAcceleration) {
