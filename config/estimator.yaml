@@ -2,6 +2,7 @@
 # from config/vehicle/flightgoggles.yaml; only the estimator's own choices are here.
 state_estimator:
   mode: pose_differencing        # pose_differencing (thesis: ground-truth pose) | ekf (IMU + noisy pose)
+                                 # | vio (IMU + IR beacons + rangefinder, gates estimated jointly; no ground truth)
   stale_timeout: 0.1             # s, no pose or no IMU for this long: state() false, node stops publishing
 
   pose_differencing:
@@ -32,6 +33,28 @@ state_estimator:
     compensate_latency: true     # false: apply each pose to the newest state (ignores the delay)
     pose_position_std: 0.05      # m, if /uav/sensors/pose carries no covariance
     pose_attitude_std_deg: 1.0   # deg
+
+  vio:
+    # Error-state EKF over the drone and the perturbed gates' offsets (dx, dy, dz, yaw), src/core/estimation/vio_ekf.h.
+    # IMU white noise, gravity and the rangefinder's variance and range come from the vehicle yaml.
+    velocity_process_noise: 0.0  # (m/s)^2/s, as ekf (FlightGoggles' process noise is in the accelerometer reading)
+    accel_bias_walk: 1.0e-6      # (m/s^2)^2/s
+    gyro_bias_walk: 1.0e-8       # (rad/s)^2/s
+    init_position_std: 0.02      # m, the known start pose
+    init_attitude_std_deg: 0.5   # deg
+    init_velocity_std: 0.01      # m/s, at rest
+    init_accel_bias_std: 0.05    # m/s^2
+    init_gyro_bias_std: 0.01     # rad/s
+    gate_prior_scale: 0.577      # gate offset prior std = this x the perturbation bound (uniform draw: 1/sqrt(3))
+    pixel_std: 1.0               # px per coordinate (FlightGoggles' beacons are noise-free; 1 px covers float32
+                                 # pixels and the model's small errors)
+    min_marker_depth: 0.2        # m
+    chi2_scale: 1.0              # a gate's markers are rejected above chi2_scale x chi2(2k dof, p = 0.001)
+    range_max_tilt_deg: 45.0     # deg, the rangefinder is used only this close to vertical
+    range_gate_chi2: 10.83       # chi2(1 dof, p = 0.001): a ray on a gate bar is rejected
+    buffer_duration: 0.1         # s, IMU steps kept to apply the beacon frames (rendered 1/60 s earlier)
+    divergence_frames: 30        # frames in a row with every visible gate rejected: diverged (fail-safe hover)
+    max_position_std: 3.0        # m, position std above this: diverged
 
 # The noisy, delayed pose sensor the simulator runs for mode ekf (src/core/sim/pose_sensor.h).
 pose_sensor:

@@ -2,7 +2,7 @@
 // ROS node graph (race/race_runner), prints progress and a summary, writes one results YAML each.
 //
 //   batch_racer [--seeds 0:99 | --seeds 0,4,7 | --gates-dir DIR] [--controller geometric|small_angle]
-//               [--estimator pose_differencing|ekf] [--profile config/planner.yaml] [--config-dir config]
+//               [--estimator pose_differencing|ekf|vio] [--profile config/planner.yaml] [--config-dir config]
 //               [--perception config/perception.yaml]
 //               [--pixel-noise PX] [--dropout P] [--mislabel P] [--out DIR] [--noise-seed N]
 //               [--data DIR]  (FlightGoggles' AlphaPilot files; default $DR_ALPHAPILOT_DATA or ../shared/alphapilot)
@@ -186,7 +186,7 @@ int main(int argc, char** argv) {
   if (races.empty()) races = parseSeeds("0:9");
   if (jobs < 1 || jobs > 1024) usage("--jobs " + std::to_string(jobs) + " is not within 1..1024");
   if (controller != "geometric" && controller != "small_angle") usage("--controller " + controller);
-  if (estimator != "pose_differencing" && estimator != "ekf") usage("--estimator " + estimator);
+  if (estimator != "pose_differencing" && estimator != "ekf" && estimator != "vio") usage("--estimator " + estimator);
 
   try {
     RaceConfig cfg = RaceConfig::defaults(config_dir);

@@ -3,24 +3,9 @@
 #include <cmath>
 #include <stdexcept>
 
-namespace dr {
+#include "estimation/so3.h"
 
-namespace {
-Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d m;
-  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return m;
-}
-Eigen::Quaterniond expq(const Eigen::Vector3d& r) {
-  const double a = r.norm();
-  if (a < 1e-12) return Eigen::Quaterniond(1.0, 0.5 * r.x(), 0.5 * r.y(), 0.5 * r.z()).normalized();
-  return Eigen::Quaterniond(Eigen::AngleAxisd(a, r / a));
-}
-Eigen::Vector3d logq(const Eigen::Quaterniond& q) {
-  const Eigen::AngleAxisd aa(q.w() < 0 ? Eigen::Quaterniond(-q.coeffs()) : q);
-  return aa.angle() * aa.axis();
-}
-}  // namespace
+namespace dr {
 
 ImuPoseEkf::ImuPoseEkf(const Params& params) : params_(params) {
   if (!(params.buffer_duration >= 0) || !(params.max_imu_dt > 0) || !(params.gravity > 0))
@@ -32,26 +17,17 @@ void ImuPoseEkf::propagate(const State& s, double t_next, State* o) const {
   *o = s;
   o->t = t_next;
   if (!s.has_imu || dt <= 0) return;  // no sample yet: hold (vehicle at rest before arming)
-  const Eigen::Matrix3d R = s.q.toRotationMatrix();
-  const Eigen::Vector3d f = s.f - s.ba, w = s.w - s.bg;
-  const Eigen::Vector3d a = R * f - Eigen::Vector3d(0, 0, params_.gravity);
-  o->p = s.p + s.v * dt + 0.5 * a * dt * dt;
-  o->v = s.v + a * dt;
-  o->q = (s.q * expq(w * dt)).normalized();
-
-  // Error-state transition (first order) and discrete process noise.
-  Mat15 F = Mat15::Identity();
-  F.block<3, 3>(0, 3) = Eigen::Matrix3d::Identity() * dt;
-  F.block<3, 3>(3, 6) = -R * skew(f) * dt;
-  F.block<3, 3>(3, 9) = -R * dt;
-  F.block<3, 3>(6, 6) = expq(w * dt).toRotationMatrix().transpose();
-  F.block<3, 3>(6, 12) = -Eigen::Matrix3d::Identity() * dt;
-  Mat15 Q = Mat15::Zero();
-  Q.block<3, 3>(3, 3).diagonal().setConstant(params_.accel_variance * dt * dt + params_.linear_process_noise * dt);
-  Q.block<3, 3>(6, 6).diagonal().setConstant(params_.gyro_variance * dt * dt);
-  Q.block<3, 3>(9, 9).diagonal().setConstant(params_.accel_bias_walk * dt);
-  Q.block<3, 3>(12, 12).diagonal().setConstant(params_.gyro_bias_walk * dt);
-  o->P = F * s.P * F.transpose() + Q;
+  ImuNoise n;
+  n.accel_variance = params_.accel_variance;
+  n.gyro_variance = params_.gyro_variance;
+  n.velocity_noise = params_.linear_process_noise;
+  n.accel_bias_walk = params_.accel_bias_walk;
+  n.gyro_bias_walk = params_.gyro_bias_walk;
+  const ImuStep st = imuStep(s.p, s.v, s.q, s.ba, s.bg, s.f, s.w, dt, params_.gravity, n);
+  o->p = st.p;
+  o->v = st.v;
+  o->q = st.q;
+  o->P = st.F * s.P * st.F.transpose() + st.Q;
 }
 
 bool ImuPoseEkf::onImu(double t, const Eigen::Vector3d& f, const Eigen::Vector3d& w, std::string* why) {

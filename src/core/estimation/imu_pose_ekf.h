@@ -12,11 +12,9 @@
 #include <deque>
 #include <string>
 
-namespace dr {
+#include "estimation/so3.h"
 
-// Physically possible IMU readings of a racing quadrotor (a reading beyond them is a fault, not data):
-constexpr double kMaxSpecificForce = 1000.0;  // m/s^2 (~100 g; FlightGoggles' vehicle reaches ~4 g)
-constexpr double kMaxBodyRate = 100.0;        // rad/s (FlightGoggles' rate limits are ~20 rad/s)
+namespace dr {
 
 struct ImuPoseEkfParams {
   double accel_variance = 0;       // (m/s^2)^2, accelerometer white noise per sample

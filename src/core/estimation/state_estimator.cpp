@@ -15,14 +15,15 @@ constexpr double kDeg = M_PI / 180.0;
 StateEstimatorParams::Mode StateEstimatorParams::parseMode(const std::string& s) {
   if (s == "pose_differencing") return Mode::PoseDifferencing;
   if (s == "ekf") return Mode::Ekf;
-  throw std::invalid_argument("estimator mode '" + s + "' is not one of pose_differencing, ekf");
+  if (s == "vio") return Mode::Vio;
+  throw std::invalid_argument("estimator mode '" + s + "' is not one of pose_differencing, ekf, vio");
 }
 
 StateEstimatorParams StateEstimatorParams::fromYaml(const YamlFile& file, const YamlFile& vehicle,
                                                     const std::string& mode) {
   StateEstimatorParams p;
   const YamlFile y = file.child("state_estimator");
-  const std::string m = mode.empty() ? y.getEnum("mode", {"pose_differencing", "ekf"}) : mode;
+  const std::string m = mode.empty() ? y.getEnum("mode", {"pose_differencing", "ekf", "vio"}) : mode;
   try {
     p.mode = parseMode(m);
   } catch (const std::invalid_argument& e) {
@@ -55,11 +56,56 @@ StateEstimatorParams StateEstimatorParams::fromYaml(const YamlFile& file, const 
   p.ekf.compensate_latency = e.getBool("compensate_latency");
   p.pose_position_std = e.getDouble("pose_position_std", 1e-6, 10.0);
   p.pose_attitude_std = e.getDouble("pose_attitude_std_deg", 1e-6, 90.0) * kDeg;
+
+  const YamlFile v = y.child("vio");
+  VioEkfParams& o = p.vio;
+  o.imu.accel_variance = p.ekf.accel_variance;
+  o.imu.gyro_variance = p.ekf.gyro_variance;
+  o.imu.velocity_noise = v.getDouble("velocity_process_noise", 0.0, 100.0);
+  o.imu.accel_bias_walk = v.getDouble("accel_bias_walk", 0.0, 1.0);
+  o.imu.gyro_bias_walk = v.getDouble("gyro_bias_walk", 0.0, 1.0);
+  o.gravity = p.ekf.gravity;
+  o.init_position_std = v.getDouble("init_position_std", 1e-6, 100.0);
+  o.init_attitude_std = v.getDouble("init_attitude_std_deg", 1e-6, 90.0) * kDeg;
+  o.init_velocity_std = v.getDouble("init_velocity_std", 1e-6, 100.0);
+  o.init_accel_bias_std = v.getDouble("init_accel_bias_std", 1e-6, 10.0);
+  o.init_gyro_bias_std = v.getDouble("init_gyro_bias_std", 1e-6, 10.0);
+  o.gate_prior_scale = v.getDouble("gate_prior_scale", 0.01, 10.0);
+  o.pixel_std = v.getDouble("pixel_std", 1e-3, 100.0);
+  o.min_marker_depth = v.getDouble("min_marker_depth", 0.0, 100.0);
+  o.chi2_scale = v.getDouble("chi2_scale", 0.01, 1e6);
+  const YamlFile range = vehicle.child("rangefinder");
+  o.range_variance = range.getDouble("variance", 1e-6, 100.0);
+  o.range_max = range.getDouble("max_range", 1e-3, 1e4);
+  o.range_max_tilt = v.getDouble("range_max_tilt_deg", 0.0, 89.0) * kDeg;
+  o.range_gate_chi2 = v.getDouble("range_gate_chi2", 0.1, 1e6);
+  o.buffer_duration = v.getDouble("buffer_duration", 0.0, 5.0);
+  o.max_imu_dt = p.ekf.max_imu_dt;
+  o.divergence_frames = v.getInt("divergence_frames", 1, 100000);
+  o.max_position_std = v.getDouble("max_position_std", 1e-3, 1e3);
   return p;
 }
 
 StateEstimator::StateEstimator(const Params& params) : params_(params), ekf_(params.ekf) {
   if (!(params.stale_timeout > 0)) throw std::invalid_argument("stale_timeout must be > 0");
+}
+
+void StateEstimator::startVio(const CameraIntrinsics& camera, const Eigen::Isometry3d& T_body_camera,
+                              const std::vector<VioEkf::MapGate>& gates, double t, const Eigen::Vector3d& p,
+                              const Eigen::Quaterniond& q) {
+  if (params_.mode != Params::Mode::Vio) throw std::logic_error("startVio: estimator mode is not vio");
+  vio_ = std::make_unique<VioEkf>(params_.vio, camera, T_body_camera, gates);
+  vio_->initialize(t, p, q);
+}
+
+bool StateEstimator::onMarkers(double t, const std::vector<MarkerPixel>& markers) {
+  if (!vio_) return false;
+  return vio_->onMarkers(t, markers);
+}
+
+bool StateEstimator::onRange(double t, double range) {
+  if (!vio_) return false;
+  return vio_->onRange(t, range);
 }
 
 StreamClock::Verdict StreamClock::check(double t) {
@@ -81,6 +127,7 @@ StreamClock::Verdict StreamClock::check(double t) {
 }
 
 double StateEstimator::latestInput() const {
+  if (vio_) return std::max(vio_->time(), have_imu_ ? last_imu_t_ : -1e300);
   return std::max(have_imu_ ? last_imu_t_ : -1e300, have_pose_ ? last_pose_t_ : -1e300);
 }
 
@@ -98,7 +145,9 @@ bool StateEstimator::onImu(double t, const Eigen::Vector3d& f, const Eigen::Vect
     ++rebases_;
     ekf_.reset();
   }
-  if (params_.mode == Params::Mode::Ekf) {
+  if (params_.mode == Params::Mode::Vio) {
+    if (!vio_ || !vio_->onImu(t, f, w)) ++dropped_;
+  } else if (params_.mode == Params::Mode::Ekf) {
     if (!ekf_.onImu(t, f, w)) {
       if (ekf_.initialized()) ++dropped_;  // before the first pose an IMU sample has no use
       // still count it as received: it tells the stream is alive
@@ -167,9 +216,29 @@ bool StateEstimator::state(double now, VehicleState* out, std::string* why) cons
     if (why) *why = r;
     return false;
   };
-  if (!have_pose_) return fail(have_imu_ ? "no pose yet (IMU only)" : "no input yet");
   std::ostringstream s;
   s.precision(3);
+  const Eigen::Vector3d g(0, 0, -params_.ekf.gravity);
+  if (params_.mode == Params::Mode::Vio) {  // before the IMU starts (disarmed): the start pose at rest
+    if (!vio_) return fail("VIO not started (no start pose)");
+    if (vio_->diverged()) return fail("VIO diverged: " + vio_->divergence());
+    if (have_imu_ && now - last_imu_t_ > params_.stale_timeout) {
+      s << "IMU stale: last " << (now - last_imu_t_) << " s ago (stale_timeout " << params_.stale_timeout << " s)";
+      return fail(s.str());
+    }
+    VehicleState v;
+    v.t = vio_->time();
+    v.p = vio_->position();
+    v.v = vio_->velocity();
+    v.q = vio_->orientation();
+    v.w = have_imu_ ? vio_->bodyRate() : Eigen::Vector3d::Zero();
+    v.a = have_imu_ ? Eigen::Vector3d(v.q * (accel_ - vio_->accelBias()) + g) : Eigen::Vector3d::Zero();
+    if (!isValid(v)) return fail("state not finite");
+    if (why) why->clear();
+    *out = v;
+    return true;
+  }
+  if (!have_pose_) return fail(have_imu_ ? "no pose yet (IMU only)" : "no input yet");
   if (now - last_pose_t_ > params_.stale_timeout) {
     s << "pose stale: last " << (now - last_pose_t_) << " s ago (stale_timeout " << params_.stale_timeout << " s)";
     return fail(s.str());
@@ -180,7 +249,6 @@ bool StateEstimator::state(double now, VehicleState* out, std::string* why) cons
   }
   if (params_.mode == Params::Mode::Ekf && !ekf_.initialized()) return fail("EKF not initialised");
   VehicleState v;
-  const Eigen::Vector3d g(0, 0, -params_.ekf.gravity);
   if (params_.mode == Params::Mode::Ekf) {
     const ImuPoseEkf::State& e = ekf_.current();
     v.t = e.t;
@@ -212,8 +280,8 @@ std::string StateEstimator::reason() const {
 
 StateEstimator::Mat6 StateEstimator::poseCovariance() const {
   Mat6 c = Mat6::Zero();
-  if (params_.mode == Params::Mode::Ekf && ekf_.initialized()) {
-    const auto& P = ekf_.current().P;
+  if ((params_.mode == Params::Mode::Ekf && ekf_.initialized()) || vio_) {
+    const Eigen::Matrix<double, 15, 15> P = covariance();
     c.topLeftCorner<3, 3>() = P.block<3, 3>(0, 0);
     c.topRightCorner<3, 3>() = P.block<3, 3>(0, 6);
     c.bottomLeftCorner<3, 3>() = P.block<3, 3>(6, 0);
@@ -227,8 +295,8 @@ StateEstimator::Mat6 StateEstimator::poseCovariance() const {
 
 StateEstimator::Mat6 StateEstimator::twistCovariance() const {
   Mat6 c = Mat6::Zero();
-  if (params_.mode == Params::Mode::Ekf && ekf_.initialized()) {
-    const auto& P = ekf_.current().P;
+  if ((params_.mode == Params::Mode::Ekf && ekf_.initialized()) || vio_) {
+    const Eigen::Matrix<double, 15, 15> P = covariance();
     c.topLeftCorner<3, 3>() = P.block<3, 3>(3, 3);
     // body rate = gyro - bias: gyro noise + bias uncertainty
     c.bottomRightCorner<3, 3>() = P.block<3, 3>(12, 12);
@@ -242,6 +310,7 @@ StateEstimator::Mat6 StateEstimator::twistCovariance() const {
 
 Eigen::Matrix<double, 15, 15> StateEstimator::covariance() const {
   if (params_.mode == Params::Mode::Ekf && ekf_.initialized()) return ekf_.current().P;
+  if (vio_) return vio_->droneCovariance();
   return Eigen::Matrix<double, 15, 15>::Zero();
 }
 

@@ -3,6 +3,8 @@
 //    an alpha-beta filter; body rates from the IMU gyro; acceleration from the accelerometer.
 //  - ekf: error-state EKF propagated with the 960 Hz IMU, corrected with a noisy, delayed pose
 //    (estimation/imu_pose_ekf.h).
+//  - vio: no ground truth and no pose sensor: IMU, IR beacons and rangefinder, with the race gates'
+//    offsets estimated jointly (estimation/vio_ekf.h). Starts from the known start pose (startVio).
 // Both report state() false until initialised and when an input stream stops (stale_timeout).
 #pragma once
 #include <Eigen/Dense>
@@ -13,6 +15,8 @@
 #include "common/config.h"
 #include "common/types.h"
 #include "estimation/imu_pose_ekf.h"
+#include "estimation/vio_ekf.h"
+#include <memory>
 
 namespace dr {
 
@@ -40,7 +44,7 @@ class StreamClock {
 constexpr double kMaxPoseSpeed = 200.0;  // m/s
 
 struct StateEstimatorParams {
-  enum class Mode { PoseDifferencing, Ekf };
+  enum class Mode { PoseDifferencing, Ekf, Vio };
   Mode mode = Mode::PoseDifferencing;
   double stale_timeout = 0;  // s, an input older than this makes state() false
   // pose_differencing: alpha-beta filter x += alpha r, v += beta / dt r (r = pose innovation).
@@ -52,6 +56,8 @@ struct StateEstimatorParams {
   ImuPoseEkfParams ekf;
   double pose_position_std = 0;  // m, used when a pose comes without covariance
   double pose_attitude_std = 0;  // rad
+  // vio
+  VioEkfParams vio;
 
   // estimator: config/estimator.yaml; vehicle: config/vehicle/flightgoggles.yaml (IMU noise,
   // process noise, gravity). `mode` overrides the file's mode if not empty.
@@ -74,6 +80,14 @@ class StateEstimator {
   // an all-zero matrix means "not given" (the configured stds are used).
   bool onPose(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q, const Mat6& covariance);
 
+  // vio: the camera, the gate map (nominal corners and perturbation bounds) and the start pose at rest.
+  void startVio(const CameraIntrinsics& camera, const Eigen::Isometry3d& T_body_camera,
+                const std::vector<VioEkf::MapGate>& gates, double t, const Eigen::Vector3d& p,
+                const Eigen::Quaterniond& q);
+  bool onMarkers(double t, const std::vector<MarkerPixel>& markers);  // vio; false if not used
+  bool onRange(double t, double range);  // vio; m along body -z (+inf: nothing in range)
+  const VioEkf* vio() const { return vio_.get(); }  // null unless started
+
   // State at the newest input time; false (and the reason) until initialised or when stale.
   bool state(VehicleState* out) const { return state(latestInput(), out); }
   // Same, judging staleness at `now` (e.g. the node's clock when inputs may have stopped).
@@ -95,6 +109,7 @@ class StateEstimator {
  private:
   Params params_;
   ImuPoseEkf ekf_;
+  std::unique_ptr<VioEkf> vio_;
   // common
   double last_imu_t_ = -1, last_pose_t_ = -1;
   bool have_imu_ = false, have_pose_ = false;

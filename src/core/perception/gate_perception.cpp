@@ -196,6 +196,7 @@ bool GatePerception::setBodyToCamera(const Eigen::Isometry3d& T) {
 }
 
 double GatePerception::uncertainty(const Estimate& e) const {
+  if (e.joint) return std::sqrt(e.variance);
   if (e.accepted == 0) return params_.initial_std;
   if (params_.filter == GatePerceptionParams::Filter::Kalman) return std::sqrt(e.variance);
   return params_.initial_std * std::pow(params_.moving_average_alpha, static_cast<double>(e.accepted));
@@ -204,6 +205,28 @@ double GatePerception::uncertainty(const Estimate& e) const {
 const GatePerception::Estimate* GatePerception::estimate(const std::string& name) const {
   auto it = index_.find(name);
   return it == index_.end() ? nullptr : &estimates_[it->second];
+}
+
+bool GatePerception::setJoint(const std::string& name, const GateCorners& corners, double std, uint32_t accepted,
+                              uint32_t rejected, double t) {
+  auto it = index_.find(name);
+  if (it == index_.end() || !(std >= 0) || !std::isfinite(std)) return false;
+  for (const auto& c : corners)
+    if (!c.allFinite()) return false;
+  Estimate& e = estimates_[it->second];
+  const Gate& g = gates_.at(name);
+  e.corners = corners;
+  e.center = Eigen::Vector3d::Zero();
+  for (const auto& c : corners) e.center += c / 4.0;
+  // Yaw w.r.t. nominal from the first corner's offset (gates turn about world z).
+  const Eigen::Vector3d a = g.offsets[0], b = corners[0] - e.center;
+  e.yaw = std::atan2(a.x() * b.y() - a.y() * b.x(), a.x() * b.x() + a.y() * b.y());
+  if (accepted > e.accepted) e.last_update = t;
+  e.accepted = accepted;
+  e.rejected = rejected;
+  e.variance = std * std;
+  e.joint = true;
+  return true;
 }
 
 void GatePerception::applyEstimate(Estimate* e, const Gate& g) const {

@@ -97,6 +97,7 @@ class GatePerception {
     uint32_t rejected = 0;           // measurements rejected by PnP checks or the trust ball
     double last_update = 0.0;        // s, time of the last accepted measurement (0 if none)
     double variance = 0.0;           // m^2, Kalman filter's variance of the centre (per axis)
+    bool joint = false;              // set by setJoint (the VIO estimator's gate), not by this filter
   };
 
   // Counters over all frames (for diagnostics).
@@ -123,6 +124,11 @@ class GatePerception {
   bool measure(const std::string& gate, const std::vector<MarkerPixel>& gate_markers,
                const Eigen::Isometry3d& T_world_camera, GateMeasurement* out,
                std::string* why = nullptr) const;
+
+  // Estimator mode vio: the gate as the VIO filter estimates it jointly with the drone (corners, std of
+  // the centre in m, frames used / rejected). Replaces this filter's estimate; false if not a race gate.
+  bool setJoint(const std::string& name, const GateCorners& corners, double std, uint32_t accepted,
+                uint32_t rejected, double t);
 
   // One per race gate, in the order of first appearance in the race (a gate passed again has one estimate).
   const std::vector<Estimate>& estimates() const { return estimates_; }

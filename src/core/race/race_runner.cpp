@@ -1,5 +1,6 @@
 #include "race/race_runner.h"
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
@@ -30,6 +31,13 @@ RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const R
     }
   };
   deliverState();
+  if (config.estimator == "vio") {  // what the racer may know: the map, its bounds, the start pose at rest
+    std::map<std::string, Eigen::Vector4d> bounds;
+    for (const Gate& g : course.nominalGates())
+      bounds[g.name] = Eigen::Vector4d(g.perturbation_bound.x(), g.perturbation_bound.y(), g.bound_dz,
+                                       g.perturbation_bound.z() * M_PI / 180.0);
+    stack.startVio(stampTime(sim.time()), bounds, course.initOrientation());
+  }
   RaceRunResult result{sim.referee(), 0, 0, 0, 0.0, {}, 0.0, {}};
   std::vector<MarkerPixel> pixels;
   const int k = std::max(1, config.control_decimation);
@@ -58,6 +66,9 @@ RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const R
       for (const auto& m : out.markers)
         pixels.push_back({m.gate, m.id, Eigen::Vector2d(asFloat32(m.px.x()), asFloat32(m.px.y()))});
       stack.onMarkers(stampTime(out.camera_stamp), pixels);  // the render time (= now without latency)
+    }
+    if (out.range) stack.onRange(stampTime(sim.time()), out.range_value);
+    if (out.camera) {
       if (options.record) {
         const auto& s = sim.quadrotor().state();
         std::vector<double> err;

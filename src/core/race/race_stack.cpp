@@ -49,7 +49,9 @@ RaceStack::RaceStack(const RaceConfig& config, const std::map<std::string, GateC
       perception_(makePerception(config, nominal, race_gates)),
       tracker_(planner_params_, race_gates, raceCorners(nominal, race_gates)),
       short_planner_(planner_params_),
-      race_gates_(race_gates) {
+      race_gates_(race_gates),
+      nominal_(nominal),
+      start_(start) {
   YamlFile vehicle = YamlFile::load(config.vehicle);
   YamlFile ctrl = YamlFile::load(config.controller_file);
   ControlLimits limits = ControlLimits::fromYaml(vehicle, ctrl);
@@ -69,6 +71,25 @@ void RaceStack::onImu(double t, const Eigen::Vector3d& accel, const Eigen::Vecto
   if (!estimator_.onImu(t, accel, gyro)) return;
   imu_seen_ = true;
   recordOdometry(t);  // one odometry message per IMU sample
+}
+
+void RaceStack::startVio(double t, const std::map<std::string, Eigen::Vector4d>& bounds, const Eigen::Quaterniond& q0) {
+  if (config_.estimator != "vio") return;
+  std::vector<VioEkf::MapGate> gates;
+  for (const auto& [name, corners] : nominal_) {
+    VioEkf::MapGate g;
+    g.name = name;
+    g.corners = corners;
+    auto it = bounds.find(name);
+    if (it != bounds.end()) g.bound = it->second;
+    gates.push_back(g);
+  }
+  estimator_.startVio(perception_.camera(), defaultBodyToCamera(), gates, t, start_, q0);
+  recordOdometry(t);
+}
+
+void RaceStack::onRange(double t, double range) {
+  if (config_.estimator == "vio") estimator_.onRange(t, range);
 }
 
 void RaceStack::onPoseMeasurement(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q,
@@ -94,9 +115,20 @@ bool RaceStack::odometry(double t, VehicleState* s) const {
 }
 
 void RaceStack::onMarkers(double t, const std::vector<MarkerPixel>& markers) {
-  const VehicleState* seen_from = stateNearest(odom_, t, kMaxPoseGap);  // as the perception node
-  if (!seen_from) return;
-  perception_.update(t, markers, seen_from->p, seen_from->q);
+  if (config_.estimator == "vio") {
+    // The gates are the estimator's (estimated with the drone); perception relays them.
+    estimator_.onMarkers(t, markers);
+    if (!estimator_.vio()) return;
+    VioEkf::GateState g;
+    for (const auto& e : perception_.estimates())
+      if (estimator_.vio()->gate(e.name, &g)) perception_.setJoint(e.name, g.corners, g.std, g.accepted, g.rejected, t);
+    if (!imu_seen_) recordOdometry(t);
+    if (odom_.empty()) return;
+  } else {
+    const VehicleState* seen_from = stateNearest(odom_, t, kMaxPoseGap);  // as the perception node
+    if (!seen_from) return;
+    perception_.update(t, markers, seen_from->p, seen_from->q);
+  }
   for (size_t i = 0; i < race_gates_.size(); ++i)  // every occurrence of a gate in the race
     tracker_.setGateCorners(i, perception_.estimate(race_gates_[i])->corners,
                             perception_.uncertainty(*perception_.estimate(race_gates_[i])));

@@ -24,7 +24,7 @@ namespace dr {
 struct RaceConfig {
   std::string vehicle, controller_file, planner_file, perception_file, estimator_file;
   std::string controller = "geometric";        // geometric | small_angle
-  std::string estimator = "pose_differencing";  // pose_differencing | ekf
+  std::string estimator = "pose_differencing";  // pose_differencing | ekf | vio
   int control_decimation = 4;                   // controller every k-th physics/IMU step
   double arm_duration = 0.2;                    // s, thrust >= arming thrust after the first command (controller node ~arm_duration)
   // Files relative to the repository's config/ folder.
@@ -44,7 +44,11 @@ class RaceStack {
   void onImu(double t, const Eigen::Vector3d& accel, const Eigen::Vector3d& gyro);
   void onPoseMeasurement(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q,
                          const Eigen::Matrix<double, 6, 6>& cov);  // ekf
-  // A beacon frame: perception, then the long horizon is re-solved.
+  // Estimator vio: the gates' perturbation bounds (|dx|, |dy|, |dz| m, |yaw| rad; a gate missing is
+  // fixed) and the start attitude, at time t at rest. No-op in the other modes.
+  void startVio(double t, const std::map<std::string, Eigen::Vector4d>& bounds, const Eigen::Quaterniond& q0);
+  void onRange(double t, double range);  // m along body -z, +inf when nothing is in range (vio)
+  // A beacon frame: perception (vio: the estimator's joint gates), then the long horizon is re-solved.
   void onMarkers(double t, const std::vector<MarkerPixel>& markers);
   // A control tick at time t: sequencer, short horizon, controller. Always fills *cmd
   // (hover thrust and zero rates when there is no state yet); false on that fail-safe.
@@ -78,6 +82,8 @@ class RaceStack {
   bool imu_seen_ = false;
   std::deque<VehicleState> odom_;        // odometry as the perception node has it (t = message stamp)
   std::vector<std::string> race_gates_;  // race order, every lap
+  std::map<std::string, GateCorners> nominal_;
+  Eigen::Vector3d start_;
 };
 
 }  // namespace dr

@@ -1,0 +1,398 @@
+#include "estimation/vio_ekf.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace dr {
+
+namespace {
+// chi2 quantiles at p = 0.001 for 1..8 degrees of freedom.
+constexpr double kChi2[9] = {0, 10.83, 13.82, 16.27, 18.47, 20.52, 22.46, 24.32, 26.12};
+constexpr double kStampTolerance = 2e-3;  // s, a frame's stamp to the IMU step it was rendered at
+constexpr double kFixedStd = 0.2;          // m, a gate known this well may be used with one marker
+
+Eigen::Matrix3d rotZ(double yaw) { return Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
+}  // namespace
+
+VioEkf::VioEkf(const Params& params, const CameraIntrinsics& camera, const Eigen::Isometry3d& T_body_camera,
+               const std::vector<MapGate>& gates)
+    : params_(params), camera_(camera), R_body_camera_(T_body_camera.linear()), map_(gates) {
+  if (!(params.gravity > 0) || !(params.max_imu_dt > 0) || !(params.buffer_duration >= 0) || !(params.pixel_std > 0) ||
+      !(params.range_variance > 0) || !(params.chi2_scale > 0))
+    throw std::invalid_argument("VioEkf: gravity, max_imu_dt, pixel_std, range_variance, chi2_scale > 0 required");
+  if (!T_body_camera.translation().allFinite() || T_body_camera.translation().norm() > 1e-9)
+    throw std::invalid_argument("VioEkf: the camera must sit at the centre of mass (FlightGoggles' uav/camera/left)");
+  for (size_t i = 0; i < map_.size(); ++i) {
+    const MapGate& g = map_[i];
+    if (!g.bound.allFinite() || (g.bound.array() < 0).any())
+      throw std::invalid_argument("VioEkf: gate " + g.name + " has a negative or non-finite perturbation bound");
+    Landmark l;
+    l.centre = Eigen::Vector3d::Zero();
+    for (const auto& c : g.corners) l.centre += c / 4.0;
+    for (int k = 0; k < 4; ++k) l.offsets[k] = g.corners[k] - l.centre;
+    if ((g.bound.array() > 0).any()) {
+      l.index = dim_;
+      dim_ += kGate;
+    }
+    landmarks_.push_back(l);
+    by_name_[g.name] = static_cast<int>(i);
+  }
+  accepted_.assign(map_.size(), 0);
+  rejected_.assign(map_.size(), 0);
+}
+
+void VioEkf::initialize(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
+  Node n;
+  n.t = t;
+  n.p = p;
+  n.v.setZero();
+  n.q = q.normalized();
+  n.ba.setZero();
+  n.bg.setZero();
+  n.f = Eigen::Vector3d(0, 0, params_.gravity);
+  n.w.setZero();
+  n.g = Eigen::VectorXd::Zero(dim_ - kDrone);
+  n.P = Eigen::MatrixXd::Zero(dim_, dim_);
+  n.P.block<3, 3>(0, 0).diagonal().setConstant(std::pow(params_.init_position_std, 2));
+  n.P.block<3, 3>(3, 3).diagonal().setConstant(std::pow(params_.init_velocity_std, 2));
+  n.P.block<3, 3>(6, 6).diagonal().setConstant(std::pow(params_.init_attitude_std, 2));
+  n.P.block<3, 3>(9, 9).diagonal().setConstant(std::pow(params_.init_accel_bias_std, 2));
+  n.P.block<3, 3>(12, 12).diagonal().setConstant(std::pow(params_.init_gyro_bias_std, 2));
+  for (size_t i = 0; i < map_.size(); ++i)
+    if (landmarks_[i].index >= 0)
+      for (int k = 0; k < kGate; ++k)
+        n.P(landmarks_[i].index + k, landmarks_[i].index + k) = std::pow(params_.gate_prior_scale * map_[i].bound[k], 2);
+  buffer_.clear();
+  buffer_.push_back(n);
+  diverged_ = false;
+  divergence_.clear();
+  failed_frames_ = 0;
+}
+
+void VioEkf::propagate(const Node& s, double t_next, Node* o) const {
+  const double dt = t_next - s.t;
+  o->t = t_next;
+  o->ba = s.ba;
+  o->bg = s.bg;
+  o->g = s.g;
+  if (!s.has_imu || dt <= 0) {  // before the first sample: at rest
+    o->p = s.p;
+    o->v = s.v;
+    o->q = s.q;
+    o->P = s.P;
+    return;
+  }
+  const ImuStep st = imuStep(s.p, s.v, s.q, s.ba, s.bg, s.f, s.w, dt, params_.gravity, params_.imu);
+  o->p = st.p;
+  o->v = st.v;
+  o->q = st.q;
+  // Only the drone's rows move: P_dd = F P_dd F' + Q, P_dg = F P_dg.
+  const int m = dim_ - kDrone;
+  o->P.resize(dim_, dim_);
+  o->P.topLeftCorner<kDrone, kDrone>().noalias() =
+      st.F * s.P.topLeftCorner<kDrone, kDrone>() * st.F.transpose() + st.Q;
+  if (m > 0) {
+    o->P.topRightCorner(kDrone, m).noalias() = st.F * s.P.topRightCorner(kDrone, m);
+    o->P.bottomLeftCorner(m, kDrone) = o->P.topRightCorner(kDrone, m).transpose();
+    o->P.bottomRightCorner(m, m) = s.P.bottomRightCorner(m, m);
+  }
+}
+
+bool VioEkf::onImu(double t, const Eigen::Vector3d& f, const Eigen::Vector3d& w, std::string* why) {
+  auto fail = [&](const char* r) {
+    if (why) *why = r;
+    return false;
+  };
+  if (!std::isfinite(t) || !f.allFinite() || !w.allFinite()) return fail("IMU sample not finite");
+  if (f.norm() > kMaxSpecificForce || w.norm() > kMaxBodyRate) return fail("IMU sample beyond the sensor's range");
+  if (!initialized()) return fail("no start pose yet");
+  if (t <= buffer_.back().t) return fail("IMU sample not newer than the state");
+  Node next;
+  // Reuse the storage of the node that leaves the buffer (the covariance is dim x dim).
+  if (buffer_.size() > 2 && t - buffer_[1].t > params_.buffer_duration) {
+    next = std::move(buffer_.front());
+    buffer_.pop_front();
+  }
+  const Node& last = buffer_.back();
+  if (last.has_imu && t - last.t > params_.max_imu_dt) {
+    propagate(last, last.t, &next);  // a gap: do not integrate a stale sample over it
+    next.t = t;
+    next.P.block<3, 3>(3, 3).diagonal().array() += params_.imu.accel_variance * (t - last.t);
+  } else {
+    propagate(last, t, &next);
+  }
+  next.f = f;
+  next.w = w;
+  next.has_imu = true;
+  if (!finite(next)) {
+    ++stats_.non_finite;
+    return fail("IMU sample makes the state non-finite");
+  }
+  buffer_.push_back(std::move(next));
+  ++stats_.imu;
+  checkHealth();
+  return true;
+}
+
+GateCorners VioEkf::corners(const Node& s, int i) const {
+  const Landmark& l = landmarks_[i];
+  GateCorners c;
+  if (l.index < 0) return map_[i].corners;
+  const Eigen::Vector4d g = s.g.segment<4>(l.index - kDrone);
+  const Eigen::Matrix3d Rz = rotZ(g[3]);
+  for (int k = 0; k < 4; ++k) c[k] = Rz * l.offsets[k] + l.centre + g.head<3>();
+  return c;
+}
+
+bool VioEkf::linearize(const Node& s, int gi, const std::vector<const MarkerPixel*>& markers, Eigen::VectorXd* r,
+                       Eigen::MatrixXd* H) const {
+  const Landmark& l = landmarks_[gi];
+  const Eigen::Matrix3d Rt = s.q.toRotationMatrix().transpose();
+  const Eigen::Matrix3d Rcb = R_body_camera_.transpose();
+  const double yaw = l.index < 0 ? 0.0 : s.g[l.index - kDrone + 3];
+  const GateCorners c = corners(s, gi);
+  r->resize(2 * static_cast<int>(markers.size()));
+  H->setZero(2 * static_cast<int>(markers.size()), dim_);
+  int rows = 0;
+  for (const MarkerPixel* m : markers) {
+    const int k = m->id - 1;
+    const Eigen::Vector3d pb = Rt * (c[k] - s.p);
+    const Eigen::Vector3d pc = Rcb * pb;
+    if (pc.z() < params_.min_marker_depth) continue;
+    const double iz = 1.0 / pc.z();
+    Eigen::Matrix<double, 2, 3> J;
+    J << camera_.fx * iz, 0, -camera_.fx * pc.x() * iz * iz, 0, camera_.fy * iz, -camera_.fy * pc.y() * iz * iz;
+    const Eigen::Matrix<double, 2, 3> JR = J * Rcb;
+    r->segment<2>(rows) = m->px - Eigen::Vector2d(camera_.fx * pc.x() * iz + camera_.cx, camera_.fy * pc.y() * iz + camera_.cy);
+    H->block<2, 3>(rows, 0) = -JR * Rt;
+    H->block<2, 3>(rows, 6) = JR * skew(pb);
+    if (l.index >= 0) {
+      H->block<2, 3>(rows, l.index) = JR * Rt;
+      H->block<2, 1>(rows, l.index + 3) = JR * Rt * Eigen::Vector3d::UnitZ().cross(rotZ(yaw) * l.offsets[k]);
+    }
+    rows += 2;
+  }
+  r->conservativeResize(rows);
+  H->conservativeResize(rows, dim_);
+  return rows > 0;
+}
+
+double VioEkf::nis(const Node& s, const Eigen::VectorXd& r, const Eigen::MatrixXd& H, double var) const {
+  Eigen::MatrixXd S = H * s.P * H.transpose();
+  S.diagonal().array() += var;
+  return r.dot(S.ldlt().solve(r));
+}
+
+bool VioEkf::correct(Node* s, const Eigen::VectorXd& r, const Eigen::MatrixXd& H, double var) const {
+  const Eigen::MatrixXd PHt = s->P * H.transpose();
+  Eigen::MatrixXd S = H * PHt;
+  S.diagonal().array() += var;
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt(S);
+  if (ldlt.info() != Eigen::Success) return false;
+  const Eigen::MatrixXd K = ldlt.solve(PHt.transpose()).transpose();
+  const Eigen::VectorXd dx = K * r;
+  if (!dx.allFinite()) return false;
+  s->p += dx.segment<3>(0);
+  s->v += dx.segment<3>(3);
+  s->q = (s->q * expq(dx.segment<3>(6))).normalized();
+  s->ba += dx.segment<3>(9);
+  s->bg += dx.segment<3>(12);
+  if (dim_ > kDrone) s->g += dx.tail(dim_ - kDrone);
+  s->P.noalias() -= K * PHt.transpose();
+  s->P = 0.5 * (s->P + s->P.transpose());
+  return true;
+}
+
+bool VioEkf::onMarkers(double t, const std::vector<MarkerPixel>& markers, std::string* why) {
+  auto fail = [&](const char* r) {
+    if (why) *why = r;
+    return false;
+  };
+  if (!initialized()) return fail("no start pose yet");
+  if (!std::isfinite(t)) return fail("frame time not finite");
+  ++stats_.frames;
+  // The step the frame was rendered at.
+  size_t i = buffer_.size() - 1;
+  if (t > buffer_.back().t + kStampTolerance) {
+    if (buffer_.back().has_imu) {
+      ++stats_.frames_late;
+      return fail("frame stamped after the newest IMU sample");
+    }
+    buffer_.back().t = t;  // at rest before arming: the state holds
+  }
+  if (t < buffer_.front().t - kStampTolerance) {
+    ++stats_.frames_late;
+    return fail("frame older than the IMU buffer");
+  }
+  while (i > 0 && buffer_[i].t > t + 1e-9) --i;
+  if (i + 1 < buffer_.size() && buffer_[i + 1].t - t < t - buffer_[i].t) ++i;
+
+  // Markers by gate: known gates, ids 1..4 once each, finite pixels.
+  std::vector<std::vector<const MarkerPixel*>> by_gate(map_.size());
+  for (const MarkerPixel& m : markers) {
+    auto it = by_name_.find(m.gate);
+    if (it == by_name_.end() || m.id < 1 || m.id > 4 || !m.px.allFinite()) {
+      ++stats_.markers_ignored;
+      continue;
+    }
+    by_gate[it->second].push_back(&m);
+  }
+  Node s = buffer_[i];
+  int tried = 0, used = 0;
+  const double var = params_.pixel_std * params_.pixel_std;
+  for (size_t g = 0; g < map_.size(); ++g) {
+    auto& ms = by_gate[g];
+    if (ms.empty()) continue;
+    // A duplicated id (a mislabelled marker of another gate): neither copy is trusted.
+    std::vector<const MarkerPixel*> unique;
+    for (const MarkerPixel* m : ms) {
+      const int n = static_cast<int>(std::count_if(ms.begin(), ms.end(), [&](const MarkerPixel* o) { return o->id == m->id; }));
+      if (n == 1) unique.push_back(m);
+      else ++stats_.markers_ignored;
+    }
+    const Landmark& l = landmarks_[g];
+    const double gate_std = l.index < 0 ? 0.0 : std::sqrt(s.P.block<3, 3>(l.index, l.index).diagonal().maxCoeff());
+    if (unique.empty() || (unique.size() < 2 && gate_std > kFixedStd)) {
+      stats_.markers_ignored += unique.size();
+      continue;
+    }
+    ++tried;
+    // The markers together; if they fail, the best leave-one-out subset that passes.
+    std::vector<std::vector<const MarkerPixel*>> subsets{unique};
+    if (unique.size() >= 3)
+      for (size_t k = 0; k < unique.size(); ++k) {
+        auto sub = unique;
+        sub.erase(sub.begin() + static_cast<long>(k));
+        subsets.push_back(sub);
+      }
+    Eigen::VectorXd r, best_r;
+    Eigen::MatrixXd H, best_H;
+    double best = -1;
+    size_t best_n = 0;
+    for (size_t k = 0; k < subsets.size(); ++k) {
+      if (!linearize(s, static_cast<int>(g), subsets[k], &r, &H)) continue;
+      const int dof = std::min<int>(8, static_cast<int>(r.size()));
+      const double q = nis(s, r, H, var) / kChi2[dof];
+      if (!(q <= params_.chi2_scale)) continue;
+      if (best < 0 || q < best) {
+        best = q;
+        best_r = r;
+        best_H = H;
+        best_n = subsets[k].size();
+      }
+      if (k == 0) break;  // all markers pass: use them all
+    }
+    if (best < 0 || !correct(&s, best_r, best_H, var)) {
+      ++rejected_[g];
+      ++stats_.gates_rejected;
+      stats_.markers_rejected += unique.size();
+      continue;
+    }
+    ++used;
+    ++accepted_[g];
+    stats_.markers_used += best_n;
+    stats_.markers_rejected += unique.size() - best_n;
+  }
+  if (tried > 0) failed_frames_ = used > 0 ? 0 : failed_frames_ + 1;
+  if (used > 0) {
+    if (!finite(s)) {
+      ++stats_.non_finite;
+      return fail("correction made the state non-finite: not applied");
+    }
+    buffer_[i] = std::move(s);
+    repropagate(i);
+  }
+  checkHealth();
+  if (used == 0) return fail(tried > 0 ? "every gate's markers failed the Mahalanobis test" : "no usable markers");
+  return true;
+}
+
+bool VioEkf::onRange(double t, double range, std::string* why) {
+  auto fail = [&](const char* r) {
+    if (why) *why = r;
+    return false;
+  };
+  if (!initialized()) return fail("no start pose yet");
+  if (std::isnan(range) || !std::isfinite(t)) return fail("range reading not a number");
+  if (!(range < params_.range_max) || range < 0) return fail("nothing within range");
+  if (std::abs(t - buffer_.back().t) > kStampTolerance + params_.max_imu_dt) return fail("range reading not at the newest state");
+  Node& s = buffer_.back();
+  const Eigen::Matrix3d R = s.q.toRotationMatrix();
+  const double c = R(2, 2);
+  if (c < std::cos(params_.range_max_tilt)) return fail("vehicle tilted beyond range_max_tilt");
+  Eigen::VectorXd r(1);
+  r[0] = range - s.p.z() / c;
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(1, dim_);
+  H(0, 2) = 1.0 / c;
+  H.block<1, 3>(0, 6) = (s.p.z() / (c * c)) * (R.row(2) * skew(Eigen::Vector3d::UnitZ()));
+  if (!(nis(s, r, H, params_.range_variance) <= params_.range_gate_chi2)) {
+    ++stats_.ranges_rejected;
+    return fail("range reading failed the Mahalanobis test (a gate bar, or the filter is off)");
+  }
+  Node corrected = s;
+  if (!correct(&corrected, r, H, params_.range_variance) || !finite(corrected)) {
+    ++stats_.non_finite;
+    return fail("correction made the state non-finite: not applied");
+  }
+  s = std::move(corrected);
+  ++stats_.ranges_used;
+  return true;
+}
+
+void VioEkf::repropagate(size_t from) {
+  for (size_t j = from + 1; j < buffer_.size(); ++j) {
+    Node next;
+    propagate(buffer_[j - 1], buffer_[j].t, &next);
+    next.f = buffer_[j].f;
+    next.w = buffer_[j].w;
+    next.has_imu = buffer_[j].has_imu;
+    buffer_[j] = std::move(next);
+  }
+}
+
+bool VioEkf::finite(const Node& s) {
+  return std::isfinite(s.t) && s.p.allFinite() && s.v.allFinite() && s.q.coeffs().allFinite() && s.ba.allFinite() &&
+         s.bg.allFinite() && s.g.allFinite() && s.P.allFinite();
+}
+
+void VioEkf::checkHealth() {
+  if (diverged_) return;
+  const double pos_std = std::sqrt(buffer_.back().P.block<3, 3>(0, 0).diagonal().maxCoeff());
+  if (failed_frames_ >= params_.divergence_frames) {
+    diverged_ = true;
+    divergence_ = "every visible gate failed the innovation test for " + std::to_string(failed_frames_) + " frames";
+  } else if (pos_std > params_.max_position_std) {
+    diverged_ = true;
+    divergence_ = "position std " + std::to_string(pos_std) + " m above max_position_std";
+  }
+}
+
+Eigen::Vector3d VioEkf::bodyRate() const { return buffer_.back().w - buffer_.back().bg; }
+
+std::vector<VioEkf::GateState> VioEkf::gates() const {
+  std::vector<GateState> out;
+  for (size_t i = 0; i < map_.size(); ++i) {
+    GateState g;
+    gate(map_[i].name, &g);
+    out.push_back(g);
+  }
+  return out;
+}
+
+bool VioEkf::gate(const std::string& name, GateState* out) const {
+  auto it = by_name_.find(name);
+  if (it == by_name_.end() || !initialized()) return false;
+  const int i = it->second;
+  const Node& s = buffer_.back();
+  const Landmark& l = landmarks_[i];
+  out->name = name;
+  out->corners = corners(s, i);
+  out->offset = l.index < 0 ? Eigen::Vector4d::Zero() : Eigen::Vector4d(s.g.segment<4>(l.index - kDrone));
+  out->std = l.index < 0 ? 0.0 : std::sqrt(s.P.block<3, 3>(l.index, l.index).diagonal().maxCoeff());
+  out->accepted = accepted_[i];
+  out->rejected = rejected_[i];
+  return true;
+}
+
+}  // namespace dr

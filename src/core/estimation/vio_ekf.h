@@ -1,0 +1,147 @@
+// Visual-inertial estimator without ground truth (estimator mode `vio`): an error-state EKF over the
+// drone (p, v, q body -> world, accelerometer and gyro biases) and the offsets of the gates the map
+// gives as uncertain (dx, dy, dz, yaw per gate, priors from their perturbation bounds), propagated
+// with the 960 Hz IMU and corrected with
+//  - the IR beacons' reprojection residuals (each marker is a known corner of a gate whose pose is a
+//    state: fixed gates are exact landmarks, perturbed ones are estimated jointly with the drone);
+//  - the downward rangefinder (height over a flat floor at z = 0; rays that hit a gate bar fail the gate).
+// Beacon frames are stamped with their render time and arrive a frame later: every IMU step is kept
+// (state, covariance, sample) for buffer_duration, a frame corrects the step it was rendered at, and
+// the steps after it are propagated again.
+// Outliers (mislabelled markers, a ray on a gate bar) are gated by Mahalanobis tests: a gate's markers
+// together, then each leave-one-out subset. Frames whose every visible gate fails, for
+// divergence_frames frames in a row, or a position std above max_position_std, mark the filter
+// diverged (latched until reset): the racer then stops trusting it (fail-safe hover).
+// Error state: [dp dv dtheta dba dbg | g_1 .. g_n], attitude error in the body frame (q_true = q Exp(dtheta)),
+// g_i = (dx, dy, dz, yaw) of the i-th uncertain gate: corner' = Rz(yaw) (corner - centre) + centre + d.
+#pragma once
+#include <Eigen/Dense>
+#include <Eigen/Geometry>
+#include <array>
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "estimation/so3.h"
+#include "perception/gate_perception.h"
+
+namespace dr {
+
+struct VioEkfParams {
+  ImuNoise imu;  // the IMU's white noise (vehicle yaml) and the filter's bias walks
+  double gravity = 0;
+  // Start: the known start pose at rest.
+  double init_position_std = 0, init_attitude_std = 0, init_velocity_std = 0;
+  double init_accel_bias_std = 0, init_gyro_bias_std = 0;
+  double gate_prior_scale = 0;  // gate offset prior std = scale x bound (uniform within the bound: 1/sqrt(3))
+  // Beacons.
+  double pixel_std = 0;          // px, per coordinate
+  double min_marker_depth = 0;   // m, markers nearer along the optical axis are not used
+  double chi2_scale = 0;         // a gate's markers are rejected above chi2_scale x the chi2 quantile at p = 0.001
+  // Rangefinder.
+  double range_variance = 0;     // m^2
+  double range_max = 0;          // m, readings at or beyond are not used
+  double range_max_tilt = 0;     // rad, body z farther than this from vertical: not used
+  double range_gate_chi2 = 0;    // squared normalised innovation above this: rejected (gate bar, wall)
+  // Buffer and health.
+  double buffer_duration = 0;    // s
+  double max_imu_dt = 0;         // s, a larger IMU gap is not integrated
+  int divergence_frames = 0;     // frames in a row with every visible gate rejected
+  double max_position_std = 0;   // m
+};
+
+class VioEkf {
+ public:
+  using Params = VioEkfParams;
+  static constexpr int kDrone = 15, kGate = 4;
+
+  struct MapGate {
+    std::string name;
+    GateCorners corners;  // nominal
+    // Bounds of the perturbation: |dx|, |dy|, |dz| m, |yaw| rad. All zero: a fixed landmark.
+    Eigen::Vector4d bound = Eigen::Vector4d::Zero();
+  };
+  struct GateState {
+    std::string name;
+    GateCorners corners;      // estimated
+    Eigen::Vector4d offset;   // dx, dy, dz, yaw w.r.t. nominal
+    double std = 0;           // m, largest std of the centre (0 for a fixed landmark)
+    uint32_t accepted = 0, rejected = 0;  // frames whose markers of this gate were used / rejected
+  };
+  struct Stats {
+    uint64_t imu = 0, frames = 0, frames_late = 0, markers_used = 0, markers_rejected = 0, markers_ignored = 0;
+    uint64_t gates_rejected = 0, ranges_used = 0, ranges_rejected = 0, non_finite = 0;
+  };
+
+  VioEkf(const Params& params, const CameraIntrinsics& camera, const Eigen::Isometry3d& T_body_camera,
+         const std::vector<MapGate>& gates);
+
+  // The known start pose, at rest (FlightGoggles sends IMU only once armed).
+  void initialize(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q);
+  bool initialized() const { return !buffer_.empty(); }
+  // Inputs; false (with why) if not used.
+  bool onImu(double t, const Eigen::Vector3d& accel_body, const Eigen::Vector3d& gyro_body, std::string* why = nullptr);
+  bool onMarkers(double t, const std::vector<MarkerPixel>& markers, std::string* why = nullptr);
+  bool onRange(double t, double range, std::string* why = nullptr);  // m along body -z; inf = nothing in range
+
+  // Newest state (requires initialized()).
+  double time() const { return buffer_.back().t; }
+  Eigen::Vector3d position() const { return buffer_.back().p; }
+  Eigen::Vector3d velocity() const { return buffer_.back().v; }
+  Eigen::Quaterniond orientation() const { return buffer_.back().q; }
+  Eigen::Vector3d bodyRate() const;  // latest gyro minus its bias
+  Eigen::Vector3d accelBias() const { return buffer_.back().ba; }
+  Eigen::Vector3d gyroBias() const { return buffer_.back().bg; }
+  Eigen::Matrix<double, 15, 15> droneCovariance() const { return buffer_.back().P.topLeftCorner<15, 15>(); }
+  const Eigen::MatrixXd& covariance() const { return buffer_.back().P; }
+  // Gates of the map in map order (fixed ones too, with std 0).
+  std::vector<GateState> gates() const;
+  bool gate(const std::string& name, GateState* out) const;  // false if not in the map
+  bool diverged() const { return diverged_; }
+  const std::string& divergence() const { return divergence_; }  // why, "" if not
+  const Stats& stats() const { return stats_; }
+  int dimension() const { return dim_; }
+
+ private:
+  struct Node {
+    double t = 0;
+    Eigen::Vector3d p, v, ba, bg, f, w;
+    Eigen::Quaterniond q;
+    Eigen::VectorXd g;  // gate offsets, 4 per uncertain gate
+    Eigen::MatrixXd P;
+    bool has_imu = false;
+  };
+  struct Landmark {
+    GateCorners offsets;      // nominal corner - nominal centre
+    Eigen::Vector3d centre;   // nominal
+    int index = -1;           // first error-state index of its offset, -1 if fixed
+  };
+  void propagate(const Node& s, double t_next, Node* out) const;
+  GateCorners corners(const Node& s, int gate) const;
+  // One gate's markers at node s: residuals and Jacobian; false if none usable.
+  bool linearize(const Node& s, int gate, const std::vector<const MarkerPixel*>& m, Eigen::VectorXd* r,
+                 Eigen::MatrixXd* H) const;
+  double nis(const Node& s, const Eigen::VectorXd& r, const Eigen::MatrixXd& H, double var) const;
+  bool correct(Node* s, const Eigen::VectorXd& r, const Eigen::MatrixXd& H, double var) const;
+  void repropagate(size_t from);
+  static bool finite(const Node& s);
+  void checkHealth();
+
+  Params params_;
+  CameraIntrinsics camera_;
+  Eigen::Matrix3d R_body_camera_;
+  std::vector<MapGate> map_;
+  std::vector<Landmark> landmarks_;
+  std::map<std::string, int> by_name_;
+  std::vector<uint32_t> accepted_, rejected_;
+  int dim_ = kDrone;
+  std::deque<Node> buffer_;
+  Stats stats_;
+  int failed_frames_ = 0;
+  bool diverged_ = false;
+  std::string divergence_;
+};
+
+}  // namespace dr
