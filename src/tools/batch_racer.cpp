@@ -264,6 +264,8 @@ int main(int argc, char** argv) {
                           "collision_with,end_time,gate_times,max_gate_error,wall_time\n");
     }
     std::vector<double> laps, scores, pass_errors;
+    RaceRunResult::EstimationReport est;
+    std::vector<double> race_rmse;  // position RMSE per race
     int completed = 0, all_gates = 0, collisions = 0, timeouts = 0, other = 0;
     for (size_t i = 0; i < races.size(); ++i) {
       std::unique_lock<std::mutex> lock(mu);
@@ -294,6 +296,14 @@ int main(int argc, char** argv) {
       scores.push_back(ref.score());
       for (const auto& e : res.gates)
         if (std::isfinite(e.error_at_pass)) pass_errors.push_back(e.error_at_pass);
+      {
+        const auto& r = res.estimation;
+        if (r.samples > 0) race_rmse.push_back(std::sqrt(r.sq_error[0] / r.samples));
+        est.samples += r.samples;
+        est.sq_error += r.sq_error;
+        est.nees += r.nees;
+        est.max_position_error = std::max(est.max_position_error, r.max_position_error);
+      }
       std::printf("[%3zu/%zu] %-22s %-10s %2d/%zu gates  lap %7.3f s  score %7.3f  vmax %5.2f m/s  gate err %.2f m  (%.2f s wall)%s%s\n",
                   i + 1, races.size(), r.label.c_str(), outcome.c_str(), ref.gatesPassed(), ref.gates().size(),
                   ref.outcome() == Referee::Outcome::Completed ? ref.lapTime() : 0.0, ref.score(), ref.maxSpeed(),
@@ -366,6 +376,15 @@ int main(int argc, char** argv) {
       std::printf("gate estimate error when the gate is passed: median %.3f m, p95 %.3f m, max %.3f m (%zu passes)\n",
                   percentile(pass_errors, 0.5), percentile(pass_errors, 0.95), percentile(pass_errors, 1.0),
                   pass_errors.size());
+    if (est.samples > 0) {
+      const double n = static_cast<double>(est.samples);
+      std::printf("estimator vs truth (%ld samples at 60 Hz, armed): RMSE position %.3f m (per race: median %.3f, max %.3f), "
+                  "velocity %.3f m/s, attitude %.2f deg; max position error %.3f m\n",
+                  est.samples, std::sqrt(est.sq_error[0] / n), percentile(race_rmse, 0.5), percentile(race_rmse, 1.0),
+                  std::sqrt(est.sq_error[1] / n), std::sqrt(est.sq_error[2] / n) * 180.0 / M_PI, est.max_position_error);
+      std::printf("NEES per degree of freedom (1 = consistent): position %.2f, velocity %.2f, attitude %.2f, all 9 %.2f\n",
+                  est.nees[0] / (3 * n), est.nees[1] / (3 * n), est.nees[2] / (3 * n), est.nees[3] / (9 * n));
+    }
     std::printf("wall time %.1f s: %.1f races per minute on %d jobs\n", wall, races.size() / wall * 60.0, jobs);
     return completed == static_cast<int>(races.size()) ? 0 : 3;
   } catch (const std::exception& e) {

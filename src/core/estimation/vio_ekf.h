@@ -67,7 +67,7 @@ class VioEkf {
     std::string name;
     GateCorners corners;      // estimated
     Eigen::Vector4d offset;   // dx, dy, dz, yaw w.r.t. nominal
-    double std = 0;           // m, largest std of the centre (0 for a fixed landmark)
+    double std = 0;           // m, largest std of the centre relative to the drone (per world axis)
     uint32_t accepted = 0, rejected = 0;  // frames whose markers of this gate were used / rejected
   };
   struct Stats {

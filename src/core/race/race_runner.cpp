@@ -6,6 +6,7 @@
 #include <limits>
 #include <map>
 
+#include "estimation/so3.h"
 #include "sim/command_gate.h"
 
 namespace dr {
@@ -68,6 +69,25 @@ RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const R
       stack.onMarkers(stampTime(out.camera_stamp), pixels);  // the render time (= now without latency)
     }
     if (out.range) stack.onRange(stampTime(sim.time()), out.range_value);
+    if (out.camera && config.estimator != "pose_differencing" && sim.quadrotor().armed()) {
+      VehicleState e;
+      if (stack.estimator().state(&e)) {
+        const auto& s = sim.quadrotor().state();
+        Eigen::Matrix<double, 9, 1> err;
+        err << s.p - e.p, s.v - e.v, logq(e.q.conjugate() * s.q);
+        const Eigen::Matrix<double, 15, 15> P15 = stack.estimator().covariance();
+        const Eigen::Matrix<double, 9, 9> P = P15.topLeftCorner<9, 9>();
+        auto& r = result.estimation;
+        for (int b = 0; b < 3; ++b) {
+          const Eigen::Vector3d eb = err.segment<3>(3 * b);
+          r.sq_error[b] += eb.squaredNorm();
+          r.nees[b] += eb.dot(P.block<3, 3>(3 * b, 3 * b).ldlt().solve(eb));
+        }
+        r.nees[3] += err.dot(P.ldlt().solve(err));
+        r.max_position_error = std::max(r.max_position_error, err.head<3>().norm());
+        ++r.samples;
+      }
+    }
     if (out.camera) {
       if (options.record) {
         const auto& s = sim.quadrotor().state();

@@ -39,6 +39,16 @@ struct RaceRunResult {
     double error_at_pass;  // m, the same when the referee counted the gate (NaN if never)
   };
   std::vector<GateEstimateReport> gates;
+  // The estimator against the truth, once per beacon frame from arming to the end (ekf and vio modes):
+  // sums of squared errors and of NEES (error' P^-1 error) of position, velocity, attitude (body
+  // rotation vector, as the error state) and the three together.
+  struct EstimationReport {
+    long samples = 0;
+    Eigen::Vector3d sq_error = Eigen::Vector3d::Zero();  // m^2, (m/s)^2, rad^2
+    Eigen::Vector4d nees = Eigen::Vector4d::Zero();      // p, v, attitude, all 9
+    double max_position_error = 0;                       // m
+  };
+  EstimationReport estimation;
 };
 
 RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const RaceConfig& config,
