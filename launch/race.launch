@@ -15,7 +15,7 @@
   <arg name="vehicle"   default="$(find drone_racing)/config/vehicle/flightgoggles.yaml"/>
   <arg name="profile"   default="$(find drone_racing)/config/profiles/generalist.yaml"/>  <!-- planner profile: config/profiles/ -->
   <arg name="controller" default="geometric"/>          <!-- geometric | small_angle -->
-  <arg name="estimator" default="pose_differencing"/>    <!-- pose_differencing | ekf -->
+  <arg name="estimator" default="pose_differencing"/>    <!-- pose_differencing | ekf | vio (no ground truth) -->
   <arg name="pacing"    default="lockstep"/>             <!-- lockstep | realtime -->
   <arg name="controller_config" default="$(find drone_racing)/config/controller.yaml"/>
   <arg name="perception_config" default="$(find drone_racing)/config/perception.yaml"/>
@@ -87,6 +87,8 @@
       <param name="lockstep" value="$(arg lockstep)"/>
       <param name="config" value="$(arg perception_config)"/>
       <param name="vehicle" value="$(arg vehicle)"/>
+      <!-- estimator:=vio: the gates are the estimator's (estimated jointly with the drone) -->
+      <param name="source" value="$(eval 'vio' if arg('estimator') == 'vio' else 'beacons')"/>
     </node>
 
     <node pkg="drone_racing" type="long_horizon_planner_node" name="long_horizon_planner" output="screen" required="true">

@@ -9,7 +9,10 @@
 // Publishes   /drone_racing/gate_estimates          (drone_racing/GateEstimateArray, race order,
 //                                                    one per beacon message)
 //             /drone_racing/gate_estimates/markers  (visualization_msgs/MarkerArray)
+// ~source vio: subscribes only /drone_racing/vio/gates (the state estimator's gates, estimated jointly
+//             with the drone, estimator mode vio) and relays the race gates on the same outputs.
 // Parameters  /uav/gate_names, /uav/GateN/nominal_location (set by the simulator bridge; waited for)
+//             ~source   beacons (default: PnP + filter, as config) | vio
 //             ~config   path of config/perception.yaml
 //             ~vehicle  path of config/vehicle/flightgoggles.yaml (camera fallback)
 // tf          uav/imu -> uav/camera/left (tf2); until it is found the FlightGoggles value is used.
@@ -33,7 +36,7 @@ class GatePerceptionNode {
  public:
   static constexpr double kHistory = 0.5, kMaxPoseGap = 0.1;  // s: odometry kept; largest gap to a frame's stamp
 
-  GatePerceptionNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) : tf_listener_(tf_buffer_) {
+  GatePerceptionNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) {
     const YamlFile config = loadConfigParam(pnh, "config");
     const YamlFile vehicle = loadConfigParam(pnh, "vehicle");
     const auto params = GatePerceptionParams::fromYaml(config);
@@ -50,6 +53,16 @@ class GatePerceptionNode {
                                            std::vector<std::string>{"state_estimator", "sim_bridge"});
     est_out_ = lockstep_->advertise<drone_racing::GateEstimateArray>("/drone_racing/gate_estimates", 10);
     marker_pub_ = nh.advertise<visualization_msgs::MarkerArray>("/drone_racing/gate_estimates/markers", 1);
+    const std::string source = pnh.param<std::string>("source", "beacons");
+    if (source == "vio") {
+      vio_sub_ = lockstep_->subscribe<drone_racing::GateEstimateArray>(
+          "/drone_racing/vio/gates", "state_estimator", [this](const drone_racing::GateEstimateArray& m) { onVio(m); }, 10);
+      ROS_INFO("gate_perception_node: %zu race gates, relaying the VIO estimator's joint gates", race.size());
+      return;
+    }
+    if (source != "beacons") throw ConfigError("~source: value '" + source + "' is not one of beacons | vio");
+    tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
+    tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_);
     odom_sub_ = lockstep_->subscribe<nav_msgs::Odometry>("/drone_racing/odometry", "state_estimator",
                                                          [this](const nav_msgs::Odometry& m) { onOdometry(m); }, 200);
     beacon_sub_ = lockstep_->subscribe<drone_racing::IRMarkerArray>(
@@ -60,6 +73,18 @@ class GatePerceptionNode {
   }
 
  private:
+  void onVio(const drone_racing::GateEstimateArray& m) {
+    for (const auto& g : m.gates) {
+      if (!perception_->estimate(g.name)) continue;  // not a race gate
+      GateCorners c;
+      bool ok = g.corners.size() == 4;
+      for (size_t k = 0; ok && k < 4; ++k) c[k] = Eigen::Vector3d(g.corners[k].x, g.corners[k].y, g.corners[k].z);
+      if (!ok || !perception_->setJoint(g.name, c, g.uncertainty, g.accepted, g.rejected, m.header.stamp.toSec()))
+        vio_drops_.drop("VIO gate " + g.name + " without 4 finite corners and a finite uncertainty");
+    }
+    publish(m.header.stamp);
+  }
+
   void onCameraInfo(const sensor_msgs::CameraInfo& m) {
     if (have_info_) return;
     CameraIntrinsics c;
@@ -96,7 +121,7 @@ class GatePerceptionNode {
   void lookupBodyToCamera() {
     if (have_tf_) return;
     try {
-      const auto tf = tf_buffer_.lookupTransform("uav/imu", "uav/camera/left", ros::Time(0));
+      const auto tf = tf_buffer_->lookupTransform("uav/imu", "uav/camera/left", ros::Time(0));
       const Eigen::Isometry3d T = tf2::transformToEigen(tf);
       if (T.isApprox(defaultBodyToCamera(), 1e-9)) {  // keep the very numbers the batch racer uses
         have_tf_ = true;
@@ -192,8 +217,10 @@ class GatePerceptionNode {
     marker_pub_.publish(viz);
   }
 
-  tf2_ros::Buffer tf_buffer_;
-  tf2_ros::TransformListener tf_listener_;
+  std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
+  std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
+  ros::Subscriber vio_sub_;
+  DropCounter vio_drops_{"gate_perception_node VIO gates"};
   std::unique_ptr<GatePerception> perception_;
   std::deque<VehicleState> odom_;
   bool have_info_ = false, have_tf_ = false;

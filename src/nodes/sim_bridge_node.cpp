@@ -243,8 +243,10 @@ class SimBridge {
       loc.setSize(4);
       for (int k = 0; k < 4; ++k) loc[k] = xmlList({g.corners[k].x(), g.corners[k].y(), g.corners[k].z()});
       nh_.setParam("/uav/" + g.name + "/nominal_location", loc);
-      nh_.setParam("/uav/" + g.name + "/perturbation_bound",
-                   xmlList({g.perturbation_bound.x(), g.perturbation_bound.y(), g.perturbation_bound.z()}));
+      // FlightGoggles' [dx, dy, yaw_deg]; a course file's dz and tilt bounds follow when it has them.
+      std::vector<double> bound{g.perturbation_bound.x(), g.perturbation_bound.y(), g.perturbation_bound.z()};
+      if (g.bound_dz != 0 || g.bound_tilt_deg != 0) bound.insert(bound.end(), {g.bound_dz, g.bound_tilt_deg});
+      nh_.setParam("/uav/" + g.name + "/perturbation_bound", xmlList(bound));
     }
     const auto& p = course_->initPosition();
     const auto& q = course_->initOrientation();

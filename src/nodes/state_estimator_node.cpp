@@ -6,10 +6,17 @@
 //                                     or tf world -> uav/imu with ~pose_source tf
 //             mode ekf:               /uav/sensors/pose (geometry_msgs/PoseWithCovarianceStamped,
 //                                     the simulator's noisy delayed pose sensor)
+//             mode vio:               /uav/camera/left/ir_beacons (drone_racing/IRMarkerArray) and
+//                                     /uav/sensors/downward_laser_rangefinder (sensor_msgs/Range); no
+//                                     ground truth, no pose sensor, no tf. The gate map, its perturbation
+//                                     bounds and the start pose come from the simulator's rosparams.
 // Publishes   /drone_racing/odometry (nav_msgs/Odometry): one per IMU message, stamped with it,
 //             pose and linear twist in world, angular twist in body, with covariances. Before the
 //             first IMU message (FlightGoggles sends IMU only once armed) one per pose message.
 //             When inputs stop (stale_timeout) nothing is published and a throttled ERROR says why.
+//             mode vio: /drone_racing/vio/gates (drone_racing/GateEstimateArray): every gate of the map as
+//             the filter estimates it, one per beacon message (gate_perception ~source vio relays them).
+//             A diverged filter stops the odometry (the controller's fail-safe) and says so on /diagnostics.
 // Private parameters:
 //   mode         pose_differencing | ekf (overrides the config file's)
 //   config       path of config/estimator.yaml
@@ -18,6 +25,9 @@
 //   lockstep     bool (default false): lockstep pacing (common/lockstep.h); odometry at every control
 //                tick, from the inputs the simulator sent up to it, in the order it sent them
 #include <diagnostic_msgs/DiagnosticArray.h>
+#include <drone_racing/GateEstimateArray.h>
+#include <drone_racing/IRMarkerArray.h>
+#include <sensor_msgs/Range.h>
 #include <geometry_msgs/PoseWithCovarianceStamped.h>
 #include <rosgraph_msgs/Clock.h>
 #include <sensor_msgs/Imu.h>
@@ -28,6 +38,7 @@
 #include "common/lockstep.h"
 #include "common/ros_common.h"
 #include "estimation/state_estimator.h"
+#include "sim/simulator.h"
 
 namespace dr {
 
@@ -49,8 +60,20 @@ class StateEstimatorNode {
     imu_sub_ = lockstep_->subscribe<sensor_msgs::Imu>("/uav/sensors/imu", "sim_bridge",
                                                       [this](const sensor_msgs::Imu& m) { onImu(m); }, 200);
     const bool ekf = params.mode == StateEstimatorParams::Mode::Ekf;
+    const bool vio = params.mode == StateEstimatorParams::Mode::Vio;
     ekf_mode_ = ekf;
-    if (ekf) {
+    if (vio) {
+      startVio(vehicle);
+      gates_out_ = lockstep_->advertise<drone_racing::GateEstimateArray>("/drone_racing/vio/gates", 10);
+      beacon_sub_ = lockstep_->subscribe<drone_racing::IRMarkerArray>(
+          "/uav/camera/left/ir_beacons", "sim_bridge", [this](const drone_racing::IRMarkerArray& m) { onBeacons(m); }, 10);
+      range_sub_ = lockstep_->subscribe<sensor_msgs::Range>(
+          "/uav/sensors/downward_laser_rangefinder", "sim_bridge", [this](const sensor_msgs::Range& m) { onRange(m); }, 10);
+      // Before arming (no IMU): odometry on every /clock tick, the start pose at rest (lockstep: every tick).
+      if (!lockstep_->enabled())
+        clock_sub_ = nh.subscribe("/clock", 100, &StateEstimatorNode::onClock, this, ros::TransportHints().tcpNoDelay());
+      have_pose_ = true;
+    } else if (ekf) {
       pose_sub_ = lockstep_->subscribe<geometry_msgs::PoseWithCovarianceStamped>(
           "/uav/sensors/pose", "sim_bridge",
           [this](const geometry_msgs::PoseWithCovarianceStamped& m) { onPoseSensor(m); }, 100);
@@ -76,12 +99,69 @@ class StateEstimatorNode {
       if (last_published_ != t) publish(t);
     });
     watchdog_ = nh.createTimer(ros::Duration(0.05), &StateEstimatorNode::onWatchdog, this);
-    ROS_INFO("state_estimator_node: mode %s, pose from %s, stale_timeout %.3f s", ekf ? "ekf" : "pose_differencing",
-             ekf ? "/uav/sensors/pose" : (pose_source_ == "tf" ? "tf world -> uav/imu" : "/uav/ground_truth/odometry"),
+    ROS_INFO("state_estimator_node: mode %s, pose from %s, stale_timeout %.3f s",
+             vio ? "vio" : (ekf ? "ekf" : "pose_differencing"),
+             vio ? "IMU + IR beacons + rangefinder (no ground truth)"
+                 : (ekf ? "/uav/sensors/pose" : (pose_source_ == "tf" ? "tf world -> uav/imu" : "/uav/ground_truth/odometry")),
              params.stale_timeout);
   }
 
  private:
+  void startVio(const YamlFile& vehicle) {
+    ros::NodeHandle nh;
+    const GateMapParams map = loadGateMapParams(nh);
+    std::vector<VioEkf::MapGate> gates;
+    for (size_t i = 0; i < map.names.size(); ++i) gates.push_back({map.names[i], map.corners[i], map.bounds[i]});
+    const double t0 = ros::Time::now().toSec();
+    estimator_->startVio(CameraIntrinsics::fromYaml(vehicle.child("camera")), defaultBodyToCamera(), gates, t0,
+                         map.start_p, map.start_q);
+    range_max_ = SimParams::fromYaml(vehicle).range_max;
+    int uncertain = 0;
+    for (const auto& g : gates) uncertain += (g.bound.array() > 0).any() ? 1 : 0;
+    ROS_INFO("state_estimator_node: vio over %zu gates (%d with a perturbation bound), start (%.2f %.2f %.2f)",
+             gates.size(), uncertain, map.start_p.x(), map.start_p.y(), map.start_p.z());
+  }
+
+  void onBeacons(const drone_racing::IRMarkerArray& m) {
+    std::vector<MarkerPixel> markers;
+    markers.reserve(m.markers.size());
+    for (const auto& k : m.markers) {
+      MarkerPixel p;
+      p.gate = k.landmarkID.data;
+      try {
+        p.id = std::stoi(k.markerID.data);
+      } catch (const std::exception&) {
+        p.id = 0;  // ignored (and counted) by the filter
+      }
+      p.px = Eigen::Vector2d(k.x, k.y);
+      markers.push_back(p);
+    }
+    estimator_->onMarkers(m.header.stamp.toSec(), markers);
+    const VioEkf* f = estimator_->vio();
+    drone_racing::GateEstimateArray arr;
+    arr.header.stamp = m.header.stamp;
+    arr.header.frame_id = "world";
+    for (const auto& g : f->gates()) {
+      drone_racing::GateEstimate e;
+      e.name = g.name;
+      Eigen::Vector3d c = Eigen::Vector3d::Zero();
+      for (const auto& p : g.corners) {
+        e.corners.push_back(toPoint(p));
+        c += p / 4.0;
+      }
+      e.center = toPoint(c);
+      e.accepted = g.accepted;
+      e.rejected = g.rejected;
+      e.uncertainty = g.std;
+      arr.gates.push_back(e);
+    }
+    lockstep_->publish(gates_out_, arr);
+  }
+
+  void onRange(const sensor_msgs::Range& m) {
+    estimator_->onRange(m.header.stamp.toSec(), rangeFromFlightGoggles(m.range, range_max_));
+  }
+
   void onImu(const sensor_msgs::Imu& m) {
     if (tf_buffer_) pollTf();
     const double t = m.header.stamp.toSec();
@@ -193,6 +273,21 @@ class StateEstimatorNode {
     kv.key = "dropped inputs";
     kv.value = std::to_string(estimator_->droppedInputs());
     st.values.push_back(kv);
+    if (const VioEkf* f = estimator_->vio()) {
+      const auto& c = f->stats();
+      auto add = [&](const std::string& k, const std::string& v) {
+        diagnostic_msgs::KeyValue x;
+        x.key = k;
+        x.value = v;
+        st.values.push_back(x);
+      };
+      add("vio diverged", f->diverged() ? f->divergence() : "no");
+      add("vio markers used / rejected / ignored", std::to_string(c.markers_used) + " / " +
+                                                       std::to_string(c.markers_rejected) + " / " +
+                                                       std::to_string(c.markers_ignored));
+      add("vio ranges used / rejected", std::to_string(c.ranges_used) + " / " + std::to_string(c.ranges_rejected));
+      add("vio position std (m)", std::to_string(std::sqrt(f->droneCovariance().block<3, 3>(0, 0).diagonal().maxCoeff())));
+    }
     arr.status.push_back(st);
     diag_pub_.publish(arr);
   }
@@ -210,7 +305,9 @@ class StateEstimatorNode {
   int odom_out_ = 0;
   ros::Time last_published_{0, 1};  // never a tick stamp before the first publish
   bool ekf_mode_ = false;
-  ros::Subscriber imu_sub_, pose_sub_;
+  ros::Subscriber imu_sub_, pose_sub_, beacon_sub_, range_sub_;
+  int gates_out_ = 0;
+  double range_max_ = 20.0;
   ros::Timer watchdog_;
   ros::Time last_pose_stamp_;  // last accepted pose (0 = none)
   bool have_pose_ = false;

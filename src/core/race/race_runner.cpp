@@ -39,7 +39,7 @@ RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const R
                                        g.perturbation_bound.z() * M_PI / 180.0);
     stack.startVio(stampTime(sim.time()), bounds, course.initOrientation());
   }
-  RaceRunResult result{sim.referee(), 0, 0, 0, 0.0, {}, 0.0, {}};
+  RaceRunResult result{sim.referee(), 0, 0, 0, 0.0, {}, 0.0, {}, {}};
   std::vector<MarkerPixel> pixels;
   const int k = std::max(1, config.control_decimation);
   std::map<std::string, double> error_at_pass;  // per gate: the worst over its passes
@@ -68,7 +68,10 @@ RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const R
         pixels.push_back({m.gate, m.id, Eigen::Vector2d(asFloat32(m.px.x()), asFloat32(m.px.y()))});
       stack.onMarkers(stampTime(out.camera_stamp), pixels);  // the render time (= now without latency)
     }
-    if (out.range) stack.onRange(stampTime(sim.time()), out.range_value);
+    if (out.range)  // as sensor_msgs/Range carries it (float32, FlightGoggles' negative convention)
+      stack.onRange(stampTime(sim.time()),
+                    rangeFromFlightGoggles(asFloat32(flightgogglesRange(out.range_value, sim_params.range_max)),
+                                           sim_params.range_max));
     if (out.camera && config.estimator != "pose_differencing" && sim.quadrotor().armed()) {
       VehicleState e;
       if (stack.estimator().state(&e)) {

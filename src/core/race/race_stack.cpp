@@ -122,7 +122,6 @@ void RaceStack::onMarkers(double t, const std::vector<MarkerPixel>& markers) {
     VioEkf::GateState g;
     for (const auto& e : perception_.estimates())
       if (estimator_.vio()->gate(e.name, &g)) perception_.setJoint(e.name, g.corners, g.std, g.accepted, g.rejected, t);
-    if (!imu_seen_) recordOdometry(t);
     if (odom_.empty()) return;
   } else {
     const VehicleState* seen_from = stateNearest(odom_, t, kMaxPoseGap);  // as the perception node

@@ -3,6 +3,7 @@
 // 16th step (60 Hz); the IMU every step once armed.
 #pragma once
 #include <cmath>
+#include <limits>
 #include <Eigen/Dense>
 #include <cstdint>
 #include <deque>
@@ -40,6 +41,13 @@ struct SimParams {
 // within range. range_value: the simulator's (>= 0, +inf when nothing is hit).
 inline double flightgogglesRange(double range_value, double range_max) {
   return std::isfinite(range_value) ? -range_value : -(range_max + 1.0);
+}
+
+// The distance back from such a reading (the racer's side): +inf for "nothing within range" (and for a
+// non-finite reading), else -range_msg (a reading of 0 or above, not FlightGoggles', is taken as it is).
+inline double rangeFromFlightGoggles(double range_msg, double range_max) {
+  if (!std::isfinite(range_msg) || range_msg <= -(range_max + 0.5)) return std::numeric_limits<double>::infinity();
+  return std::abs(range_msg);
 }
 
 class Simulator {

@@ -1,5 +1,6 @@
 #include "common/ros_common.h"
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 
@@ -143,34 +144,72 @@ void waitForParam(ros::NodeHandle& nh, const std::string& key, double timeout) {
   }
 }
 
+namespace {
+double xmlNumber(XmlRpc::XmlRpcValue& e, const std::string& key) {
+  if (e.getType() == XmlRpc::XmlRpcValue::TypeDouble) return static_cast<double>(e);
+  if (e.getType() == XmlRpc::XmlRpcValue::TypeInt) return static_cast<int>(e);
+  throw ConfigError("rosparam " + key + ": not a number");
+}
+std::array<Eigen::Vector3d, 4> gateCornersParam(ros::NodeHandle& nh, const std::string& key) {
+  XmlRpc::XmlRpcValue v;
+  if (!nh.getParam(key, v) || v.getType() != XmlRpc::XmlRpcValue::TypeArray || v.size() != 4)
+    throw ConfigError("rosparam " + key + ": expected [[x,y,z] x4]");
+  std::array<Eigen::Vector3d, 4> c;
+  for (int k = 0; k < 4; ++k) {
+    if (v[k].getType() != XmlRpc::XmlRpcValue::TypeArray || v[k].size() != 3)
+      throw ConfigError("rosparam " + key + ": corner " + std::to_string(k) + " is not [x, y, z]");
+    for (int i = 0; i < 3; ++i) c[k][i] = xmlNumber(v[k][i], key + " corner " + std::to_string(k));
+  }
+  const std::string why = checkGateCorners(c);  // the same rules as the course files
+  if (!why.empty()) throw ConfigError("rosparam " + key + ": " + why);
+  return c;
+}
+}  // namespace
+
+GateMapParams loadGateMapParams(ros::NodeHandle& nh) {
+  waitForParam(nh, "/uav/gate_names");
+  GateMapParams g;
+  std::vector<std::string> keys;
+  nh.getParamNames(keys);
+  const std::string tail = "/nominal_location";
+  for (const std::string& k : keys) {
+    if (k.rfind("/uav/", 0) != 0 || k.size() <= tail.size() + 5 || k.compare(k.size() - tail.size(), tail.size(), tail) != 0)
+      continue;
+    const std::string name = k.substr(5, k.size() - tail.size() - 5);
+    if (name.find('/') != std::string::npos) continue;
+    g.names.push_back(name);
+    g.corners.push_back(gateCornersParam(nh, k));
+    Eigen::Vector4d b = Eigen::Vector4d::Zero();
+    const std::string bkey = "/uav/" + name + "/perturbation_bound";
+    XmlRpc::XmlRpcValue v;
+    if (nh.getParam(bkey, v)) {
+      if (v.getType() != XmlRpc::XmlRpcValue::TypeArray || (v.size() != 3 && v.size() != 5))
+        throw ConfigError("rosparam " + bkey + ": expected [dx, dy, yaw_deg] or [dx, dy, yaw_deg, dz, tilt_deg]");
+      b << xmlNumber(v[0], bkey), xmlNumber(v[1], bkey), v.size() == 5 ? xmlNumber(v[3], bkey) : 0.0,
+          xmlNumber(v[2], bkey) * M_PI / 180.0;
+      if (!b.allFinite() || (b.array() < 0).any()) throw ConfigError("rosparam " + bkey + ": bounds must be >= 0");
+    }
+    g.bounds.push_back(b);
+  }
+  if (g.names.empty()) throw ConfigError("no rosparam /uav/<gate>/nominal_location: the gate map is empty");
+  const std::string pkey = "/uav/flightgoggles_uav_dynamics/init_pose";
+  XmlRpc::XmlRpcValue p;
+  if (!nh.getParam(pkey, p) || p.getType() != XmlRpc::XmlRpcValue::TypeArray || p.size() != 7)
+    throw ConfigError("rosparam " + pkey + ": expected [x, y, z, qx, qy, qz, qw]");
+  g.start_p << xmlNumber(p[0], pkey), xmlNumber(p[1], pkey), xmlNumber(p[2], pkey);
+  g.start_q = Eigen::Quaterniond(xmlNumber(p[6], pkey), xmlNumber(p[3], pkey), xmlNumber(p[4], pkey), xmlNumber(p[5], pkey));
+  if (!g.start_p.allFinite() || !(g.start_q.norm() > 0.5 && g.start_q.norm() < 2.0))
+    throw ConfigError("rosparam " + pkey + ": not a finite position and unit quaternion");
+  g.start_q.normalize();
+  return g;
+}
+
 RaceGateParams loadRaceGateParams(ros::NodeHandle& nh) {
   RaceGateParams g;
   waitForParam(nh, "/uav/gate_names");
   if (!nh.getParam("/uav/gate_names", g.names) || g.names.empty())
     throw ConfigError("rosparam /uav/gate_names is not a non-empty list of gate names");
-  for (const std::string& name : g.names) {
-    const std::string key = "/uav/" + name + "/nominal_location";
-    XmlRpc::XmlRpcValue v;
-    if (!nh.getParam(key, v) || v.getType() != XmlRpc::XmlRpcValue::TypeArray || v.size() != 4)
-      throw ConfigError("rosparam " + key + ": expected [[x,y,z] x4]");
-    std::array<Eigen::Vector3d, 4> c;
-    for (int k = 0; k < 4; ++k) {
-      if (v[k].getType() != XmlRpc::XmlRpcValue::TypeArray || v[k].size() != 3)
-        throw ConfigError("rosparam " + key + ": corner " + std::to_string(k) + " is not [x, y, z]");
-      for (int i = 0; i < 3; ++i) {
-        XmlRpc::XmlRpcValue& e = v[k][i];
-        if (e.getType() == XmlRpc::XmlRpcValue::TypeDouble)
-          c[k][i] = static_cast<double>(e);
-        else if (e.getType() == XmlRpc::XmlRpcValue::TypeInt)
-          c[k][i] = static_cast<int>(e);
-        else
-          throw ConfigError("rosparam " + key + ": corner " + std::to_string(k) + " has a non-number");
-      }
-    }
-    const std::string why = checkGateCorners(c);  // the same rules as the course files
-    if (!why.empty()) throw ConfigError("rosparam " + key + ": " + why);
-    g.corners.push_back(c);
-  }
+  for (const std::string& name : g.names) g.corners.push_back(gateCornersParam(nh, "/uav/" + name + "/nominal_location"));
   return g;
 }
 

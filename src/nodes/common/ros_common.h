@@ -69,6 +69,18 @@ struct RaceGateParams {
 };
 RaceGateParams loadRaceGateParams(ros::NodeHandle& nh);
 
+// Every gate of the hall the simulator describes (/uav/<name>/nominal_location, perturbation_bound
+// [dx m, dy m, yaw deg] with optional [.., dz m, tilt deg]; a gate without a bound is fixed) and the start
+// pose (/uav/flightgoggles_uav_dynamics/init_pose [x y z qx qy qz qw]). Waits for /uav/gate_names.
+struct GateMapParams {
+  std::vector<std::string> names;
+  std::vector<std::array<Eigen::Vector3d, 4>> corners;
+  std::vector<Eigen::Vector4d> bounds;  // |dx|, |dy|, |dz| m, |yaw| rad
+  Eigen::Vector3d start_p = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond start_q = Eigen::Quaterniond::Identity();
+};
+GateMapParams loadGateMapParams(ros::NodeHandle& nh);
+
 // Throttled-warning counter for dropped bad messages.
 struct DropCounter {
   std::string what;
