@@ -113,6 +113,48 @@ void BM_EkfDelayedPoseUpdate(benchmark::State& state) {
 }
 BENCHMARK(BM_EkfDelayedPoseUpdate)->Unit(benchmark::kMicrosecond);
 
+// VIO over 13 perturbed gates (the AlphaPilot hall has 13 with a bound: a 67-state filter): the scene's
+// three ahead and ten more out of view.
+dr::StateEstimator startedVio(const Scene& s) {
+  dr::StateEstimator est(estimatorParams("vio"));
+  std::vector<dr::VioEkf::MapGate> map;
+  for (const auto& [name, c] : s.gates) map.push_back({name, c, Eigen::Vector4d(1, 1, 0, 0.09)});
+  for (int i = 0; i < 10; ++i) {
+    dr::GateCorners c = s.gates.begin()->second;
+    for (auto& p : c) p.x() -= 40 + 3 * i;
+    map.push_back({"Behind" + std::to_string(i), c, Eigen::Vector4d(2.5, 2.5, 0, 0.09)});
+  }
+  est.startVio(camera(), dr::defaultBodyToCamera(), map, 0.0, s.p, s.q);
+  return est;
+}
+
+void BM_VioImuStep(benchmark::State& state) {
+  Scene s;
+  dr::StateEstimator est = startedVio(s);
+  double t = 0;
+  const Eigen::Vector3d f(0.0, 0.0, 9.81), w(0, 0, 0);
+  for (int k = 0; k < 960; ++k) est.onImu(t += 1.0 / 960, f, w);  // buffer full
+  for (auto _ : state) benchmark::DoNotOptimize(est.onImu(t += 1.0 / 960, f, w));
+  state.counters["states"] = est.vio()->dimension();
+}
+BENCHMARK(BM_VioImuStep)->Unit(benchmark::kMicrosecond);
+
+// A beacon frame rendered 16 steps ago (3 gates, 12 markers): correct that step, propagate 16 again.
+void BM_VioBeaconFrame(benchmark::State& state) {
+  Scene s;
+  dr::StateEstimator est = startedVio(s);
+  double t = 0;
+  const Eigen::Vector3d f(0.0, 0.0, 9.81), w(0, 0, 0);
+  for (int k = 0; k < 960; ++k) est.onImu(t += 1.0 / 960, f, w);
+  for (auto _ : state) {
+    state.PauseTiming();
+    for (int k = 0; k < 16; ++k) est.onImu(t += 1.0 / 960, f, w);
+    state.ResumeTiming();
+    benchmark::DoNotOptimize(est.onMarkers(t - 16.0 / 960, s.markers));
+  }
+}
+BENCHMARK(BM_VioBeaconFrame)->Unit(benchmark::kMicrosecond);
+
 void BM_PoseDifferencingStep(benchmark::State& state) {
   dr::StateEstimator est(estimatorParams("pose_differencing"));
   double t = 0;

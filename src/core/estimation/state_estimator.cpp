@@ -92,10 +92,10 @@ StateEstimator::StateEstimator(const Params& params) : params_(params), ekf_(par
 
 void StateEstimator::startVio(const CameraIntrinsics& camera, const Eigen::Isometry3d& T_body_camera,
                               const std::vector<VioEkf::MapGate>& gates, double t, const Eigen::Vector3d& p,
-                              const Eigen::Quaterniond& q) {
+                              const Eigen::Quaterniond& q, const Eigen::Vector3d& v) {
   if (params_.mode != Params::Mode::Vio) throw std::logic_error("startVio: estimator mode is not vio");
   vio_ = std::make_unique<VioEkf>(params_.vio, camera, T_body_camera, gates);
-  vio_->initialize(t, p, q);
+  vio_->initialize(t, p, q, v);
 }
 
 bool StateEstimator::onMarkers(double t, const std::vector<MarkerPixel>& markers) {

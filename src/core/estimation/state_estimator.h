@@ -83,7 +83,7 @@ class StateEstimator {
   // vio: the camera, the gate map (nominal corners and perturbation bounds) and the start pose at rest.
   void startVio(const CameraIntrinsics& camera, const Eigen::Isometry3d& T_body_camera,
                 const std::vector<VioEkf::MapGate>& gates, double t, const Eigen::Vector3d& p,
-                const Eigen::Quaterniond& q);
+                const Eigen::Quaterniond& q, const Eigen::Vector3d& v = Eigen::Vector3d::Zero());
   bool onMarkers(double t, const std::vector<MarkerPixel>& markers);  // vio; false if not used
   bool onRange(double t, double range);  // vio; m along body -z (+inf: nothing in range)
   const VioEkf* vio() const { return vio_.get(); }  // null unless started

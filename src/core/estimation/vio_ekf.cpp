@@ -42,11 +42,11 @@ VioEkf::VioEkf(const Params& params, const CameraIntrinsics& camera, const Eigen
   rejected_.assign(map_.size(), 0);
 }
 
-void VioEkf::initialize(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
+void VioEkf::initialize(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q, const Eigen::Vector3d& v) {
   Node n;
   n.t = t;
   n.p = p;
-  n.v.setZero();
+  n.v = v;
   n.q = q.normalized();
   n.ba.setZero();
   n.bg.setZero();

@@ -78,8 +78,9 @@ class VioEkf {
   VioEkf(const Params& params, const CameraIntrinsics& camera, const Eigen::Isometry3d& T_body_camera,
          const std::vector<MapGate>& gates);
 
-  // The known start pose, at rest (FlightGoggles sends IMU only once armed).
-  void initialize(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q);
+  // The known start pose, at rest (FlightGoggles sends IMU only once armed), or moving at v.
+  void initialize(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q,
+                  const Eigen::Vector3d& v = Eigen::Vector3d::Zero());
   bool initialized() const { return !buffer_.empty(); }
   // Inputs; false (with why) if not used.
   bool onImu(double t, const Eigen::Vector3d& accel_body, const Eigen::Vector3d& gyro_body, std::string* why = nullptr);

@@ -20,11 +20,6 @@ StateEstimatorParams params(const std::string& mode) {
 }
 PoseSensor::Params sensorParams() { return PoseSensor::Params::fromYaml(estimatorYaml().child("pose_sensor")); }
 
-Eigen::Vector3d logq(const Eigen::Quaterniond& q) {
-  const Eigen::AngleAxisd aa(q.w() < 0 ? Eigen::Quaterniond(-q.coeffs()) : q);
-  return aa.angle() * aa.axis();
-}
-
 struct EkfRun {
   double nees_mean = 0;            // over all checked steps, per run
   std::vector<double> nees;        // at each check time
