@@ -2,7 +2,7 @@
 """rostest of estimator:=vio through the ROS nodes: while the race runs, no racing node subscribes to
 ground truth (/uav/ground_truth/*, tf) or to the pose sensor, and the estimator takes the beacons and the
 rangefinder; /diagnostics says the filter has not diverged; the race completes every gate in order, and
-its lap is the batch racer's VIO lap of the same seed to within one camera frame."""
+it is the batch racer's VIO race of the same seed: every gate time equal to the control period."""
 import csv
 import os
 import subprocess
@@ -23,7 +23,7 @@ from race_launch import prefix_file  # noqa: E402
 
 RACING = ["/state_estimator", "/gate_perception", "/long_horizon_planner", "/short_horizon_planner", "/controller"]
 FORBIDDEN = ["/uav/ground_truth/odometry", "/uav/sensors/pose", "/tf", "/tf_static"]
-FRAME = 1.0 / 60.0
+CONTROL_PERIOD = 4.0 / 960.0
 
 
 class VioRace(unittest.TestCase):
@@ -79,7 +79,11 @@ class VioRace(unittest.TestCase):
                                                             batch["lap_time"]))
         self.assertEqual(batch["outcome"], "completed")
         self.assertEqual(int(batch["gates_passed"]), n)
-        self.assertLess(abs(float(ros["lap_time"]) - float(batch["lap_time"])), 1.5 * FRAME)
+        batch_times = [float(x) for x in batch["gate_times"].split(";") if x]
+        self.assertEqual(len(batch_times), n)
+        for i, (a, b) in enumerate(zip(times, batch_times)):
+            self.assertLessEqual(abs(a - b), CONTROL_PERIOD + 1e-6, "gate %d: ROS %.4f s, batch %.4f s" % (i, a, b))
+        self.assertLessEqual(abs(float(ros["lap_time"]) - float(batch["lap_time"])), CONTROL_PERIOD + 1e-6)
 
 
 if __name__ == "__main__":

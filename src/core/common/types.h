@@ -3,6 +3,8 @@
 #pragma once
 #include <Eigen/Dense>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 
 namespace dr {
 
@@ -53,6 +55,14 @@ inline double stampTime(double t) {
 inline double asFloat32(double v) {
   volatile float f = static_cast<float>(v);
   return f;
+}
+
+// A double as a rosparam carries it (XmlRpc writes "%.16g": the 17th digit is lost). The batch racer hands
+// its racer the map and start pose the nodes read from the simulator's rosparams.
+inline double asXmlRpcDouble(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%.16g", v);
+  return std::strtod(buf, nullptr);
 }
 
 inline bool allFinite(const Eigen::Ref<const Eigen::MatrixXd>& m) { return m.allFinite(); }

@@ -33,11 +33,15 @@ RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const R
   };
   deliverState();
   if (config.estimator == "vio") {  // what the racer may know: the map, its bounds, the start pose at rest
+    // As the estimator node reads them from the simulator's rosparams (common/ros_common.h).
+    auto x = [](double v) { return asXmlRpcDouble(v); };
     std::map<std::string, Eigen::Vector4d> bounds;
     for (const Gate& g : course.nominalGates())
-      bounds[g.name] = Eigen::Vector4d(g.perturbation_bound.x(), g.perturbation_bound.y(), g.bound_dz,
-                                       g.perturbation_bound.z() * M_PI / 180.0);
-    stack.startVio(stampTime(sim.time()), bounds, course.initOrientation());
+      bounds[g.name] = Eigen::Vector4d(x(g.perturbation_bound.x()), x(g.perturbation_bound.y()), x(g.bound_dz),
+                                       x(g.perturbation_bound.z()) * M_PI / 180.0);
+    const Eigen::Quaterniond& q = course.initOrientation();
+    stack.startVio(stampTime(sim.time()), bounds, course.initPosition().unaryExpr(x),
+                   Eigen::Quaterniond(x(q.w()), x(q.x()), x(q.y()), x(q.z())).normalized());
   }
   RaceRunResult result{sim.referee(), 0, 0, 0, 0.0, {}, 0.0, {}, {}};
   std::vector<MarkerPixel> pixels;

@@ -50,8 +50,7 @@ RaceStack::RaceStack(const RaceConfig& config, const std::map<std::string, GateC
       tracker_(planner_params_, race_gates, raceCorners(nominal, race_gates)),
       short_planner_(planner_params_),
       race_gates_(race_gates),
-      nominal_(nominal),
-      start_(start) {
+      nominal_(nominal) {
   YamlFile vehicle = YamlFile::load(config.vehicle);
   YamlFile ctrl = YamlFile::load(config.controller_file);
   ControlLimits limits = ControlLimits::fromYaml(vehicle, ctrl);
@@ -73,18 +72,20 @@ void RaceStack::onImu(double t, const Eigen::Vector3d& accel, const Eigen::Vecto
   recordOdometry(t);  // one odometry message per IMU sample
 }
 
-void RaceStack::startVio(double t, const std::map<std::string, Eigen::Vector4d>& bounds, const Eigen::Quaterniond& q0) {
+void RaceStack::startVio(double t, const std::map<std::string, Eigen::Vector4d>& bounds, const Eigen::Vector3d& p0,
+                         const Eigen::Quaterniond& q0) {
   if (config_.estimator != "vio") return;
   std::vector<VioEkf::MapGate> gates;
   for (const auto& [name, corners] : nominal_) {
     VioEkf::MapGate g;
     g.name = name;
-    g.corners = corners;
+    for (int k = 0; k < 4; ++k)  // as the estimator node reads them from rosparams
+      g.corners[k] = corners[k].unaryExpr([](double v) { return asXmlRpcDouble(v); });
     auto it = bounds.find(name);
     if (it != bounds.end()) g.bound = it->second;
     gates.push_back(g);
   }
-  estimator_.startVio(perception_.camera(), defaultBodyToCamera(), gates, t, start_, q0);
+  estimator_.startVio(perception_.camera(), defaultBodyToCamera(), gates, t, p0, q0);
   recordOdometry(t);
 }
 
@@ -122,12 +123,20 @@ void RaceStack::onMarkers(double t, const std::vector<MarkerPixel>& markers) {
     VioEkf::GateState g;
     for (const auto& e : perception_.estimates())
       if (estimator_.vio()->gate(e.name, &g)) perception_.setJoint(e.name, g.corners, g.std, g.accepted, g.rejected, t);
-    if (odom_.empty()) return;
+    // The planner node gets these gates at the next control tick, with the odometry it has then (before
+    // the IMU starts, the estimator publishes it at the tick, after the tick's beacons and range).
+    gates_pending_ = true;
+    return;
   } else {
     const VehicleState* seen_from = stateNearest(odom_, t, kMaxPoseGap);  // as the perception node
     if (!seen_from) return;
     perception_.update(t, markers, seen_from->p, seen_from->q);
   }
+  planWithGates();
+}
+
+void RaceStack::planWithGates() {
+  if (odom_.empty()) return;
   for (size_t i = 0; i < race_gates_.size(); ++i)  // every occurrence of a gate in the race
     tracker_.setGateCorners(i, perception_.estimate(race_gates_[i])->corners,
                             perception_.uncertainty(*perception_.estimate(race_gates_[i])));
@@ -144,11 +153,18 @@ void RaceStack::replan() {
 
 bool RaceStack::command(double t, RateThrustCommand* cmd) {
   recordOdometry(t);  // in lockstep every control tick has its odometry
+  if (gates_pending_) {  // vio: the gates of a frame handed over at this tick
+    gates_pending_ = false;
+    planWithGates();
+  }
   VehicleState s;
   if (!odometry(t, &s)) {
     *cmd = hoverCommand(controller_->limits(), t);  // the controller node's fail-safe
     return false;
   }
+  // The controller node has the odometry published at this tick: the one recorded (vio: before the
+  // tick's beacon and range corrections).
+  if (odom_.back().t == t) s = odom_.back();
   const Trajectory& long_ = tracker_.trajectory();
   if (tracker_.updateState(s) || long_.empty()) replan();
   // Odometry carries no acceleration: use the reference's, as the short-horizon node does.

@@ -45,10 +45,12 @@ class RaceStack {
   void onPoseMeasurement(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q,
                          const Eigen::Matrix<double, 6, 6>& cov);  // ekf
   // Estimator vio: the gates' perturbation bounds (|dx|, |dy|, |dz| m, |yaw| rad; a gate missing is
-  // fixed) and the start attitude, at time t at rest. No-op in the other modes.
-  void startVio(double t, const std::map<std::string, Eigen::Vector4d>& bounds, const Eigen::Quaterniond& q0);
+  // fixed) and the start pose, at time t at rest. No-op in the other modes.
+  void startVio(double t, const std::map<std::string, Eigen::Vector4d>& bounds, const Eigen::Vector3d& p0,
+                const Eigen::Quaterniond& q0);
   void onRange(double t, double range);  // m along body -z, +inf when nothing is in range (vio)
   // A beacon frame: perception (vio: the estimator's joint gates), then the long horizon is re-solved.
+  // (vio: the long horizon takes the gates at the next command(), as the planner node at its next tick.)
   void onMarkers(double t, const std::vector<MarkerPixel>& markers);
   // A control tick at time t: sequencer, short horizon, controller. Always fills *cmd
   // (hover thrust and zero rates when there is no state yet); false on that fail-safe.
@@ -66,6 +68,7 @@ class RaceStack {
 
  private:
   void replan();
+  void planWithGates();  // the race gates' estimates to the long horizon, then re-solve
   bool odometry(double t, VehicleState* s) const;
   void recordOdometry(double t);
   RaceConfig config_;
@@ -80,10 +83,10 @@ class RaceStack {
   double first_command_t_ = std::numeric_limits<double>::quiet_NaN();
   int replans_ = 0, failed_plans_ = 0;
   bool imu_seen_ = false;
+  bool gates_pending_ = false;
   std::deque<VehicleState> odom_;        // odometry as the perception node has it (t = message stamp)
   std::vector<std::string> race_gates_;  // race order, every lap
   std::map<std::string, GateCorners> nominal_;
-  Eigen::Vector3d start_;
 };
 
 }  // namespace dr

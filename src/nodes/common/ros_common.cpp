@@ -1,5 +1,6 @@
 #include "common/ros_common.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -171,6 +172,7 @@ GateMapParams loadGateMapParams(ros::NodeHandle& nh) {
   GateMapParams g;
   std::vector<std::string> keys;
   nh.getParamNames(keys);
+  std::sort(keys.begin(), keys.end());  // by gate name: the batch racer's order (a std::map's)
   const std::string tail = "/nominal_location";
   for (const std::string& k : keys) {
     if (k.rfind("/uav/", 0) != 0 || k.size() <= tail.size() + 5 || k.compare(k.size() - tail.size(), tail.size(), tail) != 0)

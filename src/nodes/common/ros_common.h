@@ -71,7 +71,8 @@ RaceGateParams loadRaceGateParams(ros::NodeHandle& nh);
 
 // Every gate of the hall the simulator describes (/uav/<name>/nominal_location, perturbation_bound
 // [dx m, dy m, yaw deg] with optional [.., dz m, tilt deg]; a gate without a bound is fixed) and the start
-// pose (/uav/flightgoggles_uav_dynamics/init_pose [x y z qx qy qz qw]). Waits for /uav/gate_names.
+// pose (/uav/flightgoggles_uav_dynamics/init_pose [x y z qx qy qz qw]). Gates sorted by name. Waits for
+// /uav/gate_names.
 struct GateMapParams {
   std::vector<std::string> names;
   std::vector<std::array<Eigen::Vector3d, 4>> corners;
