@@ -22,6 +22,8 @@ TimeAllocationParams TimeAllocationParams::fromYaml(const YamlFile& y) {
   p.all_limits = y.getBool("all_limits", false);
   p.alpha_growth = y.getDouble("alpha_growth", 1.001, 3.0);
   p.max_iterations = y.getInt("max_iterations", 1, 1000);
+  p.tighten_passes = y.getInt("tighten_passes", 0, 0, 20);
+  p.tighten_step = y.getDouble("tighten_step", 0.9, 0.5, 0.99);
   p.min_piece_duration = y.getDouble("min_piece_duration", 1e-3, 10.0);
   p.samples_per_piece = y.getInt("samples_per_piece", 2, 1000);
   p.smoothness_weight = y.getDouble("smoothness_weight", 0.0, 1e6);

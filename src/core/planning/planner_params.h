@@ -30,6 +30,11 @@ struct TimeAllocationParams {
   bool all_limits = false;          // (1) also enforces thrust_accel_max, tilt_max_deg and body_rate_max
   double alpha_growth = 0.0;        // minimum factor on alpha_i per iteration (> 1)
   int max_iterations = 0;           // thesis iterations
+  // After the thesis allocation: passes of coordinate descent that shorten each piece by tighten_step while
+  // every limit still holds (the thesis only lengthens pieces: a piece slowed by its neighbours' speed
+  // stays slow). 0: off.
+  int tighten_passes = 0;
+  double tighten_step = 0.9;
   double min_piece_duration = 0.0;  // s
   int samples_per_piece = 0;        // limit checks per piece
   double smoothness_weight = 0.0;   // (2): weight of J(T) / J(T_thesis) * T_thesis (dimensionless)

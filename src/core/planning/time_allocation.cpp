@@ -173,6 +173,32 @@ AllocationResult TimeAllocator<S>::thesis(const State& start, const State& end, 
       best_ok = ok;
     }
   }
+  // Coordinate descent: shorten one piece at a time while every piece stays within the limits.
+  if (best_ok && params_.tighten_passes > 0) {
+    Eigen::VectorXd Tb = Eigen::Map<const Eigen::VectorXd>(best.durations().data(), N);
+    auto feasible = [&](const Trajectory& c) {
+      for (int i = 0; i < N; ++i) {
+        if (i == 0 && first_duration > 0.0) continue;
+        if (pieceRatio(c, i, params_.samples_per_piece, vlim, alim, params_.all_limits ? &limits_ : nullptr,
+                       piece_vmax ? (*piece_vmax)[i] : 1e300) > 1.0)
+          return false;
+      }
+      return true;
+    };
+    for (int pass = 0; pass < params_.tighten_passes; ++pass) {
+      bool improved = false;
+      for (int i = (first_duration > 0.0 ? 1 : 0); i < N; ++i) {
+        Eigen::VectorXd Tc = Tb;
+        Tc[i] = std::max(Tb[i] * params_.tighten_step, params_.min_piece_duration);
+        if (Tc[i] >= Tb[i]) continue;
+        if (!spline_.solve(start, end, points, Tc, &tr, t0) || !feasible(tr)) continue;
+        Tb = Tc;
+        best = tr;
+        improved = true;
+      }
+      if (!improved) break;
+    }
+  }
   res.within_limits = best_ok;
   res.error = best_ok ? "" : refused;
   tr = std::move(best);

@@ -411,6 +411,30 @@ TEST(TimeAllocation, AllLimitsHoldThrustTiltAndBodyRate) {
   EXPECT_GT(strict.duration(), loose.duration());
 }
 
+TEST(TimeAllocation, TighteningShortensThePlanWithinEveryLimit) {
+  PlannerParams p = PlannerParams::load(kGeneralist);
+  Eigen::Vector3d start;
+  const auto gates = alphapilotGates(&start);
+  MinAccelerationSpline::State s, e;
+  s << start, Eigen::Vector3d::Zero();  // from rest, as a race starts
+  e << gates.back().center, 3.0 * gates.back().normal;
+  Eigen::Matrix3Xd pts(3, static_cast<int>(gates.size()) - 1);
+  for (int i = 0; i + 1 < static_cast<int>(gates.size()); ++i) pts.col(i) = gates[i].center;
+  Trajectory plain, tight;
+  ASSERT_TRUE(TimeAllocator<2>(p.limits, p.allocation).thesis(s, e, pts, &plain).within_limits);
+  p.allocation.tighten_passes = 3;
+  const AllocationResult r = TimeAllocator<2>(p.limits, p.allocation).thesis(s, e, pts, &tight);
+  ASSERT_TRUE(r.within_limits);
+  std::printf("from rest through the AlphaPilot gates: %.2f s, tightened %.2f s\n", plain.duration(), tight.duration());
+  EXPECT_LT(tight.duration(), 0.95 * plain.duration());  // the thesis allocation leaves ~10 % on the table here
+  const LimitReport rep = evaluateLimits(tight, 200);
+  EXPECT_LE(rep.max_speed, p.limits.v_max * 1.02);
+  EXPECT_LE(rep.max_accel, p.limits.a_max * 1.03);
+  EXPECT_LE(rep.max_thrust_accel, p.limits.thrust_accel_max * 1.02);
+  EXPECT_LE(rep.max_body_rate, p.limits.body_rate_max * 1.05);
+  EXPECT_LE(rep.max_tilt_deg, p.limits.tilt_max_deg * 1.02);
+}
+
 TEST(LongHorizon, KeptTimingReplansAreThePreviousPlansTail) {
   PlannerParams p = PlannerParams::load(kGeneralist);
   p.limits.v_unseen = 0.0;
