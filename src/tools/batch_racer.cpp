@@ -338,11 +338,16 @@ int main(int argc, char** argv) {
         FILE* f = std::fopen(log_csv.c_str(), "w");
         if (!f) throw std::runtime_error(log_csv + ": cannot write");
         std::fprintf(f, "t,x,y,z,speed,ref_x,ref_y,ref_z,yaw,ref_yaw");
+        // ekf / vio: truth - estimate (position m, velocity m/s, attitude rad) and the estimator's std of each
+        for (const char* k : {"e_", "s_"})
+          for (const char* q : {"px", "py", "pz", "vx", "vy", "vz", "rx", "ry", "rz"}) std::fprintf(f, ",%s%s", k, q);
         for (const auto& g : res.gates) std::fprintf(f, ",err_%s", g.name.c_str());  // one per gate (estimates)
         std::fprintf(f, "\n");
         for (const auto& l : res.log) {
           std::fprintf(f, "%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f", l.t, l.p.x(), l.p.y(), l.p.z(),
                        l.v.norm(), l.ref_p.x(), l.ref_p.y(), l.ref_p.z(), l.yaw, l.ref_yaw);
+          for (int k = 0; k < 9; ++k) std::fprintf(f, ",%.5f", l.est_error[k]);
+          for (int k = 0; k < 9; ++k) std::fprintf(f, ",%.5f", l.est_std[k]);
           for (double e : l.gate_error) std::fprintf(f, ",%.4f", e);
           std::fprintf(f, "\n");
         }

@@ -76,6 +76,7 @@ RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const R
       stack.onRange(stampTime(sim.time()),
                     rangeFromFlightGoggles(asFloat32(flightgogglesRange(out.range_value, sim_params.range_max)),
                                            sim_params.range_max));
+    Eigen::Matrix<double, 9, 1> last_error = Eigen::Matrix<double, 9, 1>::Constant(NAN), last_std = last_error;
     if (out.camera && config.estimator != "pose_differencing" && sim.quadrotor().armed()) {
       VehicleState e;
       if (stack.estimator().state(&e)) {
@@ -93,6 +94,8 @@ RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const R
         r.nees[3] += err.dot(P.ldlt().solve(err));
         r.max_position_error = std::max(r.max_position_error, err.head<3>().norm());
         ++r.samples;
+        last_error = err;
+        last_std = P.diagonal().cwiseSqrt();
       }
     }
     if (out.camera) {
@@ -101,7 +104,8 @@ RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const R
         std::vector<double> err;
         for (const auto& e : stack.perception().estimates())
           err.push_back((e.center - course.trueGate(e.name).center()).norm());
-        result.log.push_back({sim.time(), s.p, s.v, stack.reference().p, err, yawOf(s.q), stack.reference().yaw});
+        result.log.push_back(
+            {sim.time(), s.p, s.v, stack.reference().p, err, yawOf(s.q), stack.reference().yaw, last_error, last_std});
       }
     }
     if (options.verbose && sim.steps() % 960 == 0) {

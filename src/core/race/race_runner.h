@@ -2,6 +2,7 @@
 // graph's rates, exactly what the nodes exchange over topics (truth pose every step, IMU
 // at 960 Hz, pose sensor, beacons at 60 Hz, a command every control period).
 #pragma once
+#include <cmath>
 #include <functional>
 #include <memory>
 #include <string>
@@ -24,6 +25,10 @@ struct RaceLogSample {
   Eigen::Vector3d p, v, ref_p;
   std::vector<double> gate_error;  // m, |estimated - true centre| per estimate (a recurring gate once)
   double yaw = 0, ref_yaw = 0;     // rad, true heading and the reference's
+  // ekf / vio: truth - estimate of position, velocity, attitude (body rotation vector, rad), and the
+  // estimator's standard deviation of each (NaN in pose_differencing and before arming).
+  Eigen::Matrix<double, 9, 1> est_error = Eigen::Matrix<double, 9, 1>::Constant(NAN);
+  Eigen::Matrix<double, 9, 1> est_std = Eigen::Matrix<double, 9, 1>::Constant(NAN);
 };
 
 struct RaceRunResult {
