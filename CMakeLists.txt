@@ -97,7 +97,7 @@ install(TARGETS dr_common dr_control dr_dynamics dr_estimation dr_loopback dr_pe
   ${PROJECT_NAME}_ros
   ARCHIVE DESTINATION ${CATKIN_GLOBAL_LIB_DESTINATION} LIBRARY DESTINATION ${CATKIN_GLOBAL_LIB_DESTINATION})
 catkin_install_python(PROGRAMS
-  scripts/campaign.py scripts/plot_flight.py scripts/plot_gate_convergence.py scripts/point_mass_bound.py
+  scripts/campaign.py scripts/plot_flight.py scripts/plot_gate_convergence.py scripts/plot_estimate.py scripts/point_mass_bound.py
   scripts/race_launch.py scripts/race_report.py scripts/trail_markers.py scripts/tune.py
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(FILES scripts/alphapilot_data.py scripts/course_file.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

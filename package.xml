@@ -57,6 +57,7 @@
   <test_depend>rostest</test_depend>
   <test_depend>rosbash</test_depend>
   <test_depend>rostopic</test_depend>
+  <test_depend>rosgraph</test_depend>                  <!-- test/integration/race_vio_check.py: the node graph on the master -->
   <test_depend>genpy</test_depend>                     <!-- test/tools/test_msg_md5.py -->
   <test_depend>python3-rospkg</test_depend>
   <test_depend>xvfb</test_depend>

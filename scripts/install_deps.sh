@@ -26,7 +26,7 @@ PACKAGES=(
   # exec_depend: campaigns (scripts/campaign.py on Dask, scripts/tune.py on Optuna)
   python3-distributed python3-optuna python3-pandas
   # test_depend: gtest, rostest, rosrun, rostopic, rospkg, the rviz screenshot under Xvfb
-  libgtest-dev python3-rostest librostest-dev rosbash python3-rostopic python3-rospkg python3-genpy xvfb x11-apps imagemagick
+  libgtest-dev python3-rostest librostest-dev rosbash python3-rostopic python3-rosgraph python3-rospkg python3-genpy xvfb x11-apps imagemagick
   # test_depend: catkin_lint (test/deps/check_deps.py), ip for the two-host network-namespace race
   catkin-lint iproute2
   # test_depend: the sanitizer stage (scripts/sanitize.sh): clang, its ASan/UBSan/libFuzzer runtimes

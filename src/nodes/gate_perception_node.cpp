@@ -152,20 +152,7 @@ class GatePerceptionNode {
                         "beacons ignored", kMaxPoseGap, t, odom_.back().t);
       return;
     }
-    std::vector<MarkerPixel> markers;
-    markers.reserve(m.markers.size());
-    for (const auto& k : m.markers) {
-      MarkerPixel p;
-      p.gate = k.landmarkID.data;
-      try {
-        p.id = std::stoi(k.markerID.data);
-      } catch (const std::exception&) {
-        p.id = 0;  // counted as malformed by the core
-      }
-      p.px = Eigen::Vector2d(k.x, k.y);
-      markers.push_back(p);
-    }
-    perception_->update(t, markers, best->p, best->q);
+    perception_->update(t, markersFromMsg(m), best->p, best->q);
     publish(m.header.stamp);
   }
 

@@ -123,20 +123,7 @@ class StateEstimatorNode {
   }
 
   void onBeacons(const drone_racing::IRMarkerArray& m) {
-    std::vector<MarkerPixel> markers;
-    markers.reserve(m.markers.size());
-    for (const auto& k : m.markers) {
-      MarkerPixel p;
-      p.gate = k.landmarkID.data;
-      try {
-        p.id = std::stoi(k.markerID.data);
-      } catch (const std::exception&) {
-        p.id = 0;  // ignored (and counted) by the filter
-      }
-      p.px = Eigen::Vector2d(k.x, k.y);
-      markers.push_back(p);
-    }
-    estimator_->onMarkers(m.header.stamp.toSec(), markers);
+    estimator_->onMarkers(m.header.stamp.toSec(), markersFromMsg(m));
     const VioEkf* f = estimator_->vio();
     drone_racing::GateEstimateArray arr;
     arr.header.stamp = m.header.stamp;

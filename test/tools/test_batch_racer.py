@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """batch_racer as a user runs it: --jobs N gives the same races, race for race, as --jobs 1 (only the
 wall-time column differs), and every bad flag value is refused with exit 2 and a message naming the
-flag and the value (the YAML path range-checks the same values).
+flag and the value (the YAML path range-checks the same values). A VIO race's log, through
+scripts/plot_estimate.py, has a small error inside the filter's own 3 sigma.
 
   test_batch_racer.py [--junit FILE]"""
 import csv
@@ -48,9 +49,34 @@ class BatchRacer(unittest.TestCase):
             self.assertEqual(p.returncode, 2, f"{flag} {value!r}: {p.stdout} {p.stderr}")
             self.assertIn(flag, p.stderr)
             self.assertIn(f"'{value}'", p.stderr)
-        p = run("--seeds", "0", "--estimator", "vio")
+        p = run("--seeds", "0", "--estimator", "kalman")
         self.assertEqual(p.returncode, 2)
         self.assertIn("--estimator", p.stderr)
+
+    def test_vio_log_and_estimate_plot(self):
+        import tempfile
+        with tempfile.TemporaryDirectory() as d:
+            log = os.path.join(d, "race.csv")
+            p = run("--seeds", "0", "--estimator", "vio", "--max-time", "6", "--log", log, "--quiet")
+            self.assertIn(p.returncode, (0, 3), p.stderr)
+            self.assertIn("NEES per degree of freedom", p.stdout)
+            script = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.realpath(__file__)))),
+                                  "scripts", "plot_estimate.py")
+            q = subprocess.run(["/usr/bin/python3", script, log, "--out", os.path.join(d, "e.png")],
+                               capture_output=True, text=True, env=ENV, timeout=120)
+            self.assertEqual(q.returncode, 0, q.stderr)
+            rows = [line.split("|") for line in q.stdout.splitlines() if line.startswith("| position")]
+            self.assertEqual(len(rows), 1, q.stdout)
+            rmse, inside = float(rows[0][2]), float(rows[0][3].strip().rstrip("%"))
+            self.assertLess(rmse, 0.1)
+            self.assertGreater(inside, 95.0)
+            self.assertTrue(os.path.getsize(os.path.join(d, "e.png")) > 10000)
+            # ground truth (pose differencing) fills no estimate columns: the script says so and fails
+            self.assertIn(run("--seeds", "0", "--max-time", "2", "--log", log, "--quiet").returncode, (0, 3))
+            q = subprocess.run(["/usr/bin/python3", script, log], capture_output=True, text=True, env=ENV, timeout=120,
+                               cwd=d)
+            self.assertNotEqual(q.returncode, 0)
+            self.assertIn("no estimate samples", q.stderr)
 
 
 if __name__ == "__main__":

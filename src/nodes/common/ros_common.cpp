@@ -206,6 +206,23 @@ GateMapParams loadGateMapParams(ros::NodeHandle& nh) {
   return g;
 }
 
+std::vector<MarkerPixel> markersFromMsg(const drone_racing::IRMarkerArray& m) {
+  std::vector<MarkerPixel> markers;
+  markers.reserve(m.markers.size());
+  for (const auto& k : m.markers) {
+    MarkerPixel p;
+    p.gate = k.landmarkID.data;
+    try {
+      p.id = std::stoi(k.markerID.data);
+    } catch (const std::exception&) {
+      p.id = 0;
+    }
+    p.px = Eigen::Vector2d(k.x, k.y);
+    markers.push_back(p);
+  }
+  return markers;
+}
+
 RaceGateParams loadRaceGateParams(ros::NodeHandle& nh) {
   RaceGateParams g;
   waitForParam(nh, "/uav/gate_names");

@@ -2,6 +2,7 @@
 // way a node loads its configuration (fail loudly, never silently default).
 #pragma once
 #include <drone_racing/FlatReference.h>
+#include <drone_racing/IRMarkerArray.h>
 #include <drone_racing/RateThrust.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
@@ -13,6 +14,7 @@
 
 #include "common/config.h"
 #include "common/types.h"
+#include "perception/gate_perception.h"
 
 // Throttled logging on wall time: ROS_*_THROTTLE use ros::Time, which is the simulator's /clock in
 // a race (it stands still while a node waits for it, so "waiting for ..." would never print).
@@ -81,6 +83,10 @@ struct GateMapParams {
   Eigen::Quaterniond start_q = Eigen::Quaterniond::Identity();
 };
 GateMapParams loadGateMapParams(ros::NodeHandle& nh);
+
+// FlightGoggles' beacon message as the core takes it; a marker id that is not a number becomes 0
+// (malformed: the core counts and ignores it).
+std::vector<MarkerPixel> markersFromMsg(const drone_racing::IRMarkerArray& m);
 
 // Throttled-warning counter for dropped bad messages.
 struct DropCounter {
