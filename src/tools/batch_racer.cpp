@@ -4,7 +4,7 @@
 //   batch_racer [--seeds 0:99 | --seeds 0,4,7 | --gates-dir DIR] [--controller geometric|small_angle]
 //               [--estimator pose_differencing|ekf|vio] [--profile config/planner.yaml] [--config-dir config]
 //               [--perception config/perception.yaml]
-//               [--pixel-noise PX] [--dropout P] [--mislabel P] [--out DIR] [--noise-seed N]
+//               [--pixel-noise PX] [--dropout P] [--mislabel P] [--out DIR] [--noise-seed N] [--bound-scale S]
 //               [--data DIR]  (FlightGoggles' AlphaPilot files; default $DR_ALPHAPILOT_DATA or ../shared/alphapilot)
 //               [--log race.csv]  (60 Hz log of the last race: state, reference, gate-estimate errors)
 //               [--jobs N]  (races flown on N threads, default: all cores; results identical to --jobs 1)
@@ -45,7 +45,7 @@ struct RaceSpec {
   std::cerr << "batch_racer: " << why << "\n"
             << "usage: batch_racer [--course FILE] [--seeds A:B | --seeds a,b,c | --gates-dir DIR] [--controller K] [--estimator M]\n"
             << "       [--profile FILE] [--perception FILE] [--config-dir DIR] [--pixel-noise PX] [--dropout P] [--mislabel P]\n"
-            << "       [--jobs N] [--csv FILE] [--quiet] [--data DIR] [--out DIR] [--noise-seed N] [--decimation K] [--max-time S] [--verbose] [--log CSV]\n";
+            << "       [--jobs N] [--csv FILE] [--quiet] [--data DIR] [--out DIR] [--noise-seed N] [--bound-scale S] [--decimation K] [--max-time S] [--verbose] [--log CSV]\n";
   std::exit(2);
 }
 
@@ -143,6 +143,7 @@ int main(int argc, char** argv) {
   std::vector<RaceSpec> races;
   double pixel_noise = -1, dropout = -1, mislabel = -1;
   uint64_t noise_seed = 1;
+  double bound_scale = 1.0;  // --bound-scale: seeded draws within this multiple of each gate's bound
   int decimation = 4;
   double max_time = 0;
   std::string log_csv, data_dir, csv, course_file;
@@ -172,6 +173,7 @@ int main(int argc, char** argv) {
       else if (a == "--dropout") dropout = number(a, next(), 0.0, 1.0);
       else if (a == "--mislabel") mislabel = number(a, next(), 0.0, 1.0);
       else if (a == "--out") out_dir = next();
+      else if (a == "--bound-scale") bound_scale = number(a, next(), 0.01, 100.0);
       else if (a == "--noise-seed") noise_seed = static_cast<uint64_t>(number(a, next(), 0.0, 9007199254740992.0));
       else if (a == "--decimation") decimation = static_cast<int>(number(a, next(), 1, 100));
       else if (a == "--max-time") max_time = number(a, next(), 0.0, 1e6);
@@ -229,7 +231,7 @@ int main(int argc, char** argv) {
         auto slot = std::make_unique<Slot>(base);
         try {
           const RaceSpec& r = races[i];
-          if (r.kind == "seed") slot->course.setTrueFromSeed(r.seed);
+          if (r.kind == "seed") slot->course.setTrueFromSeed(r.seed, bound_scale);
           else if (r.kind == "locations") slot->course.setTrueFromLocations(r.file);
           else slot->course.setTrueFromPerturbation(r.file);
           auto t0 = std::chrono::steady_clock::now();

@@ -341,11 +341,12 @@ void Course::setTrueFromPerturbation(const std::string& path, double bound_scale
   true_source_ = path;
 }
 
-void Course::setTrueFromSeed(uint64_t seed) {
+void Course::setTrueFromSeed(uint64_t seed, double bound_scale) {
+  if (!(bound_scale > 0) || !std::isfinite(bound_scale)) throw std::invalid_argument("bound_scale must be > 0");
   std::mt19937_64 rng(seed);
-  auto draw = [&rng](double bound) {
+  auto draw = [&rng, bound_scale](double bound) {
     if (bound <= 0) return 0.0;
-    return std::uniform_real_distribution<double>(-bound, bound)(rng);
+    return std::uniform_real_distribution<double>(-bound_scale * bound, bound_scale * bound)(rng);
   };
   true_ = nominal_;
   for (size_t i = 0; i < nominal_.size(); ++i) {
@@ -358,7 +359,7 @@ void Course::setTrueFromSeed(uint64_t seed) {
     true_[i].corners = perturbCorners(nominal_[i].corners, p, nominal_[i].pivot);
     true_[i].pivot += Eigen::Vector2d(p.dx, p.dy);
   }
-  true_source_ = "seed " + std::to_string(seed);
+  true_source_ = "seed " + std::to_string(seed) + (bound_scale == 1.0 ? "" : " (bounds x" + std::to_string(bound_scale) + ")");
 }
 
 std::string Course::trueLocationsYaml() const {

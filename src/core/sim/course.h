@@ -66,7 +66,8 @@ class Course {
   void setTrueFromLocations(const std::string& gate_locations_yaml);      // GateN: location: [[x,y,z] x4]
   // GateN: "dx,dy,yaw_deg", each within bound_scale x the gate's perturbation_bound (else ConfigError).
   void setTrueFromPerturbation(const std::string& perturbed_gates_yaml, double bound_scale = 1.0);
-  void setTrueFromSeed(uint64_t seed);  // uniform within each gate's bound, std::mt19937_64
+  // Uniform within bound_scale x each gate's bound (1: the official draw; 1.5: a harder class), std::mt19937_64.
+  void setTrueFromSeed(uint64_t seed, double bound_scale = 1.0);
   void setTrueNominal();
 
   const std::vector<Gate>& nominalGates() const { return nominal_; }  // all gates, file order

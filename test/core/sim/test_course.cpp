@@ -105,6 +105,28 @@ TEST(Course, PerturbationReproducesAllOfficialDraws) {
   }
 }
 
+TEST(Course, ScaledDrawsReachBeyondTheBoundsAndStayInsideTheScaledOnes) {
+  const Course nom = nominalCourse();
+  double beyond = 0;
+  for (uint64_t seed = 0; seed < 50; ++seed) {
+    Course c = nom;
+    c.setTrueFromSeed(seed, 1.5);
+    for (size_t i = 0; i < nom.nominalGates().size(); ++i) {
+      const Gate& n = nom.nominalGates()[i];
+      if (n.perturbation_bound.x() <= 0) continue;
+      const Eigen::Vector3d d = c.trueGates()[i].center() - n.center();
+      // yaw about the pivot moves the centre by at most |centre - pivot| x yaw
+      const double lever = (n.center().head<2>() - n.pivot).norm() * 1.5 * n.perturbation_bound.z() * M_PI / 180;
+      EXPECT_LE(std::abs(d.x()), 1.5 * n.perturbation_bound.x() + lever + 1e-6) << n.name;
+      beyond = std::max(beyond, std::abs(d.x()) / n.perturbation_bound.x());
+    }
+  }
+  EXPECT_GT(beyond, 1.2);  // draws do leave the official bounds
+  Course c = nom;
+  EXPECT_THROW(c.setTrueFromSeed(1, 0.0), std::invalid_argument);
+  EXPECT_THROW(c.setTrueFromSeed(1, std::nan("")), std::invalid_argument);
+}
+
 TEST(Course, SeededDrawsStayInsideBoundsAndRepeat) {
   const Course nom = nominalCourse();
   for (uint64_t seed = 0; seed < 50; ++seed) {
