@@ -30,9 +30,9 @@ time_allocation:
   nominal_speed: 13.0     # v_m, m/s: T_i = alpha_i d_i / v_m
   alpha_growth: 1.1       # alpha_i of a violating piece grows by at least this per iteration
   max_iterations: 40
-  tighten_passes: 0       # after the thesis allocation, passes shortening each piece by 10 % while every
-                          # limit holds. 2 passes: AlphaPilot median 20.7 s (pd) / 20.1 s (vio), but the
-                          # figure-eight falls to 95/100 (README "Lap-time push"): off until that is mended
+  tighten_passes: 2       # after the thesis allocation, 2 passes shortening each piece by 10 % while every limit
+                          # holds (the thesis only lengthens pieces); pieces into or just before a gate not yet
+                          # seen are left as they are (README "Lap-time push")
   min_piece_duration: 0.2 # s
   samples_per_piece: 16
   smoothness_weight: 0.01  # (optimized) int |p^(n)|^2 relative to the warm start's, times its total time
