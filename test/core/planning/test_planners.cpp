@@ -421,6 +421,7 @@ TEST(TimeAllocation, TighteningShortensThePlanWithinEveryLimit) {
   Eigen::Matrix3Xd pts(3, static_cast<int>(gates.size()) - 1);
   for (int i = 0; i + 1 < static_cast<int>(gates.size()); ++i) pts.col(i) = gates[i].center;
   Trajectory plain, tight;
+  p.allocation.tighten_passes = 0;  // the thesis's allocation
   ASSERT_TRUE(TimeAllocator<2>(p.limits, p.allocation).thesis(s, e, pts, &plain).within_limits);
   p.allocation.tighten_passes = 3;
   const AllocationResult r = TimeAllocator<2>(p.limits, p.allocation).thesis(s, e, pts, &tight);
@@ -433,6 +434,17 @@ TEST(TimeAllocation, TighteningShortensThePlanWithinEveryLimit) {
   EXPECT_LE(rep.max_thrust_accel, p.limits.thrust_accel_max * 1.02);
   EXPECT_LE(rep.max_body_rate, p.limits.body_rate_max * 1.05);
   EXPECT_LE(rep.max_tilt_deg, p.limits.tilt_max_deg * 1.02);
+  // A piece into a gate not yet seen (capped at v_unseen), and the one before it, keep their time.
+  Eigen::VectorXd vcap = Eigen::VectorXd::Constant(pts.cols() + 1, 1e300);
+  vcap[4] = p.limits.v_unseen;
+  Trajectory plain_c, tight_c;
+  p.allocation.tighten_passes = 0;
+  TimeAllocator<2>(p.limits, p.allocation).thesis(s, e, pts, &plain_c, 0.0, nullptr, &vcap);
+  p.allocation.tighten_passes = 3;
+  ASSERT_TRUE(TimeAllocator<2>(p.limits, p.allocation).thesis(s, e, pts, &tight_c, 0.0, nullptr, &vcap).within_limits);
+  EXPECT_EQ(tight_c.durations()[3], plain_c.durations()[3]);
+  EXPECT_EQ(tight_c.durations()[4], plain_c.durations()[4]);
+  EXPECT_LT(tight_c.durations()[0], plain_c.durations()[0]);
 }
 
 TEST(LongHorizon, KeptTimingReplansAreThePreviousPlansTail) {
