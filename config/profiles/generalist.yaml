@@ -6,12 +6,14 @@
 #  - the thesis allocation also enforces thrust, tilt (75 deg) and body rate (all_limits);
 #  - v_unseen 8: a gate whose estimate is uncertain by more than unseen_std is approached at 8 m/s at most;
 #  - an exit point 1 m past every gate after which the race turns by more than 60 deg;
-#  - look-ahead yaw 0.3 s: the camera turns into a turn before the drone.
+#  - look-ahead yaw 0.3 s: the camera turns into a turn before the drone;
+#  - 2 tightening passes of the allocation (tighten_passes), never toward a gate not yet seen.
 # Measured (README "Courses"; batch_racer --course F --seeds 0:99, FlightGoggles airframe, geometric):
 # 100/100 completed with every gate and 0 collisions on each library course; laps min / median / max:
-# alphapilot_final 20.75 / 21.39 / 25.82 s (leaderboard 89.15), figure_eight 19.84 / 20.46 / 21.09 s,
-# split_s 8.75 / 9.44 / 11.19 s, slalom 7.65 / 7.98 / 8.24 s. AlphaPilot official draws 25/25, median 21.49 s.
-# Sensitive: v_unseen 7 keeps 100/100 everywhere, 9.5 drops the figure-eight to 86/100.
+# alphapilot_final 19.96 / 20.49 / 24.02 s (leaderboard 90.03), figure_eight 18.82 / 19.59 / 20.23 s,
+# split_s 8.45 / 9.02 / 10.10 s, slalom 7.16 / 7.42 / 7.64 s. AlphaPilot official draws 25/25, median 20.80 s.
+# Sensitive (before the tightening passes): v_unseen 7 keeps 100/100 everywhere, 9.5 drops the figure-eight
+# to 86/100.
 #
 # Trajectory generation (thesis ch. 5 and 6.3). Units: m, s, rad.
 limits:
