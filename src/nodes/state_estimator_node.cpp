@@ -146,7 +146,12 @@ class StateEstimatorNode {
   }
 
   void onRange(const sensor_msgs::Range& m) {
-    estimator_->onRange(m.header.stamp.toSec(), rangeFromFlightGoggles(m.range, range_max_));
+    const double t = m.header.stamp.toSec(), r = rangeFromFlightGoggles(m.range, range_max_);
+    if (std::isnan(r) || !std::isfinite(t)) {
+      drops_.drop("rangefinder message (range or stamp not a number)");
+      return;
+    }
+    estimator_->onRange(t, r);  // out of range, tilted or a gate bar: not used (counted on /diagnostics)
   }
 
   void onImu(const sensor_msgs::Imu& m) {

@@ -216,13 +216,13 @@ bool VioEkf::onMarkers(double t, const std::vector<MarkerPixel>& markers, std::s
   size_t i = buffer_.size() - 1;
   if (t > buffer_.back().t + kStampTolerance) {
     if (buffer_.back().has_imu) {
-      ++stats_.frames_late;
+      ++stats_.frames_dropped;
       return fail("frame stamped after the newest IMU sample");
     }
     buffer_.back().t = t;  // at rest before arming: the state holds
   }
   if (t < buffer_.front().t - kStampTolerance) {
-    ++stats_.frames_late;
+    ++stats_.frames_dropped;
     return fail("frame older than the IMU buffer");
   }
   while (i > 0 && buffer_[i].t > t + 1e-9) --i;

@@ -71,7 +71,7 @@ class VioEkf {
     uint32_t accepted = 0, rejected = 0;  // frames whose markers of this gate were used / rejected
   };
   struct Stats {
-    uint64_t imu = 0, frames = 0, frames_late = 0, markers_used = 0, markers_rejected = 0, markers_ignored = 0;
+    uint64_t imu = 0, frames = 0, frames_dropped = 0, markers_used = 0, markers_rejected = 0, markers_ignored = 0;
     uint64_t gates_rejected = 0, ranges_used = 0, ranges_rejected = 0, non_finite = 0;
   };
 

@@ -127,11 +127,10 @@ void RaceStack::onMarkers(double t, const std::vector<MarkerPixel>& markers) {
     // the IMU starts, the estimator publishes it at the tick, after the tick's beacons and range).
     gates_pending_ = true;
     return;
-  } else {
-    const VehicleState* seen_from = stateNearest(odom_, t, kMaxPoseGap);  // as the perception node
-    if (!seen_from) return;
-    perception_.update(t, markers, seen_from->p, seen_from->q);
   }
+  const VehicleState* seen_from = stateNearest(odom_, t, kMaxPoseGap);  // as the perception node
+  if (!seen_from) return;
+  perception_.update(t, markers, seen_from->p, seen_from->q);
   planWithGates();
 }
 

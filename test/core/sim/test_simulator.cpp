@@ -194,6 +194,10 @@ TEST(Simulator, RangefinderInFlightGogglesConvention) {
   EXPECT_DOUBLE_EQ(flightgogglesRange(2.0, 20.0), -2.0);
   EXPECT_DOUBLE_EQ(flightgogglesRange(0.0, 20.0), 0.0);
   EXPECT_DOUBLE_EQ(flightgogglesRange(std::numeric_limits<double>::infinity(), 20.0), -21.0);
+  // And back, as the racer reads it (float32 on the wire): the distance, +inf for nothing, NaN kept.
+  EXPECT_NEAR(rangeFromFlightGoggles(static_cast<float>(flightgogglesRange(3.7, 20.0)), 20.0), 3.7, 1e-6);
+  EXPECT_EQ(rangeFromFlightGoggles(static_cast<float>(flightgogglesRange(INFINITY, 20.0)), 20.0), INFINITY);
+  EXPECT_TRUE(std::isnan(rangeFromFlightGoggles(NAN, 20.0)));
   // In flight: the simulator's reading (>= 0) maps to its negative, never to a positive value.
   const Course c = twoGateCourse();
   Simulator sim(loadSim(), c, 7);
