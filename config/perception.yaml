@@ -10,7 +10,18 @@ gate_perception:
                                 # rejected (perturbations turn a gate by at most 5 deg); among the
                                 # PnP solutions (IPPE: 2, P3P: up to 4) the one closest to it is kept
   refine: true                  # refine IPPE's solutions by Levenberg-Marquardt on the reprojection error
-  filter: kalman                # kalman (beyond the thesis: gain from distance; halves the error at the gate pass) | moving_average (thesis)
-  initial_std: 1.5              # m, kalman: prior around the nominal centre (perturbations up to 2.5 m)
+  filter: reprojection          # reprojection (beyond the thesis, default: a per-gate EKF on the markers' pixels) |
+                                # kalman (PnP, then a gain from distance) | moving_average (PnP, the thesis's filter).
+                                # The trust ball and the PnP checks above act on kalman and moving_average only
+  initial_std: 1.5              # m, kalman and reprojection: prior around the nominal centre (perturbations up to 2.5 m)
   sigma_min: 0.02               # m, kalman: measurement noise sigma(d) = sigma_min + sigma_per_m2 d^2
   sigma_per_m2: 0.001           # 1/m, from the PnP error at 1 px noise: 0.018 m at 5 m, 0.30 m at 20 m
+  # reprojection: state = the gate's centre offset and rotation (about world x, y, z) from nominal, the vehicle
+  # pose taken as known; every view of >= min_markers markers corrects it by their pixel residuals (iterated
+  # EKF). A view whose residuals fail the chi2 test (p = 0.001; then each leave-one-out subset) is rejected:
+  # that test replaces the trust ball, so a gate metres off its nominal place is still found.
+  pixel_std: 1.5                # px per coordinate (FlightGoggles' beacons are exact; 1.5 covers 2 px noise's chi2)
+  initial_yaw_std_deg: 5.0      # deg, prior of the gate's turn about world z
+  initial_tilt_std_deg: 2.0     # deg, about the horizontal axes (upright gates; course files may tilt them)
+  min_markers: 2                # a gate seen with fewer markers is skipped (one marker cannot be told from a mislabel)
+  reset_after_rejections: 10    # views of >= 3 markers rejected in a row: the prior covariance comes back

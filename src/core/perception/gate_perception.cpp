@@ -9,6 +9,7 @@
 
 #include "common/gate_corners.h"
 #include "common/types.h"
+#include "estimation/so3.h"
 
 namespace dr {
 
@@ -137,15 +138,23 @@ GatePerceptionParams GatePerceptionParams::fromYaml(const YamlFile& file) {
   p.use_three_markers = y.getBool("use_three_markers");
   p.max_prior_angle = y.getDouble("max_prior_angle_deg", 0.0, 180.0) * kDeg;
   p.refine = y.getBool("refine");
-  p.filter = y.getEnum("filter", "moving_average", {"moving_average", "kalman"}) == "kalman" ? GatePerceptionParams::Filter::Kalman
-                                                                                             : GatePerceptionParams::Filter::MovingAverage;
-  if (p.filter == GatePerceptionParams::Filter::Kalman) {
-    p.initial_std = y.getDouble("initial_std", 0.01, 100.0);
-    p.sigma_min = y.getDouble("sigma_min", 1e-4, 10.0);
-    p.sigma_per_m2 = y.getDouble("sigma_per_m2", 0.0, 1.0);
-  } else {
-    p.initial_std = y.getDouble("initial_std", 1.5, 0.01, 100.0);  // for uncertainty() only
-  }
+  const std::string filter = y.getEnum("filter", "moving_average", {"moving_average", "kalman", "reprojection"});
+  using F = GatePerceptionParams::Filter;
+  p.filter = filter == "kalman" ? F::Kalman : filter == "reprojection" ? F::Reprojection : F::MovingAverage;
+  // The selected filter's keys are required; the others' default (a test or tool may switch filters).
+  auto num = [&](const char* key, bool needed, double def, double lo, double hi) {
+    return needed ? y.getDouble(key, lo, hi) : y.getDouble(key, def, lo, hi);
+  };
+  const bool rep = p.filter == F::Reprojection, kal = p.filter == F::Kalman;
+  p.initial_std = num("initial_std", rep || kal, 1.5, 0.01, 100.0);  // moving average: for uncertainty() only
+  p.sigma_min = num("sigma_min", kal, 0.02, 1e-4, 10.0);
+  p.sigma_per_m2 = num("sigma_per_m2", kal, 0.001, 0.0, 1.0);
+  p.pixel_std = num("pixel_std", rep, 1.5, 0.01, 100.0);
+  p.initial_yaw_std = num("initial_yaw_std_deg", rep, 5.0, 0.01, 180.0) * kDeg;
+  p.initial_tilt_std = num("initial_tilt_std_deg", rep, 2.0, 0.01, 90.0) * kDeg;
+  p.min_markers = rep ? y.getInt("min_markers", 1, 4) : y.getInt("min_markers", 2, 1, 4);
+  p.reset_after_rejections =
+      rep ? y.getInt("reset_after_rejections", 1, 1000000) : y.getInt("reset_after_rejections", 10, 1, 1000000);
   return p;
 }
 
@@ -198,7 +207,7 @@ bool GatePerception::setBodyToCamera(const Eigen::Isometry3d& T) {
 double GatePerception::uncertainty(const Estimate& e) const {
   if (e.joint) return std::sqrt(e.variance);
   if (e.accepted == 0) return params_.initial_std;
-  if (params_.filter == GatePerceptionParams::Filter::Kalman) return std::sqrt(e.variance);
+  if (params_.filter != GatePerceptionParams::Filter::MovingAverage) return std::sqrt(e.variance);
   return params_.initial_std * std::pow(params_.moving_average_alpha, static_cast<double>(e.accepted));
 }
 
@@ -221,6 +230,7 @@ bool GatePerception::setJoint(const std::string& name, const GateCorners& corner
   // Yaw w.r.t. nominal from the first corner's offset (gates turn about world z).
   const Eigen::Vector3d a = g.offsets[0], b = corners[0] - e.center;
   e.yaw = std::atan2(a.x() * b.y() - a.y() * b.x(), a.x() * b.x() + a.y() * b.y());
+  e.rotation = rotZ(e.yaw);
   if (accepted > e.accepted) e.last_update = t;
   e.accepted = accepted;
   e.rejected = rejected;
@@ -230,7 +240,7 @@ bool GatePerception::setJoint(const std::string& name, const GateCorners& corner
 }
 
 void GatePerception::applyEstimate(Estimate* e, const Gate& g) const {
-  const Eigen::Matrix3d R = rotZ(e->yaw);
+  const Eigen::Matrix3d R = params_.filter == Params::Filter::Reprojection ? e->rotation : rotZ(e->yaw);
   for (int k = 0; k < 4; ++k) e->corners[k] = e->center + R * g.offsets[k];
 }
 
@@ -385,11 +395,22 @@ void GatePerception::update(double t, const std::vector<MarkerPixel>& markers,
       else
         ++stats_.malformed_markers;  // two markers claim one corner: trust neither
     }
+    Estimate& e = estimates_[index_.at(name)];
+    if (params_.filter == Params::Filter::Reprojection) {
+      if (static_cast<int>(unique.size()) < params_.min_markers) {
+        ++stats_.skipped_gates;
+      } else if (updateReprojection(&e, gates_.at(name), unique, T_world_camera)) {
+        ++e.accepted;
+        e.last_update = t;
+      } else {
+        ++e.rejected;
+      }
+      continue;
+    }
     if (unique.size() < 3 || (unique.size() == 3 && !params_.use_three_markers)) {
       ++stats_.skipped_gates;
       continue;
     }
-    Estimate& e = estimates_[index_.at(name)];
     GateMeasurement z;
     if (!measure(name, unique, T_world_camera, &z)) {
       ++e.rejected;
@@ -413,6 +434,117 @@ void GatePerception::update(double t, const std::vector<MarkerPixel>& markers,
     ++e.accepted;
     e.last_update = t;
   }
+}
+
+namespace {
+// chi2 quantiles at p = 0.001 for 2, 4, 6, 8 degrees of freedom (1..4 markers).
+constexpr double kChi2[5] = {0.0, 13.816, 18.467, 22.458, 26.124};
+
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+using Mat6 = Eigen::Matrix<double, 6, 6>;
+
+// Pixel residuals (measured - predicted) of the markers `use` and their Jacobian w.r.t. the gate's
+// pose error [dc, dtheta] (corner = c + Exp(dtheta) R o). False if a marker is not in front of the camera.
+bool gateResiduals(const CameraIntrinsics& cam, const Eigen::Isometry3d& T_camera_world, const Eigen::Vector3d& c,
+                   const Eigen::Matrix3d& R, const GateCorners& offsets, const std::vector<MarkerPixel>& markers,
+                   const std::vector<int>& use, double min_depth, Eigen::VectorXd* r, Eigen::MatrixXd* H) {
+  const int k = static_cast<int>(use.size());
+  r->resize(2 * k);
+  H->resize(2 * k, 6);
+  const Eigen::Matrix3d R_cw = T_camera_world.linear();
+  for (int i = 0; i < k; ++i) {
+    const MarkerPixel& m = markers[use[i]];
+    const Eigen::Vector3d ro = R * offsets[m.id - 1];
+    const Eigen::Vector3d pc = T_camera_world * (c + ro);
+    if (!(pc.z() > min_depth)) return false;
+    const double iz = 1.0 / pc.z();
+    Eigen::Matrix<double, 2, 3> Jp;
+    Jp << cam.fx * iz, 0, -cam.fx * pc.x() * iz * iz, 0, cam.fy * iz, -cam.fy * pc.y() * iz * iz;
+    r->segment<2>(2 * i) = m.px - cam.project(pc);
+    H->block<2, 3>(2 * i, 0) = Jp * R_cw;
+    H->block<2, 3>(2 * i, 3) = -Jp * R_cw * skew(ro);
+  }
+  return r->allFinite() && H->allFinite();
+}
+}  // namespace
+
+bool GatePerception::updateReprojection(Estimate* e, const Gate& g, const std::vector<MarkerPixel>& markers,
+                                        const Eigen::Isometry3d& T_world_camera) {
+  if (e->covariance.isZero()) {
+    const double ps = params_.initial_std * params_.initial_std, ts = params_.initial_tilt_std * params_.initial_tilt_std;
+    e->covariance.diagonal() << ps, ps, ps, ts, ts, params_.initial_yaw_std * params_.initial_yaw_std;
+  }
+  const Eigen::Isometry3d T_cw = T_world_camera.inverse();
+  const Mat6& P = e->covariance;
+  const double var_px = params_.pixel_std * params_.pixel_std;
+  Eigen::VectorXd r;
+  Eigen::MatrixXd H;
+  // Mahalanobis distance of the markers `use` at the current estimate, relative to its chi2 quantile.
+  auto test = [&](const std::vector<int>& use) {
+    if (!gateResiduals(camera_, T_cw, e->center, e->rotation, g.offsets, markers, use, params_.min_depth, &r, &H))
+      return std::numeric_limits<double>::infinity();
+    Eigen::MatrixXd S = H * P * H.transpose();
+    S.diagonal().array() += var_px;
+    const double d2 = r.dot(S.ldlt().solve(r));
+    return std::isfinite(d2) ? d2 / kChi2[use.size()] : std::numeric_limits<double>::infinity();
+  };
+  std::vector<int> use(markers.size());
+  for (size_t i = 0; i < markers.size(); ++i) use[i] = static_cast<int>(i);
+  if (!(test(use) <= 1.0)) {
+    // One wrong marker (mislabelled, reflected) among >= 3: keep the best subset without it, if it passes.
+    std::vector<int> best;
+    double best_score = 1.0;
+    if (use.size() >= 3 && static_cast<int>(use.size()) - 1 >= params_.min_markers) {
+      for (size_t drop = 0; drop < use.size(); ++drop) {
+        std::vector<int> sub;
+        for (size_t i = 0; i < use.size(); ++i)
+          if (i != drop) sub.push_back(use[i]);
+        const double score = test(sub);
+        if (score <= best_score) best_score = score, best = sub;
+      }
+    }
+    if (best.empty()) {
+      if (use.size() >= 3 && ++e->rejected_in_row >= static_cast<uint32_t>(params_.reset_after_rejections)) {
+        // Views that agree with each other but not with the estimate: the estimate is what is wrong.
+        e->covariance.setZero();
+        e->variance = params_.initial_std * params_.initial_std;
+        e->rejected_in_row = 0;
+        ++stats_.covariance_resets;
+      }
+      return false;
+    }
+    use = best;
+  }
+  // Iterated EKF: re-linearise the pixels at the updated pose (a gate metres off its prior, seen near).
+  Vec6 dx = Vec6::Zero();
+  Eigen::MatrixXd K;
+  Eigen::Vector3d c = e->center;
+  Eigen::Matrix3d R = e->rotation;
+  for (int it = 0; it < 5; ++it) {
+    c = e->center + dx.head<3>();
+    R = expq(dx.tail<3>()).toRotationMatrix() * e->rotation;
+    if (!gateResiduals(camera_, T_cw, c, R, g.offsets, markers, use, params_.min_depth, &r, &H)) return false;
+    Eigen::MatrixXd S = H * P * H.transpose();
+    S.diagonal().array() += var_px;
+    K = P * H.transpose() * S.inverse();
+    const Vec6 next = K * (r + H * dx);
+    const double step = (next - dx).norm();
+    dx = next;
+    if (step < 1e-6) break;
+  }
+  c = e->center + dx.head<3>();
+  R = expq(dx.tail<3>()).toRotationMatrix() * e->rotation;
+  Mat6 P_new = (Mat6::Identity() - K * H) * P;
+  P_new = 0.5 * (P_new + P_new.transpose()).eval();
+  if (!dx.allFinite() || !P_new.allFinite() || !K.allFinite()) return false;
+  e->center = c;
+  e->rotation = R;
+  e->yaw = std::atan2(R(1, 0), R(0, 0));
+  e->covariance = P_new;
+  e->variance = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(P_new.topLeftCorner<3, 3>()).eigenvalues().maxCoeff();
+  e->rejected_in_row = 0;
+  applyEstimate(e, g);
+  return true;
 }
 
 const VehicleState* stateNearest(const std::deque<VehicleState>& history, double t, double max_gap) {

@@ -76,11 +76,22 @@ struct GatePerceptionParams {
   // Filter after the trust ball: the thesis's moving average, or a per-gate Kalman filter (beyond the
   // thesis) whose measurement noise grows with distance, sigma(d) = sigma_min + sigma_per_m2 d^2
   // (the PnP error model measured in docs/perception.md), from a prior of initial_std around nominal.
-  enum class Filter { MovingAverage, Kalman };
+  // Or (beyond the thesis) `reprojection`: a per-gate EKF on the gate's pose error (centre dx dy dz, rotation
+  // about the world axes) with the vehicle pose as known, corrected by the markers' pixels themselves: every
+  // view with >= min_markers markers counts (no PnP), each direction is weighted as the pixels
+  // determine it (a far view fixes the gate across the line of sight far better than along it), a
+  // chi-square test on the innovation (then leave-one-out) takes the trust ball's place, and a gate
+  // rejected reset_after_rejections views in a row gets its prior covariance back (never sure and wrong).
+  enum class Filter { MovingAverage, Kalman, Reprojection };
   Filter filter = Filter::MovingAverage;
-  double initial_std = 0;            // m, Kalman prior around the nominal centre
+  double initial_std = 0;            // m, Kalman / reprojection prior around the nominal centre
   double sigma_min = 0;              // m
   double sigma_per_m2 = 0;           // 1/m
+  double pixel_std = 0;              // px per coordinate (reprojection)
+  double initial_yaw_std = 0;        // rad, reprojection prior of the gate's rotation about world z
+  double initial_tilt_std = 0;       // rad, about the horizontal axes
+  int min_markers = 2;               // reprojection: a view of fewer markers of a gate is skipped
+  int reset_after_rejections = 0;    // reprojection: consecutive rejected views after which P is reset
   static GatePerceptionParams fromYaml(const YamlFile& file);  // config/perception.yaml
 };
 
@@ -96,7 +107,11 @@ class GatePerception {
     uint32_t accepted = 0;           // measurements that passed PnP checks and the trust ball
     uint32_t rejected = 0;           // measurements rejected by PnP checks or the trust ball
     double last_update = 0.0;        // s, time of the last accepted measurement (0 if none)
-    double variance = 0.0;           // m^2, Kalman filter's variance of the centre (per axis)
+    double variance = 0.0;           // m^2, Kalman filter's variance of the centre (per axis; reprojection:
+                                     // the largest eigenvalue of the centre's covariance)
+    Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  // reprojection: world rotation w.r.t. nominal
+    Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();  // reprojection: [dc, dtheta]
+    uint32_t rejected_in_row = 0;    // reprojection: consecutive rejected views
     bool joint = false;              // set by setJoint (the VIO estimator's gate), not by this filter
   };
 
@@ -107,6 +122,7 @@ class GatePerception {
     uint64_t malformed_markers = 0;  // id outside 1..4, duplicate id, non-finite pixel
     uint64_t skipped_gates = 0;      // too few usable markers for a measurement
     uint64_t rejected_frames = 0;    // non-finite time or vehicle pose: the frame is not used
+    uint64_t covariance_resets = 0;  // reprojection: gates given their prior covariance back
   };
 
   // Throws std::invalid_argument if a race gate has no nominal corners or an input is not finite.
@@ -151,6 +167,9 @@ class GatePerception {
     GateCorners offsets;  // nominal corner - nominal centre (the gate's shape, world axes)
   };
   void applyEstimate(Estimate* e, const Gate& g) const;
+  // Filter reprojection: one view of one gate (unique ids). False if rejected.
+  bool updateReprojection(Estimate* e, const Gate& g, const std::vector<MarkerPixel>& markers,
+                          const Eigen::Isometry3d& T_world_camera);
 
   Params params_;
   CameraIntrinsics camera_;

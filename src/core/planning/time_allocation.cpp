@@ -156,6 +156,7 @@ AllocationResult TimeAllocator<S>::thesis(const State& start, const State& end, 
       ++res.iterations;
       ok = true;
       double rmax = 0.0;
+      Eigen::VectorXd grow_next = Eigen::VectorXd::Ones(N);
       for (int i = 0; i < N; ++i) {
         const double r = pieceRatio(tr, i, params_.samples_per_piece, vlim, alim,
                                     params_.all_limits ? &limits_ : nullptr, piece_vmax ? (*piece_vmax)[i] : 1e300);
@@ -164,8 +165,13 @@ AllocationResult TimeAllocator<S>::thesis(const State& start, const State& end, 
         if (r > 1.0) {
           ok = false;
           if (mode == 0) alpha[i] *= std::clamp(r, params_.alpha_growth, 2.0);
+          // A piece over its speed cap (into a gate not yet seen) shares the gate's speed with the piece after
+          // it: lengthening it alone cannot slow a junction the next, shorter piece sets.
+          if (mode == 0 && piece_vmax && (*piece_vmax)[i] < 1e299 && i + 1 < N && (*piece_vmax)[i + 1] >= 1e299)
+            grow_next[i + 1] = std::max(grow_next[i + 1], std::clamp(r, params_.alpha_growth, 2.0));
         }
       }
+      if (!ok && mode == 0) alpha = alpha.cwiseProduct(grow_next);
       if (!ok && mode == 1) alpha *= std::clamp(rmax, params_.alpha_growth, 2.0);
     }
     if ((ok && (!best_ok || tr.duration() < best.duration())) || (!best_ok && mode == 1)) {

@@ -316,6 +316,123 @@ TEST(Filter, NoisyPixelsAverageOut) {
   EXPECT_LT((gp.estimate("Gate2")->center - centerOf(truth)).norm(), 0.05);
 }
 
+// ---- filter reprojection (the default): a per-gate EKF on the markers' pixels ----
+
+// Views from 30 m with 1 px noise: the pixels fix the gate across the line of sight far better than along it,
+// and the filter's covariance says so; the error stays inside its 3 sigma on every axis.
+TEST(Reprojection, FarViewsFixTheGateAcrossTheLineOfSight) {
+  const auto nom = nominal();
+  GatePerception gp(params(GatePerceptionParams::Filter::Reprojection), camera(), defaultBodyToCamera(), nom, kRace);
+  const GateCorners truth = moved(nom.at("Gate2"), {0.8, -0.6, 0.3}, 2.0 * M_PI / 180);
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  const Pose pose = facing(truth, 30.0);
+  for (int n = 0; n < 30; ++n) {
+    auto markers = projectMarkers(camera(), worldCamera(pose), "Gate2", truth);
+    ASSERT_EQ(markers.size(), 4u);
+    for (auto& m : markers) m.px += Eigen::Vector2d(noise(rng), noise(rng));
+    gp.update(n / 60.0, markers, pose.p, pose.q);
+  }
+  const auto* e = gp.estimate("Gate2");
+  EXPECT_EQ(e->accepted, 30u);
+  const Eigen::Vector3d los = (centerOf(truth) - pose.p).normalized();
+  const Eigen::Matrix3d P = e->covariance.topLeftCorner<3, 3>();
+  const double along = std::sqrt(los.dot(P * los));
+  const Eigen::Vector3d up = Eigen::Vector3d::UnitZ(), side = los.cross(up).normalized();
+  const double across = std::sqrt(std::max(side.dot(P * side), up.dot(P * up)));
+  EXPECT_GT(along, 4.0 * across) << "along " << along << " across " << across;
+  const Eigen::Vector3d err = e->center - centerOf(truth);
+  EXPECT_LT(std::abs(err.dot(side)), 0.05);
+  EXPECT_LT(std::abs(err.dot(up)), 0.05);
+  for (int a = 0; a < 3; ++a) EXPECT_LT(std::abs(err[a]), 3.0 * std::sqrt(P(a, a))) << "axis " << a;
+  EXPECT_NEAR(gp.uncertainty(*e), std::sqrt(P.eigenvalues().real().maxCoeff()), 1e-9);
+}
+
+// A gate 5.7 m from its nominal place: beyond the 5 m trust ball of the PnP filters, which never accept it;
+// the reprojection filter's chi2 test weighs the offset against its prior and finds the gate.
+TEST(Reprojection, GateFarFromNominalIsFoundBeyondTheTrustBall) {
+  const auto nom = nominal();
+  const GateCorners truth = moved(nom.at("Gate13"), {4.0, -4.0, 0.0}, 3.0 * M_PI / 180);
+  for (auto f : {GatePerceptionParams::Filter::Kalman, GatePerceptionParams::Filter::Reprojection}) {
+    GatePerception gp(params(f), camera(), defaultBodyToCamera(), nom, kRace);
+    for (int n = 0; n < 40; ++n) {
+      const Pose pose = facing(truth, 20.0 - 0.3 * n);
+      gp.update(n / 60.0, projectMarkers(camera(), worldCamera(pose), "Gate13", truth), pose.p, pose.q);
+    }
+    const double err = (gp.estimate("Gate13")->center - centerOf(truth)).norm();
+    if (f == GatePerceptionParams::Filter::Kalman) {
+      EXPECT_EQ(gp.estimate("Gate13")->accepted, 0u);
+      EXPECT_GT(err, 5.0);
+    } else {
+      EXPECT_GE(gp.estimate("Gate13")->accepted, 39u);
+      EXPECT_LT(err, 0.01);
+      // Head-on views see a turn only by foreshortening: within 1 deg (8 mm at the corners).
+      EXPECT_NEAR(gp.estimate("Gate13")->yaw, 3.0 * M_PI / 180, 1.0 * M_PI / 180);
+    }
+  }
+}
+
+// Near a gate the camera sees only part of it: two markers still correct the estimate (PnP needs three).
+TEST(Reprojection, TwoMarkersStillCorrectTheGate) {
+  const auto nom = nominal();
+  const GateCorners truth = moved(nom.at("Gate10"), {0.0, 0.4, -0.3}, 0.0);
+  GatePerception gp(params(GatePerceptionParams::Filter::Reprojection), camera(), defaultBodyToCamera(), nom, kRace);
+  GatePerception pnp(params(GatePerceptionParams::Filter::Kalman), camera(), defaultBodyToCamera(), nom, kRace);
+  for (int n = 0; n < 20; ++n) {
+    const Pose pose = facing(truth, 6.0 - 0.1 * n);
+    auto markers = projectMarkers(camera(), worldCamera(pose), "Gate10", truth);
+    ASSERT_EQ(markers.size(), 4u);
+    markers.resize(2);  // corners 1 and 2 only
+    gp.update(n / 60.0, markers, pose.p, pose.q);
+    pnp.update(n / 60.0, markers, pose.p, pose.q);
+  }
+  EXPECT_EQ(pnp.estimate("Gate10")->accepted, 0u);
+  EXPECT_EQ(gp.estimate("Gate10")->accepted, 20u);
+  EXPECT_LT((gp.estimate("Gate10")->center - centerOf(truth)).norm(), 0.1);
+  EXPECT_GT((pnp.estimate("Gate10")->center - centerOf(truth)).norm(), 0.49);
+}
+
+// A marker 60 px off among four is left out (leave-one-out); a lone mislabelled marker is skipped.
+TEST(Reprojection, WrongMarkerIsLeftOut) {
+  const auto nom = nominal();
+  GatePerception gp(params(GatePerceptionParams::Filter::Reprojection), camera(), defaultBodyToCamera(), nom, kRace);
+  const GateCorners g13 = nom.at("Gate13");
+  const Pose pose = facing(g13, 8.0);
+  for (int n = 0; n < 10; ++n) gp.update(n, projectMarkers(camera(), worldCamera(pose), "Gate13", g13), pose.p, pose.q);
+  const Eigen::Vector3d before = gp.estimate("Gate13")->center;
+  auto four = projectMarkers(camera(), worldCamera(pose), "Gate13", g13);
+  four[2].px += Eigen::Vector2d(60.0, -45.0);
+  four.push_back({"Gate10", 1, four[0].px});  // Gate10: one marker, mislabelled
+  gp.update(10, four, pose.p, pose.q);
+  EXPECT_EQ(gp.estimate("Gate13")->accepted, 11u);  // with the three good markers
+  EXPECT_LT((gp.estimate("Gate13")->center - before).norm(), 1e-3);
+  EXPECT_EQ(gp.estimate("Gate10")->accepted + gp.estimate("Gate10")->rejected, 0u);
+  EXPECT_EQ(gp.stats().skipped_gates, 1u);
+}
+
+// An estimate that is sure and wrong (here: a gate that moved after it converged) is rejected by every view;
+// after reset_after_rejections views in a row it gets its prior covariance back and follows the views.
+TEST(Reprojection, SureAndWrongResetsToThePrior) {
+  const auto nom = nominal();
+  auto p = params(GatePerceptionParams::Filter::Reprojection);
+  GatePerception gp(p, camera(), defaultBodyToCamera(), nom, kRace);
+  const GateCorners a = nom.at("Gate9"), b = moved(a, {0.0, 0.0, 1.0}, 0.0);
+  for (int n = 0; n < 30; ++n) {
+    const Pose pose = facing(a, 10.0);
+    gp.update(n, projectMarkers(camera(), worldCamera(pose), "Gate9", a), pose.p, pose.q);
+  }
+  EXPECT_LT(gp.uncertainty(*gp.estimate("Gate9")), 0.05);
+  const Pose pose = facing(b, 10.0);
+  for (int n = 0; n < p.reset_after_rejections; ++n)
+    gp.update(30 + n, projectMarkers(camera(), worldCamera(pose), "Gate9", b), pose.p, pose.q);
+  EXPECT_EQ(gp.estimate("Gate9")->rejected, static_cast<uint32_t>(p.reset_after_rejections));
+  EXPECT_EQ(gp.stats().covariance_resets, 1u);
+  EXPECT_NEAR(gp.uncertainty(*gp.estimate("Gate9")), p.initial_std, 1e-9);
+  for (int n = 0; n < 10; ++n)
+    gp.update(50 + n, projectMarkers(camera(), worldCamera(pose), "Gate9", b), pose.p, pose.q);
+  EXPECT_LT((gp.estimate("Gate9")->center - centerOf(b)).norm(), 0.01);
+}
+
 // ---- figures for the notes (run: test_perception --gtest_also_run_disabled_tests
 //      --gtest_filter='*Figures*') ----
 
