@@ -54,6 +54,7 @@ state_estimator:
     range_gate_chi2: 10.83       # chi2(1 dof, p = 0.001): a ray on a gate bar is rejected
     buffer_duration: 0.1         # s, IMU steps kept to apply the beacon frames (rendered 1/60 s earlier)
     divergence_frames: 30        # frames in a row with every visible gate rejected: diverged (fail-safe hover)
+    gate_reset_frames: 10        # a perturbed gate rejected 10 frames in a row gets its prior covariance back
     max_position_std: 3.0        # m, position std above this: diverged
 
 # The noisy, delayed pose sensor the simulator runs for mode ekf (src/core/sim/pose_sensor.h).

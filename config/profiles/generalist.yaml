@@ -32,7 +32,7 @@ time_allocation:
   nominal_speed: 13.0     # v_m, m/s: T_i = alpha_i d_i / v_m
   alpha_growth: 1.1       # alpha_i of a violating piece grows by at least this per iteration
   max_iterations: 40
-  tighten_passes: 2       # after the thesis allocation, 2 passes shortening each piece by 10 % while every limit
+  tighten_passes: 1       # after the thesis allocation, 1 pass shortening each piece by 10 % while every limit
                           # holds (the thesis only lengthens pieces); pieces into or just before a gate not yet
                           # seen are left as they are (README "Lap-time push")
   min_piece_duration: 0.2 # s

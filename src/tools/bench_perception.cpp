@@ -1,5 +1,5 @@
-// Perception and estimation speed: one beacon message (PnP + trust ball + moving average) with
-// 3 gates in view, one gate's PnP with and without the LM refinement, one EKF IMU step, one EKF
+// Perception and estimation speed: one beacon message (the reprojection filter, or PnP + trust ball +
+// Kalman gain) with 3 gates in view, one gate's PnP with and without the LM refinement, one EKF IMU step, one EKF
 // pose update with the 20 ms latency (re-propagation over the buffered steps), one pose-
 // differencing step.
 //   bench_perception [--root=REPO] [--benchmark_filter=...]   (REPO: the repository root holding
@@ -55,9 +55,13 @@ struct Scene {
   }
 };
 
+// Arg 0: the default filter (reprojection EKF on the pixels); 1: PnP + trust ball + Kalman gain.
 void BM_BeaconMessage3Gates(benchmark::State& state) {
   Scene s;
-  dr::GatePerception gp(perceptionParams(), camera(), dr::defaultBodyToCamera(), s.gates, s.names);
+  auto p = perceptionParams();
+  if (state.range(0) == 1) p.filter = dr::GatePerceptionParams::Filter::Kalman;
+  state.SetLabel(state.range(0) == 1 ? "pnp+kalman" : "reprojection");
+  dr::GatePerception gp(p, camera(), dr::defaultBodyToCamera(), s.gates, s.names);
   double t = 0;
   for (auto _ : state) {
     gp.update(t += 1.0 / 60, s.markers, s.p, s.q);
@@ -66,7 +70,7 @@ void BM_BeaconMessage3Gates(benchmark::State& state) {
   state.counters["accepted"] = gp.estimates()[0].accepted + gp.estimates()[1].accepted + gp.estimates()[2].accepted;
   state.counters["markers"] = static_cast<double>(s.markers.size());
 }
-BENCHMARK(BM_BeaconMessage3Gates)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_BeaconMessage3Gates)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 void BM_PnPOneGate(benchmark::State& state) {
   Scene s;

@@ -82,6 +82,7 @@ StateEstimatorParams StateEstimatorParams::fromYaml(const YamlFile& file, const 
   o.buffer_duration = v.getDouble("buffer_duration", 0.0, 5.0);
   o.max_imu_dt = p.ekf.max_imu_dt;
   o.divergence_frames = v.getInt("divergence_frames", 1, 100000);
+  o.gate_reset_frames = v.getInt("gate_reset_frames", 1, 100000);
   o.max_position_std = v.getDouble("max_position_std", 1e-3, 1e3);
   return p;
 }

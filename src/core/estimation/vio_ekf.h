@@ -49,6 +49,7 @@ struct VioEkfParams {
   double buffer_duration = 0;    // s
   double max_imu_dt = 0;         // s, a larger IMU gap is not integrated
   int divergence_frames = 0;     // frames in a row with every visible gate rejected
+  int gate_reset_frames = 0;     // a perturbed gate rejected this many frames in a row gets its prior back
   double max_position_std = 0;   // m
 };
 
@@ -72,7 +73,7 @@ class VioEkf {
   };
   struct Stats {
     uint64_t imu = 0, frames = 0, frames_dropped = 0, markers_used = 0, markers_rejected = 0, markers_ignored = 0;
-    uint64_t gates_rejected = 0, ranges_used = 0, ranges_rejected = 0, non_finite = 0;
+    uint64_t gates_rejected = 0, gate_resets = 0, ranges_used = 0, ranges_rejected = 0, non_finite = 0;
   };
 
   VioEkf(const Params& params, const CameraIntrinsics& camera, const Eigen::Isometry3d& T_body_camera,
@@ -136,7 +137,7 @@ class VioEkf {
   std::vector<MapGate> map_;
   std::vector<Landmark> landmarks_;
   std::map<std::string, int> by_name_;
-  std::vector<uint32_t> accepted_, rejected_;
+  std::vector<uint32_t> accepted_, rejected_, rejected_in_row_;
   int dim_ = kDrone;
   std::deque<Node> buffer_;
   Stats stats_;
