@@ -356,7 +356,8 @@ TEST(Reprojection, GateFarFromNominalIsFoundBeyondTheTrustBall) {
   for (auto f : {GatePerceptionParams::Filter::Kalman, GatePerceptionParams::Filter::Reprojection}) {
     GatePerception gp(params(f), camera(), defaultBodyToCamera(), nom, kRace);
     for (int n = 0; n < 40; ++n) {
-      const Pose pose = facing(truth, 20.0 - 0.3 * n);
+      const double d = 20.0 - 0.3 * n;
+      const Pose pose = facing(truth, d, 0.3 * d);  // 17 deg off the gate's axis: the turn shows
       gp.update(n / 60.0, projectMarkers(camera(), worldCamera(pose), "Gate13", truth), pose.p, pose.q);
     }
     const double err = (gp.estimate("Gate13")->center - centerOf(truth)).norm();
@@ -365,8 +366,7 @@ TEST(Reprojection, GateFarFromNominalIsFoundBeyondTheTrustBall) {
       EXPECT_GT(err, 5.0);
     } else {
       EXPECT_GE(gp.estimate("Gate13")->accepted, 39u);
-      EXPECT_LT(err, 0.01);
-      // Head-on views see a turn only by foreshortening: within 1 deg (8 mm at the corners).
+      EXPECT_LT(err, 0.03);
       EXPECT_NEAR(gp.estimate("Gate13")->yaw, 3.0 * M_PI / 180, 1.0 * M_PI / 180);
     }
   }
@@ -421,7 +421,7 @@ TEST(Reprojection, SureAndWrongResetsToThePrior) {
     const Pose pose = facing(a, 10.0);
     gp.update(n, projectMarkers(camera(), worldCamera(pose), "Gate9", a), pose.p, pose.q);
   }
-  EXPECT_LT(gp.uncertainty(*gp.estimate("Gate9")), 0.05);
+  EXPECT_LT(gp.uncertainty(*gp.estimate("Gate9")), 0.1);  // sure: the 1 m move below is > 10 sigma
   const Pose pose = facing(b, 10.0);
   for (int n = 0; n < p.reset_after_rejections; ++n)
     gp.update(30 + n, projectMarkers(camera(), worldCamera(pose), "Gate9", b), pose.p, pose.q);

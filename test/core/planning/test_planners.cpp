@@ -444,7 +444,13 @@ TEST(TimeAllocation, TighteningShortensThePlanWithinEveryLimit) {
   ASSERT_TRUE(TimeAllocator<2>(p.limits, p.allocation).thesis(s, e, pts, &tight_c, 0.0, nullptr, &vcap).within_limits);
   EXPECT_EQ(tight_c.durations()[3], plain_c.durations()[3]);
   EXPECT_EQ(tight_c.durations()[4], plain_c.durations()[4]);
-  EXPECT_LT(tight_c.durations()[0], plain_c.durations()[0]);
+  EXPECT_LT(tight_c.duration(), plain_c.duration());
+  // The cap is met by the pieces at that gate (the per-piece rule lengthens a capped piece and the one after
+  // it), not by slowing the whole plan: pieces far from it keep the uncapped allocation's time.
+  std::printf("capped piece 4: %.2f s (uncapped %.2f s); piece 9: %.3f s (uncapped %.3f s)\n", plain_c.duration(),
+              plain.duration(), plain_c.durations()[9], plain.durations()[9]);
+  EXPECT_LT(plain_c.duration(), plain.duration() + 3.0);
+  EXPECT_NEAR(plain_c.durations()[9], plain.durations()[9], 0.02 * plain.durations()[9]);
 }
 
 TEST(LongHorizon, KeptTimingReplansAreThePreviousPlansTail) {
