@@ -7,13 +7,15 @@
 #  - v_unseen 8: a gate whose estimate is uncertain by more than unseen_std is approached at 8 m/s at most;
 #  - an exit point 1 m past every gate after which the race turns by more than 60 deg;
 #  - look-ahead yaw 0.3 s: the camera turns into a turn before the drone;
-#  - 2 tightening passes of the allocation (tighten_passes), never toward a gate not yet seen.
-# Measured (README "Courses"; batch_racer --course F --seeds 0:99, FlightGoggles airframe, geometric):
-# 100/100 completed with every gate and 0 collisions on each library course; laps min / median / max:
-# alphapilot_final 19.96 / 20.49 / 24.02 s (leaderboard 90.03), figure_eight 18.82 / 19.59 / 20.23 s,
-# split_s 8.45 / 9.02 / 10.10 s, slalom 7.16 / 7.42 / 7.64 s. AlphaPilot official draws 25/25, median 20.80 s.
-# Sensitive (before the tightening passes): v_unseen 7 keeps 100/100 everywhere, 9.5 drops the figure-eight
-# to 86/100.
+#  - 1 tightening pass of the allocation (tighten_passes), never toward a gate not yet seen (with two,
+#    VIO completes 195 of seeds 0:199 with every gate, with one 198).
+# Measured (README "Courses"; batch_racer --course F --seeds 0:99, FlightGoggles airframe, geometric, the
+# default perception's reprojection filter): 100/100 completed with every gate and 0 collisions on each library
+# course; laps min / median / max: alphapilot_final 18.34 / 19.48 / 20.22 s (leaderboard 91.34), figure_eight
+# 18.51 / 19.17 / 19.88 s, split_s 8.42 / 9.31 / 10.55 s, slalom 7.26 / 7.51 / 7.82 s. AlphaPilot official
+# draws 50/50 (both sets), median 19.45 s.
+# Sensitive (measured before the tightening passes): v_unseen 7 keeps 100/100 everywhere, 9.5 drops the
+# figure-eight to 86/100.
 #
 # Trajectory generation (thesis ch. 5 and 6.3). Units: m, s, rad.
 limits:

@@ -92,6 +92,21 @@ TEST(Config, BadValuesNameTheKey) {
   }
   EXPECT_THROW(GatePerceptionParams::fromYaml(YamlFile::fromString("gate_perception: {}", "p.yaml")),
                ConfigError);
+  // The reprojection filter's keys: a NaN, an out-of-range count and an unknown filter name the key and value.
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"pixel_std: 4.0", "pixel_std: .nan"}, {"min_markers: 2", "min_markers: 0"}, {"filter: reprojection", "filter: pnp"}};
+  for (const auto& [from, to] : cases) {
+    std::string b = good;
+    ASSERT_NE(b.find(from), std::string::npos) << from;
+    b.replace(b.find(from), from.size(), to);
+    try {
+      GatePerceptionParams::fromYaml(YamlFile::fromString(b, "perception.yaml"));
+      FAIL() << to << " accepted";
+    } catch (const ConfigError& e) {
+      const std::string key = to.substr(0, to.find(':'));
+      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(Construction, UnknownRaceGateThrows) {
