@@ -1,4 +1,5 @@
-# Perception for the withdrawn original 2019-02 draws (larger bounds): config/perception.yaml with a 6 m trust ball.
+# Perception for the withdrawn original 2019-02 draws (larger bounds): the Kalman filter (the default before issue 14)
+# with a 6 m trust ball. The default reprojection filter (config/perception.yaml) needs no ball: it flies them 25/25.
 # Gate perception (src/core/perception/gate_perception.h), thesis sec. 6.2.
 gate_perception:
   trust_ball_radius: 6.0        # m: the withdrawn 2019-02 draws move Gate23 by up to 5 m (bound [5, 5, 5])

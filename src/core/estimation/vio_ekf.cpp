@@ -161,9 +161,7 @@ bool VioEkf::linearize(const Node& s, int gi, const std::vector<const MarkerPixe
     const Eigen::Vector3d pc = Rcb * pb;
     if (pc.z() < params_.min_marker_depth) continue;
     const double iz = 1.0 / pc.z();
-    Eigen::Matrix<double, 2, 3> J;
-    J << camera_.fx * iz, 0, -camera_.fx * pc.x() * iz * iz, 0, camera_.fy * iz, -camera_.fy * pc.y() * iz * iz;
-    const Eigen::Matrix<double, 2, 3> JR = J * Rcb;
+    const Eigen::Matrix<double, 2, 3> JR = camera_.projectJacobian(pc) * Rcb;
     r->segment<2>(rows) = m->px - Eigen::Vector2d(camera_.fx * pc.x() * iz + camera_.cx, camera_.fy * pc.y() * iz + camera_.cy);
     H->block<2, 3>(rows, 0) = -JR * Rt;
     H->block<2, 3>(rows, 6) = JR * skew(pb);
@@ -254,7 +252,8 @@ bool VioEkf::onMarkers(double t, const std::vector<MarkerPixel>& markers, std::s
     }
     const Landmark& l = landmarks_[g];
     // A lone marker counts too, through the same innovation test: near a gate the camera often keeps one
-    // corner only, and without it the gate goes unseen (seeds 0:199 at the default profile: 192 -> 198 of 200).
+    // corner only, and without it the gate goes unseen (seeds 0:199 at the default profile: 171 -> 198 of 200
+    // with every gate).
     if (unique.empty()) continue;
     ++tried;
     // The markers together; if they fail, the best leave-one-out subset that passes.

@@ -43,10 +43,8 @@ void refinePose(const CameraIntrinsics& cam, const std::vector<cv::Point3d>& obj
       const Eigen::Vector3d rx = R * Eigen::Vector3d(object[i].x, object[i].y, object[i].z);
       const Eigen::Vector3d pc = rx + t;
       if (pc.z() <= 1e-6) return;
-      const double iz = 1.0 / pc.z();
       const Eigen::Vector2d r = cam.project(pc) - Eigen::Vector2d(image[i].x, image[i].y);
-      Eigen::Matrix<double, 2, 3> Jp;
-      Jp << cam.fx * iz, 0, -cam.fx * pc.x() * iz * iz, 0, cam.fy * iz, -cam.fy * pc.y() * iz * iz;
+      const Eigen::Matrix<double, 2, 3> Jp = cam.projectJacobian(pc);
       Eigen::Matrix<double, 2, 6> J;
       Eigen::Matrix3d sk;
       sk << 0, -rx.z(), rx.y(), rx.z(), 0, -rx.x(), -rx.y(), rx.x(), 0;
@@ -89,6 +87,13 @@ Eigen::Matrix3d CameraIntrinsics::K() const {
 
 Eigen::Vector2d CameraIntrinsics::project(const Eigen::Vector3d& p) const {
   return {fx * p.x() / p.z() + cx, fy * p.y() / p.z() + cy};
+}
+
+Eigen::Matrix<double, 2, 3> CameraIntrinsics::projectJacobian(const Eigen::Vector3d& p) const {
+  const double iz = 1.0 / p.z();
+  Eigen::Matrix<double, 2, 3> J;
+  J << fx * iz, 0, -fx * p.x() * iz * iz, 0, fy * iz, -fy * p.y() * iz * iz;
+  return J;
 }
 
 bool CameraIntrinsics::inImage(const Eigen::Vector2d& px) const {
@@ -457,9 +462,7 @@ bool gateResiduals(const CameraIntrinsics& cam, const Eigen::Isometry3d& T_camer
     const Eigen::Vector3d ro = R * offsets[m.id - 1];
     const Eigen::Vector3d pc = T_camera_world * (c + ro);
     if (!(pc.z() > min_depth)) return false;
-    const double iz = 1.0 / pc.z();
-    Eigen::Matrix<double, 2, 3> Jp;
-    Jp << cam.fx * iz, 0, -cam.fx * pc.x() * iz * iz, 0, cam.fy * iz, -cam.fy * pc.y() * iz * iz;
+    const Eigen::Matrix<double, 2, 3> Jp = cam.projectJacobian(pc);
     r->segment<2>(2 * i) = m.px - cam.project(pc);
     H->block<2, 3>(2 * i, 0) = Jp * R_cw;
     H->block<2, 3>(2 * i, 3) = -Jp * R_cw * skew(ro);

@@ -28,6 +28,8 @@ struct CameraIntrinsics {
   Eigen::Matrix3d K() const;
   // Pixel of a camera-frame point (z > 0 assumed by the caller).
   Eigen::Vector2d project(const Eigen::Vector3d& p_camera) const;
+  // d project / d p_camera (2x3) at a camera-frame point (z > 0 assumed by the caller).
+  Eigen::Matrix<double, 2, 3> projectJacobian(const Eigen::Vector3d& p_camera) const;
   bool inImage(const Eigen::Vector2d& px) const;
 };
 
