@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The sanitizer stage of the test command (scripts/test.sh --sanitize; on by default in CI): builds the
 # ROS-free core with AddressSanitizer + UndefinedBehaviorSanitizer (-fno-sanitize-recover, clang if
-# installed, else g++) from test/sanitize/CMakeLists.txt, then runs every gtest unit, a few batch races,
+# installed, else g++) from test/sanitize/CMakeLists.txt, then runs every gtest unit
+# (but the statistical ones listed in SLOW, which repeat the same code paths over many races and run
+# un-sanitized in the gtest stage: 410 of the 470 s the sanitized units took), a few batch races,
 # and with clang each libFuzzer target of test/fuzz/ for FUZZ_SECONDS (default 20) from its corpus
 # (test/fuzz/corpus/<target>; new inputs go to a scratch copy, not into the repository).
 # JUnit XML per step into RESULTS_DIR (default .ws/sanitize/results); exit 0 only if all are clean.
@@ -44,11 +46,16 @@ clean_run() {  # log file: no sanitizer report in it
   ! grep -qE "ERROR: (Address|Leak)Sanitizer|runtime error:|fuzz property violated" "$1"
 }
 
+# Statistical tests: many races or Monte-Carlo runs of code that the remaining sanitized units and
+# the batch races below already exercise (every course, EKF, VIO, perception, the race loop).
+SLOW="Race.EveryLibraryCourseIsFlownWithEveryGateAndLap:Race.NominalRacerFailsWithoutPerceptionOnAPerturbedCourse"
+SLOW="$SLOW:Ekf.NeesWithinChiSquareBounds:Ekf.ProcessNoiseThatTheAccelerometerSeesIsNotAddedTwice"
+SLOW="$SLOW:Vio.MislabelledMarkersAreGatedOut:Vio.ConsistentAndAccurateAmongFixedAndPerturbedGates"
 status=0
 for t in "$build"/test_*; do
   [ -f "$t" ] && [ -x "$t" ] || continue  # not the logs beside them
   name=$(basename "$t")
-  "$t" --gtest_output="xml:$out/sanitized_$name.xml" > "$build/$name.log" 2>&1
+  "$t" --gtest_filter="-$SLOW" --gtest_output="xml:$out/sanitized_$name.xml" > "$build/$name.log" 2>&1
   rc=$?
   if [ $rc -ne 0 ] || ! clean_run "$build/$name.log"; then
     echo "[sanitize] $name: exit $rc"; grep -E -m5 "Sanitizer|runtime error|FAILED" "$build/$name.log"; status=1
@@ -58,13 +65,16 @@ for t in "$build"/test_*; do
   fi
 done
 
-"$build/batch_racer" --seeds 0:3 --jobs 2 --quiet > "$build/batch.log" 2>&1
-rc=$?
-if { [ $rc -eq 0 ] || [ $rc -eq 3 ]; } && clean_run "$build/batch.log"; then
-  junit batch_races 1 "$build/batch.log"; grep -E "^summary|^lap time" "$build/batch.log" | sed 's/^/[sanitize]   /'
-else
-  junit batch_races 0 "$build/batch.log"; status=1
-fi
+for est in pose_differencing:0:3 vio:0:1; do  # estimator:seeds
+  name="batch_races_${est%%:*}"
+  "$build/batch_racer" --estimator "${est%%:*}" --seeds "${est#*:}" --jobs 2 --quiet > "$build/$name.log" 2>&1
+  rc=$?
+  if { [ $rc -eq 0 ] || [ $rc -eq 3 ]; } && clean_run "$build/$name.log"; then
+    junit "$name" 1 "$build/$name.log"; grep -E "^summary|^lap time" "$build/$name.log" | sed 's/^/[sanitize]   /'
+  else
+    junit "$name" 0 "$build/$name.log"; status=1
+  fi
+done
 
 for f in "$build"/fuzz_*; do
   [ -x "$f" ] || continue

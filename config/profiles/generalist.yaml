@@ -64,6 +64,8 @@ short_horizon:
   horizon: 1.0            # t_h, s
   max_deviation: 1.0      # m, start from the last short horizon while the drone is this close to it
   sample_interval: 0.1    # t_d, s
+  merge_time: 0.3         # s, waypoints carry the start's offset from the long trajectory, fading to 0 over
+                          # 0.3 s (0: the thesis, on it from the first waypoint; README "No cliff")
   search_window: 0.3      # s, t_c search around the last t_c (6.3.2)
   search_step: 0.005      # s
   decimation: 1           # plan on every k-th odometry message

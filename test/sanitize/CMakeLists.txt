@@ -9,7 +9,13 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 get_filename_component(ROOT ${CMAKE_CURRENT_SOURCE_DIR}/../.. ABSOLUTE)
 
 set(SAN -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
-add_compile_options(-O1 -g ${SAN})
+# Line tables only (file:line in every report, not full debug info): the core's archive shrinks from
+# ~200 MB and the build takes minutes less.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  add_compile_options(-O1 -gline-tables-only ${SAN})
+else()
+  add_compile_options(-O1 -g1 ${SAN})
+endif()
 add_link_options(${SAN})
 set(FUZZ OFF)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")

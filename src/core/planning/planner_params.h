@@ -78,6 +78,8 @@ struct ShortHorizonParams {
   double horizon = 0.0;          // t_h, s
   double max_deviation = 0.0;    // m, start from the last short horizon while the drone is this close
   double sample_interval = 0.0;  // t_d, s
+  double merge_time = 0.0;       // s, waypoints carry the start's offset from the long trajectory, fading
+                                 // to zero over this time (0, the thesis: waypoints on the long trajectory)
   double search_window = 0.0;    // s, t_c search window around the last t_c (6.3.2)
   double search_step = 0.0;      // s, coarse search step before refinement
   int decimation = 1;            // node: plan on every k-th odometry message

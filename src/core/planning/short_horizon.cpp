@@ -77,6 +77,19 @@ bool ShortHorizonPlanner::update(const Trajectory& lt, const VehicleState& state
   const double dt = span / M;
   Eigen::Matrix3Xd points(3, M - 1);
   for (int k = 1; k < M; ++k) points.col(k - 1) = lt.position(t_c_ + k * dt);
+  // Merge: the start is off the long trajectory by e (position) and e_v (velocity); the waypoints carry
+  // that offset, fading to zero over merge_time along a cubic Hermite h00(x) e + h10(x) merge_time e_v
+  // (x = time / merge_time), so the spline need not be back on the long trajectory one sample interval
+  // later. Without it (merge_time 0, the thesis) a start 0.7 m off asked for 200-300 m/s^2 that rang
+  // from one re-plan to the next until the drone hit the ground (README "No cliff").
+  const double tm = sp.merge_time;
+  if (tm > 0.0) {
+    const Eigen::Vector3d e = p_start - lt.position(t_c_), e_v = start.col(1) - lt.derivative(t_c_, 1);
+    for (int k = 1; k < M && k * dt < tm; ++k) {
+      const double x = k * dt / tm;
+      points.col(k - 1) += (2 * x - 3) * x * x * e + ((x - 2) * x + 1) * x * tm * e_v + e;
+    }
+  }
   const double te = std::min(t_c_ + span, tend);
   end << lt.derivative(te, 0), lt.derivative(te, 1), lt.derivative(te, 2), lt.derivative(te, 3);
   Eigen::VectorXd T = Eigen::VectorXd::Constant(M, dt);

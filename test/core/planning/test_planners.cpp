@@ -339,6 +339,48 @@ TEST(ShortHorizon, StartsAtTheDroneStateAndEndsOnTheLongTrajectory) {
   EXPECT_EQ(st.id(), id);
 }
 
+// A start off the long trajectory (0.3 m low and sinking at 1 m/s relative to it): without the merge the
+// first waypoint, on the long trajectory 0.1 s later, asks for five times the thrust the vehicle has;
+// the merge (0.3 s, the default profile's) asks for well under half of that, passes the waypoints past
+// merge_time exactly, and still ends on the long trajectory.
+TEST(ShortHorizon, MergeFromAStartOffTheTrajectoryAsksForLessThrust) {
+  PlannerParams p = params();
+  Eigen::Vector3d start;
+  const auto gates = alphapilotGates(&start);
+  LongHorizonPlanner lp(p);
+  Trajectory lt;
+  ASSERT_TRUE(lp.plan(stateAt(start, 0.0, M_PI / 2), gates, &lt));
+  VehicleState s = stateAt(lt.position(3.0) + Eigen::Vector3d(0, 0, -0.3), 3.0, M_PI / 2);
+  s.v = lt.derivative(3.0, 1) + Eigen::Vector3d(0, 0, -1.0);
+  s.a = lt.derivative(3.0, 2);
+  auto peakThrustAccel = [](const Trajectory& tr, double t0, double t1) {
+    double peak = 0.0;
+    for (double t = t0; t <= t1; t += 0.002) peak = std::max(peak, (tr.derivative(t, 2) + Eigen::Vector3d(0, 0, 9.81)).norm());
+    return peak;
+  };
+  const double limit = p.limits.thrust_accel_max;  // 34 m/s^2
+  std::array<double, 2> peak{};
+  for (int merged = 0; merged < 2; ++merged) {
+    p.short_horizon.merge_time = merged ? 0.3 : 0.0;
+    ShortHorizonPlanner sp(p);
+    Trajectory st;
+    ASSERT_TRUE(sp.update(lt, s, &st));
+    EXPECT_LT((st.position(3.0) - s.p).norm(), 1e-9);
+    EXPECT_LT((st.derivative(3.0, 1) - s.v).norm(), 1e-9);
+    const double te = sp.progressTime() + p.short_horizon.horizon;
+    EXPECT_LT((st.position(st.endTime()) - lt.position(te)).norm(), 1e-6);
+    const double dt = p.short_horizon.sample_interval;
+    for (int i = 1; i < st.pieces(); ++i)
+      if (i * dt >= p.short_horizon.merge_time - 1e-9)  // past the merge: on the long trajectory
+        EXPECT_LT((st.pieceDerivative(i, 0, 0) - lt.position(sp.progressTime() + i * dt)).norm(), 1e-9) << i;
+    peak[merged] = peakThrustAccel(st, 3.0, st.endTime());
+  }
+  // Measured: the long trajectory itself 12 m/s^2 there; 159 m/s^2 without the merge, 59 with it.
+  EXPECT_LT(peakThrustAccel(lt, 3.0, 4.0), limit);
+  EXPECT_GT(peak[0], 3.0 * limit);  // the thesis's short horizon from this start
+  EXPECT_LT(peak[1], 0.5 * peak[0]);
+}
+
 TEST(GateSequencer, AdvancesOnlyOnARealCrossing) {
   GateWaypoint g;
   g.name = "G";
