@@ -7,9 +7,13 @@
 # and with clang each libFuzzer target of test/fuzz/ for FUZZ_SECONDS (default 20) from its corpus
 # (test/fuzz/corpus/<target>; new inputs go to a scratch copy, not into the repository).
 # JUnit XML per step into RESULTS_DIR (default .ws/sanitize/results); exit 0 only if all are clean.
-#   scripts/sanitize.sh [RESULTS_DIR]
+#   scripts/sanitize.sh [--build-only] [RESULTS_DIR]
+# --build-only: just the build (scripts/test.sh runs it, niced, beside the plain test stage; the later
+# full call then finds it up to date).
 set -uo pipefail
 source "$(dirname "$0")/env.sh"
+build_only=0
+[ "${1:-}" = "--build-only" ] && { build_only=1; shift; }
 out="${1:-$DR_WS/sanitize/results}"
 build="$DR_WS/sanitize/build"
 FUZZ_SECONDS="${FUZZ_SECONDS:-20}"
@@ -24,6 +28,7 @@ if ! { cmake -S "$DR_ROOT/test/sanitize" -B "$build" -DCMAKE_CXX_COMPILER="$CXX"
   echo "[sanitize] FAILED to build (log: $log)"
   exit 1
 fi
+[ "$build_only" -eq 1 ] && { echo "[sanitize] build done"; exit 0; }
 export ASAN_OPTIONS="detect_leaks=1:exitcode=86:strict_string_checks=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 

@@ -25,12 +25,23 @@ set +u; source "$DR_WS/devel/setup.bash"; set -u
 results="$DR_WS/build/test_results/drone_racing"
 rm -rf "$results"
 cd "$DR_WS/build"
+san_pid=""
+if [ "$sanitize" -eq 1 ]; then
+  # The sanitizer build (7 of its 11 minutes) runs niced beside the plain tests, which leave a core
+  # idle much of the time (master start-up, lockstep waits); the race rostests pass under this load
+  # (they are checked under stress-ng --cpu 2). Its output is held until the tests end.
+  nice -n 10 bash "$DR_ROOT/scripts/sanitize.sh" --build-only > "$DR_WS/sanitize_build.out" 2>&1 &
+  san_pid=$!
+fi
 echo "[test] running unit and integration tests (results in $results)"
 start=$(date +%s)
 make -j1 run_tests 2>&1 | grep -E "^\[ *(RUN|OK|FAILED|PASSED) |^\[ROSTEST\]|^\[Testcase|FAILURE|Error|^SUMMARY|^ \* RESULT|^\[drone_racing|^\[deps\].*FAILED|^(FAIL|ERROR):" | grep -v "^\[       OK \]" || true
 echo "[test] wall time $(( $(date +%s) - start )) s"
 if [ "$sanitize" -eq 1 ]; then
   s0=$(date +%s)
+  wait "$san_pid"
+  cat "$DR_WS/sanitize_build.out"
+  echo "[test] sanitizer build waited for $(( $(date +%s) - s0 )) s after the tests"
   bash "$DR_ROOT/scripts/sanitize.sh" "$results/sanitize"
   echo "[test] sanitizer stage wall time $(( $(date +%s) - s0 )) s"
 fi

@@ -2,7 +2,7 @@
 # AddressSanitizer + UndefinedBehaviorSanitizer (-fno-sanitize-recover: the first finding aborts).
 # With clang, the core is also instrumented for libFuzzer and test/fuzz/fuzz_*.cpp are built.
 # Driven by scripts/sanitize.sh (scripts/test.sh --sanitize); not part of the catkin build.
-cmake_minimum_required(VERSION 3.10)
+cmake_minimum_required(VERSION 3.16)  # target_precompile_headers
 project(drone_racing_sanitize CXX)
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -34,6 +34,8 @@ add_library(dr_core STATIC ${CORE_SOURCES})
 target_include_directories(dr_core PUBLIC ${ROOT}/src/core)
 target_compile_definitions(dr_core PUBLIC DR_SOURCE_DIR="${ROOT}")
 target_link_libraries(dr_core PUBLIC Eigen3::Eigen yaml-cpp ${OpenCV_LIBS} Ceres::ceres)
+# Eigen and yaml-cpp parsed once, not in each of the ~60 translation units (the build is most of the stage).
+target_precompile_headers(dr_core PRIVATE <Eigen/Dense> <Eigen/Geometry> <yaml-cpp/yaml.h> <vector> <string> <cmath>)
 
 foreach(m common dynamics sim planning control perception estimation race)
   file(GLOB tsrcs ${ROOT}/test/core/${m}/*.cpp)
@@ -41,11 +43,13 @@ foreach(m common dynamics sim planning control perception estimation race)
     add_executable(test_${m} ${tsrcs})
     target_include_directories(test_${m} PRIVATE ${ROOT}/test/core/sim)
     target_link_libraries(test_${m} dr_core GTest::gtest GTest::gtest_main)
+    target_precompile_headers(test_${m} REUSE_FROM dr_core)
   endif()
 endforeach()
 
 add_executable(batch_racer ${ROOT}/src/tools/batch_racer.cpp)
 target_link_libraries(batch_racer dr_core)
+target_precompile_headers(batch_racer REUSE_FROM dr_core)
 
 if(FUZZ)
   file(GLOB FUZZ_SOURCES ${ROOT}/test/fuzz/fuzz_*.cpp)
@@ -54,5 +58,6 @@ if(FUZZ)
     add_executable(${name} ${src})
     target_link_options(${name} PRIVATE -fsanitize=fuzzer)
     target_link_libraries(${name} dr_core)
+    target_precompile_headers(${name} REUSE_FROM dr_core)
   endforeach()
 endif()
