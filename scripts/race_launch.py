@@ -110,19 +110,22 @@ def main(argv):
     uuid = roslaunch.rlutil.get_or_generate_uuid(None, False)
     roslaunch.configure_logging(uuid)
     parent = roslaunch.parent.ROSLaunchParent(uuid, [(launch_file, args)], port=port, process_listeners=[Deaths()])
+    status = 0
     try:
         parent.start()
         parent.spin()
     except RLException as e:
+        # Also when a required node died while the others were still being started ("cannot add
+        # process ... after process monitor has been shut down"): its death is reported below.
         print("[launch] %s" % e, file=sys.stderr)
-        return 2
+        status = 2
     except KeyboardInterrupt:
         pass
     finally:
         parent.shutdown()
     for name, code in died:
         print("[launch] ERROR: process %s exited with code %s" % (name, code), file=sys.stderr)
-    return 1 if died else 0
+    return 1 if died else status
 
 
 if __name__ == "__main__":

@@ -8,12 +8,13 @@
 #  - an exit point 1 m past every gate after which the race turns by more than 60 deg;
 #  - look-ahead yaw 0.3 s: the camera turns into a turn before the drone;
 #  - 1 tightening pass of the allocation (tighten_passes), never toward a gate not yet seen (with two,
-#    VIO completes 195 of seeds 0:199 with every gate, with one 198).
+#    VIO completes 195 of seeds 0:199 with every gate, with one 198);
+#  - the short horizon merges onto the long trajectory over 0.3 s (short_horizon.merge_time).
 # Measured (README "Courses"; batch_racer --course F --seeds 0:99, FlightGoggles airframe, geometric, the
 # default perception's reprojection filter): 100/100 completed with every gate and 0 collisions on each library
-# course; laps min / median / max: alphapilot_final 18.34 / 19.48 / 20.22 s (leaderboard 91.34), figure_eight
-# 18.51 / 19.17 / 19.88 s, split_s 8.42 / 9.31 / 10.55 s, slalom 7.26 / 7.51 / 7.82 s. AlphaPilot official
-# draws 50/50 (both sets), median 19.45 s.
+# course; laps min / median / max: alphapilot_final 18.33 / 19.47 / 20.20 s (leaderboard 91.27), figure_eight
+# 18.51 / 19.16 / 19.88 s, split_s 8.42 / 9.35 / 10.23 s, slalom 7.24 / 7.53 / 7.82 s. AlphaPilot official
+# draws 50/50 (both sets), median 19.44 s.
 # Sensitive (measured before the tightening passes): v_unseen 7 keeps 100/100 everywhere, 9.5 drops the
 # figure-eight to 86/100.
 #
