@@ -28,8 +28,8 @@ cd "$DR_WS/build"
 san_pid=""
 if [ "$sanitize" -eq 1 ]; then
   # The sanitizer build (7 of its 11 minutes) runs niced beside the plain tests, which leave a core
-  # idle much of the time (master start-up, lockstep waits); the race rostests pass under this load
-  # (they are checked under stress-ng --cpu 2). Its output is held until the tests end.
+  # idle much of the time (master start-up, lockstep waits); the race rostests passed beside it in the
+  # bare-machine check (README). Its output is held until the tests end.
   nice -n 10 bash "$DR_ROOT/scripts/sanitize.sh" --build-only > "$DR_WS/sanitize_build.out" 2>&1 &
   san_pid=$!
 fi

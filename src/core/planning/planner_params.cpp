@@ -70,7 +70,11 @@ ShortHorizonParams ShortHorizonParams::fromYaml(const YamlFile& y) {
   if (p.sample_interval > p.horizon)
     y.fail("sample_interval", "t_d = " + std::to_string(p.sample_interval) + " must not exceed horizon t_h = " +
                                   std::to_string(p.horizon));
-  if (y.has("merge_time")) p.merge_time = y.getDouble("merge_time", 0.0, 10.0);  // optional: 0, the thesis
+  if (y.has("merge_time")) {  // optional: 0, the thesis
+    p.merge_time = y.getDouble("merge_time", 0.0, 10.0);
+    if (p.merge_time > p.horizon)  // the offset would still be there at the horizon's end state
+      y.fail("merge_time", std::to_string(p.merge_time) + " s must not exceed horizon t_h = " + std::to_string(p.horizon));
+  }
   p.search_window = y.getDouble("search_window", 0.01, 10.0);
   p.search_step = y.getDouble("search_step", 1e-4, 1.0);
   p.decimation = y.getInt("decimation", 1, 1000);

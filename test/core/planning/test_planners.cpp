@@ -95,7 +95,10 @@ TEST(PlannerParams, BadValuesNameFileKeyValue) {
            {"v_unseen: 8.0", "v_unseen: .nan", "v_unseen"},
            {"look_ahead: 0.3", "look_ahead: -1.0", "look_ahead"},
            {"keep_timing: true", "keep_timing: often", "keep_timing"},
-           {"exit_turn_deg: 60.0", "exit_turn_deg: 200.0", "exit_turn_deg"}}) {
+           {"exit_turn_deg: 60.0", "exit_turn_deg: 200.0", "exit_turn_deg"},
+           {"merge_time: 0.3", "merge_time: .nan", "merge_time"},
+           {"merge_time: 0.3", "merge_time: -0.3", "merge_time"},
+           {"merge_time: 0.3", "merge_time: 1.5", "merge_time"}}) {  // longer than the 1 s horizon
     std::string bad = gtext;
     const size_t at = bad.find(from);
     ASSERT_NE(at, std::string::npos) << from;
@@ -340,7 +343,7 @@ TEST(ShortHorizon, StartsAtTheDroneStateAndEndsOnTheLongTrajectory) {
 }
 
 // A start off the long trajectory (0.3 m low and sinking at 1 m/s relative to it): without the merge the
-// first waypoint, on the long trajectory 0.1 s later, asks for five times the thrust the vehicle has;
+// first waypoint, on the long trajectory 0.1 s later, asks for five times the planner's thrust limit;
 // the merge (0.3 s, the default profile's) asks for well under half of that, passes the waypoints past
 // merge_time exactly, and still ends on the long trajectory.
 TEST(ShortHorizon, MergeFromAStartOffTheTrajectoryAsksForLessThrust) {
@@ -358,7 +361,7 @@ TEST(ShortHorizon, MergeFromAStartOffTheTrajectoryAsksForLessThrust) {
     for (double t = t0; t <= t1; t += 0.002) peak = std::max(peak, (tr.derivative(t, 2) + Eigen::Vector3d(0, 0, 9.81)).norm());
     return peak;
   };
-  const double limit = p.limits.thrust_accel_max;  // 34 m/s^2
+  const double limit = p.limits.thrust_accel_max;  // 30 m/s^2 in config/planner.yaml
   std::array<double, 2> peak{};
   for (int merged = 0; merged < 2; ++merged) {
     p.short_horizon.merge_time = merged ? 0.3 : 0.0;
