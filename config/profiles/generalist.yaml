@@ -7,8 +7,8 @@
 #  - v_unseen 8: a gate whose estimate is uncertain by more than unseen_std is approached at 8 m/s at most;
 #  - an exit point 1 m past every gate after which the race turns by more than 60 deg;
 #  - look-ahead yaw 0.3 s: the camera turns into a turn before the drone;
-#  - 1 tightening pass of the allocation (tighten_passes), never toward a gate not yet seen (with two,
-#    VIO completes 195 of seeds 0:199 with every gate, with one 198);
+#  - 2 tightening passes of the allocation (tighten_passes), never on a piece into a gate not yet seen
+#    (the piece before it is tightened: with it 1.0 s off the official median, README "Lap-time push");
 #  - the short horizon merges onto the long trajectory over 0.3 s (short_horizon.merge_time).
 # Measured (README "Courses"; batch_racer --course F --seeds 0:99, FlightGoggles airframe, geometric, the
 # default perception's reprojection filter): 100/100 completed with every gate and 0 collisions on each library
@@ -35,9 +35,9 @@ time_allocation:
   nominal_speed: 13.0     # v_m, m/s: T_i = alpha_i d_i / v_m
   alpha_growth: 1.1       # alpha_i of a violating piece grows by at least this per iteration
   max_iterations: 40
-  tighten_passes: 1       # after the thesis allocation, 1 pass shortening each piece by 10 % while every limit
-                          # holds (the thesis only lengthens pieces); pieces into or just before a gate not yet
-                          # seen are left as they are (README "Lap-time push")
+  tighten_passes: 2       # after the thesis allocation, 2 passes shortening each piece by 10 % while every limit
+                          # holds (the thesis only lengthens pieces); a piece into a gate not yet seen is left
+                          # as it is (README "Lap-time push")
   min_piece_duration: 0.2 # s
   samples_per_piece: 16
   smoothness_weight: 0.01  # (optimized) int |p^(n)|^2 relative to the warm start's, times its total time

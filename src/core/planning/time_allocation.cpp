@@ -194,9 +194,10 @@ AllocationResult TimeAllocator<S>::thesis(const State& start, const State& end, 
     for (int pass = 0; pass < params_.tighten_passes; ++pass) {
       bool improved = false;
       for (int i = (first_duration > 0.0 ? 1 : 0); i < N; ++i) {
-        // Pieces into, or just before, a gate not yet seen keep their time: hurrying there shortens the
-        // time the camera has to find the gate (they are re-allocated once it is seen).
-        if (piece_vmax && ((*piece_vmax)[i] < 1e299 || (i + 1 < N && (*piece_vmax)[i + 1] < 1e299))) continue;
+        // A piece into a gate not yet seen keeps its time: hurrying there shortens the time the camera has
+        // to find the gate (it is re-allocated once the gate is seen). The piece before it is tightened:
+        // the cap on the capped piece's second half still holds (feasible() checks it).
+        if (piece_vmax && (*piece_vmax)[i] < 1e299) continue;
         Eigen::VectorXd Tc = Tb;
         Tc[i] = std::max(Tb[i] * params_.tighten_step, params_.min_piece_duration);
         if (Tc[i] >= Tb[i]) continue;

@@ -479,7 +479,8 @@ TEST(TimeAllocation, TighteningShortensThePlanWithinEveryLimit) {
   EXPECT_LE(rep.max_thrust_accel, p.limits.thrust_accel_max * 1.02);
   EXPECT_LE(rep.max_body_rate, p.limits.body_rate_max * 1.05);
   EXPECT_LE(rep.max_tilt_deg, p.limits.tilt_max_deg * 1.02);
-  // A piece into a gate not yet seen (capped at v_unseen), and the one before it, keep their time.
+  // A piece into a gate not yet seen (capped at v_unseen) keeps its time; the one before it is tightened, and
+  // the capped piece's approach still meets the cap.
   Eigen::VectorXd vcap = Eigen::VectorXd::Constant(pts.cols() + 1, 1e300);
   vcap[4] = p.limits.v_unseen;
   Trajectory plain_c, tight_c;
@@ -487,9 +488,14 @@ TEST(TimeAllocation, TighteningShortensThePlanWithinEveryLimit) {
   TimeAllocator<2>(p.limits, p.allocation).thesis(s, e, pts, &plain_c, 0.0, nullptr, &vcap);
   p.allocation.tighten_passes = 3;
   ASSERT_TRUE(TimeAllocator<2>(p.limits, p.allocation).thesis(s, e, pts, &tight_c, 0.0, nullptr, &vcap).within_limits);
-  EXPECT_EQ(tight_c.durations()[3], plain_c.durations()[3]);
   EXPECT_EQ(tight_c.durations()[4], plain_c.durations()[4]);
+  EXPECT_LT(tight_c.durations()[3], plain_c.durations()[3]);
   EXPECT_LT(tight_c.duration(), plain_c.duration());
+  const double T4 = tight_c.durations()[4];
+  for (int k = 0; k <= 100; ++k) {
+    const double u = 0.5 * T4 * (1.0 + k / 100.0);  // the capped piece's second half
+    EXPECT_LE(tight_c.pieceDerivative(4, u, 1).norm(), p.limits.v_unseen * 1.02) << "at " << u << " s of " << T4;
+  }
   // The cap is met by the pieces at that gate (the per-piece rule lengthens a capped piece and the one after
   // it), not by slowing the whole plan: pieces far from it keep the uncapped allocation's time.
   std::printf("capped piece 4: %.2f s (uncapped %.2f s); piece 9: %.3f s (uncapped %.3f s)\n", plain_c.duration(),
