@@ -3,12 +3,19 @@
 //   N pieces, boundary conditions + waypoints + durations -> Trajectory (memory reused,
 //   as in a planner loop); *Fresh builds a new Trajectory object every time.
 //   Allocation: thesis (eqs 5.13-5.15) and Ceres-optimised time allocation.
+//   DefaultProfileAllocation: the default profile's (generalist.yaml: thesis + all limits + tightening
+//   passes) allocation from rest through the AlphaPilot final course's nominal gates, as the long horizon
+//   allocates it at the start of a race (arg: tighten_passes).
 #include <benchmark/benchmark.h>
 
 #include <random>
 
+#include "common/config.h"
+#include "planning/gates.h"
+#include "planning/planner_params.h"
 #include "planning/spline.h"
 #include "planning/time_allocation.h"
+#include "sim/course.h"
 
 using namespace dr;
 
@@ -97,6 +104,30 @@ void BM_Allocation(benchmark::State& st) {
   st.counters["total_s"] = r.total_time;
   st.counters["optimized_used"] = r.optimized_used;
 }
+void BM_DefaultProfileAllocation(benchmark::State& st) {
+  PlannerParams pp = PlannerParams::load(repositoryRoot() + "/config/profiles/generalist.yaml");
+  pp.allocation.tighten_passes = static_cast<int>(st.range(0));
+  const Course c = Course::loadFile(Course::defaultFile());
+  std::vector<GateWaypoint> g;
+  for (const auto& gt : c.nominalRaceGates()) g.push_back(gateFromCorners(gt.name, gt.corners, Eigen::Vector3d::UnitX()));
+  orientGates(&g, c.initPosition());
+  const auto w = gateWaypoints(g, pp.gates.approach_distance, pp.gates.exit_distance, pp.gates.exit_turn_deg);
+  MinAccelerationSpline::State start, end;
+  start << c.initPosition(), Eigen::Vector3d::Zero();
+  end << w.back().p, pp.gates.end_speed * w.back().normal;
+  Eigen::Matrix3Xd pts(3, static_cast<int>(w.size()) - 1);
+  for (int i = 0; i + 1 < static_cast<int>(w.size()); ++i) pts.col(i) = w[i].p;
+  TimeAllocator<2> alloc(pp.limits, pp.allocation);
+  Trajectory tr;
+  AllocationResult r;
+  for (auto _ : st) {
+    r = alloc.allocate(start, end, pts, &tr);
+    benchmark::DoNotOptimize(tr.coefficients().data());
+  }
+  st.counters["pieces"] = static_cast<double>(w.size());
+  st.counters["total_s"] = r.total_time;
+  st.counters["within_limits"] = r.within_limits;
+}
 }  // namespace
 
 #define PIECES Arg(2)->Arg(5)->Arg(10)->Arg(20)->Arg(50)->Arg(100)->Arg(200)
@@ -108,5 +139,6 @@ BENCHMARK_TEMPLATE(BM_SolveAndCost, 4)->Arg(10)->Arg(200);
 
 BENCHMARK_TEMPLATE(BM_Allocation, 2)->Args({12, 0})->Args({33, 0})->Args({12, 1})->Args({33, 1})->Unit(benchmark::kMicrosecond);
 BENCHMARK_TEMPLATE(BM_Allocation, 4)->Args({10, 0})->Args({10, 1})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_DefaultProfileAllocation)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond);
 
 BENCHMARK_MAIN();
