@@ -1,5 +1,7 @@
 #include "estimation/vio_ekf.h"
 
+#include "common/chi2.h"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -7,8 +9,6 @@
 namespace dr {
 
 namespace {
-// chi2 quantiles at p = 0.001 for 1..8 degrees of freedom.
-constexpr double kChi2[9] = {0, 10.83, 13.82, 16.27, 18.47, 20.52, 22.46, 24.32, 26.12};
 constexpr double kStampTolerance = 2e-3;  // s, a frame's stamp to the IMU step it was rendered at
 
 Eigen::Matrix3d rotZ(double yaw) { return Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
@@ -271,7 +271,7 @@ bool VioEkf::onMarkers(double t, const std::vector<MarkerPixel>& markers, std::s
     for (size_t k = 0; k < subsets.size(); ++k) {
       if (!linearize(s, static_cast<int>(g), subsets[k], &r, &H)) continue;
       const int dof = std::min<int>(8, static_cast<int>(r.size()));
-      const double q = nis(s, r, H, var) / kChi2[dof];
+      const double q = nis(s, r, H, var) / chi2Quantile999(dof);
       if (!(q <= params_.chi2_scale)) continue;
       if (best < 0 || q < best) {
         best = q;

@@ -1,5 +1,7 @@
 #include "perception/gate_perception.h"
 
+#include "common/chi2.h"
+
 #include <cmath>
 #include <limits>
 #include <opencv2/calib3d.hpp>
@@ -442,8 +444,6 @@ void GatePerception::update(double t, const std::vector<MarkerPixel>& markers,
 }
 
 namespace {
-// chi2 quantiles at p = 0.001 for 2, 4, 6, 8 degrees of freedom (1..4 markers).
-constexpr double kChi2[5] = {0.0, 13.816, 18.467, 22.458, 26.124};
 
 using Vec6 = Eigen::Matrix<double, 6, 1>;
 using Mat6 = Eigen::Matrix<double, 6, 6>;
@@ -489,7 +489,7 @@ bool GatePerception::updateReprojection(Estimate* e, const Gate& g, const std::v
     Eigen::MatrixXd S = H * P * H.transpose();
     S.diagonal().array() += var_px;
     const double d2 = r.dot(S.ldlt().solve(r));
-    return std::isfinite(d2) ? d2 / kChi2[use.size()] : std::numeric_limits<double>::infinity();
+    return std::isfinite(d2) ? d2 / chi2Quantile999(2 * static_cast<int>(use.size())) : std::numeric_limits<double>::infinity();
   };
   std::vector<int> use(markers.size());
   for (size_t i = 0; i < markers.size(); ++i) use[i] = static_cast<int>(i);
