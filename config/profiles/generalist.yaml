@@ -12,9 +12,9 @@
 #  - the short horizon merges onto the long trajectory over 0.3 s (short_horizon.merge_time).
 # Measured (README "Courses"; batch_racer --course F --seeds 0:99, FlightGoggles airframe, geometric, the
 # default perception's reprojection filter): 100/100 completed with every gate and 0 collisions on each library
-# course; laps min / median / max: alphapilot_final 18.33 / 19.47 / 20.20 s (leaderboard 91.27), figure_eight
-# 18.51 / 19.16 / 19.88 s, split_s 8.42 / 9.35 / 10.23 s, slalom 7.24 / 7.53 / 7.82 s. AlphaPilot official
-# draws 50/50 (both sets), median 19.44 s.
+# course; laps min / median / max: alphapilot_final 17.69 / 18.45 / 19.27 s (leaderboard 92.17), figure_eight
+# 17.90 / 18.68 / 19.67 s, split_s 8.39 / 8.85 / 9.55 s, slalom 7.12 / 7.36 / 7.61 s. AlphaPilot official
+# draws 50/50 (both sets), median 18.46 s.
 # Sensitive (measured before the tightening passes): v_unseen 7 keeps 100/100 everywhere, 9.5 drops the
 # figure-eight to 86/100.
 #
