@@ -4,8 +4,9 @@
 //   as in a planner loop); *Fresh builds a new Trajectory object every time.
 //   Allocation: thesis (eqs 5.13-5.15) and Ceres-optimised time allocation.
 //   DefaultProfileAllocation: the default profile's (generalist.yaml: thesis + all limits + tightening
-//   passes) allocation from rest through the AlphaPilot final course's nominal gates, as the long horizon
-//   allocates it at the start of a race (arg: tighten_passes).
+//   passes) allocation from rest through the AlphaPilot final course's nominal gates with every gate known
+//   (no v_unseen caps: a race's re-allocation once the gates are seen; arg: tighten_passes). Needs the
+//   AlphaPilot data (skipped with the reason if it is not found).
 #include <benchmark/benchmark.h>
 
 #include <random>
@@ -105,9 +106,16 @@ void BM_Allocation(benchmark::State& st) {
   st.counters["optimized_used"] = r.optimized_used;
 }
 void BM_DefaultProfileAllocation(benchmark::State& st) {
-  PlannerParams pp = PlannerParams::load(repositoryRoot() + "/config/profiles/generalist.yaml");
+  PlannerParams pp;
+  Course c;
+  try {
+    pp = PlannerParams::load(repositoryRoot() + "/config/profiles/generalist.yaml");
+    c = Course::loadFile(Course::defaultFile());
+  } catch (const std::exception& e) {
+    st.SkipWithError(e.what());
+    return;
+  }
   pp.allocation.tighten_passes = static_cast<int>(st.range(0));
-  const Course c = Course::loadFile(Course::defaultFile());
   std::vector<GateWaypoint> g;
   for (const auto& gt : c.nominalRaceGates()) g.push_back(gateFromCorners(gt.name, gt.corners, Eigen::Vector3d::UnitX()));
   orientGates(&g, c.initPosition());
