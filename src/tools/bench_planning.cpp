@@ -3,9 +3,10 @@
 //   N pieces, boundary conditions + waypoints + durations -> Trajectory (memory reused,
 //   as in a planner loop); *Fresh builds a new Trajectory object every time.
 //   Allocation: thesis (eqs 5.13-5.15) and Ceres-optimised time allocation.
-//   DefaultProfileAllocation: the default profile's (generalist.yaml: thesis + all limits + tightening
-//   passes) allocation from rest through the AlphaPilot final course's nominal gates with every gate known
-//   (no v_unseen caps: a race's re-allocation once the gates are seen; arg: tighten_passes). Needs the
+//   DefaultProfileAllocation: LongHorizonPlanner::plan with the default profile (generalist.yaml: thesis +
+//   all limits + tightening passes, yaw included) from rest through the AlphaPilot final course's nominal
+//   gates with every gate known (no v_unseen caps: a race's re-allocation once the gates are seen; arg:
+//   tighten_passes). Needs the
 //   AlphaPilot data (skipped with the reason if it is not found).
 #include <benchmark/benchmark.h>
 
@@ -13,6 +14,7 @@
 
 #include "common/config.h"
 #include "planning/gates.h"
+#include "planning/long_horizon.h"
 #include "planning/planner_params.h"
 #include "planning/spline.h"
 #include "planning/time_allocation.h"
@@ -116,25 +118,23 @@ void BM_DefaultProfileAllocation(benchmark::State& st) {
     return;
   }
   pp.allocation.tighten_passes = static_cast<int>(st.range(0));
-  std::vector<GateWaypoint> g;
-  for (const auto& gt : c.nominalRaceGates()) g.push_back(gateFromCorners(gt.name, gt.corners, Eigen::Vector3d::UnitX()));
-  orientGates(&g, c.initPosition());
-  const auto w = gateWaypoints(g, pp.gates.approach_distance, pp.gates.exit_distance, pp.gates.exit_turn_deg);
-  MinAccelerationSpline::State start, end;
-  start << c.initPosition(), Eigen::Vector3d::Zero();
-  end << w.back().p, pp.gates.end_speed * w.back().normal;
-  Eigen::Matrix3Xd pts(3, static_cast<int>(w.size()) - 1);
-  for (int i = 0; i + 1 < static_cast<int>(w.size()); ++i) pts.col(i) = w[i].p;
-  TimeAllocator<2> alloc(pp.limits, pp.allocation);
+  std::vector<GateWaypoint> gates;  // every gate known (uncertainty 0: no v_unseen caps)
+  for (const auto& gt : c.nominalRaceGates()) gates.push_back(gateFromCorners(gt.name, gt.corners, Eigen::Vector3d::UnitX()));
+  orientGates(&gates, c.initPosition());
+  VehicleState rest;
+  rest.p = c.initPosition();
+  rest.q = c.initOrientation();
+  LongHorizonPlanner planner(pp);
   Trajectory tr;
-  AllocationResult r;
+  bool ok = true;
   for (auto _ : st) {
-    r = alloc.allocate(start, end, pts, &tr);
+    ok = planner.plan(rest, gates, &tr) && ok;  // not from a previous plan: allocated anew every time
     benchmark::DoNotOptimize(tr.coefficients().data());
   }
-  st.counters["pieces"] = static_cast<double>(w.size());
-  st.counters["total_s"] = r.total_time;
-  st.counters["within_limits"] = r.within_limits;
+  if (!ok) st.SkipWithError("the long horizon refused the plan");
+  st.counters["pieces"] = static_cast<double>(tr.pieces());
+  st.counters["total_s"] = planner.lastAllocation().total_time;
+  st.counters["within_limits"] = planner.lastAllocation().within_limits;
 }
 }  // namespace
 

@@ -270,7 +270,7 @@ bool VioEkf::onMarkers(double t, const std::vector<MarkerPixel>& markers, std::s
     size_t best_n = 0;
     for (size_t k = 0; k < subsets.size(); ++k) {
       if (!linearize(s, static_cast<int>(g), subsets[k], &r, &H)) continue;
-      const int dof = std::min<int>(8, static_cast<int>(r.size()));
+      const int dof = static_cast<int>(r.size());  // chi2Quantile999 clamps to 8
       const double q = nis(s, r, H, var) / chi2Quantile999(dof);
       if (!(q <= params_.chi2_scale)) continue;
       if (best < 0 || q < best) {
