@@ -20,8 +20,9 @@ gate_perception:
   # pose taken as known; every view of >= min_markers markers corrects it by their pixel residuals (iterated
   # EKF). A view whose residuals fail the chi2 test (p = 0.001; then each leave-one-out subset) is rejected:
   # that test replaces the trust ball, so a gate metres off its nominal place is still found.
-  pixel_std: 4.0                # px per coordinate: FlightGoggles' beacons are exact, but the pose is not (the EKF
-                                # estimator's 0.2 deg attitude error is 2 px, and it is the same from frame to frame)
+  pixel_std: 3.0                # px per coordinate: FlightGoggles' beacons are exact, but the pose is not (the EKF
+                                # estimator's 0.2-0.3 deg attitude error is 2-3 px, and it is the same from frame to
+                                # frame). 2 px: ground-truth races 0.2 s faster, the EKF race 186/200 (3 px: 196)
   initial_yaw_std_deg: 5.0      # deg, prior of the gate's turn about world z
   initial_tilt_std_deg: 2.0     # deg, about the horizontal axes (upright gates; course files may tilt them)
   min_markers: 2                # a gate seen with fewer markers is skipped (one marker cannot be told from a mislabel)

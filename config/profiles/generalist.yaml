@@ -7,14 +7,16 @@
 #  - v_unseen 8: a gate whose estimate is uncertain by more than unseen_std is approached at 8 m/s at most;
 #  - an exit point 1 m past every gate after which the race turns by more than 60 deg;
 #  - look-ahead yaw 0.3 s: the camera turns into a turn before the drone;
-#  - 2 tightening passes of the allocation (tighten_passes), never on a piece into a gate not yet seen
-#    (the piece before it is tightened: with it 1.0 s off the official median, README "Lap-time push");
+#  - 4 tightening passes of the allocation (tighten_passes, 5 % each), never on a piece into a gate not yet
+#    seen (the piece before it is tightened);
+#  - the vehicle's drag in the allocation's thrust, tilt and rate checks (limits.drag_coefficient);
+#  - gaze yaw: while the gate a piece flies to is not yet certain, the camera faces it (yaw.gaze);
 #  - the short horizon merges onto the long trajectory over 0.3 s (short_horizon.merge_time).
 # Measured (README "Courses"; batch_racer --course F --seeds 0:99, FlightGoggles airframe, geometric, the
-# default perception's reprojection filter): 100/100 completed with every gate and 0 collisions on each library
-# course; laps min / median / max: alphapilot_final 17.69 / 18.45 / 19.27 s (leaderboard 92.17), figure_eight
-# 17.90 / 18.68 / 19.67 s, split_s 8.39 / 8.85 / 9.55 s, slalom 7.12 / 7.36 / 7.61 s. AlphaPilot official
-# draws 50/50 (both sets), median 18.46 s.
+# default perception's reprojection filter at 3 px): 100/100 completed with every gate and 0 collisions on each
+# library course; laps min / median / max: alphapilot_final 17.48 / 17.95 / 18.49 s (leaderboard 92.45),
+# figure_eight 17.05 / 17.92 / 18.76 s, split_s 8.29 / 8.96 / 9.98 s, slalom 6.99 / 7.22 / 7.59 s. AlphaPilot
+# official draws 50/50 (both sets), median 17.99 s (README "Lap-time push").
 # Sensitive (measured before the tightening passes): v_unseen 7 keeps 100/100 everywhere, 9.5 drops the
 # figure-eight to 86/100.
 #
@@ -26,6 +28,8 @@ limits:
   thrust_accel_max: 34.0  # m/s^2, T_max / m (vehicle 36.98 N / 1 kg); enforced by all_limits
   body_rate_max: 6.0      # rad/s, roll/pitch rate of the flat trajectory (enforced: all_limits)
   tilt_max_deg: 75.0      # deg, a + g z from world z (the controller's limit is 80): no inverted pulls
+  drag_coefficient: 0.1   # 1/m, the vehicle's (config/vehicle/flightgoggles.yaml): thrust, tilt and body rate are
+                          # those of a + c |v| v + g z (at 17 m/s the drag alone takes 29 of the 34 m/s^2)
   v_unseen: 8.0           # m/s, approach speed to a gate whose estimate is uncertain (the prior may be off by
                           # the perturbation bound; a slower drone tilts less, so its camera sees farther)
   unseen_std: 0.3         # m, "uncertain": perception's uncertainty above this (1.5 m before any view)
@@ -35,9 +39,10 @@ time_allocation:
   nominal_speed: 13.0     # v_m, m/s: T_i = alpha_i d_i / v_m
   alpha_growth: 1.1       # alpha_i of a violating piece grows by at least this per iteration
   max_iterations: 40
-  tighten_passes: 2       # after the thesis allocation, 2 passes shortening each piece by 10 % while every limit
-                          # holds (the thesis only lengthens pieces); a piece into a gate not yet seen is left
-                          # as it is (README "Lap-time push")
+  tighten_passes: 4       # after the thesis allocation, 4 passes shortening each piece by 5 % (tighten_step) while
+                          # every limit holds (the thesis only lengthens pieces); a piece into a gate not yet seen is
+                          # left as it is (README "Lap-time push")
+  tighten_step: 0.95
   min_piece_duration: 0.2 # s
   samples_per_piece: 16
   smoothness_weight: 0.01  # (optimized) int |p^(n)|^2 relative to the warm start's, times its total time
@@ -57,6 +62,9 @@ yaw:
   yaw_rate_max: 3.0       # rad/s
   min_speed: 0.5          # m/s horizontal; slower: keep the last yaw
   sample_dt: 0.02         # s
+  gaze: uncertain         # face the gate a piece flies to while it is not yet certain (limits.unseen_std): the
+                          # camera finds it before the velocity turns to it; none: along the velocity (look-ahead)
+  gaze_min_distance: 3.0  # m, nearer than this (horizontal): the velocity's heading again
 long_horizon:
   rate: 60.0              # Hz, re-solve timer (also re-solved on every gate update)
   max_deviation: 1.0      # m, re-solve from the previous plan while the drone is this close to it, else from the drone

@@ -6,7 +6,7 @@
 //               [--perception config/perception.yaml]
 //               [--pixel-noise PX] [--dropout P] [--mislabel P] [--out DIR] [--noise-seed N] [--bound-scale S]
 //               [--data DIR]  (FlightGoggles' AlphaPilot files; default $DR_ALPHAPILOT_DATA or ../shared/alphapilot)
-//               [--log race.csv]  (60 Hz log of the last race: state, reference, gate-estimate errors)
+//               [--log race.csv]  (60 Hz log of the last race: state, reference, gate-estimate errors and uncertainties)
 //               [--jobs N]  (races flown on N threads, default: all cores; results identical to --jobs 1)
 //               [--csv FILE]  (one row per race: settings, outcome, gates, lap, per-gate times; pandas-readable)
 //               [--quiet]  (no progress line with rate and ETA on stderr)
@@ -336,7 +336,7 @@ int main(int argc, char** argv) {
                      ref.raceTime(), times.c_str(), res.maxGateError, slot->wall);
         std::fflush(table);
       }
-      if (!log_csv.empty() && i + 1 == races.size()) {  // 60 Hz log of the last race: state, reference, gate errors
+      if (!log_csv.empty() && i + 1 == races.size()) {  // 60 Hz log of the last race: state, reference, gate errors and std
         FILE* f = std::fopen(log_csv.c_str(), "w");
         if (!f) throw std::runtime_error(log_csv + ": cannot write");
         std::fprintf(f, "t,x,y,z,speed,ref_x,ref_y,ref_z,yaw,ref_yaw");
@@ -344,6 +344,7 @@ int main(int argc, char** argv) {
         for (const char* k : {"e_", "s_"})
           for (const char* q : {"px", "py", "pz", "vx", "vy", "vz", "rx", "ry", "rz"}) std::fprintf(f, ",%s%s", k, q);
         for (const auto& g : res.gates) std::fprintf(f, ",err_%s", g.name.c_str());  // one per gate (estimates)
+        for (const auto& g : res.gates) std::fprintf(f, ",std_%s", g.name.c_str());  // perception's uncertainty
         std::fprintf(f, "\n");
         for (const auto& l : res.log) {
           std::fprintf(f, "%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f", l.t, l.p.x(), l.p.y(), l.p.z(),
@@ -351,6 +352,7 @@ int main(int argc, char** argv) {
           for (int k = 0; k < 9; ++k) std::fprintf(f, ",%.5f", l.est_error[k]);
           for (int k = 0; k < 9; ++k) std::fprintf(f, ",%.5f", l.est_std[k]);
           for (double e : l.gate_error) std::fprintf(f, ",%.4f", e);
+          for (double e : l.gate_std) std::fprintf(f, ",%.4f", e);
           std::fprintf(f, "\n");
         }
         std::fclose(f);

@@ -147,6 +147,6 @@ BENCHMARK_TEMPLATE(BM_SolveAndCost, 4)->Arg(10)->Arg(200);
 
 BENCHMARK_TEMPLATE(BM_Allocation, 2)->Args({12, 0})->Args({33, 0})->Args({12, 1})->Args({33, 1})->Unit(benchmark::kMicrosecond);
 BENCHMARK_TEMPLATE(BM_Allocation, 4)->Args({10, 0})->Args({10, 1})->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_DefaultProfileAllocation)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_DefaultProfileAllocation)->Arg(0)->Arg(2)->Arg(4)->Unit(benchmark::kMicrosecond);
 
 BENCHMARK_MAIN();

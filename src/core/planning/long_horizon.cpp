@@ -103,7 +103,7 @@ bool LongHorizonPlanner::plan(const VehicleState& state, const std::vector<GateW
   if (keep) {
     res.solved = allocator_.spline().solve(start, end, points, kept, &tr, state.t);
     if (!res.solved) return false;
-    const LimitReport rep = evaluateLimits(tr, params_.allocation.samples_per_piece);
+    const LimitReport rep = evaluateLimits(tr, params_.allocation.samples_per_piece, params_.limits.drag_coefficient);
     res.within_limits = params_.allocation.all_limits ? rep.allWithin(params_.limits) : rep.speedAccelWithin(params_.limits);
     res.total_time = tr.duration();
   } else {
@@ -119,7 +119,19 @@ bool LongHorizonPlanner::plan(const VehicleState& state, const std::vector<GateW
                               first_kept ? kept[0] : 0.0);
     if (!res.solved) return false;
   }
-  assignYawFromVelocity(&tr, yawOf(state.q), params_.yaw);
+  // Gaze: each piece faces the next gate centre at or after its end waypoint (an exit point's piece: the next
+  // gate), if that gate is to be gazed at.
+  std::vector<Eigen::Vector3d> gaze(M, Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN()));
+  if (params_.yaw.gaze != YawParams::Gaze::None)
+    for (int i = 0; i < M; ++i)
+      for (int j = i; j < M; ++j)
+        if (w[j].center) {
+          if (params_.yaw.gaze == YawParams::Gaze::All || uncertain(gates[w[j].gate])) gaze[i] = w[j].p;
+          break;
+        }
+  YawGuide guide;
+  guide.gaze = &gaze;
+  assignYawFromVelocity(&tr, yawOf(state.q), params_.yaw, guide);
   arrival_.resize(M);
   double t = state.t;
   for (int i = 0; i < M; ++i) arrival_[i] = t += tr.durations()[i];

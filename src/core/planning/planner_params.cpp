@@ -10,6 +10,7 @@ DynamicLimits DynamicLimits::fromYaml(const YamlFile& y) {
   l.thrust_accel_max = y.getDouble("thrust_accel_max", 10.0, 100.0);
   l.body_rate_max = y.getDouble("body_rate_max", 0.1, 50.0);
   l.tilt_max_deg = y.getDouble("tilt_max_deg", 90.0, 10.0, 180.0);
+  l.drag_coefficient = y.getDouble("drag_coefficient", 0.0, 0.0, 10.0);
   l.v_unseen = y.getDouble("v_unseen", 0.0, 0.0, 50.0);
   l.unseen_std = y.getDouble("unseen_std", 0.3, 0.0, 100.0);
   return l;
@@ -51,6 +52,11 @@ YawParams YawParams::fromYaml(const YamlFile& y) {
   p.min_speed = y.getDouble("min_speed", 0.0, 10.0);
   p.sample_dt = y.getDouble("sample_dt", 1e-4, 1.0);
   p.look_ahead = y.getDouble("look_ahead", 0.0, 0.0, 5.0);
+  if (y.has("gaze")) {
+    const std::string g = y.getEnum("gaze", {"none", "uncertain", "all"});
+    p.gaze = g == "none" ? Gaze::None : g == "uncertain" ? Gaze::Uncertain : Gaze::All;
+  }
+  p.gaze_min_distance = y.getDouble("gaze_min_distance", 3.0, 0.0, 100.0);
   return p;
 }
 

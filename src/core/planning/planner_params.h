@@ -15,6 +15,9 @@ struct DynamicLimits {
   double thrust_accel_max = 0.0;  // m/s^2, upper bound (FlightGoggles: 36.98 N / 1 kg)
   double body_rate_max = 0.0;     // rad/s, roll/pitch rate |w_xy| = |j_perp| / |a + g z|
   double tilt_max_deg = 90.0;     // deg, angle of a + g z from world z (a controller flies no steeper); >= 90: none
+  // 1/m, the vehicle's drag (a_drag = -c |v| v): with it the thrust, tilt and body-rate limits apply to
+  // a + c |v| v + g z, what the rotors must supply (FlightGoggles: 0.1, 29 m/s^2 at 17 m/s); 0: none.
+  double drag_coefficient = 0.0;
   // m/s, speed limit on the approach to a gate whose estimate is still uncertain by more than
   // unseen_std (a prior off by up to the perturbation bound, or one far view; slower flight tilts the
   // camera less, so it sees farther, and leaves time to react); 0: v_max.
@@ -62,6 +65,11 @@ struct YawParams {
   double min_speed = 0.0;     // m/s horizontal; below it the last yaw is kept
   double sample_dt = 0.0;     // s, yaw sampling step
   double look_ahead = 0.0;    // s: face the trajectory's position this much later (0: the velocity)
+  // Face the gate a piece flies to (farther than gaze_min_distance): None, Uncertain (only a gate not yet
+  // certain, limits.unseen_std) or All; the short horizon then keeps the long plan's heading.
+  enum class Gaze { None, Uncertain, All };
+  Gaze gaze = Gaze::None;
+  double gaze_min_distance = 3.0;  // m, horizontal
   static YawParams fromYaml(const YamlFile& y);
 };
 

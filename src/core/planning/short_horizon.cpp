@@ -96,7 +96,12 @@ bool ShortHorizonPlanner::update(const Trajectory& lt, const VehicleState& state
   Trajectory tr;
   if (!spline_.solve(start, end, points, T, &tr, state.t)) return false;
   const double yaw0 = have_last ? last_.yaw(state.t) : yawOf(state.q);
-  assignYawFromVelocity(&tr, yaw0, params_.yaw);
+  YawGuide guide;
+  if (params_.yaw.gaze != YawParams::Gaze::None) {  // the long plan's heading (gaze at its gates)
+    guide.follow = &lt;
+    guide.follow_t = t_c_;
+  }
+  assignYawFromVelocity(&tr, yaw0, params_.yaw, guide);
   last_ = tr;
   *out = std::move(tr);
   return true;

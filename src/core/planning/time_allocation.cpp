@@ -13,13 +13,21 @@ namespace {
 const Eigen::Vector3d kG(0.0, 0.0, kGravity);
 
 struct SampleValues {
-  Eigen::Vector3d a;
+  Eigen::Vector3d a;  // drag-corrected: the thrust's share of the acceleration
   double speed, accel, thrust, rate;
 };
-SampleValues sampleAt(const Trajectory& tr, int piece, double s) {
+// With drag c (a_drag = -c |v| v) the thrust must supply a + c |v| v + g z; a below is that drag-corrected
+// acceleration (it scales with time like a: v / alpha, so |v| v / alpha^2), j its rate.
+SampleValues sampleAt(const Trajectory& tr, int piece, double s, double drag) {
   const Eigen::Vector3d v = tr.pieceDerivative(piece, s, 1);
-  const Eigen::Vector3d a = tr.pieceDerivative(piece, s, 2);
-  const Eigen::Vector3d j = tr.pieceDerivative(piece, s, 3);
+  const double vn = v.norm();
+  Eigen::Vector3d a = tr.pieceDerivative(piece, s, 2);
+  Eigen::Vector3d j = tr.pieceDerivative(piece, s, 3);
+  const double accel = a.norm();
+  if (drag > 0.0 && vn > 1e-9) {
+    j += drag * (vn * a + v * (v.dot(a) / vn));
+    a += drag * vn * v;
+  }
   const Eigen::Vector3d f = a + kG;
   const double fn = f.norm();
   double rate = 0.0;
@@ -27,7 +35,7 @@ SampleValues sampleAt(const Trajectory& tr, int piece, double s) {
     const Eigen::Vector3d b = f / fn;
     rate = (j - j.dot(b) * b).norm() / fn;  // |d/dt (f/|f|)|: roll/pitch rate of the flat outputs
   }
-  return {a, v.norm(), a.norm(), fn, rate};
+  return {a, vn, accel, fn, rate};
 }
 
 // The smallest time scale alpha (a -> a / alpha^2) that brings a + g z within the thrust limit flim and
@@ -51,11 +59,11 @@ double thrustTiltRatio(const Eigen::Vector3d& a, double flim, double tilt_max) {
 // the thrust and tilt (thrustTiltRatio) and the body rate (rate / w_lim: about 1/alpha).
 // vtail: a speed limit on the second half of the piece (the approach to its end waypoint).
 double pieceRatio(const Trajectory& tr, int piece, int K, double vlim, double alim, const DynamicLimits* lim,
-                  double vtail) {
+                  double vtail, double drag) {
   double r = 0.0;
   const double T = tr.durations()[piece];
   for (int k = 0; k <= K; ++k) {
-    const SampleValues sv = sampleAt(tr, piece, T * k / K);
+    const SampleValues sv = sampleAt(tr, piece, T * k / K, drag);
     r = std::max({r, sv.speed / (2 * k >= K ? std::min(vlim, vtail) : vlim), std::sqrt(sv.accel / alim)});
     if (lim)
       r = std::max({r, thrustTiltRatio(sv.a, lim->thrust_accel_max, lim->tilt_max_deg * M_PI / 180.0),
@@ -84,12 +92,12 @@ bool LimitReport::allWithin(const DynamicLimits& l, double tol) const {
          (l.tilt_max_deg >= 90.0 || max_tilt_deg <= l.tilt_max_deg * (1 + tol));
 }
 
-LimitReport evaluateLimits(const Trajectory& tr, int K) {
+LimitReport evaluateLimits(const Trajectory& tr, int K, double drag) {
   LimitReport r;
   for (int i = 0; i < tr.pieces(); ++i) {
     const double T = tr.durations()[i];
     for (int k = 0; k <= K; ++k) {
-      const SampleValues sv = sampleAt(tr, i, T * k / K);
+      const SampleValues sv = sampleAt(tr, i, T * k / K, drag);
       r.max_speed = std::max(r.max_speed, sv.speed);
       r.max_accel = std::max(r.max_accel, sv.accel);
       r.min_thrust_accel = std::min(r.min_thrust_accel, sv.thrust);
@@ -135,6 +143,7 @@ AllocationResult TimeAllocator<S>::thesis(const State& start, const State& end, 
   // per-piece way is the thesis's and usually faster, but on minimum-snap splines a
   // lone long piece between short ones can bulge and diverge; the feasible result
   // with the shorter total time is kept.
+  auto vtail = [&](int i) { return piece_vmax ? (*piece_vmax)[i] : 1e300; };  // the approach to an unseen gate
   Trajectory best, tr;
   bool best_ok = false;
   std::string refused;
@@ -159,7 +168,7 @@ AllocationResult TimeAllocator<S>::thesis(const State& start, const State& end, 
       Eigen::VectorXd grow_next = Eigen::VectorXd::Ones(N);
       for (int i = 0; i < N; ++i) {
         const double r = pieceRatio(tr, i, params_.samples_per_piece, vlim, alim,
-                                    params_.all_limits ? &limits_ : nullptr, piece_vmax ? (*piece_vmax)[i] : 1e300);
+                                    params_.all_limits ? &limits_ : nullptr, vtail(i), limits_.drag_coefficient);
         if (i == 0 && first_duration > 0.0) continue;  // fixed: not judged
         rmax = std::max(rmax, r);
         if (r > 1.0) {
@@ -186,7 +195,7 @@ AllocationResult TimeAllocator<S>::thesis(const State& start, const State& end, 
       for (int i = 0; i < N; ++i) {
         if (i == 0 && first_duration > 0.0) continue;
         if (pieceRatio(c, i, params_.samples_per_piece, vlim, alim, params_.all_limits ? &limits_ : nullptr,
-                       piece_vmax ? (*piece_vmax)[i] : 1e300) > 1.0)
+                       vtail(i), limits_.drag_coefficient) > 1.0)
           return false;
       }
       return true;
@@ -249,7 +258,7 @@ class AllocationCost : public ceres::FirstOrderFunction {
     auto hinge = [](double z) { return z > 0.0 ? z * z * z : 0.0; };  // C2 cubic hinge
     for (int i = 0; i < N; ++i) {
       for (int k = 0; k <= K; ++k) {  // ends included: a cubic's acceleration peaks there
-        const SampleValues sv = sampleAt(tr_, i, T[i] * k / K);
+        const SampleValues sv = sampleAt(tr_, i, T[i] * k / K, lim_.drag_coefficient);
         const double h = hinge(sv.speed * sv.speed / (vl_ * vl_) - 1.0) + hinge(sv.accel * sv.accel / (al_ * al_) - 1.0) +
                          hinge(sv.thrust / fmax_ - 1.0) + hinge(fmin_ > 0 ? 1.0 - sv.thrust / fmin_ : -1.0) +
                          hinge(sv.rate * sv.rate / (wl_ * wl_) - 1.0);
@@ -332,8 +341,8 @@ AllocationResult TimeAllocator<S>::optimized(const State& start, const State& en
     // Verify on denser samples than the optimiser used: every limit that (1) meets
     // must hold for (2), and (2) must be faster.
     const int K = 4 * params_.samples_per_piece;
-    const LimitReport r2 = evaluateLimits(tr2, K);
-    const LimitReport r1 = evaluateLimits(*out, K);
+    const LimitReport r2 = evaluateLimits(tr2, K, limits_.drag_coefficient);
+    const LimitReport r1 = evaluateLimits(*out, K, limits_.drag_coefficient);
     const double tol = 1e-6;
     const bool ok = r2.notWorseThan(r1, limits_, true, tol) &&
                     r2.min_thrust_accel >= std::min(limits_.thrust_accel_min, r1.min_thrust_accel) * (1 - tol);

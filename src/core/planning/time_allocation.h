@@ -28,7 +28,8 @@ struct LimitReport {
   bool speedAccelWithin(const DynamicLimits& l, double rel_tol = 1e-6) const;
   bool allWithin(const DynamicLimits& l, double rel_tol = 1e-6) const;
 };
-LimitReport evaluateLimits(const Trajectory& traj, int samples_per_piece);
+// drag: the vehicle's c (a_drag = -c |v| v); thrust, tilt and body rate are those of a + c |v| v + g z.
+LimitReport evaluateLimits(const Trajectory& traj, int samples_per_piece, double drag = 0.0);
 
 struct AllocationResult {
   bool solved = false;         // a trajectory was written

@@ -6,7 +6,7 @@
 
 namespace dr {
 
-void assignYawFromVelocity(Trajectory* tr, double yaw0, const YawParams& p) {
+void assignYawFromVelocity(Trajectory* tr, double yaw0, const YawParams& p, const YawGuide& guide) {
   const int N = tr->pieces();
   if (N == 0) return;
   const int order = tr->order();
@@ -28,7 +28,8 @@ void assignYawFromVelocity(Trajectory* tr, double yaw0, const YawParams& p) {
     for (int k = 1; k <= K[i]; ++k) t[first[i] + k] = t[first[i]] + tr->durations()[i] * k / K[i];
   // With a look-ahead: every sample's position, and a cursor to the first sample L later.
   std::vector<Eigen::Vector3d> pos;
-  if (p.look_ahead > 0.0) {
+  const bool gaze = guide.gaze && static_cast<int>(guide.gaze->size()) == N;
+  if (p.look_ahead > 0.0 || gaze) {
     pos.reserve(M);
     pos.push_back(tr->pieceDerivative(0, 0.0, 0));
     for (int i = 0; i < N; ++i)
@@ -46,9 +47,17 @@ void assignYawFromVelocity(Trajectory* tr, double yaw0, const YawParams& p) {
         const Eigen::Vector3d c = pos[ahead] - pos[q];
         if (std::hypot(c.x(), c.y()) > p.min_speed * p.look_ahead) v = c;
       }
+      if (gaze && (*guide.gaze)[i].allFinite()) {
+        const Eigen::Vector3d c = (*guide.gaze)[i] - pos[q];
+        if (std::hypot(c.x(), c.y()) > p.gaze_min_distance && std::hypot(v.x(), v.y()) > p.min_speed) v = c;
+      }
       double target = psi[q - 1];  // hold the last yaw when (nearly) hovering
-      if (std::hypot(v.x(), v.y()) > p.min_speed)
+      if (guide.follow && !guide.follow->empty()) {
+        const double y = guide.follow->yaw(std::clamp(guide.follow_t + t[q], guide.follow->t0(), guide.follow->endTime()));
+        if (std::isfinite(y)) target = psi[q - 1] + wrapAngle(y - psi[q - 1]);
+      } else if (std::hypot(v.x(), v.y()) > p.min_speed) {
         target = psi[q - 1] + wrapAngle(std::atan2(v.y(), v.x()) - psi[q - 1]);  // eq. 6.2, unwrapped
+      }
       const double step = p.yaw_rate_max * dt;
       psi[q] = psi[q - 1] + std::clamp(target - psi[q - 1], -step, step);
     }
@@ -66,19 +75,16 @@ void assignYawFromVelocity(Trajectory* tr, double yaw0, const YawParams& p) {
     const int a = first[i], b = first[i + 1];
     const double y0 = psi[a], y1 = psi[b], r0 = rateAt(a) * T, r1 = rateAt(b) * T;  // in sigma = s / T
     Eigen::VectorXd ct(dg + 1);
-    if (dg <= 3) {  // cubic Hermite
+    if (dg < 3) {  // linear (order 0: constant)
       ct.setZero();
       ct[0] = y0;
-      if (dg == 3) {
-        ct[1] = r0;
-        ct[2] = 3 * (y1 - y0) - 2 * r0 - r1;
-        ct[3] = 2 * (y0 - y1) + r0 + r1;
-      } else if (dg >= 1) {  // lower orders: linear (order 0: constant)
-        ct[1] = y1 - y0;
-      }
+      if (dg >= 1) ct[1] = y1 - y0;
     } else {
-      // KKT: min sum (P(sigma_k) - psi_k)^2  s.t. P(0), P(1), P'(0), P'(1).
-      const int nv = dg + 1, nk = 4;
+      // KKT: min sum (P(sigma_k) - psi_k)^2  s.t. P(0), P(1), P'(0), P'(1). A cubic keeps only P(0) and P(1): with
+      // the end rates too it would be the Hermite cubic, which overshoots a rate-limited turn that starts at a
+      // joint and settles within the piece (the gaze turning to the next gate) by up to 0.7 rad; its rate may step
+      // at a joint.
+      const int nv = dg + 1, nk = dg == 3 ? 2 : 4;
       Eigen::MatrixXd Kt = Eigen::MatrixXd::Zero(nv + nk, nv + nk);
       Eigen::VectorXd rhs = Eigen::VectorXd::Zero(nv + nk);
       for (int q = a; q <= b; ++q) {
@@ -92,11 +98,15 @@ void assignYawFromVelocity(Trajectory* tr, double yaw0, const YawParams& p) {
       Eigen::MatrixXd C = Eigen::MatrixXd::Zero(nk, nv);
       C(0, 0) = 1.0;
       for (int k = 0; k < nv; ++k) C(1, k) = 1.0;
-      C(2, 1) = 1.0;
-      for (int k = 1; k < nv; ++k) C(3, k) = k;
+      if (nk == 4) {
+        C(2, 1) = 1.0;
+        for (int k = 1; k < nv; ++k) C(3, k) = k;
+        rhs.tail(nk) << y0, y1, r0, r1;
+      } else {
+        rhs.tail(nk) << y0, y1;
+      }
       Kt.block(nv, 0, nk, nv) = C;
       Kt.block(0, nv, nv, nk) = C.transpose();
-      rhs.tail(nk) << y0, y1, r0, r1;
       ct = Kt.fullPivLu().solve(rhs).head(nv);
     }
     double f = 1.0;

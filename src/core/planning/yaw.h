@@ -4,14 +4,28 @@
 #include "planning/planner_params.h"
 #include "planning/trajectory.h"
 
+#include <vector>
+
 namespace dr {
 
 // Fills the yaw polynomial of every piece of *traj: the heading is sampled every
 // sample_dt from yaw0 at the start, each step moving towards atan2(v_y, v_x)
 // (unwrapped: the nearest equivalent angle) by at most yaw_rate_max * dt, and kept
 // when the horizontal speed is below min_speed. Each piece then gets the
-// polynomial (degree min(order, 5)) matching the sampled yaw and its rate at both
-// ends (C1 yaw) and the inner samples in least squares.
-void assignYawFromVelocity(Trajectory* traj, double yaw0, const YawParams& params);
+// polynomial (degree min(order, 5)) matching the sampled yaw at both ends and, from
+// degree 4, its rate there too (C1 yaw), and the inner samples in least squares.
+//
+// guide (optional) changes the heading each step moves towards:
+// - gaze: one point per piece (NaN: none): while the sample is more than yaw.gaze_min_distance (horizontal)
+//   from it, face that point, the gate the piece flies to (the camera finds a gate not yet seen before the
+//   velocity turns to it);
+// - follow: face follow's yaw at follow_t + (sample time - traj's start) (the short horizon keeps the long
+//   plan's heading).
+struct YawGuide {
+  const std::vector<Eigen::Vector3d>* gaze = nullptr;
+  const Trajectory* follow = nullptr;
+  double follow_t = 0.0;
+};
+void assignYawFromVelocity(Trajectory* traj, double yaw0, const YawParams& params, const YawGuide& guide = {});
 
 }  // namespace dr

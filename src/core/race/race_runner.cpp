@@ -101,11 +101,13 @@ RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const R
     if (out.camera) {
       if (options.record) {
         const auto& s = sim.quadrotor().state();
-        std::vector<double> err;
-        for (const auto& e : stack.perception().estimates())
+        std::vector<double> err, sd;
+        for (const auto& e : stack.perception().estimates()) {
           err.push_back((e.center - course.trueGate(e.name).center()).norm());
-        result.log.push_back(
-            {sim.time(), s.p, s.v, stack.reference().p, err, yawOf(s.q), stack.reference().yaw, last_error, last_std});
+          sd.push_back(stack.perception().uncertainty(e));
+        }
+        result.log.push_back({sim.time(), s.p, s.v, stack.reference().p, err, yawOf(s.q), stack.reference().yaw,
+                              last_error, last_std, sd});
       }
     }
     if (options.verbose && sim.steps() % 960 == 0) {

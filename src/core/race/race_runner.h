@@ -29,6 +29,7 @@ struct RaceLogSample {
   // estimator's standard deviation of each (NaN in pose_differencing and before arming).
   Eigen::Matrix<double, 9, 1> est_error = Eigen::Matrix<double, 9, 1>::Constant(NAN);
   Eigen::Matrix<double, 9, 1> est_std = Eigen::Matrix<double, 9, 1>::Constant(NAN);
+  std::vector<double> gate_std;  // m, perception's uncertainty of each estimate (what limits.unseen_std tests)
 };
 
 struct RaceRunResult {

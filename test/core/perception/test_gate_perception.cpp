@@ -94,7 +94,7 @@ TEST(Config, BadValuesNameTheKey) {
                ConfigError);
   // The reprojection filter's keys: a NaN, an out-of-range count and an unknown filter name the key and value.
   const std::vector<std::pair<std::string, std::string>> cases = {
-      {"pixel_std: 4.0", "pixel_std: .nan"}, {"min_markers: 2", "min_markers: 0"}, {"filter: reprojection", "filter: pnp"}};
+      {"pixel_std: 3.0", "pixel_std: .nan"}, {"min_markers: 2", "min_markers: 0"}, {"filter: reprojection", "filter: pnp"}};
   for (const auto& [from, to] : cases) {
     std::string b = good;
     ASSERT_NE(b.find(from), std::string::npos) << from;

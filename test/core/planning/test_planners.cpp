@@ -587,3 +587,114 @@ TEST(Gates, ExitPointsOnlyWhereTheRaceTurnsSharply) {
   EXPECT_LT((w[2].p - Eigen::Vector3d(11, 1, 2)).norm(), 1e-12);
   EXPECT_EQ(gateWaypoints({a, b, c}, 0.0).size(), 3u);  // off by default
 }
+
+// FlightGoggles' drag (a_drag = -c |v| v) is what the rotors must also supply: at a steady 15 m/s the
+// thrust is |(c v^2, 0, g)| = 24.6 m/s^2, tilted 66 deg, where the drag-free figures say 9.81 and 0 deg.
+TEST(TimeAllocation, DragCountsInThrustTiltAndTheAllocation) {
+  MinAccelerationSpline::State s, e;
+  s << Eigen::Vector3d(0, 0, 2), Eigen::Vector3d(15, 0, 0);
+  e << Eigen::Vector3d(30, 0, 2), Eigen::Vector3d(15, 0, 0);
+  MinAccelerationSpline sp;
+  Trajectory line;
+  ASSERT_TRUE(sp.solve(s, e, Eigen::Matrix3Xd(3, 0), Eigen::VectorXd::Constant(1, 2.0), &line));
+  const LimitReport free = evaluateLimits(line, 16), dragged = evaluateLimits(line, 16, 0.1);
+  EXPECT_NEAR(free.max_thrust_accel, kGravity, 1e-6);
+  EXPECT_NEAR(free.max_tilt_deg, 0.0, 1e-6);
+  EXPECT_NEAR(dragged.max_thrust_accel, std::hypot(22.5, kGravity), 1e-6);
+  EXPECT_NEAR(dragged.max_tilt_deg, std::atan2(22.5, kGravity) * 180.0 / M_PI, 1e-6);
+  EXPECT_NEAR(dragged.max_speed, 15.0, 1e-9);
+  EXPECT_NEAR(dragged.max_body_rate, 0.0, 1e-9);
+
+  // The allocation with drag keeps the drag-corrected thrust within its limit; the drag-free one does not.
+  PlannerParams p = PlannerParams::load(kGeneralist);
+  MinAccelerationSpline::State zs, ze;
+  Eigen::Matrix3Xd pts;
+  zigzag<2>(&zs, &ze, &pts);
+  pts.row(1) *= 3.0;  // wider: long, fast pieces
+  pts.row(0) *= 3.0;
+  ze.col(0).x() *= 3.0;
+  p.limits.thrust_accel_max = 25.0;  // a weaker vehicle: at 15 m/s the drag alone needs 24.6
+  p.limits.drag_coefficient = 0.0;
+  Trajectory blind, aware;
+  ASSERT_TRUE(TimeAllocator<2>(p.limits, p.allocation).thesis(zs, ze, pts, &blind).within_limits);
+  p.limits.drag_coefficient = 0.1;
+  const AllocationResult r = TimeAllocator<2>(p.limits, p.allocation).thesis(zs, ze, pts, &aware);
+  ASSERT_TRUE(r.within_limits);
+  EXPECT_GT(evaluateLimits(blind, 200, 0.1).max_thrust_accel, p.limits.thrust_accel_max * 1.05);
+  const LimitReport rep = evaluateLimits(aware, 200, 0.1);
+  EXPECT_LE(rep.max_thrust_accel, p.limits.thrust_accel_max * 1.01);
+  EXPECT_LE(rep.max_tilt_deg, p.limits.tilt_max_deg * 1.01);
+  EXPECT_GT(aware.duration(), blind.duration());
+}
+
+// Gaze: a straight pass along x with a gate off to the side at (40, 20): the heading faces the gate (after
+// the rate-limited turn), not the velocity; without a gaze point it is the velocity's; the short horizon
+// keeps the long plan's heading.
+TEST(Yaw, GazeFacesTheGateAndTheShortHorizonKeepsIt) {
+  PlannerParams p = PlannerParams::load(kGeneralist);
+  p.yaw.look_ahead = 0.0;
+  p.yaw.gaze = YawParams::Gaze::Uncertain;
+  MinAccelerationSpline::State s, e;
+  s << Eigen::Vector3d(0, 0, 2), Eigen::Vector3d(10, 0, 0);
+  e << Eigen::Vector3d(40, 0, 2), Eigen::Vector3d(10, 0, 0);
+  MinAccelerationSpline sp;
+  Trajectory tr;
+  Eigen::Matrix3Xd line(3, 7);  // 8 pieces of 0.5 s, as a race's (the yaw is one cubic per piece)
+  for (int i = 0; i < 7; ++i) line.col(i) = Eigen::Vector3d(5.0 * (i + 1), 0, 2);
+  ASSERT_TRUE(sp.solve(s, e, line, Eigen::VectorXd::Constant(8, 0.5), &tr));
+  const std::vector<Eigen::Vector3d> gaze(8, Eigen::Vector3d(40, 20, 2));
+  YawGuide guide;
+  guide.gaze = &gaze;
+  assignYawFromVelocity(&tr, 0.0, p.yaw, guide);
+  for (double t = 1.0; t <= 3.5; t += 0.5) {
+    const Eigen::Vector3d c = gaze[0] - tr.position(t);
+    EXPECT_NEAR(tr.yaw(t), std::atan2(c.y(), c.x()), 0.03) << t;
+  }
+  // The turn to it is rate-limited on the samples; the first piece's cubic, fitted to a ramp that stops within
+  // it, overshoots that rate by up to 45 %.
+  for (double t = 0.0; t <= 1.0; t += 0.01) EXPECT_LE(std::abs(tr.yaw(t, 1)), p.yaw.yaw_rate_max * 1.5) << t;
+
+  ShortHorizonPlanner shp(p);
+  VehicleState st = stateAt(tr.position(2.0), 2.0, tr.yaw(2.0));
+  st.v = tr.derivative(2.0, 1);
+  Trajectory sh;
+  ASSERT_TRUE(shp.update(tr, st, &sh));
+  for (double t = 2.0; t <= 2.8; t += 0.2) EXPECT_NEAR(sh.yaw(t), tr.yaw(t), 0.03) << t;
+
+  p.yaw.gaze = YawParams::Gaze::None;
+  ShortHorizonPlanner velocity(p);
+  ASSERT_TRUE(velocity.update(tr, st, &sh));
+  EXPECT_LT(std::abs(sh.yaw(2.8)), 0.3 * std::abs(tr.yaw(2.8)));  // turning back to the velocity (0)
+  assignYawFromVelocity(&tr, 0.0, p.yaw);
+  for (double t = 0.5; t <= 3.5; t += 0.5) EXPECT_NEAR(tr.yaw(t), 0.0, 1e-6) << t;
+}
+
+// The long plan gazes at a gate not yet seen (uncertain) from the gate before it, and at none once it is seen.
+TEST(LongHorizon, GazesAtTheGateNotYetSeen) {
+  PlannerParams p = PlannerParams::load(kGeneralist);
+  p.yaw.gaze = YawParams::Gaze::Uncertain;
+  Eigen::Vector3d start;
+  auto gates = alphapilotGates(&start);
+  auto errorToGate = [&](const std::vector<GateWaypoint>& g, int i) {
+    LongHorizonPlanner planner(p);
+    Trajectory tr;
+    EXPECT_TRUE(planner.plan(stateAt(start, 0.0, M_PI / 2), g, &tr));
+    double t = 0.0;
+    for (int k = 0; k < i; ++k) t = findCrossing(tr, g[k], t + 1e-3, tr.endTime()).t;
+    const double t1 = findCrossing(tr, g[i], t + 1e-3, tr.endTime()).t;
+    const double tm = 0.5 * (t + t1);  // half-way from gate i-1 to gate i
+    const Eigen::Vector3d c = g[i].center - tr.position(tm);
+    return std::abs(wrapAngle(tr.yaw(tm) - std::atan2(c.y(), c.x())));
+  };
+  // Gates whose approach curves (the velocity's heading half-way there is > 0.1 rad off the gate): with the gate
+  // uncertain the heading is within 0.1 rad of it (the rate limit and the cubic fit leave a few degrees).
+  for (int i : {1, 2, 5, 9}) {
+    auto g = gates;
+    const double seen = errorToGate(g, i);
+    g[i].uncertainty = 1.5;
+    const double unseen = errorToGate(g, i);
+    EXPECT_GT(seen, 0.1) << i;
+    EXPECT_LT(unseen, 0.1) << i;
+    EXPECT_LT(unseen, 0.5 * seen) << i;
+  }
+}
