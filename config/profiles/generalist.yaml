@@ -63,7 +63,8 @@ yaw:
   min_speed: 0.5          # m/s horizontal; slower: keep the last yaw
   sample_dt: 0.02         # s
   gaze: uncertain         # face the gate a piece flies to while it is not yet certain (limits.unseen_std): the
-                          # camera finds it before the velocity turns to it; none: along the velocity (look-ahead)
+                          # camera finds it before the velocity turns to it; all: every gate; none: along the
+                          # velocity (look-ahead)
   gaze_min_distance: 3.0  # m, nearer than this (horizontal): the velocity's heading again
 long_horizon:
   rate: 60.0              # Hz, re-solve timer (also re-solved on every gate update)

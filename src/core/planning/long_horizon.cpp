@@ -126,11 +126,13 @@ bool LongHorizonPlanner::plan(const VehicleState& state, const std::vector<GateW
     for (int i = 0; i < M; ++i)
       for (int j = i; j < M; ++j)
         if (w[j].center) {
-          if (params_.yaw.gaze == YawParams::Gaze::All || uncertain(gates[w[j].gate])) gaze[i] = w[j].p;
+          // uncertain() is the v_unseen rule's test (off with v_unseen 0); the gaze reads unseen_std alone.
+          if (params_.yaw.gaze == YawParams::Gaze::All || gates[w[j].gate].uncertainty > params_.limits.unseen_std)
+            gaze[i] = w[j].p;
           break;
         }
   YawGuide guide;
-  guide.gaze = &gaze;
+  if (params_.yaw.gaze != YawParams::Gaze::None) guide.gaze = &gaze;
   assignYawFromVelocity(&tr, yawOf(state.q), params_.yaw, guide);
   arrival_.resize(M);
   double t = state.t;

@@ -21,7 +21,8 @@ class ShortHorizonPlanner {
   //    start's position and velocity offset from long(t_c), fading to zero over merge_time (cubic Hermite).
   // 3. Minimum snap from the drone's p, v, a (jerk: the last output's, else the
   //    long trajectory's) to the long trajectory's p, v, a, j at t_c + t_h.
-  // 4. Yaw along the velocity, from the last output's yaw (else the state's).
+  // 4. Yaw along the velocity (with yaw.gaze: the long trajectory's yaw), from the last output's yaw (else the
+  //    state's), rate-limited.
   // *out starts at state.t. Returns false (out untouched) on invalid input.
   bool update(const Trajectory& long_traj, const VehicleState& state, Trajectory* out);
 

@@ -137,6 +137,16 @@ AllocationResult TimeAllocator<S>::thesis(const State& start, const State& end, 
   double vlim = limits_.v_max, alim = limits_.a_max;
   vlim = std::max({vlim, start.col(1).norm(), end.col(1).norm()});
   if (S > 2) alim = std::max({alim, start.col(2).norm(), end.col(2).norm()});
+  // Likewise the drag at a boundary velocity: c |v| v + g z is what no time scale can shrink (the thrust and
+  // tilt limits are judged against 5 % above it where it is beyond them: a re-plan from a drone above 18 m/s).
+  DynamicLimits blim = limits_;
+  for (const Eigen::Vector3d& vb : {Eigen::Vector3d(start.col(1)), Eigen::Vector3d(end.col(1))}) {
+    const Eigen::Vector3d f = limits_.drag_coefficient * vb.norm() * vb + kG;
+    blim.thrust_accel_max = std::max(blim.thrust_accel_max, 1.05 * f.norm());
+    if (blim.tilt_max_deg < 90.0)
+      blim.tilt_max_deg = std::max(blim.tilt_max_deg, 1.05 * std::atan2(f.head<2>().norm(), f.z()) * 180.0 / M_PI);
+  }
+  const DynamicLimits* lim = params_.all_limits ? &blim : nullptr;
   // Two ways to raise alpha (eq. 5.15): per piece (only the violating pieces, by
   // their violation ratio), and uniformly (every alpha by the worst ratio: speed
   // scales with 1/alpha, acceleration with 1/alpha^2, so it always converges). The
@@ -168,7 +178,7 @@ AllocationResult TimeAllocator<S>::thesis(const State& start, const State& end, 
       Eigen::VectorXd grow_next = Eigen::VectorXd::Ones(N);
       for (int i = 0; i < N; ++i) {
         const double r = pieceRatio(tr, i, params_.samples_per_piece, vlim, alim,
-                                    params_.all_limits ? &limits_ : nullptr, vtail(i), limits_.drag_coefficient);
+                                    lim, vtail(i), limits_.drag_coefficient);
         if (i == 0 && first_duration > 0.0) continue;  // fixed: not judged
         rmax = std::max(rmax, r);
         if (r > 1.0) {
@@ -194,8 +204,7 @@ AllocationResult TimeAllocator<S>::thesis(const State& start, const State& end, 
     auto feasible = [&](const Trajectory& c) {
       for (int i = 0; i < N; ++i) {
         if (i == 0 && first_duration > 0.0) continue;
-        if (pieceRatio(c, i, params_.samples_per_piece, vlim, alim, params_.all_limits ? &limits_ : nullptr,
-                       vtail(i), limits_.drag_coefficient) > 1.0)
+        if (pieceRatio(c, i, params_.samples_per_piece, vlim, alim, lim, vtail(i), limits_.drag_coefficient) > 1.0)
           return false;
       }
       return true;

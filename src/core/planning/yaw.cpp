@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 namespace dr {
@@ -28,7 +30,10 @@ void assignYawFromVelocity(Trajectory* tr, double yaw0, const YawParams& p, cons
     for (int k = 1; k <= K[i]; ++k) t[first[i] + k] = t[first[i]] + tr->durations()[i] * k / K[i];
   // With a look-ahead: every sample's position, and a cursor to the first sample L later.
   std::vector<Eigen::Vector3d> pos;
-  const bool gaze = guide.gaze && static_cast<int>(guide.gaze->size()) == N;
+  if (guide.gaze && static_cast<int>(guide.gaze->size()) != N)
+    throw std::invalid_argument("assignYawFromVelocity: " + std::to_string(guide.gaze->size()) + " gaze points for " +
+                                std::to_string(N) + " pieces");
+  const bool gaze = guide.gaze != nullptr;
   if (p.look_ahead > 0.0 || gaze) {
     pos.reserve(M);
     pos.push_back(tr->pieceDerivative(0, 0.0, 0));
@@ -49,6 +54,8 @@ void assignYawFromVelocity(Trajectory* tr, double yaw0, const YawParams& p, cons
       }
       if (gaze && (*guide.gaze)[i].allFinite()) {
         const Eigen::Vector3d c = (*guide.gaze)[i] - pos[q];
+        // Moving: the same test as the heading's below (on the look-ahead chord when there is one, so with
+        // look_ahead 0.3 s the gaze starts above ~1.7 m/s; the measured figures are this rule's).
         if (std::hypot(c.x(), c.y()) > p.gaze_min_distance && std::hypot(v.x(), v.y()) > p.min_speed) v = c;
       }
       double target = psi[q - 1];  // hold the last yaw when (nearly) hovering

@@ -16,8 +16,8 @@ namespace dr {
 // degree 4, its rate there too (C1 yaw), and the inner samples in least squares.
 //
 // guide (optional) changes the heading each step moves towards:
-// - gaze: one point per piece (NaN: none): while the sample is more than yaw.gaze_min_distance (horizontal)
-//   from it, face that point, the gate the piece flies to (the camera finds a gate not yet seen before the
+// - gaze: one point per piece (NaN: none; another count throws std::invalid_argument): while the sample is
+//   more than yaw.gaze_min_distance (horizontal) from it and faster than min_speed, face that point, the gate the piece flies to (the camera finds a gate not yet seen before the
 //   velocity turns to it);
 // - follow: face follow's yaw at follow_t + (sample time - traj's start) (the short horizon keeps the long
 //   plan's heading).

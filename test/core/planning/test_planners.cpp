@@ -98,7 +98,11 @@ TEST(PlannerParams, BadValuesNameFileKeyValue) {
            {"exit_turn_deg: 60.0", "exit_turn_deg: 200.0", "exit_turn_deg"},
            {"merge_time: 0.3", "merge_time: .nan", "merge_time"},
            {"merge_time: 0.3", "merge_time: -0.3", "merge_time"},
-           {"merge_time: 0.3", "merge_time: 1.5", "merge_time"}}) {  // longer than the 1 s horizon
+           {"merge_time: 0.3", "merge_time: 1.5", "merge_time"},  // longer than the 1 s horizon
+           {"drag_coefficient: 0.1", "drag_coefficient: -0.1", "drag_coefficient"},
+           {"drag_coefficient: 0.1", "drag_coefficient: .nan", "drag_coefficient"},
+           {"gaze: uncertain", "gaze: sometimes", "gaze"},
+           {"gaze_min_distance: 3.0", "gaze_min_distance: -1.0", "gaze_min_distance"}}) {
     std::string bad = gtext;
     const size_t at = bad.find(from);
     ASSERT_NE(at, std::string::npos) << from;
@@ -439,6 +443,7 @@ TEST(TimeAllocation, AllLimitsHoldThrustTiltAndBodyRate) {
   zigzag<2>(&s, &e, &pts);
   p.limits.tilt_max_deg = 45.0;
   p.limits.body_rate_max = 3.0;
+  p.limits.drag_coefficient = 0.0;  // the limits of a + g z (drag: DragCountsInThrustTiltAndTheAllocation)
   p.allocation.all_limits = false;
   Trajectory loose, strict;
   TimeAllocator<2>(p.limits, p.allocation).thesis(s, e, pts, &loose);
@@ -473,7 +478,7 @@ TEST(TimeAllocation, TighteningShortensThePlanWithinEveryLimit) {
   ASSERT_TRUE(r.within_limits);
   std::printf("from rest through the AlphaPilot gates: %.2f s, tightened %.2f s\n", plain.duration(), tight.duration());
   EXPECT_LT(tight.duration(), 0.95 * plain.duration());  // the thesis allocation leaves ~10 % on the table here
-  const LimitReport rep = evaluateLimits(tight, 200);
+  const LimitReport rep = evaluateLimits(tight, 200, p.limits.drag_coefficient);  // what the allocator enforces
   EXPECT_LE(rep.max_speed, p.limits.v_max * 1.02);
   EXPECT_LE(rep.max_accel, p.limits.a_max * 1.03);
   EXPECT_LE(rep.max_thrust_accel, p.limits.thrust_accel_max * 1.02);
@@ -665,8 +670,28 @@ TEST(Yaw, GazeFacesTheGateAndTheShortHorizonKeepsIt) {
   ShortHorizonPlanner velocity(p);
   ASSERT_TRUE(velocity.update(tr, st, &sh));
   EXPECT_LT(std::abs(sh.yaw(2.8)), 0.3 * std::abs(tr.yaw(2.8)));  // turning back to the velocity (0)
-  assignYawFromVelocity(&tr, 0.0, p.yaw);
-  for (double t = 0.5; t <= 3.5; t += 0.5) EXPECT_NEAR(tr.yaw(t), 0.0, 1e-6) << t;
+  // A gaze list that does not match the pieces is refused, not ignored.
+  const std::vector<Eigen::Vector3d> two(2, gaze[0]);
+  guide.gaze = &two;
+  EXPECT_THROW(assignYawFromVelocity(&tr, 0.0, p.yaw, guide), std::invalid_argument);
+}
+
+// A re-plan from a drone faster than the drag lets the thrust limit hold at its start (18.5 m/s: c v^2 alone
+// is 34.2 m/s^2) cannot be brought within it by any time scale: the allocation judges the thrust against what
+// that start imposes (as it does the speed) instead of stretching every piece to its iteration limit.
+TEST(TimeAllocation, ABoundaryBeyondTheDragLimitIsNotStretched) {
+  PlannerParams p = PlannerParams::load(kGeneralist);
+  MinAccelerationSpline::State s, e;
+  s << Eigen::Vector3d(0, 0, 3), Eigen::Vector3d(18.5, 0, 0);
+  e << Eigen::Vector3d(80, 10, 3), Eigen::Vector3d(8, 0, 0);
+  Eigen::Matrix3Xd pts(3, 2);
+  pts << 25, 55, 0, 5, 3, 3;
+  Trajectory tr;
+  const AllocationResult r = TimeAllocator<2>(p.limits, p.allocation).thesis(s, e, pts, &tr);
+  ASSERT_TRUE(r.solved);
+  EXPECT_TRUE(r.within_limits);
+  EXPECT_LT(tr.duration(), 80.0 / 8.0);  // the stretched plan took > 45 x the straight-line time
+  EXPECT_GT(evaluateLimits(tr, 200, p.limits.drag_coefficient).max_thrust_accel, p.limits.thrust_accel_max);
 }
 
 // The long plan gazes at a gate not yet seen (uncertain) from the gate before it, and at none once it is seen.
