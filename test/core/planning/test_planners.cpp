@@ -425,6 +425,19 @@ TEST(GateSequencer, AdvancesOnlyOnARealCrossing) {
 namespace {
 const std::string kGeneralist = std::string(DR_SOURCE_DIR) + "/config/profiles/generalist.yaml";
 
+// The long plan from rest at the AlphaPilot start (facing +y) through g, and the time it crosses gate i.
+Trajectory planFromRest(const PlannerParams& p, const Eigen::Vector3d& start, const std::vector<GateWaypoint>& g) {
+  LongHorizonPlanner planner(p);
+  Trajectory tr;
+  EXPECT_TRUE(planner.plan(stateAt(start, 0.0, M_PI / 2), g, &tr));
+  return tr;
+}
+double crossingTime(const Trajectory& tr, const std::vector<GateWaypoint>& g, int i) {
+  double t = 0.0;
+  for (int k = 0; k <= i; ++k) t = findCrossing(tr, g[k], t + 1e-3, tr.endTime()).t;
+  return t;
+}
+
 // Largest angle of a + g z from world z on dense samples, deg.
 double maxTiltDeg(const Trajectory& tr) {
   double m = 0.0;
@@ -550,12 +563,8 @@ TEST(LongHorizon, UnseenGatesAreApproachedAtVUnseen) {
   Eigen::Vector3d start;
   auto gates = alphapilotGates(&start);
   auto speedAt = [&](const std::vector<GateWaypoint>& g, int i) {
-    LongHorizonPlanner planner(p);
-    Trajectory tr;
-    EXPECT_TRUE(planner.plan(stateAt(start, 0.0, M_PI / 2), g, &tr));
-    double t = 0.0;
-    for (int k = 0; k <= i; ++k) t = findCrossing(tr, g[k], t + 1e-3, tr.endTime()).t;
-    return tr.derivative(t, 1).norm();
+    const Trajectory tr = planFromRest(p, start, g);
+    return tr.derivative(crossingTime(tr, g, i), 1).norm();
   };
   const double seen = speedAt(gates, 4);
   gates[4].uncertainty = 1.5;
@@ -701,13 +710,8 @@ TEST(LongHorizon, GazesAtTheGateNotYetSeen) {
   Eigen::Vector3d start;
   auto gates = alphapilotGates(&start);
   auto errorToGate = [&](const std::vector<GateWaypoint>& g, int i) {
-    LongHorizonPlanner planner(p);
-    Trajectory tr;
-    EXPECT_TRUE(planner.plan(stateAt(start, 0.0, M_PI / 2), g, &tr));
-    double t = 0.0;
-    for (int k = 0; k < i; ++k) t = findCrossing(tr, g[k], t + 1e-3, tr.endTime()).t;
-    const double t1 = findCrossing(tr, g[i], t + 1e-3, tr.endTime()).t;
-    const double tm = 0.5 * (t + t1);  // half-way from gate i-1 to gate i
+    const Trajectory tr = planFromRest(p, start, g);
+    const double tm = 0.5 * (crossingTime(tr, g, i - 1) + crossingTime(tr, g, i));  // half-way from gate i-1 to i
     const Eigen::Vector3d c = g[i].center - tr.position(tm);
     return std::abs(wrapAngle(tr.yaw(tm) - std::atan2(c.y(), c.x())));
   };
