@@ -6,8 +6,7 @@
 //   DefaultProfileAllocation: LongHorizonPlanner::plan with the default profile (generalist.yaml: thesis +
 //   all limits + tightening passes, yaw included) from rest through the AlphaPilot final course's nominal
 //   gates with every gate known (no v_unseen caps: a race's re-allocation once the gates are seen; arg:
-//   tighten_passes). Needs the
-//   AlphaPilot data (skipped with the reason if it is not found).
+//   tighten_passes). Needs the AlphaPilot data (skipped with the reason if it is not found).
 #include <benchmark/benchmark.h>
 
 #include <random>

@@ -33,8 +33,9 @@ class LongHorizonPlanner {
   // of remaining_gates, without the leading ones the drone is already past or within
   // min_waypoint_distance of. End: the last waypoint, velocity end_speed along the
   // last gate's normal. Time: by params.allocation. Yaw: along the velocity from the
-  // state's yaw, or with yaw.gaze facing the gate each piece flies to while it is uncertain. t0 = state.t. Returns false (out untouched) on invalid input
-  // (non-finite state or gates, no gate) or a failed solve.
+  // state's yaw, or with yaw.gaze facing the gate each piece flies to while it is uncertain.
+  // t0 = state.t. Returns false (out untouched) on invalid input (non-finite state or gates,
+  // no gate) or a failed solve.
   // Time-consistent re-plan (long_horizon.keep_timing, state taken from the last plan: from_previous):
   // first_slot is the race slot of remaining_gates[0]; a waypoint the last plan also had keeps its
   // arrival time, and is dropped once that time is less than kMinLead ahead. With the same gates

@@ -28,8 +28,9 @@ struct LimitReport {
   bool speedAccelWithin(const DynamicLimits& l, double rel_tol = 1e-6) const;
   bool allWithin(const DynamicLimits& l, double rel_tol = 1e-6) const;
 };
-// drag: the vehicle's c (a_drag = -c |v| v); thrust, tilt and body rate are those of a + c |v| v + g z.
-LimitReport evaluateLimits(const Trajectory& traj, int samples_per_piece, double drag = 0.0);
+// drag: the vehicle's c (a_drag = -c |v| v; limits.drag_coefficient, no default: a check without the drag is
+// a choice); thrust, tilt and body rate are those of a + c |v| v + g z.
+LimitReport evaluateLimits(const Trajectory& traj, int samples_per_piece, double drag);
 
 struct AllocationResult {
   bool solved = false;         // a trajectory was written

@@ -17,8 +17,8 @@ namespace dr {
 //
 // guide (optional) changes the heading each step moves towards:
 // - gaze: one point per piece (NaN: none; another count throws std::invalid_argument): while the sample is
-//   more than yaw.gaze_min_distance (horizontal) from it and faster than min_speed, face that point, the gate the piece flies to (the camera finds a gate not yet seen before the
-//   velocity turns to it);
+//   more than yaw.gaze_min_distance (horizontal) from it and moving (the min_speed test below), face that
+//   point, the gate the piece flies to (the camera finds a gate not yet seen before the velocity turns to it);
 // - follow: face follow's yaw at follow_t + (sample time - traj's start) (the short horizon keeps the long
 //   plan's heading).
 struct YawGuide {

@@ -128,7 +128,7 @@ TEST(TimeAllocation, ThesisRespectsSpeedAndAcceleration) {
   ASSERT_TRUE(r.solved);
   EXPECT_TRUE(r.within_limits);
   EXPECT_GT(r.iterations, 1);  // nominal speed alone breaks the limits on this course
-  const LimitReport rep = evaluateLimits(tr, 200);  // denser than the allocation's samples
+  const LimitReport rep = evaluateLimits(tr, 200, p.limits.drag_coefficient);  // denser than the allocation's samples
   EXPECT_LE(rep.max_speed, p.limits.v_max * 1.01);
   EXPECT_LE(rep.max_accel, p.limits.a_max * 1.01);
   // Same for minimum snap.
@@ -136,7 +136,7 @@ TEST(TimeAllocation, ThesisRespectsSpeedAndAcceleration) {
   zigzag<4>(&s4, &e4, &pts);
   TimeAllocator<4> alloc4(p.limits, p.allocation);
   ASSERT_TRUE(alloc4.thesis(s4, e4, pts, &tr).within_limits);
-  const LimitReport rep4 = evaluateLimits(tr, 200);
+  const LimitReport rep4 = evaluateLimits(tr, 200, p.limits.drag_coefficient);
   EXPECT_LE(rep4.max_speed, p.limits.v_max * 1.01);
   EXPECT_LE(rep4.max_accel, p.limits.a_max * 1.01);
 }
@@ -162,7 +162,8 @@ TEST(TimeAllocation, OptimizedIsNeverSlowerAndRespectsLimits) {
     }
     ASSERT_TRUE(r1.solved && r2.solved);
     EXPECT_LE(t2.duration(), t1.duration() + 1e-12) << "S=" << S;
-    const LimitReport l1 = evaluateLimits(t1, 200), l2 = evaluateLimits(t2, 200);
+    const double c = p.limits.drag_coefficient;
+    const LimitReport l1 = evaluateLimits(t1, 200, c), l2 = evaluateLimits(t2, 200, c);
     EXPECT_LE(l2.max_speed, std::max(p.limits.v_max, l1.max_speed) * 1.01);
     EXPECT_LE(l2.max_accel, std::max(p.limits.a_max, l1.max_accel) * 1.01);
     EXPECT_LE(l2.max_thrust_accel, std::max(p.limits.thrust_accel_max, l1.max_thrust_accel) * 1.01);
@@ -267,7 +268,7 @@ TEST(LongHorizon, ThroughAllAlphaPilotGatesInsideTheOpenings) {
     EXPECT_GT(tr.derivative(c.t, 1).normalized().dot(g.normal), 0.9) << g.name;
     t = c.t + 1e-3;
   }
-  const LimitReport rep = evaluateLimits(tr, 100);
+  const LimitReport rep = evaluateLimits(tr, 100, p.limits.drag_coefficient);
   EXPECT_LE(rep.max_speed, p.limits.v_max * 1.01);
   EXPECT_LE(rep.max_accel, p.limits.a_max * 1.01);
   std::printf("AlphaPilot course: %.2f s, max speed %.2f m/s, max acc %.2f m/s^2\n", tr.duration(),
@@ -466,8 +467,8 @@ TEST(TimeAllocation, AllLimitsHoldThrustTiltAndBodyRate) {
   EXPECT_TRUE(r.within_limits);
   // Speed and acceleration alone leave the zig-zag steeper and faster-turning than these limits.
   EXPECT_GT(maxTiltDeg(loose), 50.0);
-  EXPECT_GT(evaluateLimits(loose, 200).max_body_rate, 3.3);
-  const LimitReport rep = evaluateLimits(strict, 200);
+  EXPECT_GT(evaluateLimits(loose, 200, 0.0).max_body_rate, 3.3);
+  const LimitReport rep = evaluateLimits(strict, 200, 0.0);
   EXPECT_LE(maxTiltDeg(strict), 45.0 * 1.02);
   EXPECT_LE(rep.max_body_rate, 3.0 * 1.03);
   EXPECT_LE(rep.max_thrust_accel, p.limits.thrust_accel_max * 1.01);
@@ -611,7 +612,7 @@ TEST(TimeAllocation, DragCountsInThrustTiltAndTheAllocation) {
   MinAccelerationSpline sp;
   Trajectory line;
   ASSERT_TRUE(sp.solve(s, e, Eigen::Matrix3Xd(3, 0), Eigen::VectorXd::Constant(1, 2.0), &line));
-  const LimitReport free = evaluateLimits(line, 16), dragged = evaluateLimits(line, 16, 0.1);
+  const LimitReport free = evaluateLimits(line, 16, 0.0), dragged = evaluateLimits(line, 16, 0.1);
   EXPECT_NEAR(free.max_thrust_accel, kGravity, 1e-6);
   EXPECT_NEAR(free.max_tilt_deg, 0.0, 1e-6);
   EXPECT_NEAR(dragged.max_thrust_accel, std::hypot(22.5, kGravity), 1e-6);
