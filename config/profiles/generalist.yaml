@@ -23,7 +23,7 @@
 # Trajectory generation (thesis ch. 5 and 6.3). Units: m, s, rad.
 limits:
   v_max: 18.0            # m/s, sampled |v| of every trajectory
-  a_max: 25.0            # m/s^2, sampled |a|
+  a_max: 35.0            # m/s^2, sampled |a| (above the thrust's 34: thrust, tilt and body rate are what bind)
   thrust_accel_min: 1.0   # m/s^2, T_min / m, |a + g z| (keeps the thrust direction defined)
   thrust_accel_max: 34.0  # m/s^2, T_max / m (vehicle 36.98 N / 1 kg); enforced by all_limits
   body_rate_max: 6.0      # rad/s, roll/pitch rate of the flat trajectory (enforced: all_limits)
@@ -57,6 +57,10 @@ gates:
   end_speed: 3.0             # m/s along the last gate's normal at the end of the long horizon
   exit_distance: 1.0         # m, exit point past a gate after which the race turns by more than
   exit_turn_deg: 60.0        # deg: the path leaves the frame straight before the turn (split-S, slalom)
+  free_crossings: true       # a certain gate (uncertainty <= limits.unseen_std) is crossed where the long
+                             # horizon's cost is least inside its opening (planning/crossings.h), not at its centre
+  crossing_margin: 0.5       # m from the opening's edges, plus twice the gate's uncertainty (0.4: the EKF race
+                             # 185/200 instead of 195; README "Lap-time push")
 yaw:
   look_ahead: 0.3         # s, face the trajectory 0.3 s ahead (the camera turns into a turn before the drone)
   yaw_rate_max: 3.0       # rad/s

@@ -6,6 +6,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "planning/crossings.h"
 #include "planning/yaw.h"
 
 namespace dr {
@@ -80,6 +81,12 @@ bool LongHorizonPlanner::plan(const VehicleState& state, const std::vector<GateW
   end << w.back().p, params_.gates.end_speed * w.back().normal;
   Eigen::Matrix3Xd points(3, M - 1);
   for (int i = 0; i + 1 < M; ++i) points.col(i) = w[i].p;
+  // The last plan's crossing offset of a waypoint (world, m; zero if it had none).
+  auto lastOffset = [&](long key) {
+    for (size_t k = 0; k < keys_.size(); ++k)
+      if (keys_[k] == key) return Eigen::Vector3d(offsets_[k]);
+    return Eigen::Vector3d(Eigen::Vector3d::Zero());
+  };
 
   // Durations: the last plan's, if it reaches every waypoint left, in order and ahead of now, and none
   // of them moved more than kMovedWaypoint (a new gate estimate) or became certain or uncertain.
@@ -94,13 +101,15 @@ bool LongHorizonPlanner::plan(const VehicleState& state, const std::vector<GateW
     keep = std::isfinite(ta) && kept[i] >= 0.5 * kMinLead;
     for (size_t k = 0; k < keys_.size() && keep; ++k)
       if (keys_[k] == keys[i])
-        keep = (waypoints_[k].p - w[i].p).norm() <= kMovedWaypoint && uncertain_[k] == uncertain(gates[w[i].gate]);
+        keep = (waypoints_[k].p - offsets_[k] - w[i].p).norm() <= kMovedWaypoint &&
+               uncertain_[k] == uncertain(gates[w[i].gate]);
     if (i == 0) first_kept = keep;
   }
 
   Trajectory tr;
   AllocationResult res;
   if (keep) {
+    for (int i = 0; i + 1 < M; ++i) points.col(i) += lastOffset(keys[i]);
     res.solved = allocator_.spline().solve(start, end, points, kept, &tr, state.t);
     if (!res.solved) return false;
     const LimitReport rep = evaluateLimits(tr, params_.allocation.samples_per_piece, params_.limits.drag_coefficient);
@@ -115,9 +124,48 @@ bool LongHorizonPlanner::plan(const VehicleState& state, const std::vector<GateW
         vcap[i] = params_.limits.v_unseen;
         capped = true;
       }
-    res = allocator_.allocate(start, end, points, &tr, state.t, nullptr, capped ? &vcap : nullptr,
-                              first_kept ? kept[0] : 0.0);
+    // The gate the drone flies to keeps its crossing while the piece to it keeps its time; the others are
+    // free in their openings (gates.free_crossings): offsets that minimise the cost at the allocated times,
+    // then allocated again through them.
+    const int frozen = first_kept ? w[0].gate : -1;
+    std::vector<CrossingGroup> groups;
+    std::vector<int> group_of(gates.size(), -1);
+    for (int i = 0; i + 1 < M; ++i) {
+      const GateWaypoint& g = gates[w[i].gate];
+      if (w[i].gate == frozen) {
+        points.col(i) += lastOffset(keys[i]);
+        continue;
+      }
+      const double m = params_.gates.crossing_margin + 2.0 * g.uncertainty;
+      const Eigen::Vector2d b = Eigen::Vector2d(g.half_width - m, g.half_height - m).cwiseMax(0.0);
+      if (!params_.gates.free_crossings || g.uncertainty > params_.limits.unseen_std || b.isZero()) continue;
+      int& k = group_of[w[i].gate];
+      if (k < 0) {
+        k = static_cast<int>(groups.size());
+        groups.push_back({{}, (Eigen::Matrix<double, 3, 2>() << gateWidthAxis(g), gateHeightAxis(g)).finished(), b});
+      }
+      groups[k].points.push_back(i);
+    }
+    const Eigen::VectorXd* cap = capped ? &vcap : nullptr;
+    res = allocator_.allocate(start, end, points, &tr, state.t, nullptr, cap, first_kept ? kept[0] : 0.0);
     if (!res.solved) return false;
+    if (!groups.empty()) {
+      const Eigen::Matrix3Xd centred = points;
+      optimizeCrossings(&allocator_.spline(), start, end, &points,
+                        Eigen::Map<const Eigen::VectorXd>(tr.durations().data(), M), groups);
+      Trajectory tr2;
+      const AllocationResult res2 =
+          allocator_.allocate(start, end, points, &tr2, state.t, nullptr, cap, first_kept ? kept[0] : 0.0);
+      // Kept if it is within the limits the centred plan met, and not slower (or the first within them). A
+      // second round (offsets at the new times) was measured: no faster, and one official draw lost.
+      if (res2.solved && (res2.within_limits || !res.within_limits) &&
+          (tr2.duration() <= tr.duration() || (res2.within_limits && !res.within_limits))) {
+        res = res2;
+        tr = std::move(tr2);
+      } else {
+        points = centred;
+      }
+    }
   }
   // Gaze: each piece faces the next gate centre at or after its end waypoint (an exit point's piece: the next
   // gate), if that gate is to be gazed at.
@@ -128,7 +176,7 @@ bool LongHorizonPlanner::plan(const VehicleState& state, const std::vector<GateW
         if (w[j].center) {
           // uncertain() is the v_unseen rule's test (off with v_unseen 0); the gaze reads unseen_std alone.
           if (params_.yaw.gaze == YawParams::Gaze::All || gates[w[j].gate].uncertainty > params_.limits.unseen_std)
-            gaze[i] = w[j].p;
+            gaze[i] = gates[w[j].gate].center;
           break;
         }
   YawGuide guide;
@@ -137,6 +185,11 @@ bool LongHorizonPlanner::plan(const VehicleState& state, const std::vector<GateW
   arrival_.resize(M);
   double t = state.t;
   for (int i = 0; i < M; ++i) arrival_[i] = t += tr.durations()[i];
+  offsets_.assign(M, Eigen::Vector3d::Zero());
+  for (int i = 0; i + 1 < M; ++i) {
+    offsets_[i] = points.col(i) - w[i].p;
+    w[i].p = points.col(i);
+  }
   keys_ = std::move(keys);
   uncertain_.resize(M);
   for (int i = 0; i < M; ++i) uncertain_[i] = uncertain(gates[w[i].gate]);

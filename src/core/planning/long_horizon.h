@@ -46,7 +46,7 @@ class LongHorizonPlanner {
   static constexpr double kMinLead = 0.02;  // s
   bool lastPlanKeptTiming() const { return kept_timing_; }
 
-  const std::vector<PathWaypoint>& waypoints() const { return waypoints_; }  // of the last plan
+  const std::vector<PathWaypoint>& waypoints() const { return waypoints_; }  // of the last plan (as crossed)
   const AllocationResult& lastAllocation() const { return result_; }
   const Params& params() const { return params_; }
 
@@ -57,6 +57,7 @@ class LongHorizonPlanner {
   std::vector<long> keys_;        // of waypoints_: slot * 3 + rank within the gate
   std::vector<double> arrival_;   // absolute time the last plan reaches each of waypoints_
   std::vector<bool> uncertain_;   // whether each of waypoints_' gates was uncertain() then
+  std::vector<Eigen::Vector3d> offsets_;  // of waypoints_ from their gate's own place (gates.free_crossings)
   bool uncertain(const GateWaypoint& g) const;  // approached at v_unseen
   bool kept_timing_ = false;
   AllocationResult result_;

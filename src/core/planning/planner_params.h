@@ -57,6 +57,11 @@ struct GateParams {
   // exit_turn_deg to the next gate (the path then leaves the frame straight before it turns); 0: none.
   double exit_distance = 0.0;          // m
   double exit_turn_deg = 90.0;         // deg
+  // Crossing points free inside the opening (planning/crossings.h): a gate that is certain (uncertainty at most
+  // limits.unseen_std) is crossed where the long horizon's cost is least, at least crossing_margin plus twice
+  // its uncertainty from the opening's edges; false: at the centre.
+  bool free_crossings = false;
+  double crossing_margin = 0.5;        // m
   static GateParams fromYaml(const YamlFile& y);
 };
 

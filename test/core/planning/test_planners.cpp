@@ -5,6 +5,7 @@
 #include <fstream>
 
 #include "common/config.h"
+#include "planning/crossings.h"
 #include "planning/gate_sequencer.h"
 #include "planning/gates.h"
 #include "planning/long_horizon.h"
@@ -102,7 +103,10 @@ TEST(PlannerParams, BadValuesNameFileKeyValue) {
            {"drag_coefficient: 0.1", "drag_coefficient: -0.1", "drag_coefficient"},
            {"drag_coefficient: 0.1", "drag_coefficient: .nan", "drag_coefficient"},
            {"gaze: uncertain", "gaze: sometimes", "gaze"},
-           {"gaze_min_distance: 3.0", "gaze_min_distance: -1.0", "gaze_min_distance"}}) {
+           {"gaze_min_distance: 3.0", "gaze_min_distance: -1.0", "gaze_min_distance"},
+           {"free_crossings: true", "free_crossings: maybe", "free_crossings"},
+           {"crossing_margin: 0.5", "crossing_margin: -0.5", "crossing_margin"},
+           {"crossing_margin: 0.5", "crossing_margin: .nan", "crossing_margin"}}) {
     std::string bad = gtext;
     const size_t at = bad.find(from);
     ASSERT_NE(at, std::string::npos) << from;
@@ -547,11 +551,15 @@ TEST(LongHorizon, KeptTimingReplansAreThePreviousPlansTail) {
       EXPECT_TRUE(planner.lastPlanKeptTiming());
       EXPECT_NEAR(again.endTime(), first.endTime(), 1e-6);
       EXPECT_LT(worst, 1e-5);  // the same trajectory: no re-timing at 60 Hz
-      // A gate moved by 1 m: allocated anew, and the plan goes through the new place.
+      // A gate moved by 1 m: allocated anew, and the plan goes through the new place (free crossings: inside
+      // its opening by the margin, so at least 1 m - (half height - margin) from the old centre's height).
+      const GateWaypoint old = rest[3];
       rest[3].center += Eigen::Vector3d(0.0, 0.0, 1.0);
       ASSERT_TRUE(planner.plan(s, rest, &again, 2, true));
       EXPECT_FALSE(planner.lastPlanKeptTiming());
-      EXPECT_LT(findCrossing(again, rest[3], tr, again.endTime()).offset.norm(), 1e-6);
+      const GateCrossing c = findCrossing(again, rest[3], tr, again.endTime());
+      EXPECT_GE(c.clearance, p.gates.crossing_margin - 1e-6);
+      EXPECT_GT(findCrossing(again, old, tr, again.endTime()).offset.y(), 1.0 - old.half_height + p.gates.crossing_margin - 1e-6);
     } else {
       EXPECT_FALSE(planner.lastPlanKeptTiming());
       EXPECT_GT(worst, 0.03);  // allocated anew from the state: the plan moves under the drone
@@ -708,6 +716,7 @@ TEST(TimeAllocation, ABoundaryBeyondTheDragLimitIsNotStretched) {
 TEST(LongHorizon, GazesAtTheGateNotYetSeen) {
   PlannerParams p = PlannerParams::load(kGeneralist);
   p.yaw.gaze = YawParams::Gaze::Uncertain;
+  p.gates.free_crossings = false;  // the same path with the gate seen or not (free crossings move a seen gate's)
   Eigen::Vector3d start;
   auto gates = alphapilotGates(&start);
   auto errorToGate = [&](const std::vector<GateWaypoint>& g, int i) {
@@ -727,4 +736,100 @@ TEST(LongHorizon, GazesAtTheGateNotYetSeen) {
     EXPECT_LT(unseen, 0.1) << i;
     EXPECT_LT(unseen, 0.5 * seen) << i;
   }
+}
+
+// The cost's gradient in the waypoints is the jump of p^(2S-1) at each joint (checked against central
+// differences of cost(), minimum acceleration and minimum snap).
+template <int S>
+void checkCostGradient() {
+  typename MinDerivativeSpline<S>::State s, e;
+  Eigen::Matrix3Xd pts;
+  zigzag<S>(&s, &e, &pts);
+  const Eigen::VectorXd T = Eigen::VectorXd::LinSpaced(8, 1.0, 2.4);
+  MinDerivativeSpline<S> spline;
+  Trajectory tr;
+  ASSERT_TRUE(spline.solve(s, e, pts, T, &tr));
+  const Eigen::Matrix3Xd g = splineCostGradient(tr);
+  ASSERT_EQ(g.cols(), pts.cols());
+  double scale = 0.0;
+  for (int i = 0; i < pts.cols(); ++i)
+    for (int d = 0; d < 3; ++d) {
+      const double h = 1e-4;
+      Eigen::Matrix3Xd q = pts;
+      q(d, i) += h;
+      spline.solve(s, e, q, T, &tr);
+      const double jp = spline.cost();
+      q(d, i) -= 2 * h;
+      spline.solve(s, e, q, T, &tr);
+      const double fd = (jp - spline.cost()) / (2 * h);
+      EXPECT_NEAR(g(d, i), fd, 1e-5 * std::max(1.0, std::abs(fd))) << "S " << S << " point " << i << " axis " << d;
+      scale = std::max(scale, std::abs(fd));
+    }
+  EXPECT_GT(scale, 1.0);  // the zigzag's waypoints do pull on the cost
+}
+TEST(Crossings, CostGradientIsTheJumpOfTheHighestDerivative) {
+  checkCostGradient<2>();
+  checkCostGradient<4>();
+}
+
+// A 90 deg turn through a 2 m gate: its crossing moves toward the inside of the turn, within the box, to the
+// box-constrained minimum of the cost (the free coordinate's gradient is zero, the bound one's points outward).
+TEST(Crossings, ATurnIsCutInsideTheOpeningToTheConstrainedMinimum) {
+  MinAccelerationSpline::State s, e;
+  s << Eigen::Vector3d(0, 0, 2), Eigen::Vector3d(8, 0, 0);
+  e << Eigen::Vector3d(10, 10, 2), Eigen::Vector3d(0, 8, 0);
+  Eigen::Matrix3Xd pts(3, 1);
+  pts.col(0) = Eigen::Vector3d(10, 0, 2);  // the corner: a gate facing +x... crossed toward +y
+  const Eigen::Vector2d T(1.5, 1.5);
+  CrossingGroup grp;
+  grp.points = {0};
+  grp.axes << Eigen::Vector3d(-1, 1, 0).normalized(), Eigen::Vector3d::UnitZ();  // diagonal gate plane
+  grp.bound = Eigen::Vector2d(0.5, 0.5);
+  MinAccelerationSpline spline;
+  Trajectory tr;
+  ASSERT_TRUE(spline.solve(s, e, pts, T, &tr));
+  const double j0 = spline.cost();
+  Eigen::Matrix3Xd q = pts;
+  const Eigen::Matrix2Xd o = optimizeCrossings(&spline, s, e, &q, T, {grp});
+  ASSERT_EQ(o.cols(), 1);
+  EXPECT_NEAR(o(0, 0), 0.5, 1e-9);   // toward the inside of the turn, up to the bound
+  EXPECT_NEAR(o(1, 0), 0.0, 1e-6);   // a level turn: no reason to move up or down
+  EXPECT_TRUE(((q - pts).col(0) - grp.axes * o.col(0)).isZero(1e-12));
+  ASSERT_TRUE(spline.solve(s, e, q, T, &tr));
+  EXPECT_LT(spline.cost(), 0.9 * j0);
+  const Eigen::Vector3d g = splineCostGradient(tr).col(0);
+  EXPECT_LT(g.dot(grp.axes.col(0)), -1.0);  // still pulled inward: the bound holds it
+  EXPECT_NEAR(g.dot(grp.axes.col(1)), 0.0, 1e-6);
+  // Without the bound the minimum is farther in, where the gradient vanishes.
+  grp.bound = Eigen::Vector2d(50, 50);
+  q = pts;
+  const Eigen::Matrix2Xd o2 = optimizeCrossings(&spline, s, e, &q, T, {grp}, 200);
+  EXPECT_GT(o2(0, 0), 0.5);
+  ASSERT_TRUE(spline.solve(s, e, q, T, &tr));
+  EXPECT_LT(splineCostGradient(tr).col(0).norm(), 1e-3);
+}
+
+// Free crossings on the AlphaPilot course (every gate certain): the plan is shorter, and every gate is crossed
+// at least crossing_margin inside its opening; an uncertain gate is crossed at its centre.
+TEST(LongHorizon, FreeCrossingsStayInsideTheOpeningAndShortenThePlan) {
+  PlannerParams p = PlannerParams::load(kGeneralist);
+  Eigen::Vector3d start;
+  auto gates = alphapilotGates(&start);
+  gates[6].uncertainty = 1.5;  // Gate1 not yet seen
+  p.gates.free_crossings = false;
+  const Trajectory centred = planFromRest(p, start, gates);
+  p.gates.free_crossings = true;
+  p.gates.crossing_margin = 0.5;
+  const Trajectory tr = planFromRest(p, start, gates);
+  EXPECT_LT(tr.duration(), centred.duration() - 0.3);
+  double t = 0.0, moved = 0.0;
+  for (size_t i = 0; i < gates.size(); ++i) {
+    const GateCrossing c = findCrossing(tr, gates[i], t + 1e-3, tr.endTime());
+    ASSERT_TRUE(c.crossed) << gates[i].name;
+    t = c.t;
+    EXPECT_GE(c.clearance, p.gates.crossing_margin - 1e-3) << gates[i].name;
+    if (i == 6) EXPECT_LT(c.offset.norm(), 1e-3) << "uncertain: at the centre";
+    moved = std::max(moved, c.offset.norm());
+  }
+  EXPECT_GT(moved, 1.0);  // the big diagonal gates (14, 22) let the path cut their corner by more than 1 m
 }

@@ -1,0 +1,35 @@
+// Crossing points free inside the gate openings (issue 14). A gate's centre waypoint, and its exit point
+// with it, may move in the gate plane by o = (along the width axis, along the height axis) within
+// |o_w| <= b_w, |o_h| <= b_h. At fixed durations a minimum-derivative spline's cost is a quadratic in its
+// waypoints, so the offsets that minimise it solve a small box-constrained QP: the gradient is the jump of
+// p^(2S-1) at each joint, the Hessian one spline solve per offset coordinate, and projected coordinate descent
+// (exact per coordinate) converges on it.
+#pragma once
+#include <Eigen/Dense>
+#include <vector>
+
+#include "planning/spline.h"
+#include "planning/trajectory.h"
+
+namespace dr {
+
+// d cost / d q_i for each inner waypoint q_i of a minimum-derivative spline (degree 2S-1, as solved by
+// MinDerivativeSpline<S>): 2 (p^(2S-1)(t_i+) - p^(2S-1)(t_i-)). The free joint derivatives are optimal, so
+// their own change does not enter (envelope theorem). 3 x (pieces - 1).
+Eigen::Matrix3Xd splineCostGradient(const Trajectory& tr);
+
+struct CrossingGroup {
+  std::vector<int> points;                          // inner waypoint indices that move together
+  Eigen::Matrix<double, 3, 2> axes;                 // unit in-plane directions (width, height)
+  Eigen::Vector2d bound = Eigen::Vector2d::Zero();  // >= 0, m
+};
+
+// Moves *points by the offsets that minimise the spline's cost at durations T within each group's box, and
+// returns them (2 x groups; zero where a solve fails: *points is then unchanged).
+template <int S>
+Eigen::Matrix2Xd optimizeCrossings(MinDerivativeSpline<S>* spline, const typename MinDerivativeSpline<S>::State& start,
+                                   const typename MinDerivativeSpline<S>::State& end, Eigen::Matrix3Xd* points,
+                                   const Eigen::VectorXd& T, const std::vector<CrossingGroup>& groups,
+                                   int sweeps = 50);
+
+}  // namespace dr
