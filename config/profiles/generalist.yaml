@@ -23,7 +23,9 @@
 # Trajectory generation (thesis ch. 5 and 6.3). Units: m, s, rad.
 limits:
   v_max: 18.0            # m/s, sampled |v| of every trajectory
-  a_max: 35.0            # m/s^2, sampled |a| (above the thrust's 34: thrust, tilt and body rate are what bind)
+  a_max: 30.0            # m/s^2, sampled |a|: thrust, tilt and body rate bind before it at speed; at low speed it keeps
+                         # a thrust margin for feedback (35: official median 17.31 s too, but the VIO race of seed 0 hits the
+                         # ground after Gate1, found 3 m off)
   thrust_accel_min: 1.0   # m/s^2, T_min / m, |a + g z| (keeps the thrust direction defined)
   thrust_accel_max: 34.0  # m/s^2, T_max / m (vehicle 36.98 N / 1 kg); enforced by all_limits
   body_rate_max: 6.0      # rad/s, roll/pitch rate of the flat trajectory (enforced: all_limits)
@@ -61,6 +63,9 @@ gates:
                              # horizon's cost is least inside its opening (planning/crossings.h), not at its centre
   crossing_margin: 0.5       # m from the opening's edges, plus twice the gate's uncertainty (0.4: the EKF race
                              # 185/200 instead of 195; README "Lap-time push")
+  crossing_min_height: 1.8   # m: never lower (nor a gate whose centre is lower crossed below it). The plan has
+                             # no ground constraint: without it two low crossings in a row (Gates 22, 15) and a
+                             # lagging drone's restarts dipped to the ground (2 of 1000 races at 1 px noise)
 yaw:
   look_ahead: 0.3         # s, face the trajectory 0.3 s ahead (the camera turns into a turn before the drone)
   yaw_rate_max: 3.0       # rad/s

@@ -5,8 +5,9 @@
 //   Allocation: thesis (eqs 5.13-5.15) and Ceres-optimised time allocation.
 //   DefaultProfileAllocation: LongHorizonPlanner::plan with the default profile (generalist.yaml: thesis +
 //   all limits + tightening passes, yaw included) from rest through the AlphaPilot final course's nominal
-//   gates with every gate known (no v_unseen caps: a race's re-allocation once the gates are seen; arg:
-//   tighten_passes). Needs the AlphaPilot data (skipped with the reason if it is not found).
+//   gates with every gate known (no v_unseen caps: a race's re-allocation once the gates are seen; args:
+//   tighten_passes, gates.free_crossings 0/1: the default's is 1, the crossing QP and a second allocation
+//   through its crossings). Needs the AlphaPilot data (skipped with the reason if it is not found).
 #include <benchmark/benchmark.h>
 
 #include <random>
@@ -117,6 +118,7 @@ void BM_DefaultProfileAllocation(benchmark::State& st) {
     return;
   }
   pp.allocation.tighten_passes = static_cast<int>(st.range(0));
+  pp.gates.free_crossings = st.range(1) != 0;
   std::vector<GateWaypoint> gates;  // every gate known (uncertainty 0: no v_unseen caps)
   for (const auto& gt : c.nominalRaceGates()) gates.push_back(gateFromCorners(gt.name, gt.corners, Eigen::Vector3d::UnitX()));
   orientGates(&gates, c.initPosition());
@@ -146,6 +148,6 @@ BENCHMARK_TEMPLATE(BM_SolveAndCost, 4)->Arg(10)->Arg(200);
 
 BENCHMARK_TEMPLATE(BM_Allocation, 2)->Args({12, 0})->Args({33, 0})->Args({12, 1})->Args({33, 1})->Unit(benchmark::kMicrosecond);
 BENCHMARK_TEMPLATE(BM_Allocation, 4)->Args({10, 0})->Args({10, 1})->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_DefaultProfileAllocation)->Arg(0)->Arg(2)->Arg(4)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_DefaultProfileAllocation)->Args({0, 0})->Args({4, 0})->Args({0, 1})->Args({4, 1})->Unit(benchmark::kMicrosecond);
 
 BENCHMARK_MAIN();

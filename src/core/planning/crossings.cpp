@@ -43,9 +43,9 @@ Eigen::Matrix2Xd optimizeCrossings(MinDerivativeSpline<S>* spline, const typenam
   for (int sweep = 0; sweep < sweeps; ++sweep) {
     double moved = 0.0;
     for (int k = 0; k < n; ++k) {
-      const double lim = groups[k / 2].bound[k % 2];
-      if (!(H(k, k) > 0.0) || !(lim > 0.0)) continue;
-      const double xk = std::clamp(x[k] - grad[k] / H(k, k), -lim, lim), d = xk - x[k];
+      const double lo = groups[k / 2].lo[k % 2], hi = groups[k / 2].hi[k % 2];
+      if (!(H(k, k) > 0.0) || !(lo <= 0.0 && hi >= 0.0 && hi > lo)) continue;
+      const double xk = std::clamp(x[k] - grad[k] / H(k, k), lo, hi), d = xk - x[k];
       if (d == 0.0) continue;
       x[k] = xk;
       grad += H.col(k) * d;

@@ -19,9 +19,10 @@ namespace dr {
 Eigen::Matrix3Xd splineCostGradient(const Trajectory& tr);
 
 struct CrossingGroup {
-  std::vector<int> points;                          // inner waypoint indices that move together
-  Eigen::Matrix<double, 3, 2> axes;                 // unit in-plane directions (width, height)
-  Eigen::Vector2d bound = Eigen::Vector2d::Zero();  // >= 0, m
+  std::vector<int> points;                       // inner waypoint indices that move together
+  Eigen::Matrix<double, 3, 2> axes;              // unit in-plane directions (width, height)
+  Eigen::Vector2d lo = Eigen::Vector2d::Zero();  // offset bounds, m: lo <= 0 <= hi
+  Eigen::Vector2d hi = Eigen::Vector2d::Zero();
 };
 
 // Moves *points by the offsets that minimise the spline's cost at durations T within each group's box, and

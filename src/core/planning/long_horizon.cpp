@@ -142,7 +142,15 @@ bool LongHorizonPlanner::plan(const VehicleState& state, const std::vector<GateW
       int& k = group_of[w[i].gate];
       if (k < 0) {
         k = static_cast<int>(groups.size());
-        groups.push_back({{}, (Eigen::Matrix<double, 3, 2>() << gateWidthAxis(g), gateHeightAxis(g)).finished(), b});
+        CrossingGroup c;
+        c.axes << gateWidthAxis(g), gateHeightAxis(g);
+        c.hi = b;
+        c.lo = -b;
+        // Not below crossing_min_height (nor above the centre on that account): the width axis is level, so
+        // the height offset alone moves the crossing up or down.
+        const double hz = c.axes(2, 1);
+        if (hz > 0.1) c.lo.y() = std::min(0.0, std::max(-b.y(), (params_.gates.crossing_min_height - g.center.z()) / hz));
+        groups.push_back(c);
       }
       groups[k].points.push_back(i);
     }

@@ -62,6 +62,8 @@ struct GateParams {
   // its uncertainty from the opening's edges; false: at the centre.
   bool free_crossings = false;
   double crossing_margin = 0.5;        // m
+  double crossing_min_height = 0.0;    // m above the ground (z = 0): a free crossing is never lower (nor a gate
+                                       // whose centre is lower crossed below its centre)
   static GateParams fromYaml(const YamlFile& y);
 };
 

@@ -106,7 +106,8 @@ TEST(PlannerParams, BadValuesNameFileKeyValue) {
            {"gaze_min_distance: 3.0", "gaze_min_distance: -1.0", "gaze_min_distance"},
            {"free_crossings: true", "free_crossings: maybe", "free_crossings"},
            {"crossing_margin: 0.5", "crossing_margin: -0.5", "crossing_margin"},
-           {"crossing_margin: 0.5", "crossing_margin: .nan", "crossing_margin"}}) {
+           {"crossing_margin: 0.5", "crossing_margin: .nan", "crossing_margin"},
+           {"crossing_min_height: 1.8", "crossing_min_height: -1.0", "crossing_min_height"}}) {
     std::string bad = gtext;
     const size_t at = bad.find(from);
     ASSERT_NE(at, std::string::npos) << from;
@@ -784,7 +785,8 @@ TEST(Crossings, ATurnIsCutInsideTheOpeningToTheConstrainedMinimum) {
   CrossingGroup grp;
   grp.points = {0};
   grp.axes << Eigen::Vector3d(-1, 1, 0).normalized(), Eigen::Vector3d::UnitZ();  // diagonal gate plane
-  grp.bound = Eigen::Vector2d(0.5, 0.5);
+  grp.hi = Eigen::Vector2d(0.5, 0.5);
+  grp.lo = -grp.hi;
   MinAccelerationSpline spline;
   Trajectory tr;
   ASSERT_TRUE(spline.solve(s, e, pts, T, &tr));
@@ -801,7 +803,8 @@ TEST(Crossings, ATurnIsCutInsideTheOpeningToTheConstrainedMinimum) {
   EXPECT_LT(g.dot(grp.axes.col(0)), -1.0);  // still pulled inward: the bound holds it
   EXPECT_NEAR(g.dot(grp.axes.col(1)), 0.0, 1e-6);
   // Without the bound the minimum is farther in, where the gradient vanishes.
-  grp.bound = Eigen::Vector2d(50, 50);
+  grp.hi = Eigen::Vector2d(50, 50);
+  grp.lo = -grp.hi;
   q = pts;
   const Eigen::Matrix2Xd o2 = optimizeCrossings(&spline, s, e, &q, T, {grp}, 200);
   EXPECT_GT(o2(0, 0), 0.5);
@@ -832,4 +835,22 @@ TEST(LongHorizon, FreeCrossingsStayInsideTheOpeningAndShortenThePlan) {
     moved = std::max(moved, c.offset.norm());
   }
   EXPECT_GT(moved, 1.0);  // the big diagonal gates (14, 22) let the path cut their corner by more than 1 m
+  // A height floor: no crossing below it, nor below the centre of a gate whose centre is below it.
+  int lowered = 0;
+  for (double floor : {0.0, 2.4}) {
+    p.gates.crossing_min_height = floor;
+    const Trajectory trf = planFromRest(p, start, gates);
+    t = 0.0;
+    for (const GateWaypoint& g : gates) {
+      const GateCrossing c = findCrossing(trf, g, t + 1e-3, trf.endTime());
+      ASSERT_TRUE(c.crossed) << g.name;
+      t = c.t;
+      const double z = trf.position(c.t).z();
+      if (floor > 0.0)
+        EXPECT_GE(z, std::min(floor, g.center.z()) - 1e-3) << g.name;
+      else
+        lowered += z < std::min(2.4, g.center.z()) - 0.05;
+    }
+  }
+  EXPECT_GE(lowered, 1);  // without the floor some crossing is lower: the floor does bind
 }
