@@ -107,9 +107,17 @@ def main(argv):
             if exit_code not in (0, None):
                 died.append((name, exit_code))
 
+    class Parent(roslaunch.parent.ROSLaunchParent):
+        # ROSLaunchParent adds its process_listeners only after every node is started: a node that fails
+        # at once (a bad parameter) died unheard while the others were starting, and the launch exited 0
+        # (seen once in a loaded CI run). The listener goes on the process monitor as soon as it exists.
+        def _start_pm(self):
+            super()._start_pm()
+            self.pm.add_process_listener(Deaths())
+
     uuid = roslaunch.rlutil.get_or_generate_uuid(None, False)
     roslaunch.configure_logging(uuid)
-    parent = roslaunch.parent.ROSLaunchParent(uuid, [(launch_file, args)], port=port, process_listeners=[Deaths()])
+    parent = Parent(uuid, [(launch_file, args)], port=port)
     status = 0
     try:
         parent.start()
