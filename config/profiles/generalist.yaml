@@ -11,12 +11,13 @@
 #    seen (the piece before it is tightened);
 #  - the vehicle's drag in the allocation's thrust, tilt and rate checks (limits.drag_coefficient);
 #  - gaze yaw: while the gate a piece flies to is not yet certain, the camera faces it (yaw.gaze);
-#  - the short horizon merges onto the long trajectory over 0.3 s (short_horizon.merge_time).
+#  - the short horizon merges onto the long trajectory over 0.3 s (short_horizon.merge_time);
+#  - crossings free inside the openings of gates already certain (gates.free_crossings) and a_max 30.
 # Measured (README "Courses"; batch_racer --course F --seeds 0:99, FlightGoggles airframe, geometric, the
 # default perception's reprojection filter at 3 px): 100/100 completed with every gate and 0 collisions on each
-# library course; laps min / median / max: alphapilot_final 17.48 / 17.95 / 18.49 s (leaderboard 92.45),
-# figure_eight 17.05 / 17.92 / 18.76 s, split_s 8.29 / 8.96 / 9.98 s, slalom 6.99 / 7.22 / 7.59 s. AlphaPilot
-# official draws 50/50 (both sets), median 17.99 s (README "Lap-time push").
+# library course; laps min / median / max: alphapilot_final 16.66 / 17.36 / 18.27 s (leaderboard 93.20),
+# figure_eight 16.62 / 17.40 / 18.14 s, split_s 8.26 / 8.65 / 9.25 s, slalom 6.15 / 6.51 / 6.76 s.
+# AlphaPilot official draws 50/50 (both sets), median 17.32 s (README "Lap-time push").
 # Sensitive (measured before the tightening passes): v_unseen 7 keeps 100/100 everywhere, 9.5 drops the
 # figure-eight to 86/100.
 #
