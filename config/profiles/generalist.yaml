@@ -63,7 +63,7 @@ gates:
   free_crossings: true       # a certain gate (uncertainty <= limits.unseen_std) is crossed where the long
                              # horizon's cost is least inside its opening (planning/crossings.h), not at its centre
   crossing_margin: 0.5       # m from the opening's edges, plus twice the gate's uncertainty (0.4: the EKF race
-                             # 185/200 instead of 195; README "Lap-time push")
+                             # 185/200, where 0.5 gave 196, both at a_max 35; README "Lap-time push")
   crossing_min_height: 1.8   # m: never lower (nor a gate whose centre is lower crossed below it). The plan has
                              # no ground constraint: without it two low crossings in a row (Gates 22, 15) and a
                              # lagging drone's restarts dipped to the ground (2 of 1000 races at 1 px noise)

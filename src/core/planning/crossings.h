@@ -1,6 +1,6 @@
 // Crossing points free inside the gate openings (issue 14). A gate's centre waypoint, and its exit point
-// with it, may move in the gate plane by o = (along the width axis, along the height axis) within
-// |o_w| <= b_w, |o_h| <= b_h. At fixed durations a minimum-derivative spline's cost is a quadratic in its
+// with it, may move in the gate plane by o = (along the width axis, along the height axis) within a box
+// lo <= o <= hi (the caller's margins and height floor). At fixed durations a minimum-derivative spline's cost is a quadratic in its
 // waypoints, so the offsets that minimise it solve a small box-constrained QP: the gradient is the jump of
 // p^(2S-1) at each joint, the Hessian one spline solve per offset coordinate, and projected coordinate descent
 // (exact per coordinate) converges on it.

@@ -68,26 +68,28 @@ TEST(PlannerParams, LoadsTheConfig) {
 TEST(PlannerParams, BadValuesNameFileKeyValue) {
   std::ifstream f(kConfig);
   const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-  auto expectError = [&](const std::string& from, const std::string& to, const std::string& key) {
+  // The file `name` (its text) with `from` replaced by `to` is refused, naming the file and the key.
+  auto expectError = [](const std::string& text, const std::string& name, const std::string& from,
+                        const std::string& to, const std::string& key) {
     std::string bad = text;
     const size_t at = bad.find(from);
     ASSERT_NE(at, std::string::npos) << from;
     bad.replace(at, from.size(), to);
     try {
-      PlannerParams::fromYaml(YamlFile::fromString(bad, "planner_bad.yaml"));
+      PlannerParams::fromYaml(YamlFile::fromString(bad, name));
       FAIL() << "accepted " << to;
     } catch (const ConfigError& e) {
       const std::string msg = e.what();
-      EXPECT_NE(msg.find("planner_bad.yaml"), std::string::npos) << msg;
+      EXPECT_NE(msg.find(name), std::string::npos) << msg;
       EXPECT_NE(msg.find(key), std::string::npos) << msg;
     }
   };
-  expectError("v_max: 12.0", "v_max: -3.0", "v_max");
-  expectError("method: thesis", "method: fastest", "method");
-  expectError("sample_interval: 0.1", "sample_interval: 2.0", "sample_interval");
-  expectError("rate: 60.0", "rate: 10.0", "rate");
-  expectError("a_max: 15.0", "a_max: .nan", "a_max");
-  expectError("  yaw_rate_max: 3.0 ", "", "yaw_rate_max");  // missing key
+  expectError(text, "planner_bad.yaml", "v_max: 12.0", "v_max: -3.0", "v_max");
+  expectError(text, "planner_bad.yaml", "method: thesis", "method: fastest", "method");
+  expectError(text, "planner_bad.yaml", "sample_interval: 0.1", "sample_interval: 2.0", "sample_interval");
+  expectError(text, "planner_bad.yaml", "rate: 60.0", "rate: 10.0", "rate");
+  expectError(text, "planner_bad.yaml", "a_max: 15.0", "a_max: .nan", "a_max");
+  expectError(text, "planner_bad.yaml", "  yaw_rate_max: 3.0 ", "", "yaw_rate_max");  // missing key
   // The generalist profile's keys (optional elsewhere).
   std::ifstream g(std::string(DR_SOURCE_DIR) + "/config/profiles/generalist.yaml");
   const std::string gtext((std::istreambuf_iterator<char>(g)), std::istreambuf_iterator<char>());
@@ -107,19 +109,8 @@ TEST(PlannerParams, BadValuesNameFileKeyValue) {
            {"free_crossings: true", "free_crossings: maybe", "free_crossings"},
            {"crossing_margin: 0.5", "crossing_margin: -0.5", "crossing_margin"},
            {"crossing_margin: 0.5", "crossing_margin: .nan", "crossing_margin"},
-           {"crossing_min_height: 1.8", "crossing_min_height: -1.0", "crossing_min_height"}}) {
-    std::string bad = gtext;
-    const size_t at = bad.find(from);
-    ASSERT_NE(at, std::string::npos) << from;
-    bad.replace(at, from.size(), to);
-    try {
-      PlannerParams::fromYaml(YamlFile::fromString(bad, "generalist_bad.yaml"));
-      FAIL() << "accepted " << to;
-    } catch (const ConfigError& e) {
-      EXPECT_NE(std::string(e.what()).find("generalist_bad.yaml"), std::string::npos) << e.what();
-      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
-    }
-  }
+           {"crossing_min_height: 1.8", "crossing_min_height: -1.0", "crossing_min_height"}})
+    expectError(gtext, "generalist_bad.yaml", from, to, key);
 }
 
 TEST(TimeAllocation, ThesisRespectsSpeedAndAcceleration) {
