@@ -36,6 +36,11 @@ limits:
   v_unseen: 8.0           # m/s, approach speed to a gate whose estimate is uncertain (the prior may be off by
                           # the perturbation bound; a slower drone tilts less, so its camera sees farther)
   unseen_std: 0.3         # m, "uncertain": perception's uncertainty above this (1.5 m before any view)
+  camera_vfov_deg: 70.0   # deg, the camera's vertical field of view (config/vehicle/flightgoggles.yaml: fy 548.4 px, 768 px)
+  unseen_view_margin_deg: 1.5 # deg: the approach to an uncertain gate is also capped where the drag's steady tilt,
+                          # atan(c v^2 / g), is half the field of view minus this: 8.06 m/s here, so v_unseen binds.
+                          # Faster, a gate at the drone's height is above the view: v_unseen 10.4 without this cap
+                          # flew 192/200 (the unseen Gate15 48-50 deg above the optical axis at 10.3 m/s)
 time_allocation:
   method: thesis          # thesis (eqs 5.13-5.15) | optimized (Ceres, warm-started from thesis)
   all_limits: true        # (1) also enforces thrust_accel_max, tilt_max_deg and body_rate_max

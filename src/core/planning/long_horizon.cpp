@@ -116,12 +116,12 @@ bool LongHorizonPlanner::plan(const VehicleState& state, const std::vector<GateW
     res.within_limits = params_.allocation.all_limits ? rep.allWithin(params_.limits) : rep.speedAccelWithin(params_.limits);
     res.total_time = tr.duration();
   } else {
-    // Pieces into an uncertain gate approach it at most at v_unseen.
+    // Pieces into an uncertain gate approach it at most at v_unseen (and slowly enough for the camera to see it).
     Eigen::VectorXd vcap = Eigen::VectorXd::Constant(M, 1e300);
     bool capped = false;
     for (int i = 0; i < M; ++i)
       if (uncertain(gates[w[i].gate])) {
-        vcap[i] = params_.limits.v_unseen;
+        vcap[i] = params_.limits.unseenSpeed();
         capped = true;
       }
     // The gate the drone flies to keeps its crossing while the piece to it keeps its time; the others are

@@ -1,6 +1,18 @@
 #include "planning/planner_params.h"
 
+#include <algorithm>
+#include <cmath>
+
+#include "common/types.h"
+
 namespace dr {
+
+double DynamicLimits::unseenSpeed() const {
+  if (v_unseen <= 0.0) return 0.0;
+  if (camera_vfov_deg <= 0.0 || drag_coefficient <= 0.0) return v_unseen;
+  const double tilt = (0.5 * camera_vfov_deg - unseen_view_margin_deg) * M_PI / 180.0;
+  return std::min(v_unseen, std::sqrt(kGravity * std::tan(tilt) / drag_coefficient));
+}
 
 DynamicLimits DynamicLimits::fromYaml(const YamlFile& y) {
   DynamicLimits l;
@@ -13,6 +25,12 @@ DynamicLimits DynamicLimits::fromYaml(const YamlFile& y) {
   l.drag_coefficient = y.getDouble("drag_coefficient", 0.0, 0.0, 10.0);
   l.v_unseen = y.getDouble("v_unseen", 0.0, 0.0, 50.0);
   l.unseen_std = y.getDouble("unseen_std", 0.3, 0.0, 100.0);
+  l.camera_vfov_deg = y.getDouble("camera_vfov_deg", 0.0, 0.0, 179.0);
+  l.unseen_view_margin_deg = y.getDouble("unseen_view_margin_deg", 0.0, 0.0, 89.0);
+  if (l.camera_vfov_deg > 0.0 && !(l.unseen_view_margin_deg < 0.5 * l.camera_vfov_deg))
+    y.fail("unseen_view_margin_deg", std::to_string(l.unseen_view_margin_deg) +
+                                         " deg must be less than half of camera_vfov_deg " +
+                                         std::to_string(l.camera_vfov_deg));
   return l;
 }
 

@@ -23,6 +23,15 @@ struct DynamicLimits {
   // camera less, so it sees farther, and leaves time to react); 0: v_max.
   double v_unseen = 0.0;
   double unseen_std = 0.3;  // m
+  // deg, the camera's vertical field of view, and the margin kept inside its half: at a steady speed v the
+  // drag tilts the body (and the camera) forward by atan(c v^2 / g), and a gate at the drone's height leaves
+  // the view when that passes half the field of view. The approach to an uncertain gate is also capped at the
+  // speed whose tilt is half the field of view minus the margin (FlightGoggles, 70 deg, c 0.1, margin 1.5 deg:
+  // 8.06 m/s), so no v_unseen blinds the camera. 0: no such cap (also with drag_coefficient 0).
+  double camera_vfov_deg = 0.0;
+  double unseen_view_margin_deg = 0.0;
+  // m/s, the approach speed to an uncertain gate: v_unseen, at most the field of view's speed; 0: none.
+  double unseenSpeed() const;
   static DynamicLimits fromYaml(const YamlFile& y);
 };
 

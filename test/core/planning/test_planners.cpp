@@ -2,9 +2,11 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cmath>
 #include <fstream>
 
 #include "common/config.h"
+#include "common/types.h"
 #include "planning/crossings.h"
 #include "planning/gate_sequencer.h"
 #include "planning/gates.h"
@@ -109,7 +111,10 @@ TEST(PlannerParams, BadValuesNameFileKeyValue) {
            {"free_crossings: true", "free_crossings: maybe", "free_crossings"},
            {"crossing_margin: 0.5", "crossing_margin: -0.5", "crossing_margin"},
            {"crossing_margin: 0.5", "crossing_margin: .nan", "crossing_margin"},
-           {"crossing_min_height: 1.8", "crossing_min_height: -1.0", "crossing_min_height"}})
+           {"crossing_min_height: 1.8", "crossing_min_height: -1.0", "crossing_min_height"},
+           {"camera_vfov_deg: 70.0", "camera_vfov_deg: -70.0", "camera_vfov_deg"},
+           {"unseen_view_margin_deg: 1.5", "unseen_view_margin_deg: 35.0", "unseen_view_margin_deg"},  // no view left
+           {"unseen_view_margin_deg: 1.5", "unseen_view_margin_deg: .nan", "unseen_view_margin_deg"}})
     expectError(gtext, "generalist_bad.yaml", from, to, key);
 }
 
@@ -584,6 +589,32 @@ TEST(LongHorizon, UnseenGatesAreApproachedAtVUnseen) {
   EXPECT_TRUE(tracker.setGateCorners(0, corners[0], 0.1));
   EXPECT_FALSE(tracker.setGateCorners(0, corners[0], NAN));
   EXPECT_FALSE(tracker.setGateCorners(0, corners[0], -1.0));
+}
+
+// The approach to an uncertain gate is slow enough for the camera to see it: at the capped speed the drag's
+// steady tilt is half the vertical field of view minus the margin, whatever v_unseen says.
+TEST(LongHorizon, UnseenApproachKeepsTheGateInTheCamerasView) {
+  PlannerParams p = PlannerParams::load(kGeneralist);
+  p.limits.v_unseen = 15.0;  // a profile that would blind the camera
+  const double c = p.limits.drag_coefficient, v_fov = p.limits.unseenSpeed();
+  ASSERT_GT(c, 0.0);
+  EXPECT_NEAR(std::atan(c * v_fov * v_fov / kGravity) * 180.0 / M_PI,
+              0.5 * p.limits.camera_vfov_deg - p.limits.unseen_view_margin_deg, 1e-9);
+  EXPECT_LT(v_fov, 9.0);  // FlightGoggles' camera and drag: about 8 m/s
+  Eigen::Vector3d start;
+  auto gates = alphapilotGates(&start);
+  gates[4].uncertainty = 1.5;
+  auto approach = [&](const PlannerParams& q) {
+    const Trajectory tr = planFromRest(q, start, gates);
+    return tr.derivative(crossingTime(tr, gates, 4), 1).norm();
+  };
+  EXPECT_LE(approach(p), v_fov * 1.01);
+  PlannerParams blind = p;
+  blind.limits.camera_vfov_deg = 0.0;  // no field-of-view cap: v_unseen alone
+  EXPECT_DOUBLE_EQ(blind.limits.unseenSpeed(), 15.0);
+  EXPECT_GT(approach(blind), v_fov * 1.2);
+  p.limits.v_unseen = 0.0;  // the rule off: no cap at all
+  EXPECT_DOUBLE_EQ(p.limits.unseenSpeed(), 0.0);
 }
 
 TEST(Gates, ExitPointsOnlyWhereTheRaceTurnsSharply) {
