@@ -5,7 +5,8 @@
 //             /uav/camera/left/camera_info  (sensor_msgs/CameraInfo; until one arrives the
 //                                            ~vehicle file's camera section is used)
 //             /drone_racing/odometry        (nav_msgs/Odometry, the estimator's; the one nearest
-//                                            to the beacon stamp, the render time, is used)
+//                                            to the beacon stamp, the render time, is used; its pose
+//                                            covariance adds to the beacons' pixel noise)
 // Publishes   /drone_racing/gate_estimates          (drone_racing/GateEstimateArray, race order,
 //                                                    one per beacon message)
 //             /drone_racing/gate_estimates/markers  (visualization_msgs/MarkerArray)
@@ -112,10 +113,19 @@ class GatePerceptionNode {
   }
 
   void onOdometry(const nav_msgs::Odometry& m) {
-    const VehicleState s = fromMsg(m);
-    if (!isValid(s)) return;
+    PoseSample s;
+    s.state = fromMsg(m);
+    if (!isValid(s.state)) return;
+    for (int i = 0; i < 6; ++i)
+      for (int j = 0; j < 6; ++j) s.covariance(i, j) = m.pose.covariance[6 * i + j];
+    if (!s.covariance.allFinite() || (s.covariance.diagonal().array() < 0.0).any()) {
+      DR_WARN_THROTTLE(5.0, "gate_perception_node: /drone_racing/odometry pose covariance is not finite or has a "
+                            "negative variance (x %g, roll %g): beacons weighted by pixel_std alone",
+                       s.covariance(0, 0), s.covariance(3, 3));
+      s.covariance.setZero();
+    }
     odom_.push_back(s);
-    while (odom_.size() > 2 && odom_.back().t - odom_.front().t > kHistory) odom_.pop_front();
+    while (odom_.size() > 2 && odom_.back().state.t - odom_.front().state.t > kHistory) odom_.pop_front();
   }
 
   void lookupBodyToCamera() {
@@ -146,13 +156,13 @@ class GatePerceptionNode {
       DR_WARN_THROTTLE(2.0, "gate_perception_node: no odometry yet, beacons ignored");
       return;
     }
-    const VehicleState* best = stateNearest(odom_, t, kMaxPoseGap);  // the pose the frame was rendered at
+    const PoseSample* best = poseNearest(odom_, t, kMaxPoseGap);  // the pose the frame was rendered at
     if (!best) {
       DR_WARN_THROTTLE(2.0, "gate_perception_node: no odometry within %.1f s of the beacon stamp %.3f (latest %.3f), "
-                        "beacons ignored", kMaxPoseGap, t, odom_.back().t);
+                        "beacons ignored", kMaxPoseGap, t, odom_.back().state.t);
       return;
     }
-    perception_->update(t, markersFromMsg(m), best->p, best->q);
+    perception_->update(t, markersFromMsg(m), best->state.p, best->state.q, best->covariance);
     publish(m.header.stamp);
   }
 
@@ -209,7 +219,7 @@ class GatePerceptionNode {
   ros::Subscriber vio_sub_;
   DropCounter vio_drops_{"gate_perception_node VIO gates"};
   std::unique_ptr<GatePerception> perception_;
-  std::deque<VehicleState> odom_;
+  std::deque<PoseSample> odom_;
   bool have_info_ = false, have_tf_ = false;
   std::unique_ptr<Lockstep> lockstep_;
   int est_out_ = 0;

@@ -366,8 +366,10 @@ bool GatePerception::measure(const std::string& name, const std::vector<MarkerPi
   return true;
 }
 
-void GatePerception::update(double t, const std::vector<MarkerPixel>& markers,
-                            const Eigen::Vector3d& p_world_body, const Eigen::Quaterniond& q_world_body) {
+void GatePerception::update(double t, const std::vector<MarkerPixel>& markers, const Eigen::Vector3d& p_world_body,
+                            const Eigen::Quaterniond& q_world_body,
+                            const Eigen::Matrix<double, 6, 6>& pose_covariance_in) {
+  using Mat6 = Eigen::Matrix<double, 6, 6>;
   ++stats_.frames;
   const double qn = q_world_body.norm();
   if (!p_world_body.allFinite() || !q_world_body.coeffs().allFinite() || !std::isfinite(t) || qn < 0.5 || qn > 2.0) {
@@ -378,6 +380,12 @@ void GatePerception::update(double t, const std::vector<MarkerPixel>& markers,
   T_world_body.linear() = q_world_body.normalized().toRotationMatrix();
   T_world_body.translation() = p_world_body;
   const Eigen::Isometry3d T_world_camera = T_world_body * T_body_camera_;
+  // A covariance that is not one (not finite, negative variances) is not used: pixel_std alone.
+  Mat6 pose_covariance = 0.5 * (pose_covariance_in + pose_covariance_in.transpose());
+  if (!pose_covariance.allFinite() || (pose_covariance.diagonal().array() < 0.0).any()) {
+    ++stats_.bad_pose_covariances;
+    pose_covariance.setZero();
+  }
 
   // Group by gate; drop markers of gates not on the course, bad ids and duplicate ids.
   std::map<std::string, std::vector<MarkerPixel>> by_gate;
@@ -406,7 +414,7 @@ void GatePerception::update(double t, const std::vector<MarkerPixel>& markers,
     if (params_.filter == Params::Filter::Reprojection) {
       if (static_cast<int>(unique.size()) < params_.min_markers) {
         ++stats_.skipped_gates;
-      } else if (updateReprojection(&e, gates_.at(name), unique, T_world_camera)) {
+      } else if (updateReprojection(&e, gates_.at(name), unique, T_world_camera, pose_covariance)) {
         ++e.accepted;
         e.last_update = t;
       } else {
@@ -449,13 +457,16 @@ using Vec6 = Eigen::Matrix<double, 6, 1>;
 using Mat6 = Eigen::Matrix<double, 6, 6>;
 
 // Pixel residuals (measured - predicted) of the markers `use` and their Jacobian w.r.t. the gate's
-// pose error [dc, dtheta] (corner = c + Exp(dtheta) R o). False if a marker is not in front of the camera.
+// pose error [dc, dtheta] (corner = c + Exp(dtheta) R o); with T_body_camera, G: the same w.r.t. the vehicle's
+// pose error. False if a marker is not in front of the camera.
 bool gateResiduals(const CameraIntrinsics& cam, const Eigen::Isometry3d& T_camera_world, const Eigen::Vector3d& c,
                    const Eigen::Matrix3d& R, const GateCorners& offsets, const std::vector<MarkerPixel>& markers,
-                   const std::vector<int>& use, double min_depth, Eigen::VectorXd* r, Eigen::MatrixXd* H) {
+                   const std::vector<int>& use, double min_depth, Eigen::VectorXd* r, Eigen::MatrixXd* H,
+                   const Eigen::Isometry3d* T_body_camera = nullptr, Eigen::MatrixXd* G = nullptr) {
   const int k = static_cast<int>(use.size());
   r->resize(2 * k);
   H->resize(2 * k, 6);
+  if (G) G->resize(2 * k, 6);
   const Eigen::Matrix3d R_cw = T_camera_world.linear();
   for (int i = 0; i < k; ++i) {
     const MarkerPixel& m = markers[use[i]];
@@ -466,13 +477,22 @@ bool gateResiduals(const CameraIntrinsics& cam, const Eigen::Isometry3d& T_camer
     r->segment<2>(2 * i) = m.px - cam.project(pc);
     H->block<2, 3>(2 * i, 0) = Jp * R_cw;
     H->block<2, 3>(2 * i, 3) = -Jp * R_cw * skew(ro);
+    if (G) {
+      // The vehicle's pose error [dp world, dtheta body] (R_wb <- R_wb Exp(dtheta)): the marker moves in the
+      // body frame by -R_wb^T dp + [x_b]x dtheta.
+      const Eigen::Matrix3d R_cb = T_body_camera->linear().transpose();
+      const Eigen::Vector3d xb = *T_body_camera * pc;
+      G->block<2, 3>(2 * i, 0) = -Jp * R_cw;
+      G->block<2, 3>(2 * i, 3) = Jp * R_cb * skew(xb);
+    }
   }
-  return r->allFinite() && H->allFinite();
+  return r->allFinite() && H->allFinite() && (!G || G->allFinite());
 }
 }  // namespace
 
 bool GatePerception::updateReprojection(Estimate* e, const Gate& g, const std::vector<MarkerPixel>& markers,
-                                        const Eigen::Isometry3d& T_world_camera) {
+                                        const Eigen::Isometry3d& T_world_camera,
+                                        const Eigen::Matrix<double, 6, 6>& pose_covariance) {
   if (e->covariance.isZero()) {
     const double ps = params_.initial_std * params_.initial_std, ts = params_.initial_tilt_std * params_.initial_tilt_std;
     e->covariance.diagonal() << ps, ps, ps, ts, ts, params_.initial_yaw_std * params_.initial_yaw_std;
@@ -481,13 +501,23 @@ bool GatePerception::updateReprojection(Estimate* e, const Gate& g, const std::v
   const Mat6& P = e->covariance;
   const double var_px = params_.pixel_std * params_.pixel_std;
   Eigen::VectorXd r;
-  Eigen::MatrixXd H;
+  Eigen::MatrixXd H, G;
+  const bool pose_noise = !pose_covariance.isZero();
+  // The markers' noise: pixel_std, plus the pose's error, which moves all markers of the view together.
+  auto residuals = [&](const Eigen::Vector3d& c, const Eigen::Matrix3d& R, const std::vector<int>& use,
+                       Eigen::MatrixXd* S) {
+    if (!gateResiduals(camera_, T_cw, c, R, g.offsets, markers, use, params_.min_depth, &r, &H, &T_body_camera_,
+                       pose_noise ? &G : nullptr))
+      return false;
+    *S = H * P * H.transpose();
+    if (pose_noise) *S += G * pose_covariance * G.transpose();
+    S->diagonal().array() += var_px;
+    return true;
+  };
   // Mahalanobis distance of the markers `use` at the current estimate, relative to its chi2 quantile.
   auto test = [&](const std::vector<int>& use) {
-    if (!gateResiduals(camera_, T_cw, e->center, e->rotation, g.offsets, markers, use, params_.min_depth, &r, &H))
-      return std::numeric_limits<double>::infinity();
-    Eigen::MatrixXd S = H * P * H.transpose();
-    S.diagonal().array() += var_px;
+    Eigen::MatrixXd S;
+    if (!residuals(e->center, e->rotation, use, &S)) return std::numeric_limits<double>::infinity();
     const double d2 = r.dot(S.ldlt().solve(r));
     return std::isfinite(d2) ? d2 / chi2Quantile999(2 * static_cast<int>(use.size())) : std::numeric_limits<double>::infinity();
   };
@@ -526,9 +556,8 @@ bool GatePerception::updateReprojection(Estimate* e, const Gate& g, const std::v
   for (int it = 0; it < 5; ++it) {
     c = e->center + dx.head<3>();
     R = expq(dx.tail<3>()).toRotationMatrix() * e->rotation;
-    if (!gateResiduals(camera_, T_cw, c, R, g.offsets, markers, use, params_.min_depth, &r, &H)) return false;
-    Eigen::MatrixXd S = H * P * H.transpose();
-    S.diagonal().array() += var_px;
+    Eigen::MatrixXd S;
+    if (!residuals(c, R, use, &S)) return false;
     K = P * H.transpose() * S.inverse();
     const Vec6 next = K * (r + H * dx);
     const double step = (next - dx).norm();
@@ -550,12 +579,12 @@ bool GatePerception::updateReprojection(Estimate* e, const Gate& g, const std::v
   return true;
 }
 
-const VehicleState* stateNearest(const std::deque<VehicleState>& history, double t, double max_gap) {
+const PoseSample* poseNearest(const std::deque<PoseSample>& history, double t, double max_gap) {
   if (history.empty()) return nullptr;
-  const VehicleState* best = &history.back();
+  const PoseSample* best = &history.back();
   for (const auto& s : history)
-    if (std::abs(s.t - t) < std::abs(best->t - t)) best = &s;
-  return std::abs(best->t - t) <= max_gap ? best : nullptr;
+    if (std::abs(s.state.t - t) < std::abs(best->state.t - t)) best = &s;
+  return std::abs(best->state.t - t) <= max_gap ? best : nullptr;
 }
 
 }  // namespace dr

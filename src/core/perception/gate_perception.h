@@ -125,6 +125,7 @@ class GatePerception {
     uint64_t skipped_gates = 0;      // too few usable markers for a measurement
     uint64_t rejected_frames = 0;    // non-finite time or vehicle pose: the frame is not used
     uint64_t covariance_resets = 0;  // reprojection: gates given their prior covariance back
+    uint64_t bad_pose_covariances = 0;  // frames whose pose covariance was not finite or had a negative variance
   };
 
   // Throws std::invalid_argument if a race gate has no nominal corners or an input is not finite.
@@ -134,8 +135,11 @@ class GatePerception {
                  const std::vector<std::string>& race_gates);
 
   // One camera frame at time t with the vehicle pose (body -> world) at that time.
+  // pose_covariance: the odometry's, of [position (world), attitude (body rotation vector)]; the
+  // reprojection filter adds what it does to the markers' pixels to their noise (zero: pixel_std alone).
   void update(double t, const std::vector<MarkerPixel>& markers, const Eigen::Vector3d& p_world_body,
-              const Eigen::Quaterniond& q_world_body);
+              const Eigen::Quaterniond& q_world_body,
+              const Eigen::Matrix<double, 6, 6>& pose_covariance = Eigen::Matrix<double, 6, 6>::Zero());
 
   // PnP on one gate's markers (no filter). Chooses among the PnP solutions with the gate's
   // current estimate as prior. Returns false with the reason if the view is rejected.
@@ -171,7 +175,7 @@ class GatePerception {
   void applyEstimate(Estimate* e, const Gate& g) const;
   // Filter reprojection: one view of one gate (unique ids). False if rejected.
   bool updateReprojection(Estimate* e, const Gate& g, const std::vector<MarkerPixel>& markers,
-                          const Eigen::Isometry3d& T_world_camera);
+                          const Eigen::Isometry3d& T_world_camera, const Eigen::Matrix<double, 6, 6>& pose_covariance);
 
   Params params_;
   CameraIntrinsics camera_;
@@ -186,6 +190,10 @@ class GatePerception {
 // one nearest to the frame's stamp t (the latest on a tie), or nullptr when none is within max_gap s.
 // Frames arrive camera.latency after their render; the latest state would misplace every gate by
 // the distance flown since.
-const VehicleState* stateNearest(const std::deque<VehicleState>& history, double t, double max_gap);
+struct PoseSample {
+  VehicleState state;
+  Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();  // as update()'s
+};
+const PoseSample* poseNearest(const std::deque<PoseSample>& history, double t, double max_gap);
 
 }  // namespace dr

@@ -101,11 +101,12 @@ void RaceStack::onPoseMeasurement(double t, const Eigen::Vector3d& p, const Eige
 // The odometry messages the perception node has received: it looks up the one nearest to a beacon
 // frame's stamp (frames arrive camera.latency after their render).
 void RaceStack::recordOdometry(double t) {
-  VehicleState s;
-  if ((!odom_.empty() && odom_.back().t >= t) || !odometry(t, &s)) return;
-  s.t = t;
+  PoseSample s;
+  if ((!odom_.empty() && odom_.back().state.t >= t) || !odometry(t, &s.state)) return;
+  s.state.t = t;
+  s.covariance = estimator_.poseCovariance();  // as /drone_racing/odometry's pose covariance
   odom_.push_back(s);
-  while (odom_.size() > 2 && odom_.back().t - odom_.front().t > kOdometryHistory) odom_.pop_front();
+  while (odom_.size() > 2 && odom_.back().state.t - odom_.front().state.t > kOdometryHistory) odom_.pop_front();
 }
 
 // The state as the nodes receive it: nav_msgs/Odometry carries no acceleration.
@@ -128,9 +129,9 @@ void RaceStack::onMarkers(double t, const std::vector<MarkerPixel>& markers) {
     gates_pending_ = true;
     return;
   }
-  const VehicleState* seen_from = stateNearest(odom_, t, kMaxPoseGap);  // as the perception node
+  const PoseSample* seen_from = poseNearest(odom_, t, kMaxPoseGap);  // as the perception node
   if (!seen_from) return;
-  perception_.update(t, markers, seen_from->p, seen_from->q);
+  perception_.update(t, markers, seen_from->state.p, seen_from->state.q, seen_from->covariance);
   planWithGates();
 }
 
@@ -139,7 +140,7 @@ void RaceStack::planWithGates() {
   for (size_t i = 0; i < race_gates_.size(); ++i)  // every occurrence of a gate in the race
     tracker_.setGateCorners(i, perception_.estimate(race_gates_[i])->corners,
                             perception_.uncertainty(*perception_.estimate(race_gates_[i])));
-  tracker_.updateState(odom_.back());  // the latest state, as the planner node has its latest odometry
+  tracker_.updateState(odom_.back().state);  // the latest state, as the planner node has its latest odometry
   replan();
 }
 
@@ -163,7 +164,7 @@ bool RaceStack::command(double t, RateThrustCommand* cmd) {
   }
   // The controller node has the odometry published at this tick: the one recorded (vio: before the
   // tick's beacon and range corrections).
-  if (odom_.back().t == t) s = odom_.back();
+  if (odom_.back().state.t == t) s = odom_.back().state;
   const Trajectory& long_ = tracker_.trajectory();
   if (tracker_.updateState(s) || long_.empty()) replan();
   // Odometry carries no acceleration: use the reference's, as the short-horizon node does.

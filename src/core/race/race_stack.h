@@ -84,7 +84,7 @@ class RaceStack {
   int replans_ = 0, failed_plans_ = 0;
   bool imu_seen_ = false;
   bool gates_pending_ = false;
-  std::deque<VehicleState> odom_;        // odometry as the perception node has it (t = message stamp)
+  std::deque<PoseSample> odom_;          // odometry as the perception node has it (t = message stamp)
   std::vector<std::string> race_gates_;  // race order, every lap
   std::map<std::string, GateCorners> nominal_;
 };

@@ -363,6 +363,59 @@ TEST(Reprojection, FarViewsFixTheGateAcrossTheLineOfSight) {
   EXPECT_NEAR(gp.uncertainty(*e), std::sqrt(P.eigenvalues().real().maxCoeff()), 1e-9);
 }
 
+// The pose perception sees from is the estimator's, off by its covariance (a pitched, banked drone's: attitude
+// error mostly in yaw about the body axis, correlated with the lateral position). Given that covariance, the
+// filter's gate covariance is consistent (mean NEES of the centre near its 3 dof); with pixel_std alone it
+// is overconfident. Anisotropic and correlated, so a Jacobian in the wrong frame or sign shows.
+TEST(Reprojection, PoseCovarianceKeepsTheGateCovarianceConsistent) {
+  const auto nom = nominal();
+  GatePerceptionParams prm = params(GatePerceptionParams::Filter::Reprojection);
+  prm.pixel_std = 0.3;
+  Eigen::Matrix<double, 6, 6> S = Eigen::Matrix<double, 6, 6>::Zero();  // [p world, theta body]
+  const double deg = M_PI / 180.0;
+  S.diagonal() << 0.02 * 0.02, 0.05 * 0.05, 0.02 * 0.02, std::pow(0.1 * deg, 2), std::pow(0.15 * deg, 2),
+      std::pow(0.5 * deg, 2);
+  S(1, 5) = S(5, 1) = 0.6 * 0.05 * 0.5 * deg;
+  const Eigen::Matrix<double, 6, 6> L = S.llt().matrixL();
+  std::mt19937 rng(11);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  auto meanNees = [&](bool with_covariance, uint64_t* accepted) -> double {
+    double sum = 0.0;
+    const int trials = 60, views = 15;
+    *accepted = 0;
+    for (int trial = 0; trial < trials; ++trial) {
+      GatePerception gp(prm, camera(), defaultBodyToCamera(), nom, kRace);
+      const GateCorners truth = moved(nom.at("Gate2"), {0.5 * n01(rng), 0.5 * n01(rng), 0.2 * n01(rng)}, 0.02 * n01(rng));
+      for (int v = 0; v < views; ++v) {
+        Pose pose = facing(truth, 12.0 + v, 0.3 * (v % 3));
+        pose.q = pose.q * Eigen::Quaterniond(Eigen::AngleAxisd(20.0 * deg, Eigen::Vector3d::UnitY())) *
+                 Eigen::Quaterniond(Eigen::AngleAxisd(60.0 * deg, Eigen::Vector3d::UnitX()));  // pitched, banked
+        auto markers = projectMarkers(camera(), worldCamera(pose), "Gate2", truth);
+        EXPECT_EQ(markers.size(), 4u);
+        for (auto& m : markers) m.px += prm.pixel_std * Eigen::Vector2d(n01(rng), n01(rng));
+        Eigen::Matrix<double, 6, 1> z;
+        for (int i = 0; i < 6; ++i) z[i] = n01(rng);
+        const Eigen::Matrix<double, 6, 1> d = L * z;  // the estimator's error this frame
+        const Eigen::Vector3d p = pose.p + d.head<3>();
+        const Eigen::Quaterniond q = pose.q * Eigen::Quaterniond(Eigen::AngleAxisd(d.tail<3>().norm(),
+                                                                                     d.tail<3>().normalized()));
+        gp.update(v / 60.0, markers, p, q, with_covariance ? S : Eigen::Matrix<double, 6, 6>::Zero());
+      }
+      const auto* e = gp.estimate("Gate2");
+      *accepted += e->accepted;
+      const Eigen::Vector3d err = e->center - centerOf(truth);
+      sum += err.dot(e->covariance.topLeftCorner<3, 3>().ldlt().solve(err));
+    }
+    return sum / trials;
+  };
+  uint64_t acc_with = 0, acc_without = 0;
+  const double with = meanNees(true, &acc_with), without = meanNees(false, &acc_without);
+  EXPECT_GT(with, 1.5);
+  EXPECT_LT(with, 5.0);
+  EXPECT_GE(acc_with, 60u * 15u * 95 / 100);  // and the views are used, not rejected
+  EXPECT_GT(without, 4.0 * with) << "accepted without the covariance: " << acc_without;
+}
+
 // A gate 5.7 m from its nominal place: beyond the 5 m trust ball of the PnP filters, which never accept it;
 // the reprojection filter's chi2 test weighs the offset against its prior and finds the gate.
 TEST(Reprojection, GateFarFromNominalIsFoundBeyondTheTrustBall) {
@@ -617,6 +670,13 @@ TEST(PerceptionHardening, NonFiniteCameraOrPoseIsRefusedAndGoodFramesStillConver
   nan_px[0].px.x() = NAN;
   perc.update(0.01, nan_px, pose.p, pose.q);  // one NaN pixel: that marker is dropped, not the gate's estimate
   EXPECT_TRUE(perc.estimate("Gate10")->center.allFinite());
+  Eigen::Matrix<double, 6, 6> nan_cov = Eigen::Matrix<double, 6, 6>::Identity() * 1e-6;
+  nan_cov(2, 4) = NAN;
+  perc.update(0.015, markers, pose.p, pose.q, nan_cov);  // a NaN pose covariance: counted, pixel_std alone
+  nan_cov(2, 4) = 0.0;
+  nan_cov(3, 3) = -1e-6;
+  perc.update(0.016, markers, pose.p, pose.q, nan_cov);  // a negative variance: the same
+  EXPECT_EQ(perc.stats().bad_pose_covariances, 2u);
   for (int k = 0; k < 60; ++k) perc.update(0.02 + k / 60.0, markers, pose.p, pose.q);
   const auto* e = perc.estimate("Gate10");
   ASSERT_TRUE(e->center.allFinite());
