@@ -157,6 +157,7 @@ GatePerceptionParams GatePerceptionParams::fromYaml(const YamlFile& file) {
   p.sigma_min = num("sigma_min", kal, 0.02, 1e-4, 10.0);
   p.sigma_per_m2 = num("sigma_per_m2", kal, 0.001, 0.0, 1.0);
   p.pixel_std = num("pixel_std", rep, 1.5, 0.01, 100.0);
+  p.pose_error_frames = y.getDouble("pose_error_frames", 1.0, 1.0, 1e4);
   p.initial_yaw_std = num("initial_yaw_std_deg", rep, 5.0, 0.01, 180.0) * kDeg;
   p.initial_tilt_std = num("initial_tilt_std_deg", rep, 2.0, 0.01, 90.0) * kDeg;
   p.min_markers = rep ? y.getInt("min_markers", 1, 4) : y.getInt("min_markers", 2, 1, 4);
@@ -510,7 +511,7 @@ bool GatePerception::updateReprojection(Estimate* e, const Gate& g, const std::v
                        pose_noise ? &G : nullptr))
       return false;
     *S = H * P * H.transpose();
-    if (pose_noise) *S += G * pose_covariance * G.transpose();
+    if (pose_noise) *S += params_.pose_error_frames * (G * pose_covariance * G.transpose());
     S->diagonal().array() += var_px;
     return true;
   };

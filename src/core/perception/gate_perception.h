@@ -90,6 +90,10 @@ struct GatePerceptionParams {
   double sigma_min = 0;              // m
   double sigma_per_m2 = 0;           // 1/m
   double pixel_std = 0;              // px per coordinate (reprojection)
+  // reprojection: frames over which the odometry's pose error stays alike (an EKF's attitude error drifts over
+  // tenths of a second): each view's pose term counts this many times, so n alike views do not average it
+  // down by sqrt(n). 1: independent from frame to frame.
+  double pose_error_frames = 1.0;
   double initial_yaw_std = 0;        // rad, reprojection prior of the gate's rotation about world z
   double initial_tilt_std = 0;       // rad, about the horizontal axes
   int min_markers = 2;               // reprojection: a view of fewer markers of a gate is skipped

@@ -38,6 +38,20 @@ bool LongHorizonPlanner::uncertain(const GateWaypoint& g) const {
   return params_.limits.v_unseen > 0.0 && g.uncertainty > params_.limits.unseen_std;
 }
 
+bool LongHorizonPlanner::crossingBox(const GateWaypoint& g, CrossingGroup* c) const {
+  const double m = params_.gates.crossing_margin + 2.0 * g.uncertainty;
+  const Eigen::Vector2d b = Eigen::Vector2d(g.half_width - m, g.half_height - m).cwiseMax(0.0);
+  if (!params_.gates.free_crossings || g.uncertainty > params_.limits.unseen_std || b.isZero()) return false;
+  c->axes << gateWidthAxis(g), gateHeightAxis(g);
+  c->hi = b;
+  c->lo = -b;
+  // Not below crossing_min_height (nor above the centre on that account): the width axis is level, so the
+  // height offset alone moves the crossing up or down.
+  const double hz = c->axes(2, 1);
+  if (hz > 0.1) c->lo.y() = std::min(0.0, std::max(-b.y(), (params_.gates.crossing_min_height - g.center.z()) / hz));
+  return true;
+}
+
 bool LongHorizonPlanner::plan(const VehicleState& state, const std::vector<GateWaypoint>& gates, Trajectory* out,
                               int first_slot, bool from_previous) {
   if (!isValid(state) || gates.empty()) return false;
@@ -93,6 +107,26 @@ bool LongHorizonPlanner::plan(const VehicleState& state, const std::vector<GateW
   // Otherwise allocated anew, but the piece the drone is on keeps its duration if its end waypoint
   // did not change: the allocation's growth cannot lower what a fixed start velocity asks of it, and
   // a far gate's new estimate must not re-time it.
+  // The offset each waypoint carries from the last plan. The gate the drone flies to keeps its crossing where
+  // it is in the world while that point is still inside the gate's new opening (a late view that moves the
+  // gate a little asks nothing of a drone about to cross it); then it has not moved.
+  std::vector<Eigen::Vector3d> carry(M);
+  std::vector<bool> stays(M, false);
+  for (int i = 0; i + 1 < M; ++i) {
+    carry[i] = lastOffset(keys[i]);
+    CrossingGroup box;
+    if (!timed || w[i].gate != w[0].gate || !crossingBox(gates[w[i].gate], &box)) continue;
+    for (size_t k = 0; k < keys_.size(); ++k)
+      if (keys_[k] == keys[i]) {
+        const Eigen::Vector3d r = waypoints_[k].p - w[i].p;
+        const Eigen::Vector2d uv = box.axes.transpose() * r;
+        if (std::abs(r.dot(w[i].normal)) <= kMovedWaypoint && (uv.array() >= box.lo.array() - 1e-9).all() &&
+            (uv.array() <= box.hi.array() + 1e-9).all()) {
+          carry[i] = r;
+          stays[i] = true;
+        }
+      }
+  }
   Eigen::VectorXd kept(M);
   bool keep = timed, first_kept = timed;
   for (int i = 0; i < M && keep; ++i) {
@@ -101,7 +135,7 @@ bool LongHorizonPlanner::plan(const VehicleState& state, const std::vector<GateW
     keep = std::isfinite(ta) && kept[i] >= 0.5 * kMinLead;
     for (size_t k = 0; k < keys_.size() && keep; ++k)
       if (keys_[k] == keys[i])
-        keep = (waypoints_[k].p - offsets_[k] - w[i].p).norm() <= kMovedWaypoint &&
+        keep = (stays[i] || (waypoints_[k].p - offsets_[k] - w[i].p).norm() <= kMovedWaypoint) &&
                uncertain_[k] == uncertain(gates[w[i].gate]);
     if (i == 0) first_kept = keep;
   }
@@ -109,7 +143,7 @@ bool LongHorizonPlanner::plan(const VehicleState& state, const std::vector<GateW
   Trajectory tr;
   AllocationResult res;
   if (keep) {
-    for (int i = 0; i + 1 < M; ++i) points.col(i) += lastOffset(keys[i]);
+    for (int i = 0; i + 1 < M; ++i) points.col(i) += carry[i];
     res.solved = allocator_.spline().solve(start, end, points, kept, &tr, state.t);
     if (!res.solved) return false;
     const LimitReport rep = evaluateLimits(tr, params_.allocation.samples_per_piece, params_.limits.drag_coefficient);
@@ -133,23 +167,14 @@ bool LongHorizonPlanner::plan(const VehicleState& state, const std::vector<GateW
     for (int i = 0; i + 1 < M; ++i) {
       const GateWaypoint& g = gates[w[i].gate];
       if (w[i].gate == frozen) {
-        points.col(i) += lastOffset(keys[i]);
+        points.col(i) += carry[i];
         continue;
       }
-      const double m = params_.gates.crossing_margin + 2.0 * g.uncertainty;
-      const Eigen::Vector2d b = Eigen::Vector2d(g.half_width - m, g.half_height - m).cwiseMax(0.0);
-      if (!params_.gates.free_crossings || g.uncertainty > params_.limits.unseen_std || b.isZero()) continue;
+      CrossingGroup c;
+      if (!crossingBox(g, &c)) continue;
       int& k = group_of[w[i].gate];
       if (k < 0) {
         k = static_cast<int>(groups.size());
-        CrossingGroup c;
-        c.axes << gateWidthAxis(g), gateHeightAxis(g);
-        c.hi = b;
-        c.lo = -b;
-        // Not below crossing_min_height (nor above the centre on that account): the width axis is level, so
-        // the height offset alone moves the crossing up or down.
-        const double hz = c.axes(2, 1);
-        if (hz > 0.1) c.lo.y() = std::min(0.0, std::max(-b.y(), (params_.gates.crossing_min_height - g.center.z()) / hz));
         groups.push_back(c);
       }
       groups[k].points.push_back(i);

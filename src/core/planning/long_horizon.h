@@ -14,6 +14,8 @@
 
 namespace dr {
 
+struct CrossingGroup;
+
 // Where a re-solve starts. Re-solving from the measured state at 60 Hz feeds every tracking
 // error back into the plan (the reference follows the drone and the controller never corrects
 // it: in the simulator the drone sank 2 m in 3 s). So a re-solve starts from the previous
@@ -59,6 +61,8 @@ class LongHorizonPlanner {
   std::vector<bool> uncertain_;   // whether each of waypoints_' gates was uncertain() then
   std::vector<Eigen::Vector3d> offsets_;  // of waypoints_ from their gate's own place (gates.free_crossings)
   bool uncertain(const GateWaypoint& g) const;  // approached at v_unseen
+  // The part of g's opening its crossing may use (gates.free_crossings); false: crossed at its centre.
+  bool crossingBox(const GateWaypoint& g, CrossingGroup* box) const;
   bool kept_timing_ = false;
   AllocationResult result_;
 };

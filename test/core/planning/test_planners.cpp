@@ -548,6 +548,27 @@ TEST(LongHorizon, KeptTimingReplansAreThePreviousPlansTail) {
       EXPECT_TRUE(planner.lastPlanKeptTiming());
       EXPECT_NEAR(again.endTime(), first.endTime(), 1e-6);
       EXPECT_LT(worst, 1e-5);  // the same trajectory: no re-timing at 60 Hz
+      // A late view moves the gate the drone flies to by 0.4 m in its plane, its old crossing still inside the
+      // new opening by the margin: the crossing stays where it is in the world, and so does the plan.
+      {
+        std::vector<GateWaypoint> nudged = rest;
+        const Eigen::Vector3d crossing = planner.waypoints().front().p, wa = gateWidthAxis(rest[0]);
+        const double side = (crossing - rest[0].center).dot(wa) >= 0.0 ? 1.0 : -1.0;
+        nudged[0].center += 0.4 * side * wa;
+        Trajectory same;
+        ASSERT_TRUE(planner.plan(s, nudged, &same, 2, true));
+        EXPECT_TRUE(planner.lastPlanKeptTiming());
+        EXPECT_LT((planner.waypoints().front().p - crossing).norm(), 1e-9);
+        double moved = 0.0;
+        for (double t = tr; t < first.endTime(); t += 0.05) moved = std::max(moved, (same.position(t) - first.position(t)).norm());
+        EXPECT_LT(moved, 1e-5);
+        // Moved 1.5 m the other way, the old point is outside the opening: the crossing follows the gate.
+        nudged[0].center = rest[0].center - 1.5 * side * wa;
+        ASSERT_TRUE(planner.plan(s, nudged, &same, 2, true));
+        const double u = (planner.waypoints().front().p - nudged[0].center).dot(wa);
+        EXPECT_LE(std::abs(u), rest[0].half_width - p.gates.crossing_margin + 1e-6);
+        ASSERT_TRUE(planner.plan(s, rest, &again, 2, true));  // back to the gates the test goes on with
+      }
       // A gate moved by 1 m: allocated anew, and the plan goes through the new place (free crossings: inside
       // its opening by the margin, so at least 1 m - (half height - margin) from the old centre's height).
       const GateWaypoint old = rest[3];
