@@ -14,7 +14,7 @@ state_estimator:
     max_pose_gap: 0.05           # s, a larger gap restarts the filter (velocity 0)
     # Covariance reported on /drone_racing/odometry (per-axis std; ground truth pose, so small).
     position_std: 0.001          # m
-    attitude_std_deg: 0.05       # deg
+    attitude_std_deg: 0.01       # deg
     velocity_std: 0.02           # m/s (measured: see perception_readme, mode-1 velocity error)
     rate_std: 0.055              # rad/s (gyro white noise, sqrt 0.003)
 

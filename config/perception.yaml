@@ -17,12 +17,16 @@ gate_perception:
   sigma_min: 0.02               # m, kalman: measurement noise sigma(d) = sigma_min + sigma_per_m2 d^2
   sigma_per_m2: 0.001           # 1/m, from the PnP error at 1 px noise: 0.018 m at 5 m, 0.30 m at 20 m
   # reprojection: state = the gate's centre offset and rotation (about world x, y, z) from nominal, the vehicle
-  # pose taken as known; every view of >= min_markers markers corrects it by their pixel residuals (iterated
+  # pose the odometry's (with its covariance); every view of >= min_markers markers corrects it by their pixel residuals (iterated
   # EKF). A view whose residuals fail the chi2 test (p = 0.001; then each leave-one-out subset) is rejected:
   # that test replaces the trust ball, so a gate metres off its nominal place is still found.
-  pixel_std: 3.0                # px per coordinate: FlightGoggles' beacons are exact, but the pose is not (the EKF
-                                # estimator's 0.2-0.3 deg attitude error is 2-3 px, and it is the same from frame to
-                                # frame). 2 px: ground-truth races 0.2 s faster, the EKF race 186/200 (3 px: 196)
+  pixel_std: 1.5                # px per coordinate, the beacons' own noise (FlightGoggles': none; 1 px noise races
+                                # keep a margin). The pose's error is the odometry's pose covariance, added per view
+                                # (3 px before it was: the EKF's 0.1-0.3 deg attitude error is 1-3 px)
+  pose_error_frames: 30         # frames over which the odometry's pose error stays alike: each view's pose term counts
+                                # 30 times, so alike views do not average it down. Measured on the EKF's attitude
+                                # error (batch_racer --log, seeds 3, 7, 12): 1/e time 20-49 frames at 60 Hz,
+                                # integrated autocorrelation 33-69 (README "Lap-time push": 1, 10, 50 measured)
   initial_yaw_std_deg: 5.0      # deg, prior of the gate's turn about world z
   initial_tilt_std_deg: 2.0     # deg, about the horizontal axes (upright gates; course files may tilt them)
   min_markers: 2                # a gate seen with fewer markers is skipped (one marker cannot be told from a mislabel)

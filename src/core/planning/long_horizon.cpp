@@ -108,8 +108,9 @@ bool LongHorizonPlanner::plan(const VehicleState& state, const std::vector<GateW
   // did not change: the allocation's growth cannot lower what a fixed start velocity asks of it, and
   // a far gate's new estimate must not re-time it.
   // The offset each waypoint carries from the last plan. The gate the drone flies to keeps its crossing where
-  // it is in the world while that point is still inside the gate's new opening (a late view that moves the
-  // gate a little asks nothing of a drone about to cross it); then it has not moved.
+  // it is in the gate's plane while that point is still inside the new opening (a late view that moves the
+  // gate a little asks nothing of a drone about to cross it); then it has not moved. Along the normal the
+  // point follows the new plane: kept off it, a path crossing a yawed gate obliquely passes elsewhere (slalom).
   std::vector<Eigen::Vector3d> carry(M);
   std::vector<bool> stays(M, false);
   for (int i = 0; i + 1 < M; ++i) {
@@ -122,7 +123,7 @@ bool LongHorizonPlanner::plan(const VehicleState& state, const std::vector<GateW
         const Eigen::Vector2d uv = box.axes.transpose() * r;
         if (std::abs(r.dot(w[i].normal)) <= kMovedWaypoint && (uv.array() >= box.lo.array() - 1e-9).all() &&
             (uv.array() <= box.hi.array() + 1e-9).all()) {
-          carry[i] = r;
+          carry[i] = r - r.dot(w[i].normal) * w[i].normal;  // onto the new plane: an oblique path crosses elsewhere
           stays[i] = true;
         }
       }

@@ -94,7 +94,8 @@ TEST(Config, BadValuesNameTheKey) {
                ConfigError);
   // The reprojection filter's keys: a NaN, an out-of-range count and an unknown filter name the key and value.
   const std::vector<std::pair<std::string, std::string>> cases = {
-      {"pixel_std: 3.0", "pixel_std: .nan"}, {"min_markers: 2", "min_markers: 0"}, {"filter: reprojection", "filter: pnp"}};
+      {"pixel_std: 1.5", "pixel_std: .nan"}, {"min_markers: 2", "min_markers: 0"}, {"filter: reprojection", "filter: pnp"},
+      {"pose_error_frames: 30", "pose_error_frames: 0.5"}, {"pose_error_frames: 30", "pose_error_frames: .nan"}};
   for (const auto& [from, to] : cases) {
     std::string b = good;
     ASSERT_NE(b.find(from), std::string::npos) << from;
@@ -379,13 +380,16 @@ TEST(Reprojection, PoseCovarianceKeepsTheGateCovarianceConsistent) {
   const Eigen::Matrix<double, 6, 6> L = S.llt().matrixL();
   std::mt19937 rng(11);
   std::normal_distribution<double> n01(0.0, 1.0);
-  auto meanNees = [&](bool with_covariance, uint64_t* accepted) -> double {
+  // frames: the filter's pose_error_frames; alike: one pose error for all views of a trial (an EKF's slow drift).
+  auto meanNees = [&](bool with_covariance, double frames, bool alike, uint64_t* accepted) -> double {
     double sum = 0.0;
     const int trials = 60, views = 15;
     *accepted = 0;
+    prm.pose_error_frames = frames;
     for (int trial = 0; trial < trials; ++trial) {
       GatePerception gp(prm, camera(), defaultBodyToCamera(), nom, kRace);
       const GateCorners truth = moved(nom.at("Gate2"), {0.5 * n01(rng), 0.5 * n01(rng), 0.2 * n01(rng)}, 0.02 * n01(rng));
+      Eigen::Matrix<double, 6, 1> d;  // the estimator's error
       for (int v = 0; v < views; ++v) {
         Pose pose = facing(truth, 12.0 + v, 0.3 * (v % 3));
         pose.q = pose.q * Eigen::Quaterniond(Eigen::AngleAxisd(20.0 * deg, Eigen::Vector3d::UnitY())) *
@@ -393,9 +397,11 @@ TEST(Reprojection, PoseCovarianceKeepsTheGateCovarianceConsistent) {
         auto markers = projectMarkers(camera(), worldCamera(pose), "Gate2", truth);
         EXPECT_EQ(markers.size(), 4u);
         for (auto& m : markers) m.px += prm.pixel_std * Eigen::Vector2d(n01(rng), n01(rng));
-        Eigen::Matrix<double, 6, 1> z;
-        for (int i = 0; i < 6; ++i) z[i] = n01(rng);
-        const Eigen::Matrix<double, 6, 1> d = L * z;  // the estimator's error this frame
+        if (v == 0 || !alike) {
+          Eigen::Matrix<double, 6, 1> z;
+          for (int i = 0; i < 6; ++i) z[i] = n01(rng);
+          d = L * z;
+        }
         const Eigen::Vector3d p = pose.p + d.head<3>();
         const Eigen::Quaterniond q = pose.q * Eigen::Quaterniond(Eigen::AngleAxisd(d.tail<3>().norm(),
                                                                                      d.tail<3>().normalized()));
@@ -408,12 +414,18 @@ TEST(Reprojection, PoseCovarianceKeepsTheGateCovarianceConsistent) {
     }
     return sum / trials;
   };
-  uint64_t acc_with = 0, acc_without = 0;
-  const double with = meanNees(true, &acc_with), without = meanNees(false, &acc_without);
+  uint64_t acc_with = 0, acc_without = 0, acc = 0;
+  const double with = meanNees(true, 1.0, false, &acc_with), without = meanNees(false, 1.0, false, &acc_without);
   EXPECT_GT(with, 1.5);
   EXPECT_LT(with, 5.0);
   EXPECT_GE(acc_with, 60u * 15u * 95 / 100);  // and the views are used, not rejected
   EXPECT_GT(without, 4.0 * with) << "accepted without the covariance: " << acc_without;
+  // One error for all 15 views: counted once per view (pose_error_frames 1) the views average it down and the
+  // filter is overconfident; counted 15 times (the views it stays alike over) it is not.
+  const double alike_1 = meanNees(true, 1.0, true, &acc), alike_15 = meanNees(true, 15.0, true, &acc);
+  EXPECT_GT(alike_1, 8.0);
+  EXPECT_LT(alike_15, 5.0);
+  EXPECT_GT(alike_15, 0.5);
 }
 
 // A gate 5.7 m from its nominal place: beyond the 5 m trust ball of the PnP filters, which never accept it;
