@@ -12,14 +12,14 @@
 #  - the vehicle's drag in the allocation's thrust, tilt and rate checks (limits.drag_coefficient);
 #  - gaze yaw: while the gate a piece flies to is not yet certain, the camera faces it (yaw.gaze);
 #  - the short horizon merges onto the long trajectory over 0.3 s (short_horizon.merge_time);
-#  - crossings free inside the openings of gates already certain (gates.free_crossings) and a_max 30.
+#  - crossings free inside the openings of gates already certain (gates.free_crossings) and a_max 30;
+#  - the approach to an uncertain gate at most at the camera's speed (limits.camera_vfov_deg).
 # Measured (README "Courses"; batch_racer --course F --seeds 0:99, FlightGoggles airframe, geometric, the
-# default perception's reprojection filter at 3 px): 100/100 completed with every gate and 0 collisions on each
-# library course; laps min / median / max: alphapilot_final 16.66 / 17.36 / 18.27 s (leaderboard 93.20),
-# figure_eight 16.62 / 17.40 / 18.14 s, split_s 8.26 / 8.65 / 9.25 s, slalom 6.15 / 6.51 / 6.76 s.
-# AlphaPilot official draws 50/50 (both sets), median 17.32 s (README "Lap-time push").
-# Sensitive (measured before the tightening passes): v_unseen 7 keeps 100/100 everywhere, 9.5 drops the
-# figure-eight to 86/100.
+# default perception's reprojection filter at 1.5 px with the odometry's pose covariance): 100/100 completed with
+# every gate and 0 collisions on each library course; laps min / median / max: alphapilot_final 16.23 / 16.89 /
+# 17.81 s (leaderboard 93.60), figure_eight 16.39 / 17.02 / 18.30 s, split_s 8.13 / 8.53 / 9.20 s, slalom 5.68 /
+# 6.07 / 6.46 s. AlphaPilot official draws 50/50 (both sets), median 16.93 s (README "Lap-time push").
+# Every main parameter at -30 % and +30 %: README "No cliff".
 #
 # Trajectory generation (thesis ch. 5 and 6.3). Units: m, s, rad.
 limits:
