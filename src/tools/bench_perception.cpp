@@ -55,22 +55,26 @@ struct Scene {
   }
 };
 
-// Arg 0: the default filter (reprojection EKF on the pixels); 1: PnP + trust ball + Kalman gain.
+// Arg 0: the default filter (reprojection EKF on the pixels) with the EKF's pose covariance (0.02 m, 0.2 deg);
+// 1: PnP + trust ball + Kalman gain; 2: reprojection without a pose covariance.
 void BM_BeaconMessage3Gates(benchmark::State& state) {
   Scene s;
   auto p = perceptionParams();
   if (state.range(0) == 1) p.filter = dr::GatePerceptionParams::Filter::Kalman;
-  state.SetLabel(state.range(0) == 1 ? "pnp+kalman" : "reprojection");
+  state.SetLabel(state.range(0) == 1 ? "pnp+kalman" : state.range(0) == 2 ? "reprojection, no pose covariance"
+                                                                          : "reprojection");
+  Eigen::Matrix<double, 6, 6> cov = Eigen::Matrix<double, 6, 6>::Zero();
+  if (state.range(0) == 0) cov.diagonal() << 4e-4, 4e-4, 4e-4, 1.2e-5, 1.2e-5, 1.2e-5;
   dr::GatePerception gp(p, camera(), dr::defaultBodyToCamera(), s.gates, s.names);
   double t = 0;
   for (auto _ : state) {
-    gp.update(t += 1.0 / 60, s.markers, s.p, s.q);
+    gp.update(t += 1.0 / 60, s.markers, s.p, s.q, cov);
     benchmark::DoNotOptimize(gp.estimates().data());
   }
   state.counters["accepted"] = gp.estimates()[0].accepted + gp.estimates()[1].accepted + gp.estimates()[2].accepted;
   state.counters["markers"] = static_cast<double>(s.markers.size());
 }
-BENCHMARK(BM_BeaconMessage3Gates)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_BeaconMessage3Gates)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond);
 
 void BM_PnPOneGate(benchmark::State& state) {
   Scene s;
