@@ -117,13 +117,7 @@ class GatePerceptionNode {
     s.state = fromMsg(m);
     if (!isValid(s.state)) return;
     for (int i = 0; i < 6; ++i)
-      for (int j = 0; j < 6; ++j) s.covariance(i, j) = m.pose.covariance[6 * i + j];
-    if (!s.covariance.allFinite() || (s.covariance.diagonal().array() < 0.0).any()) {
-      DR_WARN_THROTTLE(5.0, "gate_perception_node: /drone_racing/odometry pose covariance is not finite or has a "
-                            "negative variance (x %g, roll %g): beacons weighted by pixel_std alone",
-                       s.covariance(0, 0), s.covariance(3, 3));
-      s.covariance.setZero();
-    }
+      for (int j = 0; j < 6; ++j) s.covariance(i, j) = m.pose.covariance[6 * i + j];  // checked by perception
     odom_.push_back(s);
     while (odom_.size() > 2 && odom_.back().state.t - odom_.front().state.t > kHistory) odom_.pop_front();
   }
@@ -162,7 +156,12 @@ class GatePerceptionNode {
                         "beacons ignored", kMaxPoseGap, t, odom_.back().state.t);
       return;
     }
+    const uint64_t bad_before = perception_->stats().bad_pose_covariances;
     perception_->update(t, markersFromMsg(m), best->state.p, best->state.q, best->covariance);
+    if (perception_->stats().bad_pose_covariances > bad_before)
+      DR_WARN_THROTTLE(5.0, "gate_perception_node: /drone_racing/odometry pose covariance is not finite or has a "
+                            "negative variance (x %g, roll %g): beacons weighted by pixel_std alone",
+                       best->covariance(0, 0), best->covariance(3, 3));
     publish(m.header.stamp);
   }
 

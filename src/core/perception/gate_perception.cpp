@@ -469,6 +469,7 @@ bool gateResiduals(const CameraIntrinsics& cam, const Eigen::Isometry3d& T_camer
   H->resize(2 * k, 6);
   if (G) G->resize(2 * k, 6);
   const Eigen::Matrix3d R_cw = T_camera_world.linear();
+  const Eigen::Matrix3d R_cb = G ? Eigen::Matrix3d(T_body_camera->linear().transpose()) : Eigen::Matrix3d::Identity();
   for (int i = 0; i < k; ++i) {
     const MarkerPixel& m = markers[use[i]];
     const Eigen::Vector3d ro = R * offsets[m.id - 1];
@@ -481,7 +482,6 @@ bool gateResiduals(const CameraIntrinsics& cam, const Eigen::Isometry3d& T_camer
     if (G) {
       // The vehicle's pose error [dp world, dtheta body] (R_wb <- R_wb Exp(dtheta)): the marker moves in the
       // body frame by -R_wb^T dp + [x_b]x dtheta.
-      const Eigen::Matrix3d R_cb = T_body_camera->linear().transpose();
       const Eigen::Vector3d xb = *T_body_camera * pc;
       G->block<2, 3>(2 * i, 0) = -Jp * R_cw;
       G->block<2, 3>(2 * i, 3) = Jp * R_cb * skew(xb);
