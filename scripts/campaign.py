@@ -9,6 +9,9 @@ A campaign is a list of settings entries; each entry is one batch_racer configur
   name         label of the entry in the table (default: its index)
   seeds        "A:B" (inclusive), "a,b,c", an int or a list of ints   } one of the two; default seeds 0:9
   gates_dir    a folder of gate_locations_*.yaml / perturbed_gates_*  } (flown as batch_racer --gates-dir)
+  course       a course file (batch_racer --course; default the AlphaPilot final course)
+  courses      a folder of course files (batch_racer --courses, e.g. scripts/generate_tracks.py's): every
+               track flown with every draw of seeds (or every file of gates_dir); shards hold whole tracks
   profile, perception, controller, estimator, pixel_noise, dropout, mislabel, noise_seed, max_time, data:
                passed to batch_racer as --profile, --perception, ... (unset: batch_racer's default)
 The command line makes one entry from its flags; --settings FILE.yaml gives a YAML list of entries
@@ -56,12 +59,14 @@ DEFAULT_BATCH_RACER = os.path.join(REPO, ".ws", "devel", "lib", "drone_racing", 
 # settings key -> batch_racer flag (the keys that are passed through unchanged)
 FLAGS = {"profile": "--profile", "perception": "--perception", "controller": "--controller",
          "estimator": "--estimator", "pixel_noise": "--pixel-noise", "dropout": "--dropout",
-         "mislabel": "--mislabel", "noise_seed": "--noise-seed", "max_time": "--max-time", "data": "--data"}
-PATH_KEYS = ("profile", "perception", "data", "gates_dir")
-SETTING_KEYS = {"name", "seeds", "gates_dir"} | set(FLAGS)
+         "mislabel": "--mislabel", "noise_seed": "--noise-seed", "max_time": "--max-time", "data": "--data",
+         "course": "--course", "bound_scale": "--bound-scale"}
+PATH_KEYS = ("profile", "perception", "data", "gates_dir", "course", "courses")
+SETTING_KEYS = {"name", "seeds", "gates_dir", "courses"} | set(FLAGS)
 # batch_racer --csv columns that are text (the rest are numbers; 'nan' is a missing number)
 TEXT_COLUMNS = {c: str for c in ("race", "kind", "file", "controller", "estimator", "profile", "perception",
-                                  "outcome", "collision_with", "gate_times", "name", "gates_dir", "worker")}
+                                  "outcome", "collision_with", "gate_times", "name", "gates_dir", "worker", "course",
+                                  "family", "failure", "failure_gate", "failure_role", "failure_side")}
 EXTRA_COLUMNS = ["settings", "name", "gates_dir", "max_time", "shard", "attempts", "worker"]
 
 
@@ -117,10 +122,18 @@ def normalise(settings, index):
         if k in s:
             s[k] = os.path.abspath(os.path.expanduser(str(s[k])))
     s["name"] = str(s.get("name", index))
+    if "course" in s and "courses" in s:
+        raise CampaignError(f"settings entry {index}: give course or courses, not both")
     if "gates_dir" in s:
         s["files"] = gate_files(s["gates_dir"])
     else:
         s["seeds"] = parse_seeds(s.get("seeds", "0:9"))
+    if "courses" in s:
+        if not os.path.isdir(s["courses"]):
+            raise CampaignError(f"settings entry {index}: courses {s['courses']} is not a folder")
+        s["course_files"] = sorted(os.path.join(s["courses"], n) for n in os.listdir(s["courses"]) if n.endswith(".yaml"))
+        if not s["course_files"]:
+            raise CampaignError(f"settings entry {index}: courses {s['courses']} has no course file (*.yaml)")
     return s
 
 
@@ -136,11 +149,18 @@ def shards_of(settings_list, shard_size):
             if key in s:
                 args += [flag, str(s[key])]
         races = s.get("seeds") or s["files"]
-        for start in range(0, len(races), shard_size):
-            part = races[start:start + shard_size]
-            shards.append({"shard": len(shards), "settings": index, "name": s["name"], "args": args, "n": len(part),
-                           "seeds": part if "seeds" in s else None, "files": None if "seeds" in s else part,
-                           "gates_dir": s.get("gates_dir", ""), "max_time": s.get("max_time", float("nan"))})
+        tracks = s.get("course_files", [None])
+        per = max(1, shard_size // len(races)) if "course_files" in s else 1  # whole tracks in a shard
+        for t0 in range(0, len(tracks), per):
+            part_tracks = tracks[t0:t0 + per] if "course_files" in s else None
+            step = len(races) if part_tracks else shard_size
+            for start in range(0, len(races), step):
+                part = races[start:start + step]
+                shards.append({"shard": len(shards), "settings": index, "name": s["name"], "args": args,
+                               "n": len(part) * (len(part_tracks) if part_tracks else 1),
+                               "seeds": part if "seeds" in s else None, "files": None if "seeds" in s else part,
+                               "courses": part_tracks, "gates_dir": s.get("gates_dir", ""),
+                               "max_time": s.get("max_time", float("nan"))})
     if not shards:
         raise CampaignError("the campaign has no settings entry")
     return shards
@@ -187,6 +207,12 @@ def run_shard(shard, batch_racer, queue_name):
             for f in shard["files"]:
                 os.symlink(f, os.path.join(folder, os.path.basename(f)))
             races = ["--gates-dir", folder]
+        if shard.get("courses"):  # the same for this shard's tracks
+            folder = os.path.join(tmp, "courses")
+            os.mkdir(folder)
+            for f in shard["courses"]:
+                os.symlink(f, os.path.join(folder, os.path.basename(f)))
+            races += ["--courses", folder]
         cmd = [batch_racer] + races + shard["args"] + ["--jobs", "1", "--csv", csv_path, "--quiet"]
         env = dict(os.environ, PATH="/usr/bin:" + os.environ.get("PATH", ""))
         try:
@@ -382,7 +408,7 @@ def write_table(df, path):
 # ---------------------------------------------------------------------------------------------- main
 def settings_from_args(args):
     if args.settings:
-        single = [k for k in ("seeds", "gates_dir", *FLAGS) if getattr(args, k) is not None]
+        single = [k for k in ("seeds", "gates_dir", "courses", *FLAGS) if getattr(args, k) is not None]
         if single:
             raise CampaignError(f"--settings {args.settings} replaces the race flags; drop "
                                 + ", ".join("--" + k.replace("_", "-") for k in single))
@@ -394,7 +420,7 @@ def settings_from_args(args):
         if not isinstance(entries, list):
             raise CampaignError(f"--settings {args.settings}: expected a YAML list of settings entries")
         return entries
-    return [{k: getattr(args, k) for k in ("seeds", "gates_dir", *FLAGS) if getattr(args, k) is not None}]
+    return [{k: getattr(args, k) for k in ("seeds", "gates_dir", "courses", *FLAGS) if getattr(args, k) is not None}]
 
 
 def main(argv=None):
@@ -403,6 +429,9 @@ def main(argv=None):
     ap.add_argument("--out", required=True, help="results table (CSV)")
     ap.add_argument("--seeds", help="A:B (inclusive) or a,b,c (default 0:9)")
     ap.add_argument("--gates-dir", help="folder of gate_locations_*.yaml or perturbed_gates_*.yaml")
+    ap.add_argument("--course", help="course file (default: the AlphaPilot final course)")
+    ap.add_argument("--courses", help="folder of course files: every track with every draw")
+    ap.add_argument("--bound-scale", type=float, help="draws within this multiple of each gate's bound")
     ap.add_argument("--profile", help="planner profile YAML (batch_racer's default: config/profiles/generalist.yaml)")
     ap.add_argument("--perception", help="perception YAML")
     ap.add_argument("--controller", choices=["geometric", "small_angle"])

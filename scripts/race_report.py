@@ -29,6 +29,14 @@ Campaign (scripts/campaign.py --out FILE.csv, or batch_racer --csv FILE.csv):
                               last gate it passed (from gate_times; gates_passed if the table has none)
   and prints outcome counts (per settings entry), lap-time statistics and the failures per segment.
 
+Tracks (batch_racer --courses DIR --csv FILE.csv: a table of several courses, e.g. generated tracks):
+    scripts/race_report.py tracks.csv [--courses DIR] [--out DIR]
+  prints per family (the generator's, from each course's name) the races with every gate, the median lap, the
+  median of lap / point-mass estimate (scripts/point_mass_bound.py, each track's file in --courses), the
+  failure table (what ended each lost race: collision with a split-S's upper or lower gate or another gate,
+  which bar of its frame, the ground, a timeout, a skipped gate) and one line per lost race (the moment: speed,
+  distance to the reference, gate estimate error, whether the gate had been seen).
+
 --out defaults to the bag's (or results folder's, or table's) directory. Exit status 1 on unreadable input.
 """
 import argparse
@@ -403,12 +411,72 @@ def stop_segment(row):
     return int(row["gates_passed"])
 
 
+def failure_name(row):
+    """A lost race's failure class: 'collision split-S lower bottom', 'collision other left', 'ground', ..."""
+    kind = str(row.get("failure", "") or "")
+    if kind in ("", "nan"):
+        return ""
+    if kind == "collision":
+        role = str(row.get("failure_role", "") or "")
+        role = "split-S " + role if role not in ("", "nan") else "gate"
+        return f"collision {role} {row.get('failure_side', '')} bar"
+    return kind
+
+
+def tracks_report(args, df):
+    from point_mass_bound import speed_profile_estimate
+    df = df.copy()
+    df["family"] = df["family"].astype(str)
+    estimate = {}
+    if args.courses:
+        for name in df["course"].unique():
+            path = os.path.join(args.courses, f"{name}.yaml")
+            if not os.path.isfile(path):
+                raise InputError(f"--courses {args.courses}: no {name}.yaml for the table's course {name}")
+            _, start, order, gates, _ = course_file.load(path, args.data)
+            pts = [tuple(start)] + [course_file.center(gates[n]) for n in order]
+            estimate[name] = speed_profile_estimate(pts, 0.5)[0]
+    every = (df.outcome == "completed") & (df.all_gates == 1)
+    df["ratio"] = [r.lap_time / estimate[r.course] if r.course in estimate and e else float("nan")
+                   for r, e in zip(df.itertuples(), every)]
+    df["failure_class"] = [failure_name(r) for _, r in df.iterrows()]
+    print(f"## Tracks: {args.input} ({len(df)} races, {df['course'].nunique()} tracks)\n")
+    rows = []
+    for fam, part in df.groupby("family", sort=True):
+        ok = every[part.index]
+        laps = part.lap_time[ok]
+        rows.append([fam, part["course"].nunique(), len(part), f"{int(ok.sum())} ({100.0 * ok.mean():.1f} %)",
+                     f"{laps.median():.2f}" if len(laps) else "-",
+                     f"{part.ratio.median():.3f}" if part.ratio.notna().any() else "-"])
+    print(markdown_table(["family", "tracks", "races", "every gate", "median lap [s]", "median lap / point-mass estimate"],
+                         rows))
+    lost = df[~every]
+    if len(lost):
+        classes = sorted(lost.failure_class.unique())
+        print("\nWhat ended the races lost (per family):\n")
+        table = [[fam] + [int((part.failure_class == c).sum()) for c in classes]
+                 for fam, part in lost.groupby("family", sort=True)]
+        print(markdown_table(["family"] + classes, table))
+        print("\nEach lost race:\n")
+        table = []
+        for _, r in lost.iterrows():
+            table.append([r["race"], r["failure_class"], r.get("failure_gate", ""), f"{r.get('failure_speed', float('nan')):.1f}",
+                          f"{r.get('failure_tracking_error', float('nan')):.2f}",
+                          f"{r.get('failure_gate_error', float('nan')):.2f}",
+                          "yes" if int(r.get("failure_gate_seen", 0) or 0) else "no"])
+        print(markdown_table(["race", "what", "gate", "speed [m/s]", "off the reference [m]", "gate estimate error [m]",
+                              "gate seen"], table))
+    return 0
+
+
 def campaign_report(args):
     from campaign import CampaignError, counts, read_table  # pandas only in this mode
     try:
         df = read_table(args.input)
     except CampaignError as e:
         raise InputError(str(e))
+    if "course" in df.columns and df["course"].nunique() > 1:
+        return tracks_report(args, df)
     missing = [c for c in ("outcome", "gates_passed", "gates_total", "all_gates", "lap_time") if c not in df.columns]
     if missing:
         raise InputError(f"{args.input}: not a campaign or batch_racer --csv table (no column {', '.join(missing)})")
@@ -546,6 +614,8 @@ def main(argv=None):
                          "data folder)")
     ap.add_argument("--data", default="", help="AlphaPilot data folder (default: $DR_ALPHAPILOT_DATA or ../shared/alphapilot)")
     ap.add_argument("--per-race", action="store_true", help="results mode: one table row per race")
+    ap.add_argument("--courses", default="", help="tracks mode: the folder of the table's course files (for the "
+                                                  "point-mass estimates)")
     args = ap.parse_args(argv)
     try:
         if not os.path.exists(args.input):

@@ -1,7 +1,8 @@
 // Headless batch racer: flies N races with the same core modules, config files and rates as the
 // ROS node graph (race/race_runner), prints progress and a summary, writes one results YAML each.
 //
-//   batch_racer [--seeds 0:99 | --seeds 0,4,7 | --gates-dir DIR] [--controller geometric|small_angle]
+//   batch_racer [--seeds 0:99 | --seeds 0,4,7 | --gates-dir DIR] [--course FILE | --courses DIR]
+//               [--controller geometric|small_angle]
 //               [--estimator pose_differencing|ekf|vio] [--profile config/planner.yaml] [--config-dir config]
 //               [--perception config/perception.yaml]
 //               [--pixel-noise PX] [--dropout P] [--mislabel P] [--out DIR] [--noise-seed N] [--bound-scale S]
@@ -10,7 +11,12 @@
 //               [--jobs N]  (races flown on N threads, default: all cores; results identical to --jobs 1)
 //               [--csv FILE]  (one row per race: settings, outcome, gates, lap, per-gate times; pandas-readable)
 //               [--quiet]  (no progress line with rate and ETA on stderr)
+// --courses DIR: every course file (*.yaml) of the folder, each flown with every draw of --seeds (default
+// 0:9) or every file of --gates-dir: one race (and one table row) per track and draw, in file order.
+// --bound-scale S: seeded draws within S x each gate's bound; perturbation files are checked against the
+// same S x bound (a file drawn within 1.5x the bounds needs --bound-scale 1.5).
 #include <algorithm>
+#include <cctype>
 #include <atomic>
 #include <condition_variable>
 #include <memory>
@@ -21,6 +27,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <map>
 #include <numeric>
 #include <optional>
 #include <sstream>
@@ -35,11 +42,21 @@ using namespace dr;
 namespace {
 
 struct RaceSpec {
-  std::string label;  // "seed 3" or a file name
+  std::string label;  // "seed 3" or a file name (with the track's name first for --courses)
   std::string kind;   // seed | locations | perturbation
   uint64_t seed = 0;
   std::string file;
+  size_t course = 0;  // index into the courses flown
 };
+
+// A track's family: its name without the trailing _NNNN of the generator (scripts/generate_tracks.py).
+std::string familyOf(const std::string& name) {
+  const size_t u = name.rfind('_');
+  if (u == std::string::npos || u + 1 >= name.size()) return name;
+  for (size_t k = u + 1; k < name.size(); ++k)
+    if (!std::isdigit(static_cast<unsigned char>(name[k]))) return name;
+  return name.substr(0, u);
+}
 
 [[noreturn]] void usage(const std::string& why) {
   std::cerr << "batch_racer: " << why << "\n"
@@ -89,6 +106,17 @@ std::vector<RaceSpec> parseSeeds(const std::string& s) {
   } catch (const std::logic_error&) {
     usage("--seeds '" + s + "' is not A:B or a,b,c");
   }
+  return out;
+}
+
+// The course files of a folder (*.yaml), sorted.
+std::vector<std::string> courseFiles(const std::string& dir) {
+  if (!fs::is_directory(dir)) usage("--courses " + dir + " is not a folder");
+  std::vector<std::string> out;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().extension() == ".yaml") out.push_back(e.path().string());
+  std::sort(out.begin(), out.end());
+  if (out.empty()) usage("no course files (*.yaml) in " + dir);
   return out;
 }
 
@@ -146,7 +174,7 @@ int main(int argc, char** argv) {
   double bound_scale = 1.0;  // --bound-scale: seeded draws within this multiple of each gate's bound
   int decimation = 4;
   double max_time = 0;
-  std::string log_csv, data_dir, csv, course_file;
+  std::string log_csv, data_dir, csv, course_file, courses_dir;
   int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   bool progress = true;
   bool verbose = false;
@@ -160,6 +188,7 @@ int main(int argc, char** argv) {
       if (a == "--seeds") races = parseSeeds(next());
       else if (a == "--gates-dir") races = parseDir(next());
       else if (a == "--course") course_file = next();
+      else if (a == "--courses") courses_dir = next();
       else if (a == "--controller") controller = next();
       else if (a == "--estimator") estimator = next();
       else if (a == "--profile") profile = next();
@@ -186,6 +215,7 @@ int main(int argc, char** argv) {
     }
   }
   if (races.empty()) races = parseSeeds("0:9");
+  if (!course_file.empty() && !courses_dir.empty()) usage("--course and --courses exclude each other");
   if (jobs < 1 || jobs > 1024) usage("--jobs " + std::to_string(jobs) + " is not within 1..1024");
   if (controller != "geometric" && controller != "small_angle") usage("--controller " + controller);
   if (estimator != "pose_differencing" && estimator != "ekf" && estimator != "vio") usage("--estimator " + estimator);
@@ -201,11 +231,27 @@ int main(int argc, char** argv) {
     if (pixel_noise >= 0) sp.camera.pixel_noise_std = pixel_noise;
     if (dropout >= 0) sp.camera.dropout_probability = dropout;
     if (mislabel >= 0) sp.camera.mislabel_probability = mislabel;
-    Course base = Course::loadFile(course_file.empty() ? Course::defaultFile() : course_file, data_dir);
+    std::vector<Course> courses;
+    if (courses_dir.empty()) {
+      courses.push_back(Course::loadFile(course_file.empty() ? Course::defaultFile() : course_file, data_dir));
+    } else {  // every track with every draw
+      for (const std::string& f : courseFiles(courses_dir)) courses.push_back(Course::loadFile(f, data_dir));
+      std::vector<RaceSpec> draws;
+      draws.swap(races);
+      for (size_t c = 0; c < courses.size(); ++c)
+        for (RaceSpec r : draws) {
+          r.course = c;
+          r.label = courses[c].challengeName() + " " + r.label;
+          races.push_back(r);
+        }
+    }
     if (!out_dir.empty()) fs::create_directories(out_dir);
 
-    std::printf("batch_racer: course '%s' (%zu gates a lap, %d laps), ", base.challengeName().c_str(),
-                static_cast<size_t>(base.gatesPerLap()), base.laps());
+    if (courses.size() == 1)
+      std::printf("batch_racer: course '%s' (%zu gates a lap, %d laps), ", courses[0].challengeName().c_str(),
+                  static_cast<size_t>(courses[0].gatesPerLap()), courses[0].laps());
+    else
+      std::printf("batch_racer: %zu courses of %s, ", courses.size(), courses_dir.c_str());
     std::printf("%zu races on %d jobs, %s controller, %s estimator, profile %s, pixel noise %.2f px, "
                 "dropout %.2f\n",
                 races.size(), jobs, controller.c_str(), estimator.c_str(), cfg.planner_file.c_str(),
@@ -228,12 +274,12 @@ int main(int argc, char** argv) {
     std::string worker_error;
     auto worker = [&]() {
       for (size_t i; (i = next_race++) < races.size();) {
-        auto slot = std::make_unique<Slot>(base);
+        auto slot = std::make_unique<Slot>(courses[races[i].course]);
         try {
           const RaceSpec& r = races[i];
           if (r.kind == "seed") slot->course.setTrueFromSeed(r.seed, bound_scale);
           else if (r.kind == "locations") slot->course.setTrueFromLocations(r.file);
-          else slot->course.setTrueFromPerturbation(r.file);
+          else slot->course.setTrueFromPerturbation(r.file, bound_scale);
           auto t0 = std::chrono::steady_clock::now();
           RaceRunOptions opt;
           opt.noise_seed = noise_seed + r.seed;
@@ -263,12 +309,20 @@ int main(int argc, char** argv) {
       if (!table) throw std::runtime_error(csv + ": cannot write");
       std::fprintf(table, "race,kind,seed,file,noise_seed,controller,estimator,profile,perception,pixel_noise,dropout,"
                           "mislabel,outcome,gates_passed,gates_total,all_gates,lap_time,score,max_speed,mean_speed,"
-                          "collision_with,end_time,gate_times,max_gate_error,wall_time\n");
+                          "collision_with,end_time,gate_times,max_gate_error,wall_time,course,family,failure,"
+                          "failure_gate,failure_role,failure_side,failure_speed,failure_tracking_error,"
+                          "failure_gate_error,failure_gate_seen\n");
     }
     std::vector<double> laps, scores, pass_errors;
     RaceRunResult::EstimationReport est;
     std::vector<double> race_rmse;  // position RMSE per race
     int completed = 0, all_gates = 0, collisions = 0, timeouts = 0, other = 0;
+    struct FamilyCount {
+      int races = 0, all_gates = 0;
+      std::vector<double> laps;
+      std::map<std::string, int> failures;  // kind (collision: split-S role and bar) -> races
+    };
+    std::map<std::string, FamilyCount> families;
     for (size_t i = 0; i < races.size(); ++i) {
       std::unique_lock<std::mutex> lock(mu);
       cv.wait(lock, [&] { return (slots[i] && slots[i]->done) || !worker_error.empty(); });
@@ -296,6 +350,17 @@ int main(int argc, char** argv) {
         ++other;
       }
       scores.push_back(ref.score());
+      {
+        FamilyCount& fc = families[familyOf(slot->course.challengeName())];
+        ++fc.races;
+        if (res.failure.kind.empty()) {
+          ++fc.all_gates;
+          fc.laps.push_back(ref.lapTime());
+        } else {
+          const auto& f = res.failure;
+          ++fc.failures[f.kind + (f.kind == "collision" ? " " + (f.role.empty() ? "" : f.role + " ") + f.side : "")];
+        }
+      }
       for (const auto& e : res.gates)
         if (std::isfinite(e.error_at_pass)) pass_errors.push_back(e.error_at_pass);
       {
@@ -309,8 +374,8 @@ int main(int argc, char** argv) {
       std::printf("[%3zu/%zu] %-22s %-10s %2d/%zu gates  lap %7.3f s  score %7.3f  vmax %5.2f m/s  gate err %.2f m  (%.2f s wall)%s%s\n",
                   i + 1, races.size(), r.label.c_str(), outcome.c_str(), ref.gatesPassed(), ref.gates().size(),
                   ref.outcome() == Referee::Outcome::Completed ? ref.lapTime() : 0.0, ref.score(), ref.maxSpeed(),
-                  res.maxGateError, slot->wall, ref.collisionWith().empty() ? "" : " hit ",
-                  ref.collisionWith().c_str());
+                  res.maxGateError, slot->wall, res.failure.kind.empty() ? "" : ": ",
+                  res.failure.summary().c_str());
       if (verbose)
         for (const auto& e : res.gates)
           std::printf("    %-7s accepted %4u rejected %4u  error at the pass %.3f m, at the end %.3f m\n", e.name.c_str(),
@@ -325,7 +390,10 @@ int main(int argc, char** argv) {
       if (table) {
         std::string times;
         for (const auto& g : ref.gates()) times += (times.empty() ? "" : ";") + (g.passed ? fmt(g.time) : std::string("nan"));
-        std::fprintf(table, "%s,%s,%llu,%s,%llu,%s,%s,%s,%s,%g,%g,%g,%s,%d,%zu,%d,%.6f,%.6f,%.4f,%.4f,%s,%.6f,%s,%.4f,%.3f\n",
+        const auto& fl = res.failure;
+        const std::string& cname = slot->course.challengeName();
+        std::fprintf(table, "%s,%s,%llu,%s,%llu,%s,%s,%s,%s,%g,%g,%g,%s,%d,%zu,%d,%.6f,%.6f,%.4f,%.4f,%s,%.6f,%s,%.4f,%.3f,"
+                            "%s,%s,%s,%s,%s,%s,%.3f,%.3f,%.3f,%d\n",
                      csvField(r.label).c_str(), r.kind.c_str(), static_cast<unsigned long long>(r.seed),
                      csvField(r.file).c_str(), static_cast<unsigned long long>(noise_seed + r.seed),
                      controller.c_str(), estimator.c_str(), csvField(cfg.planner_file).c_str(),
@@ -333,7 +401,9 @@ int main(int argc, char** argv) {
                      sp.camera.mislabel_probability, outcome.c_str(), ref.gatesPassed(), ref.gates().size(),
                      every_gate ? 1 : 0, ref.outcome() == Referee::Outcome::Completed ? ref.lapTime() : NAN,
                      ref.score(), ref.maxSpeed(), ref.meanSpeed(), csvField(ref.collisionWith()).c_str(),
-                     ref.raceTime(), times.c_str(), res.maxGateError, slot->wall);
+                     ref.raceTime(), times.c_str(), res.maxGateError, slot->wall, csvField(cname).c_str(),
+                     csvField(familyOf(cname)).c_str(), fl.kind.c_str(), csvField(fl.gate).c_str(), fl.role.c_str(),
+                     fl.side.c_str(), fl.speed, fl.tracking_error, fl.gate_error, fl.gate_seen ? 1 : 0);
         std::fflush(table);
       }
       if (!log_csv.empty() && i + 1 == races.size()) {  // 60 Hz log of the last race: state, reference, gate errors and std
@@ -359,6 +429,7 @@ int main(int argc, char** argv) {
       }
       if (!out_dir.empty()) {
         std::string name = r.kind == "seed" ? "seed_" + std::to_string(r.seed) : fs::path(r.file).stem().string();
+        if (courses.size() > 1) name = slot->course.challengeName() + "_" + name;
         std::string path = out_dir + "/" + name + ".yaml";
         FILE* f = std::fopen(path.c_str(), "w");
         if (!f) throw std::runtime_error(path + ": cannot write");
@@ -381,6 +452,13 @@ int main(int argc, char** argv) {
       std::printf("lap time: min %.3f s, median %.3f s, max %.3f s (completed races)\n", percentile(laps, 0),
                   percentile(laps, 0.5), percentile(laps, 1));
     std::printf("leaderboard score (mean of the best 5): %.3f\n", leaderboard);
+    if (courses.size() > 1)
+      for (const auto& [name, fc] : families) {
+        std::string why;
+        for (const auto& [k, n] : fc.failures) why += (why.empty() ? "; lost: " : ", ") + k + " " + std::to_string(n);
+        std::printf("family %-10s %4d/%d with every gate (%.1f %%), median lap %.3f s%s\n", name.c_str(), fc.all_gates,
+                    fc.races, 100.0 * fc.all_gates / fc.races, percentile(fc.laps, 0.5), why.c_str());
+      }
     if (!pass_errors.empty())
       std::printf("gate estimate error when the gate is passed: median %.3f m, p95 %.3f m, max %.3f m (%zu passes)\n",
                   percentile(pass_errors, 0.5), percentile(pass_errors, 0.95), percentile(pass_errors, 1.0),

@@ -49,6 +49,15 @@ void orientGates(std::vector<GateWaypoint>* gates, const Eigen::Vector3d& start)
   }
 }
 
+void markEntries(std::vector<GateWaypoint>* gates, const Eigen::Vector3d& start, double turn_deg) {
+  const double cos_turn = std::cos(turn_deg * M_PI / 180.0);
+  for (size_t i = 0; i < gates->size(); ++i) {
+    GateWaypoint& g = (*gates)[i];
+    const Eigen::Vector3d from = g.center - (i == 0 ? start : (*gates)[i - 1].center);
+    g.entry = turn_deg < 180.0 && from.norm() > 1e-9 && from.normalized().dot(g.normal) < cos_turn;
+  }
+}
+
 std::vector<PathWaypoint> gateWaypoints(const std::vector<GateWaypoint>& gates, double d, double exit_distance,
                                         double exit_turn_deg) {
   const double cos_turn = std::cos(exit_turn_deg * M_PI / 180.0);
@@ -57,6 +66,8 @@ std::vector<PathWaypoint> gateWaypoints(const std::vector<GateWaypoint>& gates, 
   for (size_t i = 0; i < gates.size(); ++i) {
     const GateWaypoint& g = gates[i];
     if (d > 0) w.push_back({g.center - d * g.normal, g.normal, static_cast<int>(i), false});
+    if (d <= 0 && exit_distance > 0 && g.entry)
+      w.push_back({g.center - exit_distance * g.normal, g.normal, static_cast<int>(i), false});
     w.push_back({g.center, g.normal, static_cast<int>(i), true});
     if (d > 0) w.push_back({g.center + d * g.normal, g.normal, static_cast<int>(i), false});
     if (d <= 0 && exit_distance > 0 && i + 1 < gates.size()) {

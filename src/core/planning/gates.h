@@ -16,6 +16,7 @@ struct GateWaypoint {
   Eigen::Vector3d normal = Eigen::Vector3d::UnitX();  // unit, the direction of flight through the gate
   double half_width = 0.0, half_height = 0.0;         // opening, m (along widthAxis / heightAxis)
   double uncertainty = 0.0;  // m, how far the estimate may be off (perception); see limits.v_unseen
+  bool entry = false;        // an entry point before it (gates.entry_turn_deg; markEntries)
 };
 
 // In-plane axes of a gate: width horizontal (z x normal), height = normal x width.
@@ -30,6 +31,9 @@ GateWaypoint gateFromCorners(const std::string& name, const std::array<Eigen::Ve
                              const Eigen::Vector3d& flight_direction);
 // Flips each normal to point from the previous gate (or start) to the next one.
 void orientGates(std::vector<GateWaypoint>* gates, const Eigen::Vector3d& start);
+// Sets each gate's entry flag: the direction from the previous gate (or start) differs from its normal by more
+// than turn_deg.
+void markEntries(std::vector<GateWaypoint>* gates, const Eigen::Vector3d& start, double turn_deg);
 
 // A waypoint of the long horizon: position, the normal of the gate it belongs to,
 // the gate's index in the list and whether it is the gate centre.
@@ -43,7 +47,8 @@ struct PathWaypoint {
 // centre + d n after it when approach_distance d > 0, so the path crosses the gate
 // plane close to perpendicular (the spline passes the three collinear points).
 // With exit_distance > 0 (and approach_distance 0), also an exit point exit_distance past every gate
-// after which the race turns by more than exit_turn_deg (normal to the direction to the next gate).
+// after which the race turns by more than exit_turn_deg (normal to the direction to the next gate), and an
+// entry point exit_distance before every gate marked entry.
 std::vector<PathWaypoint> gateWaypoints(const std::vector<GateWaypoint>& gates, double approach_distance,
                                         double exit_distance = 0.0, double exit_turn_deg = 90.0);
 

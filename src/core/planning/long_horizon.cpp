@@ -259,6 +259,7 @@ bool LongHorizonTracker::setGateCorners(size_t i, const Corners& corners, double
   GateWaypoint g = gateFromCorners(gates_[i].name, corners, gates_[i].normal);  // keep the flight direction
   if (!isValid(g)) return false;
   g.uncertainty = uncertainty;
+  g.entry = gates_[i].entry;  // from the nominal course, once
   gates_[i] = g;
   sequencer_.setGates(gates_);
   return true;
@@ -268,6 +269,7 @@ bool LongHorizonTracker::updateState(const VehicleState& s) {
   if (!isValid(s)) return false;
   if (!have_state_) {  // gate normals point along the race, from the first known position
     orientGates(&gates_, s.p);
+    markEntries(&gates_, s.p, params_.gates.entry_turn_deg);
     sequencer_.setGates(gates_);
   }
   state_ = s;

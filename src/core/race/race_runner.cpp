@@ -11,6 +11,42 @@
 
 namespace dr {
 
+std::string splitSRole(const std::vector<Gate>& gates, int i) {
+  auto stacked = [&](int a) {  // gate a and a + 1 form a split-S
+    if (a < 0 || a + 1 >= static_cast<int>(gates.size())) return false;
+    const Eigen::Vector3d d = gates[a].center() - gates[a + 1].center();
+    return d.head<2>().norm() < 1.5 && d.z() >= 2.0 && gates[a].normal().head<2>().norm() > 0.5;
+  };
+  if (stacked(i)) return "upper";
+  if (stacked(i - 1)) return "lower";
+  return "";
+}
+
+std::string frameSide(const Gate& gate, const Eigen::Vector3d& heading, const Eigen::Vector3d& p) {
+  Eigen::Vector3d up = gate.heightAxis(), width = gate.widthAxis();
+  if (std::abs(up.z()) < std::abs(width.z())) std::swap(up, width);  // a gate tilted past 45 deg
+  if (up.z() < 0) up = -up;
+  Eigen::Vector3d left = up.cross(heading);
+  if (left.dot(width) < 0) width = -width;
+  const Eigen::Vector3d d = p - gate.center();
+  const double h = d.dot(up), w = d.dot(width);  // the bar whose edge the point is nearest beyond (or least inside)
+  if (std::abs(h) - gate.halfHeight() >= std::abs(w) - gate.halfWidth()) return h > 0 ? "top" : "bottom";
+  return w > 0 ? "left" : "right";
+}
+
+std::string RaceRunResult::Failure::summary() const {
+  if (kind.empty()) return "";
+  char b[256];
+  std::string what = kind == "collision" ? "collision with " + gate + " (" + (role.empty() ? "" : "split-S " + role + ", ") +
+                                               side + " bar)"
+                     : kind == "ground"  ? "ground before " + gate
+                     : kind == "skipped" ? "skipped " + gate
+                                         : kind + " before " + gate;
+  std::snprintf(b, sizeof b, " at %.1f m/s, %.2f m off the reference, gate estimate off %.2f m%s", speed, tracking_error,
+                gate_error, gate_seen ? "" : ", gate never seen");
+  return what + b;
+}
+
 RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const RaceConfig& config,
                       const RaceRunOptions& options) {
   Simulator sim(sim_params, course, options.noise_seed);
@@ -125,6 +161,49 @@ RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const R
     if (out.finished) break;
   }
   result.referee = sim.referee();
+  {  // why it did not complete with every gate
+    const Referee& ref = result.referee;
+    auto& f = result.failure;
+    const std::vector<Gate> race_gates = course.trueRaceGates();
+    int gi = std::min(ref.nextGate(), static_cast<int>(race_gates.size()) - 1);
+    for (int g = 0; g < static_cast<int>(ref.gates().size()); ++g)
+      if (ref.gates()[g].failed) {
+        gi = g;
+        break;
+      }
+    const auto& s = sim.quadrotor().state();
+    if (ref.outcome() == Referee::Outcome::Collision) {
+      f.kind = ref.collisionWith() == "ground" ? "ground" : "collision";
+      if (f.kind == "collision")  // the gate hit (a race gate's index when it is one, else any gate of the hall)
+        for (int g = std::max(0, gi - 1); g < static_cast<int>(race_gates.size()); ++g)
+          if (race_gates[g].name == ref.collisionWith()) {
+            gi = g;
+            break;
+          }
+    } else if (ref.outcome() == Referee::Outcome::Timeout) {
+      f.kind = "timeout";
+    } else if (ref.outcome() == Referee::Outcome::Interrupted) {
+      f.kind = "interrupted";
+    } else if (ref.gatesPassed() < static_cast<int>(ref.gates().size())) {
+      f.kind = "skipped";
+    }
+    if (!f.kind.empty() && gi >= 0) {
+      const std::string name = f.kind == "collision" ? ref.collisionWith() : race_gates[gi].name;
+      const Gate& g = course.trueGate(name);
+      f.gate = name;
+      f.role = race_gates[gi].name == name ? splitSRole(race_gates, gi) : "";
+      Eigen::Vector3d heading = g.normal();
+      if (heading.dot(s.v) < 0) heading = -heading;
+      f.side = f.kind == "collision" ? frameSide(g, heading, s.p) : "";
+      f.speed = s.v.norm();
+      f.tracking_error = (s.p - stack.reference().p).norm();
+      const auto* e = stack.perception().estimate(name);
+      if (e) {
+        f.gate_error = (e->center - g.center()).norm();
+        f.gate_seen = e->accepted > 0;
+      }
+    }
+  }
   result.replans = stack.replans();
   result.failed_plans = stack.failedPlans();
   result.invalid_commands = sim.invalidCommands();

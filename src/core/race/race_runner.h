@@ -55,7 +55,27 @@ struct RaceRunResult {
     double max_position_error = 0;                       // m
   };
   EstimationReport estimation;
+  // Why a race did not complete with every gate (kind "" for one that did): what ended it, the gate it
+  // concerns (the one hit, else the next one to pass, or the first skipped), that gate's role in a split-S
+  // (the upper gate has the next race gate straight below it, the lower one is that gate), the part of its
+  // true frame hit (top, bottom, left, right bar, seen along the flight direction), and the moment: speed,
+  // distance to the reference, the gate estimate's error and whether perception had accepted a view of it.
+  struct Failure {
+    std::string kind;  // "" | collision | ground | timeout | skipped | interrupted
+    std::string gate, role, side;
+    double speed = NAN, tracking_error = NAN, gate_error = NAN;
+    bool gate_seen = false;
+    std::string summary() const;  // one phrase: "collision with G3 (split-S lower, bottom bar) at 9.1 m/s, ..."
+  };
+  Failure failure;
 };
+
+// The split-S role of race gate i: "upper" when the next race gate stands below it (centres within 1.5 m
+// horizontally, >= 2 m lower, flown the other way), "lower" for that gate, else "".
+std::string splitSRole(const std::vector<Gate>& race_gates, int i);
+// The bar of a gate's frame a point is nearest beyond (top, bottom, left, right as seen along the flight
+// direction `heading`, a unit vector); for a point inside the opening's outline, the edge it is nearest.
+std::string frameSide(const Gate& gate, const Eigen::Vector3d& heading, const Eigen::Vector3d& p);
 
 RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const RaceConfig& config,
                       const RaceRunOptions& options = {});
