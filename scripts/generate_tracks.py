@@ -64,8 +64,8 @@ FAMILIES = {
     "sizes": dict(doc="gates of several sizes: square openings 1.0-2.6 m, turns up to 90 deg",
                   gates=(7, 10), turn_deg=(0, 90), same_sign=0.6, dist=(6, 12), dz=(-1.0, 1.0), z=(1.5, 5.0),
                   size=(1.0, 2.6), tilt_deg=(0, 0), split_s=0.0, laps=(1, 1)),
-    "multilap": dict(doc="multi-lap: a closed loop of 4-6 gates flown 2-3 laps (every gate recurs)",
-                     gates=(4, 6), loop=True, dist=(7, 13), dz=(-0.8, 0.8), z=(1.5, 4.5), size=(1.8, 1.8),
+    "multilap": dict(doc="multi-lap: a closed loop of 4-6 gates 6-16 m apart flown 2-3 laps (every gate recurs)",
+                     gates=(4, 6), loop=True, dist=(6, 16), dz=(-0.8, 0.8), z=(1.5, 4.5), size=(1.8, 1.8),
                      tilt_deg=(0, 0), split_s=0.0, laps=(2, 3)),
     "mixed": dict(doc="mixed: 7-10 gates; each leg draws its turn (a hairpin at 15 %), climb, tilt and size "
                       "from the families above; one split-S at 50 %",
@@ -342,6 +342,10 @@ def draw_loop(spec, rng):
         name = f"G{k + 1}"
         gates[name] = gate(c, yaw, rng_range(rng, spec["size"]))
         order.append(name)
+    for k in range(n):  # the loop closes: the last gate to the first is a leg too
+        d = math.dist(gates[order[k]]["center"], gates[order[(k + 1) % n]]["center"])
+        if not spec["dist"][0] <= d <= spec["dist"][1]:
+            raise TrackError(f"loop gates {order[k]} and {order[(k + 1) % n]} are {d:.1f} m apart")
     return finish(spec, rng, gates, order)
 
 

@@ -65,6 +65,11 @@ gates:
   end_speed: 3.0             # m/s along the last gate's normal at the end of the long horizon
   exit_distance: 1.0         # m, exit point past a gate after which the race turns by more than
   exit_turn_deg: 60.0        # deg: the path leaves the frame straight before the turn (split-S, slalom)
+  entry_distance: 1.0        # m, entry point before a gate the race turns into by more than
+  entry_turn_deg: 75.0       # deg (the direction from the previous gate against its normal): the path crosses the
+                             # frame straight after the turn. Without it hairpins curved through the frame's depth
+                             # and clipped a bar (generated train tracks: hairpin 96/100; 75 deg 100/100, 60 deg
+                             # 99/100 and 12 % slower, 90 deg 98/100; docs/tracks.md)
   free_crossings: true       # a certain gate (uncertainty <= limits.unseen_std) is crossed where the long
                              # horizon's cost is least inside its opening (planning/crossings.h), not at its centre
   crossing_margin: 0.5       # m from the opening's edges, plus twice the gate's uncertainty (0.4: the EKF race

@@ -29,6 +29,30 @@ def batch_racer():
     return exe
 
 
+def batch_race(seed, controller="geometric", extra=()):
+    """batch_racer's table row of one race (same configuration files, same noise seed as the ROS race's)."""
+    with tempfile.TemporaryDirectory() as d:
+        table = os.path.join(d, "batch.csv")
+        subprocess.run([batch_racer(), "--seeds", "%d:%d" % (seed, seed), "--controller", controller, "--csv", table,
+                        "--quiet"] + list(extra), check=True, stdout=subprocess.DEVNULL)
+        with open(table) as f:
+            return next(csv.DictReader(f))
+
+
+def assert_same_race(test, ros, batch):
+    """The ROS race's results.yaml (a dict) and the batch race's row: same outcome, gates, gate times and lap."""
+    print("ROS: %s lap %s; batch: %s lap %s" % (ros["outcome"], ros.get("lap_time"), batch["outcome"],
+                                                batch["lap_time"]))
+    test.assertEqual(ros["outcome"], batch["outcome"])
+    test.assertEqual(int(ros["gates_passed"]), int(batch["gates_passed"]))
+    batch_times = [float(x) for x in batch["gate_times"].split(";") if x]
+    ros_times = [float(ros["Gate%d" % i]["Time"]) for i in range(len(batch_times))]
+    for i, (a, b) in enumerate(zip(ros_times, batch_times)):
+        test.assertLess(abs(a - b), CONTROL_PERIOD, "gate %d: ROS %.6f s, batch %.6f s" % (i, a, b))
+    if ros["outcome"] == "completed":
+        test.assertLess(abs(float(ros["lap_time"]) - float(batch["lap_time"])), CONTROL_PERIOD)
+
+
 class RaceMatchesBatch(unittest.TestCase):
     def test_same_race(self):
         results = rospy.get_param("~results")
@@ -45,23 +69,8 @@ class RaceMatchesBatch(unittest.TestCase):
         self.assertTrue(os.path.exists(results), "the ROS race wrote no %s" % results)
         with open(results) as f:
             ros = yaml.safe_load(f)
-        with tempfile.TemporaryDirectory() as d:
-            table = os.path.join(d, "batch.csv")
-            subprocess.run([batch_racer(), "--seeds", "%d:%d" % (seed, seed),
-                            "--controller", controller, "--csv", table, "--quiet"] + extra, check=True,
-                           stdout=subprocess.DEVNULL)
-            with open(table) as f:
-                batch = next(csv.DictReader(f))
-        print("ROS: %s lap %s; batch: %s lap %s" % (ros["outcome"], ros.get("lap_time"), batch["outcome"],
-                                                    batch["lap_time"]))
-        self.assertEqual(ros["outcome"], batch["outcome"])
-        self.assertEqual(int(ros["gates_passed"]), int(batch["gates_passed"]))
-        batch_times = [float(x) for x in batch["gate_times"].split(";") if x]
-        ros_times = [float(ros["Gate%d" % i]["Time"]) for i in range(len(batch_times))]
-        for i, (a, b) in enumerate(zip(ros_times, batch_times)):
-            self.assertLess(abs(a - b), CONTROL_PERIOD, "gate %d: ROS %.6f s, batch %.6f s" % (i, a, b))
-        if ros["outcome"] == "completed":
-            self.assertLess(abs(float(ros["lap_time"]) - float(batch["lap_time"])), CONTROL_PERIOD)
+        batch = batch_race(seed, controller, extra)
+        assert_same_race(self, ros, batch)
         if rospy.get_param("~expect_completed", False):  # every gate, every lap
             self.assertEqual(ros["outcome"], "completed")
             self.assertEqual(int(ros["gates_passed"]), int(batch["gates_total"]))

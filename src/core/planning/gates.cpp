@@ -59,15 +59,15 @@ void markEntries(std::vector<GateWaypoint>* gates, const Eigen::Vector3d& start,
 }
 
 std::vector<PathWaypoint> gateWaypoints(const std::vector<GateWaypoint>& gates, double d, double exit_distance,
-                                        double exit_turn_deg) {
+                                        double exit_turn_deg, double entry_distance) {
   const double cos_turn = std::cos(exit_turn_deg * M_PI / 180.0);
   std::vector<PathWaypoint> w;
   w.reserve(gates.size() * 3);
   for (size_t i = 0; i < gates.size(); ++i) {
     const GateWaypoint& g = gates[i];
     if (d > 0) w.push_back({g.center - d * g.normal, g.normal, static_cast<int>(i), false});
-    if (d <= 0 && exit_distance > 0 && g.entry)
-      w.push_back({g.center - exit_distance * g.normal, g.normal, static_cast<int>(i), false});
+    if (d <= 0 && entry_distance > 0 && g.entry)
+      w.push_back({g.center - entry_distance * g.normal, g.normal, static_cast<int>(i), false});
     w.push_back({g.center, g.normal, static_cast<int>(i), true});
     if (d > 0) w.push_back({g.center + d * g.normal, g.normal, static_cast<int>(i), false});
     if (d <= 0 && exit_distance > 0 && i + 1 < gates.size()) {

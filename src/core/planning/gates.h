@@ -48,9 +48,10 @@ struct PathWaypoint {
 // plane close to perpendicular (the spline passes the three collinear points).
 // With exit_distance > 0 (and approach_distance 0), also an exit point exit_distance past every gate
 // after which the race turns by more than exit_turn_deg (normal to the direction to the next gate), and an
-// entry point exit_distance before every gate marked entry.
+// entry point entry_distance before every gate marked entry.
 std::vector<PathWaypoint> gateWaypoints(const std::vector<GateWaypoint>& gates, double approach_distance,
-                                        double exit_distance = 0.0, double exit_turn_deg = 90.0);
+                                        double exit_distance = 0.0, double exit_turn_deg = 90.0,
+                                        double entry_distance = 0.0);
 
 // Where a trajectory crosses a gate's plane (in the direction of the normal) near
 // the gate, in [t_begin, t_end].

@@ -58,7 +58,7 @@ bool LongHorizonPlanner::plan(const VehicleState& state, const std::vector<GateW
   for (const auto& g : gates)
     if (!isValid(g)) return false;
   std::vector<PathWaypoint> w = gateWaypoints(gates, params_.gates.approach_distance, params_.gates.exit_distance,
-                                              params_.gates.exit_turn_deg);
+                                              params_.gates.exit_turn_deg, params_.gates.entry_distance);
   std::vector<long> keys(w.size());
   for (size_t i = 0; i < w.size(); ++i)
     keys[i] = 3L * (first_slot + w[i].gate) + (i > 0 && w[i - 1].gate == w[i].gate ? keys[i - 1] % 3 + 1 : 0);

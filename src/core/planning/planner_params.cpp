@@ -62,6 +62,7 @@ GateParams GateParams::fromYaml(const YamlFile& y) {
   p.exit_distance = y.getDouble("exit_distance", 0.0, 0.0, 10.0);
   p.exit_turn_deg = y.getDouble("exit_turn_deg", 90.0, 0.0, 180.0);
   p.entry_turn_deg = y.getDouble("entry_turn_deg", 180.0, 0.0, 180.0);
+  p.entry_distance = y.getDouble("entry_distance", 0.0, 0.0, 10.0);
   p.free_crossings = y.getBool("free_crossings", false);
   p.crossing_margin = y.getDouble("crossing_margin", 0.5, 0.0, 10.0);
   p.crossing_min_height = y.getDouble("crossing_min_height", 0.0, 0.0, 100.0);

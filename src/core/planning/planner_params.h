@@ -66,11 +66,12 @@ struct GateParams {
   // exit_turn_deg to the next gate (the path then leaves the frame straight before it turns); 0: none.
   double exit_distance = 0.0;          // m
   double exit_turn_deg = 90.0;         // deg
-  // An entry point exit_distance before a gate along its normal where the race arrives turning by more than
+  // An entry point entry_distance before a gate along its normal where the race arrives turning by more than
   // entry_turn_deg (the direction from the previous gate, or the start, against the gate's normal; from the
   // nominal gates, once): the path then crosses the frame straight after the turn (hairpins, split-S lower
   // gates). 180: none.
   double entry_turn_deg = 180.0;       // deg
+  double entry_distance = 0.0;         // m; 0: none
   // Crossing points free inside the opening (planning/crossings.h): a gate that is certain (uncertainty at most
   // limits.unseen_std) is crossed where the long horizon's cost is least, at least crossing_margin plus twice
   // its uncertainty from the opening's edges; false: at the centre.

@@ -655,6 +655,63 @@ TEST(Gates, ExitPointsOnlyWhereTheRaceTurnsSharply) {
   EXPECT_EQ(gateWaypoints({a, b, c}, 0.0).size(), 3u);  // off by default
 }
 
+TEST(Gates, EntryPointsWhereTheRaceTurnsIntoAGate) {
+  GateWaypoint a, b, c;
+  a.center = {0, 0, 2};   // straight ahead of the start
+  b.center = {0, 7, 2};   // beside a, flown back: a hairpin, arriving 90 deg off b's normal
+  c.center = {-9, 7.5, 2};  // straight on from b
+  a.normal = Eigen::Vector3d::UnitX();
+  b.normal = c.normal = -Eigen::Vector3d::UnitX();
+  std::vector<GateWaypoint> g = {a, b, c};
+  markEntries(&g, Eigen::Vector3d(-6, 0, 2), 60.0);
+  EXPECT_FALSE(g[0].entry);
+  EXPECT_TRUE(g[1].entry);
+  EXPECT_FALSE(g[2].entry);
+  const auto w = gateWaypoints(g, 0.0, 1.0, 60.0, 1.0);  // a, a's exit (b is 90 deg off a's normal), b's entry, b, c
+  ASSERT_EQ(w.size(), 5u);
+  EXPECT_EQ(w[2].gate, 1);
+  EXPECT_FALSE(w[2].center);
+  EXPECT_LT((w[2].p - Eigen::Vector3d(1, 7, 2)).norm(), 1e-12);
+  markEntries(&g, Eigen::Vector3d(-6, 0, 2), 180.0);  // off
+  EXPECT_FALSE(g[1].entry);
+}
+
+// A hairpin into a gate: with the entry point the planned path crosses the frame's depth (bar 0.2 m, the
+// drone's sphere 0.15 m on either side of the plane) inside the opening with room for the sphere; without it
+// the path curves through the plane and leaves less room there.
+TEST(LongHorizon, EntryPointKeepsAHairpinInsideTheFrame) {
+  PlannerParams p = PlannerParams::load(kGeneralist);
+  const Eigen::Vector3d start(-6, 0, 2);
+  std::vector<GateWaypoint> gates(3);
+  gates[0].center = {0, 0, 2};
+  gates[1].center = {0, 7, 2};
+  gates[2].center = {-9, 7.5, 2.5};
+  for (auto& g : gates) {
+    g.normal = -Eigen::Vector3d::UnitX();
+    g.half_width = g.half_height = 0.9;
+  }
+  gates[0].normal = Eigen::Vector3d::UnitX();
+  auto room = [&](double entry_turn_deg) {  // least room left around the path inside gate 1's frame depth
+    PlannerParams q = p;
+    q.gates.entry_turn_deg = entry_turn_deg;
+    std::vector<GateWaypoint> g = gates;
+    markEntries(&g, start, entry_turn_deg);
+    const Trajectory tr = planFromRest(q, start, g);
+    double least = 1e9;
+    const GateWaypoint& b = g[1];
+    for (double t = tr.t0(); t <= tr.endTime(); t += 0.001) {
+      const Eigen::Vector3d d = tr.position(t) - b.center;
+      if (std::abs(d.dot(b.normal)) > 0.1 + 0.15 || d.norm() > 3.0) continue;
+      least = std::min({least, b.half_width - std::abs(d.dot(gateWidthAxis(b))),
+                        b.half_height - std::abs(d.dot(gateHeightAxis(b)))});
+    }
+    return least;
+  };
+  const double with = room(60.0), without = room(180.0);
+  EXPECT_GE(with, 0.15 + 0.2);  // the sphere and a margin
+  EXPECT_GT(with, without + 0.1);
+}
+
 // FlightGoggles' drag (a_drag = -c |v| v) is what the rotors must also supply: at a steady 15 m/s the
 // thrust is |(c v^2, 0, g)| = 24.6 m/s^2, tilted 66 deg, where the drag-free figures say 9.81 and 0 deg.
 TEST(TimeAllocation, DragCountsInThrustTiltAndTheAllocation) {
