@@ -17,7 +17,7 @@
 # Measured (README "Courses"; batch_racer --course F --seeds 0:99, FlightGoggles airframe, geometric, the
 # default perception's reprojection filter at 1.5 px with the odometry's pose covariance): 100/100 completed with
 # every gate and 0 collisions on each library course; laps min / median / max: alphapilot_final 16.23 / 16.89 /
-# 17.81 s (leaderboard 93.60), figure_eight 16.39 / 17.02 / 18.30 s, split_s 8.13 / 8.53 / 9.20 s, slalom 5.68 /
+# 17.81 s (leaderboard 93.60), figure_eight 16.39 / 17.02 / 18.30 s, split_s 8.28 / 8.88 / 9.34 s (issue 29's entry point), slalom 5.68 /
 # 6.07 / 6.46 s. AlphaPilot official draws 50/50 (both sets), median 16.93 s (README "Lap-time push").
 # Every main parameter at -30 % and +30 %: README "No cliff".
 #
