@@ -120,6 +120,26 @@ class Racing(unittest.TestCase):
             self.assertIn("| split_s | 1 | 2 |", q.stdout)
             self.assertIn("point-mass estimate", q.stdout)
 
+    def test_campaign_courses_is_the_batch_racers_table(self):
+        import campaign
+        with tempfile.TemporaryDirectory() as d:
+            tracks = os.path.join(d, "tracks")
+            os.makedirs(tracks)
+            for fam, seed in (("circuit", 5), ("hairpin", 6), ("tilted", 7)):
+                with open(os.path.join(tracks, f"{fam}_{seed:04d}.yaml"), "w") as f:
+                    f.write(gt.to_yaml(gt.draw(fam, seed)))
+            out = os.path.join(d, "c.csv")
+            p = script("campaign.py", "--courses", tracks, "--seeds", "0:1", "--out", out, "--workers", "2",
+                       "--shard-size", "2", "--no-progress", "--batch-racer", BATCH_RACER, timeout=600)
+            self.assertEqual(p.returncode, 0, p.stdout + p.stderr)
+            camp = campaign.read_table(out)
+            self.assertEqual(camp.shard.nunique(), 3)  # whole tracks in a shard: 2 races each
+            table = os.path.join(d, "b.csv")
+            self.assertIn(race("--courses", tracks, "--seeds", "0:1", "--csv", table, "--quiet").returncode, (0, 3))
+            batch = campaign.read_table(table)
+            cols = [c for c in batch.columns if c != "wall_time"]
+            self.assertEqual(camp[cols].astype(str).values.tolist(), batch[cols].astype(str).values.tolist())
+
     def test_a_lost_race_is_classified(self):
         # 0.6 s of race clock ends the race before the first gate (5-8 m away, from rest); the frame bars hit
         # and split-S roles are tested on the core (test_race_failure.cpp).
