@@ -26,6 +26,16 @@ def race(*args):
     return subprocess.run([BATCH_RACER, *args], capture_output=True, text=True, env=ENV, timeout=600)
 
 
+def write_tracks(d, tracks):
+    """(family, seed) pairs as course files in d/tracks; returns that folder."""
+    folder = os.path.join(d, "tracks")
+    os.makedirs(folder)
+    for fam, seed in tracks:
+        with open(os.path.join(folder, f"{fam}_{seed:04d}.yaml"), "w") as f:
+            f.write(gt.to_yaml(gt.draw(fam, seed)))
+    return folder
+
+
 class Generator(unittest.TestCase):
     def test_same_seed_same_track_and_seeds_differ(self):
         a, b, c = gt.draw("mixed", 7), gt.draw("mixed", 7), gt.draw("mixed", 8)
@@ -98,11 +108,7 @@ class Generator(unittest.TestCase):
 class Racing(unittest.TestCase):
     def test_courses_folder_one_row_per_track_and_draw_and_the_report(self):
         with tempfile.TemporaryDirectory() as d:
-            tracks = os.path.join(d, "tracks")
-            os.makedirs(tracks)
-            for fam, seed in (("split_s", 2), ("slalom", 4), ("multilap", 1)):
-                with open(os.path.join(tracks, f"{fam}_{seed:04d}.yaml"), "w") as f:
-                    f.write(gt.to_yaml(gt.draw(fam, seed)))
+            tracks = write_tracks(d, (("split_s", 2), ("slalom", 4), ("multilap", 1)))
             table = os.path.join(d, "t.csv")
             p = race("--courses", tracks, "--seeds", "0:1", "--csv", table, "--quiet")
             self.assertIn(p.returncode, (0, 3), p.stderr)
@@ -123,11 +129,7 @@ class Racing(unittest.TestCase):
     def test_campaign_courses_is_the_batch_racers_table(self):
         import campaign
         with tempfile.TemporaryDirectory() as d:
-            tracks = os.path.join(d, "tracks")
-            os.makedirs(tracks)
-            for fam, seed in (("circuit", 5), ("hairpin", 6), ("tilted", 7)):
-                with open(os.path.join(tracks, f"{fam}_{seed:04d}.yaml"), "w") as f:
-                    f.write(gt.to_yaml(gt.draw(fam, seed)))
+            tracks = write_tracks(d, (("circuit", 5), ("hairpin", 6), ("tilted", 7)))
             out = os.path.join(d, "c.csv")
             p = script("campaign.py", "--courses", tracks, "--seeds", "0:1", "--out", out, "--workers", "2",
                        "--shard-size", "2", "--no-progress", "--batch-racer", BATCH_RACER, timeout=600)
