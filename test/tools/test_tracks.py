@@ -159,6 +159,24 @@ class Racing(unittest.TestCase):
             self.assertGreater(float(r["failure_speed"]), 1.0)
             self.assertIn("interrupted before G1", p.stdout)
 
+    def test_bad_courses_arguments_are_refused(self):
+        with tempfile.TemporaryDirectory() as d:
+            p = race("--courses", os.path.join(d, "nowhere"))
+            self.assertEqual(p.returncode, 2)
+            self.assertIn("is not a folder", p.stderr)
+            p = race("--courses", d)  # empty
+            self.assertEqual(p.returncode, 2)
+            self.assertIn("no course files", p.stderr)
+            p = race("--courses", d, "--course", os.path.join(ROOT, "config", "courses", "slalom.yaml"))
+            self.assertEqual(p.returncode, 2)
+            self.assertIn("exclude each other", p.stderr)
+            with open(os.path.join(d, "broken_0001.yaml"), "w") as f:
+                f.write(gt.to_yaml(gt.draw("circuit", 1)).replace("size: [1.8, 1.8]", "size: [0.1, 1.8]", 1))
+            p = race("--courses", d, "--seeds", "0")
+            self.assertEqual(p.returncode, 1)
+            self.assertIn("broken_0001.yaml", p.stderr)
+            self.assertIn("size", p.stderr)
+
     def test_bound_scale_applies_to_perturbation_files(self):
         # A FlightGoggles-style perturbation file drawn within 1.5x the AlphaPilot bounds: an official draw with
         # Gate10 moved 1.3 m in x (its bound 1.0 m).
