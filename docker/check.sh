@@ -57,8 +57,9 @@ rc=0
 for cmd in "./scripts/test.sh" "./scripts/race.sh"; do
   name=$(basename "$cmd" .sh)
   start=$(date +%s)
-  # --privileged: the network test makes network namespaces (ip netns), as on the host
-  docker run --rm --privileged -e CI=true -v "$data:/data:ro" "$image" $cmd > "$logs/$name.log" 2>&1
+  # As the image's users run it: no extra capabilities (--privileged is refused in some sandboxes, this one
+  # included), no CI=true (the sanitizer stage runs in the bare-root check, ../shared/tools/fresh_check.sh).
+  docker run --rm -v "$data:/data:ro" "$image" $cmd > "$logs/$name.log" 2>&1
   r=$?
   say "$cmd in the image: exit $r after $(( $(date +%s) - start )) s; its last lines ($logs/$name.log):"
   tail -n 3 "$logs/$name.log" | sed 's/^/    /'
