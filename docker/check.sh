@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Builds the image from a clean clone of the committed HEAD and runs the README's two commands in it:
-#   bash docker/check.sh            # as root: installs docker.io and starts dockerd if none runs
+#   bash docker/check.sh            # as root: installs docker.io and starts dockerd if none runs (not executable:
+#                                   # catkin_lint wants every executable installed)
 # The base image: `debian:bookworm` if it is there or can be pulled; where no registry is reachable, a
 # debootstrap bookworm minbase root imported with `docker import` (debootstrap reads Debian's package archive,
 # which this machine reaches; the root is kept as a tarball, DR_DOCKER_ROOT, default /tmp/dr_docker_root.tar).

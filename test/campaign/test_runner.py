@@ -18,7 +18,9 @@ import campaign  # noqa: E402 (scripts/, put on sys.path by campaign_testing)
 
 SAME = ["race", "kind", "seed", "noise_seed", "outcome", "gates_passed", "gates_total", "all_gates", "lap_time",
         "score", "max_speed", "gate_times", "collision_with", "pixel_noise", "dropout", "profile"]
-DRAWS = os.path.join(os.path.dirname(ct.ROOT), "shared", "alphapilot", "official_draws", "regenerated_2019-03-16")
+# The AlphaPilot data as the tools find it ($DR_ALPHAPILOT_DATA, else ../shared/alphapilot): the image mounts it at /data.
+DRAWS = os.path.join(os.environ.get("DR_ALPHAPILOT_DATA") or os.path.join(os.path.dirname(ct.ROOT), "shared", "alphapilot"),
+                     "official_draws", "regenerated_2019-03-16")
 
 
 class RunnerEqualsSerial(unittest.TestCase):
