@@ -26,7 +26,7 @@ gate_perception:
   pose_error_frames: 30         # frames over which the odometry's pose error stays alike: each view's pose term counts
                                 # 30 times, so alike views do not average it down. Measured on the EKF's attitude
                                 # error (batch_racer --log, seeds 3, 7, 12): 1/e time 20-49 frames at 60 Hz,
-                                # integrated autocorrelation 33-69 (README "Lap-time push": 1, 10, 50 measured)
+                                # integrated autocorrelation 33-69 (docs/results.md "Lap-time push": 1, 10, 50 measured)
   initial_yaw_std_deg: 5.0      # deg, prior of the gate's turn about world z
   initial_tilt_std_deg: 2.0     # deg, about the horizontal axes (upright gates; course files may tilt them)
   min_markers: 2                # a gate seen with fewer markers is skipped (one marker cannot be told from a mislabel)

@@ -3,7 +3,7 @@
 <launch>
   <!-- FlightGoggles' AlphaPilot files (never copied here): this folder, else $DR_ALPHAPILOT_DATA, else ../shared/alphapilot -->
   <arg name="alphapilot_data" default=""/>
-  <!-- The course: a course file (config/courses/; README "Courses"); default the AlphaPilot final course.
+  <!-- The course: a course file (config/courses/; docs/results.md "Courses"); default the AlphaPilot final course.
        challenge:= / nominal:= give FlightGoggles' pair of files instead. -->
   <arg name="course" default=""/>      <!-- default: config/courses/alphapilot_final.yaml -->
   <arg name="challenge" default=""/>   <!-- default: <alphapilot_data>/challenge_final.yaml -->
@@ -38,7 +38,7 @@
   <!-- The simulator: ours (sim_bridge) | flightgoggles (FlightGoggles runs it: no sim_bridge, the racing
        nodes read FlightGoggles' interfaces, realtime on its clock) | none (another host runs it).
        A two-host race starts racer:=false on the simulator's host and sim:=none on the racer's
-       (README "Network exposure"). -->
+       (docs/design.md "Network exposure"). -->
   <arg name="sim"   default="ours"/>
   <arg name="racer" default="true"/>
   <arg name="pose_source" default="$(eval 'tf' if sim == 'flightgoggles' else 'odometry')"/>  <!-- FlightGoggles has no ground-truth odometry topic: tf world -> uav/imu -->

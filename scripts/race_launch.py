@@ -8,7 +8,7 @@ differences a racer needs:
 - The exit status says what happened: 0 when every process ended with code 0, 1 when a node died
   with another code (each is named: a config error, a crash). Plain roslaunch returns 0 when a
   required node dies (its process monitor only ends the launch).
-- Every socket listens on loopback (README "Network exposure"): unless ROS_IP or ROS_HOSTNAME is set,
+- Every socket listens on loopback (docs/design.md "Network exposure"): unless ROS_IP or ROS_HOSTNAME is set,
   ROS_HOSTNAME=localhost and ROS_IP=127.0.0.1, and the bind shim libdr_loopback.so is preloaded into
   every process, so that roscpp's XML-RPC servers, which always bind all interfaces, listen on the
   ROS_IP address too. With ROS_IP set to a host's address (a two-host race) they listen on that one.

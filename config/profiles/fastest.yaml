@@ -8,7 +8,7 @@
 # geometric): 100/100 completed with every gate, 0 collisions, lap min 19.103 / median 19.509 / max 20.498 s,
 # leaderboard 90.87. With --pixel-noise 1 --dropout 0.1: 100/100, median 19.43 s (Kalman gate filter).
 # --controller small_angle: 2/20 (use geometric). Tuned on the AlphaPilot course: on the other library
-# courses (config/courses/) it completes 23-60 % (README "Courses").
+# courses (config/courses/) it completes 23-60 % (docs/results.md "Courses").
 # Point-mass bound (scripts/point_mass_bound.py): >= 10.75 s, estimate 14.2 s.
 #
 # Trajectory generation (thesis ch. 5 and 6.3). Units: m, s, rad.

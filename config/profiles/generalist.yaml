@@ -14,12 +14,12 @@
 #  - the short horizon merges onto the long trajectory over 0.3 s (short_horizon.merge_time);
 #  - crossings free inside the openings of gates already certain (gates.free_crossings) and a_max 30;
 #  - the approach to an uncertain gate at most at the camera's speed (limits.camera_vfov_deg).
-# Measured (README "Courses"; batch_racer --course F --seeds 0:99, FlightGoggles airframe, geometric, the
+# Measured (docs/results.md "Courses"; batch_racer --course F --seeds 0:99, FlightGoggles airframe, geometric, the
 # default perception's reprojection filter at 1.5 px with the odometry's pose covariance): 100/100 completed with
 # every gate and 0 collisions on each library course; laps min / median / max: alphapilot_final 16.23 / 16.89 /
 # 17.81 s (leaderboard 93.60), figure_eight 16.39 / 17.02 / 18.30 s, split_s 8.28 / 8.88 / 9.34 s (issue 29's entry point), slalom 5.68 /
-# 6.07 / 6.46 s. AlphaPilot official draws 50/50 (both sets), median 16.93 s (README "Lap-time push").
-# Every main parameter at -30 % and +30 %: README "No cliff".
+# 6.07 / 6.46 s. AlphaPilot official draws 50/50 (both sets), median 16.93 s (docs/results.md "Lap-time push").
+# Every main parameter at -30 % and +30 %: docs/results.md "No cliff".
 #
 # Trajectory generation (thesis ch. 5 and 6.3). Units: m, s, rad.
 limits:
@@ -49,7 +49,7 @@ time_allocation:
   max_iterations: 40
   tighten_passes: 4       # after the thesis allocation, 4 passes shortening each piece by 5 % (tighten_step) while
                           # every limit holds (the thesis only lengthens pieces); a piece into a gate not yet seen is
-                          # left as it is (README "Lap-time push")
+                          # left as it is (docs/results.md "Lap-time push")
   tighten_step: 0.95
   min_piece_duration: 0.2 # s
   samples_per_piece: 16
@@ -73,7 +73,7 @@ gates:
   free_crossings: true       # a certain gate (uncertainty <= limits.unseen_std) is crossed where the long
                              # horizon's cost is least inside its opening (planning/crossings.h), not at its centre
   crossing_margin: 0.5       # m from the opening's edges, plus twice the gate's uncertainty (0.4: the EKF race
-                             # 185/200, where 0.5 gave 196, both at a_max 35; README "Lap-time push")
+                             # 185/200, where 0.5 gave 196, both at a_max 35; docs/results.md "Lap-time push")
   crossing_min_height: 1.8   # m: never lower (nor a gate whose centre is lower crossed below it). The plan has
                              # no ground constraint: without it two low crossings in a row (Gates 22, 15) and a
                              # lagging drone's restarts dipped to the ground (2 of 1000 races at 1 px noise)
@@ -95,7 +95,7 @@ short_horizon:
   max_deviation: 1.0      # m, start from the last short horizon while the drone is this close to it
   sample_interval: 0.1    # t_d, s
   merge_time: 0.3         # s, waypoints carry the start's offset from the long trajectory, fading to 0 over
-                          # 0.3 s (0: the thesis, on it from the first waypoint; README "No cliff")
+                          # 0.3 s (0: the thesis, on it from the first waypoint; docs/results.md "No cliff")
   search_window: 0.3      # s, t_c search around the last t_c (6.3.2)
   search_step: 0.005      # s
   decimation: 1           # plan on every k-th odometry message

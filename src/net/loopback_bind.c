@@ -4,7 +4,7 @@
  * Why: with ROS_IP=127.0.0.1 the master, rospy and roscpp's TCPROS servers listen on loopback, but
  * roscpp 1.15's XML-RPC server (one per C++ node, rosout included) always binds INADDR_ANY, and ROS 1
  * has no authentication: anyone who reaches that port can look up and publish to the node
- * (README "Network exposure"). scripts/race_launch.py preloads this into every race process.
+ * (docs/design.md "Network exposure"). scripts/race_launch.py preloads this into every race process.
  * Only binds to the unspecified address are changed; an explicit address, and every other call,
  * go to the C library as they are. Without ROS_IP and ROS_HOSTNAME=localhost it changes nothing. */
 #define _GNU_SOURCE

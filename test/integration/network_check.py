@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""rostest: the race's network exposure (README "Network exposure").
+"""rostest: the race's network exposure (docs/design.md "Network exposure").
 
 - The bind shim (libdr_loopback.so) turns a bind to all interfaces into one to the ROS_IP address, and
   leaves binds alone without ROS_IP / ROS_HOSTNAME=localhost.

@@ -81,7 +81,7 @@ bool ShortHorizonPlanner::update(const Trajectory& lt, const VehicleState& state
   // that offset, fading to zero over merge_time along a cubic Hermite h00(x) e + h10(x) merge_time e_v
   // (x = time / merge_time), so the spline need not be back on the long trajectory one sample interval
   // later. Without it (merge_time 0, the thesis) a start 0.7 m off asked for 200-300 m/s^2 that rang
-  // from one re-plan to the next until the drone hit the ground (README "No cliff").
+  // from one re-plan to the next until the drone hit the ground (docs/results.md "No cliff").
   const double tm = sp.merge_time;
   if (tm > 0.0) {
     const Eigen::Vector3d e = p_start - lt.position(t_c_), e_v = start.col(1) - lt.derivative(t_c_, 1);

@@ -1,4 +1,4 @@
-// The numbers the batch racer hands its racer must be the ones ROS messages carry (README "The ROS race
+// The numbers the batch racer hands its racer must be the ones ROS messages carry (docs/results.md "The ROS race
 // is the batch race"): stamps in whole nanoseconds, pixels as float32.
 #include <gtest/gtest.h>
 
