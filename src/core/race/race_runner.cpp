@@ -47,6 +47,47 @@ std::string RaceRunResult::Failure::summary() const {
   return what + b;
 }
 
+RaceRunResult::Failure classifyFailure(const Course& course, const Referee& ref, const Quadrotor::State& s,
+                                      const RaceStack& stack) {
+  RaceRunResult::Failure f;
+  const std::vector<Gate> race_gates = course.trueRaceGates();
+  int gi = std::min(ref.nextGate(), static_cast<int>(race_gates.size()) - 1);
+  for (int g = 0; g < static_cast<int>(ref.gates().size()); ++g)
+    if (ref.gates()[g].failed) {
+      gi = g;
+      break;
+    }
+  if (ref.outcome() == Referee::Outcome::Collision) {
+    f.kind = ref.collisionWith() == "ground" ? "ground" : "collision";
+    if (f.kind == "collision")  // the gate hit (a race gate's index when it is one, else any gate of the hall)
+      for (int g = std::max(0, gi - 1); g < static_cast<int>(race_gates.size()); ++g)
+        if (race_gates[g].name == ref.collisionWith()) {
+          gi = g;
+          break;
+        }
+  } else if (ref.outcome() == Referee::Outcome::Timeout) {
+    f.kind = "timeout";
+  } else if (ref.outcome() == Referee::Outcome::Interrupted) {
+    f.kind = "interrupted";
+  } else if (ref.gatesPassed() < static_cast<int>(ref.gates().size())) {
+    f.kind = "skipped";
+  }
+  if (f.kind.empty() || gi < 0) return f;
+  f.gate = f.kind == "collision" ? ref.collisionWith() : race_gates[gi].name;
+  const Gate& g = course.trueGate(f.gate);
+  f.role = race_gates[gi].name == f.gate ? splitSRole(race_gates, gi) : "";
+  Eigen::Vector3d heading = g.normal();
+  if (heading.dot(s.v) < 0) heading = -heading;
+  f.side = f.kind == "collision" ? frameSide(g, heading, s.p) : "";
+  f.speed = s.v.norm();
+  f.tracking_error = (s.p - stack.reference().p).norm();
+  if (const auto* e = stack.perception().estimate(f.gate)) {
+    f.gate_error = (e->center - g.center()).norm();
+    f.gate_seen = e->accepted > 0;
+  }
+  return f;
+}
+
 RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const RaceConfig& config,
                       const RaceRunOptions& options) {
   Simulator sim(sim_params, course, options.noise_seed);
@@ -161,49 +202,7 @@ RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const R
     if (out.finished) break;
   }
   result.referee = sim.referee();
-  {  // why it did not complete with every gate
-    const Referee& ref = result.referee;
-    auto& f = result.failure;
-    const std::vector<Gate> race_gates = course.trueRaceGates();
-    int gi = std::min(ref.nextGate(), static_cast<int>(race_gates.size()) - 1);
-    for (int g = 0; g < static_cast<int>(ref.gates().size()); ++g)
-      if (ref.gates()[g].failed) {
-        gi = g;
-        break;
-      }
-    const auto& s = sim.quadrotor().state();
-    if (ref.outcome() == Referee::Outcome::Collision) {
-      f.kind = ref.collisionWith() == "ground" ? "ground" : "collision";
-      if (f.kind == "collision")  // the gate hit (a race gate's index when it is one, else any gate of the hall)
-        for (int g = std::max(0, gi - 1); g < static_cast<int>(race_gates.size()); ++g)
-          if (race_gates[g].name == ref.collisionWith()) {
-            gi = g;
-            break;
-          }
-    } else if (ref.outcome() == Referee::Outcome::Timeout) {
-      f.kind = "timeout";
-    } else if (ref.outcome() == Referee::Outcome::Interrupted) {
-      f.kind = "interrupted";
-    } else if (ref.gatesPassed() < static_cast<int>(ref.gates().size())) {
-      f.kind = "skipped";
-    }
-    if (!f.kind.empty() && gi >= 0) {
-      const std::string name = f.kind == "collision" ? ref.collisionWith() : race_gates[gi].name;
-      const Gate& g = course.trueGate(name);
-      f.gate = name;
-      f.role = race_gates[gi].name == name ? splitSRole(race_gates, gi) : "";
-      Eigen::Vector3d heading = g.normal();
-      if (heading.dot(s.v) < 0) heading = -heading;
-      f.side = f.kind == "collision" ? frameSide(g, heading, s.p) : "";
-      f.speed = s.v.norm();
-      f.tracking_error = (s.p - stack.reference().p).norm();
-      const auto* e = stack.perception().estimate(name);
-      if (e) {
-        f.gate_error = (e->center - g.center()).norm();
-        f.gate_seen = e->accepted > 0;
-      }
-    }
-  }
+  result.failure = classifyFailure(course, result.referee, sim.quadrotor().state(), stack);
   result.replans = stack.replans();
   result.failed_plans = stack.failedPlans();
   result.invalid_commands = sim.invalidCommands();

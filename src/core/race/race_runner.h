@@ -70,6 +70,10 @@ struct RaceRunResult {
   Failure failure;
 };
 
+// The failure of a finished race (kind "" if it completed with every gate), from the referee, the vehicle's state
+// at the end and the stack's reference and gate estimates.
+RaceRunResult::Failure classifyFailure(const Course& course, const Referee& referee, const Quadrotor::State& state,
+                                       const RaceStack& stack);
 // The split-S role of race gate i: "upper" when the next race gate stands below it (centres within 1.5 m
 // horizontally, >= 2 m lower, flown the other way), "lower" for that gate, else "".
 std::string splitSRole(const std::vector<Gate>& race_gates, int i);

@@ -101,6 +101,9 @@ TEST(PlannerParams, BadValuesNameFileKeyValue) {
            {"look_ahead: 0.3", "look_ahead: -1.0", "look_ahead"},
            {"keep_timing: true", "keep_timing: often", "keep_timing"},
            {"exit_turn_deg: 60.0", "exit_turn_deg: 200.0", "exit_turn_deg"},
+           {"entry_turn_deg: 75.0", "entry_turn_deg: 200.0", "entry_turn_deg"},
+           {"entry_turn_deg: 75.0", "entry_turn_deg: .nan", "entry_turn_deg"},
+           {"entry_distance: 1.0", "entry_distance: -1.0", "entry_distance"},
            {"merge_time: 0.3", "merge_time: .nan", "merge_time"},
            {"merge_time: 0.3", "merge_time: -0.3", "merge_time"},
            {"merge_time: 0.3", "merge_time: 1.5", "merge_time"},  // longer than the 1 s horizon
