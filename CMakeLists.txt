@@ -9,8 +9,8 @@ endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
 find_package(catkin REQUIRED COMPONENTS
-  diagnostic_msgs dynamic_reconfigure geometry_msgs message_generation nav_msgs rosbag_storage roscpp rosgraph_msgs
-  sensor_msgs std_msgs std_srvs tf2 tf2_eigen tf2_msgs tf2_ros topic_tools visualization_msgs)
+  diagnostic_msgs dynamic_reconfigure geometry_msgs message_generation nav_msgs nodelet pluginlib rosbag_storage roscpp
+  rosgraph_msgs sensor_msgs std_msgs std_srvs tf2 tf2_eigen tf2_msgs tf2_ros topic_tools visualization_msgs)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(OpenCV REQUIRED COMPONENTS core calib3d)
 find_package(Ceres REQUIRED)
@@ -23,7 +23,7 @@ generate_messages(DEPENDENCIES geometry_msgs std_msgs)
 generate_dynamic_reconfigure_options(cfg/Controller.cfg)
 
 # Run-time dependencies of what this package installs (its messages, nodes, launch files).
-catkin_package(CATKIN_DEPENDS diagnostic_msgs dynamic_reconfigure geometry_msgs message_runtime nav_msgs
+catkin_package(CATKIN_DEPENDS diagnostic_msgs dynamic_reconfigure geometry_msgs message_runtime nav_msgs nodelet pluginlib
   rosbag_storage roscpp rosgraph_msgs sensor_msgs std_msgs std_srvs tf2_msgs topic_tools visualization_msgs)
 
 # ---- ROS-free core: one library per module under src/core (see DESIGN.md) ----
@@ -54,12 +54,28 @@ target_include_directories(${PROJECT_NAME}_ros PUBLIC ${CMAKE_CURRENT_SOURCE_DIR
 target_link_libraries(${PROJECT_NAME}_ros PUBLIC ${DR_CORE_LIBS} ${catkin_LIBRARIES})
 add_dependencies(${PROJECT_NAME}_ros ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg)
 
-# ---- one executable per node: src/nodes/<name>_node.cpp ----
+# ---- the nodes: one class each in src/nodes/<name>_node.cpp, all in one shared library that is also the
+# nodelet plugin library (nodelet_plugins.xml); each node's executable is src/nodes/main.cpp calling the
+# node's <name>Main in that library (the same class as a process or as a nodelet) ----
 file(GLOB NODE_SOURCES CONFIGURE_DEPENDS src/nodes/*_node.cpp)
+set(NODELET_NODES controller gate_perception long_horizon_planner short_horizon_planner sim_bridge state_estimator)
+set(NODELET_SOURCES)
+foreach(n ${NODELET_NODES})
+  list(APPEND NODELET_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/nodes/${n}_node.cpp)
+endforeach()
+add_library(${PROJECT_NAME}_nodes SHARED ${NODELET_SOURCES})
+target_link_libraries(${PROJECT_NAME}_nodes ${PROJECT_NAME}_ros)
 foreach(src ${NODE_SOURCES})
   get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src})
-  target_link_libraries(${name} ${PROJECT_NAME}_ros)
+  string(REGEX REPLACE "_node$" "" base ${name})
+  if(base IN_LIST NODELET_NODES)
+    add_executable(${name} src/nodes/main.cpp)
+    target_compile_definitions(${name} PRIVATE DR_NODE_MAIN=${base}Main)
+    target_link_libraries(${name} ${PROJECT_NAME}_nodes)
+  else()
+    add_executable(${name} ${src})
+    target_link_libraries(${name} ${PROJECT_NAME}_ros)
+  endif()
 endforeach()
 
 # ---- command-line tools: src/tools/<name>.cpp; bench_* link Google Benchmark ----
@@ -94,7 +110,7 @@ foreach(src ${DR_EXECUTABLES})
 endforeach()
 install(TARGETS ${DR_INSTALL_TARGETS} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(TARGETS dr_common dr_control dr_dynamics dr_estimation dr_loopback dr_perception dr_planning dr_race dr_sim
-  ${PROJECT_NAME}_ros
+  ${PROJECT_NAME}_nodes ${PROJECT_NAME}_ros
   ARCHIVE DESTINATION ${CATKIN_GLOBAL_LIB_DESTINATION} LIBRARY DESTINATION ${CATKIN_GLOBAL_LIB_DESTINATION})
 catkin_install_python(PROGRAMS
   scripts/campaign.py scripts/plot_flight.py scripts/plot_gate_convergence.py scripts/plot_estimate.py scripts/point_mass_bound.py
@@ -104,6 +120,7 @@ install(FILES scripts/alphapilot_data.py scripts/course_file.py DESTINATION ${CA
 install(PROGRAMS scripts/race.sh DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(FILES scripts/env.sh DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 # ---- tests: gtest units (no master) and rostest integration ----
 if(CATKIN_ENABLE_TESTING)

@@ -33,6 +33,8 @@
   <depend>tf2_msgs</depend>
   <depend>rosbag_storage</depend>   <!-- race_recorder_node: lockstep bags -->
   <depend>topic_tools</depend>
+  <depend>nodelet</depend>         <!-- the nodes as nodelets (race.launch nodelets:=true) -->
+  <depend>pluginlib</depend>
   <depend>dynamic_reconfigure</depend>
   <depend>eigen</depend>
   <depend>yaml-cpp</depend>
@@ -68,4 +70,7 @@
   <!-- scripts/sanitize.sh: ASan + UBSan build and libFuzzer targets -->
   <test_depend>clang</test_depend>
   <test_depend>libclang-rt-14-dev</test_depend>
+  <export>
+    <nodelet plugin="${prefix}/nodelet_plugins.xml"/>
+  </export>
 </package>

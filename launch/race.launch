@@ -24,7 +24,14 @@
        results.yaml names it (nodes:, lost_nodes:). None is respawned: the perception and long-horizon
        nodes hold the race's progress (gate estimates, next gate), and a respawned estimator or controller
        would re-arm mid-flight; a lost node is a failed race, reported, not hidden. -->
-  <arg name="real_time_factor" default="1.0"/>
+  <!-- Lockstep: 0 = as fast as the chain allows (default), > 0 paces it (1 = watch in rviz at real speed).
+       Realtime: the factor (> 0), default 1. -->
+  <arg name="real_time_factor" default="$(eval '0' if pacing == 'lockstep' else '1.0')"/>
+  <!-- nodelets:=true: the bridge and the racing nodes as nodelets in one manager (race_manager), messages
+       passed in-process without serialisation; the same classes and the same lockstep race. -->
+  <arg name="nodelets" default="false"/>
+  <arg name="manager" default="race_manager"/>
+  <arg name="manager_threads" default="8"/>
   <arg name="control_decimation" default="4"/>           <!-- controller every 4th IMU step: 240 Hz -->
   <arg name="rviz"      default="false"/>
   <arg name="record"    default="false"/>
@@ -47,8 +54,14 @@
   <!-- FlightGoggles paces by its own clock: the racing nodes then run as in realtime pacing. -->
   <arg name="lockstep" value="$(eval pacing == 'lockstep' and sim != 'flightgoggles')"/>
 
+  <!-- The manager: one worker thread per nodelet (each nodelet's callbacks still run one at a time). -->
+  <node if="$(arg nodelets)" pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen" required="true">
+    <param name="num_worker_threads" value="$(arg manager_threads)"/>
+  </node>
+
   <group if="$(eval sim == 'ours')">
-    <node pkg="drone_racing" type="sim_bridge_node" name="sim_bridge" output="screen" required="$(arg exit_on_finish)">
+    <node pkg="$(eval 'nodelet' if nodelets else 'drone_racing')" type="$(eval 'nodelet' if nodelets else 'sim_bridge_node')"
+          args="$(eval 'load drone_racing/SimBridge ' + manager if nodelets else '')" name="sim_bridge" output="screen" required="$(arg exit_on_finish)">
       <param name="vehicle" value="$(arg vehicle)"/>
       <param name="alphapilot_data" value="$(arg alphapilot_data)"/>
       <param name="course" value="$(arg course)"/>
@@ -75,7 +88,9 @@
   </group>
 
   <group if="$(arg racer)">
-    <node pkg="drone_racing" type="state_estimator_node" name="state_estimator" output="screen" required="true">
+    <node pkg="$(eval 'nodelet' if nodelets else 'drone_racing')" type="$(eval 'nodelet' if nodelets else 'state_estimator_node')"
+          args="$(eval 'load drone_racing/StateEstimator ' + manager if nodelets else '')" name="state_estimator" output="screen" required="true">
+      <remap if="$(eval nodelets and lockstep)" from="/clock" to="/drone_racing/loader_clock"/>  <!-- the loader process needs no clock -->
       <param name="lockstep" value="$(arg lockstep)"/>
       <param name="mode" value="$(arg estimator)"/>
       <param name="pose_source" value="$(arg pose_source)"/>
@@ -83,7 +98,9 @@
       <param name="vehicle" value="$(arg vehicle)"/>
     </node>
 
-    <node pkg="drone_racing" type="gate_perception_node" name="gate_perception" output="screen" required="true">
+    <node pkg="$(eval 'nodelet' if nodelets else 'drone_racing')" type="$(eval 'nodelet' if nodelets else 'gate_perception_node')"
+          args="$(eval 'load drone_racing/GatePerception ' + manager if nodelets else '')" name="gate_perception" output="screen" required="true">
+      <remap if="$(eval nodelets and lockstep)" from="/clock" to="/drone_racing/loader_clock"/>  <!-- the loader process needs no clock -->
       <param name="lockstep" value="$(arg lockstep)"/>
       <param name="config" value="$(arg perception_config)"/>
       <param name="vehicle" value="$(arg vehicle)"/>
@@ -91,20 +108,26 @@
       <param name="source" value="$(eval 'vio' if arg('estimator') == 'vio' else 'beacons')"/>
     </node>
 
-    <node pkg="drone_racing" type="long_horizon_planner_node" name="long_horizon_planner" output="screen" required="true">
+    <node pkg="$(eval 'nodelet' if nodelets else 'drone_racing')" type="$(eval 'nodelet' if nodelets else 'long_horizon_planner_node')"
+          args="$(eval 'load drone_racing/LongHorizonPlanner ' + manager if nodelets else '')" name="long_horizon_planner" output="screen" required="true">
+      <remap if="$(eval nodelets and lockstep)" from="/clock" to="/drone_racing/loader_clock"/>  <!-- the loader process needs no clock -->
       <param name="lockstep" value="$(arg lockstep)"/>
       <param name="config" value="$(arg profile)"/>
       <param name="vehicle" value="$(arg vehicle)"/>
     </node>
 
-    <node pkg="drone_racing" type="short_horizon_planner_node" name="short_horizon_planner" output="screen" required="true">
+    <node pkg="$(eval 'nodelet' if nodelets else 'drone_racing')" type="$(eval 'nodelet' if nodelets else 'short_horizon_planner_node')"
+          args="$(eval 'load drone_racing/ShortHorizonPlanner ' + manager if nodelets else '')" name="short_horizon_planner" output="screen" required="true">
+      <remap if="$(eval nodelets and lockstep)" from="/clock" to="/drone_racing/loader_clock"/>  <!-- the loader process needs no clock -->
       <param name="lockstep" value="$(arg lockstep)"/>
       <param name="config" value="$(arg profile)"/>
       <param name="vehicle" value="$(arg vehicle)"/>
       <param name="decimation" value="$(arg control_decimation)"/>
     </node>
 
-    <node pkg="drone_racing" type="controller_node" name="controller" output="screen" required="true">
+    <node pkg="$(eval 'nodelet' if nodelets else 'drone_racing')" type="$(eval 'nodelet' if nodelets else 'controller_node')"
+          args="$(eval 'load drone_racing/Controller ' + manager if nodelets else '')" name="controller" output="screen" required="true">
+      <remap if="$(eval nodelets and lockstep)" from="/clock" to="/drone_racing/loader_clock"/>  <!-- the loader process needs no clock -->
       <param name="lockstep" value="$(arg lockstep)"/>
       <param name="controller" value="$(arg controller)"/>
       <param name="config" value="$(arg controller_config)"/>

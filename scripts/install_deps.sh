@@ -12,6 +12,7 @@ PACKAGES=(
   # depend: ROS C++ headers and libraries (the -dev packages)
   libroscpp-dev libstd-msgs-dev libstd-srvs-dev libgeometry-msgs-dev libsensor-msgs-dev libnav-msgs-dev
   libvisualization-msgs-dev libros-rosgraph-msgs-dev libdiagnostic-msgs-dev
+  libnodeletlib-dev libnodeletlib-tools pluginlib-dev
   libtf2-dev libtf2-ros-dev libtf2-eigen-dev libtf2-msgs-dev librosbag-storage-dev librosbag-storage4d libtopic-tools-dev libdynamic-reconfigure-config-init-mutex-dev
   ros-message-generation ros-message-runtime
   # the .msg definitions our messages depend on (generate_messages DEPENDENCIES std_msgs geometry_msgs)
@@ -20,7 +21,7 @@ PACKAGES=(
   libeigen3-dev libyaml-cpp-dev libopencv-dev libceres-dev libbenchmark-dev
   # Python message modules imported by scripts/ and test/ (the -dev packages bring only C++ headers)
   python3-std-msgs python3-geometry-msgs python3-sensor-msgs python3-nav-msgs
-  python3-visualization-msgs python3-rosgraph-msgs python3-diagnostic-msgs python3-dynamic-reconfigure
+  python3-visualization-msgs python3-rosgraph-msgs python3-diagnostic-msgs python3-dynamic-reconfigure python3-tf2-msgs
   # exec_depend: launch, scripts, reports, rviz
   python3-roslaunch python3-rospy python3-rosbag rviz python3-yaml python3-numpy python3-matplotlib
   # exec_depend: campaigns (scripts/campaign.py on Dask, scripts/tune.py on Optuna)

@@ -23,6 +23,7 @@
 // ~timeout -> level hover by dead reckoning, then a controlled descent; the reference silent -> hold the
 // position where it stopped, then descend. An ERROR names the silent input (and /diagnostics says it);
 // in realtime pacing /clock drives the watchdog when odometry stops. Never publishes NaN.
+#include <pluginlib/class_list_macros.hpp>
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <drone_racing/ControllerConfig.h>
 #include <rosgraph_msgs/Clock.h>
@@ -37,6 +38,7 @@
 #include <string>
 
 #include "common/lockstep.h"
+#include "common/node_main.h"
 #include "common/ros_common.h"
 #include "control/controller.h"
 #include "control/failsafe.h"
@@ -46,7 +48,7 @@ namespace dr {
 
 class ControllerNode {
  public:
-  ControllerNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) : pnh_(pnh) {
+  ControllerNode(ros::NodeHandle& nh, ros::NodeHandle& pnh, const std::string& name) : pnh_(pnh) {
     vehicle_ = std::make_unique<YamlFile>(loadConfigParam(pnh_, "vehicle"));
     pnh_.param("timeout", timeout_, 0.05);
     pnh_.param("arm_duration", arm_duration_, 0.2);
@@ -63,7 +65,7 @@ class ControllerNode {
     if (!load(&error)) throw ConfigError(error);
     lockstep_ = std::make_unique<Lockstep>(nh, pnh_.param("lockstep", false),
                                            std::vector<std::string>{"sim_bridge", "state_estimator",
-                                                                    "short_horizon_planner"});
+                                                                    "short_horizon_planner"}, 1.0, name);
     cmd_out_ = lockstep_->advertise<drone_racing::RateThrust>("/uav/input/rateThrust", 10);
     odom_sub_ = lockstep_->subscribe<nav_msgs::Odometry>("/drone_racing/odometry", "state_estimator",
                                                          [this](const nav_msgs::Odometry& m) { onOdometry(m); }, 10);
@@ -343,11 +345,8 @@ class ControllerNode {
 
 }  // namespace dr
 
-int main(int argc, char** argv) {
-  ros::init(argc, argv, "controller");
-  ros::NodeHandle nh, pnh("~");
-  std::unique_ptr<dr::ControllerNode> node;
-  dr::runOrDie("controller_node", [&] { node = std::make_unique<dr::ControllerNode>(nh, pnh); });
-  ros::spin();
-  return 0;
-}
+namespace dr {
+using ControllerNodelet = NodeletOf<ControllerNode>;
+int controllerMain(int argc, char** argv) { return runNode<ControllerNode>(argc, argv, "controller"); }
+}  // namespace dr
+PLUGINLIB_EXPORT_CLASS(dr::ControllerNodelet, nodelet::Nodelet)

@@ -17,6 +17,7 @@
 //             ~config   path of config/perception.yaml
 //             ~vehicle  path of config/vehicle/flightgoggles.yaml (camera fallback)
 // tf          uav/imu -> uav/camera/left (tf2); until it is found the FlightGoggles value is used.
+#include <pluginlib/class_list_macros.hpp>
 #include <drone_racing/GateEstimateArray.h>
 #include <drone_racing/IRMarkerArray.h>
 #include <sensor_msgs/CameraInfo.h>
@@ -28,6 +29,7 @@
 #include <memory>
 
 #include "common/lockstep.h"
+#include "common/node_main.h"
 #include "common/ros_common.h"
 #include "perception/gate_perception.h"
 
@@ -37,7 +39,7 @@ class GatePerceptionNode {
  public:
   static constexpr double kHistory = 0.5, kMaxPoseGap = 0.1;  // s: odometry kept; largest gap to a frame's stamp
 
-  GatePerceptionNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) {
+  GatePerceptionNode(ros::NodeHandle& nh, ros::NodeHandle& pnh, const std::string& name) {
     const YamlFile config = loadConfigParam(pnh, "config");
     const YamlFile vehicle = loadConfigParam(pnh, "vehicle");
     const auto params = GatePerceptionParams::fromYaml(config);
@@ -51,7 +53,7 @@ class GatePerceptionNode {
 
     // Lockstep: a tick's odometry is handed over before its beacons (the pose they are seen from).
     lockstep_ = std::make_unique<Lockstep>(nh, pnh.param("lockstep", false),
-                                           std::vector<std::string>{"state_estimator", "sim_bridge"});
+                                           std::vector<std::string>{"state_estimator", "sim_bridge"}, 1.0, name);
     est_out_ = lockstep_->advertise<drone_racing::GateEstimateArray>("/drone_racing/gate_estimates", 10);
     marker_pub_ = nh.advertise<visualization_msgs::MarkerArray>("/drone_racing/gate_estimates/markers", 1);
     const std::string source = pnh.param<std::string>("source", "beacons");
@@ -228,11 +230,8 @@ class GatePerceptionNode {
 
 }  // namespace dr
 
-int main(int argc, char** argv) {
-  ros::init(argc, argv, "gate_perception");
-  ros::NodeHandle nh, pnh("~");
-  std::unique_ptr<dr::GatePerceptionNode> node;
-  dr::runOrDie("gate_perception_node", [&] { node = std::make_unique<dr::GatePerceptionNode>(nh, pnh); });
-  ros::spin();
-  return 0;
-}
+namespace dr {
+using GatePerceptionNodelet = NodeletOf<GatePerceptionNode>;
+int gate_perceptionMain(int argc, char** argv) { return runNode<GatePerceptionNode>(argc, argv, "gate_perception"); }
+}  // namespace dr
+PLUGINLIB_EXPORT_CLASS(dr::GatePerceptionNodelet, nodelet::Nodelet)

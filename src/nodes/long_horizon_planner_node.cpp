@@ -7,6 +7,7 @@
 //   in:  /drone_racing/odometry (nav_msgs/Odometry), /drone_racing/gate_estimates
 //   out: /drone_racing/long_horizon/trajectory, /drone_racing/long_horizon/path,
 //        /drone_racing/long_horizon/waypoints (MarkerArray)
+#include <pluginlib/class_list_macros.hpp>
 #include <drone_racing/GateEstimateArray.h>
 #include <drone_racing/PolynomialTrajectory.h>
 #include <nav_msgs/Odometry.h>
@@ -19,6 +20,7 @@
 #include <optional>
 
 #include "common/lockstep.h"
+#include "common/node_main.h"
 #include "common/ros_common.h"
 #include "common/trajectory_msg.h"
 #include "planning/long_horizon.h"
@@ -27,12 +29,12 @@ namespace dr {
 
 class LongHorizonNode {
  public:
-  LongHorizonNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) {
+  LongHorizonNode(ros::NodeHandle& nh, ros::NodeHandle& pnh, const std::string& name) {
     params_ = PlannerParams::fromYaml(loadConfigParam(pnh, "config"));
     loadNominalGates(nh);
     lockstep_ = std::make_unique<Lockstep>(nh, pnh.param("lockstep", false),
                                            std::vector<std::string>{"sim_bridge", "state_estimator",
-                                                                    "gate_perception"});
+                                                                    "gate_perception"}, 1.0, name);
     traj_out_ = lockstep_->advertise<drone_racing::PolynomialTrajectory>("/drone_racing/long_horizon/trajectory", 1);
     path_pub_ = nh.advertise<nav_msgs::Path>("/drone_racing/long_horizon/path", 1);
     marker_pub_ = nh.advertise<visualization_msgs::MarkerArray>("/drone_racing/long_horizon/waypoints", 1);
@@ -183,11 +185,8 @@ class LongHorizonNode {
 
 }  // namespace dr
 
-int main(int argc, char** argv) {
-  ros::init(argc, argv, "long_horizon_planner");
-  ros::NodeHandle nh, pnh("~");
-  std::unique_ptr<dr::LongHorizonNode> node;
-  dr::runOrDie("long_horizon_planner", [&] { node = std::make_unique<dr::LongHorizonNode>(nh, pnh); });
-  ros::spin();
-  return 0;
-}
+namespace dr {
+using LongHorizonPlannerNodelet = NodeletOf<LongHorizonNode>;
+int long_horizon_plannerMain(int argc, char** argv) { return runNode<LongHorizonNode>(argc, argv, "long_horizon_planner"); }
+}  // namespace dr
+PLUGINLIB_EXPORT_CLASS(dr::LongHorizonPlannerNodelet, nodelet::Nodelet)

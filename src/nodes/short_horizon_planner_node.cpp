@@ -4,6 +4,7 @@
 //   params: ~config (config/planner.yaml)
 //   in:  /drone_racing/odometry, /drone_racing/long_horizon/trajectory
 //   out: /drone_racing/reference (drone_racing/FlatReference), /drone_racing/short_horizon/path
+#include <pluginlib/class_list_macros.hpp>
 #include <cmath>
 #include <drone_racing/FlatReference.h>
 #include <drone_racing/PolynomialTrajectory.h>
@@ -14,6 +15,7 @@
 #include <memory>
 
 #include "common/lockstep.h"
+#include "common/node_main.h"
 #include "common/ros_common.h"
 #include "common/trajectory_msg.h"
 #include "planning/short_horizon.h"
@@ -22,7 +24,7 @@ namespace dr {
 
 class ShortHorizonNode {
  public:
-  ShortHorizonNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) {
+  ShortHorizonNode(ros::NodeHandle& nh, ros::NodeHandle& pnh, const std::string& name) {
     params_ = PlannerParams::fromYaml(loadConfigParam(pnh, "config"));
     planner_ = std::make_unique<ShortHorizonPlanner>(params_);
     // Plan on the odometry messages whose stamps fall on the controller's ticks (every
@@ -36,7 +38,7 @@ class ShortHorizonNode {
     // racer re-plans the long horizon before the short one).
     lockstep_ = std::make_unique<Lockstep>(nh, pnh.param("lockstep", false),
                                            std::vector<std::string>{"sim_bridge", "long_horizon_planner",
-                                                                    "state_estimator"});
+                                                                    "state_estimator"}, 1.0, name);
     ref_out_ = lockstep_->advertise<drone_racing::FlatReference>("/drone_racing/reference", 10);
     path_pub_ = nh.advertise<nav_msgs::Path>("/drone_racing/short_horizon/path", 1);
     long_sub_ = lockstep_->subscribe<drone_racing::PolynomialTrajectory>(
@@ -115,11 +117,8 @@ class ShortHorizonNode {
 
 }  // namespace dr
 
-int main(int argc, char** argv) {
-  ros::init(argc, argv, "short_horizon_planner");
-  ros::NodeHandle nh, pnh("~");
-  std::unique_ptr<dr::ShortHorizonNode> node;
-  dr::runOrDie("short_horizon_planner", [&] { node = std::make_unique<dr::ShortHorizonNode>(nh, pnh); });
-  ros::spin();
-  return 0;
-}
+namespace dr {
+using ShortHorizonPlannerNodelet = NodeletOf<ShortHorizonNode>;
+int short_horizon_plannerMain(int argc, char** argv) { return runNode<ShortHorizonNode>(argc, argv, "short_horizon_planner"); }
+}  // namespace dr
+PLUGINLIB_EXPORT_CLASS(dr::ShortHorizonPlannerNodelet, nodelet::Nodelet)

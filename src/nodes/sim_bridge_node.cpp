@@ -6,6 +6,7 @@
 // Either way it watches the racing nodes' ticks (~lockstep_nodes): a node that is gone or falls behind is
 // reported on /diagnostics and in results.yaml (nodes:).
 #include <diagnostic_msgs/DiagnosticArray.h>
+#include <pluginlib/class_list_macros.hpp>
 #include <drone_racing/IRMarkerArray.h>
 #include <drone_racing/RaceStatus.h>
 #include <drone_racing/RateThrust.h>
@@ -34,6 +35,7 @@
 #include <thread>
 
 #include "common/lockstep.h"
+#include "common/node_main.h"
 #include "common/ros_common.h"
 #include "sim/command_gate.h"
 #include "sim/pose_sensor.h"
@@ -54,7 +56,9 @@ XmlRpc::XmlRpcValue xmlList(const std::vector<double>& v) {
 
 class SimBridge {
  public:
-  SimBridge() : pnh_("~") {
+  // name: "" as a process; the nodelet's name as a nodelet (its handles then are the nodelet's).
+  SimBridge(ros::NodeHandle& nh, ros::NodeHandle& pnh, const std::string& name)
+      : nh_(nh), pnh_(pnh), nodelet_(!name.empty()) {
     YamlFile vehicle = loadConfigParam(pnh_, "vehicle");
     params_ = SimParams::fromYaml(vehicle);
     // The course: ~course (a course file, config/courses/README.md), else FlightGoggles' ~challenge +
@@ -106,9 +110,11 @@ class SimBridge {
     pacing_ = pnh_.param<std::string>("pacing", "lockstep");
     if (pacing_ != "lockstep" && pacing_ != "realtime")
       throw ConfigError("~pacing: value '" + pacing_ + "' is not one of lockstep | realtime");
-    rtf_ = pnh_.param("real_time_factor", 1.0);
-    if (!(rtf_ > 0.0 && rtf_ <= 100.0))
-      throw ConfigError("~real_time_factor: value " + std::to_string(rtf_) + " outside (0, 100]");
+    // Lockstep: 0 (default) = as fast as the chain allows, > 0 = paced at that factor. Realtime: > 0, default 1.
+    rtf_ = pnh_.param("real_time_factor", pacing_ == "lockstep" ? 0.0 : 1.0);
+    if (!(rtf_ >= (pacing_ == "lockstep" ? 0.0 : 1e-9) && rtf_ <= 100.0))
+      throw ConfigError("~real_time_factor: value " + std::to_string(rtf_) + " outside " +
+                        (pacing_ == "lockstep" ? "[0" : "(0") + ", 100] (pacing " + pacing_ + ")");
     control_period_steps_ = pnh_.param("control_period_steps", 4);
     if (control_period_steps_ < 1 || control_period_steps_ > 96)
       throw ConfigError("~control_period_steps: value " + std::to_string(control_period_steps_) +
@@ -120,6 +126,9 @@ class SimBridge {
     results_path_ = pnh_.param<std::string>("results", "");
     exit_on_finish_ = pnh_.param("exit_on_finish", true);
     max_time_ = pnh_.param("max_sim_time", 0.0);  // 0 = only the challenge timeout
+    linger_ = pnh_.param("linger", 0.5);
+    if (!(linger_ >= 0.0 && linger_ <= 10.0))
+      throw ConfigError("~linger: value " + std::to_string(linger_) + " outside [0, 10] s");
 
     if (!results_path_.empty()) std::remove(results_path_.c_str());  // never leave a stale result
     nodes_timeout_ = pnh_.param("node_timeout", 1.0);
@@ -136,7 +145,7 @@ class SimBridge {
     setGateParams();
     // Every message of a period is listed in its lockstep tick (also the ones no racing node reads:
     // a recorder in the chain gets them all).
-    lockstep_ = std::make_unique<Lockstep>(nh_, pacing_ == "lockstep", std::vector<std::string>{});
+    lockstep_ = std::make_unique<Lockstep>(nh_, pacing_ == "lockstep", std::vector<std::string>{}, 1.0, name);
     clock_pub_ = lockstep_->advertise<rosgraph_msgs::Clock>("/clock", 100);
     tf_pub_ = lockstep_->advertise<tf2_msgs::TFMessage>("/tf", 100);
     truth_pub_ = lockstep_->advertise<nav_msgs::Odometry>("/uav/ground_truth/odometry", 100);
@@ -171,12 +180,14 @@ class SimBridge {
     ROS_INFO("[race] course '%s', true gates: %s, %zu race gates, pacing %s%s",
              course_->challengeName().c_str(), course_->trueSource().c_str(),
              course_->raceGateNames().size(), pacing_.c_str(),
-             pacing_ == "realtime" ? (" x" + std::to_string(rtf_)).c_str() : "");
+             rtf_ > 0 ? (" x" + std::to_string(rtf_)).c_str() : " (as fast as the chain allows)");
   }
 
+  // The race loop. As a process it spins the global queue itself; as a nodelet the manager serves
+  // the nodelet's queue and this runs on the nodelet's own thread.
   void run() {
     ros::AsyncSpinner spinner(1);
-    spinner.start();
+    if (!nodelet_) spinner.start();
     const double dt = params_.vehicle.dt;
     if (pacing_ == "lockstep") waitForNodes();
     auto wall_start = std::chrono::steady_clock::now();
@@ -200,7 +211,7 @@ class SimBridge {
         std::lock_guard<std::mutex> lock(mutex_);
         if (have_command_) sim_->setCommand(command_);
       }
-      if (pacing_ == "realtime") {
+      if (rtf_ > 0) {  // realtime, or a paced lockstep race
         auto due = wall_start + std::chrono::duration<double>((sim_->steps() + 1) * dt / rtf_);
         std::this_thread::sleep_until(due);
       }
@@ -220,13 +231,13 @@ class SimBridge {
         break;
       }
     }
-    if (g_sigint && !finished_) {  // roslaunch ends the race (a required node died, or Ctrl-C)
+    if ((g_sigint || !ros::ok()) && !finished_) {  // roslaunch ends the race (a required node died, or Ctrl-C)
       checkNodes();
       ROS_WARN("[race] interrupted at t = %.3f s", sim_->time());
       sim_->interrupt();
       finish();
     }
-    spinner.stop();
+    if (!nodelet_) spinner.stop();
   }
 
  private:
@@ -258,7 +269,10 @@ class SimBridge {
     RateThrustCommand c = fromMsg(*e.getMessage());
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      if (!command_source_.empty() && e.getPublisherName() != command_source_) {
+      // A nodelet's commands carry its manager's name: as a nodelet, commands from this process are the
+      // controller nodelet's (a forger in another process is still dropped).
+      const bool same_process = nodelet_ && e.getPublisherName() == ros::this_node::getName();
+      if (!command_source_.empty() && e.getPublisherName() != command_source_ && !same_process) {
         ++foreign_commands_;
         DR_WARN_THROTTLE(1.0, "[race] command from %s, not %s: dropped (%lu so far)", e.getPublisherName().c_str(),
                          command_source_.c_str(), static_cast<unsigned long>(foreign_commands_));
@@ -471,6 +485,24 @@ class SimBridge {
     lockstep_->publish(truth_pub_, toMsg(sim_->truthState(), "world", "uav/imu"));
   }
 
+  sensor_msgs::Imu imuMsg(const ImuSample& sample) const {
+    sensor_msgs::Imu imu;
+    imu.header.stamp = ros::Time(sim_->time());
+    imu.header.frame_id = "uav/imu";
+    imu.orientation_covariance[0] = -1.0;  // no orientation, as FlightGoggles
+    imu.angular_velocity.x = sample.gyro.x();
+    imu.angular_velocity.y = sample.gyro.y();
+    imu.angular_velocity.z = sample.gyro.z();
+    imu.linear_acceleration.x = sample.accel.x();
+    imu.linear_acceleration.y = sample.accel.y();
+    imu.linear_acceleration.z = sample.accel.z();
+    for (int i = 0; i < 3; ++i) {
+      imu.angular_velocity_covariance[4 * i] = params_.vehicle.gyro_variance;
+      imu.linear_acceleration_covariance[4 * i] = params_.vehicle.accel_variance;
+    }
+    return imu;
+  }
+
   void publishStep(const Simulator::StepOutput& out) {
     publishState();
     const double t = sim_->time();
@@ -480,23 +512,7 @@ class SimBridge {
       pose_sensor_->push(t, s.p, s.q);
       for (const PoseMeasurement& m : pose_sensor_->poll(t)) publishPose(m);
     }
-    if (out.imu) {
-      sensor_msgs::Imu imu;
-      imu.header.stamp = stamp;
-      imu.header.frame_id = "uav/imu";
-      imu.orientation_covariance[0] = -1.0;  // no orientation, as FlightGoggles
-      imu.angular_velocity.x = out.imu_sample.gyro.x();
-      imu.angular_velocity.y = out.imu_sample.gyro.y();
-      imu.angular_velocity.z = out.imu_sample.gyro.z();
-      imu.linear_acceleration.x = out.imu_sample.accel.x();
-      imu.linear_acceleration.y = out.imu_sample.accel.y();
-      imu.linear_acceleration.z = out.imu_sample.accel.z();
-      for (int i = 0; i < 3; ++i) {
-        imu.angular_velocity_covariance[4 * i] = params_.vehicle.gyro_variance;
-        imu.linear_acceleration_covariance[4 * i] = params_.vehicle.accel_variance;
-      }
-      lockstep_->publish(imu_pub_, imu);
-    }
+    if (out.imu) lockstep_->publish(imu_pub_, imuMsg(out.imu_sample));
     if (out.camera) {
       const ros::Time rendered(out.camera_stamp);  // = stamp unless the vehicle file sets camera.latency
       drone_racing::IRMarkerArray arr;
@@ -719,12 +735,31 @@ class SimBridge {
       if (!followersAt(sim_->time(), lock, 5.0))
         ROS_WARN("[race] lockstep: a follower did not finish the last tick within 5 s (the bag may miss its end)");
     }
+    linger();
     // Let latched status and the last messages go out before the node exits.
     ros::WallDuration(0.3).sleep();
     if (exit_on_finish_ || g_sigint) ros::shutdown();
   }
 
+  // After the finish (results written) the world goes on for ~linger s of sim time, paced in real time
+  // (x real_time_factor when that is > 0), the drone holding its last command: clock, tf, ground truth
+  // and IMU, so a referee that polls tf, as FlightGoggles' reporter does, sees the last gate passed.
+  void linger() {
+    if (!(linger_ > 0.0) || g_sigint || !ros::ok()) return;
+    const double dt = params_.vehicle.dt, rate = rtf_ > 0 ? rtf_ : 1.0;
+    const long n = std::lround(linger_ / dt);
+    const auto start = std::chrono::steady_clock::now();
+    for (long i = 1; i <= n && ros::ok() && !g_sigint; ++i) {
+      sim_->coast();  // (commands are still judged at the finish time: the last one is not "in the past")
+      publishState();
+      if (i % sim_->sensorDecimation() == 0) lockstep_->publish(imu_pub_, imuMsg(sim_->quadrotor().imu()));
+      std::this_thread::sleep_until(start + std::chrono::duration<double>(i * dt / rate));
+    }
+  }
+
   ros::NodeHandle nh_, pnh_;
+  bool nodelet_ = false;
+  double linger_ = 0.5;
   SimParams params_;
   std::unique_ptr<Course> course_;
   std::unique_ptr<Simulator> sim_;
@@ -770,14 +805,35 @@ class SimBridge {
 }  // namespace
 }  // namespace dr
 
-int main(int argc, char** argv) {
-  // Our own SIGINT handler: when roslaunch ends the race (a required node died), results.yaml is
-  // still written (outcome interrupted, the lost node named).
+namespace dr {
+// As a process: our own SIGINT handler, so that when roslaunch ends the race (a required node died)
+// results.yaml is still written (outcome interrupted, the lost node named).
+int sim_bridgeMain(int argc, char** argv) {
   ros::init(argc, argv, "sim_bridge", ros::init_options::NoSigintHandler);
-  std::signal(SIGINT, dr::onSigint);
-  std::signal(SIGTERM, dr::onSigint);
-  std::unique_ptr<dr::SimBridge> bridge;
-  dr::runOrDie("sim_bridge", [&] { bridge = std::make_unique<dr::SimBridge>(); });
+  std::signal(SIGINT, onSigint);
+  std::signal(SIGTERM, onSigint);
+  ros::NodeHandle nh, pnh("~");
+  std::unique_ptr<SimBridge> bridge;
+  runOrDie("sim_bridge", [&] { bridge = std::make_unique<SimBridge>(nh, pnh, std::string()); });
   bridge->run();
   return 0;
 }
+
+// As a nodelet: constructed in onInit (it sets the rosparams the other nodes wait for), the race loop on
+// its own thread; the manager's SIGINT (roscpp's handler) ends the loop as interrupted.
+class SimBridgeNodelet : public nodelet::Nodelet {
+ public:
+  ~SimBridgeNodelet() override {
+    if (thread_.joinable()) thread_.join();
+  }
+
+ private:
+  void onInit() override {
+    runOrDie(getName(), [&] { bridge_ = std::make_unique<SimBridge>(getNodeHandle(), getPrivateNodeHandle(), getName()); });
+    thread_ = std::thread([this] { bridge_->run(); });
+  }
+  std::unique_ptr<SimBridge> bridge_;
+  std::thread thread_;
+};
+}  // namespace dr
+PLUGINLIB_EXPORT_CLASS(dr::SimBridgeNodelet, nodelet::Nodelet)

@@ -24,6 +24,7 @@
 //   pose_source  odometry (default) | tf   (mode pose_differencing)
 //   lockstep     bool (default false): lockstep pacing (common/lockstep.h); odometry at every control
 //                tick, from the inputs the simulator sent up to it, in the order it sent them
+#include <pluginlib/class_list_macros.hpp>
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <drone_racing/GateEstimateArray.h>
 #include <drone_racing/IRMarkerArray.h>
@@ -36,6 +37,7 @@
 #include <memory>
 
 #include "common/lockstep.h"
+#include "common/node_main.h"
 #include "common/ros_common.h"
 #include "estimation/state_estimator.h"
 #include "sim/simulator.h"
@@ -44,7 +46,7 @@ namespace dr {
 
 class StateEstimatorNode {
  public:
-  StateEstimatorNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) {
+  StateEstimatorNode(ros::NodeHandle& nh, ros::NodeHandle& pnh, const std::string& name) {
     const YamlFile config = loadConfigParam(pnh, "config");
     const YamlFile vehicle = loadConfigParam(pnh, "vehicle");
     const std::string mode = pnh.param<std::string>("mode", "");
@@ -54,7 +56,7 @@ class StateEstimatorNode {
     if (pose_source_ != "odometry" && pose_source_ != "tf")
       throw ConfigError("~pose_source: value '" + pose_source_ + "' is not one of odometry | tf");
 
-    lockstep_ = std::make_unique<Lockstep>(nh, pnh.param("lockstep", false), std::vector<std::string>{"sim_bridge"});
+    lockstep_ = std::make_unique<Lockstep>(nh, pnh.param("lockstep", false), std::vector<std::string>{"sim_bridge"}, 1.0, name);
     odom_out_ = lockstep_->advertise<nav_msgs::Odometry>("/drone_racing/odometry", 100);
     diag_pub_ = nh.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10);
     imu_sub_ = lockstep_->subscribe<sensor_msgs::Imu>("/uav/sensors/imu", "sim_bridge",
@@ -247,7 +249,10 @@ class StateEstimatorNode {
   // Inputs may stop altogether: judge staleness on the node's clock and say why.
   // Also publishes /diagnostics (20 Hz): OK while odometry flows, ERROR with the reason when it stops.
   void onWatchdog(const ros::TimerEvent&) {
-    const double now = ros::Time::now().toSec();
+    // Lockstep: the estimator's time is the last tick it handled (a stalled upstream is the chain's
+    // business, Lockstep); so the clock the bridge keeps going after the finish (~linger) is not a stale pose.
+    const bool tick = lockstep_->enabled() && lockstep_->lastTick() >= 0;
+    const double now = tick ? lockstep_->lastTick() : ros::Time::now().toSec();
     VehicleState s;
     std::string why;
     const bool started = estimator_->latestInput() > -1e299;
@@ -308,11 +313,8 @@ class StateEstimatorNode {
 
 }  // namespace dr
 
-int main(int argc, char** argv) {
-  ros::init(argc, argv, "state_estimator");
-  ros::NodeHandle nh, pnh("~");
-  std::unique_ptr<dr::StateEstimatorNode> node;
-  dr::runOrDie("state_estimator_node", [&] { node = std::make_unique<dr::StateEstimatorNode>(nh, pnh); });
-  ros::spin();
-  return 0;
-}
+namespace dr {
+using StateEstimatorNodelet = NodeletOf<StateEstimatorNode>;
+int state_estimatorMain(int argc, char** argv) { return runNode<StateEstimatorNode>(argc, argv, "state_estimator"); }
+}  // namespace dr
+PLUGINLIB_EXPORT_CLASS(dr::StateEstimatorNodelet, nodelet::Nodelet)

@@ -14,6 +14,8 @@ import rospkg
 import rospy
 import rostest
 import yaml
+from drone_racing.msg import RaceStatus
+from tf2_msgs.msg import TFMessage
 
 sys.path.insert(0, os.path.join(rospkg.RosPack().get_path("drone_racing"), "scripts"))
 from race_launch import prefix_file  # noqa: E402
@@ -53,8 +55,29 @@ def assert_same_race(test, ros, batch):
         test.assertLess(abs(float(ros["lap_time"]) - float(batch["lap_time"])), CONTROL_PERIOD)
 
 
+class TfWatch:
+    """The drone's tf (world -> uav/imu) as a referee polling tf sees it: latest stamp and position."""
+
+    def __init__(self):
+        self.stamp, self.p = -1.0, None
+        self.finish, self.p_finish = None, None  # the finish (race_status finished) and the drone there
+        self.sub = rospy.Subscriber("/tf", TFMessage, self.on_tf, queue_size=1000)
+        self.status = rospy.Subscriber("/drone_racing/race_status", RaceStatus, self.on_status, queue_size=100)
+
+    def on_status(self, m):
+        if m.finished and self.finish is None:
+            self.finish, self.p_finish = m.header.stamp.to_sec(), self.p
+
+    def on_tf(self, m):
+        for t in m.transforms:
+            if t.child_frame_id == "uav/imu" and t.header.stamp.to_sec() > self.stamp:
+                self.stamp = t.header.stamp.to_sec()
+                self.p = (t.transform.translation.x, t.transform.translation.y, t.transform.translation.z)
+
+
 class RaceMatchesBatch(unittest.TestCase):
     def test_same_race(self):
+        tf = TfWatch() if rospy.get_param("~linger", 0.0) > 0 else None
         results = rospy.get_param("~results")
         seed = int(rospy.get_param("~seed"))
         controller = rospy.get_param("~controller", "geometric")
@@ -75,6 +98,18 @@ class RaceMatchesBatch(unittest.TestCase):
             self.assertEqual(ros["outcome"], "completed")
             self.assertEqual(int(ros["gates_passed"]), int(batch["gates_total"]))
             self.assertEqual(int(ros["laps_completed"]), int(ros["laps"]))
+        if tf:  # the bridge keeps the world going after the finish (~linger): tf goes on, the drone moves
+            linger = float(rospy.get_param("~linger"))
+            deadline = time.time() + 10.0
+            while time.time() < deadline and (tf.finish is None or tf.stamp < tf.finish + linger - 0.01):
+                time.sleep(0.05)
+            self.assertIsNotNone(tf.finish, "no finished race_status")
+            self.assertIsNotNone(tf.p_finish, "no tf of uav/imu before the finish")
+            moved = sum((a - b) ** 2 for a, b in zip(tf.p, tf.p_finish)) ** 0.5
+            print("tf after the finish: %.3f s -> %.3f s of sim time, the drone moved %.2f m" %
+                  (tf.finish, tf.stamp, moved))
+            self.assertGreaterEqual(tf.stamp, tf.finish + linger - 0.01, "tf stopped at the finish")
+            self.assertGreater(moved, 0.5, "the drone does not move in the tf after the finish")
         # With a forger on the command topic (race_forged_commands.test): its commands were dropped.
         self.assertGreaterEqual(int(ros["commands"].get("foreign", 0)), int(rospy.get_param("~min_foreign_commands", 0)))
 

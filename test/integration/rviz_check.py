@@ -15,7 +15,7 @@ import rostest
 class RvizScreenshot(unittest.TestCase):
     def test_gates_and_paths_drawn(self):
         out = rospy.get_param("~out", "/tmp/drone_racing_rviz.png")
-        wait = str(rospy.get_param("~wait", 12))
+        wait = str(rospy.get_param("~wait", 60))
         script = os.path.join(os.path.dirname(os.path.abspath(__file__)), "rviz_screenshot.sh")
         p = subprocess.run([script, out, "--wait", wait], capture_output=True, text=True, timeout=240)
         sys.stdout.write(p.stdout + p.stderr)

@@ -4,7 +4,7 @@
 # path and the yellow short-horizon path (counts of the trail's red/blue and the white reference are
 # printed too).  Exit 0 if every required colour is found, 1 if not, 2 on usage/setup errors.
 #
-#   test/integration/rviz_screenshot.sh OUT.png [--wait S] [--require green,orange,cyan,yellow]
+#   test/integration/rviz_screenshot.sh OUT.png [--wait MAX_S] [--require green,orange,cyan,yellow]
 #                                       [--min-pixels N] [--no-true-gates] [--config FILE]
 #   test/integration/rviz_screenshot.sh --check-only IMAGE.png [--require ...] [--min-pixels N]
 #
@@ -17,7 +17,7 @@ export PATH="/usr/bin:/bin:$PATH"
 
 usage() { sed -n '2,13p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 
-OUT="" CHECK_ONLY="" WAIT=15 REQUIRE="green,orange,cyan,yellow" MIN_PIXELS=20 TRUE_GATES=1
+OUT="" CHECK_ONLY="" WAIT=60 REQUIRE="green,orange,cyan,yellow" MIN_PIXELS=20 TRUE_GATES=1
 CONFIG="$ROOT/config/race.rviz"
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -152,10 +152,17 @@ EOF
 
 DISPLAY="$DISP" rviz -d "$CFG" >"$TMP/rviz.log" 2>&1 &
 RVIZ_PID=$!
-echo "rviz_screenshot: rviz on $DISP (pid $RVIZ_PID), waiting ${WAIT} s"
-sleep "$WAIT"
-kill -0 "$RVIZ_PID" 2>/dev/null || { echo "rviz_screenshot: rviz exited:" >&2; tail -20 "$TMP/rviz.log" >&2; exit 1; }
+echo "rviz_screenshot: rviz on $DISP (pid $RVIZ_PID), screenshots until the colours are drawn (at most ${WAIT} s)"
+# Waits for what it checks: a screenshot every second, until one has every required colour (the markers
+# received and drawn) or --wait seconds have passed; the last screenshot is kept and judged.
 mkdir -p "$(dirname "$OUT")"
-xwd -root -display "$DISP" | convert xwd:- "$OUT" || { echo "rviz_screenshot: screenshot failed" >&2; exit 1; }
-echo "rviz_screenshot: wrote $OUT"
+deadline=$(( $(date +%s) + ${WAIT%.*} ))
+while :; do
+  sleep 1
+  kill -0 "$RVIZ_PID" 2>/dev/null || { echo "rviz_screenshot: rviz exited:" >&2; tail -20 "$TMP/rviz.log" >&2; exit 1; }
+  xwd -root -display "$DISP" | convert xwd:- "$OUT" || { echo "rviz_screenshot: screenshot failed" >&2; exit 1; }
+  if check_image "$OUT" > "$TMP/check.log" 2>&1; then break; fi
+  [ "$(date +%s)" -lt "$deadline" ] || break
+done
+echo "rviz_screenshot: wrote $OUT after $(( $(date +%s) - deadline + ${WAIT%.*} )) s"
 check_image "$OUT"

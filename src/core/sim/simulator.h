@@ -72,6 +72,9 @@ class Simulator {
   bool setCommand(const RateThrustCommand& cmd);  // forwards; invalid ones are counted and ignored
   StepOutput step();  // no-op (finished = true) once the run has ended
   void interrupt();   // ends the run as FlightGoggles' SIGINT
+  // After the run has ended: one physics step of the vehicle holding its last command, without referee
+  // or sensors (the bridge keeps the world going a little after the finish for referees that poll tf).
+  void coast() { quad_.step(); }
 
   double time() const { return quad_.time(); }
   long steps() const { return steps_; }

@@ -10,10 +10,12 @@ std::string lockstepTopic(const std::string& node) {
   return "/drone_racing/lockstep/" + (node.rfind('/', 0) == 0 ? node.substr(1) : node);
 }
 
-Lockstep::Lockstep(ros::NodeHandle& nh, bool enabled, const std::vector<std::string>& upstream, double timeout)
+Lockstep::Lockstep(ros::NodeHandle& nh, bool enabled, const std::vector<std::string>& upstream, double timeout,
+                   const std::string& self)
     : nh_(nh), enabled_(enabled), timeout_(timeout) {
-  self_ = ros::this_node::getName();
+  self_ = self.empty() ? ros::this_node::getName() : self;
   if (self_.rfind('/', 0) == 0) self_ = self_.substr(1);
+  if ("/" + self_ != ros::this_node::getName()) process_ = ros::this_node::getName();
   tick_pub_ = nh_.advertise<drone_racing::LockstepTick>(lockstepTopic(self_), 10000, true);
   upstream_.reserve(upstream.size());
   for (const std::string& n : upstream) {
@@ -32,9 +34,9 @@ Lockstep::Lockstep(ros::NodeHandle& nh, bool enabled, const std::vector<std::str
 
 bool Lockstep::accept(const std::string& topic, const std::string& publisher) {
   auto it = source_.find(topic);
-  bool ok = false;
+  bool ok = !process_.empty() && publisher == process_;  // a nodelet of the same manager
   if (it != source_.end()) {
-    ok = publisher == "/" + it->second;
+    ok = ok || publisher == "/" + it->second;
   } else {
     for (const Upstream& u : upstream_) ok = ok || publisher == "/" + u.name;
   }

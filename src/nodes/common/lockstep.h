@@ -21,6 +21,8 @@
 #include <drone_racing/LockstepTick.h>
 #include <ros/ros.h>
 
+#include <boost/make_shared.hpp>
+
 #include <deque>
 #include <functional>
 #include <map>
@@ -37,7 +39,12 @@ std::string lockstepTopic(const std::string& node);
 class Lockstep {
  public:
   // upstream: the nodes whose ticks this node waits for, in the order their messages are handed over.
-  Lockstep(ros::NodeHandle& nh, bool enabled, const std::vector<std::string>& upstream, double timeout = 1.0);
+  // self: this node's name ("" = the process's, ros::this_node::getName()); a nodelet gives its own
+  // (nodelet::Nodelet::getName()). A nodelet's messages carry the manager's name as their publisher,
+  // so a nodelet also accepts lockstep inputs published from its own process (the other nodelets of
+  // its manager); a forger in another process is still dropped.
+  Lockstep(ros::NodeHandle& nh, bool enabled, const std::vector<std::string>& upstream, double timeout = 1.0,
+           const std::string& self = "");
   bool enabled() const { return enabled_; }
 
   // A lockstep input from `from` (one of the upstream nodes; "" = any of them).
@@ -71,9 +78,11 @@ class Lockstep {
     published_.push_back(0);
     return static_cast<int>(pubs_.size()) - 1;
   }
+  // Published as a shared pointer: subscribers in the same process (nodelets) get it without
+  // serialisation (roscpp's intra-process path); others as before.
   template <class M>
   void publish(int index, const M& m) {
-    pubs_[index].publish(m);
+    pubs_[index].publish(boost::make_shared<M>(m));
     sequence_.push_back(static_cast<uint8_t>(index));
     ++published_[index];
   }
@@ -115,7 +124,7 @@ class Lockstep {
   ros::NodeHandle nh_;
   bool enabled_;
   double timeout_;
-  std::string self_;
+  std::string self_, process_;  // process_: the process's node name when self_ differs (a nodelet)
   std::vector<Upstream> upstream_;
   std::set<std::string> inputs_;
   std::map<std::string, std::string> source_;  // topic -> the upstream node it must come from
