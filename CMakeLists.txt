@@ -22,8 +22,11 @@ add_message_files(FILES
 generate_messages(DEPENDENCIES geometry_msgs std_msgs)
 generate_dynamic_reconfigure_options(cfg/Controller.cfg)
 
-# Run-time dependencies of what this package installs (its messages, nodes, launch files).
-catkin_package(CATKIN_DEPENDS diagnostic_msgs dynamic_reconfigure geometry_msgs message_runtime nav_msgs nodelet pluginlib
+# Run-time dependencies of what this package installs (its messages, nodes, launch files). INCLUDE_DIRS and
+# LIBRARIES: the plugin interface (include/drone_racing/plugins.h) and the core headers it uses, for
+# another package's controller or planner (examples/example_controller).
+catkin_package(INCLUDE_DIRS include src/core LIBRARIES dr_common dr_control dr_planning
+  CATKIN_DEPENDS diagnostic_msgs dynamic_reconfigure geometry_msgs message_runtime nav_msgs nodelet pluginlib
   rosbag_storage roscpp rosgraph_msgs sensor_msgs std_msgs std_srvs tf2_msgs topic_tools visualization_msgs)
 
 # ---- ROS-free core: one library per module under src/core (see DESIGN.md) ----
@@ -50,7 +53,7 @@ set(DR_CORE_LIBS dr_race dr_sim dr_dynamics dr_planning dr_control dr_perception
 file(GLOB ROS_SOURCES CONFIGURE_DEPENDS src/nodes/common/*.cpp)
 add_library(${PROJECT_NAME}_ros ${ROS_SOURCES})
 include_directories(${catkin_INCLUDE_DIRS})
-target_include_directories(${PROJECT_NAME}_ros PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src/nodes)
+target_include_directories(${PROJECT_NAME}_ros PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src/nodes ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(${PROJECT_NAME}_ros PUBLIC ${DR_CORE_LIBS} ${catkin_LIBRARIES})
 add_dependencies(${PROJECT_NAME}_ros ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg)
 
@@ -77,6 +80,10 @@ foreach(src ${NODE_SOURCES})
     target_link_libraries(${name} ${PROJECT_NAME}_ros)
   endif()
 endforeach()
+
+# ---- the built-in controllers and planners as pluginlib plugins (plugins.xml, src/plugins/export.cpp) ----
+add_library(${PROJECT_NAME}_plugins MODULE src/plugins/export.cpp)
+target_link_libraries(${PROJECT_NAME}_plugins ${PROJECT_NAME}_ros)
 
 # ---- command-line tools: src/tools/<name>.cpp; bench_* link Google Benchmark ----
 find_package(benchmark QUIET)
@@ -110,7 +117,7 @@ foreach(src ${DR_EXECUTABLES})
 endforeach()
 install(TARGETS ${DR_INSTALL_TARGETS} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(TARGETS dr_common dr_control dr_dynamics dr_estimation dr_loopback dr_perception dr_planning dr_race dr_sim
-  ${PROJECT_NAME}_nodes ${PROJECT_NAME}_ros
+  ${PROJECT_NAME}_nodes ${PROJECT_NAME}_plugins ${PROJECT_NAME}_ros
   ARCHIVE DESTINATION ${CATKIN_GLOBAL_LIB_DESTINATION} LIBRARY DESTINATION ${CATKIN_GLOBAL_LIB_DESTINATION})
 catkin_install_python(PROGRAMS
   scripts/campaign.py scripts/plot_flight.py scripts/plot_gate_convergence.py scripts/plot_estimate.py scripts/point_mass_bound.py
@@ -120,7 +127,8 @@ install(FILES scripts/alphapilot_data.py scripts/course_file.py DESTINATION ${CA
 install(PROGRAMS scripts/race.sh DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(FILES scripts/env.sh DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
-install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(FILES nodelet_plugins.xml plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 
 # ---- tests: gtest units (no master) and rostest integration ----
 if(CATKIN_ENABLE_TESTING)

@@ -72,5 +72,6 @@
   <test_depend>libclang-rt-14-dev</test_depend>
   <export>
     <nodelet plugin="${prefix}/nodelet_plugins.xml"/>
+    <drone_racing plugin="${prefix}/plugins.xml"/>
   </export>
 </package>

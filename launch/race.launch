@@ -15,6 +15,12 @@
   <arg name="vehicle"   default="$(find drone_racing)/config/vehicle/flightgoggles.yaml"/>
   <arg name="profile"   default="$(find drone_racing)/config/profiles/generalist.yaml"/>  <!-- planner profile: config/profiles/ -->
   <arg name="controller" default="geometric"/>          <!-- geometric | small_angle -->
+  <!-- Bring your own (README "Bring your own controller"): pluginlib types pkg/Class of the base classes in
+       drone_racing/plugins.h; "" = the built-in ones (also registered: drone_racing/GeometricController,
+       drone_racing/SmallAngleController, drone_racing/MinSnapShortHorizon, drone_racing/MinAccelerationLongHorizon). -->
+  <arg name="controller_plugin" default=""/>
+  <arg name="short_horizon_plugin" default=""/>
+  <arg name="long_horizon_plugin" default=""/>
   <arg name="estimator" default="pose_differencing"/>    <!-- pose_differencing | ekf | vio (no ground truth) -->
   <arg name="pacing"    default="lockstep"/>             <!-- lockstep | realtime -->
   <arg name="controller_config" default="$(find drone_racing)/config/controller.yaml"/>
@@ -31,7 +37,9 @@
        passed in-process without serialisation; the same classes and the same lockstep race. -->
   <arg name="nodelets" default="false"/>
   <arg name="manager" default="race_manager"/>
-  <arg name="manager_threads" default="8"/>
+  <!-- One worker thread: the nodelets run one callback at a time, as the lockstep chain does anyway. With 8,
+       a race with a remote subscriber on /tf diverged from the batch race in 3 of 4 runs (cause not found). -->
+  <arg name="manager_threads" default="1"/>
   <arg name="control_decimation" default="4"/>           <!-- controller every 4th IMU step: 240 Hz -->
   <arg name="rviz"      default="false"/>
   <arg name="record"    default="false"/>
@@ -54,7 +62,7 @@
   <!-- FlightGoggles paces by its own clock: the racing nodes then run as in realtime pacing. -->
   <arg name="lockstep" value="$(eval pacing == 'lockstep' and sim != 'flightgoggles')"/>
 
-  <!-- The manager: one worker thread per nodelet (each nodelet's callbacks still run one at a time). -->
+  <!-- The manager. -->
   <node if="$(arg nodelets)" pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen" required="true">
     <param name="num_worker_threads" value="$(arg manager_threads)"/>
   </node>
@@ -112,6 +120,7 @@
           args="$(eval 'load drone_racing/LongHorizonPlanner ' + manager if nodelets else '')" name="long_horizon_planner" output="screen" required="true">
       <remap if="$(eval nodelets and lockstep)" from="/clock" to="/drone_racing/loader_clock"/>  <!-- the loader process needs no clock -->
       <param name="lockstep" value="$(arg lockstep)"/>
+      <param name="plugin" value="$(arg long_horizon_plugin)"/>
       <param name="config" value="$(arg profile)"/>
       <param name="vehicle" value="$(arg vehicle)"/>
     </node>
@@ -120,6 +129,7 @@
           args="$(eval 'load drone_racing/ShortHorizonPlanner ' + manager if nodelets else '')" name="short_horizon_planner" output="screen" required="true">
       <remap if="$(eval nodelets and lockstep)" from="/clock" to="/drone_racing/loader_clock"/>  <!-- the loader process needs no clock -->
       <param name="lockstep" value="$(arg lockstep)"/>
+      <param name="plugin" value="$(arg short_horizon_plugin)"/>
       <param name="config" value="$(arg profile)"/>
       <param name="vehicle" value="$(arg vehicle)"/>
       <param name="decimation" value="$(arg control_decimation)"/>
@@ -130,6 +140,7 @@
       <remap if="$(eval nodelets and lockstep)" from="/clock" to="/drone_racing/loader_clock"/>  <!-- the loader process needs no clock -->
       <param name="lockstep" value="$(arg lockstep)"/>
       <param name="controller" value="$(arg controller)"/>
+      <param name="plugin" value="$(arg controller_plugin)"/>
       <param name="config" value="$(arg controller_config)"/>
       <param name="vehicle" value="$(arg vehicle)"/>
       <param name="decimation" value="$(arg control_decimation)"/>

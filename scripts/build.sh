@@ -5,6 +5,8 @@ set -uo pipefail
 source "$(dirname "$0")/env.sh"
 mkdir -p "$DR_WS/src"
 ln -sfn "$DR_ROOT" "$DR_WS/src/drone_racing"
+# The example of bringing one's own controller (a package of its own; catkin does not look inside packages).
+ln -sfn "$DR_ROOT/examples/example_controller" "$DR_WS/src/drone_racing_example_controller"
 cd "$DR_WS"
 JOBS="${DR_JOBS:-2}"
 log="$DR_WS/build.log"

@@ -37,6 +37,7 @@
 #include <memory>
 #include <string>
 
+#include "common/builtin_plugins.h"
 #include "common/lockstep.h"
 #include "common/node_main.h"
 #include "common/ros_common.h"
@@ -99,7 +100,20 @@ class ControllerNode {
     try {
       const YamlFile yaml = YamlFile::load(config);
       ControlLimits limits = ControlLimits::fromYaml(*vehicle_, yaml);
-      auto c = makeController(kind, yaml, limits);
+      // ~plugin (pkg/Type, drone_racing/plugins.h): a controller from pluginlib instead of ~controller's.
+      const std::string plugin = pnh_.param<std::string>("plugin", "");
+      std::unique_ptr<Controller> c;
+      if (plugin.empty()) {
+        c = makeController(kind, yaml, limits);
+      } else {
+        if (!plugin_loader_)
+          plugin_loader_ = std::make_unique<pluginlib::ClassLoader<drone_racing::ControllerPlugin>>(
+              "drone_racing", "drone_racing::ControllerPlugin");
+        auto p = loadPlugin(*plugin_loader_, pnh_.resolveName("plugin"), plugin);
+        p->initialize(pnh_, limits);
+        c = std::make_unique<PluginController>(p, plugin, limits);
+      }
+      plugin_ = plugin;
       failsafe_params_ = FailSafeParams::fromYaml(yaml);
       failsafe_ = std::make_unique<FailSafe>(failsafe_params_, limits);
       limits_ = limits;
@@ -140,6 +154,7 @@ class ControllerNode {
 
   // A new controller from the file with the reconfigured gains; validated like the file.
   void onReconfigure(const drone_racing::ControllerConfig& c) {
+    if (!plugin_.empty()) return;  // a plugin's gains are its own (its ~parameters); reload re-initialises it
     try {
       YAML::Node root = YAML::Clone(YAML::LoadFile(config_path_));
       YAML::Node sec = root[kind_];
@@ -317,6 +332,8 @@ class ControllerNode {
   ros::NodeHandle pnh_;
   std::unique_ptr<YamlFile> vehicle_;
   ControlLimits limits_;
+  std::unique_ptr<pluginlib::ClassLoader<drone_racing::ControllerPlugin>> plugin_loader_;  // outlives controller_
+  std::string plugin_;
   std::unique_ptr<Controller> controller_;
   double timeout_ = 0.05, arm_duration_ = 0.2, dt_ = 1.0 / 960.0;
   int decimation_ = 1;

@@ -19,6 +19,7 @@
 #include <memory>
 #include <optional>
 
+#include "common/builtin_plugins.h"
 #include "common/lockstep.h"
 #include "common/node_main.h"
 #include "common/ros_common.h"
@@ -31,7 +32,7 @@ class LongHorizonNode {
  public:
   LongHorizonNode(ros::NodeHandle& nh, ros::NodeHandle& pnh, const std::string& name) {
     params_ = PlannerParams::fromYaml(loadConfigParam(pnh, "config"));
-    loadNominalGates(nh);
+    loadNominalGates(nh, pnh);
     lockstep_ = std::make_unique<Lockstep>(nh, pnh.param("lockstep", false),
                                            std::vector<std::string>{"sim_bridge", "state_estimator",
                                                                     "gate_perception"}, 1.0, name);
@@ -51,10 +52,20 @@ class LongHorizonNode {
 
  private:
   // Nominal gates, in race order, as the simulator's rosparams give them.
-  void loadNominalGates(ros::NodeHandle& nh) {
+  // ~plugin (pkg/Type, drone_racing/plugins.h): a long horizon from pluginlib instead of the built-in one.
+  void loadNominalGates(ros::NodeHandle& nh, ros::NodeHandle& pnh) {
     const RaceGateParams gates = loadRaceGateParams(nh);
     for (size_t i = 0; i < gates.names.size(); ++i) index_[gates.names[i]].push_back(static_cast<int>(i));
-    tracker_ = std::make_unique<LongHorizonTracker>(params_, gates.names, gates.corners);
+    const std::string plugin = pnh.param<std::string>("plugin", "");
+    if (plugin.empty()) {
+      tracker_ = boost::make_shared<MinAccelerationLongHorizonPlugin>();
+    } else {
+      loader_ = std::make_unique<pluginlib::ClassLoader<drone_racing::LongHorizonPlugin>>(
+          "drone_racing", "drone_racing::LongHorizonPlugin");
+      tracker_ = loadPlugin(*loader_, pnh.resolveName("plugin"), plugin);
+      ROS_INFO("long_horizon_planner: plugin %s", plugin.c_str());
+    }
+    tracker_->initialize(pnh, params_, gates.names, gates.corners);
     ROS_INFO("long_horizon_planner: %zu race gates", gates.names.size());
   }
 
@@ -92,7 +103,7 @@ class LongHorizonNode {
         gate_drops_.drop("gate " + e.name + " estimate without 4 corners");
         continue;
       }
-      LongHorizonTracker::Corners c;
+      drone_racing::LongHorizonPlugin::Corners c;
       for (int i = 0; i < 4; ++i) c[i] = {e.corners[i].x, e.corners[i].y, e.corners[i].z};
       bool ok = true;
       for (int slot : it->second) ok = tracker_->setGateCorners(slot, c, e.uncertainty) && ok;  // each time the race passes it
@@ -123,18 +134,24 @@ class LongHorizonNode {
       DR_WARN_THROTTLE(5.0, "long_horizon_planner: all gates passed, nothing left to plan");
       return false;
     }
-    if (!tracker_->plan()) {
+    bool ok = false;
+    try {
+      ok = tracker_->plan();
+    } catch (const std::exception& e) {
+      DR_ERROR_THROTTLE(1.0, "long_horizon_planner: the planner threw: %s", e.what());
+    }
+    if (!ok) {
       DR_WARN_THROTTLE(1.0, "long_horizon_planner: solve failed, keeping the last trajectory");
       return false;
     }
-    if (!tracker_->planner().lastAllocation().within_limits)
+    if (!tracker_->withinLimits())
       DR_WARN_THROTTLE(2.0, "long_horizon_planner: time allocation did not reach the limits (boundary state)");
     return true;
   }
 
   void publish() {
     const Trajectory& tr = tracker_->trajectory();
-    const auto msg = toMsg(tr, static_cast<uint32_t>(tracker_->nextIndex()));
+    const auto msg = toMsg(tr, static_cast<uint32_t>(tracker_->nextGate()));
     lockstep_->publish(traj_out_, msg);
     if (!lockstep_->enabled()) lockstep_->tickDone(msg.header.stamp);
     const ros::Time now = ros::Time::now();
@@ -157,11 +174,11 @@ class LongHorizonNode {
       mk.color.r = 1.0;
       mk.color.g = 0.5;
       mk.color.a = 1.0;
-      for (const PathWaypoint& w : tracker_->planner().waypoints()) {
+      for (const Eigen::Vector3d& w : tracker_->waypoints()) {
         geometry_msgs::Point p;
-        p.x = w.p.x();
-        p.y = w.p.y();
-        p.z = w.p.z();
+        p.x = w.x();
+        p.y = w.y();
+        p.z = w.z();
         mk.points.push_back(p);
       }
       ma.markers.push_back(mk);
@@ -170,7 +187,8 @@ class LongHorizonNode {
   }
 
   PlannerParams params_;
-  std::unique_ptr<LongHorizonTracker> tracker_;
+  std::unique_ptr<pluginlib::ClassLoader<drone_racing::LongHorizonPlugin>> loader_;  // outlives tracker_
+  boost::shared_ptr<drone_racing::LongHorizonPlugin> tracker_;
   std::map<std::string, std::vector<int>> index_;  // gate -> its places in the race (laps, repeats)
   DropCounter odom_drops_{"odometry"}, gate_drops_{"gate estimate"};
   std::unique_ptr<Lockstep> lockstep_;

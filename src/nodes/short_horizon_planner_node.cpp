@@ -14,6 +14,7 @@
 
 #include <memory>
 
+#include "common/builtin_plugins.h"
 #include "common/lockstep.h"
 #include "common/node_main.h"
 #include "common/ros_common.h"
@@ -26,7 +27,17 @@ class ShortHorizonNode {
  public:
   ShortHorizonNode(ros::NodeHandle& nh, ros::NodeHandle& pnh, const std::string& name) {
     params_ = PlannerParams::fromYaml(loadConfigParam(pnh, "config"));
-    planner_ = std::make_unique<ShortHorizonPlanner>(params_);
+    // ~plugin (pkg/Type, drone_racing/plugins.h): a short horizon from pluginlib instead of the built-in one.
+    const std::string plugin = pnh.param<std::string>("plugin", "");
+    if (plugin.empty()) {
+      planner_ = boost::make_shared<MinSnapShortHorizonPlugin>();
+    } else {
+      loader_ = std::make_unique<pluginlib::ClassLoader<drone_racing::ShortHorizonPlugin>>(
+          "drone_racing", "drone_racing::ShortHorizonPlugin");
+      planner_ = loadPlugin(*loader_, pnh.resolveName("plugin"), plugin);
+      ROS_INFO("short_horizon_planner: plugin %s", plugin.c_str());
+    }
+    planner_->initialize(pnh, params_);
     // Plan on the odometry messages whose stamps fall on the controller's ticks (every
     // `decimation`-th step of the vehicle's integration.dt), as the controller node does.
     decimation_ = pnh.param("decimation", params_.short_horizon.decimation);
@@ -73,7 +84,13 @@ class ShortHorizonNode {
     const bool have_short = !short_.empty() && s.t >= short_.t0() && s.t <= short_.endTime();
     s.a = have_short ? short_.derivative(s.t, 2) : long_.derivative(s.t, 2);
     Trajectory out;
-    if (planner_->update(long_, s, &out)) {
+    bool ok = false;
+    try {
+      ok = planner_->update(long_, s, &out);
+    } catch (const std::exception& e) {
+      DR_ERROR_THROTTLE(1.0, "short_horizon_planner: the planner threw: %s", e.what());
+    }
+    if (ok) {
       short_ = std::move(out);
     } else {
       DR_WARN_THROTTLE(1.0, "short_horizon_planner: update failed, keeping the last short-horizon trajectory");
@@ -103,7 +120,8 @@ class ShortHorizonNode {
   }
 
   PlannerParams params_;
-  std::unique_ptr<ShortHorizonPlanner> planner_;
+  std::unique_ptr<pluginlib::ClassLoader<drone_racing::ShortHorizonPlugin>> loader_;  // outlives planner_
+  boost::shared_ptr<drone_racing::ShortHorizonPlugin> planner_;
   Trajectory long_, short_;
   DropCounter odom_drops_{"odometry"}, long_drops_{"long-horizon trajectory"};
   std::unique_ptr<Lockstep> lockstep_;

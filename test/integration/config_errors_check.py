@@ -78,6 +78,13 @@ class ConfigErrors(unittest.TestCase):
         code, out = launch("profile:=" + path)
         self.assert_fails_naming(code, out, path, "v_max", "-18")
 
+    def test_unknown_plugin(self):
+        # A controller plugin type nobody declares: the controller refuses to start, naming the parameter,
+        # the type and the declared ones.
+        code, out = launch("controller_plugin:=no_such_pkg/NoController")
+        self.assert_fails_naming(code, out, "/controller/plugin", "no_such_pkg/NoController",
+                                 "drone_racing/GeometricController")
+
 
 if __name__ == "__main__":
     rospy.init_node("config_errors_check")
