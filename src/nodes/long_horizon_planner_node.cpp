@@ -56,15 +56,8 @@ class LongHorizonNode {
   void loadNominalGates(ros::NodeHandle& nh, ros::NodeHandle& pnh) {
     const RaceGateParams gates = loadRaceGateParams(nh);
     for (size_t i = 0; i < gates.names.size(); ++i) index_[gates.names[i]].push_back(static_cast<int>(i));
-    const std::string plugin = pnh.param<std::string>("plugin", "");
-    if (plugin.empty()) {
-      tracker_ = boost::make_shared<MinAccelerationLongHorizonPlugin>();
-    } else {
-      loader_ = std::make_unique<pluginlib::ClassLoader<drone_racing::LongHorizonPlugin>>(
-          "drone_racing", "drone_racing::LongHorizonPlugin");
-      tracker_ = loadPlugin(*loader_, pnh.resolveName("plugin"), plugin);
-      ROS_INFO("long_horizon_planner: plugin %s", plugin.c_str());
-    }
+    tracker_ = pluginOrBuiltin<drone_racing::LongHorizonPlugin, MinAccelerationLongHorizonPlugin>(
+        pnh, "drone_racing::LongHorizonPlugin", &loader_);
     tracker_->initialize(pnh, params_, gates.names, gates.corners);
     ROS_INFO("long_horizon_planner: %zu race gates", gates.names.size());
   }

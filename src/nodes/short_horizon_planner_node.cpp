@@ -28,15 +28,8 @@ class ShortHorizonNode {
   ShortHorizonNode(ros::NodeHandle& nh, ros::NodeHandle& pnh, const std::string& name) {
     params_ = PlannerParams::fromYaml(loadConfigParam(pnh, "config"));
     // ~plugin (pkg/Type, drone_racing/plugins.h): a short horizon from pluginlib instead of the built-in one.
-    const std::string plugin = pnh.param<std::string>("plugin", "");
-    if (plugin.empty()) {
-      planner_ = boost::make_shared<MinSnapShortHorizonPlugin>();
-    } else {
-      loader_ = std::make_unique<pluginlib::ClassLoader<drone_racing::ShortHorizonPlugin>>(
-          "drone_racing", "drone_racing::ShortHorizonPlugin");
-      planner_ = loadPlugin(*loader_, pnh.resolveName("plugin"), plugin);
-      ROS_INFO("short_horizon_planner: plugin %s", plugin.c_str());
-    }
+    planner_ = pluginOrBuiltin<drone_racing::ShortHorizonPlugin, MinSnapShortHorizonPlugin>(
+        pnh, "drone_racing::ShortHorizonPlugin", &loader_);
     planner_->initialize(pnh, params_);
     // Plan on the odometry messages whose stamps fall on the controller's ticks (every
     // `decimation`-th step of the vehicle's integration.dt), as the controller node does.

@@ -3,6 +3,9 @@
 #pragma once
 #include <drone_racing/plugins.h>
 #include <pluginlib/class_loader.hpp>
+#include <ros/console.h>
+
+#include <boost/make_shared.hpp>
 
 #include <memory>
 #include <string>
@@ -89,6 +92,18 @@ boost::shared_ptr<B> loadPlugin(pluginlib::ClassLoader<B>& loader, const std::st
     for (const std::string& c : loader.getDeclaredClasses()) known += (known.empty() ? "" : ", ") + c;
     throw ConfigError(param + ": value '" + type + "': " + e.what() + " (declared: " + known + ")");
   }
+}
+
+// The node's ~plugin from pluginlib (base class `base`, e.g. "drone_racing::ShortHorizonPlugin"; *loader is
+// created here and must outlive the plugin), or the built-in D when ~plugin is empty.
+template <class B, class D>
+boost::shared_ptr<B> pluginOrBuiltin(ros::NodeHandle& pnh, const std::string& base,
+                                     std::unique_ptr<pluginlib::ClassLoader<B>>* loader) {
+  const std::string type = pnh.param<std::string>("plugin", "");
+  if (type.empty()) return boost::make_shared<D>();
+  *loader = std::make_unique<pluginlib::ClassLoader<B>>("drone_racing", base);
+  ROS_INFO("%s: plugin %s", pnh.getNamespace().c_str(), type.c_str());
+  return loadPlugin(**loader, pnh.resolveName("plugin"), type);
 }
 
 }  // namespace dr
