@@ -752,7 +752,7 @@ class SimBridge {
     for (long i = 1; i <= n && ros::ok() && !g_sigint; ++i) {
       sim_->coast();  // (commands are still judged at the finish time: the last one is not "in the past")
       publishState();
-      if (i % sim_->sensorDecimation() == 0) lockstep_->publish(imu_pub_, imuMsg(sim_->quadrotor().imu()));
+      lockstep_->publish(imu_pub_, imuMsg(sim_->quadrotor().imu()));  // every step, as in the race
       std::this_thread::sleep_until(start + std::chrono::duration<double>(i * dt / rate));
     }
   }
