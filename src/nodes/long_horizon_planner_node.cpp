@@ -37,7 +37,8 @@ class LongHorizonNode {
                                            std::vector<std::string>{"sim_bridge", "state_estimator",
                                                                     "gate_perception"}, 1.0, name);
     traj_out_ = lockstep_->advertise<drone_racing::PolynomialTrajectory>("/drone_racing/long_horizon/trajectory", 1);
-    path_pub_ = nh.advertise<nav_msgs::Path>("/drone_racing/long_horizon/path", 1);
+    // Latched: an rviz that subscribes after the last re-plan (late start, the race's end) still draws it.
+    path_pub_ = nh.advertise<nav_msgs::Path>("/drone_racing/long_horizon/path", 1, true);
     marker_pub_ = nh.advertise<visualization_msgs::MarkerArray>("/drone_racing/long_horizon/waypoints", 1);
     odom_sub_ = lockstep_->subscribe<nav_msgs::Odometry>("/drone_racing/odometry", "state_estimator",
                                                          [this](const nav_msgs::Odometry& m) { onOdometry(m); }, 10);
@@ -148,7 +149,7 @@ class LongHorizonNode {
     lockstep_->publish(traj_out_, msg);
     if (!lockstep_->enabled()) lockstep_->tickDone(msg.header.stamp);
     const ros::Time now = ros::Time::now();
-    if (path_pub_.getNumSubscribers() > 0 && (now - last_path_).toSec() > 0.1) {
+    if ((now - last_path_).toSec() > 0.1 || now < last_path_) {
       last_path_ = now;
       const nav_msgs::Path path = toPathMsg(tr, 0.05, ros::Time(tr.t0()));
       path_pub_.publish(path);
