@@ -40,6 +40,13 @@
   <!-- One worker thread: the nodelets run one callback at a time, as the lockstep chain does anyway. With 8,
        a race with a remote subscriber on /tf diverged from the batch race in 3 of 4 runs (cause not found). -->
   <arg name="manager_threads" default="1"/>
+  <!-- Scheduling of the control path (sim_bridge, state_estimator, short_horizon_planner, controller) as
+       processes: nice -10 in realtime pacing, where it has a deadline (raising a priority needs root or
+       CAP_SYS_NICE: without it each logs a warning and runs at nice 0); control_realtime_priority > 0:
+       SCHED_FIFO at that priority instead (root or RLIMIT_RTPRIO). Perception and the long horizon keep
+       nice 0. Nodelets: their manager's scheduling (not set). docs/results.md "Under overload". -->
+  <arg name="control_nice" default="$(eval -10 if pacing == 'realtime' else 0)"/>
+  <arg name="control_realtime_priority" default="0"/>
   <arg name="control_decimation" default="4"/>           <!-- controller every 4th IMU step: 240 Hz -->
   <arg name="rviz"      default="false"/>
   <arg name="record"    default="false"/>
@@ -70,6 +77,8 @@
   <group if="$(eval sim == 'ours')">
     <node pkg="$(eval 'nodelet' if nodelets else 'drone_racing')" type="$(eval 'nodelet' if nodelets else 'sim_bridge_node')"
           args="$(eval 'load drone_racing/SimBridge ' + manager if nodelets else '')" name="sim_bridge" output="screen" required="$(arg exit_on_finish)">
+      <param name="nice" value="$(arg control_nice)"/>
+      <param name="realtime_priority" value="$(arg control_realtime_priority)"/>
       <param name="vehicle" value="$(arg vehicle)"/>
       <param name="alphapilot_data" value="$(arg alphapilot_data)"/>
       <param name="course" value="$(arg course)"/>
@@ -98,6 +107,8 @@
   <group if="$(arg racer)">
     <node pkg="$(eval 'nodelet' if nodelets else 'drone_racing')" type="$(eval 'nodelet' if nodelets else 'state_estimator_node')"
           args="$(eval 'load drone_racing/StateEstimator ' + manager if nodelets else '')" name="state_estimator" output="screen" required="true">
+      <param name="nice" value="$(arg control_nice)"/>
+      <param name="realtime_priority" value="$(arg control_realtime_priority)"/>
       <remap if="$(eval nodelets and lockstep)" from="/clock" to="/drone_racing/loader_clock"/>  <!-- the loader process needs no clock -->
       <param name="lockstep" value="$(arg lockstep)"/>
       <param name="mode" value="$(arg estimator)"/>
@@ -127,6 +138,8 @@
 
     <node pkg="$(eval 'nodelet' if nodelets else 'drone_racing')" type="$(eval 'nodelet' if nodelets else 'short_horizon_planner_node')"
           args="$(eval 'load drone_racing/ShortHorizonPlanner ' + manager if nodelets else '')" name="short_horizon_planner" output="screen" required="true">
+      <param name="nice" value="$(arg control_nice)"/>
+      <param name="realtime_priority" value="$(arg control_realtime_priority)"/>
       <remap if="$(eval nodelets and lockstep)" from="/clock" to="/drone_racing/loader_clock"/>  <!-- the loader process needs no clock -->
       <param name="lockstep" value="$(arg lockstep)"/>
       <param name="plugin" value="$(arg short_horizon_plugin)"/>
@@ -137,6 +150,8 @@
 
     <node pkg="$(eval 'nodelet' if nodelets else 'drone_racing')" type="$(eval 'nodelet' if nodelets else 'controller_node')"
           args="$(eval 'load drone_racing/Controller ' + manager if nodelets else '')" name="controller" output="screen" required="true">
+      <param name="nice" value="$(arg control_nice)"/>
+      <param name="realtime_priority" value="$(arg control_realtime_priority)"/>
       <remap if="$(eval nodelets and lockstep)" from="/clock" to="/drone_racing/loader_clock"/>  <!-- the loader process needs no clock -->
       <param name="lockstep" value="$(arg lockstep)"/>
       <param name="controller" value="$(arg controller)"/>

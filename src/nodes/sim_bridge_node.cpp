@@ -815,6 +815,7 @@ int sim_bridgeMain(int argc, char** argv) {
   ros::NodeHandle nh, pnh("~");
   std::unique_ptr<SimBridge> bridge;
   runOrDie("sim_bridge", [&] { bridge = std::make_unique<SimBridge>(nh, pnh, std::string()); });
+  runOrDie("sim_bridge", [&] { applyPriority(pnh, ros::this_node::getName()); });
   bridge->run();
   return 0;
 }

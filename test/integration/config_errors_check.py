@@ -73,6 +73,13 @@ class ConfigErrors(unittest.TestCase):
         code, out = launch("pacing:=fast")
         self.assert_fails_naming(code, out, "pacing", "fast")
 
+    def test_bad_scheduling(self):
+        # A nice outside [-20, 19] and a negative real-time factor refuse to start, naming key and value.
+        code, out = launch("control_nice:=-30")
+        self.assert_fails_naming(code, out, "~nice", "-30")
+        code, out = launch("real_time_factor:=-1")
+        self.assert_fails_naming(code, out, "~real_time_factor", "-1")
+
     def test_broken_profile(self):
         path = self.broken_copy("config/profiles/fastest.yaml", "  v_max: 18.0 ", "  v_max: -18.0 ")
         code, out = launch("profile:=" + path)

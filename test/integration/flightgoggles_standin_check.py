@@ -3,6 +3,7 @@
 against a simulator that speaks FlightGoggles' interfaces only (types mav_msgs/RateThrust and
 flightgoggles/IRMarkerArray, pose by tf, no ground-truth odometry, no lockstep): it completes. And the
 racer's topics are typed as FlightGoggles' on the master where FlightGoggles owns them."""
+import glob
 import os
 import sys
 import time
@@ -17,10 +18,12 @@ class FlightGogglesStandIn(unittest.TestCase):
     def test_race_completes_through_flightgoggles_interfaces(self):
         results = rospy.get_param("~results")
         start = time.time()
-        types = {}
+        types, nice = {}, {}
         while not rospy.is_shutdown() and time.time() - start < 300 and not os.path.exists(results):
             if time.time() - start > 5 and not types:
                 types = dict(rospy.get_published_topics())
+                nice = {exe: self.nice_of(exe) for exe in ("controller_node", "short_horizon_planner_node",
+                                                          "state_estimator_node", "gate_perception_node")}
             time.sleep(0.2)
         time.sleep(0.5)
         self.assertTrue(os.path.exists(results), "the race wrote no %s" % results)
@@ -35,6 +38,26 @@ class FlightGogglesStandIn(unittest.TestCase):
         # were FlightGoggles-typed.
         self.assertEqual(types.get("/uav/camera/left/ir_beacons"), "flightgoggles/IRMarkerArray", types)
         self.assertNotIn("/uav/ground_truth/odometry", types)
+        # Realtime pacing: the control path runs at nice -10 (as root, as here in CI; a user without
+        # CAP_SYS_NICE gets a warning and nice 0), perception at 0.
+        print("nice values in flight:", nice)
+        if os.geteuid() == 0:
+            self.assertEqual(nice, {"controller_node": [-10], "short_horizon_planner_node": [-10],
+                                    "state_estimator_node": [-10], "gate_perception_node": [0]})
+
+    @staticmethod
+    def nice_of(exe):
+        """The nice values of every thread of the processes named exe."""
+        values = set()
+        for comm in glob.glob("/proc/[0-9]*/comm"):
+            try:
+                if open(comm).read().strip() != exe[:15]:  # comm: the first 15 characters
+                    continue
+                for stat in glob.glob(os.path.join(os.path.dirname(comm), "task", "*", "stat")):
+                    values.add(int(open(stat).read().rsplit(")", 1)[1].split()[16]))  # field 19: nice
+            except (OSError, ValueError, IndexError):
+                pass
+        return sorted(values)
 
 
 if __name__ == "__main__":

@@ -19,6 +19,8 @@ int runNode(int argc, char** argv, const char* name) {
   ros::NodeHandle nh, pnh("~");
   std::unique_ptr<Node> node;
   runOrDie(name, [&] { node = std::make_unique<Node>(nh, pnh, std::string()); });
+  // After construction, so that every thread roscpp and the node have started by now gets it too.
+  runOrDie(name, [&] { applyPriority(pnh, ros::this_node::getName()); });
   ros::spin();
   return 0;
 }

@@ -4,6 +4,10 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <dirent.h>
+#include <sched.h>
+#include <sys/resource.h>
 
 #include "common/gate_corners.h"
 
@@ -132,6 +136,40 @@ void runOrDie(const std::string& node, const std::function<void()>& f) {
     ros::shutdown();
     std::exit(1);
   }
+}
+
+// Every thread of this process (/proc/self/task): Linux keeps nice and the scheduling policy per thread.
+static std::vector<pid_t> processThreads() {
+  std::vector<pid_t> tids;
+  if (DIR* d = opendir("/proc/self/task")) {
+    while (const dirent* e = readdir(d))
+      if (e->d_name[0] != '.') tids.push_back(static_cast<pid_t>(std::atoi(e->d_name)));
+    closedir(d);
+  }
+  return tids;
+}
+
+void applyPriority(ros::NodeHandle& pnh, const std::string& node) {
+  const int nice = pnh.param("nice", 0), rt = pnh.param("realtime_priority", 0);
+  if (nice < -20 || nice > 19) throw ConfigError("~nice: value " + std::to_string(nice) + " outside [-20, 19]");
+  if (rt < 0 || rt > 99) throw ConfigError("~realtime_priority: value " + std::to_string(rt) + " outside [0, 99]");
+  if (nice == 0 && rt == 0) return;
+  const std::vector<pid_t> tids = processThreads();
+  std::string failed;
+  for (pid_t tid : tids) {
+    if (nice != 0 && setpriority(PRIO_PROCESS, static_cast<id_t>(tid), nice) != 0 && failed.empty())
+      failed = "nice " + std::to_string(nice) + ": " + std::strerror(errno);
+    sched_param sp{};
+    sp.sched_priority = rt;
+    if (rt > 0 && sched_setscheduler(tid, SCHED_FIFO, &sp) != 0 && failed.empty())
+      failed = "SCHED_FIFO " + std::to_string(rt) + ": " + std::strerror(errno);
+  }
+  if (!failed.empty())
+    ROS_WARN("%s: priority not applied (%s): raising a priority needs root, CAP_SYS_NICE or an RLIMIT_NICE / "
+             "RLIMIT_RTPRIO in limits.conf; running at the priority it has", node.c_str(), failed.c_str());
+  else
+    ROS_INFO("%s: nice %d%s on its %zu threads", node.c_str(), nice,
+             rt > 0 ? (", SCHED_FIFO " + std::to_string(rt)).c_str() : "", tids.size());
 }
 
 void waitForParam(ros::NodeHandle& nh, const std::string& key, double timeout) {
