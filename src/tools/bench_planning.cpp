@@ -8,6 +8,8 @@
 //   gates with every gate known (no v_unseen caps: a race's re-allocation once the gates are seen; args:
 //   tighten_passes, gates.free_crossings 0/1: the default's is 1, the crossing QP and a second allocation
 //   through its crossings). Needs the AlphaPilot data (skipped with the reason if it is not found).
+//   MinTimeAllocation: planning/min_time.h on the same problem (cold / warm start, crossings fixed / free).
+//   Counters *_ratio: the worst sampled thrust, tilt, body rate, speed, acceleration over its limit.
 #include <benchmark/benchmark.h>
 
 #include <random>
@@ -15,6 +17,7 @@
 #include "common/config.h"
 #include "planning/gates.h"
 #include "planning/long_horizon.h"
+#include "planning/min_time.h"
 #include "planning/planner_params.h"
 #include "planning/spline.h"
 #include "planning/time_allocation.h"
@@ -107,6 +110,15 @@ void BM_Allocation(benchmark::State& st) {
   st.counters["total_s"] = r.total_time;
   st.counters["optimized_used"] = r.optimized_used;
 }
+// Worst sampled figure over its limit (> 1: beyond it): thrust, tilt, body rate (and speed, acceleration).
+void limitCounters(benchmark::State& st, const LimitReport& r, const DynamicLimits& l) {
+  st.counters["thrust_ratio"] = r.max_thrust_accel / l.thrust_accel_max;
+  st.counters["tilt_ratio"] = r.max_tilt_deg / l.tilt_max_deg;
+  st.counters["rate_ratio"] = r.max_body_rate / l.body_rate_max;
+  st.counters["speed_ratio"] = r.max_speed / l.v_max;
+  st.counters["accel_ratio"] = r.max_accel / l.a_max;
+}
+
 void BM_DefaultProfileAllocation(benchmark::State& st) {
   PlannerParams pp;
   Course c;
@@ -136,6 +148,113 @@ void BM_DefaultProfileAllocation(benchmark::State& st) {
   st.counters["pieces"] = static_cast<double>(tr.pieces());
   st.counters["total_s"] = planner.lastAllocation().total_time;
   st.counters["within_limits"] = planner.lastAllocation().within_limits;
+  limitCounters(st, evaluateLimits(tr, pp.allocation.samples_per_piece, pp.limits.drag_coefficient), pp.limits);
+}
+
+// The long horizon's problem of BM_DefaultProfileAllocation, built as LongHorizonPlanner::plan builds it from
+// rest with every gate known: gateWaypoints() with the profile's exit / entry points, the leading waypoints the
+// drone is on or past dropped, the end along the last normal at end_speed, and each certain gate's crossing box
+// (crossing_margin from the edges, not below crossing_min_height) as one group of its inner waypoints.
+struct RaceProblem {
+  PlannerParams pp;
+  MinAccelerationSpline::State start, end;
+  Eigen::Matrix3Xd points;
+  std::vector<CrossingGroup> groups;
+  std::string error;
+};
+RaceProblem alphaPilotProblem() {
+  RaceProblem rp;
+  Course c;
+  try {
+    rp.pp = PlannerParams::load(repositoryRoot() + "/config/profiles/generalist.yaml");
+    c = Course::loadFile(Course::defaultFile());
+  } catch (const std::exception& e) {
+    rp.error = e.what();
+    return rp;
+  }
+  const GateParams& gp = rp.pp.gates;
+  std::vector<GateWaypoint> gates;
+  for (const auto& gt : c.nominalRaceGates()) gates.push_back(gateFromCorners(gt.name, gt.corners, Eigen::Vector3d::UnitX()));
+  orientGates(&gates, c.initPosition());
+  std::vector<PathWaypoint> w =
+      gateWaypoints(gates, gp.approach_distance, gp.exit_distance, gp.exit_turn_deg, gp.entry_distance);
+  const Eigen::Vector3d p0 = c.initPosition();
+  size_t first = 0;
+  while (first + 1 < w.size()) {  // long_horizon.cpp's drop rule (kNearGate 3 m), without a previous plan
+    const Eigen::Vector3d r = p0 - w[first].p;
+    const double along = r.dot(w[first].normal);
+    const bool near = (r - along * w[first].normal).norm() < 3.0;
+    if ((along > -gp.min_waypoint_distance && near) || r.norm() < gp.min_waypoint_distance) ++first;
+    else break;
+  }
+  w.erase(w.begin(), w.begin() + first);
+  const int M = static_cast<int>(w.size());
+  rp.start << p0, Eigen::Vector3d::Zero();
+  rp.end << w.back().p, gp.end_speed * w.back().normal;
+  rp.points.resize(3, M - 1);
+  std::vector<int> group_of(gates.size(), -1);
+  for (int i = 0; i + 1 < M; ++i) {
+    rp.points.col(i) = w[i].p;
+    if (!gp.free_crossings) continue;
+    const GateWaypoint& g = gates[w[i].gate];
+    const Eigen::Vector2d b =
+        Eigen::Vector2d(g.half_width - gp.crossing_margin, g.half_height - gp.crossing_margin).cwiseMax(0.0);
+    if (b.isZero()) continue;
+    int& k = group_of[w[i].gate];
+    if (k < 0) {
+      CrossingGroup cg;
+      cg.axes << gateWidthAxis(g), gateHeightAxis(g);
+      cg.hi = b;
+      cg.lo = -b;
+      const double hz = cg.axes(2, 1);
+      if (hz > 0.1) cg.lo.y() = std::min(0.0, std::max(-b.y(), (gp.crossing_min_height - g.center.z()) / hz));
+      k = static_cast<int>(rp.groups.size());
+      rp.groups.push_back(cg);
+    }
+    rp.groups[k].points.push_back(i);
+  }
+  return rp;
+}
+
+// MinTimeAllocator (planning/min_time.h) on that problem. args: warm 0/1, free crossings 0/1.
+//   cold: from no durations (init_speed_ratio); warm: a re-plan from the cold solution with the drone 0.05 s
+//   along it (its state there as the start, the first piece 0.05 s shorter, the solution's offsets).
+void BM_MinTimeAllocation(benchmark::State& st) {
+  RaceProblem rp = alphaPilotProblem();
+  if (!rp.error.empty()) {
+    st.SkipWithError(rp.error.c_str());
+    return;
+  }
+  const bool warm = st.range(0) != 0;
+  if (st.range(1) == 0) rp.groups.clear();
+  MinTimeParams mp;
+  mp.samples_per_piece = rp.pp.allocation.samples_per_piece;
+  mp.max_seconds = 0.5;
+  MinTimeAllocator alloc(rp.pp.limits, mp);
+  Trajectory tr;
+  MinTimeResult r = alloc.solve(rp.start, rp.end, rp.points, rp.groups, Eigen::VectorXd(), &tr);
+  if (!r.solved) {
+    st.SkipWithError(r.error.c_str());
+    return;
+  }
+  MinAccelerationSpline::State start = rp.start;
+  Eigen::VectorXd init;
+  Eigen::Matrix2Xd offsets = r.offsets;
+  if (warm) {
+    const double dt = 0.05;
+    start << tr.position(dt), tr.derivative(dt, 1);
+    init = r.durations;
+    init[0] -= dt;
+  }
+  for (auto _ : st) {
+    r = alloc.solve(start, rp.end, rp.points, rp.groups, init, &tr, 0.0, warm ? &offsets : nullptr);
+    benchmark::DoNotOptimize(tr.coefficients().data());
+  }
+  st.counters["pieces"] = static_cast<double>(tr.pieces());
+  st.counters["total_s"] = r.total_time;
+  st.counters["within_limits"] = r.within_limits;
+  st.counters["iterations"] = r.iterations;
+  limitCounters(st, evaluateLimits(tr, rp.pp.allocation.samples_per_piece, rp.pp.limits.drag_coefficient), rp.pp.limits);
 }
 }  // namespace
 
@@ -149,5 +268,6 @@ BENCHMARK_TEMPLATE(BM_SolveAndCost, 4)->Arg(10)->Arg(200);
 BENCHMARK_TEMPLATE(BM_Allocation, 2)->Args({12, 0})->Args({33, 0})->Args({12, 1})->Args({33, 1})->Unit(benchmark::kMicrosecond);
 BENCHMARK_TEMPLATE(BM_Allocation, 4)->Args({10, 0})->Args({10, 1})->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_DefaultProfileAllocation)->Args({0, 0})->Args({4, 0})->Args({0, 1})->Args({4, 1})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_MinTimeAllocation)->Args({0, 0})->Args({1, 0})->Args({0, 1})->Args({1, 1})->Unit(benchmark::kMicrosecond);
 
 BENCHMARK_MAIN();
