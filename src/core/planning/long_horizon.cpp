@@ -11,8 +11,26 @@
 
 namespace dr {
 
+namespace {
+MinTimeParams minTimeParams(const TimeAllocationParams& a) {
+  MinTimeParams p;
+  p.effort_weight = a.min_time_effort_weight;
+  p.penalty_weight = a.min_time_penalty_weight;
+  p.margin = a.min_time_margin;
+  p.rate_margin = a.min_time_rate_margin;
+  p.thrust_margin = a.min_time_thrust_margin;
+  p.samples_per_piece = a.samples_per_piece;
+  p.check_samples = a.samples_per_piece;
+  p.min_duration = std::min(0.5 * a.min_piece_duration, 0.05);
+  p.max_iterations = a.min_time_iterations;
+  p.max_seconds = 1e3;  // the iterations bound the work; a wall-time cap would make a race unrepeatable
+  return p;
+}
+}  // namespace
+
 LongHorizonPlanner::LongHorizonPlanner(const Params& params)
-    : params_(params), allocator_(params.limits, params.allocation) {}
+    : params_(params), allocator_(params.limits, params.allocation),
+      min_time_(params.limits, minTimeParams(params.allocation)) {}
 
 VehicleState replanStart(const Trajectory& previous, const VehicleState& measured, double max_deviation,
                          bool* from_previous) {
@@ -183,7 +201,35 @@ bool LongHorizonPlanner::plan(const VehicleState& state, const std::vector<GateW
     const Eigen::VectorXd* cap = capped ? &vcap : nullptr;
     res = allocator_.allocate(start, end, points, &tr, state.t, nullptr, cap, first_kept ? kept[0] : 0.0);
     if (!res.solved) return false;
-    if (!groups.empty()) {
+    bool min_time_used = false;
+    if (params_.allocation.method == TimeAllocationParams::Method::MinTime) {
+      // Minimum time from the thesis allocation's durations, the certain gates' crossings free in their boxes.
+      // Kept if it is faster and every limit the thesis plan met holds on samples (else the thesis plan below).
+      double floor = std::min(params_.allocation.min_time_floor, std::min(state.p.z(), end(2, 0)) - 0.1);
+      for (int i = 0; i + 1 < M; ++i) floor = std::min(floor, points(2, i) - 0.1);
+      min_time_.setFloor(floor);
+      Trajectory trm;
+      const Eigen::VectorXd T0 = Eigen::Map<const Eigen::VectorXd>(tr.durations().data(), M);
+      std::vector<bool> hold(M, false);
+      if (params_.allocation.min_time_hold_uncertain)
+        for (int i = 0; i < M; ++i) hold[i] = uncertain(gates[w[i].gate]);
+      const MinTimeResult r = min_time_.solve(start, end, points, groups, T0, &trm, state.t, nullptr, cap,
+                                              first_kept ? kept[0] : 0.0, &hold);
+      const LimitReport thesis_rep =
+          evaluateLimits(tr, params_.allocation.samples_per_piece, params_.limits.drag_coefficient);
+      if (r.solved && trm.duration() < tr.duration() &&
+          r.report.notWorseThan(thesis_rep, params_.limits, params_.allocation.all_limits)) {
+        points = r.points;
+        tr = std::move(trm);
+        res.within_limits = params_.allocation.all_limits ? r.report.allWithin(params_.limits)
+                                                          : r.report.speedAccelWithin(params_.limits);
+        res.optimized_used = true;
+        res.iterations = r.iterations;
+        res.total_time = tr.duration();
+        min_time_used = true;
+      }
+    }
+    if (!groups.empty() && !min_time_used) {
       const Eigen::Matrix3Xd centred = points;
       optimizeCrossings(&allocator_.spline(), start, end, &points,
                         Eigen::Map<const Eigen::VectorXd>(tr.durations().data(), M), groups);

@@ -8,6 +8,7 @@
 #include "common/types.h"
 #include "planning/gate_sequencer.h"
 #include "planning/gates.h"
+#include "planning/min_time.h"
 #include "planning/planner_params.h"
 #include "planning/time_allocation.h"
 #include "planning/trajectory.h"
@@ -55,6 +56,7 @@ class LongHorizonPlanner {
  private:
   Params params_;
   TimeAllocator<2> allocator_;
+  MinTimeAllocator min_time_;     // allocation.method min_time
   std::vector<PathWaypoint> waypoints_;
   std::vector<long> keys_;        // of waypoints_: slot * 3 + rank within the gate
   std::vector<double> arrival_;   // absolute time the last plan reaches each of waypoints_

@@ -82,6 +82,8 @@ std::string MinTimeAllocator::setProblem(const State& start, const State& end, c
   // the thesis allocation) the limits are raised to what the boundary imposes (5 % above, drag and tilt).
   const double m = p.margin;
   vl_ = m * std::max({l.v_max, start.col(1).norm(), end.col(1).norm()});
+  tail_vl_ = Eigen::VectorXd::Constant(N, vl_);
+  held_.assign(N, false);
   al_ = m * l.a_max;
   double fmax = l.thrust_accel_max, tilt = l.tilt_max_deg;
   for (const Eigen::Vector3d& vb : {Eigen::Vector3d(start.col(1)), Eigen::Vector3d(end.col(1))}) {
@@ -89,10 +91,10 @@ std::string MinTimeAllocator::setProblem(const State& start, const State& end, c
     fmax = std::max(fmax, 1.05 * f.norm() / m);
     if (tilt < 90.0) tilt = std::max(tilt, 1.05 * std::atan2(f.head<2>().norm(), f.z()) * 180.0 / M_PI / m);
   }
-  fmax_ = m * fmax;
+  fmax_ = (p.thrust_margin > 0.0 ? p.thrust_margin : m) * fmax;
   fmin_ = l.thrust_accel_min / m;
   cos_tilt_ = tilt < 90.0 ? std::cos(m * tilt * M_PI / 180.0) : -2.0;
-  wl_ = m * l.body_rate_max;
+  wl_ = (p.rate_margin > 0.0 ? p.rate_margin : m) * l.body_rate_max;
   pos_.resize(3, N + 1);
   vel_.resize(3, N + 1);
   mu_.resize(3, N + 1);
@@ -196,8 +198,9 @@ double MinTimeAllocator::value(const Eigen::VectorXd& T, const Eigen::Matrix3Xd&
         return dhinge(z);
       };
       if (pr.terms & MinTimeParams::kSpeed) {
-        const double z = v.squaredNorm() / (vl_ * vl_) - 1.0;
-        if (z > 0) gv += add(0, z) * 2.0 / (vl_ * vl_) * v;
+        const double vl = 2 * k >= K ? tail_vl_[i] : vl_;
+        const double z = v.squaredNorm() / (vl * vl) - 1.0;
+        if (z > 0) gv += add(0, z) * 2.0 / (vl * vl) * v;
       }
       if (pr.terms & MinTimeParams::kAccel) {
         const double z = a.squaredNorm() / (al_ * al_) - 1.0;
@@ -339,6 +342,8 @@ double MinTimeAllocator::valueOf(const Eigen::VectorXd& x, Eigen::VectorXd* grad
   if (!grad || !std::isfinite(J)) return J;
   grad->resize(x.size());
   for (int i = 0; i < n_; ++i) (*grad)[i] = gT[i] * (T[i] - params_.min_duration);  // dT/dtau = exp(tau)
+  for (int i = 0; i < n_; ++i)
+    if (held_[i]) (*grad)[i] = 0.0;  // held: L-BFGS moves no variable whose gradient is always zero
   for (size_t g = 0; g < groups_.size(); ++g)
     for (int d = 0; d < 2; ++d) {
       double s = 0.0;
@@ -351,10 +356,33 @@ double MinTimeAllocator::valueOf(const Eigen::VectorXd& x, Eigen::VectorXd* grad
 
 MinTimeResult MinTimeAllocator::solve(const State& start, const State& end, const Eigen::Matrix3Xd& points,
                                       const std::vector<CrossingGroup>& groups, const Eigen::VectorXd& init,
-                                      Trajectory* out, double t0, const Eigen::Matrix2Xd* init_offsets) {
+                                      Trajectory* out, double t0, const Eigen::Matrix2Xd* init_offsets,
+                                      const Eigen::VectorXd* piece_vmax, double first_duration,
+                                      const std::vector<bool>* hold) {
   MinTimeResult res;
   res.error = setProblem(start, end, points, groups);
   if (!res.error.empty()) return res;
+  if (piece_vmax) {
+    if (piece_vmax->size() != n_ || !(piece_vmax->array() > 0.0).all()) {
+      res.error = "piece speed limits: " + std::to_string(piece_vmax->size()) + " values for " +
+                  std::to_string(n_) + " pieces, or not positive";
+      return res;
+    }
+    tail_vl_ = tail_vl_.cwiseMin(params_.margin * *piece_vmax);
+  }
+  if (!(first_duration >= 0.0 && first_duration <= MinAccelerationSpline::kMaxDuration)) {
+    res.error = "first duration " + std::to_string(first_duration) + " s not in [0, 1e4]";
+    return res;
+  }
+  if (hold && static_cast<int>(hold->size()) != n_) {
+    res.error = "held pieces: " + std::to_string(hold->size()) + " flags for " + std::to_string(n_) + " pieces";
+    return res;
+  }
+  auto holdPieces = [&] {
+    if (hold) held_ = *hold;
+    if (first_duration > 0.0) held_[0] = true;
+  };
+  holdPieces();
   if (!std::isfinite(t0) || std::abs(t0) > 1e9) {
     res.error = "t0 not finite";
     return res;
@@ -379,11 +407,13 @@ MinTimeResult MinTimeAllocator::solve(const State& start, const State& end, cons
   // variables from there; measured on the AlphaPilot course, both at once crept for thousands of iterations.
   int phase_iterations = 0, phase_evaluations = 0;
   if (init.size() == 0 && G > 0 && !init_offsets) {
-    const MinTimeResult r0 = solve(start, end, points, {}, init, out, t0);
+    const MinTimeResult r0 = solve(start, end, points, {}, init, out, t0, nullptr, piece_vmax, first_duration, hold);
     if (!r0.solved) return r0;
     phase_iterations = r0.iterations;
     phase_evaluations = r0.evaluations;
     setProblem(start, end, points, groups);
+    if (piece_vmax) tail_vl_ = tail_vl_.cwiseMin(params_.margin * *piece_vmax);
+    holdPieces();
     T0 = r0.durations;
   }
   Eigen::Matrix2Xd off0 = Eigen::Matrix2Xd::Zero(2, G);
@@ -394,6 +424,7 @@ MinTimeResult MinTimeAllocator::solve(const State& start, const State& end, cons
     }
     off0 = *init_offsets;
   }
+  if (first_duration > 0.0) T0[0] = std::max(first_duration, params_.min_duration * 1.05 + 1e-4);
   Eigen::VectorXd x = encode(T0, off0);
   if (!std::isfinite(valueOf(x, nullptr))) {
     res.error = "objective not finite at the initial durations";

@@ -36,6 +36,8 @@ struct MinTimeParams {
   // Penalties act at margin * limit (thrust_accel_min / margin; tilt: margin * angle). The samples are
   // evaluateLimits()'s when samples_per_piece = check_samples, so a margin near 1 still passes it on samples.
   double margin = 0.99;
+  double thrust_margin = 0.0;     // the collective thrust's upper limit's own margin (feedback's reserve); 0: margin
+  double rate_margin = 0.0;       // the body rate's own margin (a sharp turn's rate is what tracking misses first); 0: margin
   int samples_per_piece = 16;     // K: samples at k / K of every piece, k = 0..K
   double min_duration = 0.02;     // s, every T_i stays above it
   double floor_z = -1e9;          // m, z below it is penalised (z - floor_z relative to 1 m); -1e9: none
@@ -76,9 +78,15 @@ class MinTimeAllocator {
   // start, e.g. the previous plan's; empty: cold start, see init_speed_ratio, and with groups the durations
   // are optimised alone first) and optionally the initial offsets (2 x groups). Writes the trajectory (t0, yaw
   // coefficients zero) into *out unless refused (out untouched then).
+  // piece_vmax (N values, > 0): a speed limit on the second half of each piece, the approach to its end
+  // waypoint (as TimeAllocator::thesis: an uncertain gate's approach); first_duration > 0: the first piece
+  // keeps that duration (its gradient is held at zero, so L-BFGS never moves it); hold (N flags): pieces that
+  // keep their initial duration the same way.
   MinTimeResult solve(const State& start, const State& end, const Eigen::Matrix3Xd& points,
                       const std::vector<CrossingGroup>& groups, const Eigen::VectorXd& initial_durations,
-                      Trajectory* out, double t0 = 0.0, const Eigen::Matrix2Xd* initial_offsets = nullptr);
+                      Trajectory* out, double t0 = 0.0, const Eigen::Matrix2Xd* initial_offsets = nullptr,
+                      const Eigen::VectorXd* piece_vmax = nullptr, double first_duration = 0.0,
+                      const std::vector<bool>* hold = nullptr);
 
   // Problem set-up without solving (for tests and for solve()): "" or why it is refused.
   std::string setProblem(const State& start, const State& end, const Eigen::Matrix3Xd& points,
@@ -96,6 +104,7 @@ class MinTimeAllocator {
 
   const DynamicLimits& limits() const { return limits_; }
   const MinTimeParams& params() const { return params_; }
+  void setFloor(double z) { params_.floor_z = z; }
 
  private:
   DynamicLimits limits_;
@@ -105,6 +114,8 @@ class MinTimeAllocator {
   Eigen::Matrix<double, 3, 2> start_, end_;
   Eigen::Matrix3Xd centres_;
   std::vector<CrossingGroup> groups_;
+  Eigen::VectorXd tail_vl_;   // per piece: the second half's speed threshold (margin * min(v_max, piece_vmax))
+  std::vector<bool> held_;    // per piece: duration held (gradient zero)
   double vl_ = 0, al_ = 0, fmax_ = 0, fmin_ = 0, cos_tilt_ = -2, wl_ = 0;  // penalty thresholds
   // Work buffers (no allocation once sized).
   Eigen::Matrix3Xd pos_, vel_, mu_, gpos_, gvel_;

@@ -36,7 +36,8 @@ DynamicLimits DynamicLimits::fromYaml(const YamlFile& y) {
 
 TimeAllocationParams TimeAllocationParams::fromYaml(const YamlFile& y) {
   TimeAllocationParams p;
-  p.method = y.getEnum("method", {"thesis", "optimized"}) == "thesis" ? Method::Thesis : Method::Optimized;
+  const std::string method = y.getEnum("method", {"thesis", "optimized", "min_time"});
+  p.method = method == "thesis" ? Method::Thesis : method == "optimized" ? Method::Optimized : Method::MinTime;
   p.nominal_speed = y.getDouble("nominal_speed", 0.1, 50.0);
   p.all_limits = y.getBool("all_limits", false);
   p.alpha_growth = y.getDouble("alpha_growth", 1.001, 3.0);
@@ -49,6 +50,14 @@ TimeAllocationParams TimeAllocationParams::fromYaml(const YamlFile& y) {
   p.penalty_weight = y.getDouble("penalty_weight", 1e-3, 1e9);
   p.limit_margin = y.getDouble("limit_margin", 0.5, 1.0);
   p.max_solver_iterations = y.getInt("max_solver_iterations", 1, 10000);
+  p.min_time_effort_weight = y.getDouble("min_time_effort_weight", 1e-4, 0.0, 1.0);
+  p.min_time_penalty_weight = y.getDouble("min_time_penalty_weight", 1e5, 1.0, 1e9);
+  p.min_time_margin = y.getDouble("min_time_margin", 0.99, 0.5, 1.0);
+  p.min_time_iterations = y.getInt("min_time_iterations", 200, 1, 10000);
+  p.min_time_floor = y.getDouble("min_time_floor", 0.5, -100.0, 100.0);
+  p.min_time_rate_margin = y.getDouble("min_time_rate_margin", 0.0, 0.0, 1.0);
+  p.min_time_thrust_margin = y.getDouble("min_time_thrust_margin", 0.0, 0.0, 1.0);
+  p.min_time_hold_uncertain = y.getBool("min_time_hold_uncertain", false);
   return p;
 }
 

@@ -36,7 +36,7 @@ struct DynamicLimits {
 };
 
 struct TimeAllocationParams {
-  enum class Method { Thesis, Optimized };
+  enum class Method { Thesis, Optimized, MinTime };
   Method method = Method::Thesis;
   double nominal_speed = 0.0;       // v_m of eq. 5.13, m/s
   bool all_limits = false;          // (1) also enforces thrust_accel_max, tilt_max_deg and body_rate_max
@@ -53,6 +53,18 @@ struct TimeAllocationParams {
   double penalty_weight = 0.0;      // (2): weight of the limit penalties
   double limit_margin = 0.0;        // (2): penalties act on limits * margin (< 1)
   int max_solver_iterations = 0;    // (2): Ceres L-BFGS iterations
+  // min_time (planning/min_time.h): after (1), minimum time plus effort with sampled limit penalties over the
+  // durations and the certain gates' crossings, warm-started from (1)'s durations, analytic gradients.
+  double min_time_effort_weight = 1e-4;    // s per (m^2/s^3) of int |a|^2 dt
+  double min_time_penalty_weight = 1e5;
+  double min_time_margin = 0.99;           // penalties at margin * limit
+  int min_time_iterations = 200;           // L-BFGS iterations (no wall-time cap: a race is repeatable)
+  double min_time_floor = 0.5;             // m, z below it is penalised (lowered to the start's and waypoints')
+  double min_time_thrust_margin = 0.0;     // the thrust's upper limit at this share (a reserve for feedback); 0: margin
+  double min_time_rate_margin = 0.0;       // the body rate's penalty at this share of its limit; 0: min_time_margin
+  // A piece into an uncertain gate keeps (1)'s duration (as the tightening passes leave it): min-time only
+  // re-times the rest, so the approach to a gate not yet seen is as slow as before.
+  bool min_time_hold_uncertain = false;
   static TimeAllocationParams fromYaml(const YamlFile& y);
 };
 

@@ -264,6 +264,48 @@ TEST(MinTime, FeasibleAndFasterThanThesis) {
   EXPECT_LT(r3.iterations, r2.iterations);
 }
 
+// The long horizon's two constraints: a speed cap on the second half of a piece (the approach to an
+// uncertain gate) holds on its samples and binds (the uncapped plan is faster there), and a fixed first
+// duration is kept exactly while the rest is optimised.
+TEST(MinTime, PieceSpeedCapAndFixedFirstDuration) {
+  const PlannerParams pp = PlannerParams::load(std::string(DR_SOURCE_DIR) + "/config/profiles/generalist.yaml");
+  MinAccelerationSpline::State start, end;
+  start << Eigen::Vector3d(0, 0, 2), Eigen::Vector3d::Zero();
+  Eigen::Matrix3Xd points(3, 3);
+  points << 15, 30, 45, 0, 4, 0, 3, 3, 3;
+  end << Eigen::Vector3d(60, 4, 3), Eigen::Vector3d(3, 0, 0);
+  MinTimeParams mp;
+  mp.max_seconds = 1.0;
+  MinTimeAllocator a(pp.limits, mp);
+  Trajectory free_tr, capped_tr, fixed_tr;
+  const MinTimeResult r0 = a.solve(start, end, points, {}, Eigen::VectorXd(), &free_tr);
+  ASSERT_TRUE(r0.solved) << r0.error;
+  Eigen::VectorXd cap = Eigen::VectorXd::Constant(4, 1e300);
+  cap[2] = 8.0;  // the approach to the third waypoint
+  const MinTimeResult r1 = a.solve(start, end, points, {}, r0.durations, &capped_tr, 0.0, nullptr, &cap);
+  ASSERT_TRUE(r1.solved) << r1.error;
+  double vmax_tail_free = 0.0, vmax_tail = 0.0;
+  const int K = mp.samples_per_piece;
+  for (int k = K / 2; k <= K; ++k) {
+    vmax_tail_free = std::max(vmax_tail_free, free_tr.pieceDerivative(2, free_tr.durations()[2] * k / K, 1).norm());
+    vmax_tail = std::max(vmax_tail, capped_tr.pieceDerivative(2, capped_tr.durations()[2] * k / K, 1).norm());
+  }
+  EXPECT_GT(vmax_tail_free, 9.0);       // the cap binds
+  EXPECT_LE(vmax_tail, 8.0 * 1.001);    // and holds on the samples
+  EXPECT_GT(r1.total_time, r0.total_time);
+  const double first = 0.8 * r0.durations[0];
+  const MinTimeResult r2 = a.solve(start, end, points, {}, r0.durations, &fixed_tr, 0.0, nullptr, nullptr, first);
+  ASSERT_TRUE(r2.solved) << r2.error;
+  EXPECT_NEAR(r2.durations[0], first, 1e-9);
+  EXPECT_NEAR(fixed_tr.durations()[0], first, 1e-9);
+  EXPECT_GT(std::abs(r2.durations[1] - r0.durations[1]), 1e-3);  // the others moved
+  // Bad constraints are refused, naming them.
+  Eigen::VectorXd bad = Eigen::VectorXd::Constant(3, 8.0);
+  EXPECT_NE(a.solve(start, end, points, {}, r0.durations, &fixed_tr, 0.0, nullptr, &bad).error.find("speed limits"),
+            std::string::npos);
+  EXPECT_FALSE(a.solve(start, end, points, {}, r0.durations, &fixed_tr, 0.0, nullptr, nullptr, -1.0).solved);
+}
+
 // Free crossings: the optimum is not slower than with the crossings fixed at the centres, and stays in the boxes.
 TEST(MinTime, FreeCrossingsStayInTheirBoxes) {
   const PlannerParams pp = PlannerParams::load(std::string(DR_SOURCE_DIR) + "/config/profiles/generalist.yaml");

@@ -1,0 +1,112 @@
+# Profile min_time: generalist.yaml with the minimum-time allocation (planning/min_time.h, issue 30): after the
+# thesis allocation and its tightening passes, the long horizon minimises total time + 1e-3 x effort with
+# sampled penalties on speed, acceleration, thrust (drag included), tilt, body rate and a floor, over the
+# durations and the certain gates' crossings (analytic gradients, L-BFGS, 200 iterations, warm-started from
+# the thesis durations); a piece into an uncertain gate keeps the thesis duration. Kept only when faster and
+# within every limit the thesis plan met. Measured (docs/results.md "Minimum-time allocation"): see there.
+# Tuned on the train range only (AlphaPilot seeds 0:199, generated tracks 0:199 of slalom, circuit, sizes,
+# multilap); the held-out figures were measured once.
+# Profile generalist: the fastest profile's limits, made to fly any course (config/courses/) without a
+# per-course profile. Changes from fastest.yaml:
+#  - time-consistent re-plans (long_horizon.keep_timing): a re-solve from the previous plan keeps its
+#    durations, so the plan does not re-time itself 60 times a second; it is allocated anew (but for
+#    the piece the drone is on) only when a gate moves more than 0.3 m or changes certainty;
+#  - the thesis allocation also enforces thrust, tilt (75 deg) and body rate (all_limits);
+#  - v_unseen 8: a gate whose estimate is uncertain by more than unseen_std is approached at 8 m/s at most;
+#  - an exit point 1 m past every gate after which the race turns by more than 60 deg;
+#  - look-ahead yaw 0.3 s: the camera turns into a turn before the drone;
+#  - 4 tightening passes of the allocation (tighten_passes, 5 % each), never on a piece into a gate not yet
+#    seen (the piece before it is tightened);
+#  - the vehicle's drag in the allocation's thrust, tilt and rate checks (limits.drag_coefficient);
+#  - gaze yaw: while the gate a piece flies to is not yet certain, the camera faces it (yaw.gaze);
+#  - the short horizon merges onto the long trajectory over 0.3 s (short_horizon.merge_time);
+#  - crossings free inside the openings of gates already certain (gates.free_crossings) and a_max 30;
+#  - the approach to an uncertain gate at most at the camera's speed (limits.camera_vfov_deg).
+# Measured (docs/results.md "Courses"; batch_racer --course F --seeds 0:99, FlightGoggles airframe, geometric, the
+# default perception's reprojection filter at 1.5 px with the odometry's pose covariance): 100/100 completed with
+# every gate and 0 collisions on each library course; laps min / median / max: alphapilot_final 16.23 / 16.89 /
+# 17.81 s (leaderboard 93.60), figure_eight 16.39 / 17.02 / 18.30 s, split_s 8.28 / 8.88 / 9.34 s (issue 29's entry point), slalom 5.68 /
+# 6.07 / 6.46 s. AlphaPilot official draws 50/50 (both sets), median 16.93 s (docs/results.md "Lap-time push").
+# Every main parameter at -30 % and +30 %: docs/results.md "No cliff".
+#
+# Trajectory generation (thesis ch. 5 and 6.3). Units: m, s, rad.
+limits:
+  v_max: 18.0            # m/s, sampled |v| of every trajectory
+  a_max: 30.0            # m/s^2, sampled |a|: thrust, tilt and body rate bind before it at speed; at low speed it keeps
+                         # a thrust margin for feedback (35: official median 17.31 s too, but the VIO race of seed 0 hits the
+                         # ground after Gate1, found 3 m off)
+  thrust_accel_min: 1.0   # m/s^2, T_min / m, |a + g z| (keeps the thrust direction defined)
+  thrust_accel_max: 34.0  # m/s^2, T_max / m (vehicle 36.98 N / 1 kg); enforced by all_limits
+  body_rate_max: 6.0      # rad/s, roll/pitch rate of the flat trajectory (enforced: all_limits)
+  tilt_max_deg: 75.0      # deg, a + g z from world z (the controller's limit is 80): no inverted pulls
+  drag_coefficient: 0.1   # 1/m, the vehicle's (config/vehicle/flightgoggles.yaml): thrust, tilt and body rate are
+                          # those of a + c |v| v + g z (at 17 m/s the drag alone takes 29 of the 34 m/s^2)
+  v_unseen: 8.0           # m/s, approach speed to a gate whose estimate is uncertain (the prior may be off by
+                          # the perturbation bound; a slower drone tilts less, so its camera sees farther)
+  unseen_std: 0.3         # m, "uncertain": perception's uncertainty above this (1.5 m before any view)
+  camera_vfov_deg: 70.0   # deg, the camera's vertical field of view (config/vehicle/flightgoggles.yaml: fy 548.4 px, 768 px)
+  unseen_view_margin_deg: 1.5 # deg: the approach to an uncertain gate is also capped where the drag's steady tilt,
+                          # atan(c v^2 / g), is half the field of view minus this: 8.06 m/s here, so v_unseen binds.
+                          # Faster, a gate at the drone's height is above the view: v_unseen 10.4 without this cap
+                          # flew 192/200 (the unseen Gate15 48-50 deg above the optical axis at 10.3 m/s)
+time_allocation:
+  method: min_time        # thesis (eqs 5.13-5.15) | optimized (Ceres, warm-started from thesis) | min_time
+  min_time_effort_weight: 0.001 # s per (m^2/s^3) of int |a|^2 (1e-4: 16.54 s but 391/400 slalom train; 2e-3: 16.97 s)
+  min_time_hold_uncertain: true # a piece into an uncertain gate keeps its thesis time (multilap train 391 -> 398 of 400)
+  all_limits: true        # (1) also enforces thrust_accel_max, tilt_max_deg and body_rate_max
+  nominal_speed: 13.0     # v_m, m/s: T_i = alpha_i d_i / v_m
+  alpha_growth: 1.1       # alpha_i of a violating piece grows by at least this per iteration
+  max_iterations: 40
+  tighten_passes: 4       # after the thesis allocation, 4 passes shortening each piece by 5 % (tighten_step) while
+                          # every limit holds (the thesis only lengthens pieces); a piece into a gate not yet seen is
+                          # left as it is (docs/results.md "Lap-time push")
+  tighten_step: 0.95
+  min_piece_duration: 0.2 # s
+  samples_per_piece: 16
+  smoothness_weight: 0.01  # (optimized) int |p^(n)|^2 relative to the warm start's, times its total time
+  penalty_weight: 100000.0 # (optimized) limit penalties (cubic hinge on relative violation, x time)
+  limit_margin: 0.95       # (optimized) penalties act at 95 % of each limit
+  max_solver_iterations: 60
+gates:
+  approach_distance: 0.0     # m before and after each gate centre, along its normal (0: centre only)
+  collision_radius: 0.15     # m, FlightGoggles collision sphere
+  sequencer_margin: 0.3      # m, opening enlarged by this before a crossing counts
+  min_waypoint_distance: 1.0 # m, leading waypoints nearer (or behind the drone) are dropped
+  end_speed: 3.0             # m/s along the last gate's normal at the end of the long horizon
+  exit_distance: 1.0         # m, exit point past a gate after which the race turns by more than
+  exit_turn_deg: 60.0        # deg: the path leaves the frame straight before the turn (split-S, slalom)
+  entry_distance: 1.0        # m, entry point before a gate the race turns into by more than
+  entry_turn_deg: 75.0       # deg (the direction from the previous gate against its normal): the path crosses the
+                             # frame straight after the turn. Without it hairpins curved through the frame's depth
+                             # and clipped a bar (generated train tracks: hairpin 96/100; 75 deg 100/100, 60 deg
+                             # 99/100 and 12 % slower, 90 deg 98/100; docs/tracks.md)
+  free_crossings: true       # a certain gate (uncertainty <= limits.unseen_std) is crossed where the long
+                             # horizon's cost is least inside its opening (planning/crossings.h), not at its centre
+  crossing_margin: 0.5       # m from the opening's edges, plus twice the gate's uncertainty (0.4: the EKF race
+                             # 185/200, where 0.5 gave 196, both at a_max 35; docs/results.md "Lap-time push")
+  crossing_min_height: 1.8   # m: never lower (nor a gate whose centre is lower crossed below it). The plan has
+                             # no ground constraint: without it two low crossings in a row (Gates 22, 15) and a
+                             # lagging drone's restarts dipped to the ground (2 of 1000 races at 1 px noise)
+yaw:
+  look_ahead: 0.3         # s, face the trajectory 0.3 s ahead (the camera turns into a turn before the drone)
+  yaw_rate_max: 3.0       # rad/s
+  min_speed: 0.5          # m/s horizontal; slower: keep the last yaw
+  sample_dt: 0.02         # s
+  gaze: uncertain         # face the gate a piece flies to while it is not yet certain (limits.unseen_std): the
+                          # camera finds it before the velocity turns to it; all: every gate; none: along the
+                          # velocity (look-ahead)
+  gaze_min_distance: 3.0  # m, nearer than this (horizontal): the velocity's heading again
+long_horizon:
+  rate: 60.0              # Hz, re-solve timer (also re-solved on every gate update)
+  max_deviation: 1.0      # m, re-solve from the previous plan while the drone is this close to it, else from the drone
+  keep_timing: true       # a re-solve from the previous plan keeps its durations (time-consistent plans)
+short_horizon:
+  horizon: 1.0            # t_h, s
+  max_deviation: 1.0      # m, start from the last short horizon while the drone is this close to it
+  sample_interval: 0.1    # t_d, s
+  merge_time: 0.3         # s, waypoints carry the start's offset from the long trajectory, fading to 0 over
+                          # 0.3 s (0: the thesis, on it from the first waypoint; docs/results.md "No cliff")
+  search_window: 0.3      # s, t_c search around the last t_c (6.3.2)
+  search_step: 0.005      # s
+  decimation: 1           # plan on every k-th odometry message
+  path_rate: 10.0         # Hz, /drone_racing/short_horizon/path
