@@ -7,7 +7,7 @@
 //   all limits + tightening passes, yaw included) from rest through the AlphaPilot final course's nominal
 //   gates with every gate known (no v_unseen caps: a race's re-allocation once the gates are seen; args:
 //   tighten_passes, gates.free_crossings 0/1: the default's is 1, the crossing QP and a second allocation
-//   through its crossings; method 0 thesis + passes, 1 min_time, 2 the profile's own). Needs the AlphaPilot data (skipped with the reason if it is not found).
+//   through its crossings; method 0 thesis + passes, 1 min_time, 2 the min_time profile). Needs the AlphaPilot data (skipped with the reason if it is not found).
 //   MinTimeAllocation: planning/min_time.h on the same problem (cold / warm start, crossings fixed / free).
 //   Counters *_ratio: the worst sampled thrust, tilt, body rate, speed, acceleration over its limit.
 #include <benchmark/benchmark.h>
@@ -123,7 +123,8 @@ void BM_DefaultProfileAllocation(benchmark::State& st) {
   PlannerParams pp;
   Course c;
   try {
-    pp = PlannerParams::load(repositoryRoot() + "/config/profiles/generalist.yaml");
+    pp = PlannerParams::load(repositoryRoot() + "/config/profiles/" +
+                             (st.range(2) == 2 ? "min_time.yaml" : "generalist.yaml"));
     c = Course::loadFile(Course::defaultFile());
   } catch (const std::exception& e) {
     st.SkipWithError(e.what());
@@ -131,8 +132,9 @@ void BM_DefaultProfileAllocation(benchmark::State& st) {
   }
   pp.allocation.tighten_passes = static_cast<int>(st.range(0));
   pp.gates.free_crossings = st.range(1) != 0;
-  // Third argument: 0 the thesis allocation + tightening passes (the default before min_time), 1 min_time as
-  // the profile sets it (thesis first, then the minimum-time solve from its durations), 2 the profile as is.
+  // Third argument: 0 generalist.yaml (the default: thesis allocation + tightening passes), 1 the same with
+  // method min_time (thesis first, then the minimum-time solve from its durations, effort weight 1e-4),
+  // 2 config/profiles/min_time.yaml (effort weight 1e-3, as raced).
   if (st.range(2) == 0) pp.allocation.method = TimeAllocationParams::Method::Thesis;
   if (st.range(2) == 1) pp.allocation.method = TimeAllocationParams::Method::MinTime;
   std::vector<GateWaypoint> gates;  // every gate known (uncertainty 0: no v_unseen caps)
@@ -273,7 +275,7 @@ BENCHMARK_TEMPLATE(BM_SolveAndCost, 4)->Arg(10)->Arg(200);
 BENCHMARK_TEMPLATE(BM_Allocation, 2)->Args({12, 0})->Args({33, 0})->Args({12, 1})->Args({33, 1})->Unit(benchmark::kMicrosecond);
 BENCHMARK_TEMPLATE(BM_Allocation, 4)->Args({10, 0})->Args({10, 1})->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_DefaultProfileAllocation)
-    ->Args({0, 0, 0})->Args({4, 0, 0})->Args({0, 1, 0})->Args({4, 1, 0})->Args({4, 1, 1})->Args({4, 1, 2})
+    ->Args({0, 0, 0})->Args({4, 0, 0})->Args({0, 1, 0})->Args({4, 1, 0})->Args({4, 1, 1})->Args({4, 1, 2})->Args({0, 1, 2})
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_MinTimeAllocation)->Args({0, 0})->Args({1, 0})->Args({0, 1})->Args({1, 1})->Unit(benchmark::kMicrosecond);
 
