@@ -5,6 +5,7 @@ flightgoggles/IRMarkerArray, pose by tf, no ground-truth odometry, no lockstep):
 racer's topics are typed as FlightGoggles' on the master where FlightGoggles owns them."""
 import glob
 import os
+import resource
 import sys
 import time
 import unittest
@@ -38,12 +39,21 @@ class FlightGogglesStandIn(unittest.TestCase):
         # were FlightGoggles-typed.
         self.assertEqual(types.get("/uav/camera/left/ir_beacons"), "flightgoggles/IRMarkerArray", types)
         self.assertNotIn("/uav/ground_truth/odometry", types)
-        # Realtime pacing: the control path runs at nice -10 (as root, as here in CI; a user without
-        # CAP_SYS_NICE gets a warning and nice 0), perception at 0.
-        print("nice values in flight:", nice)
-        if os.geteuid() == 0:
-            self.assertEqual(nice, {"controller_node": [-10], "short_horizon_planner_node": [-10],
-                                    "state_estimator_node": [-10], "gate_perception_node": [0]})
+        # Realtime pacing: the control path runs at nice -10 where raising a priority is allowed (CAP_SYS_NICE:
+        # root on a machine; not in a default Docker container), else at nice 0 after a warning; perception at 0.
+        print("nice values in flight:", nice, "CAP_SYS_NICE:", self.can_raise_priority())
+        control = -10 if self.can_raise_priority() else 0
+        self.assertEqual(nice, {"controller_node": [control], "short_horizon_planner_node": [control],
+                                "state_estimator_node": [control], "gate_perception_node": [0]})
+
+    @staticmethod
+    def can_raise_priority():
+        """Whether this process (as the racing nodes, started by the same launch) may go to nice -10:
+        CAP_SYS_NICE, or an RLIMIT_NICE of at least 30 (nice floor 20 - limit)."""
+        with open("/proc/self/status") as f:
+            caps = next(l for l in f if l.startswith("CapEff:")).split()[1]
+        soft = resource.getrlimit(resource.RLIMIT_NICE)[0]
+        return bool(int(caps, 16) >> 23 & 1) or soft == resource.RLIM_INFINITY or soft >= 30
 
     @staticmethod
     def nice_of(exe):
