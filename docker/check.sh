@@ -60,9 +60,12 @@ for cmd in "./scripts/test.sh" "./scripts/race.sh"; do
   start=$(date +%s)
   # As the image's users run it: no extra capabilities (--privileged is refused in some sandboxes, this one
   # included), no CI=true (the sanitizer stage runs in the bare-root check, ../shared/tools/fresh_check.sh).
-  docker run --rm -v "$data:/data:ro" "$image" $cmd > "$logs/$name.log" 2>&1
+  # The test results (rostest XML, the nodes' output of a failed test) are copied out to $logs/$name/.
+  rm -rf "$logs/$name" && mkdir -p "$logs/$name"
+  docker run --rm -v "$data:/data:ro" -v "$logs/$name:/out" "$image" \
+    bash -c "$cmd; r=\$?; cp -r .ws/build/test_results /out/ 2>/dev/null; exit \$r" > "$logs/$name.log" 2>&1
   r=$?
-  say "$cmd in the image: exit $r after $(( $(date +%s) - start )) s; its last lines ($logs/$name.log):"
+  say "$cmd in the image: exit $r after $(( $(date +%s) - start )) s; test results in $logs/$name; its last lines ($logs/$name.log):"
   tail -n 3 "$logs/$name.log" | sed 's/^/    /'
   [ $r -eq 0 ] || rc=1
 done
