@@ -23,7 +23,6 @@ MinTimeParams minTimeParams(const TimeAllocationParams& a) {
   p.check_samples = a.samples_per_piece;
   p.min_duration = std::min(0.5 * a.min_piece_duration, 0.05);
   p.max_iterations = a.min_time_iterations;
-  p.max_seconds = 1e3;  // the iterations bound the work; a wall-time cap would make a race unrepeatable
   return p;
 }
 }  // namespace

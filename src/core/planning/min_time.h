@@ -42,7 +42,9 @@ struct MinTimeParams {
   double min_duration = 0.02;     // s, every T_i stays above it
   double floor_z = -1e9;          // m, z below it is penalised (z - floor_z relative to 1 m); -1e9: none
   int max_iterations = 200;       // L-BFGS iterations (per phase: a cold start with free crossings has two)
-  double max_seconds = 0.05;      // wall time of the optimiser (a safety net: the iterations bound the work)
+  // Wall time of the optimiser: a safety net only, far above what the iterations take (a cap that binds makes
+  // the plan depend on the machine's load, and a race no longer repeatable).
+  double max_seconds = 1.0;
   int check_samples = 16;         // evaluateLimits() samples per piece of the result
   double init_speed_ratio = 0.6;  // cold start without durations: T_i = d_i / (ratio * v_max), at least 0.1 s
   // Terms of P (bits, for tests that isolate one term's gradient); default all.

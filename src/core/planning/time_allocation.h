@@ -35,7 +35,7 @@ LimitReport evaluateLimits(const Trajectory& traj, int samples_per_piece, double
 struct AllocationResult {
   bool solved = false;         // a trajectory was written
   bool within_limits = false;  // v_max and a_max hold on samples (for (2): all limits (1) meets)
-  bool optimized_used = false; // (2) result kept (false: thesis, or fallback to it)
+  bool optimized_used = false; // (2)'s result kept, or the long horizon's min_time one (false: thesis, or fallback to it)
   int iterations = 0;
   double total_time = 0.0;
   std::string error;           // why a request was refused or cut short ("" if not)

@@ -119,6 +119,17 @@ TEST(PlannerParams, BadValuesNameFileKeyValue) {
            {"unseen_view_margin_deg: 1.5", "unseen_view_margin_deg: 35.0", "unseen_view_margin_deg"},  // no view left
            {"unseen_view_margin_deg: 1.5", "unseen_view_margin_deg: .nan", "unseen_view_margin_deg"}})
     expectError(gtext, "generalist_bad.yaml", from, to, key);
+  // The min_time profile's keys.
+  std::ifstream m(std::string(DR_SOURCE_DIR) + "/config/profiles/min_time.yaml");
+  const std::string mtext((std::istreambuf_iterator<char>(m)), std::istreambuf_iterator<char>());
+  for (const auto& [from, to, key] : std::vector<std::array<std::string, 3>>{
+           {"method: min_time", "method: min_tim", "method"},
+           {"min_time_effort_weight: 0.001", "min_time_effort_weight: -0.001", "min_time_effort_weight"},
+           {"min_time_effort_weight: 0.001", "min_time_effort_weight: .nan", "min_time_effort_weight"},
+           {"min_time_hold_uncertain: true", "min_time_hold_uncertain: sometimes", "min_time_hold_uncertain"},
+           {"min_time_hold_uncertain: true", "min_time_hold_uncertain: true\n  min_time_margin: 1.5", "min_time_margin"},
+           {"min_time_hold_uncertain: true", "min_time_hold_uncertain: true\n  min_time_iterations: 0", "min_time_iterations"}})
+    expectError(mtext, "min_time_bad.yaml", from, to, key);
 }
 
 TEST(TimeAllocation, ThesisRespectsSpeedAndAcceleration) {
