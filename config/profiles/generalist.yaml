@@ -1,5 +1,15 @@
-# Profile generalist: the fastest profile's limits, made to fly any course (config/courses/) without a
-# per-course profile. Changes from fastest.yaml:
+# Profile generalist (the default since 2026-12-22): the limits of fastest.yaml, made to fly any course
+# without a per-course profile, with the minimum-time allocation (issue 30). Before that date the default was
+# generalist_thesis.yaml (the thesis allocation alone); docs/results.md "Minimum-time allocation" compares them.
+#  - the minimum-time allocation (planning/min_time.h): after the thesis allocation and its tightening passes,
+#    the long horizon minimises total time + 1e-3 x effort with sampled penalties on speed, acceleration,
+#    thrust (drag included), tilt, body rate and a floor, over the durations and the certain gates' crossings
+#    (analytic gradients, L-BFGS, 200 iterations, warm-started from the thesis durations); a piece into an
+#    uncertain gate keeps the thesis duration. Kept only when faster and within every limit the thesis plan met;
+#  - long_horizon.settle_time: a re-allocation made while the drone is less than 0.15 s from its next waypoint
+#    waits if it would bend the rest of the piece the drone is on beyond the body-rate limit;
+# Tuned on the train range only (AlphaPilot seeds 0:199, generated tracks 0:199); held-out figures measured once.
+# Changes from fastest.yaml:
 #  - time-consistent re-plans (long_horizon.keep_timing): a re-solve from the previous plan keeps its
 #    durations, so the plan does not re-time itself 60 times a second; it is allocated anew (but for
 #    the piece the drone is on) only when a gate moves more than 0.3 m or changes certainty;
@@ -42,7 +52,9 @@ limits:
                           # Faster, a gate at the drone's height is above the view: v_unseen 10.4 without this cap
                           # flew 192/200 (the unseen Gate15 48-50 deg above the optical axis at 10.3 m/s)
 time_allocation:
-  method: thesis          # thesis (eqs 5.13-5.15) | optimized (Ceres, warm-started from thesis)
+  method: min_time        # thesis (eqs 5.13-5.15) | optimized (Ceres, warm-started from thesis) | min_time
+  min_time_effort_weight: 0.001 # s per (m^2/s^3) of int |a|^2 (1e-4: 16.54 s but 391/400 slalom train; 2e-3: 16.97 s)
+  min_time_hold_uncertain: true # a piece into an uncertain gate keeps its thesis time (multilap train 391 -> 398 of 400)
   all_limits: true        # (1) also enforces thrust_accel_max, tilt_max_deg and body_rate_max
   nominal_speed: 13.0     # v_m, m/s: T_i = alpha_i d_i / v_m
   alpha_growth: 1.1       # alpha_i of a violating piece grows by at least this per iteration
@@ -90,6 +102,9 @@ long_horizon:
   rate: 60.0              # Hz, re-solve timer (also re-solved on every gate update)
   max_deviation: 1.0      # m, re-solve from the previous plan while the drone is this close to it, else from the drone
   keep_timing: true       # a re-solve from the previous plan keeps its durations (time-consistent plans)
+  settle_time: 0.15       # s: a re-allocation that bends the piece the drone is on beyond settle_body_rate x
+  settle_body_rate: 1.0   # body_rate_max waits while the drone is this close to its next waypoint (slalom
+                          # train 387 -> 398 of 400; LongHorizonPlanner::plan)
 short_horizon:
   horizon: 1.0            # t_h, s
   max_deviation: 1.0      # m, start from the last short horizon while the drone is this close to it

@@ -124,7 +124,7 @@ void BM_DefaultProfileAllocation(benchmark::State& st) {
   Course c;
   try {
     pp = PlannerParams::load(repositoryRoot() + "/config/profiles/" +
-                             (st.range(2) == 2 ? "min_time.yaml" : "generalist.yaml"));
+                             (st.range(2) == 2 ? "generalist.yaml" : "generalist_thesis.yaml"));
     c = Course::loadFile(Course::defaultFile());
   } catch (const std::exception& e) {
     st.SkipWithError(e.what());
@@ -132,9 +132,9 @@ void BM_DefaultProfileAllocation(benchmark::State& st) {
   }
   pp.allocation.tighten_passes = static_cast<int>(st.range(0));
   pp.gates.free_crossings = st.range(1) != 0;
-  // Third argument: 0 generalist.yaml (the default: thesis allocation + tightening passes), 1 the same with
-  // method min_time (thesis first, then the minimum-time solve from its durations, effort weight 1e-4),
-  // 2 config/profiles/min_time.yaml (effort weight 1e-3, as raced).
+  // Third argument: 0 generalist_thesis.yaml (the default until 2026-12-22: thesis allocation + tightening
+  // passes), 1 the same with method min_time (thesis first, then the minimum-time solve from its durations,
+  // effort weight 1e-4), 2 generalist.yaml (today's default: min_time, effort weight 1e-3, as raced).
   if (st.range(2) == 0) pp.allocation.method = TimeAllocationParams::Method::Thesis;
   if (st.range(2) == 1) pp.allocation.method = TimeAllocationParams::Method::MinTime;
   std::vector<GateWaypoint> gates;  // every gate known (uncertainty 0: no v_unseen caps)

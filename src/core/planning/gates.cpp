@@ -89,7 +89,7 @@ GateCrossing findCrossing(const Trajectory& tr, const GateWaypoint& g, double t_
   for (double tb = t_begin + dt; ta < t_end; tb += dt) {
     tb = std::min(tb, t_end);
     const double sb = side(tb);
-    if (sa < 0.0 && sb >= 0.0) {
+    if (sa < 0.0 && sb >= (tb >= t_end ? -1e-9 : 0.0)) {  // a plan that ends on the plane (its last gate) crosses it
       double lo = ta, hi = tb;  // bisection on the plane crossing
       for (int k = 0; k < 60; ++k) {
         const double m = 0.5 * (lo + hi);

@@ -145,28 +145,48 @@ bool LongHorizonPlanner::plan(const VehicleState& state, const std::vector<GateW
         }
       }
   }
+  // kept: the last plan's durations; times_kept: each is there and positive; keep: and no waypoint moved
+  // (beyond kMovedWaypoint) or changed certainty; first_kept: keep holds for the first piece.
   Eigen::VectorXd kept(M);
-  bool keep = timed, first_kept = timed;
-  for (int i = 0; i < M && keep; ++i) {
+  bool keep = timed, first_kept = timed, times_kept = timed;
+  for (int i = 0; i < M && times_kept; ++i) {
     const double ta = arrival(keys[i]);
     kept[i] = ta - (i == 0 ? state.t : arrival(keys[i - 1]));
-    keep = std::isfinite(ta) && kept[i] >= 0.5 * kMinLead;
+    times_kept = std::isfinite(ta) && kept[i] >= 0.5 * kMinLead;
+    keep = keep && times_kept;
     for (size_t k = 0; k < keys_.size() && keep; ++k)
       if (keys_[k] == keys[i])
         keep = (stays[i] || (waypoints_[k].p - offsets_[k] - w[i].p).norm() <= kMovedWaypoint) &&
                uncertain_[k] == uncertain(gates[w[i].gate]);
     if (i == 0) first_kept = keep;
   }
+  // long_horizon.settle_time: while the drone is less than settle_time from the waypoint it flies to and that
+  // waypoint stays, the piece it is on keeps its few hundredths of a second; re-timing the pieces after it (a
+  // gate ahead moved or turned certain) can bend that short rest far beyond the body-rate limit, which the
+  // drone cannot follow. Such a re-allocation (first piece above settle_body_rate x body_rate_max) is put
+  // off: the plan keeps the last times through the new points, and the allocation is tried again at every
+  // re-plan until it bends the first piece less or the drone is past that waypoint.
+  const bool settling = params_.long_horizon.settle_time > 0.0 && timed && first_kept && times_kept &&
+                        kept[0] < params_.long_horizon.settle_time;
+  if (realloc_pending_) keep = false;
+  realloc_pending_ = false;
 
+  const Eigen::Matrix3Xd base = points;
+  auto solveKept = [&](Trajectory* tr, AllocationResult* res) {
+    points = base;
+    for (int i = 0; i + 1 < M; ++i) points.col(i) += carry[i];
+    res->solved = allocator_.spline().solve(start, end, points, kept, tr, state.t);
+    if (!res->solved) return false;
+    const LimitReport rep = evaluateLimits(*tr, params_.allocation.samples_per_piece, params_.limits.drag_coefficient);
+    res->within_limits =
+        params_.allocation.all_limits ? rep.allWithin(params_.limits) : rep.speedAccelWithin(params_.limits);
+    res->total_time = tr->duration();
+    return true;
+  };
   Trajectory tr;
   AllocationResult res;
   if (keep) {
-    for (int i = 0; i + 1 < M; ++i) points.col(i) += carry[i];
-    res.solved = allocator_.spline().solve(start, end, points, kept, &tr, state.t);
-    if (!res.solved) return false;
-    const LimitReport rep = evaluateLimits(tr, params_.allocation.samples_per_piece, params_.limits.drag_coefficient);
-    res.within_limits = params_.allocation.all_limits ? rep.allWithin(params_.limits) : rep.speedAccelWithin(params_.limits);
-    res.total_time = tr.duration();
+    if (!solveKept(&tr, &res)) return false;
   } else {
     // Pieces into an uncertain gate approach it at most at v_unseen (and slowly enough for the camera to see it).
     Eigen::VectorXd vcap = Eigen::VectorXd::Constant(M, 1e300);
@@ -244,6 +264,18 @@ bool LongHorizonPlanner::plan(const VehicleState& state, const std::vector<GateW
       } else {
         points = centred;
       }
+    }
+  }
+  if (!keep && settling &&
+      evaluateLimits(tr, params_.allocation.samples_per_piece, params_.limits.drag_coefficient, 1).max_body_rate >
+          params_.long_horizon.settle_body_rate * params_.limits.body_rate_max) {
+    Trajectory kept_tr;
+    AllocationResult kept_res;
+    if (solveKept(&kept_tr, &kept_res)) {
+      tr = std::move(kept_tr);
+      res = kept_res;
+      keep = true;
+      realloc_pending_ = true;
     }
   }
   // Gaze: each piece faces the next gate centre at or after its end waypoint (an exit point's piece: the next

@@ -66,6 +66,7 @@ class LongHorizonPlanner {
   // The part of g's opening its crossing may use (gates.free_crossings); false: crossed at its centre.
   bool crossingBox(const GateWaypoint& g, CrossingGroup* box) const;
   bool kept_timing_ = false;
+  bool realloc_pending_ = false;  // a re-allocation deferred by long_horizon.settle_time
   AllocationResult result_;
 };
 

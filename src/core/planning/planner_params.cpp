@@ -97,6 +97,10 @@ LongHorizonParams LongHorizonParams::fromYaml(const YamlFile& y) {
   p.rate = y.getDouble("rate", 60.0, 1000.0);  // the brief: at least 60 Hz
   p.max_deviation = y.getDouble("max_deviation", 0.0, 100.0);
   p.keep_timing = y.getBool("keep_timing", false);
+  if (y.has("settle_time")) {  // optional: 0, off
+    p.settle_time = y.getDouble("settle_time", 0.0, 1.0);
+    p.settle_body_rate = y.getDouble("settle_body_rate", 0.0, 100.0);
+  }
   return p;
 }
 

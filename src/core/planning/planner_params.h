@@ -113,6 +113,11 @@ struct LongHorizonParams {
   // A re-solve from the previous plan keeps that plan's durations (a time-consistent plan: see
   // LongHorizonPlanner::plan) instead of allocating them anew.
   bool keep_timing = false;
+  // s; with keep_timing: a re-allocation that bends the piece the drone is on beyond settle_body_rate x
+  // limits.body_rate_max waits while the drone is less than this from the waypoint it flies to (0: off; see
+  // LongHorizonPlanner::plan).
+  double settle_time = 0.0;
+  double settle_body_rate = 1.0;
   static LongHorizonParams fromYaml(const YamlFile& y);
 };
 

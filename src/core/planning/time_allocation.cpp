@@ -92,9 +92,9 @@ bool LimitReport::allWithin(const DynamicLimits& l, double tol) const {
          (l.tilt_max_deg >= 90.0 || max_tilt_deg <= l.tilt_max_deg * (1 + tol));
 }
 
-LimitReport evaluateLimits(const Trajectory& tr, int K, double drag) {
+LimitReport evaluateLimits(const Trajectory& tr, int K, double drag, int pieces) {
   LimitReport r;
-  for (int i = 0; i < tr.pieces(); ++i) {
+  for (int i = 0; i < (pieces >= 0 ? std::min(pieces, tr.pieces()) : tr.pieces()); ++i) {
     const double T = tr.durations()[i];
     for (int k = 0; k <= K; ++k) {
       const SampleValues sv = sampleAt(tr, i, T * k / K, drag);

@@ -30,7 +30,8 @@ struct LimitReport {
 };
 // drag: the vehicle's c (a_drag = -c |v| v; limits.drag_coefficient, no default: a check without the drag is
 // a choice); thrust, tilt and body rate are those of a + c |v| v + g z.
-LimitReport evaluateLimits(const Trajectory& traj, int samples_per_piece, double drag);
+// pieces >= 0: only the first that many pieces.
+LimitReport evaluateLimits(const Trajectory& traj, int samples_per_piece, double drag, int pieces = -1);
 
 struct AllocationResult {
   bool solved = false;         // a trajectory was written

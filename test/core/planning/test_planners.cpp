@@ -119,17 +119,19 @@ TEST(PlannerParams, BadValuesNameFileKeyValue) {
            {"unseen_view_margin_deg: 1.5", "unseen_view_margin_deg: 35.0", "unseen_view_margin_deg"},  // no view left
            {"unseen_view_margin_deg: 1.5", "unseen_view_margin_deg: .nan", "unseen_view_margin_deg"}})
     expectError(gtext, "generalist_bad.yaml", from, to, key);
-  // The min_time profile's keys.
-  std::ifstream m(std::string(DR_SOURCE_DIR) + "/config/profiles/min_time.yaml");
-  const std::string mtext((std::istreambuf_iterator<char>(m)), std::istreambuf_iterator<char>());
+  // The minimum-time allocation's and settle_time's keys (generalist.yaml's, optional elsewhere).
+  const std::string& mtext = gtext;
   for (const auto& [from, to, key] : std::vector<std::array<std::string, 3>>{
            {"method: min_time", "method: min_tim", "method"},
            {"min_time_effort_weight: 0.001", "min_time_effort_weight: -0.001", "min_time_effort_weight"},
            {"min_time_effort_weight: 0.001", "min_time_effort_weight: .nan", "min_time_effort_weight"},
            {"min_time_hold_uncertain: true", "min_time_hold_uncertain: sometimes", "min_time_hold_uncertain"},
            {"min_time_hold_uncertain: true", "min_time_hold_uncertain: true\n  min_time_margin: 1.5", "min_time_margin"},
-           {"min_time_hold_uncertain: true", "min_time_hold_uncertain: true\n  min_time_iterations: 0", "min_time_iterations"}})
-    expectError(mtext, "min_time_bad.yaml", from, to, key);
+           {"min_time_hold_uncertain: true", "min_time_hold_uncertain: true\n  min_time_iterations: 0", "min_time_iterations"},
+           {"settle_time: 0.15", "settle_time: -0.15", "settle_time"},
+           {"settle_time: 0.15", "settle_time: .nan", "settle_time"},
+           {"settle_body_rate: 1.0", "settle_body_rate: -1.0", "settle_body_rate"}})
+    expectError(mtext, "generalist_bad.yaml", from, to, key);
 }
 
 TEST(TimeAllocation, ThesisRespectsSpeedAndAcceleration) {
@@ -599,6 +601,69 @@ TEST(LongHorizon, KeptTimingReplansAreThePreviousPlansTail) {
   }
 }
 
+// long_horizon.settle_time: 0.08 s before the drone reaches a gate, the gate after it turns certain (its
+// approach no longer capped at v_unseen). Re-timed at once, the short rest of the piece the drone is on bends
+// beyond the body-rate limit; with settle_time the re-allocation waits until the drone is past that gate,
+// the plan keeping the last times meanwhile, and then it is made.
+TEST(LongHorizon, SettleTimePutsOffARetimingThatBendsThePieceTheDroneIsOn) {
+  PlannerParams p = PlannerParams::load(kGeneralist);
+  p.long_horizon.keep_timing = true;
+  // The thesis allocation (the minimum-time one penalises the first piece's body rate and keeps this case
+  // within the limit by itself; on the slalom train tracks it does not always).
+  p.allocation.method = TimeAllocationParams::Method::Thesis;
+  Eigen::Vector3d start;
+  auto gates = alphapilotGates(&start);
+  for (auto& g : gates) g.uncertainty = 0.0;
+  gates[3].uncertainty = 1.5;  // not yet seen
+  const double drag = p.limits.drag_coefficient;
+  auto firstPieceRate = [&](const Trajectory& tr) { return evaluateLimits(tr, 64, drag, 1).max_body_rate; };
+  double worst_without = 0.0;
+  for (double settle : {0.0, 0.15}) {
+    p.long_horizon.settle_time = settle;
+    p.long_horizon.settle_body_rate = 1.0;
+    LongHorizonPlanner planner(p);
+    Trajectory first;
+    ASSERT_TRUE(planner.plan(stateAt(start, 0.0, M_PI / 2), gates, &first));
+    // The arrival at gate 2's centre waypoint.
+    double t_gate = -1.0, t = first.t0();
+    for (size_t i = 0; i < planner.waypoints().size(); ++i) {
+      t += first.durations()[i];
+      if (planner.waypoints()[i].gate == 2 && planner.waypoints()[i].center) t_gate = t;
+    }
+    ASSERT_GT(t_gate, 1.0);
+    std::vector<GateWaypoint> rest(gates.begin() + 2, gates.end());
+    rest[1].uncertainty = 0.0;  // gate 3 seen
+    Trajectory before, after;
+    const double t1 = t_gate - 0.08;
+    bool from_previous = false;
+    const VehicleState s1 = replanStart(first, stateAt(first.position(t1), t1, M_PI / 2), 1.0, &from_previous);
+    ASSERT_TRUE(from_previous);
+    ASSERT_TRUE(planner.plan(s1, rest, &before, 2, true));
+    const double rate = firstPieceRate(before);
+    std::printf("settle_time %.2f: first piece's body rate %.1f rad/s (limit %.1f), timing kept %d\n", settle, rate,
+                p.limits.body_rate_max, planner.lastPlanKeptTiming());
+    if (settle == 0.0) {
+      EXPECT_FALSE(planner.lastPlanKeptTiming());
+      worst_without = rate;
+      continue;
+    }
+    EXPECT_TRUE(planner.lastPlanKeptTiming());  // put off
+    EXPECT_LE(rate, p.limits.body_rate_max * 1.01);
+    EXPECT_NEAR(before.endTime(), first.endTime(), 1e-6);  // the last plan's times
+    // Past gate 2 (its waypoint dropped): the re-allocation is made, and the capped approach is gone.
+    const double t2 = t_gate + 0.05;
+    const VehicleState s2 = replanStart(before, stateAt(before.position(t2), t2, M_PI / 2), 1.0, &from_previous);
+    ASSERT_TRUE(from_previous);
+    std::vector<GateWaypoint> rest3(gates.begin() + 3, gates.end());
+    rest3[0].uncertainty = 0.0;
+    ASSERT_TRUE(planner.plan(s2, rest3, &after, 3, true));
+    EXPECT_FALSE(planner.lastPlanKeptTiming());
+    EXPECT_LT(after.endTime(), before.endTime() - 0.05);
+  }
+  // The case is one the rule is for: re-timed at once, the piece bends beyond the limit.
+  EXPECT_GT(worst_without, 1.5 * p.limits.body_rate_max);
+}
+
 TEST(LongHorizon, UnseenGatesAreApproachedAtVUnseen) {
   PlannerParams p = PlannerParams::load(kGeneralist);
   Eigen::Vector3d start;
@@ -832,6 +897,7 @@ TEST(LongHorizon, GazesAtTheGateNotYetSeen) {
   PlannerParams p = PlannerParams::load(kGeneralist);
   p.yaw.gaze = YawParams::Gaze::Uncertain;
   p.gates.free_crossings = false;  // the same path with the gate seen or not (free crossings move a seen gate's)
+  p.allocation.method = TimeAllocationParams::Method::Thesis;  // and the same times (min_time re-times a seen one)
   Eigen::Vector3d start;
   auto gates = alphapilotGates(&start);
   auto errorToGate = [&](const std::vector<GateWaypoint>& g, int i) {

@@ -1,11 +1,6 @@
-# Profile min_time: generalist.yaml with the minimum-time allocation (planning/min_time.h, issue 30): after the
-# thesis allocation and its tightening passes, the long horizon minimises total time + 1e-3 x effort with
-# sampled penalties on speed, acceleration, thrust (drag included), tilt, body rate and a floor, over the
-# durations and the certain gates' crossings (analytic gradients, L-BFGS, 200 iterations, warm-started from
-# the thesis durations); a piece into an uncertain gate keeps the thesis duration. Kept only when faster and
-# within every limit the thesis plan met. Measured (docs/results.md "Minimum-time allocation"): see there.
-# Tuned on the train range only (AlphaPilot seeds 0:199, generated tracks 0:199 of slalom, circuit, sizes,
-# multilap); the held-out figures were measured once.
+# Profile generalist_thesis: the default profile until 2026-12-22 (generalist.yaml then had the thesis
+# allocation alone): generalist.yaml without the minimum-time allocation and without long_horizon.settle_time.
+# Kept to compare against (race_matches_batch_min_time.test, bench_planning, docs/results.md).
 # Profile generalist: the fastest profile's limits, made to fly any course (config/courses/) without a
 # per-course profile. Changes from fastest.yaml:
 #  - time-consistent re-plans (long_horizon.keep_timing): a re-solve from the previous plan keeps its
@@ -50,9 +45,7 @@ limits:
                           # Faster, a gate at the drone's height is above the view: v_unseen 10.4 without this cap
                           # flew 192/200 (the unseen Gate15 48-50 deg above the optical axis at 10.3 m/s)
 time_allocation:
-  method: min_time        # thesis (eqs 5.13-5.15) | optimized (Ceres, warm-started from thesis) | min_time
-  min_time_effort_weight: 0.001 # s per (m^2/s^3) of int |a|^2 (1e-4: 16.54 s but 391/400 slalom train; 2e-3: 16.97 s)
-  min_time_hold_uncertain: true # a piece into an uncertain gate keeps its thesis time (multilap train 391 -> 398 of 400)
+  method: thesis          # thesis (eqs 5.13-5.15) | optimized (Ceres, warm-started from thesis)
   all_limits: true        # (1) also enforces thrust_accel_max, tilt_max_deg and body_rate_max
   nominal_speed: 13.0     # v_m, m/s: T_i = alpha_i d_i / v_m
   alpha_growth: 1.1       # alpha_i of a violating piece grows by at least this per iteration
