@@ -117,11 +117,8 @@ TEST(PlannerParams, BadValuesNameFileKeyValue) {
            {"crossing_min_height: 1.8", "crossing_min_height: -1.0", "crossing_min_height"},
            {"camera_vfov_deg: 70.0", "camera_vfov_deg: -70.0", "camera_vfov_deg"},
            {"unseen_view_margin_deg: 1.5", "unseen_view_margin_deg: 35.0", "unseen_view_margin_deg"},  // no view left
-           {"unseen_view_margin_deg: 1.5", "unseen_view_margin_deg: .nan", "unseen_view_margin_deg"}})
-    expectError(gtext, "generalist_bad.yaml", from, to, key);
-  // The minimum-time allocation's and settle_time's keys (generalist.yaml's, optional elsewhere).
-  const std::string& mtext = gtext;
-  for (const auto& [from, to, key] : std::vector<std::array<std::string, 3>>{
+           {"unseen_view_margin_deg: 1.5", "unseen_view_margin_deg: .nan", "unseen_view_margin_deg"},
+           // The minimum-time allocation's and settle_time's keys.
            {"method: min_time", "method: min_tim", "method"},
            {"min_time_effort_weight: 0.001", "min_time_effort_weight: -0.001", "min_time_effort_weight"},
            {"min_time_effort_weight: 0.001", "min_time_effort_weight: .nan", "min_time_effort_weight"},
@@ -130,8 +127,9 @@ TEST(PlannerParams, BadValuesNameFileKeyValue) {
            {"min_time_hold_uncertain: true", "min_time_hold_uncertain: true\n  min_time_iterations: 0", "min_time_iterations"},
            {"settle_time: 0.15", "settle_time: -0.15", "settle_time"},
            {"settle_time: 0.15", "settle_time: .nan", "settle_time"},
-           {"settle_body_rate: 1.0", "settle_body_rate: -1.0", "settle_body_rate"}})
-    expectError(mtext, "generalist_bad.yaml", from, to, key);
+           {"settle_body_rate: 1.0", "settle_body_rate: -1.0", "settle_body_rate"},
+           {"settle_body_rate: 1.0", "", "settle_body_rate"}})  // settle_time without it: missing
+    expectError(gtext, "generalist_bad.yaml", from, to, key);
 }
 
 TEST(TimeAllocation, ThesisRespectsSpeedAndAcceleration) {
