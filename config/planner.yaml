@@ -6,16 +6,12 @@ limits:
   thrust_accel_max: 30.0  # m/s^2, T_max / m (vehicle: 36.98 N / 1.0 kg, ~20 % reserve for control)
   body_rate_max: 6.0      # rad/s, roll/pitch rate of the flat trajectory
 time_allocation:
-  method: thesis          # thesis (eqs 5.13-5.15) | optimized (Ceres, warm-started from thesis)
+  method: thesis          # thesis (eqs 5.13-5.15) | min_time (planning/min_time.h)
   nominal_speed: 8.0      # v_m, m/s: T_i = alpha_i d_i / v_m
   alpha_growth: 1.1       # alpha_i of a violating piece grows by at least this per iteration
   max_iterations: 40
   min_piece_duration: 0.2 # s
   samples_per_piece: 16
-  smoothness_weight: 0.01  # (optimized) int |p^(n)|^2 relative to the warm start's, times its total time
-  penalty_weight: 100000.0 # (optimized) limit penalties (cubic hinge on relative violation, x time)
-  limit_margin: 0.95       # (optimized) penalties act at 95 % of each limit
-  max_solver_iterations: 60
 gates:
   approach_distance: 1.0     # m before and after each gate centre, along its normal (0: centre only)
   collision_radius: 0.15     # m, FlightGoggles collision sphere

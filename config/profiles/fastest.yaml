@@ -1,7 +1,7 @@
 # Profile fastest: the fastest found that completes every race of seeds 0:99 without a collision.
 # Changes from planner.yaml: v_max 18 (near the 18.9 m/s drag limit), a_max 25, nominal_speed 13,
 # approach_distance 0 (centre-only waypoints: the approach/exit points force a slow-down at every gate),
-# thrust_accel_max 34 (only enforced by method optimized), min_waypoint_distance 1.0 (drop the gate
+# thrust_accel_max 34 (not enforced here: all_limits is off), min_waypoint_distance 1.0 (drop the gate
 # waypoint 1 m before its plane; 0.5 dips into the ground or Gate1 on ~10 % of seeds, 1.25-1.5 are faster but hit
 # on 2-3 % of seeds 0:99).
 # Measured on the FlightGoggles airframe (batch_racer --seeds 0:99 --profile config/profiles/fastest.yaml,
@@ -16,19 +16,15 @@ limits:
   v_max: 18.0            # m/s, sampled |v| of every trajectory
   a_max: 25.0            # m/s^2, sampled |a|
   thrust_accel_min: 1.0   # m/s^2, T_min / m, |a + g z| (keeps the thrust direction defined)
-  thrust_accel_max: 34.0  # m/s^2, T_max / m (vehicle 36.98 N / 1 kg); enforced only by method optimized
+  thrust_accel_max: 34.0  # m/s^2, T_max / m (vehicle 36.98 N / 1 kg); not enforced here (all_limits off)
   body_rate_max: 6.0      # rad/s, roll/pitch rate of the flat trajectory
 time_allocation:
-  method: thesis          # thesis (eqs 5.13-5.15) | optimized (Ceres, warm-started from thesis)
+  method: thesis          # thesis (eqs 5.13-5.15) | min_time (planning/min_time.h)
   nominal_speed: 13.0     # v_m, m/s: T_i = alpha_i d_i / v_m
   alpha_growth: 1.1       # alpha_i of a violating piece grows by at least this per iteration
   max_iterations: 40
   min_piece_duration: 0.2 # s
   samples_per_piece: 16
-  smoothness_weight: 0.01  # (optimized) int |p^(n)|^2 relative to the warm start's, times its total time
-  penalty_weight: 100000.0 # (optimized) limit penalties (cubic hinge on relative violation, x time)
-  limit_margin: 0.95       # (optimized) penalties act at 95 % of each limit
-  max_solver_iterations: 60
 gates:
   approach_distance: 0.0     # m before and after each gate centre, along its normal (0: centre only)
   collision_radius: 0.15     # m, FlightGoggles collision sphere

@@ -52,7 +52,7 @@ limits:
                           # Faster, a gate at the drone's height is above the view: v_unseen 10.4 without this cap
                           # flew 192/200 (the unseen Gate15 48-50 deg above the optical axis at 10.3 m/s)
 time_allocation:
-  method: min_time        # thesis (eqs 5.13-5.15) | optimized (Ceres, warm-started from thesis) | min_time
+  method: min_time        # thesis (eqs 5.13-5.15) | min_time (planning/min_time.h)
   min_time_effort_weight: 0.001 # s per (m^2/s^3) of int |a|^2 (1e-4: 16.54 s but 391/400 slalom train; 2e-3: 16.97 s)
   min_time_hold_uncertain: true # a piece into an uncertain gate keeps its thesis time (multilap train 391 -> 398 of 400)
   all_limits: true        # (1) also enforces thrust_accel_max, tilt_max_deg and body_rate_max
@@ -65,10 +65,6 @@ time_allocation:
   tighten_step: 0.95
   min_piece_duration: 0.2 # s
   samples_per_piece: 16
-  smoothness_weight: 0.01  # (optimized) int |p^(n)|^2 relative to the warm start's, times its total time
-  penalty_weight: 100000.0 # (optimized) limit penalties (cubic hinge on relative violation, x time)
-  limit_margin: 0.95       # (optimized) penalties act at 95 % of each limit
-  max_solver_iterations: 60
 gates:
   approach_distance: 0.0     # m before and after each gate centre, along its normal (0: centre only)
   collision_radius: 0.15     # m, FlightGoggles collision sphere

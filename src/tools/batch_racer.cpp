@@ -10,6 +10,8 @@
 //               [--log race.csv]  (60 Hz log of the last race: state, reference, gate-estimate errors and uncertainties)
 //               [--jobs N]  (races flown on N threads, default: all cores; results identical to --jobs 1)
 //               [--csv FILE]  (one row per race: settings, outcome, gates, lap, per-gate times; pandas-readable)
+//               [--known-gates certain|perceived]  (diagnostic, not a race: the planner takes the true gate corners,
+//               certain from the start or with perception's uncertainty; where the lap's time goes, docs/results.md)
 //               [--quiet]  (no progress line with rate and ETA on stderr)
 // --courses DIR: every course file (*.yaml) of the folder, each flown with every draw of --seeds (default
 // 0:9) or every file of --gates-dir: one race (and one table row) per track and draw, in file order.
@@ -62,7 +64,8 @@ std::string familyOf(const std::string& name) {
   std::cerr << "batch_racer: " << why << "\n"
             << "usage: batch_racer [--course FILE] [--seeds A:B | --seeds a,b,c | --gates-dir DIR] [--controller K] [--estimator M]\n"
             << "       [--profile FILE] [--perception FILE] [--config-dir DIR] [--pixel-noise PX] [--dropout P] [--mislabel P]\n"
-            << "       [--jobs N] [--csv FILE] [--quiet] [--data DIR] [--out DIR] [--noise-seed N] [--bound-scale S] [--decimation K] [--max-time S] [--verbose] [--log CSV]\n";
+            << "       [--jobs N] [--csv FILE] [--quiet] [--data DIR] [--out DIR] [--noise-seed N] [--bound-scale S] [--decimation K] [--max-time S] [--verbose] [--log CSV]\n"
+            << "       [--known-gates certain|perceived]  (diagnostic: the planner takes the true gates, docs/results.md)\n";
   std::exit(2);
 }
 
@@ -178,6 +181,7 @@ int main(int argc, char** argv) {
   int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   bool progress = true;
   bool verbose = false;
+  RaceStack::KnownGates known_gates = RaceStack::KnownGates::Off;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     auto next = [&]() -> std::string {
@@ -207,6 +211,11 @@ int main(int argc, char** argv) {
       else if (a == "--decimation") decimation = static_cast<int>(number(a, next(), 1, 100));
       else if (a == "--max-time") max_time = number(a, next(), 0.0, 1e6);
       else if (a == "--verbose") verbose = true;
+      else if (a == "--known-gates") {
+        const std::string m = next();
+        if (m != "certain" && m != "perceived") usage("--known-gates '" + m + "' is not certain or perceived");
+        known_gates = m == "certain" ? RaceStack::KnownGates::Certain : RaceStack::KnownGates::Perceived;
+      }
       else if (a == "--log") log_csv = next();
       else if (a == "--help" || a == "-h") usage("help");
       else usage("unknown argument " + a);
@@ -256,6 +265,11 @@ int main(int argc, char** argv) {
                 "dropout %.2f\n",
                 races.size(), jobs, controller.c_str(), estimator.c_str(), cfg.planner_file.c_str(),
                 sp.camera.pixel_noise_std, sp.camera.dropout_probability);
+    if (known_gates != RaceStack::KnownGates::Off)
+      std::printf("batch_racer: DIAGNOSTIC --known-gates %s: the planner is given the true gates%s\n",
+                  known_gates == RaceStack::KnownGates::Certain ? "certain" : "perceived",
+                  known_gates == RaceStack::KnownGates::Certain ? ", certain from the start"
+                                                                : ", with perception's uncertainty");
     std::fflush(stdout);
     // Each race is independent (its own course copy, simulator and stack, seeded by its spec), so the
     // races are flown on `jobs` threads and reported in race order: the output, the table and the
@@ -285,6 +299,7 @@ int main(int argc, char** argv) {
           opt.noise_seed = noise_seed + r.seed;
           opt.max_sim_time = max_time;
           opt.verbose = verbose && jobs == 1;
+          opt.known_gates = known_gates;
           opt.record = !log_csv.empty() && i + 1 == races.size();
           slot->res.emplace(flyRace(sp, slot->course, cfg, opt));
           slot->wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

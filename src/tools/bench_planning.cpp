@@ -2,7 +2,7 @@
 //   Solve: minimum-acceleration (n = 2) and minimum-snap (n = 4) splines in 3-D,
 //   N pieces, boundary conditions + waypoints + durations -> Trajectory (memory reused,
 //   as in a planner loop); *Fresh builds a new Trajectory object every time.
-//   Allocation: thesis (eqs 5.13-5.15) and Ceres-optimised time allocation.
+//   Allocation: the thesis allocation (eqs 5.13-5.15) alone.
 //   DefaultProfileAllocation: LongHorizonPlanner::plan with the default profile (generalist.yaml: thesis +
 //   all limits + tightening passes, yaw included) from rest through the AlphaPilot final course's nominal
 //   gates with every gate known (no v_unseen caps: a race's re-allocation once the gates are seen; args:
@@ -86,29 +86,23 @@ void BM_SolveAndCost(benchmark::State& st) {
 template <int S>
 void BM_Allocation(benchmark::State& st) {
   const int N = st.range(0);
-  const bool optimized = st.range(1) != 0;
   Case<S> c(N);
   DynamicLimits lim{12.0, 15.0, 1.0, 30.0, 6.0};
   TimeAllocationParams ap;
-  ap.method = optimized ? TimeAllocationParams::Method::Optimized : TimeAllocationParams::Method::Thesis;
+  ap.method = TimeAllocationParams::Method::Thesis;
   ap.nominal_speed = 8.0;
   ap.alpha_growth = 1.1;
   ap.max_iterations = 40;
   ap.min_piece_duration = 0.2;
   ap.samples_per_piece = 16;
-  ap.smoothness_weight = 0.01;
-  ap.penalty_weight = 1e5;
-  ap.limit_margin = 0.95;
-  ap.max_solver_iterations = 60;
   TimeAllocator<S> alloc(lim, ap);
   Trajectory tr;
   AllocationResult r;
   for (auto _ : st) {
-    r = alloc.allocate(c.start, c.end, c.points, &tr);
+    r = alloc.thesis(c.start, c.end, c.points, &tr);
     benchmark::DoNotOptimize(tr.coefficients().data());
   }
   st.counters["total_s"] = r.total_time;
-  st.counters["optimized_used"] = r.optimized_used;
 }
 // Worst sampled figure over its limit (> 1: beyond it): thrust, tilt, body rate (and speed, acceleration).
 void limitCounters(benchmark::State& st, const LimitReport& r, const DynamicLimits& l) {
@@ -154,7 +148,8 @@ void BM_DefaultProfileAllocation(benchmark::State& st) {
   st.counters["pieces"] = static_cast<double>(tr.pieces());
   st.counters["total_s"] = planner.lastAllocation().total_time;
   st.counters["within_limits"] = planner.lastAllocation().within_limits;
-  st.counters["min_time_used"] = planner.lastAllocation().optimized_used;
+  st.counters["min_time_used"] = planner.lastAllocation().min_time_used;
+  st.counters["min_time_iterations"] = planner.lastAllocation().min_time_used ? planner.lastAllocation().iterations : 0;
   limitCounters(st, evaluateLimits(tr, pp.allocation.samples_per_piece, pp.limits.drag_coefficient), pp.limits);
 }
 
@@ -261,6 +256,7 @@ void BM_MinTimeAllocation(benchmark::State& st) {
   st.counters["total_s"] = r.total_time;
   st.counters["within_limits"] = r.within_limits;
   st.counters["iterations"] = r.iterations;
+  st.counters["evaluations"] = r.evaluations;
   limitCounters(st, evaluateLimits(tr, rp.pp.allocation.samples_per_piece, rp.pp.limits.drag_coefficient), rp.pp.limits);
 }
 }  // namespace
@@ -272,8 +268,8 @@ BENCHMARK_TEMPLATE(BM_SolveFresh, 2)->PIECES->Complexity(benchmark::oN);
 BENCHMARK_TEMPLATE(BM_SolveFresh, 4)->PIECES->Complexity(benchmark::oN);
 BENCHMARK_TEMPLATE(BM_SolveAndCost, 4)->Arg(10)->Arg(200);
 
-BENCHMARK_TEMPLATE(BM_Allocation, 2)->Args({12, 0})->Args({33, 0})->Args({12, 1})->Args({33, 1})->Unit(benchmark::kMicrosecond);
-BENCHMARK_TEMPLATE(BM_Allocation, 4)->Args({10, 0})->Args({10, 1})->Unit(benchmark::kMicrosecond);
+BENCHMARK_TEMPLATE(BM_Allocation, 2)->Arg(12)->Arg(33)->Unit(benchmark::kMicrosecond);
+BENCHMARK_TEMPLATE(BM_Allocation, 4)->Arg(10)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_DefaultProfileAllocation)
     ->Args({0, 0, 0})->Args({4, 0, 0})->Args({0, 1, 0})->Args({4, 1, 0})->Args({4, 1, 1})->Args({4, 1, 2})->Args({0, 1, 2})
     ->Unit(benchmark::kMicrosecond);

@@ -56,7 +56,7 @@ bool LongHorizonPlanner::uncertain(const GateWaypoint& g) const {
 }
 
 bool LongHorizonPlanner::crossingBox(const GateWaypoint& g, CrossingGroup* c) const {
-  const double m = params_.gates.crossing_margin + 2.0 * g.uncertainty;
+  const double m = params_.gates.crossing_margin + params_.gates.crossing_std_factor * g.uncertainty;
   const Eigen::Vector2d b = Eigen::Vector2d(g.half_width - m, g.half_height - m).cwiseMax(0.0);
   if (!params_.gates.free_crossings || g.uncertainty > params_.limits.unseen_std || b.isZero()) return false;
   c->axes << gateWidthAxis(g), gateHeightAxis(g);
@@ -218,7 +218,7 @@ bool LongHorizonPlanner::plan(const VehicleState& state, const std::vector<GateW
       groups[k].points.push_back(i);
     }
     const Eigen::VectorXd* cap = capped ? &vcap : nullptr;
-    res = allocator_.allocate(start, end, points, &tr, state.t, nullptr, cap, first_kept ? kept[0] : 0.0);
+    res = allocator_.thesis(start, end, points, &tr, state.t, nullptr, cap, first_kept ? kept[0] : 0.0);
     if (!res.solved) return false;
     bool min_time_used = false;
     if (params_.allocation.method == TimeAllocationParams::Method::MinTime) {
@@ -228,12 +228,25 @@ bool LongHorizonPlanner::plan(const VehicleState& state, const std::vector<GateW
       for (int i = 0; i + 1 < M; ++i) floor = std::min(floor, points(2, i) - 0.1);
       min_time_.setFloor(floor);
       Trajectory trm;
-      const Eigen::VectorXd T0 = Eigen::Map<const Eigen::VectorXd>(tr.durations().data(), M);
+      Eigen::VectorXd T0 = Eigen::Map<const Eigen::VectorXd>(tr.durations().data(), M);
       std::vector<bool> hold(M, false);
       if (params_.allocation.min_time_hold_uncertain)
         for (int i = 0; i < M; ++i) hold[i] = uncertain(gates[w[i].gate]);
-      const MinTimeResult r = min_time_.solve(start, end, points, groups, T0, &trm, state.t, nullptr, cap,
-                                              first_kept ? kept[0] : 0.0, &hold);
+      // min_time_warm_start: from the last plan (its durations for every piece not held, its crossings),
+      // when it reaches every waypoint left; else from the thesis durations and the openings' centres.
+      Eigen::Matrix2Xd off0 = Eigen::Matrix2Xd::Zero(2, static_cast<int>(groups.size()));
+      const bool warm = params_.allocation.min_time_warm_start && times_kept;
+      if (warm) {
+        for (int i = 0; i < M; ++i)
+          if (!hold[i]) T0[i] = kept[i];
+        for (size_t g = 0; g < groups.size(); ++g) {
+          Eigen::Vector2d o = Eigen::Vector2d::Zero();
+          for (int i : groups[g].points) o += groups[g].axes.transpose() * carry[i];
+          off0.col(g) = (o / groups[g].points.size()).cwiseMax(groups[g].lo).cwiseMin(groups[g].hi);
+        }
+      }
+      const MinTimeResult r = min_time_.solve(start, end, points, groups, T0, &trm, state.t, warm ? &off0 : nullptr,
+                                              cap, first_kept ? kept[0] : 0.0, &hold);
       const LimitReport thesis_rep =
           evaluateLimits(tr, params_.allocation.samples_per_piece, params_.limits.drag_coefficient);
       if (r.solved && trm.duration() < tr.duration() &&
@@ -242,7 +255,7 @@ bool LongHorizonPlanner::plan(const VehicleState& state, const std::vector<GateW
         tr = std::move(trm);
         res.within_limits = params_.allocation.all_limits ? r.report.allWithin(params_.limits)
                                                           : r.report.speedAccelWithin(params_.limits);
-        res.optimized_used = true;
+        res.min_time_used = true;
         res.iterations = r.iterations;
         res.total_time = tr.duration();
         min_time_used = true;
@@ -254,7 +267,7 @@ bool LongHorizonPlanner::plan(const VehicleState& state, const std::vector<GateW
                         Eigen::Map<const Eigen::VectorXd>(tr.durations().data(), M), groups);
       Trajectory tr2;
       const AllocationResult res2 =
-          allocator_.allocate(start, end, points, &tr2, state.t, nullptr, cap, first_kept ? kept[0] : 0.0);
+          allocator_.thesis(start, end, points, &tr2, state.t, nullptr, cap, first_kept ? kept[0] : 0.0);
       // Kept if it is within the limits the centred plan met, and not slower (or the first within them). A
       // second round (offsets at the new times) was measured: no faster, and one official draw lost.
       if (res2.solved && (res2.within_limits || !res.within_limits) &&

@@ -209,10 +209,13 @@ double MinTimeAllocator::value(const Eigen::VectorXd& T, const Eigen::Matrix3Xd&
       // f = a + c |v| v + g z, j_f = j + D a with D = c (|v| I + v v^T / |v|) = d(c |v| v)/dv (symmetric).
       const double s = v.norm();
       const bool drag = c > 0.0 && s > 1e-9;
-      Eigen::Matrix3d D = Eigen::Matrix3d::Zero();
-      if (drag) D = c * (s * Eigen::Matrix3d::Identity() + v * v.transpose() / s);
+      // D x without forming D (a 3 x 3 matrix a sample was a fifth of the solve's time).
+      auto Dx = [&](const Eigen::Vector3d& x) -> Eigen::Vector3d {
+        if (!drag) return Eigen::Vector3d::Zero();
+        return c * (s * x + v * (v.dot(x) / s));
+      };
       const Eigen::Vector3d f = a + (drag ? Eigen::Vector3d(c * s * v) : Eigen::Vector3d::Zero()) + kGz;
-      const Eigen::Vector3d jf = j + D * a;
+      const Eigen::Vector3d jf = j + Dx(a);
       const double ff = f.squaredNorm(), fn = std::sqrt(ff);
       if (pr.terms & MinTimeParams::kThrustMax) {
         const double z = ff / (fmax_ * fmax_) - 1.0;
@@ -243,8 +246,8 @@ double MinTimeAllocator::value(const Eigen::VectorXd& T, const Eigen::Matrix3Xd&
       Pen += w * pen;
       if (!grad || pen == 0.0) continue;
       // Back to v, a, j: f depends on a (I) and v (D); j_f on j (I), a (D) and v (dj_f/dv below).
-      ga += gf + D * gjf;
-      gv += D * gf;
+      ga += gf + Dx(gjf);
+      gv += Dx(gf);
       if (drag) {  // (dj_f/dv)^T g, dj_f/dv = c/s (a v^T + (v.a) I + v a^T - (v.a) v v^T / s^2)
         const double va = v.dot(a);
         gv += c / s * (v * a.dot(gjf) + va * gjf + a * v.dot(gjf) - va * v.dot(gjf) / (s * s) * v);
@@ -440,6 +443,10 @@ MinTimeResult MinTimeAllocator::solve(const State& start, const State& end, cons
   opt.gradient_tolerance = 1e-10;
   opt.parameter_tolerance = 1e-10;
   opt.logging_type = ceres::SILENT;
+  // A memory of 60 pairs (Ceres' default 20): at least the variables of a 12-gate course (12 durations, 2 x 11
+  // crossings), so L-BFGS is near full BFGS there. bench_planning, AlphaPilot from rest: 201 -> 160 iterations
+  // (the cap was binding), 5.6 -> 4.5 ms, the plan 15.475 -> 15.465 s; a warm re-solve 201 -> 63 iterations.
+  opt.max_lbfgs_rank = 60;
   ceres::GradientProblemSolver::Summary summary;
   ceres::Solve(opt, problem, x.data(), &summary);
   res.iterations = phase_iterations + static_cast<int>(summary.iterations.size());

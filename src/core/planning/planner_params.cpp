@@ -36,8 +36,14 @@ DynamicLimits DynamicLimits::fromYaml(const YamlFile& y) {
 
 TimeAllocationParams TimeAllocationParams::fromYaml(const YamlFile& y) {
   TimeAllocationParams p;
-  const std::string method = y.getEnum("method", {"thesis", "optimized", "min_time"});
-  p.method = method == "thesis" ? Method::Thesis : method == "optimized" ? Method::Optimized : Method::MinTime;
+  // "optimized" (a Ceres allocation with numeric gradients) was removed on 2026-12-23: min_time supersedes it.
+  // Its keys are refused rather than ignored, so an old profile does not fly something else unnoticed.
+  if (y.has("method") && y.getString("method") == "optimized")
+    y.fail("method", "'optimized' was removed (2026-12-23); use min_time (planning/min_time.h) or thesis");
+  for (const char* k : {"smoothness_weight", "penalty_weight", "limit_margin", "max_solver_iterations"})
+    if (y.has(k)) y.fail(k, "belongs to the removed 'optimized' allocation (2026-12-23): delete it (min_time_* keys)");
+  const std::string method = y.getEnum("method", {"thesis", "min_time"});
+  p.method = method == "thesis" ? Method::Thesis : Method::MinTime;
   p.nominal_speed = y.getDouble("nominal_speed", 0.1, 50.0);
   p.all_limits = y.getBool("all_limits", false);
   p.alpha_growth = y.getDouble("alpha_growth", 1.001, 3.0);
@@ -46,10 +52,6 @@ TimeAllocationParams TimeAllocationParams::fromYaml(const YamlFile& y) {
   p.tighten_step = y.getDouble("tighten_step", 0.9, 0.5, 0.99);
   p.min_piece_duration = y.getDouble("min_piece_duration", 1e-3, 10.0);
   p.samples_per_piece = y.getInt("samples_per_piece", 2, 1000);
-  p.smoothness_weight = y.getDouble("smoothness_weight", 0.0, 1e6);
-  p.penalty_weight = y.getDouble("penalty_weight", 1e-3, 1e9);
-  p.limit_margin = y.getDouble("limit_margin", 0.5, 1.0);
-  p.max_solver_iterations = y.getInt("max_solver_iterations", 1, 10000);
   p.min_time_effort_weight = y.getDouble("min_time_effort_weight", 1e-4, 0.0, 1.0);
   p.min_time_penalty_weight = y.getDouble("min_time_penalty_weight", 1e5, 1.0, 1e9);
   p.min_time_margin = y.getDouble("min_time_margin", 0.99, 0.5, 1.0);
@@ -58,6 +60,7 @@ TimeAllocationParams TimeAllocationParams::fromYaml(const YamlFile& y) {
   p.min_time_rate_margin = y.getDouble("min_time_rate_margin", 0.0, 0.0, 1.0);
   p.min_time_thrust_margin = y.getDouble("min_time_thrust_margin", 0.0, 0.0, 1.0);
   p.min_time_hold_uncertain = y.getBool("min_time_hold_uncertain", false);
+  if (y.has("min_time_warm_start")) p.min_time_warm_start = y.getBool("min_time_warm_start");
   return p;
 }
 
@@ -75,6 +78,7 @@ GateParams GateParams::fromYaml(const YamlFile& y) {
   p.free_crossings = y.getBool("free_crossings", false);
   p.crossing_margin = y.getDouble("crossing_margin", 0.5, 0.0, 10.0);
   p.crossing_min_height = y.getDouble("crossing_min_height", 0.0, 0.0, 100.0);
+  p.crossing_std_factor = y.getDouble("crossing_std_factor", 2.0, 0.0, 10.0);
   return p;
 }
 

@@ -36,7 +36,7 @@ struct DynamicLimits {
 };
 
 struct TimeAllocationParams {
-  enum class Method { Thesis, Optimized, MinTime };
+  enum class Method { Thesis, MinTime };
   Method method = Method::Thesis;
   double nominal_speed = 0.0;       // v_m of eq. 5.13, m/s
   bool all_limits = false;          // (1) also enforces thrust_accel_max, tilt_max_deg and body_rate_max
@@ -49,10 +49,6 @@ struct TimeAllocationParams {
   double tighten_step = 0.9;
   double min_piece_duration = 0.0;  // s
   int samples_per_piece = 0;        // limit checks per piece
-  double smoothness_weight = 0.0;   // (2): weight of J(T) / J(T_thesis) * T_thesis (dimensionless)
-  double penalty_weight = 0.0;      // (2): weight of the limit penalties
-  double limit_margin = 0.0;        // (2): penalties act on limits * margin (< 1)
-  int max_solver_iterations = 0;    // (2): Ceres L-BFGS iterations
   // min_time (planning/min_time.h): after (1), minimum time plus effort with sampled limit penalties over the
   // durations and the certain gates' crossings, warm-started from (1)'s durations, analytic gradients.
   double min_time_effort_weight = 1e-4;    // s per (m^2/s^3) of int |a|^2 dt
@@ -65,6 +61,9 @@ struct TimeAllocationParams {
   // A piece into an uncertain gate keeps (1)'s duration (as the tightening passes leave it): min-time only
   // re-times the rest, so the approach to a gate not yet seen is as slow as before.
   bool min_time_hold_uncertain = false;
+  // A re-allocation starts from the last plan (its durations and crossings) when that plan reaches every
+  // waypoint left (optional key; false: from (1)'s durations and the openings' centres).
+  bool min_time_warm_start = false;
   static TimeAllocationParams fromYaml(const YamlFile& y);
 };
 
@@ -85,10 +84,11 @@ struct GateParams {
   double entry_turn_deg = 180.0;       // deg
   double entry_distance = 0.0;         // m; 0: none
   // Crossing points free inside the opening (planning/crossings.h): a gate that is certain (uncertainty at most
-  // limits.unseen_std) is crossed where the long horizon's cost is least, at least crossing_margin plus twice
-  // its uncertainty from the opening's edges; false: at the centre.
+  // limits.unseen_std) is crossed where the long horizon's cost is least, at least crossing_margin plus
+  // crossing_std_factor times its uncertainty from the opening's edges; false: at the centre.
   bool free_crossings = false;
   double crossing_margin = 0.5;        // m
+  double crossing_std_factor = 2.0;    // the uncertainty's multiple added to the margin (optional key; 2: until 2026-12-23)
   double crossing_min_height = 0.0;    // m above the ground (z = 0): a free crossing is never lower (nor a gate
                                        // whose centre is lower crossed below its centre)
   static GateParams fromYaml(const YamlFile& y);

@@ -3,10 +3,8 @@
 //      the nominal speed; alpha_i starts at 1 and the alpha_i of every piece whose
 //      sampled speed or acceleration exceeds v_max / a_max is raised (by the
 //      violation ratio, at least alpha_growth) until all samples are within limits.
-//  (2) optimized: Ceres L-BFGS over log-durations minimising
-//      sum T_i + w_s J(T) + w_p (penalties on v, a, |a + g|, body rate at margin * limit),
-//      warm-started from (1); the result is re-checked on samples and (1) is kept
-//      whenever (2) is not faster or breaks a limit that (1) meets.
+//  The long horizon's minimum-time allocation (analytic gradients) is planning/min_time.h; it starts from (1).
+//  (A Ceres allocation with numeric gradients, O(N^2) a step, was here until 2026-12-23: min_time supersedes it.)
 #pragma once
 #include <Eigen/Dense>
 #include <string>
@@ -36,18 +34,11 @@ LimitReport evaluateLimits(const Trajectory& traj, int samples_per_piece, double
 struct AllocationResult {
   bool solved = false;         // a trajectory was written
   bool within_limits = false;  // v_max and a_max hold on samples (for (2): all limits (1) meets)
-  bool optimized_used = false; // (2)'s result kept, or the long horizon's min_time one (false: thesis, or fallback to it)
+  bool min_time_used = false;  // the long horizon's min_time result kept (false: thesis, or fallback to it)
   int iterations = 0;
   double total_time = 0.0;
   std::string error;           // why a request was refused or cut short ("" if not)
 };
-
-// Bounds on the work of one allocation (the long horizon must never block the pipeline):
-// (2)'s numeric gradient costs O(N^2) spline solves per iteration, so it is refused beyond
-// kMaxOptimizedPieces pieces (the thesis allocation is returned, with the reason in `error`),
-// and Ceres stops after kMaxOptimizedSeconds of wall time.
-constexpr int kMaxOptimizedPieces = 64;
-constexpr double kMaxOptimizedSeconds = 0.5;
 
 template <int S>
 class TimeAllocator {
@@ -62,12 +53,6 @@ class TimeAllocator {
   AllocationResult thesis(const State& start, const State& end, const Eigen::Matrix3Xd& points,
                           Trajectory* out, double t0 = 0.0, Eigen::VectorXd* durations = nullptr,
                           const Eigen::VectorXd* piece_vmax = nullptr, double first_duration = 0.0);
-  AllocationResult optimized(const State& start, const State& end, const Eigen::Matrix3Xd& points,
-                             Trajectory* out, double t0 = 0.0, Eigen::VectorXd* durations = nullptr);
-  // By params.method; with piece_vmax or first_duration (see thesis()), (1).
-  AllocationResult allocate(const State& start, const State& end, const Eigen::Matrix3Xd& points,
-                            Trajectory* out, double t0 = 0.0, Eigen::VectorXd* durations = nullptr,
-                            const Eigen::VectorXd* piece_vmax = nullptr, double first_duration = 0.0);
 
   const DynamicLimits& limits() const { return limits_; }
   const TimeAllocationParams& params() const { return params_; }

@@ -94,6 +94,11 @@ RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const R
   std::map<std::string, GateCorners> nominal;
   for (const Gate& g : course.nominalGates()) nominal[g.name] = g.corners;
   RaceStack stack(config, nominal, course.raceGateNames(), course.initPosition());
+  if (options.known_gates != RaceStack::KnownGates::Off) {
+    std::map<std::string, GateCorners> truth;
+    for (const Gate& g : course.trueGates()) truth[g.name] = g.corners;
+    stack.setKnownGates(truth, options.known_gates);
+  }
   std::unique_ptr<PoseSensor> pose_sensor;
   if (config.estimator == "ekf")
     pose_sensor = std::make_unique<PoseSensor>(

@@ -18,6 +18,7 @@ struct RaceRunOptions {
   double max_sim_time = 0;   // s, 0 = the challenge timeout only
   bool record = false;       // keep a 60 Hz log of truth, reference and speed
   bool verbose = false;      // one line per simulated second on stdout
+  RaceStack::KnownGates known_gates = RaceStack::KnownGates::Off;  // diagnostic: the planner gets the true gates
 };
 
 struct RaceLogSample {

@@ -135,11 +135,22 @@ void RaceStack::onMarkers(double t, const std::vector<MarkerPixel>& markers) {
   planWithGates();
 }
 
+void RaceStack::setKnownGates(const std::map<std::string, GateCorners>& truth, KnownGates mode) {
+  for (const auto& n : race_gates_)
+    if (mode != KnownGates::Off && !truth.count(n)) throw ConfigError("known gates: race gate '" + n + "' missing");
+  known_ = truth;
+  known_mode_ = mode;
+  if (mode == KnownGates::Certain)
+    for (size_t i = 0; i < race_gates_.size(); ++i) tracker_.setGateCorners(i, known_.at(race_gates_[i]), 0.0);
+}
+
 void RaceStack::planWithGates() {
   if (odom_.empty()) return;
-  for (size_t i = 0; i < race_gates_.size(); ++i)  // every occurrence of a gate in the race
-    tracker_.setGateCorners(i, perception_.estimate(race_gates_[i])->corners,
-                            perception_.uncertainty(*perception_.estimate(race_gates_[i])));
+  for (size_t i = 0; i < race_gates_.size(); ++i) {  // every occurrence of a gate in the race
+    const GatePerception::Estimate& e = *perception_.estimate(race_gates_[i]);
+    const double std = known_mode_ == KnownGates::Certain ? 0.0 : perception_.uncertainty(e);
+    tracker_.setGateCorners(i, known_mode_ == KnownGates::Off ? e.corners : known_.at(race_gates_[i]), std);
+  }
   tracker_.updateState(odom_.back().state);  // the latest state, as the planner node has its latest odometry
   replan();
 }

@@ -56,6 +56,13 @@ class RaceStack {
   // (hover thrust and zero rates when there is no state yet); false on that fail-safe.
   bool command(double t, RateThrustCommand* cmd);
 
+  // Diagnostic (batch_racer --known-gates, never a race node): the planner takes these corners for the race
+  // gates instead of perception's estimates, from now on. certain: with uncertainty 0 (every gate known from
+  // the start); perceived: with perception's uncertainty (its speed cap, held pieces and centred crossings until
+  // a gate is seen, at the true positions). Perception still runs; its estimates are not used.
+  enum class KnownGates { Off, Certain, Perceived };
+  void setKnownGates(const std::map<std::string, GateCorners>& truth, KnownGates mode);
+
   const GatePerception& perception() const { return perception_; }
   const LongHorizonTracker& longHorizon() const { return tracker_; }
   const Trajectory& longTrajectory() const { return tracker_.trajectory(); }
@@ -87,6 +94,8 @@ class RaceStack {
   std::deque<PoseSample> odom_;          // odometry as the perception node has it (t = message stamp)
   std::vector<std::string> race_gates_;  // race order, every lap
   std::map<std::string, GateCorners> nominal_;
+  std::map<std::string, GateCorners> known_;  // setKnownGates()
+  KnownGates known_mode_ = KnownGates::Off;
 };
 
 }  // namespace dr

@@ -128,7 +128,11 @@ TEST(PlannerParams, BadValuesNameFileKeyValue) {
            {"settle_time: 0.15", "settle_time: -0.15", "settle_time"},
            {"settle_time: 0.15", "settle_time: .nan", "settle_time"},
            {"settle_body_rate: 1.0", "settle_body_rate: -1.0", "settle_body_rate"},
-           {"settle_body_rate: 1.0", "", "settle_body_rate"}})  // settle_time without it: missing
+           {"settle_body_rate: 1.0", "", "settle_body_rate"},  // settle_time without it: missing
+           // The removed Ceres allocation: its method and its keys are refused, not ignored.
+           {"method: min_time", "method: optimized", "'optimized' was removed"},
+           {"min_time_hold_uncertain: true", "min_time_hold_uncertain: true\n  smoothness_weight: 0.01", "smoothness_weight"},
+           {"min_time_hold_uncertain: true", "min_time_hold_uncertain: true\n  limit_margin: 0.95", "limit_margin"}})
     expectError(gtext, "generalist_bad.yaml", from, to, key);
 }
 
@@ -154,40 +158,6 @@ TEST(TimeAllocation, ThesisRespectsSpeedAndAcceleration) {
   const LimitReport rep4 = evaluateLimits(tr, 200, p.limits.drag_coefficient);
   EXPECT_LE(rep4.max_speed, p.limits.v_max * 1.01);
   EXPECT_LE(rep4.max_accel, p.limits.a_max * 1.01);
-}
-
-TEST(TimeAllocation, OptimizedIsNeverSlowerAndRespectsLimits) {
-  PlannerParams p = params();
-  for (int S : {2, 4}) {
-    Eigen::Matrix3Xd pts;
-    Trajectory t1, t2;
-    AllocationResult r1, r2;
-    if (S == 2) {
-      MinAccelerationSpline::State s, e;
-      zigzag<2>(&s, &e, &pts);
-      TimeAllocator<2> a(p.limits, p.allocation);
-      r1 = a.thesis(s, e, pts, &t1);
-      r2 = a.optimized(s, e, pts, &t2);
-    } else {
-      MinSnapSpline::State s, e;
-      zigzag<4>(&s, &e, &pts);
-      TimeAllocator<4> a(p.limits, p.allocation);
-      r1 = a.thesis(s, e, pts, &t1);
-      r2 = a.optimized(s, e, pts, &t2);
-    }
-    ASSERT_TRUE(r1.solved && r2.solved);
-    EXPECT_LE(t2.duration(), t1.duration() + 1e-12) << "S=" << S;
-    const double c = p.limits.drag_coefficient;
-    const LimitReport l1 = evaluateLimits(t1, 200, c), l2 = evaluateLimits(t2, 200, c);
-    EXPECT_LE(l2.max_speed, std::max(p.limits.v_max, l1.max_speed) * 1.01);
-    EXPECT_LE(l2.max_accel, std::max(p.limits.a_max, l1.max_accel) * 1.01);
-    EXPECT_LE(l2.max_thrust_accel, std::max(p.limits.thrust_accel_max, l1.max_thrust_accel) * 1.01);
-    if (S == 4) {
-      EXPECT_TRUE(r2.optimized_used);  // min snap: a real gain on this course
-    }
-    std::printf("S=%d thesis %.3f s, optimized %.3f s (used %d)\n", S, t1.duration(), t2.duration(),
-                r2.optimized_used);
-  }
 }
 
 TEST(Yaw, FollowsVelocityUnwrappedAndRateLimited) {

@@ -79,25 +79,6 @@ TEST(PlanningHardening, SamplingAndYawAreBoundedWork) {
   RecordProperty("wall_s", std::to_string(wall));  // bounded: a fraction of a second, not hours
 }
 
-TEST(PlanningHardening, OptimizedAllocationRefusesWhatItCannotFinishAndFallsBack) {
-  PlannerParams p = params();
-  p.allocation.method = TimeAllocationParams::Method::Optimized;
-  TimeAllocator<2> alloc(p.limits, p.allocation);
-  for (int n : {200, 10000}) {
-    MinAccelerationSpline::State a = MinAccelerationSpline::State::Zero(), b = a;
-    b.col(0) = Eigen::Vector3d(5.0 * n, 0, 2);
-    a.col(0) = Eigen::Vector3d(0, 0, 2);
-    Eigen::Matrix3Xd pts(3, n - 1);
-    for (int i = 0; i < n - 1; ++i) pts.col(i) = Eigen::Vector3d(5.0 * (i + 1), (i % 2) ? 3.0 : -3.0, 2.0);
-    Trajectory tr;
-    const AllocationResult r = alloc.allocate(a, b, pts, &tr);
-    EXPECT_TRUE(r.solved) << n;  // the thesis allocation is returned ...
-    EXPECT_FALSE(r.optimized_used) << n;
-    EXPECT_NE(r.error.find("refused"), std::string::npos) << r.error;  // ... with the reason
-    EXPECT_TRUE(allFinite(tr));
-  }
-}
-
 // Found by fuzz_trajectory: yaw assignment on a trajectory of order 0 wrote past its coefficient
 // vector (the cubic Hermite branch assumed at least a linear polynomial).
 TEST(PlanningHardening, YawOnLowOrderTrajectories) {
