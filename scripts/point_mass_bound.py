@@ -36,7 +36,12 @@ import os
 
 import course_file
 
-F = 36.98  # m/s^2, Tmax / m
+F = 36.98  # m/s^2, Tmax / m (--thrust sets another)
+
+
+def set_thrust(f):
+    global F
+    F = f
 G = 9.81
 C = 0.1  # 1/m, drag coefficient: a_drag = -C |v| v
 
@@ -130,7 +135,13 @@ def main():
     ap.add_argument("--data", default="", help="AlphaPilot data folder (default: $DR_ALPHAPILOT_DATA or ../shared/alphapilot)")
     ap.add_argument("--corner-tol", type=float, default=0.5, help="m, estimate: fillet distance from a gate centre")
     ap.add_argument("--slack", type=float, default=0.75, help="m, per-gate slack for the looser bound")
+    ap.add_argument("--thrust", type=float, default=F,
+                    help="m/s^2, the thrust limit T/m (default %.2f, the airframe's; a profile's thrust_accel_max "
+                         "gives the estimate at the limit its plans keep)" % F)
     args = ap.parse_args()
+    if not 10.0 < args.thrust < 1000.0:
+        ap.error("--thrust %g: not within (10, 1000) m/s^2 (it must hold the weight, 9.81)" % args.thrust)
+    set_thrust(args.thrust)
     names, pts = load_course(args.data, args.course)
     L = sum(norm(sub(pts[i + 1], pts[i])) for i in range(len(pts) - 1))
     A = F + G

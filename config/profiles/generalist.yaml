@@ -4,10 +4,12 @@
 #  - the minimum-time allocation (planning/min_time.h): after the thesis allocation and its tightening passes,
 #    the long horizon minimises total time + 1e-3 x effort with sampled penalties on speed, acceleration,
 #    thrust (drag included), tilt, body rate and a floor, over the durations and the certain gates' crossings
-#    (analytic gradients, L-BFGS, 200 iterations, warm-started from the thesis durations); a piece into an
+#    (analytic gradients, L-BFGS with 60 pairs, at most 200 iterations, from the thesis durations); a piece into an
 #    uncertain gate keeps the thesis duration. Kept only when faster and within every limit the thesis plan met;
 #  - long_horizon.settle_time: a re-allocation made while the drone is less than 0.15 s from its next waypoint
 #    waits if it would bend the rest of the piece the drone is on beyond the body-rate limit;
+#  - min_time_warm_start (2026-12-23): a re-allocation (a gate moved or turned certain) starts L-BFGS from the last
+#    plan's durations and crossings, not from the thesis durations and the openings' centres;
 # Tuned on the train range only (AlphaPilot seeds 0:199, generated tracks 0:199); held-out figures measured once.
 # Changes from fastest.yaml:
 #  - time-consistent re-plans (long_horizon.keep_timing): a re-solve from the previous plan keeps its
@@ -55,6 +57,8 @@ time_allocation:
   method: min_time        # thesis (eqs 5.13-5.15) | min_time (planning/min_time.h)
   min_time_effort_weight: 0.001 # s per (m^2/s^3) of int |a|^2 (1e-4: 16.54 s but 391/400 slalom train; 2e-3: 16.97 s)
   min_time_hold_uncertain: true # a piece into an uncertain gate keeps its thesis time (multilap train 391 -> 398 of 400)
+  min_time_warm_start: true # a re-allocation starts from the last plan's durations and crossings (train 2026-12-23:
+                          # 1793 -> 1794 of 1800 generated, AlphaPilot 200/200 16.55 s both; docs/results.md)
   all_limits: true        # (1) also enforces thrust_accel_max, tilt_max_deg and body_rate_max
   nominal_speed: 13.0     # v_m, m/s: T_i = alpha_i d_i / v_m
   alpha_growth: 1.1       # alpha_i of a violating piece grows by at least this per iteration
@@ -80,8 +84,10 @@ gates:
                              # 99/100 and 12 % slower, 90 deg 98/100; docs/tracks.md)
   free_crossings: true       # a certain gate (uncertainty <= limits.unseen_std) is crossed where the long
                              # horizon's cost is least inside its opening (planning/crossings.h), not at its centre
-  crossing_margin: 0.5       # m from the opening's edges, plus twice the gate's uncertainty (0.4: the EKF race
+  crossing_margin: 0.5       # m from the opening's edges, plus crossing_std_factor x the gate's uncertainty (0.4: the EKF race
                              # 185/200, where 0.5 gave 196, both at a_max 35; docs/results.md "Lap-time push")
+  crossing_std_factor: 2.0   # x the gate's uncertainty, added to crossing_margin (1.0, train 2026-12-23: AlphaPilot
+                             # 16.40 s against 16.55, but VIO 195/200 with every gate against 197; not taken)
   crossing_min_height: 1.8   # m: never lower (nor a gate whose centre is lower crossed below it). The plan has
                              # no ground constraint: without it two low crossings in a row (Gates 22, 15) and a
                              # lagging drone's restarts dipped to the ground (2 of 1000 races at 1 px noise)

@@ -326,7 +326,7 @@ int main(int argc, char** argv) {
                           "mislabel,outcome,gates_passed,gates_total,all_gates,lap_time,score,max_speed,mean_speed,"
                           "collision_with,end_time,gate_times,max_gate_error,wall_time,course,family,failure,"
                           "failure_gate,failure_role,failure_side,failure_speed,failure_tracking_error,"
-                          "failure_gate_error,failure_gate_seen\n");
+                          "failure_gate_error,failure_gate_seen,known_gates\n");
     }
     std::vector<double> laps, scores, pass_errors;
     RaceRunResult::EstimationReport est;
@@ -408,7 +408,7 @@ int main(int argc, char** argv) {
         const auto& fl = res.failure;
         const std::string& cname = slot->course.challengeName();
         std::fprintf(table, "%s,%s,%llu,%s,%llu,%s,%s,%s,%s,%g,%g,%g,%s,%d,%zu,%d,%.6f,%.6f,%.4f,%.4f,%s,%.6f,%s,%.4f,%.3f,"
-                            "%s,%s,%s,%s,%s,%s,%.3f,%.3f,%.3f,%d\n",
+                            "%s,%s,%s,%s,%s,%s,%.3f,%.3f,%.3f,%d,%s\n",
                      csvField(r.label).c_str(), r.kind.c_str(), static_cast<unsigned long long>(r.seed),
                      csvField(r.file).c_str(), static_cast<unsigned long long>(noise_seed + r.seed),
                      controller.c_str(), estimator.c_str(), csvField(cfg.planner_file).c_str(),
@@ -418,7 +418,10 @@ int main(int argc, char** argv) {
                      ref.score(), ref.maxSpeed(), ref.meanSpeed(), csvField(ref.collisionWith()).c_str(),
                      ref.raceTime(), times.c_str(), res.maxGateError, slot->wall, csvField(cname).c_str(),
                      csvField(familyOf(cname)).c_str(), fl.kind.c_str(), csvField(fl.gate).c_str(), fl.role.c_str(),
-                     fl.side.c_str(), fl.speed, fl.tracking_error, fl.gate_error, fl.gate_seen ? 1 : 0);
+                     fl.side.c_str(), fl.speed, fl.tracking_error, fl.gate_error, fl.gate_seen ? 1 : 0,
+                     known_gates == RaceStack::KnownGates::Off       ? "off"
+                     : known_gates == RaceStack::KnownGates::Certain ? "certain"
+                                                                     : "perceived");
         std::fflush(table);
       }
       if (!log_csv.empty() && i + 1 == races.size()) {  // 60 Hz log of the last race: state, reference, gate errors and std

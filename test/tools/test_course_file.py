@@ -53,6 +53,19 @@ class CourseFiles(unittest.TestCase):
             self.assertGreater(bound, 1.0, path)
             self.assertLess(bound, estimate, path)
 
+    def test_less_thrust_gives_a_slower_estimate_and_bad_thrust_is_refused(self):
+        script = os.path.join(REPO, "scripts", "point_mass_bound.py")
+
+        def estimate(*extra):
+            out = subprocess.run(["/usr/bin/python3", script] + list(extra), capture_output=True, text=True,
+                                 check=True).stdout
+            return float(re.search(r"^estimate .*: ([0-9.]+) s,", out, re.M).group(1))
+        full, limited = estimate(), estimate("--thrust", "34")
+        self.assertGreater(limited, full + 0.3)  # drag-limited: 7 % less thrust, a slower top speed
+        r = subprocess.run(["/usr/bin/python3", script, "--thrust", "5"], capture_output=True, text=True)
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("--thrust", r.stderr)
+
     def test_the_readme_and_format_examples_load(self):
         for doc, heading in (("README.md", "## Courses"), (os.path.join("config", "courses", "README.md"), "")):
             with open(os.path.join(REPO, doc)) as f:

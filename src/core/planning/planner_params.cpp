@@ -60,7 +60,7 @@ TimeAllocationParams TimeAllocationParams::fromYaml(const YamlFile& y) {
   p.min_time_rate_margin = y.getDouble("min_time_rate_margin", 0.0, 0.0, 1.0);
   p.min_time_thrust_margin = y.getDouble("min_time_thrust_margin", 0.0, 0.0, 1.0);
   p.min_time_hold_uncertain = y.getBool("min_time_hold_uncertain", false);
-  if (y.has("min_time_warm_start")) p.min_time_warm_start = y.getBool("min_time_warm_start");
+  p.min_time_warm_start = y.getBool("min_time_warm_start", false);
   return p;
 }
 

@@ -50,7 +50,8 @@ struct TimeAllocationParams {
   double min_piece_duration = 0.0;  // s
   int samples_per_piece = 0;        // limit checks per piece
   // min_time (planning/min_time.h): after (1), minimum time plus effort with sampled limit penalties over the
-  // durations and the certain gates' crossings, warm-started from (1)'s durations, analytic gradients.
+  // durations and the certain gates' crossings, from (1)'s durations (or the last plan's: min_time_warm_start),
+  // analytic gradients.
   double min_time_effort_weight = 1e-4;    // s per (m^2/s^3) of int |a|^2 dt
   double min_time_penalty_weight = 1e5;
   double min_time_margin = 0.99;           // penalties at margin * limit

@@ -33,7 +33,7 @@ LimitReport evaluateLimits(const Trajectory& traj, int samples_per_piece, double
 
 struct AllocationResult {
   bool solved = false;         // a trajectory was written
-  bool within_limits = false;  // v_max and a_max hold on samples (for (2): all limits (1) meets)
+  bool within_limits = false;  // v_max and a_max hold on samples (all_limits: thrust, tilt, body rate too)
   bool min_time_used = false;  // the long horizon's min_time result kept (false: thesis, or fallback to it)
   int iterations = 0;
   double total_time = 0.0;

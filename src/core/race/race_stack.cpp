@@ -140,8 +140,10 @@ void RaceStack::setKnownGates(const std::map<std::string, GateCorners>& truth, K
     if (mode != KnownGates::Off && !truth.count(n)) throw ConfigError("known gates: race gate '" + n + "' missing");
   known_ = truth;
   known_mode_ = mode;
-  if (mode == KnownGates::Certain)
-    for (size_t i = 0; i < race_gates_.size(); ++i) tracker_.setGateCorners(i, known_.at(race_gates_[i]), 0.0);
+  if (mode != KnownGates::Off)  // from the first plan on (perception's uncertainty: its prior's, before a view)
+    for (size_t i = 0; i < race_gates_.size(); ++i)
+      tracker_.setGateCorners(i, known_.at(race_gates_[i]),
+                              mode == KnownGates::Certain ? 0.0 : perception_.uncertainty(*perception_.estimate(race_gates_[i])));
 }
 
 void RaceStack::planWithGates() {

@@ -132,7 +132,13 @@ TEST(PlannerParams, BadValuesNameFileKeyValue) {
            // The removed Ceres allocation: its method and its keys are refused, not ignored.
            {"method: min_time", "method: optimized", "'optimized' was removed"},
            {"min_time_hold_uncertain: true", "min_time_hold_uncertain: true\n  smoothness_weight: 0.01", "smoothness_weight"},
-           {"min_time_hold_uncertain: true", "min_time_hold_uncertain: true\n  limit_margin: 0.95", "limit_margin"}})
+           {"min_time_hold_uncertain: true", "min_time_hold_uncertain: true\n  limit_margin: 0.95", "limit_margin"},
+           {"min_time_hold_uncertain: true", "min_time_hold_uncertain: true\n  penalty_weight: 1.0", "penalty_weight"},
+           {"min_time_hold_uncertain: true", "min_time_hold_uncertain: true\n  max_solver_iterations: 60", "max_solver_iterations"},
+           // The keys of 2026-12-23.
+           {"min_time_warm_start: true", "min_time_warm_start: maybe", "min_time_warm_start"},
+           {"crossing_std_factor: 2.0", "crossing_std_factor: -1.0", "crossing_std_factor"},
+           {"crossing_std_factor: 2.0", "crossing_std_factor: .nan", "crossing_std_factor"}})
     expectError(gtext, "generalist_bad.yaml", from, to, key);
 }
 
@@ -630,6 +636,43 @@ TEST(LongHorizon, SettleTimePutsOffARetimingThatBendsThePieceTheDroneIsOn) {
   }
   // The case is one the rule is for: re-timed at once, the piece bends beyond the limit.
   EXPECT_GT(worst_without, 1.5 * p.limits.body_rate_max);
+}
+
+// min_time_warm_start: a re-allocation (here: gate 3 seen, 1 s into the race) starts from the last plan's
+// durations and crossings, so it needs fewer iterations than one from the thesis durations, to a plan as fast
+// (within 1 %) and within every limit.
+TEST(LongHorizon, WarmStartReallocatesFromTheLastPlanInFewerIterations) {
+  PlannerParams p = PlannerParams::load(kGeneralist);
+  ASSERT_EQ(p.allocation.method, TimeAllocationParams::Method::MinTime);
+  Eigen::Vector3d start;
+  auto gates = alphapilotGates(&start);
+  for (auto& g : gates) g.uncertainty = 0.0;
+  gates[3].uncertainty = 1.5;  // not yet seen
+  int iterations[2] = {0, 0};
+  double ends[2] = {0, 0};
+  for (int warm = 0; warm < 2; ++warm) {
+    p.allocation.min_time_warm_start = warm == 1;
+    LongHorizonPlanner planner(p);
+    Trajectory first, second;
+    ASSERT_TRUE(planner.plan(stateAt(start, 0.0, M_PI / 2), gates, &first));
+    ASSERT_TRUE(planner.lastAllocation().min_time_used);
+    std::vector<GateWaypoint> seen = gates;
+    seen[3].uncertainty = 0.0;
+    bool from_previous = false;
+    const double t1 = 1.0;
+    const VehicleState s1 = replanStart(first, stateAt(first.position(t1), t1, M_PI / 2), 1.0, &from_previous);
+    ASSERT_TRUE(from_previous);
+    ASSERT_TRUE(planner.plan(s1, seen, &second, 0, true));
+    EXPECT_FALSE(planner.lastPlanKeptTiming());  // a gate turned certain: allocated anew
+    ASSERT_TRUE(planner.lastAllocation().min_time_used) << warm;
+    EXPECT_TRUE(planner.lastAllocation().within_limits) << warm;
+    iterations[warm] = planner.lastAllocation().iterations;
+    ends[warm] = second.endTime();
+  }
+  std::printf("re-allocation: %d iterations from the thesis durations (end %.3f s), %d from the last plan (%.3f s)\n",
+              iterations[0], ends[0], iterations[1], ends[1]);
+  EXPECT_LT(iterations[1], iterations[0]);
+  EXPECT_LT(ends[1], ends[0] * 1.01);
 }
 
 TEST(LongHorizon, UnseenGatesAreApproachedAtVUnseen) {
