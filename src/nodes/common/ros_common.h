@@ -59,7 +59,7 @@ YamlFile loadConfigParam(ros::NodeHandle& pnh, const std::string& param);
 void runOrDie(const std::string& node, const std::function<void()>& f);
 
 // Scheduling of a node's process, from its private parameters, applied to every thread it has (threads
-// started later inherit it): `~nice` (int, -20..19, default 0) and `~realtime_priority` (int, 0..99,
+// started later inherit it; applied again once a second for threads born from one not yet set): `~nice` (int, -20..19, default 0) and `~realtime_priority` (int, 0..99,
 // default 0 = the normal scheduler; > 0: SCHED_FIFO at that priority). Lowering a priority (nice > 0) needs
 // nothing; raising it (nice < 0) or SCHED_FIFO needs root, CAP_SYS_NICE or an RLIMIT_NICE / RLIMIT_RTPRIO
 // (limits.conf): without it the node logs one warning and runs at the priority it has. A value outside
