@@ -44,7 +44,7 @@ class BatchRacer(unittest.TestCase):
     def test_bad_flag_values_are_refused(self):
         cases = [("--dropout", "5"), ("--mislabel", "-0.5"), ("--pixel-noise", "nan"), ("--noise-seed", "-1"),
                  ("--jobs", "0"), ("--max-time", "inf"), ("--decimation", "3x"), ("--dropout", ""),
-                 ("--bound-scale", "0")]
+                 ("--bound-scale", "0"), ("--known-gates", "always")]
         for flag, value in cases:
             p = run("--seeds", "0", flag, value)
             self.assertEqual(p.returncode, 2, f"{flag} {value!r}: {p.stdout} {p.stderr}")

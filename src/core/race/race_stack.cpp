@@ -140,19 +140,20 @@ void RaceStack::setKnownGates(const std::map<std::string, GateCorners>& truth, K
     if (mode != KnownGates::Off && !truth.count(n)) throw ConfigError("known gates: race gate '" + n + "' missing");
   known_ = truth;
   known_mode_ = mode;
-  if (mode != KnownGates::Off)  // from the first plan on (perception's uncertainty: its prior's, before a view)
-    for (size_t i = 0; i < race_gates_.size(); ++i)
-      tracker_.setGateCorners(i, known_.at(race_gates_[i]),
-                              mode == KnownGates::Certain ? 0.0 : perception_.uncertainty(*perception_.estimate(race_gates_[i])));
+  if (mode != KnownGates::Off) handGates();  // from the first plan on (before a view: perception's prior std)
 }
 
-void RaceStack::planWithGates() {
-  if (odom_.empty()) return;
+void RaceStack::handGates() {
   for (size_t i = 0; i < race_gates_.size(); ++i) {  // every occurrence of a gate in the race
     const GatePerception::Estimate& e = *perception_.estimate(race_gates_[i]);
     const double std = known_mode_ == KnownGates::Certain ? 0.0 : perception_.uncertainty(e);
     tracker_.setGateCorners(i, known_mode_ == KnownGates::Off ? e.corners : known_.at(race_gates_[i]), std);
   }
+}
+
+void RaceStack::planWithGates() {
+  if (odom_.empty()) return;
+  handGates();
   tracker_.updateState(odom_.back().state);  // the latest state, as the planner node has its latest odometry
   replan();
 }

@@ -76,6 +76,7 @@ class RaceStack {
  private:
   void replan();
   void planWithGates();  // the race gates' estimates to the long horizon, then re-solve
+  void handGates();      // the race gates (perception's, or setKnownGates' truth) to the long horizon
   bool odometry(double t, VehicleState* s) const;
   void recordOdometry(double t);
   RaceConfig config_;
