@@ -191,12 +191,70 @@ bool VioEkf::correct(Node* s, const Eigen::VectorXd& r, const Eigen::MatrixXd& H
   const Eigen::MatrixXd K = ldlt.solve(PHt.transpose()).transpose();
   const Eigen::VectorXd dx = K * r;
   if (!dx.allFinite()) return false;
+  inject(s, dx);
+  s->P.noalias() -= K * PHt.transpose();
+  s->P = 0.5 * (s->P + s->P.transpose());
+  return true;
+}
+
+void VioEkf::inject(Node* s, const Eigen::VectorXd& dx) const {
   s->p += dx.segment<3>(0);
   s->v += dx.segment<3>(3);
   s->q = (s->q * expq(dx.segment<3>(6))).normalized();
   s->ba += dx.segment<3>(9);
   s->bg += dx.segment<3>(12);
   if (dim_ > kDrone) s->g += dx.tail(dim_ - kDrone);
+}
+
+namespace {
+constexpr double kIterateStep = 0.05;  // m
+}  // namespace
+
+bool VioEkf::correctMarkers(Node* s, int gate, const std::vector<const MarkerPixel*>& markers, Eigen::VectorXd r,
+                            Eigen::MatrixXd H, double var) const {
+  // Iterated EKF (Gauss-Newton on the pixels, as perception's gate filter): a gate metres off its prior, seen
+  // near, is re-linearised at each step's estimate. One linear step from the prior can leave it metres off with
+  // a std of centimetres (AlphaPilot seed 134: Gate1 2.0 m off at 0.07 m, hit at 12 m/s). Only while a step
+  // moves the drone or the gate by more than kIterateStep: a small correction is the linear one, so a wrong
+  // marker that passes the test is not fitted harder than before.
+  const Landmark& l = landmarks_[gate];
+  auto moved = [&](const Eigen::VectorXd& d) {
+    return std::max(d.head<3>().norm(), l.index < 0 ? 0.0 : d.segment<3>(l.index).norm());
+  };
+  const Node s0 = *s;
+  Eigen::VectorXd dx = Eigen::VectorXd::Zero(dim_);
+  Eigen::MatrixXd K, PHt;
+  for (int it = 0; it < 5; ++it) {
+    PHt = s0.P * H.transpose();
+    Eigen::MatrixXd S = H * PHt;
+    S.diagonal().array() += var;
+    const Eigen::LDLT<Eigen::MatrixXd> ldlt(S);
+    if (ldlt.info() != Eigen::Success) return false;
+    K = ldlt.solve(PHt.transpose()).transpose();
+    const Eigen::VectorXd next = K * (r + H * dx);
+    if (!next.allFinite()) return false;
+    const double step = moved(next - dx);
+    dx = next;
+    if (step < kIterateStep || it == 4) break;
+    Node xi = s0;
+    inject(&xi, dx);
+    Eigen::VectorXd ri;
+    Eigen::MatrixXd Hi;
+    if (!linearize(xi, gate, markers, &ri, &Hi) || ri.size() != r.size()) break;  // a marker went behind
+    r = std::move(ri);
+    H = std::move(Hi);
+  }
+  if (moved(dx) >= kIterateStep) {
+    // Re-linearised, the markers take the innovation test again (at the last linearisation, relative to the
+    // prior): a wrong marker that passed at the prior and pulls the estimate far is refused now.
+    PHt = s0.P * H.transpose();
+    Eigen::MatrixXd S = H * PHt;
+    S.diagonal().array() += var;
+    const Eigen::VectorXd nu = r + H * dx;
+    const double q = nu.dot(S.ldlt().solve(nu)) / chi2Quantile999(static_cast<int>(r.size()));
+    if (!(q <= params_.chi2_scale)) return false;
+  }
+  inject(s, dx);
   s->P.noalias() -= K * PHt.transpose();
   s->P = 0.5 * (s->P + s->P.transpose());
   return true;
@@ -267,7 +325,7 @@ bool VioEkf::onMarkers(double t, const std::vector<MarkerPixel>& markers, std::s
     Eigen::VectorXd r, best_r;
     Eigen::MatrixXd H, best_H;
     double best = -1;
-    size_t best_n = 0;
+    size_t best_n = 0, best_k = 0;
     for (size_t k = 0; k < subsets.size(); ++k) {
       if (!linearize(s, static_cast<int>(g), subsets[k], &r, &H)) continue;
       const int dof = static_cast<int>(r.size());  // chi2Quantile999 clamps to 8
@@ -278,10 +336,11 @@ bool VioEkf::onMarkers(double t, const std::vector<MarkerPixel>& markers, std::s
         best_r = r;
         best_H = H;
         best_n = subsets[k].size();
+        best_k = k;
       }
       if (k == 0) break;  // all markers pass: use them all
     }
-    if (best < 0 || !correct(&s, best_r, best_H, var)) {
+    if (best < 0 || !correctMarkers(&s, static_cast<int>(g), subsets[best_k], best_r, best_H, var)) {
       ++rejected_[g];
       ++stats_.gates_rejected;
       stats_.markers_rejected += unique.size();

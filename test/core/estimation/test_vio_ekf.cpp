@@ -150,6 +150,36 @@ TEST(Vio, ConsistentAndAccurateAmongFixedAndPerturbedGates) {
   EXPECT_LT(r.max_gate_error, 0.15);  // perturbed by up to 1.4 m: found
 }
 
+// A gate metres off its prior, seen near: the iterated correction re-linearises the pixels at each step's
+// estimate, so one view leaves the gate where it is, with a std that covers the error. One linear step from the
+// prior (the filter before 2026-12-23) left it far off at a std of centimetres: AlphaPilot seed 134, VIO, Gate1
+// 2.0 m off at 0.07 m, hit at 12 m/s.
+TEST(Vio, AGateMetresOffItsPriorSeenNearIsFoundByOneView) {
+  for (const Eigen::Vector3d off : {Eigen::Vector3d(0.0, 2.4, 1.0), Eigen::Vector3d(-2.0, -2.2, -0.8)}) {
+    const Eigen::Vector3d nominal(7.0, 0.0, 0.0);
+    VioEkf::MapGate g{"G", square(nominal), Eigen::Vector4d(3.0, 3.0, 1.5, 5 * M_PI / 180)};
+    GateCorners truth;
+    const Eigen::Matrix3d R = Eigen::AngleAxisd(4 * M_PI / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    for (int k = 0; k < 4; ++k) truth[k] = R * (g.corners[k] - nominal) + nominal + off;
+    VioEkf f(vioParams(), camera(), defaultBodyToCamera(), {g});
+    const Eigen::Vector3d gravity_up(0, 0, vioParams().gravity);
+    f.initialize(0.0, Eigen::Vector3d::Zero(), Eigen::Quaterniond::Identity(), Eigen::Vector3d::Zero());
+    Eigen::Isometry3d Twc = defaultBodyToCamera();  // the drone at the origin, level, facing +x
+    const std::vector<MarkerPixel> markers = projectMarkers(camera(), Twc, "G", truth, 0.5);
+    ASSERT_EQ(markers.size(), 4u);
+    double t = 0.0;
+    for (int step = 0; step < 16; ++step) ASSERT_TRUE(f.onImu(t += 1.0 / 960, gravity_up, Eigen::Vector3d::Zero()));
+    ASSERT_TRUE(f.onMarkers(t, markers));
+    VioEkf::GateState s;
+    ASSERT_TRUE(f.gate("G", &s));
+    double err = 0.0;
+    for (int k = 0; k < 4; ++k) err = std::max(err, (s.corners[k] - truth[k]).norm());
+    std::printf("gate %.1f m off its prior: after one view %.3f m off (corner), std %.3f m\n", off.norm(), err, s.std);
+    EXPECT_LT(err, 0.1);
+    EXPECT_LT(err, 3.0 * s.std + 0.02);
+  }
+}
+
 TEST(Vio, MislabelledMarkersAreGatedOut) {
   const VioRun clean = fly(8.0), bad = fly(8.0, 0.1);
   std::printf("10 %% mislabelled: RMSE %.3f m (clean %.3f), gate error %.3f m, %lu markers rejected\n", bad.rmse,
