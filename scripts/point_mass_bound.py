@@ -37,11 +37,6 @@ import os
 import course_file
 
 F = 36.98  # m/s^2, Tmax / m (--thrust sets another)
-
-
-def set_thrust(f):
-    global F
-    F = f
 G = 9.81
 C = 0.1  # 1/m, drag coefficient: a_drag = -C |v| v
 
@@ -130,6 +125,7 @@ def speed_profile_estimate(pts, corner_tol, ds=0.005):
 
 
 def main():
+    global F
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--course", default="", help="course file (default: config/courses/alphapilot_final.yaml)")
     ap.add_argument("--data", default="", help="AlphaPilot data folder (default: $DR_ALPHAPILOT_DATA or ../shared/alphapilot)")
@@ -141,7 +137,7 @@ def main():
     args = ap.parse_args()
     if not 10.0 < args.thrust < 1000.0:
         ap.error("--thrust %g: not within (10, 1000) m/s^2 (it must hold the weight, 9.81)" % args.thrust)
-    set_thrust(args.thrust)
+    F = args.thrust
     names, pts = load_course(args.data, args.course)
     L = sum(norm(sub(pts[i + 1], pts[i])) for i in range(len(pts) - 1))
     A = F + G

@@ -182,6 +182,7 @@ int main(int argc, char** argv) {
   bool progress = true;
   bool verbose = false;
   RaceStack::KnownGates known_gates = RaceStack::KnownGates::Off;
+  std::string known_gates_name = "off";  // as given, for the console and the CSV
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     auto next = [&]() -> std::string {
@@ -215,6 +216,7 @@ int main(int argc, char** argv) {
         const std::string m = next();
         if (m != "certain" && m != "perceived") usage("--known-gates '" + m + "' is not certain or perceived");
         known_gates = m == "certain" ? RaceStack::KnownGates::Certain : RaceStack::KnownGates::Perceived;
+        known_gates_name = m;
       }
       else if (a == "--log") log_csv = next();
       else if (a == "--help" || a == "-h") usage("help");
@@ -267,7 +269,7 @@ int main(int argc, char** argv) {
                 sp.camera.pixel_noise_std, sp.camera.dropout_probability);
     if (known_gates != RaceStack::KnownGates::Off)
       std::printf("batch_racer: DIAGNOSTIC --known-gates %s: the planner is given the true gates%s\n",
-                  known_gates == RaceStack::KnownGates::Certain ? "certain" : "perceived",
+                  known_gates_name.c_str(),
                   known_gates == RaceStack::KnownGates::Certain ? ", certain from the start"
                                                                 : ", with perception's uncertainty");
     std::fflush(stdout);
@@ -419,9 +421,7 @@ int main(int argc, char** argv) {
                      ref.raceTime(), times.c_str(), res.maxGateError, slot->wall, csvField(cname).c_str(),
                      csvField(familyOf(cname)).c_str(), fl.kind.c_str(), csvField(fl.gate).c_str(), fl.role.c_str(),
                      fl.side.c_str(), fl.speed, fl.tracking_error, fl.gate_error, fl.gate_seen ? 1 : 0,
-                     known_gates == RaceStack::KnownGates::Off       ? "off"
-                     : known_gates == RaceStack::KnownGates::Certain ? "certain"
-                                                                     : "perceived");
+                     known_gates_name.c_str());
         std::fflush(table);
       }
       if (!log_csv.empty() && i + 1 == races.size()) {  // 60 Hz log of the last race: state, reference, gate errors and std

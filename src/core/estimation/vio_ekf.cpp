@@ -208,6 +208,7 @@ void VioEkf::inject(Node* s, const Eigen::VectorXd& dx) const {
 
 namespace {
 constexpr double kIterateStep = 0.05;  // m
+constexpr int kMaxIterations = 5;
 }  // namespace
 
 bool VioEkf::correctMarkers(Node* s, int gate, const std::vector<const MarkerPixel*>& markers, Eigen::VectorXd r,
@@ -224,7 +225,7 @@ bool VioEkf::correctMarkers(Node* s, int gate, const std::vector<const MarkerPix
   const Node s0 = *s;
   Eigen::VectorXd dx = Eigen::VectorXd::Zero(dim_);
   Eigen::MatrixXd K, PHt;
-  for (int it = 0; it < 5; ++it) {
+  for (int it = 0; it < kMaxIterations; ++it) {
     PHt = s0.P * H.transpose();
     Eigen::MatrixXd S = H * PHt;
     S.diagonal().array() += var;
@@ -235,7 +236,7 @@ bool VioEkf::correctMarkers(Node* s, int gate, const std::vector<const MarkerPix
     if (!next.allFinite()) return false;
     const double step = moved(next - dx);
     dx = next;
-    if (step < kIterateStep || it == 4) break;
+    if (step < kIterateStep || it + 1 == kMaxIterations) break;
     Node xi = s0;
     inject(&xi, dx);
     Eigen::VectorXd ri;
@@ -244,16 +245,11 @@ bool VioEkf::correctMarkers(Node* s, int gate, const std::vector<const MarkerPix
     r = std::move(ri);
     H = std::move(Hi);
   }
-  if (moved(dx) >= kIterateStep) {
-    // Re-linearised, the markers take the innovation test again (at the last linearisation, relative to the
-    // prior): a wrong marker that passed at the prior and pulls the estimate far is refused now.
-    PHt = s0.P * H.transpose();
-    Eigen::MatrixXd S = H * PHt;
-    S.diagonal().array() += var;
-    const Eigen::VectorXd nu = r + H * dx;
-    const double q = nu.dot(S.ldlt().solve(nu)) / chi2Quantile999(static_cast<int>(r.size()));
-    if (!(q <= params_.chi2_scale)) return false;
-  }
+  // Re-linearised, the markers take the innovation test again (at the last linearisation, relative to the
+  // prior): a wrong marker that passed at the prior and pulls the estimate far is refused now.
+  if (moved(dx) >= kIterateStep &&
+      !(nis(s0, r + H * dx, H, var) / chi2Quantile999(static_cast<int>(r.size())) <= params_.chi2_scale))
+    return false;
   inject(s, dx);
   s->P.noalias() -= K * PHt.transpose();
   s->P = 0.5 * (s->P + s->P.transpose());
