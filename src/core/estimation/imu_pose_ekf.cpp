@@ -3,7 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "estimation/so3.h"
+#include "estimation/imu_step.h"
 
 namespace dr {
 

@@ -12,7 +12,7 @@
 #include <deque>
 #include <string>
 
-#include "estimation/so3.h"
+#include "estimation/imu_step.h"
 
 namespace dr {
 

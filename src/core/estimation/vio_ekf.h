@@ -24,8 +24,8 @@
 #include <string>
 #include <vector>
 
-#include "estimation/so3.h"
-#include "perception/gate_perception.h"
+#include "estimation/imu_step.h"
+#include "common/camera.h"
 
 namespace dr {
 

@@ -11,7 +11,7 @@
 
 #include "common/gate_corners.h"
 #include "common/types.h"
-#include "estimation/so3.h"
+#include "common/so3.h"
 
 namespace dr {
 
@@ -68,49 +68,6 @@ void refinePose(const CameraIntrinsics& cam, const std::vector<cv::Point3d>& obj
 }
 }  // namespace
 
-// ---- camera ----------------------------------------------------------------------------
-
-CameraIntrinsics CameraIntrinsics::fromYaml(const YamlFile& y) {
-  CameraIntrinsics c;
-  c.width = y.getInt("width", 1, 100000);
-  c.height = y.getInt("height", 1, 100000);
-  c.fx = y.getDouble("fx", 1.0, 1e6);
-  c.fy = y.getDouble("fy", 1.0, 1e6);
-  c.cx = y.getDouble("cx", 0.0, c.width);
-  c.cy = y.getDouble("cy", 0.0, c.height);
-  return c;
-}
-
-Eigen::Matrix3d CameraIntrinsics::K() const {
-  Eigen::Matrix3d k;
-  k << fx, 0, cx, 0, fy, cy, 0, 0, 1;
-  return k;
-}
-
-Eigen::Vector2d CameraIntrinsics::project(const Eigen::Vector3d& p) const {
-  return {fx * p.x() / p.z() + cx, fy * p.y() / p.z() + cy};
-}
-
-Eigen::Matrix<double, 2, 3> CameraIntrinsics::projectJacobian(const Eigen::Vector3d& p) const {
-  const double iz = 1.0 / p.z();
-  Eigen::Matrix<double, 2, 3> J;
-  J << fx * iz, 0, -fx * p.x() * iz * iz, 0, fy * iz, -fy * p.y() * iz * iz;
-  return J;
-}
-
-bool CameraIntrinsics::inImage(const Eigen::Vector2d& px) const {
-  return px.x() >= 0 && px.y() >= 0 && px.x() < width && px.y() < height;
-}
-
-Eigen::Isometry3d defaultBodyToCamera() {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = (Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitZ()) *
-                Eigen::AngleAxisd(0.0, Eigen::Vector3d::UnitY()) *
-                Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitX()))
-                   .toRotationMatrix();
-  return T;
-}
-
 std::map<std::string, GateCorners> loadNominalGates(const YamlFile& file) {
   std::map<std::string, GateCorners> gates;
   for (const std::string& name : file.keys()) {
@@ -119,19 +76,6 @@ std::map<std::string, GateCorners> loadNominalGates(const YamlFile& file) {
     gates[name] = readGateCorners(file.child(name), "nominal_location");  // the course loader's rules
   }
   return gates;
-}
-
-std::vector<MarkerPixel> projectMarkers(const CameraIntrinsics& camera, const Eigen::Isometry3d& T_world_camera,
-                                        const std::string& gate, const GateCorners& corners, double min_depth) {
-  std::vector<MarkerPixel> out;
-  const Eigen::Isometry3d T_camera_world = T_world_camera.inverse();
-  for (int k = 0; k < 4; ++k) {
-    const Eigen::Vector3d pc = T_camera_world * corners[k];
-    if (pc.z() <= min_depth) continue;
-    const Eigen::Vector2d px = camera.project(pc);
-    if (camera.inImage(px)) out.push_back({gate, k + 1, px});
-  }
-  return out;
 }
 
 GatePerceptionParams GatePerceptionParams::fromYaml(const YamlFile& file) {

@@ -14,47 +14,14 @@
 #include <string>
 #include <vector>
 
+#include "common/camera.h"
 #include "common/config.h"
 #include "common/types.h"
 
 namespace dr {
 
-// Pinhole camera without distortion (FlightGoggles' IR beacon camera).
-struct CameraIntrinsics {
-  int width = 0, height = 0;        // px
-  double fx = 0, fy = 0, cx = 0, cy = 0;  // px
-  // From the `camera` section of config/vehicle/flightgoggles.yaml (width, height, fx, fy, cx, cy).
-  static CameraIntrinsics fromYaml(const YamlFile& camera);
-  Eigen::Matrix3d K() const;
-  // Pixel of a camera-frame point (z > 0 assumed by the caller).
-  Eigen::Vector2d project(const Eigen::Vector3d& p_camera) const;
-  // d project / d p_camera (2x3) at a camera-frame point (z > 0 assumed by the caller).
-  Eigen::Matrix<double, 2, 3> projectJacobian(const Eigen::Vector3d& p_camera) const;
-  bool inImage(const Eigen::Vector2d& px) const;
-};
-
-// FlightGoggles' fixed uav/imu -> uav/camera/left transform: camera at the centre of mass,
-// yaw -pi/2, pitch 0, roll -pi/2 (R = Rz(yaw) Ry(pitch) Rx(roll), as tf). Maps camera-frame
-// points into the body frame.
-Eigen::Isometry3d defaultBodyToCamera();
-
-using GateCorners = std::array<Eigen::Vector3d, 4>;  // world, in the nominal file's order
-
 // All gates of a nominal-locations file: `<name>: {nominal_location: [[x,y,z] x4], ...}` (any name).
 std::map<std::string, GateCorners> loadNominalGates(const YamlFile& file);
-
-// One IR marker as the camera reports it: gate name, marker id 1..4 (= nominal corner index + 1).
-struct MarkerPixel {
-  std::string gate;
-  int id = 0;
-  Eigen::Vector2d px = Eigen::Vector2d::Zero();
-};
-
-// Ideal pinhole view of one gate's markers (the model the perception assumes; tests, tools and
-// benchmarks use it): markers in front of the camera (depth > min_depth) and inside the image.
-std::vector<MarkerPixel> projectMarkers(const CameraIntrinsics& camera, const Eigen::Isometry3d& T_world_camera,
-                                        const std::string& gate, const GateCorners& corners_world,
-                                        double min_depth = 0.1);
 
 // One accepted-by-PnP measurement of one gate (before the trust ball).
 struct GateMeasurement {

@@ -6,7 +6,7 @@
 #include <limits>
 #include <map>
 
-#include "estimation/so3.h"
+#include "common/so3.h"
 #include "sim/command_gate.h"
 
 namespace dr {

@@ -14,7 +14,7 @@
 
 #include "common/config.h"
 #include "common/types.h"
-#include "perception/gate_perception.h"
+#include "common/camera.h"
 
 // Throttled logging on wall time: ROS_*_THROTTLE use ros::Time, which is the simulator's /clock in
 // a race (it stands still while a node waits for it, so "waiting for ..." would never print).

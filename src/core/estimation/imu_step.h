@@ -1,29 +1,16 @@
-// Rotation helpers of the error-state filters, and one IMU step of their nominal state and
-// first-order error transition (shared by the pose EKF and the VIO filter).
+// One IMU step of the error-state filters' nominal state and first-order error transition (shared by
+// the pose EKF and the VIO filter), and the IMU readings a racing quadrotor can give.
 #pragma once
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
+
+#include "common/so3.h"
 
 namespace dr {
 
 // Physically possible IMU readings of a racing quadrotor (a reading beyond them is a fault, not data):
 constexpr double kMaxSpecificForce = 1000.0;  // m/s^2 (~100 g; FlightGoggles' vehicle reaches ~4 g)
 constexpr double kMaxBodyRate = 100.0;        // rad/s (FlightGoggles' rate limits are ~20 rad/s)
-
-inline Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d m;
-  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return m;
-}
-inline Eigen::Quaterniond expq(const Eigen::Vector3d& r) {
-  const double a = r.norm();
-  if (a < 1e-12) return Eigen::Quaterniond(1.0, 0.5 * r.x(), 0.5 * r.y(), 0.5 * r.z()).normalized();
-  return Eigen::Quaterniond(Eigen::AngleAxisd(a, r / a));
-}
-inline Eigen::Vector3d logq(const Eigen::Quaterniond& q) {
-  const Eigen::AngleAxisd aa(q.w() < 0 ? Eigen::Quaterniond(-q.coeffs()) : q);
-  return aa.angle() * aa.axis();
-}
 
 struct ImuNoise {
   double accel_variance = 0, gyro_variance = 0;  // white noise per sample

@@ -1,0 +1,24 @@
+// Rotation helpers: the skew matrix, and the exponential and logarithm maps of unit quaternions
+// (rotation vectors in rad).
+#pragma once
+#include <Eigen/Dense>
+#include <Eigen/Geometry>
+
+namespace dr {
+
+inline Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d m;
+  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return m;
+}
+inline Eigen::Quaterniond expq(const Eigen::Vector3d& r) {
+  const double a = r.norm();
+  if (a < 1e-12) return Eigen::Quaterniond(1.0, 0.5 * r.x(), 0.5 * r.y(), 0.5 * r.z()).normalized();
+  return Eigen::Quaterniond(Eigen::AngleAxisd(a, r / a));
+}
+inline Eigen::Vector3d logq(const Eigen::Quaterniond& q) {
+  const Eigen::AngleAxisd aa(q.w() < 0 ? Eigen::Quaterniond(-q.coeffs()) : q);
+  return aa.angle() * aa.axis();
+}
+
+}  // namespace dr
