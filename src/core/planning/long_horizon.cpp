@@ -69,258 +69,288 @@ bool LongHorizonPlanner::crossingBox(const GateWaypoint& g, CrossingGroup* c) co
   return true;
 }
 
-bool LongHorizonPlanner::plan(const VehicleState& state, const std::vector<GateWaypoint>& gates, Trajectory* out,
-                              int first_slot, bool from_previous) {
-  if (!isValid(state) || gates.empty()) return false;
-  for (const auto& g : gates)
-    if (!isValid(g)) return false;
-  std::vector<PathWaypoint> w = gateWaypoints(gates, params_.gates.approach_distance, params_.gates.exit_distance,
-                                              params_.gates.exit_turn_deg, params_.gates.entry_distance);
-  std::vector<long> keys(w.size());
-  for (size_t i = 0; i < w.size(); ++i)
-    keys[i] = 3L * (first_slot + w[i].gate) + (i > 0 && w[i - 1].gate == w[i].gate ? keys[i - 1] % 3 + 1 : 0);
-  // The last plan's arrival time at a waypoint key (NaN: not in it, or timing not kept).
-  const bool timed = params_.long_horizon.keep_timing && from_previous;
-  auto arrival = [&](long key) {
-    if (timed)
-      for (size_t k = 0; k < keys_.size(); ++k)
-        if (keys_[k] == key) return arrival_[k];
-    return std::numeric_limits<double>::quiet_NaN();
-  };
-  // Drop leading waypoints the last plan had dropped or reaches within kMinLead; without its timing, those the
-  // drone is on top of, or past (along their gate normal) while near the gate: a drone beside a
-  // gate's plane but far from the gate (a course that starts level with a gate, loops) has not passed it.
+int LongHorizonPlanner::LastPlan::find(long key) const {
+  for (size_t k = 0; k < keys.size(); ++k)
+    if (keys[k] == key) return static_cast<int>(k);
+  return -1;
+}
+
+double LongHorizonPlanner::arrival(const Draft& d, long key) const {
+  const int k = d.timed ? last_.find(key) : -1;
+  return k < 0 ? std::numeric_limits<double>::quiet_NaN() : last_.arrival[k];
+}
+
+// The waypoints of the gates left, keyed by race slot (slot * 3 + rank within the gate), without the leading
+// ones the drone is done with: those the last plan had dropped or reaches within kMinLead; without its timing,
+// those the drone is on top of, or past (along their gate normal) while near the gate (a drone beside a gate's
+// plane but far from the gate, as on a course that starts level with a gate, has not passed it).
+LongHorizonPlanner::Draft LongHorizonPlanner::draft(const VehicleState& state, const std::vector<GateWaypoint>& gates,
+                                                    int first_slot, bool from_previous) const {
+  Draft d;
+  d.state = state;
+  d.gates = &gates;
+  d.timed = params_.long_horizon.keep_timing && from_previous;
+  d.w = gateWaypoints(gates, params_.gates.approach_distance, params_.gates.exit_distance, params_.gates.exit_turn_deg,
+                      params_.gates.entry_distance);
+  d.keys.resize(d.w.size());
+  for (size_t i = 0; i < d.w.size(); ++i)
+    d.keys[i] = 3L * (first_slot + d.w[i].gate) + (i > 0 && d.w[i - 1].gate == d.w[i].gate ? d.keys[i - 1] % 3 + 1 : 0);
   const double dmin = params_.gates.min_waypoint_distance;
   size_t first = 0;
-  while (first + 1 < w.size()) {
-    const double ta = arrival(keys[first]);
-    const Eigen::Vector3d r = state.p - w[first].p;
-    const double along = r.dot(w[first].normal);
-    const bool near = (r - along * w[first].normal).norm() < kNearGate;
-    const bool dropped_before = timed && !keys_.empty() && keys[first] < keys_.front();
+  while (first + 1 < d.w.size()) {
+    const double ta = arrival(d, d.keys[first]);
+    const Eigen::Vector3d r = state.p - d.w[first].p;
+    const double along = r.dot(d.w[first].normal);
+    const bool near = (r - along * d.w[first].normal).norm() < kNearGate;
+    const bool dropped_before = d.timed && !last_.keys.empty() && d.keys[first] < last_.keys.front();
     if (dropped_before || (std::isfinite(ta) ? ta < state.t + kMinLead : ((along > -dmin && near) || r.norm() < dmin)))
       ++first;
     else
       break;
   }
-  w.erase(w.begin(), w.begin() + first);
-  keys.erase(keys.begin(), keys.begin() + first);
+  d.w.erase(d.w.begin(), d.w.begin() + first);
+  d.keys.erase(d.keys.begin(), d.keys.begin() + first);
+  const int M = d.pieces();
+  d.start << state.p, state.v;
+  d.end << d.w.back().p, params_.gates.end_speed * d.w.back().normal;
+  d.base.resize(3, M - 1);
+  for (int i = 0; i + 1 < M; ++i) d.base.col(i) = d.w[i].p;
+  d.points = d.base;
+  return d;
+}
 
-  const int M = static_cast<int>(w.size());
-  MinAccelerationSpline::State start, end;
-  start << state.p, state.v;
-  end << w.back().p, params_.gates.end_speed * w.back().normal;
-  Eigen::Matrix3Xd points(3, M - 1);
-  for (int i = 0; i + 1 < M; ++i) points.col(i) = w[i].p;
-  // The last plan's crossing offset of a waypoint (world, m; zero if it had none).
-  auto lastOffset = [&](long key) {
-    for (size_t k = 0; k < keys_.size(); ++k)
-      if (keys_[k] == key) return Eigen::Vector3d(offsets_[k]);
-    return Eigen::Vector3d(Eigen::Vector3d::Zero());
-  };
-
-  // Durations: the last plan's, if it reaches every waypoint left, in order and ahead of now, and none
-  // of them moved more than kMovedWaypoint (a new gate estimate) or became certain or uncertain.
-  // Otherwise allocated anew, but the piece the drone is on keeps its duration if its end waypoint
-  // did not change: the allocation's growth cannot lower what a fixed start velocity asks of it, and
-  // a far gate's new estimate must not re-time it.
-  // The offset each waypoint carries from the last plan. The gate the drone flies to keeps its crossing where
-  // it is in the gate's plane while that point is still inside the new opening (a late view that moves the
-  // gate a little asks nothing of a drone about to cross it); then it has not moved. Along the normal the
-  // point follows the new plane: kept off it, a path crossing a yawed gate obliquely passes elsewhere (slalom).
-  std::vector<Eigen::Vector3d> carry(M);
-  std::vector<bool> stays(M, false);
+// The offset each waypoint carries from the last plan. The gate the drone flies to keeps its crossing where it
+// is in the gate's plane while that point is still inside the new opening (a late view that moves the gate a
+// little asks nothing of a drone about to cross it); then it has not moved. Along the normal the point follows
+// the new plane: kept off it, a path crossing a yawed gate obliquely passes elsewhere (slalom).
+void LongHorizonPlanner::carryCrossings(Draft* d) const {
+  const int M = d->pieces();
+  d->carry.assign(M, Eigen::Vector3d::Zero());
+  d->stays.assign(M, false);
   for (int i = 0; i + 1 < M; ++i) {
-    carry[i] = lastOffset(keys[i]);
+    const int k = last_.find(d->keys[i]);
+    if (k >= 0) d->carry[i] = last_.offsets[k];
     CrossingGroup box;
-    if (!timed || w[i].gate != w[0].gate || !crossingBox(gates[w[i].gate], &box)) continue;
-    for (size_t k = 0; k < keys_.size(); ++k)
-      if (keys_[k] == keys[i]) {
-        const Eigen::Vector3d r = waypoints_[k].p - w[i].p;
-        const Eigen::Vector2d uv = box.axes.transpose() * r;
-        if (std::abs(r.dot(w[i].normal)) <= kMovedWaypoint && (uv.array() >= box.lo.array() - 1e-9).all() &&
-            (uv.array() <= box.hi.array() + 1e-9).all()) {
-          carry[i] = r - r.dot(w[i].normal) * w[i].normal;  // onto the new plane: an oblique path crosses elsewhere
-          stays[i] = true;
-        }
-      }
+    if (k < 0 || !d->timed || d->w[i].gate != d->w[0].gate || !crossingBox((*d->gates)[d->w[i].gate], &box)) continue;
+    const Eigen::Vector3d r = last_.waypoints[k].p - d->w[i].p;
+    const Eigen::Vector2d uv = box.axes.transpose() * r;
+    if (std::abs(r.dot(d->w[i].normal)) <= kMovedWaypoint && (uv.array() >= box.lo.array() - 1e-9).all() &&
+        (uv.array() <= box.hi.array() + 1e-9).all()) {
+      d->carry[i] = r - r.dot(d->w[i].normal) * d->w[i].normal;
+      d->stays[i] = true;
+    }
   }
-  // kept: the last plan's durations; times_kept: each is there and positive; keep: and no waypoint moved
-  // (beyond kMovedWaypoint) or changed certainty; first_kept: keep holds for the first piece.
-  Eigen::VectorXd kept(M);
-  bool keep = timed, first_kept = timed, times_kept = timed;
-  for (int i = 0; i < M && times_kept; ++i) {
-    const double ta = arrival(keys[i]);
-    kept[i] = ta - (i == 0 ? state.t : arrival(keys[i - 1]));
-    times_kept = std::isfinite(ta) && kept[i] >= 0.5 * kMinLead;
-    keep = keep && times_kept;
-    for (size_t k = 0; k < keys_.size() && keep; ++k)
-      if (keys_[k] == keys[i])
-        keep = (stays[i] || (waypoints_[k].p - offsets_[k] - w[i].p).norm() <= kMovedWaypoint) &&
-               uncertain_[k] == uncertain(gates[w[i].gate]);
-    if (i == 0) first_kept = keep;
-  }
-  // long_horizon.settle_time: while the drone is less than settle_time from the waypoint it flies to and that
-  // waypoint stays, the piece it is on keeps its few hundredths of a second; re-timing the pieces after it (a
-  // gate ahead moved or turned certain) can bend that short rest far beyond the body-rate limit, which the
-  // drone cannot follow. Such a re-allocation (first piece above settle_body_rate x body_rate_max) is put
-  // off: the plan keeps the last times through the new points, and the allocation is tried again at every
-  // re-plan until it bends the first piece less or the drone is past that waypoint.
-  const bool settling = params_.long_horizon.settle_time > 0.0 && timed && first_kept && times_kept &&
-                        kept[0] < params_.long_horizon.settle_time;
-  if (realloc_pending_) keep = false;
-  realloc_pending_ = false;
+}
 
-  const Eigen::Matrix3Xd base = points;
-  auto solveKept = [&](Trajectory* tr, AllocationResult* res) {
-    points = base;
-    for (int i = 0; i + 1 < M; ++i) points.col(i) += carry[i];
-    res->solved = allocator_.spline().solve(start, end, points, kept, tr, state.t);
-    if (!res->solved) return false;
-    const LimitReport rep = evaluateLimits(*tr, params_.allocation.samples_per_piece, params_.limits.drag_coefficient);
-    res->within_limits =
-        params_.allocation.all_limits ? rep.allWithin(params_.limits) : rep.speedAccelWithin(params_.limits);
-    res->total_time = tr->duration();
-    return true;
-  };
-  Trajectory tr;
-  AllocationResult res;
-  if (keep) {
-    if (!solveKept(&tr, &res)) return false;
+// The last plan's durations (kept), whether each is there and positive (times_kept), whether they hold for the
+// re-plan (keep: and no waypoint moved beyond kMovedWaypoint or changed certainty) and for its first piece
+// (first_kept). A re-allocation keeps the first piece's duration when first_kept: the allocation's growth cannot
+// lower what a fixed start velocity asks of it, and a far gate's new estimate must not re-time it.
+void LongHorizonPlanner::keepTimes(Draft* d) const {
+  const int M = d->pieces();
+  d->kept.resize(M);
+  d->keep = d->first_kept = d->times_kept = d->timed;
+  for (int i = 0; i < M && d->times_kept; ++i) {
+    const double ta = arrival(*d, d->keys[i]);
+    d->kept[i] = ta - (i == 0 ? d->state.t : arrival(*d, d->keys[i - 1]));
+    d->times_kept = std::isfinite(ta) && d->kept[i] >= 0.5 * kMinLead;
+    d->keep = d->keep && d->times_kept;
+    const int k = last_.find(d->keys[i]);
+    if (d->keep && k >= 0)
+      d->keep = (d->stays[i] || (last_.waypoints[k].p - last_.offsets[k] - d->w[i].p).norm() <= kMovedWaypoint) &&
+                last_.uncertain[k] == uncertain((*d->gates)[d->w[i].gate]);
+    if (i == 0) d->first_kept = d->keep;
+  }
+}
+
+// The last plan's durations through the new points, each carrying its crossing.
+bool LongHorizonPlanner::solveKept(Draft* d, Trajectory* tr, AllocationResult* res) {
+  d->points = d->base;
+  for (int i = 0; i + 1 < d->pieces(); ++i) d->points.col(i) += d->carry[i];
+  res->solved = allocator_.spline().solve(d->start, d->end, d->points, d->kept, tr, d->state.t);
+  if (!res->solved) return false;
+  const LimitReport rep = evaluateLimits(*tr, params_.allocation.samples_per_piece, params_.limits.drag_coefficient);
+  res->within_limits = params_.allocation.all_limits ? rep.allWithin(params_.limits) : rep.speedAccelWithin(params_.limits);
+  res->total_time = tr->duration();
+  return true;
+}
+
+// The gates whose crossings are free in their openings (gates.free_crossings), a group of waypoints each. The
+// gate the drone flies to keeps its crossing (carried) while the piece to it keeps its time.
+std::vector<CrossingGroup> LongHorizonPlanner::crossingGroups(Draft* d) const {
+  const int frozen = d->first_kept ? d->w[0].gate : -1;
+  std::vector<CrossingGroup> groups;
+  std::vector<int> group_of(d->gates->size(), -1);
+  for (int i = 0; i + 1 < d->pieces(); ++i) {
+    if (d->w[i].gate == frozen) {
+      d->points.col(i) += d->carry[i];
+      continue;
+    }
+    CrossingGroup c;
+    if (!crossingBox((*d->gates)[d->w[i].gate], &c)) continue;
+    int& k = group_of[d->w[i].gate];
+    if (k < 0) {
+      k = static_cast<int>(groups.size());
+      groups.push_back(c);
+    }
+    groups[k].points.push_back(i);
+  }
+  return groups;
+}
+
+// Durations and crossings anew: the thesis allocation (pieces into an uncertain gate at most at v_unseen), then
+// min_time from its durations with the certain gates' crossings free, kept if faster and no limit the thesis plan
+// met is broken; else the crossings that minimise the thesis plan's cost, allocated again through them.
+bool LongHorizonPlanner::allocate(Draft* d, Trajectory* tr, AllocationResult* res) {
+  const int M = d->pieces();
+  Eigen::VectorXd vcap = Eigen::VectorXd::Constant(M, 1e300);
+  bool capped = false;
+  for (int i = 0; i < M; ++i)
+    if (uncertain((*d->gates)[d->w[i].gate])) {
+      vcap[i] = params_.limits.unseenSpeed();
+      capped = true;
+    }
+  const std::vector<CrossingGroup> groups = crossingGroups(d);
+  const Eigen::VectorXd* cap = capped ? &vcap : nullptr;
+  const double first = d->first_kept ? d->kept[0] : 0.0;
+  *res = allocator_.thesis(d->start, d->end, d->points, tr, d->state.t, nullptr, cap, first);
+  if (!res->solved) return false;
+  if (params_.allocation.method == TimeAllocationParams::Method::MinTime && minTime(d, groups, cap, tr, res)) return true;
+  if (groups.empty()) return true;
+  const Eigen::Matrix3Xd centred = d->points;
+  optimizeCrossings(&allocator_.spline(), d->start, d->end, &d->points,
+                    Eigen::Map<const Eigen::VectorXd>(tr->durations().data(), M), groups);
+  Trajectory tr2;
+  const AllocationResult res2 = allocator_.thesis(d->start, d->end, d->points, &tr2, d->state.t, nullptr, cap, first);
+  // Kept if it is within the limits the centred plan met, and not slower (or the first within them).
+  if (res2.solved && (res2.within_limits || !res->within_limits) &&
+      (tr2.duration() <= tr->duration() || (res2.within_limits && !res->within_limits))) {
+    *res = res2;
+    *tr = std::move(tr2);
   } else {
-    // Pieces into an uncertain gate approach it at most at v_unseen (and slowly enough for the camera to see it).
-    Eigen::VectorXd vcap = Eigen::VectorXd::Constant(M, 1e300);
-    bool capped = false;
+    d->points = centred;
+  }
+  return true;
+}
+
+// min_time from the thesis plan *tr (planning/min_time.h); replaces it when faster and not worse on any limit.
+// Warm start (min_time_warm_start): from the last plan's durations (for every piece not held) and crossings when
+// it reaches every waypoint left; else from the thesis durations and the openings' centres.
+bool LongHorizonPlanner::minTime(Draft* d, const std::vector<CrossingGroup>& groups, const Eigen::VectorXd* cap,
+                                 Trajectory* tr, AllocationResult* res) {
+  const int M = d->pieces();
+  double floor = std::min(params_.allocation.min_time_floor, std::min(d->state.p.z(), d->end(2, 0)) - 0.1);
+  for (int i = 0; i + 1 < M; ++i) floor = std::min(floor, d->points(2, i) - 0.1);
+  min_time_.setFloor(floor);
+  Eigen::VectorXd T0 = Eigen::Map<const Eigen::VectorXd>(tr->durations().data(), M);
+  std::vector<bool> hold(M, false);
+  if (params_.allocation.min_time_hold_uncertain)
+    for (int i = 0; i < M; ++i) hold[i] = uncertain((*d->gates)[d->w[i].gate]);
+  Eigen::Matrix2Xd off0 = Eigen::Matrix2Xd::Zero(2, static_cast<int>(groups.size()));
+  const bool warm = params_.allocation.min_time_warm_start && d->times_kept;
+  if (warm) {
     for (int i = 0; i < M; ++i)
-      if (uncertain(gates[w[i].gate])) {
-        vcap[i] = params_.limits.unseenSpeed();
-        capped = true;
-      }
-    // The gate the drone flies to keeps its crossing while the piece to it keeps its time; the others are
-    // free in their openings (gates.free_crossings): offsets that minimise the cost at the allocated times,
-    // then allocated again through them.
-    const int frozen = first_kept ? w[0].gate : -1;
-    std::vector<CrossingGroup> groups;
-    std::vector<int> group_of(gates.size(), -1);
-    for (int i = 0; i + 1 < M; ++i) {
-      const GateWaypoint& g = gates[w[i].gate];
-      if (w[i].gate == frozen) {
-        points.col(i) += carry[i];
-        continue;
-      }
-      CrossingGroup c;
-      if (!crossingBox(g, &c)) continue;
-      int& k = group_of[w[i].gate];
-      if (k < 0) {
-        k = static_cast<int>(groups.size());
-        groups.push_back(c);
-      }
-      groups[k].points.push_back(i);
-    }
-    const Eigen::VectorXd* cap = capped ? &vcap : nullptr;
-    res = allocator_.thesis(start, end, points, &tr, state.t, nullptr, cap, first_kept ? kept[0] : 0.0);
-    if (!res.solved) return false;
-    bool min_time_used = false;
-    if (params_.allocation.method == TimeAllocationParams::Method::MinTime) {
-      // Minimum time from the thesis allocation's durations, the certain gates' crossings free in their boxes.
-      // Kept if it is faster and every limit the thesis plan met holds on samples (else the thesis plan below).
-      double floor = std::min(params_.allocation.min_time_floor, std::min(state.p.z(), end(2, 0)) - 0.1);
-      for (int i = 0; i + 1 < M; ++i) floor = std::min(floor, points(2, i) - 0.1);
-      min_time_.setFloor(floor);
-      Trajectory trm;
-      Eigen::VectorXd T0 = Eigen::Map<const Eigen::VectorXd>(tr.durations().data(), M);
-      std::vector<bool> hold(M, false);
-      if (params_.allocation.min_time_hold_uncertain)
-        for (int i = 0; i < M; ++i) hold[i] = uncertain(gates[w[i].gate]);
-      // min_time_warm_start: from the last plan (its durations for every piece not held, its crossings),
-      // when it reaches every waypoint left; else from the thesis durations and the openings' centres.
-      Eigen::Matrix2Xd off0 = Eigen::Matrix2Xd::Zero(2, static_cast<int>(groups.size()));
-      const bool warm = params_.allocation.min_time_warm_start && times_kept;
-      if (warm) {
-        for (int i = 0; i < M; ++i)
-          if (!hold[i]) T0[i] = kept[i];
-        for (size_t g = 0; g < groups.size(); ++g) {
-          Eigen::Vector2d o = Eigen::Vector2d::Zero();
-          for (int i : groups[g].points) o += groups[g].axes.transpose() * carry[i];
-          off0.col(g) = (o / groups[g].points.size()).cwiseMax(groups[g].lo).cwiseMin(groups[g].hi);
-        }
-      }
-      const MinTimeResult r = min_time_.solve(start, end, points, groups, T0, &trm, state.t, warm ? &off0 : nullptr,
-                                              cap, first_kept ? kept[0] : 0.0, &hold);
-      const LimitReport thesis_rep =
-          evaluateLimits(tr, params_.allocation.samples_per_piece, params_.limits.drag_coefficient);
-      if (r.solved && trm.duration() < tr.duration() &&
-          r.report.notWorseThan(thesis_rep, params_.limits, params_.allocation.all_limits)) {
-        points = r.points;
-        tr = std::move(trm);
-        res.within_limits = params_.allocation.all_limits ? r.report.allWithin(params_.limits)
-                                                          : r.report.speedAccelWithin(params_.limits);
-        res.min_time_used = true;
-        res.iterations = r.iterations;
-        res.total_time = tr.duration();
-        min_time_used = true;
-      }
-    }
-    if (!groups.empty() && !min_time_used) {
-      const Eigen::Matrix3Xd centred = points;
-      optimizeCrossings(&allocator_.spline(), start, end, &points,
-                        Eigen::Map<const Eigen::VectorXd>(tr.durations().data(), M), groups);
-      Trajectory tr2;
-      const AllocationResult res2 =
-          allocator_.thesis(start, end, points, &tr2, state.t, nullptr, cap, first_kept ? kept[0] : 0.0);
-      // Kept if it is within the limits the centred plan met, and not slower (or the first within them). A
-      // second round (offsets at the new times) was measured: no faster, and one official draw lost.
-      if (res2.solved && (res2.within_limits || !res.within_limits) &&
-          (tr2.duration() <= tr.duration() || (res2.within_limits && !res.within_limits))) {
-        res = res2;
-        tr = std::move(tr2);
-      } else {
-        points = centred;
-      }
+      if (!hold[i]) T0[i] = d->kept[i];
+    for (size_t g = 0; g < groups.size(); ++g) {
+      Eigen::Vector2d o = Eigen::Vector2d::Zero();
+      for (int i : groups[g].points) o += groups[g].axes.transpose() * d->carry[i];
+      off0.col(g) = (o / groups[g].points.size()).cwiseMax(groups[g].lo).cwiseMin(groups[g].hi);
     }
   }
-  if (!keep && settling &&
-      evaluateLimits(tr, params_.allocation.samples_per_piece, params_.limits.drag_coefficient, 1).max_body_rate >
-          params_.long_horizon.settle_body_rate * params_.limits.body_rate_max) {
-    Trajectory kept_tr;
-    AllocationResult kept_res;
-    if (solveKept(&kept_tr, &kept_res)) {
-      tr = std::move(kept_tr);
-      res = kept_res;
-      keep = true;
-      realloc_pending_ = true;
-    }
-  }
-  // Gaze: each piece faces the next gate centre at or after its end waypoint (an exit point's piece: the next
-  // gate), if that gate is to be gazed at.
+  Trajectory trm;
+  const MinTimeResult r = min_time_.solve(d->start, d->end, d->points, groups, T0, &trm, d->state.t,
+                                          warm ? &off0 : nullptr, cap, d->first_kept ? d->kept[0] : 0.0, &hold);
+  const LimitReport thesis = evaluateLimits(*tr, params_.allocation.samples_per_piece, params_.limits.drag_coefficient);
+  if (!r.solved || !(trm.duration() < tr->duration()) ||
+      !r.report.notWorseThan(thesis, params_.limits, params_.allocation.all_limits))
+    return false;
+  d->points = r.points;
+  *tr = std::move(trm);
+  res->within_limits =
+      params_.allocation.all_limits ? r.report.allWithin(params_.limits) : r.report.speedAccelWithin(params_.limits);
+  res->min_time_used = true;
+  res->iterations = r.iterations;
+  res->total_time = tr->duration();
+  return true;
+}
+
+// long_horizon.settle_time: while the drone is less than settle_time from the waypoint it flies to and that
+// waypoint stays, the piece it is on keeps its few hundredths of a second; re-timing the pieces after it (a gate
+// ahead moved or turned certain) can bend that short rest far beyond the body-rate limit, which the drone cannot
+// follow. Such a re-allocation (first piece above settle_body_rate x body_rate_max) is put off: the plan keeps
+// the last times through the new points, and the allocation is tried again at every re-plan until it bends the
+// first piece less or the drone is past that waypoint.
+void LongHorizonPlanner::settle(Draft* d, bool settling, Trajectory* tr, AllocationResult* res) {
+  if (d->keep || !settling ||
+      !(evaluateLimits(*tr, params_.allocation.samples_per_piece, params_.limits.drag_coefficient, 1).max_body_rate >
+        params_.long_horizon.settle_body_rate * params_.limits.body_rate_max))
+    return;
+  Trajectory kept_tr;
+  AllocationResult kept_res;
+  if (!solveKept(d, &kept_tr, &kept_res)) return;
+  *tr = std::move(kept_tr);
+  *res = kept_res;
+  d->keep = true;
+  realloc_pending_ = true;
+}
+
+// Yaw along the velocity; with yaw.gaze each piece faces the next gate centre at or after its end waypoint (an
+// exit point's piece: the next gate), if that gate is to be gazed at (every gate, or one not yet certain).
+void LongHorizonPlanner::assignYaw(const Draft& d, Trajectory* tr) const {
+  const int M = d.pieces();
   std::vector<Eigen::Vector3d> gaze(M, Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN()));
   if (params_.yaw.gaze != YawParams::Gaze::None)
     for (int i = 0; i < M; ++i)
       for (int j = i; j < M; ++j)
-        if (w[j].center) {
-          // uncertain() is the v_unseen rule's test (off with v_unseen 0); the gaze reads unseen_std alone.
-          if (params_.yaw.gaze == YawParams::Gaze::All || gates[w[j].gate].uncertainty > params_.limits.unseen_std)
-            gaze[i] = gates[w[j].gate].center;
+        if (d.w[j].center) {
+          const GateWaypoint& g = (*d.gates)[d.w[j].gate];
+          if (params_.yaw.gaze == YawParams::Gaze::All || g.uncertainty > params_.limits.unseen_std) gaze[i] = g.center;
           break;
         }
   YawGuide guide;
   if (params_.yaw.gaze != YawParams::Gaze::None) guide.gaze = &gaze;
-  assignYawFromVelocity(&tr, yawOf(state.q), params_.yaw, guide);
-  arrival_.resize(M);
-  double t = state.t;
-  for (int i = 0; i < M; ++i) arrival_[i] = t += tr.durations()[i];
-  offsets_.assign(M, Eigen::Vector3d::Zero());
+  assignYawFromVelocity(tr, yawOf(d.state.q), params_.yaw, guide);
+}
+
+// What the next re-plan reads of this one: each waypoint as crossed, its key, arrival time, crossing offset and
+// whether its gate was uncertain.
+void LongHorizonPlanner::remember(Draft* d, const Trajectory& tr, const AllocationResult& res) {
+  const int M = d->pieces();
+  last_.arrival.resize(M);
+  double t = d->state.t;
+  for (int i = 0; i < M; ++i) last_.arrival[i] = t += tr.durations()[i];
+  last_.offsets.assign(M, Eigen::Vector3d::Zero());
   for (int i = 0; i + 1 < M; ++i) {
-    offsets_[i] = points.col(i) - w[i].p;
-    w[i].p = points.col(i);
+    last_.offsets[i] = d->points.col(i) - d->w[i].p;
+    d->w[i].p = d->points.col(i);
   }
-  keys_ = std::move(keys);
-  uncertain_.resize(M);
-  for (int i = 0; i < M; ++i) uncertain_[i] = uncertain(gates[w[i].gate]);
-  kept_timing_ = keep;
-  *out = std::move(tr);
-  waypoints_ = std::move(w);
+  last_.uncertain.resize(M);
+  for (int i = 0; i < M; ++i) last_.uncertain[i] = uncertain((*d->gates)[d->w[i].gate]);
+  last_.keys = std::move(d->keys);
+  last_.waypoints = std::move(d->w);
+  kept_timing_ = d->keep;
   result_ = res;
+}
+
+bool LongHorizonPlanner::plan(const VehicleState& state, const std::vector<GateWaypoint>& gates, Trajectory* out,
+                              int first_slot, bool from_previous) {
+  if (!isValid(state) || gates.empty()) return false;
+  for (const auto& g : gates)
+    if (!isValid(g)) return false;
+  Draft d = draft(state, gates, first_slot, from_previous);
+  carryCrossings(&d);
+  keepTimes(&d);
+  const bool settling = params_.long_horizon.settle_time > 0.0 && d.timed && d.first_kept && d.times_kept &&
+                        d.kept[0] < params_.long_horizon.settle_time;
+  if (realloc_pending_) d.keep = false;
+  realloc_pending_ = false;
+  Trajectory tr;
+  AllocationResult res;
+  if (!(d.keep ? solveKept(&d, &tr, &res) : allocate(&d, &tr, &res))) return false;
+  settle(&d, settling, &tr, &res);
+  assignYaw(d, &tr);
+  remember(&d, tr, res);
+  *out = std::move(tr);
   return true;
 }
 

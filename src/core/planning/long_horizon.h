@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "common/types.h"
+#include "planning/crossings.h"
 #include "planning/gate_sequencer.h"
 #include "planning/gates.h"
 #include "planning/min_time.h"
@@ -14,8 +15,6 @@
 #include "planning/trajectory.h"
 
 namespace dr {
-
-struct CrossingGroup;
 
 // Where a re-solve starts. Re-solving from the measured state at 60 Hz feeds every tracking
 // error back into the plan (the reference follows the drone and the controller never corrects
@@ -49,22 +48,56 @@ class LongHorizonPlanner {
   static constexpr double kMinLead = 0.02;  // s
   bool lastPlanKeptTiming() const { return kept_timing_; }
 
-  const std::vector<PathWaypoint>& waypoints() const { return waypoints_; }  // of the last plan (as crossed)
+  const std::vector<PathWaypoint>& waypoints() const { return last_.waypoints; }  // of the last plan (as crossed)
   const AllocationResult& lastAllocation() const { return result_; }
   const Params& params() const { return params_; }
 
  private:
-  Params params_;
-  TimeAllocator<2> allocator_;
-  MinTimeAllocator min_time_;     // allocation.method min_time
-  std::vector<PathWaypoint> waypoints_;
-  std::vector<long> keys_;        // of waypoints_: slot * 3 + rank within the gate
-  std::vector<double> arrival_;   // absolute time the last plan reaches each of waypoints_
-  std::vector<bool> uncertain_;   // whether each of waypoints_' gates was uncertain() then
-  std::vector<Eigen::Vector3d> offsets_;  // of waypoints_ from their gate's own place (gates.free_crossings)
-  bool uncertain(const GateWaypoint& g) const;  // approached at v_unseen
+  // One re-plan's working set (plan() runs its steps on it in order).
+  struct Draft {
+    VehicleState state;
+    const std::vector<GateWaypoint>* gates = nullptr;
+    std::vector<PathWaypoint> w;  // the waypoints left; the last one the spline's end
+    std::vector<long> keys;       // of w: race slot * 3 + rank within the gate
+    bool timed = false;           // the last plan's timing may be kept (keep_timing, state taken from it)
+    MinAccelerationSpline::State start, end;
+    Eigen::Matrix3Xd base, points;       // inner waypoints: as the gates place them, and as crossed
+    std::vector<Eigen::Vector3d> carry;  // each waypoint's crossing offset from the last plan
+    std::vector<bool> stays;             // the crossing the drone flies to stays where it was
+    Eigen::VectorXd kept;                // the last plan's durations
+    bool times_kept = false, keep = false, first_kept = false;  // see keepTimes()
+    int pieces() const { return static_cast<int>(w.size()); }
+  };
+  // The last plan, per waypoint.
+  struct LastPlan {
+    std::vector<PathWaypoint> waypoints;  // as crossed
+    std::vector<long> keys;
+    std::vector<double> arrival;          // absolute time
+    std::vector<bool> uncertain;          // whether its gate was uncertain()
+    std::vector<Eigen::Vector3d> offsets; // from its gate's own place (gates.free_crossings)
+    int find(long key) const;             // index of a key, -1 if not there
+  };
+  Draft draft(const VehicleState& state, const std::vector<GateWaypoint>& gates, int first_slot,
+              bool from_previous) const;
+  void carryCrossings(Draft* d) const;
+  void keepTimes(Draft* d) const;
+  bool solveKept(Draft* d, Trajectory* tr, AllocationResult* res);
+  std::vector<CrossingGroup> crossingGroups(Draft* d) const;
+  bool allocate(Draft* d, Trajectory* tr, AllocationResult* res);
+  bool minTime(Draft* d, const std::vector<CrossingGroup>& groups, const Eigen::VectorXd* cap, Trajectory* tr,
+               AllocationResult* res);
+  void settle(Draft* d, bool settling, Trajectory* tr, AllocationResult* res);
+  void assignYaw(const Draft& d, Trajectory* tr) const;
+  void remember(Draft* d, const Trajectory& tr, const AllocationResult& res);
+  double arrival(const Draft& d, long key) const;  // the last plan's arrival at key (NaN: none, or not timed)
+  bool uncertain(const GateWaypoint& g) const;     // approached at v_unseen
   // The part of g's opening its crossing may use (gates.free_crossings); false: crossed at its centre.
   bool crossingBox(const GateWaypoint& g, CrossingGroup* box) const;
+
+  Params params_;
+  TimeAllocator<2> allocator_;
+  MinTimeAllocator min_time_;  // allocation.method min_time
+  LastPlan last_;
   bool kept_timing_ = false;
   bool realloc_pending_ = false;  // a re-allocation deferred by long_horizon.settle_time
   AllocationResult result_;
