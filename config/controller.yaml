@@ -8,8 +8,11 @@ limits:
   max_thrust_fraction: 0.97    # of the vehicle's 4 kT wmax^2 = 36.98 N (margin for the torques)
   max_tilt_deg: 80.0           # deg, thrust axis from world z (15 m/s on R = 10 m needs ~73 deg)
   max_rates: [10.0, 10.0, 6.0] # rad/s, body roll, pitch, yaw rate commands
+  arm_duration: 0.2            # s after the first state: thrust at least the vehicle's arming thrust (FlightGoggles
+                               # arms on the first command >= 9.9 N, above the hover thrust); 0: off
 
-failsafe:                      # controller watchdog (controller node ~timeout): an input fell silent
+failsafe:                      # the controller's watchdog: what to fly when an input falls silent
+  timeout: 0.05                # s: a state or reference older than this fails safe
   hover_time: 1.0              # s of level hover before the descent
   descent_speed: 0.5           # m/s
   land_height: 0.2             # m, where the descent ends

@@ -132,7 +132,7 @@
       <remap if="$(eval nodelets and lockstep)" from="/clock" to="/drone_racing/loader_clock"/>  <!-- the loader process needs no clock -->
       <param name="lockstep" value="$(arg lockstep)"/>
       <param name="plugin" value="$(arg long_horizon_plugin)"/>
-      <param name="config" value="$(arg profile)"/>
+      <param name="profile" value="$(arg profile)"/>
       <param name="vehicle" value="$(arg vehicle)"/>
     </node>
 
@@ -143,7 +143,7 @@
       <remap if="$(eval nodelets and lockstep)" from="/clock" to="/drone_racing/loader_clock"/>  <!-- the loader process needs no clock -->
       <param name="lockstep" value="$(arg lockstep)"/>
       <param name="plugin" value="$(arg short_horizon_plugin)"/>
-      <param name="config" value="$(arg profile)"/>
+      <param name="profile" value="$(arg profile)"/>
       <param name="vehicle" value="$(arg vehicle)"/>
       <param name="decimation" value="$(arg control_decimation)"/>
     </node>

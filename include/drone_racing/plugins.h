@@ -24,8 +24,8 @@
 
 #include "common/types.h"
 #include "control/limits.h"
-#include "planning/planner_params.h"
-#include "planning/trajectory.h"
+#include "planning/long_horizon.h"
+#include "planning/short_horizon.h"
 
 namespace drone_racing {
 
@@ -39,37 +39,22 @@ class ControllerPlugin {
   virtual dr::RateThrustCommand compute(const dr::VehicleState& state, const dr::FlatReference& ref) = 0;
 };
 
-// Long trajectory + drone state -> the short trajectory the reference is sampled from (at the state's time).
-class ShortHorizonPlugin {
+// Long trajectory + drone state -> the short trajectory the reference is sampled from (at the state's time):
+// dr::ShortHorizon's update() (planning/short_horizon.h), with this initialize().
+class ShortHorizonPlugin : public dr::ShortHorizon {
  public:
-  virtual ~ShortHorizonPlugin() = default;
-  // pnh: the short-horizon node's private handle; params: the planner profile (~config).
+  // pnh: the short-horizon node's private handle; params: the planner profile (~profile).
   virtual void initialize(ros::NodeHandle& pnh, const dr::PlannerParams& params) = 0;
-  // *out must start at state.t. false: keep the last short trajectory (out untouched).
-  virtual bool update(const dr::Trajectory& long_traj, const dr::VehicleState& state, dr::Trajectory* out) = 0;
 };
 
-// Gates + drone state -> the long trajectory through the remaining gates.
-class LongHorizonPlugin {
+// Gates + drone state -> the long trajectory through the remaining gates: dr::LongHorizon's methods
+// (planning/long_horizon.h: setGateCorners, updateState, haveState, finished, nextGate, plan, trajectory, and
+// optionally waypoints, withinLimits), with this initialize().
+class LongHorizonPlugin : public dr::LongHorizon {
  public:
-  using Corners = std::array<Eigen::Vector3d, 4>;
-  virtual ~LongHorizonPlugin() = default;
   // The race's gates in order (a gate flown twice appears twice), their nominal corners.
   virtual void initialize(ros::NodeHandle& pnh, const dr::PlannerParams& params, const std::vector<std::string>& gates,
                           const std::vector<Corners>& nominal) = 0;
-  // A gate estimate for race slot `slot` (uncertainty: m, the estimate's 1-sigma); false: rejected.
-  virtual bool setGateCorners(int slot, const Corners& corners, double uncertainty) = 0;
-  // The drone's state; true when it passed a gate (a re-plan is due).
-  virtual bool updateState(const dr::VehicleState& state) = 0;
-  virtual bool haveState() const = 0;
-  virtual bool finished() const = 0;  // every gate passed
-  virtual int nextGate() const = 0;   // race slot of the next gate
-  // Re-plans from the last state through the remaining gates; false: keep the last trajectory.
-  virtual bool plan() = 0;
-  virtual const dr::Trajectory& trajectory() const = 0;
-  // Optional, for rviz and warnings: the last plan's waypoints, and whether its timing met the limits.
-  virtual std::vector<Eigen::Vector3d> waypoints() const { return {}; }
-  virtual bool withinLimits() const { return true; }
 };
 
 }  // namespace drone_racing

@@ -10,19 +10,15 @@
 //             a bad file is reported and the running controller is kept.
 // Private parameters:
 //   controller    small_angle | geometric
-//   config        path of config/controller.yaml (gains, limits)
+//   config        path of config/controller.yaml (gains, limits, the watchdog's timeout and fail-safe, arming)
 //   vehicle       path of config/vehicle/flightgoggles.yaml (mass, gravity, thrust range, drag)
-//   timeout       s, default 0.05: a state or reference older than this -> fail safe (watchdog)
 //   lockstep      bool, default false: lockstep pacing (common/lockstep.h): one command per control tick,
 //                 after that tick's odometry and reference, even when one of them is silent
-//   arm_duration  s, default 0.2: for this long after the first odometry the thrust is raised to the
-//                 vehicle's min_arming_thrust (FlightGoggles arms on the first command >= 9.9 N,
-//                 more than the hover thrust); 0 disables.
-// Fail safe (watchdog, control/failsafe.h, section failsafe of the config file): no reference yet ->
-// hold the position (and yaw) of the first state received; the state silent, stale or not finite for
-// ~timeout -> level hover by dead reckoning, then a controlled descent; the reference silent -> hold the
-// position where it stopped, then descend. An ERROR names the silent input (and /diagnostics says it);
-// in realtime pacing /clock drives the watchdog when odometry stops. Never publishes NaN.
+//   decimation    int, default 1: one command per decimation-th odometry message (the control period in steps)
+//   plugin        pkg/Type of a drone_racing::ControllerPlugin instead of ~controller's law
+// The rules of a command (hold, fail-safe, arming, clamp: race/controller_stage.h) are the stage's; this node
+// logs its transitions (an ERROR names the silent input, /diagnostics says it). In realtime pacing /clock drives
+// the watchdog when odometry stops. Never publishes NaN.
 #include <pluginlib/class_list_macros.hpp>
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <drone_racing/ControllerConfig.h>
@@ -41,9 +37,7 @@
 #include "common/lockstep.h"
 #include "common/node_main.h"
 #include "common/ros_common.h"
-#include "control/controller.h"
-#include "control/failsafe.h"
-#include "control/limits.h"
+#include "race/controller_stage.h"
 
 namespace dr {
 
@@ -51,17 +45,12 @@ class ControllerNode {
  public:
   ControllerNode(ros::NodeHandle& nh, ros::NodeHandle& pnh, const std::string& name) : pnh_(pnh) {
     vehicle_ = std::make_unique<YamlFile>(loadConfigParam(pnh_, "vehicle"));
-    pnh_.param("timeout", timeout_, 0.05);
-    pnh_.param("arm_duration", arm_duration_, 0.2);
     // One command per `decimation`-th odometry message: the simulator's lockstep waits for a command
     // at every control period of `decimation` physics steps (stamps on the step grid of integration.dt).
     pnh_.param("decimation", decimation_, 1);
     dt_ = vehicle_->child("integration").getDouble("dt", 1e-5, 0.1);
     if (decimation_ < 1 || decimation_ > 96)
       throw ConfigError("~decimation: value " + std::to_string(decimation_) + " outside [1, 96]");
-    if (!(timeout_ > 0.0) || !(arm_duration_ >= 0.0))
-      throw ConfigError("~timeout must be > 0 and ~arm_duration >= 0 (got " + std::to_string(timeout_) +
-                        ", " + std::to_string(arm_duration_) + ")");
     std::string error;
     if (!load(&error)) throw ConfigError(error);
     lockstep_ = std::make_unique<Lockstep>(nh, pnh_.param("lockstep", false),
@@ -84,9 +73,10 @@ class ControllerNode {
     dyn_ = std::make_unique<dynamic_reconfigure::Server<drone_racing::ControllerConfig>>(dyn_mutex_, pnh_);
     dyn_->updateConfig(configFromFile());
     dyn_->setCallback([this](drone_racing::ControllerConfig& c, uint32_t) { onReconfigure(c); });
+    const ControlLimits& l = stage_->limits();
     ROS_INFO("controller_node: %s controller, thrust [%.2f, %.2f] N, tilt <= %.0f deg, timeout %.3f s",
-             controller_->name().c_str(), limits_.min_thrust, limits_.max_thrust,
-             limits_.max_tilt * 180.0 / M_PI, timeout_);
+             stage_->controller().name().c_str(), l.min_thrust, l.max_thrust, l.max_tilt * 180.0 / M_PI,
+             stage_->params().timeout);
   }
 
  private:
@@ -113,11 +103,12 @@ class ControllerNode {
         p->initialize(pnh_, limits);
         c = std::make_unique<PluginController>(p, plugin, limits);
       }
+      const ControllerStageParams params = ControllerStageParams::fromYaml(yaml);
       plugin_ = plugin;
-      failsafe_params_ = FailSafeParams::fromYaml(yaml);
-      failsafe_ = std::make_unique<FailSafe>(failsafe_params_, limits);
-      limits_ = limits;
-      controller_ = std::move(c);
+      if (stage_)
+        stage_->replace(std::move(c), params);
+      else
+        stage_ = std::make_unique<ControllerStage>(std::move(c), params);
       kind_ = kind;
       config_path_ = config;
       return true;
@@ -167,9 +158,7 @@ class ControllerNode {
       sec["inner_loop_boost"] = c.inner_loop_boost;
       const YamlFile yaml(root, config_path_ + " (dynamic_reconfigure)", "");
       ControlLimits limits = ControlLimits::fromYaml(*vehicle_, yaml);
-      auto next = makeController(kind_, yaml, limits);
-      limits_ = limits;
-      controller_ = std::move(next);
+      stage_->replace(makeController(kind_, yaml, limits), ControllerStageParams::fromYaml(yaml));
       ROS_INFO("controller_node: gains kp (%.2f, %.2f) kv (%.2f, %.2f) katt (%.2f, %.2f) ff %d drag %d boost %.2f",
                c.kp_xy, c.kp_z, c.kv_xy, c.kv_z, c.katt_xy, c.katt_z, c.feedforward, c.drag_feedforward,
                c.inner_loop_boost);
@@ -184,7 +173,7 @@ class ControllerNode {
       ROS_ERROR("controller_node: reload failed, keeping the running controller: %s", error.c_str());
       return false;
     }
-    ROS_INFO("controller_node: reloaded, %s controller", controller_->name().c_str());
+    ROS_INFO("controller_node: reloaded, %s controller", stage_->controller().name().c_str());
     if (dyn_) dyn_->updateConfig(configFromFile());
     return true;
   }
@@ -194,10 +183,10 @@ class ControllerNode {
   // that tick's reference), until the next state comes: then it is served with the newest reference.
   // Lockstep: inputs are only stored; serveTick() answers the tick once both have been handed over.
   void onReference(const drone_racing::FlatReference& m) {
-    ref_ = fromMsg(m);
+    stage_->reference(fromMsg(m));
     have_ref_ = true;
     if (lockstep_->enabled()) return;
-    if (pending_ && ref_.t >= pending_->header.stamp.toSec() - 1e-6) {
+    if (pending_ && stage_->lastReference().t >= pending_->header.stamp.toSec() - 1e-6) {
       const nav_msgs::Odometry o = *pending_;
       pending_.reset();
       serve(o);
@@ -220,7 +209,7 @@ class ControllerNode {
       pending_.reset();
       serve(o);
     }
-    if (have_ref_ && isValid(s) && ref_.t < s.t - 1e-6 && ref_sub_.getNumPublishers() > 0) {
+    if (have_ref_ && isValid(s) && stage_->lastReference().t < s.t - 1e-6 && ref_sub_.getNumPublishers() > 0) {
       pending_ = m;
       return;
     }
@@ -243,71 +232,52 @@ class ControllerNode {
   void onClock(const rosgraph_msgs::Clock& m) {
     const double t = m.clock.toSec();
     // Silent in sim time and in wall time (a clock that jumps ahead of a state about to arrive is not silence).
-    if (!have_state_ || !onGrid(t) || t - last_state_t_ <= timeout_ ||
-        (ros::WallTime::now() - last_state_wall_).toSec() <= timeout_)
+    const double timeout = stage_->params().timeout;
+    if (stage_->mode() == ControllerStage::Mode::Waiting || !onGrid(t) || t - stage_->lastStateTime() <= timeout ||
+        (ros::WallTime::now() - last_state_wall_).toSec() <= timeout)
       return;
     publishCommand(decide(t, t, nullptr), m.clock);
   }
 
   void publishCommand(RateThrustCommand cmd, const ros::Time& stamp) {
     cmd.t = stamp.toSec();
-    if (!isValid(cmd)) cmd = hoverCommand(limits_, stamp.toSec());
     drone_racing::RateThrust out = toMsg(cmd);
     out.header.stamp = stamp;  // exactly the tick's (odometry's) stamp
     lockstep_->publish(cmd_out_, out);
     if (!lockstep_->enabled()) lockstep_->tickDone(stamp);
   }
 
-  // The command at time t for state *s (nullptr: none), judged at `now`. The watchdog lives here.
+  // The stage's command at time t for state *s (nullptr: none), judged at `now`; its transitions logged.
   RateThrustCommand decide(double t, double now, const VehicleState* s) {
-    const bool state_ok = s && isValid(*s) && !(now > 0.0 && now - s->t > timeout_);
-    if (!state_ok) {
-      if (!have_state_) return hoverCommand(limits_, t);  // nothing known yet: level hover at rest
-      if (!failsafe_->blindActive())
+    using Mode = ControllerStage::Mode;
+    const Mode before = stage_->mode();
+    const RateThrustCommand cmd = stage_->command(t, now, s);
+    const Mode m = stage_->mode();
+    const double last = stage_->lastStateTime(), descent = stage_->params().failsafe.descent_speed;
+    if (m == Mode::StateLost) {
+      if (before != Mode::StateLost)
         ROS_ERROR("controller_node: no state on /drone_racing/odometry since t = %.3f s (%s): fail safe, level "
-                  "hover by dead reckoning, then a descent at %.2f m/s",
-                  last_state_t_, s && !isValid(*s) ? "not finite" : "silent", failsafe_params_.descent_speed);
+                  "hover by dead reckoning, then a descent at %.2f m/s", last, stage_->stateProblem(), descent);
       DR_ERROR_THROTTLE(1.0, "controller_node: still no state on /drone_racing/odometry (last at %.3f s, now %.3f s)",
-                        last_state_t_, now);
-      status_ = "no state on /drone_racing/odometry since " + std::to_string(last_state_t_) + " s";
-      return failsafe_->blind(t, last_good_);
-    }
-    if (failsafe_->blindActive()) {
-      ROS_WARN("controller_node: state back on /drone_racing/odometry at t = %.3f s", s->t);
-      failsafe_->reset();
-    }
-    have_state_ = true;
-    last_state_t_ = s->t;
-    last_state_wall_ = ros::WallTime::now();
-    last_good_ = *s;
-    if (std::isnan(first_t_)) first_t_ = s->t;
-    RateThrustCommand cmd;
-    if (!have_ref_) {
-      if (!have_hold_) {
-        hold_ = holdReference(*s);
-        have_hold_ = true;
-        ROS_INFO("controller_node: no reference yet, holding (%.2f, %.2f, %.2f)", hold_.p.x(), hold_.p.y(),
-                 hold_.p.z());
-      }
-      cmd = controller_->compute(*s, hold_);
-    } else if (!isValid(ref_) || s->t - ref_.t > timeout_) {
-      if (!failsafe_->holdActive())
-        ROS_ERROR("controller_node: no reference on /drone_racing/reference since t = %.3f s (%s): fail safe, "
-                  "holding (%.2f, %.2f, %.2f), then a descent at %.2f m/s",
-                  ref_.t, isValid(ref_) ? "silent" : "not finite", s->p.x(), s->p.y(), s->p.z(),
-                  failsafe_params_.descent_speed);
-      status_ = "no reference on /drone_racing/reference since " + std::to_string(ref_.t) + " s";
-      cmd = controller_->compute(*s, failsafe_->hold(t, *s));
+                        last, now);
+      status_ = "no state on /drone_racing/odometry since " + std::to_string(last) + " s";
       return cmd;
-    } else {
-      if (failsafe_->holdActive()) {
-        ROS_WARN("controller_node: reference back on /drone_racing/reference at t = %.3f s", ref_.t);
-        failsafe_->reset();
-      }
-      cmd = controller_->compute(*s, ref_);
     }
-    status_.clear();
-    cmd.thrust = armingThrust(cmd.thrust, s->t - first_t_, arm_duration_, limits_);
+    if (m != Mode::Waiting) last_state_wall_ = ros::WallTime::now();
+    if (before == Mode::StateLost) ROS_WARN("controller_node: state back on /drone_racing/odometry at t = %.3f s", last);
+    const FlatReference& ref = stage_->lastReference();
+    if (m == Mode::Holding && before != Mode::Holding)
+      ROS_INFO("controller_node: no reference yet, holding (%.2f, %.2f, %.2f)", stage_->holdReference().p.x(),
+               stage_->holdReference().p.y(), stage_->holdReference().p.z());
+    if (m == Mode::ReferenceLost && before != Mode::ReferenceLost)
+      ROS_ERROR("controller_node: no reference on /drone_racing/reference since t = %.3f s (%s): fail safe, "
+                "holding (%.2f, %.2f, %.2f), then a descent at %.2f m/s", ref.t, isValid(ref) ? "silent" : "not finite",
+                s->p.x(), s->p.y(), s->p.z(), descent);
+    if (before == Mode::ReferenceLost && m == Mode::Tracking)
+      ROS_WARN("controller_node: reference back on /drone_racing/reference at t = %.3f s", ref.t);
+    if (!stage_->error().empty())
+      DR_ERROR_THROTTLE(1.0, "controller plugin %s: %s: level hover", plugin_.c_str(), stage_->error().c_str());
+    status_ = m == Mode::ReferenceLost ? "no reference on /drone_racing/reference since " + std::to_string(ref.t) + " s" : "";
     return cmd;
   }
 
@@ -318,7 +288,8 @@ class ControllerNode {
     st.name = "controller: watchdog";
     st.hardware_id = "uav";
     st.level = status_.empty() ? diagnostic_msgs::DiagnosticStatus::OK : diagnostic_msgs::DiagnosticStatus::ERROR;
-    st.message = status_.empty() ? (have_state_ ? "tracking" : "waiting for the first state") : "fail safe: " + status_;
+    st.message = status_.empty() ? (stage_->mode() != ControllerStage::Mode::Waiting ? "tracking" : "waiting for the first state")
+                                 : "fail safe: " + status_;
     for (const std::string& n : lockstep_->lost()) {
       diagnostic_msgs::KeyValue kv;
       kv.key = "lockstep: lost";
@@ -331,28 +302,20 @@ class ControllerNode {
 
   ros::NodeHandle pnh_;
   std::unique_ptr<YamlFile> vehicle_;
-  ControlLimits limits_;
-  std::unique_ptr<pluginlib::ClassLoader<drone_racing::ControllerPlugin>> plugin_loader_;  // outlives controller_
+  std::unique_ptr<pluginlib::ClassLoader<drone_racing::ControllerPlugin>> plugin_loader_;  // outlives stage_
   std::string plugin_;
-  std::unique_ptr<Controller> controller_;
-  double timeout_ = 0.05, arm_duration_ = 0.2, dt_ = 1.0 / 960.0;
+  std::unique_ptr<ControllerStage> stage_;
+  double dt_ = 1.0 / 960.0;
   int decimation_ = 1;
   std::optional<nav_msgs::Odometry> pending_, latest_;
   std::unique_ptr<Lockstep> lockstep_;
   int cmd_out_ = 0;
-  std::unique_ptr<FailSafe> failsafe_;
-  FailSafeParams failsafe_params_;
-  VehicleState last_good_;
-  double last_state_t_ = 0.0;
   ros::WallTime last_state_wall_;
-  bool have_state_ = false;
   std::string status_;
   ros::Subscriber clock_sub_;
   ros::Publisher diag_pub_;
   ros::WallTimer diag_timer_;
-  double first_t_ = std::numeric_limits<double>::quiet_NaN();
-  FlatReference ref_, hold_;
-  bool have_ref_ = false, have_hold_ = false;
+  bool have_ref_ = false;
   ros::Subscriber odom_sub_, ref_sub_;
   ros::ServiceServer reload_srv_;
   std::string kind_, config_path_;

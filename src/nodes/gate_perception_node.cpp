@@ -1,5 +1,5 @@
 // gate_perception_node: IR beacons + estimated pose in, gate estimates out (thesis sec. 6.2).
-// A thin shell around dr::GatePerception (src/core/perception/gate_perception.h).
+// A thin shell around the perception stage (race/perception_stage.h, dr::GatePerception).
 //
 // Subscribes  /uav/camera/left/ir_beacons   (drone_racing/IRMarkerArray)
 //             /uav/camera/left/camera_info  (sensor_msgs/CameraInfo; until one arrives the
@@ -31,14 +31,12 @@
 #include "common/lockstep.h"
 #include "common/node_main.h"
 #include "common/ros_common.h"
-#include "perception/gate_perception.h"
+#include "race/perception_stage.h"
 
 namespace dr {
 
 class GatePerceptionNode {
  public:
-  static constexpr double kHistory = 0.5, kMaxPoseGap = 0.1;  // s: odometry kept; largest gap to a frame's stamp
-
   GatePerceptionNode(ros::NodeHandle& nh, ros::NodeHandle& pnh, const std::string& name) {
     const YamlFile config = loadConfigParam(pnh, "config");
     const YamlFile vehicle = loadConfigParam(pnh, "vehicle");
@@ -49,7 +47,8 @@ class GatePerceptionNode {
     const std::vector<std::string>& race = gates.names;
     std::map<std::string, GateCorners> nominal;
     for (size_t i = 0; i < race.size(); ++i) nominal[race[i]] = gates.corners[i];
-    perception_ = std::make_unique<GatePerception>(params, camera, defaultBodyToCamera(), nominal, race);
+    stage_ = std::make_unique<PerceptionStage>(GatePerception(params, camera, defaultBodyToCamera(), nominal, race));
+    perception_ = &stage_->perception();
 
     // Lockstep: a tick's odometry is handed over before its beacons (the pose they are seen from).
     lockstep_ = std::make_unique<Lockstep>(nh, pnh.param("lockstep", false),
@@ -115,13 +114,11 @@ class GatePerceptionNode {
   }
 
   void onOdometry(const nav_msgs::Odometry& m) {
-    PoseSample s;
-    s.state = fromMsg(m);
-    if (!isValid(s.state)) return;
+    Odometry o;
+    o.state = fromMsg(m);
     for (int i = 0; i < 6; ++i)
-      for (int j = 0; j < 6; ++j) s.covariance(i, j) = m.pose.covariance[6 * i + j];  // checked by perception
-    odom_.push_back(s);
-    while (odom_.size() > 2 && odom_.back().state.t - odom_.front().state.t > kHistory) odom_.pop_front();
+      for (int j = 0; j < 6; ++j) o.pose_covariance(i, j) = m.pose.covariance[6 * i + j];  // checked by perception
+    stage_->odometry(o);
   }
 
   void lookupBodyToCamera() {
@@ -148,22 +145,19 @@ class GatePerceptionNode {
   void onBeacons(const drone_racing::IRMarkerArray& m) {
     lookupBodyToCamera();
     const double t = m.header.stamp.toSec();
-    if (odom_.empty()) {
+    if (!stage_->haveOdometry()) {
       DR_WARN_THROTTLE(2.0, "gate_perception_node: no odometry yet, beacons ignored");
       return;
     }
-    const PoseSample* best = poseNearest(odom_, t, kMaxPoseGap);  // the pose the frame was rendered at
-    if (!best) {
+    const uint64_t bad_before = perception_->stats().bad_pose_covariances;
+    if (!stage_->beacons(t, markersFromMsg(m))) {
       DR_WARN_THROTTLE(2.0, "gate_perception_node: no odometry within %.1f s of the beacon stamp %.3f (latest %.3f), "
-                        "beacons ignored", kMaxPoseGap, t, odom_.back().state.t);
+                       "beacons ignored", PerceptionStage::kMaxPoseGap, t, stage_->latestOdometry());
       return;
     }
-    const uint64_t bad_before = perception_->stats().bad_pose_covariances;
-    perception_->update(t, markersFromMsg(m), best->state.p, best->state.q, best->covariance);
     if (perception_->stats().bad_pose_covariances > bad_before)
       DR_WARN_THROTTLE(5.0, "gate_perception_node: /drone_racing/odometry pose covariance is not finite or has a "
-                            "negative variance (x %g, roll %g): beacons weighted by pixel_std alone",
-                       best->covariance(0, 0), best->covariance(3, 3));
+                            "negative variance: beacons weighted by pixel_std alone");
     publish(m.header.stamp);
   }
 
@@ -173,13 +167,13 @@ class GatePerceptionNode {
     arr.header.frame_id = "world";
     visualization_msgs::MarkerArray viz;
     int id = 0;
-    for (const auto& e : perception_->estimates()) {
+    for (const GateEstimateView& e : stage_->gates()) {
       drone_racing::GateEstimate g;
       g.name = e.name;
       g.center = toPoint(e.center);
       for (const auto& c : e.corners) g.corners.push_back(toPoint(c));
       g.accepted = e.accepted;
-      g.uncertainty = perception_->uncertainty(e);
+      g.uncertainty = e.uncertainty;
       g.rejected = e.rejected;
       g.last_update = e.last_update > 0 ? ros::Time(e.last_update) : ros::Time(0);
       arr.gates.push_back(g);
@@ -219,8 +213,8 @@ class GatePerceptionNode {
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   ros::Subscriber vio_sub_;
   DropCounter vio_drops_{"gate_perception_node VIO gates"};
-  std::unique_ptr<GatePerception> perception_;
-  std::deque<PoseSample> odom_;
+  std::unique_ptr<PerceptionStage> stage_;
+  GatePerception* perception_ = nullptr;  // the stage's
   bool have_info_ = false, have_tf_ = false;
   std::unique_ptr<Lockstep> lockstep_;
   int est_out_ = 0;

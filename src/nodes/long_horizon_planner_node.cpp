@@ -1,9 +1,8 @@
-// Long-horizon planner node (thesis ch. 5 / 7): minimum-acceleration spline from the
-// estimated state through every remaining race gate, re-solved on each gate update
-// and on a timer (>= 60 Hz). Lockstep (~lockstep): re-solved exactly when the batch racer does
-// (race/race_stack.cpp): on each beacon frame's gate update, and at a control tick when a gate was
-// passed or there is no trajectory yet; at most one trajectory per tick.
-//   params: ~config (config/planner.yaml); /uav/gate_names, /uav/GateN/nominal_location
+// Long-horizon planner node (thesis ch. 5 / 7): the long-horizon stage (race/planning_stages.h: a
+// minimum-acceleration spline from the estimated state through every remaining race gate). Realtime: re-solved
+// on each gate update and on a timer (>= 60 Hz). Lockstep (~lockstep): the stage's re-plans of a control tick, as
+// the batch racer's; at most one trajectory per tick.
+//   params: ~profile (config/profiles/), ~plugin; /uav/gate_names, /uav/GateN/nominal_location
 //   in:  /drone_racing/odometry (nav_msgs/Odometry), /drone_racing/gate_estimates
 //   out: /drone_racing/long_horizon/trajectory, /drone_racing/long_horizon/path,
 //        /drone_racing/long_horizon/waypoints (MarkerArray)
@@ -24,14 +23,14 @@
 #include "common/node_main.h"
 #include "common/ros_common.h"
 #include "common/trajectory_msg.h"
-#include "planning/long_horizon.h"
+#include "race/planning_stages.h"
 
 namespace dr {
 
 class LongHorizonNode {
  public:
   LongHorizonNode(ros::NodeHandle& nh, ros::NodeHandle& pnh, const std::string& name) {
-    params_ = PlannerParams::fromYaml(loadConfigParam(pnh, "config"));
+    params_ = PlannerParams::fromYaml(loadConfigParam(pnh, "profile"));
     loadNominalGates(nh, pnh);
     lockstep_ = std::make_unique<Lockstep>(nh, pnh.param("lockstep", false),
                                            std::vector<std::string>{"sim_bridge", "state_estimator",
@@ -56,91 +55,66 @@ class LongHorizonNode {
   // ~plugin (pkg/Type, drone_racing/plugins.h): a long horizon from pluginlib instead of the built-in one.
   void loadNominalGates(ros::NodeHandle& nh, ros::NodeHandle& pnh) {
     const RaceGateParams gates = loadRaceGateParams(nh);
-    for (size_t i = 0; i < gates.names.size(); ++i) index_[gates.names[i]].push_back(static_cast<int>(i));
     tracker_ = pluginOrBuiltin<drone_racing::LongHorizonPlugin, MinAccelerationLongHorizonPlugin>(
         pnh, "drone_racing::LongHorizonPlugin", &loader_);
     tracker_->initialize(pnh, params_, gates.names, gates.corners);
+    stage_ = std::make_unique<LongHorizonStage>(tracker_.get(), gates.names);
     ROS_INFO("long_horizon_planner: %zu race gates", gates.names.size());
   }
 
   void onOdometry(const nav_msgs::Odometry& m) {
-    VehicleState s = fromMsg(m);
+    const VehicleState s = fromMsg(m);
     if (!isValid(s)) {
       odom_drops_.drop("non-finite odometry");
       return;
     }
-    if (lockstep_->enabled()) {
-      latest_ = s;  // used at the tick (the last one handed over is the tick's)
-      return;
-    }
-    tracker_->updateState(s);
+    stage_->odometry(s);
+    if (!lockstep_->enabled()) stage_->advance();
   }
 
-  // Lockstep: the batch racer's calls, in its order (RaceStack::onMarkers, then RaceStack::command).
   void onTick(const ros::Time&) {
-    bool planned = false;
-    if (gates_this_tick_) {
-      gates_this_tick_ = false;
-      if (latest_) tracker_->updateState(*latest_);
-      planned = solve() || planned;
-    }
-    if (latest_ && (tracker_->updateState(*latest_) || tracker_->trajectory().empty())) planned = solve() || planned;
+    const bool planned = stage_->tick();
+    report();
     if (planned) publish();
   }
 
   void onGates(const drone_racing::GateEstimateArray& m) {
-    bool changed = false;
+    std::vector<GateEstimateView> gates;
     for (const auto& e : m.gates) {
-      auto it = index_.find(e.name);
-      if (it == index_.end()) continue;
       if (e.corners.size() != 4) {
         gate_drops_.drop("gate " + e.name + " estimate without 4 corners");
         continue;
       }
-      drone_racing::LongHorizonPlugin::Corners c;
-      for (int i = 0; i < 4; ++i) c[i] = {e.corners[i].x, e.corners[i].y, e.corners[i].z};
-      bool ok = true;
-      for (int slot : it->second) ok = tracker_->setGateCorners(slot, c, e.uncertainty) && ok;  // each time the race passes it
-      if (!ok) {
-        gate_drops_.drop("gate " + e.name + " estimate not finite or degenerate (corners or uncertainty " +
-                         std::to_string(e.uncertainty) + ")");
-        continue;
-      }
-      changed = true;
+      GateEstimateView g;
+      g.name = e.name;
+      for (int i = 0; i < 4; ++i) g.corners[i] = {e.corners[i].x, e.corners[i].y, e.corners[i].z};
+      g.uncertainty = e.uncertainty;
+      gates.push_back(g);
     }
-    if (lockstep_->enabled()) {
-      gates_this_tick_ = true;  // re-planned at the tick, changed or not (as the batch racer)
-      return;
-    }
-    if (changed) plan();
+    const std::vector<std::string> refused = stage_->gates(gates);
+    for (const std::string& n : refused) gate_drops_.drop("gate " + n + " estimate not finite or degenerate");
+    if (!lockstep_->enabled() && refused.size() < gates.size()) plan();
   }
 
   void plan() {
-    if (solve()) publish();
+    stage_->plan();
+    report();
+    if (stage_->lastOutcome() == LongHorizonStage::Outcome::Planned) publish();
   }
 
-  bool solve() {
-    if (!tracker_->haveState()) {
-      DR_WARN_THROTTLE(2.0, "long_horizon_planner: no odometry yet on /drone_racing/odometry, not planning");
-      return false;
+  void report() {
+    using O = LongHorizonStage::Outcome;
+    switch (stage_->lastOutcome()) {
+      case O::NoState: DR_WARN_THROTTLE(2.0, "long_horizon_planner: no odometry yet on /drone_racing/odometry, not planning"); break;
+      case O::Finished: DR_WARN_THROTTLE(5.0, "long_horizon_planner: all gates passed, nothing left to plan"); break;
+      case O::Failed:
+        DR_WARN_THROTTLE(1.0, "long_horizon_planner: solve failed, keeping the last trajectory %s", stage_->error().c_str());
+        break;
+      case O::Planned:
+        if (!tracker_->withinLimits())
+          DR_WARN_THROTTLE(2.0, "long_horizon_planner: time allocation did not reach the limits (boundary state)");
+        break;
     }
-    if (tracker_->finished()) {
-      DR_WARN_THROTTLE(5.0, "long_horizon_planner: all gates passed, nothing left to plan");
-      return false;
-    }
-    bool ok = false;
-    try {
-      ok = tracker_->plan();
-    } catch (const std::exception& e) {
-      DR_ERROR_THROTTLE(1.0, "long_horizon_planner: the planner threw: %s", e.what());
-    }
-    if (!ok) {
-      DR_WARN_THROTTLE(1.0, "long_horizon_planner: solve failed, keeping the last trajectory");
-      return false;
-    }
-    if (!tracker_->withinLimits())
-      DR_WARN_THROTTLE(2.0, "long_horizon_planner: time allocation did not reach the limits (boundary state)");
-    return true;
   }
 
   void publish() {
@@ -183,12 +157,10 @@ class LongHorizonNode {
   PlannerParams params_;
   std::unique_ptr<pluginlib::ClassLoader<drone_racing::LongHorizonPlugin>> loader_;  // outlives tracker_
   boost::shared_ptr<drone_racing::LongHorizonPlugin> tracker_;
-  std::map<std::string, std::vector<int>> index_;  // gate -> its places in the race (laps, repeats)
+  std::unique_ptr<LongHorizonStage> stage_;
   DropCounter odom_drops_{"odometry"}, gate_drops_{"gate estimate"};
   std::unique_ptr<Lockstep> lockstep_;
   int traj_out_ = 0;
-  std::optional<VehicleState> latest_;
-  bool gates_this_tick_ = false;
   ros::Publisher path_pub_, marker_pub_;
   ros::Subscriber odom_sub_, gates_sub_;
   ros::Timer timer_;

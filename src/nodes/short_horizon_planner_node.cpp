@@ -1,7 +1,7 @@
-// Short-horizon planner node (thesis 6.3 / 7): on each odometry message, a
-// minimum-snap spline over the next t_h of the long-horizon trajectory from the
-// drone's state; publishes the flat reference at the odometry's stamp.
-//   params: ~config (config/planner.yaml)
+// Short-horizon planner node (thesis 6.3 / 7): on each odometry message on the control grid, the
+// short-horizon stage's reference (race/planning_stages.h: a minimum-snap spline over the next t_h of the
+// long-horizon trajectory from the drone's state), published at the odometry's stamp.
+//   params: ~profile (config/profiles/), ~vehicle, ~decimation, ~plugin
 //   in:  /drone_racing/odometry, /drone_racing/long_horizon/trajectory
 //   out: /drone_racing/reference (drone_racing/FlatReference), /drone_racing/short_horizon/path
 #include <pluginlib/class_list_macros.hpp>
@@ -19,18 +19,19 @@
 #include "common/node_main.h"
 #include "common/ros_common.h"
 #include "common/trajectory_msg.h"
-#include "planning/short_horizon.h"
+#include "race/planning_stages.h"
 
 namespace dr {
 
 class ShortHorizonNode {
  public:
   ShortHorizonNode(ros::NodeHandle& nh, ros::NodeHandle& pnh, const std::string& name) {
-    params_ = PlannerParams::fromYaml(loadConfigParam(pnh, "config"));
+    params_ = PlannerParams::fromYaml(loadConfigParam(pnh, "profile"));
     // ~plugin (pkg/Type, drone_racing/plugins.h): a short horizon from pluginlib instead of the built-in one.
     planner_ = pluginOrBuiltin<drone_racing::ShortHorizonPlugin, MinSnapShortHorizonPlugin>(
         pnh, "drone_racing::ShortHorizonPlugin", &loader_);
     planner_->initialize(pnh, params_);
+    stage_ = std::make_unique<ShortHorizonStage>(planner_.get());
     // Plan on the odometry messages whose stamps fall on the controller's ticks (every
     // `decimation`-th step of the vehicle's integration.dt), as the controller node does.
     decimation_ = pnh.param("decimation", params_.short_horizon.decimation);
@@ -59,40 +60,24 @@ class ShortHorizonNode {
       long_drops_.drop("malformed long-horizon trajectory (sizes, durations or non-finite values)");
       return;
     }
-    long_ = std::move(t);
+    stage_->longTrajectory(std::move(t));
   }
 
   void onOdometry(const nav_msgs::Odometry& m) {
-    VehicleState s = fromMsg(m);
+    const VehicleState s = fromMsg(m);
     if (decimation_ > 1 && std::isfinite(s.t) && std::llround(s.t / dt_) % decimation_ != 0) return;
     if (!isValid(s)) {
       odom_drops_.drop("non-finite odometry");
       return;
     }
-    if (long_.empty()) {
-      DR_WARN_THROTTLE(2.0, "short_horizon_planner: no long-horizon trajectory yet, no reference");
-      return;
-    }
-    // Odometry carries no acceleration: start from the reference's (continuity).
-    const bool have_short = !short_.empty() && s.t >= short_.t0() && s.t <= short_.endTime();
-    s.a = have_short ? short_.derivative(s.t, 2) : long_.derivative(s.t, 2);
-    Trajectory out;
-    bool ok = false;
-    try {
-      ok = planner_->update(long_, s, &out);
-    } catch (const std::exception& e) {
-      DR_ERROR_THROTTLE(1.0, "short_horizon_planner: the planner threw: %s", e.what());
-    }
-    if (ok) {
-      short_ = std::move(out);
-    } else {
+    FlatReference ref;
+    const ShortHorizonStage::Outcome out = stage_->reference(s, &ref);
+    if (!stage_->error().empty()) DR_ERROR_THROTTLE(1.0, "short_horizon_planner: %s", stage_->error().c_str());
+    if (out == ShortHorizonStage::Outcome::Kept)
       DR_WARN_THROTTLE(1.0, "short_horizon_planner: update failed, keeping the last short-horizon trajectory");
-      if (short_.empty()) return;
-    }
-    FlatReference ref = short_.reference(s.t);
-    ref.t = s.t;
-    if (!isValid(ref)) {
-      DR_WARN_THROTTLE(1.0, "short_horizon_planner: non-finite reference not published");
+    if (out == ShortHorizonStage::Outcome::None) {
+      DR_WARN_THROTTLE(2.0, "short_horizon_planner: no reference (%s)",
+                       stage_->longTrajectory().empty() ? "no long-horizon trajectory yet" : "no short trajectory or not finite");
       return;
     }
     drone_racing::FlatReference msg = toMsg(ref);
@@ -108,14 +93,14 @@ class ShortHorizonNode {
         stamp >= last_path_)
       return;
     last_path_ = stamp;
-    const nav_msgs::Path path = toPathMsg(short_, 0.02, stamp);
+    const nav_msgs::Path path = toPathMsg(stage_->shortTrajectory(), 0.02, stamp);
     path_pub_.publish(path);
   }
 
   PlannerParams params_;
   std::unique_ptr<pluginlib::ClassLoader<drone_racing::ShortHorizonPlugin>> loader_;  // outlives planner_
   boost::shared_ptr<drone_racing::ShortHorizonPlugin> planner_;
-  Trajectory long_, short_;
+  std::unique_ptr<ShortHorizonStage> stage_;
   DropCounter odom_drops_{"odometry"}, long_drops_{"long-horizon trajectory"};
   std::unique_ptr<Lockstep> lockstep_;
   int ref_out_ = 0;

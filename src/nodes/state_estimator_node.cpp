@@ -1,5 +1,5 @@
-// state_estimator_node: IMU + pose in, odometry out. A thin shell around dr::StateEstimator
-// (src/core/estimation/state_estimator.h).
+// state_estimator_node: IMU + pose in, odometry out. A thin shell around the estimator stage
+// (race/estimator_stage.h, dr::StateEstimator), which says when an odometry is due.
 //
 // Subscribes  /uav/sensors/imu              (sensor_msgs/Imu, 960 Hz once armed)
 //             mode pose_differencing: /uav/ground_truth/odometry (nav_msgs/Odometry, only its pose),
@@ -39,7 +39,7 @@
 #include "common/lockstep.h"
 #include "common/node_main.h"
 #include "common/ros_common.h"
-#include "estimation/state_estimator.h"
+#include "race/estimator_stage.h"
 #include "sim/simulator.h"
 
 namespace dr {
@@ -51,7 +51,7 @@ class StateEstimatorNode {
     const YamlFile vehicle = loadConfigParam(pnh, "vehicle");
     const std::string mode = pnh.param<std::string>("mode", "");
     const auto params = StateEstimatorParams::fromYaml(config, vehicle, mode);
-    estimator_ = std::make_unique<StateEstimator>(params);
+    stage_ = std::make_unique<EstimatorStage>(params);
     pose_source_ = pnh.param<std::string>("pose_source", "odometry");
     if (pose_source_ != "odometry" && pose_source_ != "tf")
       throw ConfigError("~pose_source: value '" + pose_source_ + "' is not one of odometry | tf");
@@ -63,7 +63,6 @@ class StateEstimatorNode {
                                                       [this](const sensor_msgs::Imu& m) { onImu(m); }, 200);
     const bool ekf = params.mode == StateEstimatorParams::Mode::Ekf;
     const bool vio = params.mode == StateEstimatorParams::Mode::Vio;
-    ekf_mode_ = ekf;
     if (vio) {
       startVio(vehicle);
       gates_out_ = lockstep_->advertise<drone_racing::GateEstimateArray>("/drone_racing/vio/gates", 10);
@@ -74,7 +73,6 @@ class StateEstimatorNode {
       // Before arming (no IMU): odometry on every /clock tick, the start pose at rest (lockstep: every tick).
       if (!lockstep_->enabled())
         clock_sub_ = nh.subscribe("/clock", 100, &StateEstimatorNode::onClock, this, ros::TransportHints().tcpNoDelay());
-      have_pose_ = true;
     } else if (ekf) {
       pose_sub_ = lockstep_->subscribe<geometry_msgs::PoseWithCovarianceStamped>(
           "/uav/sensors/pose", "sim_bridge",
@@ -97,9 +95,7 @@ class StateEstimatorNode {
       clock_sub_ = nh.subscribe("/clock", 100, &StateEstimatorNode::onClock, this, ros::TransportHints().tcpNoDelay());
     }
     // Lockstep: every control tick gets its odometry, stamped with the tick (before arming there is no IMU).
-    lockstep_->setTickHandler([this](const ros::Time& t) {
-      if (last_published_ != t) publish(t);
-    });
+    lockstep_->setTickHandler([this](const ros::Time& t) { publish(stage_->tick(t.toSec()), t); });
     watchdog_ = nh.createTimer(ros::Duration(0.05), &StateEstimatorNode::onWatchdog, this);
     ROS_INFO("state_estimator_node: mode %s, pose from %s, stale_timeout %.3f s",
              vio ? "vio" : (ekf ? "ekf" : "pose_differencing"),
@@ -115,8 +111,8 @@ class StateEstimatorNode {
     std::vector<VioEkf::MapGate> gates;
     for (size_t i = 0; i < map.names.size(); ++i) gates.push_back({map.names[i], map.corners[i], map.bounds[i]});
     const double t0 = ros::Time::now().toSec();
-    estimator_->startVio(CameraIntrinsics::fromYaml(vehicle.child("camera")), defaultBodyToCamera(), gates, t0,
-                         map.start_p, map.start_q);
+    stage_->startVio(CameraIntrinsics::fromYaml(vehicle.child("camera")), defaultBodyToCamera(), gates, t0,
+                     map.start_p, map.start_q);
     range_max_ = SimParams::fromYaml(vehicle).range_max;
     int uncertain = 0;
     for (const auto& g : gates) uncertain += (g.bound.array() > 0).any() ? 1 : 0;
@@ -125,8 +121,8 @@ class StateEstimatorNode {
   }
 
   void onBeacons(const drone_racing::IRMarkerArray& m) {
-    estimator_->onMarkers(m.header.stamp.toSec(), markersFromMsg(m));
-    const VioEkf* f = estimator_->vio();
+    stage_->markers(m.header.stamp.toSec(), markersFromMsg(m));
+    const VioEkf* f = stage_->estimator().vio();
     drone_racing::GateEstimateArray arr;
     arr.header.stamp = m.header.stamp;
     arr.header.frame_id = "world";
@@ -153,26 +149,22 @@ class StateEstimatorNode {
       drops_.drop("rangefinder message (range or stamp not a number)");
       return;
     }
-    estimator_->onRange(t, r);  // out of range, tilted or a gate bar: not used (counted on /diagnostics)
+    stage_->range(t, r);  // out of range, tilted or a gate bar: not used (counted on /diagnostics)
   }
 
   void onImu(const sensor_msgs::Imu& m) {
     if (tf_buffer_) pollTf();
-    const double t = m.header.stamp.toSec();
     const Eigen::Vector3d f(m.linear_acceleration.x, m.linear_acceleration.y, m.linear_acceleration.z);
     const Eigen::Vector3d w(m.angular_velocity.x, m.angular_velocity.y, m.angular_velocity.z);
-    if (!estimator_->onImu(t, f, w)) {
-      drops_.drop("IMU message (not finite or not newer)");
-      return;
-    }
-    imu_seen_ = true;
-    publish(m.header.stamp);
+    publish(stage_->imu(m.header.stamp.toSec(), f, w), m.header.stamp);
+    if (stage_->dropped()) drops_.drop("IMU message (not finite or not newer)");
   }
 
+  // Realtime, before the IMU starts (FlightGoggles sends none until armed): odometry on every /clock tick.
   void onClock(const rosgraph_msgs::Clock& m) {
-    if (imu_seen_) return;
+    if (stage_->imuStarted()) return;
     if (tf_buffer_) pollTf();
-    if (have_pose_) publish(m.clock);
+    publish(stage_->clock(m.clock.toSec()), m.clock);
   }
 
   void onTruth(const nav_msgs::Odometry& m) {
@@ -207,42 +199,26 @@ class StateEstimatorNode {
 
   void pose(const ros::Time& stamp, const Eigen::Vector3d& p, const Eigen::Quaterniond& q,
             const StateEstimator::Mat6& cov) {
-    if (!estimator_->onPose(stamp.toSec(), p, q, cov)) {
-      // The bridge republishes its start state while it waits for the first command; answer each
-      // repeat (a subscriber that connected after the first one would otherwise never get odometry
-      // and the lockstep start would deadlock).
-      if (!imu_seen_ && stamp == last_pose_stamp_) {
-        publish(stamp);
-        return;
-      }
-      drops_.drop("pose message (not finite, not newer, or older than the IMU buffer)");
-      return;
-    }
-    last_pose_stamp_ = stamp;
-    have_pose_ = true;
-    // Before arming: no IMU yet. pose_differencing publishes at the pose rate (every step); the EKF's
-    // delayed poses carry old stamps, so it publishes on /clock instead (onClock).
-    if (!imu_seen_ && !clock_sub_ && !(lockstep_->enabled() && ekf_mode_)) publish(stamp);
+    const std::optional<Odometry> o = stage_->pose(stamp.toSec(), p, q, cov);
+    if (!clock_sub_) publish(o, stamp);  // with a /clock subscription (pose from tf) odometry goes out at the clock
+    if (stage_->dropped()) drops_.drop("pose message (not finite, not newer, or older than the IMU buffer)");
   }
 
-  void publish(const ros::Time& stamp) {
-    VehicleState s;
-    std::string why;
-    if (!estimator_->state(stamp.toSec(), &s, &why)) {
-      DR_ERROR_THROTTLE(1.0, "state_estimator_node: not publishing odometry: %s", why.c_str());
+  // The odometry the stage made due, stamped exactly with the input's (tick's) stamp.
+  void publish(const std::optional<Odometry>& odom, const ros::Time& stamp) {
+    if (!odom) {
+      if (!stage_->why().empty())
+        DR_ERROR_THROTTLE(1.0, "state_estimator_node: not publishing odometry: %s", stage_->why().c_str());
       return;
     }
-    nav_msgs::Odometry o = toMsg(s);
+    nav_msgs::Odometry o = toMsg(odom->state);
     o.header.stamp = stamp;
-    const auto P = estimator_->poseCovariance();
-    const auto T = estimator_->twistCovariance();
     for (int i = 0; i < 6; ++i)
       for (int j = 0; j < 6; ++j) {
-        o.pose.covariance[6 * i + j] = P(i, j);
-        o.twist.covariance[6 * i + j] = T(i, j);
+        o.pose.covariance[6 * i + j] = odom->pose_covariance(i, j);
+        o.twist.covariance[6 * i + j] = odom->twist_covariance(i, j);
       }
     lockstep_->publish(odom_out_, o);
-    last_published_ = stamp;
     if (!lockstep_->enabled()) lockstep_->tickDone(stamp);
   }
 
@@ -253,10 +229,11 @@ class StateEstimatorNode {
     // business, Lockstep); so the clock the bridge keeps going after the finish (~linger) is not a stale pose.
     const bool tick = lockstep_->enabled() && lockstep_->lastTick() >= 0;
     const double now = tick ? lockstep_->lastTick() : ros::Time::now().toSec();
+    const StateEstimator& est = stage_->estimator();
     VehicleState s;
     std::string why;
-    const bool started = estimator_->latestInput() > -1e299;
-    const bool ok = started && estimator_->state(now, &s, &why);
+    const bool started = est.latestInput() > -1e299;
+    const bool ok = started && est.state(now, &s, &why);
     if (started && !ok) DR_ERROR_THROTTLE(1.0, "state_estimator_node: no odometry: %s", why.c_str());
     diagnostic_msgs::DiagnosticArray arr;
     arr.header.stamp = ros::Time::now();
@@ -268,9 +245,9 @@ class StateEstimatorNode {
     st.message = ok ? "publishing" : (started ? "stopped: " + why : "waiting for the first input");
     diagnostic_msgs::KeyValue kv;
     kv.key = "dropped inputs";
-    kv.value = std::to_string(estimator_->droppedInputs());
+    kv.value = std::to_string(est.droppedInputs());
     st.values.push_back(kv);
-    if (const VioEkf* f = estimator_->vio()) {
+    if (const VioEkf* f = est.vio()) {
       const auto& c = f->stats();
       auto add = [&](const std::string& k, const std::string& v) {
         diagnostic_msgs::KeyValue x;
@@ -289,25 +266,20 @@ class StateEstimatorNode {
     diag_pub_.publish(arr);
   }
 
-  std::unique_ptr<StateEstimator> estimator_;
+  std::unique_ptr<EstimatorStage> stage_;
   std::string pose_source_;
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   ros::Time last_tf_;
   bool have_tf_ = false;
-  bool imu_seen_ = false;
   DropCounter drops_{"state_estimator_node inputs"};
   ros::Publisher diag_pub_;
   std::unique_ptr<Lockstep> lockstep_;
   int odom_out_ = 0;
-  ros::Time last_published_{0, 1};  // never a tick stamp before the first publish
-  bool ekf_mode_ = false;
   ros::Subscriber imu_sub_, pose_sub_, beacon_sub_, range_sub_;
   int gates_out_ = 0;
   double range_max_ = 20.0;
   ros::Timer watchdog_;
-  ros::Time last_pose_stamp_;  // last accepted pose (0 = none)
-  bool have_pose_ = false;
   ros::Subscriber clock_sub_;
 };
 

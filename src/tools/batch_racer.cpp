@@ -233,7 +233,7 @@ int main(int argc, char** argv) {
 
   try {
     RaceConfig cfg = RaceConfig::defaults(config_dir);
-    if (!profile.empty()) cfg.planner_file = profile;
+    if (!profile.empty()) cfg.profile = profile;
     if (!perception_file.empty()) cfg.perception_file = perception_file;
     cfg.controller = controller;
     cfg.estimator = estimator;
@@ -265,7 +265,7 @@ int main(int argc, char** argv) {
       std::printf("batch_racer: %zu courses of %s, ", courses.size(), courses_dir.c_str());
     std::printf("%zu races on %d jobs, %s controller, %s estimator, profile %s, pixel noise %.2f px, "
                 "dropout %.2f\n",
-                races.size(), jobs, controller.c_str(), estimator.c_str(), cfg.planner_file.c_str(),
+                races.size(), jobs, controller.c_str(), estimator.c_str(), cfg.profile.c_str(),
                 sp.camera.pixel_noise_std, sp.camera.dropout_probability);
     if (known_gates != RaceStack::KnownGates::Off)
       std::printf("batch_racer: DIAGNOSTIC --known-gates %s: the planner is given the true gates%s\n",
@@ -413,7 +413,7 @@ int main(int argc, char** argv) {
                             "%s,%s,%s,%s,%s,%s,%.3f,%.3f,%.3f,%d,%s\n",
                      csvField(r.label).c_str(), r.kind.c_str(), static_cast<unsigned long long>(r.seed),
                      csvField(r.file).c_str(), static_cast<unsigned long long>(noise_seed + r.seed),
-                     controller.c_str(), estimator.c_str(), csvField(cfg.planner_file).c_str(),
+                     controller.c_str(), estimator.c_str(), csvField(cfg.profile).c_str(),
                      csvField(cfg.perception_file).c_str(), sp.camera.pixel_noise_std, sp.camera.dropout_probability,
                      sp.camera.mislabel_probability, outcome.c_str(), ref.gatesPassed(), ref.gates().size(),
                      every_gate ? 1 : 0, ref.outcome() == Referee::Outcome::Completed ? ref.lapTime() : NAN,

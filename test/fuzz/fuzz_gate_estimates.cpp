@@ -7,7 +7,7 @@
 using namespace dr;
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  static const PlannerParams params = PlannerParams::load(std::string(DR_SOURCE_DIR) + "/config/planner.yaml");
+  static const PlannerParams params = PlannerParams::load(std::string(DR_SOURCE_DIR) + "/config/profiles/thesis_normal.yaml");
   using C = LongHorizonTracker::Corners;
   const std::vector<C> nominal = {
       C{Eigen::Vector3d(10, -1, 1), Eigen::Vector3d(10, 1, 1), Eigen::Vector3d(10, 1, 3), Eigen::Vector3d(10, -1, 3)},

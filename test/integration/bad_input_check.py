@@ -28,7 +28,7 @@ def run(node, *args):
 
 class BadInput(unittest.TestCase):
     def test_malformed_gate_param_stops_the_planner(self):
-        code, out = run("long_horizon_planner_node", "_config:=%s/config/planner.yaml" % ROOT)
+        code, out = run("long_horizon_planner_node", "_profile:=%s/config/profiles/thesis_normal.yaml" % ROOT)
         self.assertEqual(code, 1, out)
         self.assertIn("/uav/Gate10/nominal_location", out)
 

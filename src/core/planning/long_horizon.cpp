@@ -374,8 +374,9 @@ LongHorizonTracker::LongHorizonTracker(const PlannerParams& params, const std::v
   sequencer_.setGates(gates_);
 }
 
-bool LongHorizonTracker::setGateCorners(size_t i, const Corners& corners, double uncertainty) {
-  if (i >= gates_.size() || !checkGateCorners(corners).empty() || !(uncertainty >= 0.0)) return false;
+bool LongHorizonTracker::setGateCorners(int slot, const Corners& corners, double uncertainty) {
+  const size_t i = static_cast<size_t>(slot);
+  if (slot < 0 || i >= gates_.size() || !checkGateCorners(corners).empty() || !(uncertainty >= 0.0)) return false;
   GateWaypoint g = gateFromCorners(gates_[i].name, corners, gates_[i].normal);  // keep the flight direction
   if (!isValid(g)) return false;
   g.uncertainty = uncertainty;
@@ -405,6 +406,12 @@ bool LongHorizonTracker::plan() {
   if (!planner_.plan(start, sequencer_.remaining(), &tr, sequencer_.nextIndex(), from_previous)) return false;
   last_ = std::move(tr);
   return true;
+}
+
+std::vector<Eigen::Vector3d> LongHorizonTracker::waypoints() const {
+  std::vector<Eigen::Vector3d> out;
+  for (const PathWaypoint& w : planner_.waypoints()) out.push_back(w.p);
+  return out;
 }
 
 }  // namespace dr

@@ -107,31 +107,48 @@ class LongHorizonPlanner {
 
 namespace dr {
 
-// What the long-horizon node does between messages, as one ROS-free object shared by the node
-// and the batch racer: the race gates (nominal at start, then the perception's estimates), the gate
-// sequencer, and re-solves through the remaining gates from replanStart().
-class LongHorizonTracker {
+// A long horizon: gates and the drone's state in, the trajectory through the gates left out (the interface the
+// long-horizon stage and its plugins share). Slots are the race's gates in order (a gate flown twice has two).
+class LongHorizon {
  public:
   using Corners = std::array<Eigen::Vector3d, 4>;
+  virtual ~LongHorizon() = default;
+  // A gate estimate for race slot `slot` (uncertainty: m, the estimate's 1-sigma); false: refused.
+  virtual bool setGateCorners(int slot, const Corners& corners, double uncertainty) = 0;
+  // The drone's state; true when it just passed a gate (a re-plan is due).
+  virtual bool updateState(const VehicleState& state) = 0;
+  virtual bool haveState() const = 0;
+  virtual bool finished() const = 0;  // every gate passed
+  virtual int nextGate() const = 0;   // race slot of the next gate
+  // Re-plans from the last state through the gates left; false: keep the last trajectory.
+  virtual bool plan() = 0;
+  virtual const Trajectory& trajectory() const = 0;
+  // For rviz and warnings: the last plan's waypoints, and whether its timing met the limits.
+  virtual std::vector<Eigen::Vector3d> waypoints() const { return {}; }
+  virtual bool withinLimits() const { return true; }
+};
+
+// The thesis's long horizon: the race gates (nominal at start, then the estimates), the gate sequencer, and
+// re-solves through the remaining gates from replanStart().
+class LongHorizonTracker : public LongHorizon {
+ public:
   // Race gates in order with their nominal corners.
   LongHorizonTracker(const PlannerParams& params, const std::vector<std::string>& names,
                      const std::vector<Corners>& nominal);
 
-  // A new estimate of race gate i; the gate keeps its flight direction. False (ignored) if degenerate.
-  // uncertainty: m, how far the estimate may still be off (GatePerception::uncertainty; the nominal
-  // prior until the first call); NaN or negative: refused.
-  bool setGateCorners(size_t i, const Corners& corners, double uncertainty = 0.0);
-  // The estimated state: orients the gates along the race on the first call (from this position),
-  // then advances the sequencer. True if the next gate was just passed.
-  bool updateState(const VehicleState& s);
-  // Re-solves from the last state; false (the last trajectory kept) with no state yet, all gates
-  // passed, or a failed solve.
-  bool plan();
-
-  const Trajectory& trajectory() const { return last_; }
-  int nextIndex() const { return sequencer_.nextIndex(); }
-  bool finished() const { return sequencer_.finished(); }
-  bool haveState() const { return have_state_; }
+  // The gate keeps its flight direction. uncertainty: NaN or negative is refused; the nominal prior counts as
+  // uncertain until the first call.
+  bool setGateCorners(int slot, const Corners& corners, double uncertainty) override;
+  // Orients the gates along the race on the first call (from this position), then advances the sequencer.
+  bool updateState(const VehicleState& s) override;
+  // False with no state yet, all gates passed, or a failed solve.
+  bool plan() override;
+  const Trajectory& trajectory() const override { return last_; }
+  int nextGate() const override { return sequencer_.nextIndex(); }
+  bool finished() const override { return sequencer_.finished(); }
+  bool haveState() const override { return have_state_; }
+  std::vector<Eigen::Vector3d> waypoints() const override;
+  bool withinLimits() const override { return planner_.lastAllocation().within_limits; }
   const std::vector<GateWaypoint>& gates() const { return gates_; }
   const LongHorizonPlanner& planner() const { return planner_; }
 

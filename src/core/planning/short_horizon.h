@@ -8,7 +8,16 @@
 
 namespace dr {
 
-class ShortHorizonPlanner {
+// A short horizon: the long trajectory and the drone's state in, the trajectory the reference is sampled from
+// out (the interface the short-horizon stage and its plugins share).
+class ShortHorizon {
+ public:
+  virtual ~ShortHorizon() = default;
+  // *out must start at state.t. false: keep the last short trajectory (out untouched).
+  virtual bool update(const Trajectory& long_traj, const VehicleState& state, Trajectory* out) = 0;
+};
+
+class ShortHorizonPlanner : public ShortHorizon {
  public:
   using Params = PlannerParams;
   explicit ShortHorizonPlanner(const Params& params);
@@ -24,7 +33,7 @@ class ShortHorizonPlanner {
   // 4. Yaw along the velocity (with yaw.gaze: the long trajectory's yaw), from the last output's yaw (else the
   //    state's), rate-limited.
   // *out starts at state.t. Returns false (out untouched) on invalid input.
-  bool update(const Trajectory& long_traj, const VehicleState& state, Trajectory* out);
+  bool update(const Trajectory& long_traj, const VehicleState& state, Trajectory* out) override;
 
   double progressTime() const { return t_c_; }  // t_c on the long trajectory (absolute)
   void reset();

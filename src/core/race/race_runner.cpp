@@ -197,7 +197,7 @@ RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const R
       const auto& r = stack.reference();
       std::printf("  t %6.2f p (%6.2f %6.2f %5.2f) |v| %5.2f ref (%6.2f %6.2f %5.2f) next gate %d replans %d failed %d\n",
                   sim.time(), s.p.x(), s.p.y(), s.p.z(), s.v.norm(), r.p.x(), r.p.y(), r.p.z(),
-                  stack.longHorizon().nextIndex(), stack.replans(), stack.failedPlans());
+                  stack.longHorizon().nextGate(), stack.replans(), stack.failedPlans());
       std::fflush(stdout);
     }
     if (options.max_sim_time > 0 && sim.time() >= options.max_sim_time && !out.finished) {

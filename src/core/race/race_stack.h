@@ -1,32 +1,28 @@
-// The racer: every racing module composed in one object, driven by the same events
-// the nodes receive (truth pose / IMU / pose sensor, beacon frames, control ticks) at
-// the same rates. The headless batch racer flies it against the simulator core; it is
-// a composition of the core classes, never a second implementation of one.
+// The racer: the five stages wired as the node graph wires them, driven by the events the nodes receive (truth
+// pose / IMU / pose sensor, beacon frames, ranges, control ticks) at the same rates. The headless batch racer
+// flies it against the simulator core; each rule of the race lives in its stage (race/*_stage.h), called by the
+// nodes too.
 #pragma once
-#include <deque>
-#include <limits>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "common/config.h"
-#include "common/types.h"
-#include "control/controller.h"
-#include "estimation/state_estimator.h"
-#include "perception/gate_perception.h"
-#include "planning/long_horizon.h"
-#include "planning/short_horizon.h"
+#include "race/controller_stage.h"
+#include "race/estimator_stage.h"
+#include "race/perception_stage.h"
+#include "race/planning_stages.h"
 
 namespace dr {
 
 // The configuration files of a race (the same files race.launch passes to the nodes).
 struct RaceConfig {
-  std::string vehicle, controller_file, planner_file, perception_file, estimator_file;
+  std::string vehicle, controller_file, profile, perception_file, estimator_file;
   std::string controller = "geometric";        // geometric | small_angle
   std::string estimator = "pose_differencing";  // pose_differencing | ekf | vio
   int control_decimation = 4;                   // controller every k-th physics/IMU step
-  double arm_duration = 0.2;                    // s, thrust >= arming thrust after the first command (controller node ~arm_duration)
   // Files relative to the repository's config/ folder.
   static RaceConfig defaults(const std::string& config_dir);
 };
@@ -35,9 +31,6 @@ class RaceStack {
  public:
   RaceStack(const RaceConfig& config, const std::map<std::string, GateCorners>& nominal_gates,
             const std::vector<std::string>& race_gates, const Eigen::Vector3d& start);
-
-  // The perception node's odometry look-up: history kept (s) and the largest gap to a frame's stamp.
-  static constexpr double kOdometryHistory = 0.5, kMaxPoseGap = 0.1;
 
   // Estimator inputs.
   void onTruthPose(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q);  // pose_differencing
@@ -49,11 +42,11 @@ class RaceStack {
   void startVio(double t, const std::map<std::string, Eigen::Vector4d>& bounds, const Eigen::Vector3d& p0,
                 const Eigen::Quaterniond& q0);
   void onRange(double t, double range);  // m along body -z, +inf when nothing is in range (vio)
-  // A beacon frame: perception (vio: the estimator's joint gates), then the long horizon is re-solved.
-  // (vio: the long horizon takes the gates at the next command(), as the planner node at its next tick.)
+  // A beacon frame: perception (vio: the estimator's joint gates); the long horizon takes the gates at the
+  // next control tick.
   void onMarkers(double t, const std::vector<MarkerPixel>& markers);
-  // A control tick at time t: sequencer, short horizon, controller. Always fills *cmd
-  // (hover thrust and zero rates when there is no state yet); false on that fail-safe.
+  // A control tick at time t: estimator, long horizon, short horizon, controller. Always fills *cmd (level
+  // hover before the first state); false while there is no odometry.
   bool command(double t, RateThrustCommand* cmd);
 
   // Diagnostic (batch_racer --known-gates, never a race node): the planner takes these corners for the race
@@ -63,37 +56,30 @@ class RaceStack {
   enum class KnownGates { Off, Certain, Perceived };
   void setKnownGates(const std::map<std::string, GateCorners>& truth, KnownGates mode);
 
-  const GatePerception& perception() const { return perception_; }
+  const GatePerception& perception() const { return perception_.perception(); }
   const LongHorizonTracker& longHorizon() const { return tracker_; }
   const Trajectory& longTrajectory() const { return tracker_.trajectory(); }
-  const Trajectory& shortTrajectory() const { return short_; }
-  const FlatReference& reference() const { return ref_; }
-  const StateEstimator& estimator() const { return estimator_; }
-  int replans() const { return replans_; }
-  int failedPlans() const { return failed_plans_; }
+  const Trajectory& shortTrajectory() const { return short_.shortTrajectory(); }
+  const FlatReference& reference() const { return controller_.lastReference(); }
+  const StateEstimator& estimator() const { return estimator_.estimator(); }
+  int replans() const { return long_.replans(); }
+  int failedPlans() const { return long_.failed(); }
   const RaceConfig& config() const { return config_; }
 
  private:
-  void replan();
-  void planWithGates();  // the race gates' estimates to the long horizon, then re-solve
-  void handGates();      // the race gates (perception's, or setKnownGates' truth) to the long horizon
-  bool odometry(double t, VehicleState* s) const;
-  void recordOdometry(double t);
+  void route(const std::optional<Odometry>& o);  // an odometry to perception and the planners
+  void handGates();  // the race gates (perception's, or setKnownGates' truth) to the long horizon
   RaceConfig config_;
   PlannerParams planner_params_;
-  StateEstimator estimator_;
-  GatePerception perception_;
+  EstimatorStage estimator_;
+  PerceptionStage perception_;
   LongHorizonTracker tracker_;
   ShortHorizonPlanner short_planner_;
-  std::unique_ptr<Controller> controller_;
-  Trajectory short_;
-  FlatReference ref_;
-  double first_command_t_ = std::numeric_limits<double>::quiet_NaN();
-  int replans_ = 0, failed_plans_ = 0;
-  bool imu_seen_ = false;
+  LongHorizonStage long_;
+  ShortHorizonStage short_;
+  ControllerStage controller_;
+  std::optional<Odometry> latest_;
   bool gates_pending_ = false;
-  std::deque<PoseSample> odom_;          // odometry as the perception node has it (t = message stamp)
-  std::vector<std::string> race_gates_;  // race order, every lap
   std::map<std::string, GateCorners> nominal_;
   std::map<std::string, GateCorners> known_;  // setKnownGates()
   KnownGates known_mode_ = KnownGates::Off;

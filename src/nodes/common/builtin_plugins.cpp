@@ -26,23 +26,7 @@ void MinAccelerationLongHorizonPlugin::initialize(ros::NodeHandle&, const Planne
 }
 
 bool MinAccelerationLongHorizonPlugin::setGateCorners(int slot, const Corners& c, double uncertainty) {
-  return slot >= 0 && tracker_->setGateCorners(static_cast<size_t>(slot), c, uncertainty);
-}
-
-std::vector<Eigen::Vector3d> MinAccelerationLongHorizonPlugin::waypoints() const {
-  std::vector<Eigen::Vector3d> out;
-  for (const PathWaypoint& w : tracker_->planner().waypoints()) out.push_back(w.p);
-  return out;
-}
-
-RateThrustCommand PluginController::compute(const VehicleState& state, const FlatReference& ref) {
-  if (!isValid(state) || !isValid(ref)) return hoverCommand(limits_, state.t);
-  try {
-    return applyLimits(plugin_->compute(state, ref), limits_);
-  } catch (const std::exception& e) {
-    ROS_ERROR_THROTTLE(1.0, "controller plugin %s: %s: level hover", type_.c_str(), e.what());
-    return hoverCommand(limits_, state.t);
-  }
+  return tracker_->setGateCorners(slot, c, uncertainty);
 }
 
 }  // namespace dr

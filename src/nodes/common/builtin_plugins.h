@@ -54,23 +54,25 @@ class MinAccelerationLongHorizonPlugin : public drone_racing::LongHorizonPlugin 
   bool updateState(const VehicleState& s) override { return tracker_->updateState(s); }
   bool haveState() const override { return tracker_->haveState(); }
   bool finished() const override { return tracker_->finished(); }
-  int nextGate() const override { return tracker_->nextIndex(); }
+  int nextGate() const override { return tracker_->nextGate(); }
   bool plan() override { return tracker_->plan(); }
   const Trajectory& trajectory() const override { return tracker_->trajectory(); }
-  std::vector<Eigen::Vector3d> waypoints() const override;
-  bool withinLimits() const override { return tracker_->planner().lastAllocation().within_limits; }
+  std::vector<Eigen::Vector3d> waypoints() const override { return tracker_->waypoints(); }
+  bool withinLimits() const override { return tracker_->withinLimits(); }
 
  private:
   std::unique_ptr<LongHorizonTracker> tracker_;
 };
 
-// A controller plugin as a dr::Controller: invalid inputs give a hover, every command is clamped to the
-// limits (applyLimits), an exception of the plugin is reported and gives a hover.
+// A controller plugin as the controller stage's control law (the stage checks its inputs, clamps its commands
+// and turns its exceptions into a hover).
 class PluginController : public Controller {
  public:
   PluginController(boost::shared_ptr<drone_racing::ControllerPlugin> plugin, std::string type, const ControlLimits& l)
       : plugin_(std::move(plugin)), type_(std::move(type)), limits_(l) {}
-  RateThrustCommand compute(const VehicleState& state, const FlatReference& ref) override;
+  RateThrustCommand compute(const VehicleState& state, const FlatReference& ref) override {
+    return plugin_->compute(state, ref);
+  }
   std::string name() const override { return "plugin " + type_; }
   const ControlLimits& limits() const override { return limits_; }
 

@@ -8,7 +8,7 @@
 using namespace dr;
 
 namespace {
-PlannerParams params() { return PlannerParams::load(std::string(DR_SOURCE_DIR) + "/config/planner.yaml"); }
+PlannerParams params() { return PlannerParams::load(std::string(DR_SOURCE_DIR) + "/config/profiles/thesis_normal.yaml"); }
 
 // A 2 m x 2 m gate in a plane x = const, centred at (x, y, 3).
 LongHorizonTracker::Corners gateAt(double x, double y) {
@@ -33,10 +33,10 @@ TEST(LongHorizonTracker, PlansThroughRemainingGatesAndAdvancesOnCrossing) {
   const Trajectory& t1 = tr.trajectory();
   const double d = params().gates.approach_distance;  // the plan ends at B's exit point
   EXPECT_NEAR((t1.position(t1.endTime()) - Eigen::Vector3d(20 + d, 0, 3)).norm(), 0.0, 1e-6);
-  EXPECT_EQ(tr.nextIndex(), 0);
+  EXPECT_EQ(tr.nextGate(), 0);
   EXPECT_FALSE(tr.updateState(at(1, {9.9, 0.2, 3})));
   EXPECT_TRUE(tr.updateState(at(1.1, {10.1, 0.2, 3})));  // crossed gate A inside its opening
-  EXPECT_EQ(tr.nextIndex(), 1);
+  EXPECT_EQ(tr.nextGate(), 1);
   tr.updateState(at(2, {19.9, 0, 3}));
   EXPECT_TRUE(tr.updateState(at(2.1, {20.1, 0, 3})));
   EXPECT_TRUE(tr.finished());
@@ -47,15 +47,15 @@ TEST(LongHorizonTracker, PlansThroughRemainingGatesAndAdvancesOnCrossing) {
 TEST(LongHorizonTracker, GateEstimatesMoveThePlanAndBadOnesAreIgnored) {
   LongHorizonTracker tr(params(), {"A"}, {gateAt(10, 0)});
   tr.updateState(at(0, {0, 0, 3}));
-  ASSERT_TRUE(tr.setGateCorners(0, gateAt(10, 1.5)));  // the gate is 1.5 m further left
+  ASSERT_TRUE(tr.setGateCorners(0, gateAt(10, 1.5), 0.0));  // the gate is 1.5 m further left
   ASSERT_TRUE(tr.plan());
   const Trajectory& t = tr.trajectory();
   EXPECT_NEAR(t.position(t.endTime()).y(), 1.5, 1e-6);
   EXPECT_GT(tr.gates()[0].normal.x(), 0.99);  // still along the flight direction
   LongHorizonTracker::Corners bad = gateAt(10, 0);
   bad[2].x() = std::nan("");
-  EXPECT_FALSE(tr.setGateCorners(0, bad));
-  EXPECT_FALSE(tr.setGateCorners(3, gateAt(10, 0)));  // no such gate
+  EXPECT_FALSE(tr.setGateCorners(0, bad, 0.0));
+  EXPECT_FALSE(tr.setGateCorners(3, gateAt(10, 0), 0.0));  // no such gate
   EXPECT_NEAR(tr.gates()[0].center.y(), 1.5, 1e-9);
   EXPECT_THROW(LongHorizonTracker(params(), {"A", "B"}, {gateAt(10, 0)}), std::invalid_argument);
 }

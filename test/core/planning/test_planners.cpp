@@ -18,7 +18,7 @@
 using namespace dr;
 
 namespace {
-const std::string kConfig = std::string(DR_SOURCE_DIR) + "/config/planner.yaml";
+const std::string kConfig = std::string(DR_SOURCE_DIR) + "/config/profiles/thesis_normal.yaml";
 
 PlannerParams params() { return PlannerParams::load(kConfig); }
 
@@ -357,7 +357,7 @@ TEST(ShortHorizon, MergeFromAStartOffTheTrajectoryAsksForLessThrust) {
     for (double t = t0; t <= t1; t += 0.002) peak = std::max(peak, (tr.derivative(t, 2) + Eigen::Vector3d(0, 0, 9.81)).norm());
     return peak;
   };
-  const double limit = p.limits.thrust_accel_max;  // 30 m/s^2 in config/planner.yaml
+  const double limit = p.limits.thrust_accel_max;  // 30 m/s^2 in config/profiles/thesis_normal.yaml
   std::array<double, 2> peak{};
   for (int merged = 0; merged < 2; ++merged) {
     p.short_horizon.merge_time = merged ? 0.3 : 0.0;

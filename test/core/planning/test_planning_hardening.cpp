@@ -13,7 +13,7 @@
 using namespace dr;
 
 namespace {
-PlannerParams params() { return PlannerParams::load(std::string(DR_SOURCE_DIR) + "/config/planner.yaml"); }
+PlannerParams params() { return PlannerParams::load(std::string(DR_SOURCE_DIR) + "/config/profiles/thesis_normal.yaml"); }
 
 template <int S>
 bool solveWith(const Eigen::VectorXd& T, Trajectory* out) {

@@ -80,7 +80,7 @@ TEST(Race, KnownGatesDiagnosticFliesTheTrueGates) {
 
 TEST(Race, BadConfigFileIsNamed) {
   RaceConfig cfg = RaceConfig::defaults(kConfig);
-  cfg.planner_file = "/nonexistent/planner.yaml";
+  cfg.profile = "/nonexistent/planner.yaml";
   SimParams sp = SimParams::fromYaml(YamlFile::load(cfg.vehicle));
   try {
     flyRace(sp, course(0), cfg);

@@ -1,0 +1,28 @@
+#include "race/perception_stage.h"
+
+namespace dr {
+
+void PerceptionStage::odometry(const Odometry& o) {
+  if (!isValid(o.state)) return;
+  PoseSample s;
+  s.state = o.state;
+  s.covariance = o.pose_covariance;
+  odom_.push_back(s);
+  while (odom_.size() > 2 && odom_.back().state.t - odom_.front().state.t > kHistory) odom_.pop_front();
+}
+
+bool PerceptionStage::beacons(double t, const std::vector<MarkerPixel>& markers) {
+  const PoseSample* seen_from = poseNearest(odom_, t, kMaxPoseGap);
+  if (!seen_from) return false;
+  perception_.update(t, markers, seen_from->state.p, seen_from->state.q, seen_from->covariance);
+  return true;
+}
+
+std::vector<GateEstimateView> PerceptionStage::gates() const {
+  std::vector<GateEstimateView> out;
+  for (const auto& e : perception_.estimates())
+    out.push_back({e.name, e.corners, e.center, perception_.uncertainty(e), e.accepted, e.rejected, e.last_update});
+  return out;
+}
+
+}  // namespace dr

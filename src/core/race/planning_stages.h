@@ -1,0 +1,71 @@
+// The two planning stages around their planners (built-in or plugins: planning/long_horizon.h LongHorizon,
+// planning/short_horizon.h ShortHorizon).
+#pragma once
+#include <map>
+#include <string>
+#include <vector>
+
+#include "planning/long_horizon.h"
+#include "planning/short_horizon.h"
+#include "race/perception_stage.h"
+
+namespace dr {
+
+// Gate estimates and odometry in, the long trajectory out. The re-plans of a control tick: after gate estimates
+// arrived, and when the drone just passed a gate or there is no trajectory yet.
+class LongHorizonStage {
+ public:
+  LongHorizonStage(LongHorizon* planner, const std::vector<std::string>& race_gates);
+
+  // Estimates of race gates, each for every slot the race flies it (others are ignored). Returns the names of
+  // those the planner refused (not finite, degenerate); a re-plan is due at the next tick.
+  std::vector<std::string> gates(const std::vector<GateEstimateView>& estimates);
+  void odometry(const VehicleState& s) { latest_ = s, have_latest_ = true; }
+  // The planner takes the latest state; true when the drone just passed a gate.
+  bool advance() { return have_latest_ && planner_->updateState(latest_); }
+  // A control tick's re-plans; true when a new trajectory was made.
+  bool tick();
+  // A re-plan now. NoState: no odometry yet; Finished: every gate passed; Failed: the planner failed or threw
+  // (error()), the last trajectory kept.
+  enum class Outcome { Planned, NoState, Finished, Failed };
+  Outcome plan();
+
+  Outcome lastOutcome() const { return last_; }
+  const Trajectory& trajectory() const { return planner_->trajectory(); }
+  const LongHorizon& planner() const { return *planner_; }
+  const std::string& error() const { return error_; }
+  int replans() const { return replans_; }
+  int failed() const { return failed_; }
+
+ private:
+  LongHorizon* planner_;
+  std::map<std::string, std::vector<int>> slots_;  // gate -> its places in the race (laps, repeats)
+  VehicleState latest_;
+  bool have_latest_ = false, gates_pending_ = false;
+  Outcome last_ = Outcome::NoState;
+  int replans_ = 0, failed_ = 0;
+  std::string error_;
+};
+
+// Odometry and the long trajectory in, the flat reference out.
+class ShortHorizonStage {
+ public:
+  explicit ShortHorizonStage(ShortHorizon* planner) : planner_(planner) {}
+  void longTrajectory(Trajectory t) { long_ = std::move(t); }
+  // The reference at the odometry's time. Odometry carries no acceleration: the drone's is the short trajectory's
+  // (else the long one's). Updated: from a new short trajectory; Kept: the update failed or threw (error()), from
+  // the last one; None: no long trajectory yet, no short one, or not finite.
+  enum class Outcome { Updated, Kept, None };
+  Outcome reference(VehicleState s, FlatReference* ref);
+
+  const Trajectory& shortTrajectory() const { return short_; }
+  const Trajectory& longTrajectory() const { return long_; }
+  const std::string& error() const { return error_; }
+
+ private:
+  ShortHorizon* planner_;
+  Trajectory long_, short_;
+  std::string error_;
+};
+
+}  // namespace dr
