@@ -15,6 +15,10 @@ find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(OpenCV REQUIRED COMPONENTS core calib3d)
 find_package(Ceres REQUIRED)
 find_package(yaml-cpp REQUIRED)
+set(Python3_EXECUTABLE ${PYTHON_EXECUTABLE})  # catkin's (/usr/bin/python3 in scripts/build.sh)
+find_package(Python3 REQUIRED COMPONENTS Interpreter Development)
+find_package(pybind11 REQUIRED)  # python/bindings: drone_racing.core
+catkin_python_setup()  # python/drone_racing beside the generated drone_racing.msg (setup.py)
 
 add_message_files(FILES
   FlatReference.msg GateEstimate.msg GateEstimateArray.msg IRMarker.msg IRMarkerArray.msg LockstepTick.msg
@@ -100,6 +104,14 @@ foreach(src ${TOOL_SOURCES})
     target_link_libraries(${name} ${DR_CORE_LIBS})
   endif()
 endforeach()
+
+# ---- the Python package (python/, docs/python.md): drone_racing.core, the core through pybind11, built into the
+# devel space's drone_racing package beside the messages and installed with it ----
+pybind11_add_module(drone_racing_core MODULE python/bindings/core.cpp python/bindings/racing.cpp)
+target_link_libraries(drone_racing_core PRIVATE ${DR_CORE_LIBS})
+set_target_properties(drone_racing_core PROPERTIES OUTPUT_NAME core
+  LIBRARY_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_PYTHON_DESTINATION})
+install(TARGETS drone_racing_core LIBRARY DESTINATION ${CATKIN_PACKAGE_PYTHON_DESTINATION})
 
 # ---- the loopback bind shim (src/net/loopback_bind.c), preloaded by scripts/race_launch.py ----
 add_library(dr_loopback MODULE src/net/loopback_bind.c)

@@ -2,12 +2,10 @@
 
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <limits>
 #include <map>
 
 #include "common/so3.h"
-#include "sim/command_gate.h"
 
 namespace dr {
 
@@ -17,17 +15,14 @@ std::string splitSRole(const std::vector<Gate>& gates, int i) {
     const Eigen::Vector3d d = gates[a].center() - gates[a + 1].center();
     return d.head<2>().norm() < 1.5 && d.z() >= 2.0 && gates[a].normal().head<2>().norm() > 0.5;
   };
-  if (stacked(i)) return "upper";
-  if (stacked(i - 1)) return "lower";
-  return "";
+  return stacked(i) ? "upper" : stacked(i - 1) ? "lower" : "";
 }
 
 std::string frameSide(const Gate& gate, const Eigen::Vector3d& heading, const Eigen::Vector3d& p) {
   Eigen::Vector3d up = gate.heightAxis(), width = gate.widthAxis();
   if (std::abs(up.z()) < std::abs(width.z())) std::swap(up, width);  // a gate tilted past 45 deg
   if (up.z() < 0) up = -up;
-  Eigen::Vector3d left = up.cross(heading);
-  if (left.dot(width) < 0) width = -width;
+  if (up.cross(heading).dot(width) < 0) width = -width;  // width points left
   const Eigen::Vector3d d = p - gate.center();
   const double h = d.dot(up), w = d.dot(width);  // the bar whose edge the point is nearest beyond (or least inside)
   if (std::abs(h) - gate.halfHeight() >= std::abs(w) - gate.halfWidth()) return h > 0 ? "top" : "bottom";
@@ -88,6 +83,41 @@ RaceRunResult::Failure classifyFailure(const Course& course, const Referee& ref,
   return f;
 }
 
+StackFeed::StackFeed(const SimParams& sim_params, const RaceConfig& config, uint64_t noise_seed)
+    : range_max_(sim_params.range_max),
+      pose_sensor_(config.estimator != "ekf" ? nullptr : std::make_unique<PoseSensor>(PoseSensor::Params::fromYaml(
+          YamlFile::load(config.estimator_file).child("pose_sensor")), noise_seed + 7)) {}
+
+void StackFeed::start(const Course& course, double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q,
+                      RaceStack& stack) {
+  deliver(t, p, q, {}, stack);
+  if (stack.config().estimator != "vio") return;
+  auto x = [](double v) { return asXmlRpcDouble(v); };  // as the estimator node reads them (common/ros_common.h)
+  std::map<std::string, Eigen::Vector4d> bounds;
+  for (const Gate& g : course.nominalGates())
+    bounds[g.name] = Eigen::Vector4d(x(g.perturbation_bound.x()), x(g.perturbation_bound.y()), x(g.bound_dz),
+                                     x(g.perturbation_bound.z()) * M_PI / 180.0);
+  stack.startVio(stampTime(t), bounds, course.initPosition().unaryExpr(x),
+                 Eigen::Quaterniond(course.initOrientation().coeffs().unaryExpr(x)).normalized());
+}
+
+void StackFeed::deliver(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q, const Simulator::StepOutput& out,
+                        RaceStack& stack) {
+  stack.onTruthPose(stampTime(t), p, q);
+  if (pose_sensor_) {
+    pose_sensor_->push(t, p, q);
+    for (const PoseMeasurement& m : pose_sensor_->poll(t)) stack.onPoseMeasurement(stampTime(m.t), m.p, m.q, m.covariance);
+  }
+  if (out.imu) stack.onImu(stampTime(out.imu_sample.t), out.imu_sample.accel, out.imu_sample.gyro);
+  if (out.camera) {
+    std::vector<MarkerPixel> pixels;  // as FlightGoggles' IRMarker carries them (float32), as the perception node gets them
+    for (const auto& m : out.markers) pixels.push_back({m.gate, m.id, m.px.unaryExpr([](double v) { return asFloat32(v); })});
+    stack.onMarkers(stampTime(out.camera_stamp), pixels);  // the render time (= now without latency)
+  }
+  if (out.range)  // as sensor_msgs/Range carries it (float32, FlightGoggles' negative convention)
+    stack.onRange(stampTime(t), rangeFromFlightGoggles(asFloat32(flightgogglesRange(out.range_value, range_max_)), range_max_));
+}
+
 RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const RaceConfig& config,
                       const RaceRunOptions& options) {
   Simulator sim(sim_params, course, options.noise_seed);
@@ -99,34 +129,9 @@ RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const R
     for (const Gate& g : course.trueGates()) truth[g.name] = g.corners;
     stack.setKnownGates(truth, options.known_gates);
   }
-  std::unique_ptr<PoseSensor> pose_sensor;
-  if (config.estimator == "ekf")
-    pose_sensor = std::make_unique<PoseSensor>(
-        PoseSensor::Params::fromYaml(YamlFile::load(config.estimator_file).child("pose_sensor")),
-        options.noise_seed + 7);
-
-  auto deliverState = [&] {
-    const auto& s = sim.quadrotor().state();
-    stack.onTruthPose(stampTime(sim.time()), s.p, s.q);
-    if (pose_sensor) {
-      pose_sensor->push(sim.time(), s.p, s.q);
-      for (const PoseMeasurement& m : pose_sensor->poll(sim.time())) stack.onPoseMeasurement(stampTime(m.t), m.p, m.q, m.covariance);
-    }
-  };
-  deliverState();
-  if (config.estimator == "vio") {  // what the racer may know: the map, its bounds, the start pose at rest
-    // As the estimator node reads them from the simulator's rosparams (common/ros_common.h).
-    auto x = [](double v) { return asXmlRpcDouble(v); };
-    std::map<std::string, Eigen::Vector4d> bounds;
-    for (const Gate& g : course.nominalGates())
-      bounds[g.name] = Eigen::Vector4d(x(g.perturbation_bound.x()), x(g.perturbation_bound.y()), x(g.bound_dz),
-                                       x(g.perturbation_bound.z()) * M_PI / 180.0);
-    const Eigen::Quaterniond& q = course.initOrientation();
-    stack.startVio(stampTime(sim.time()), bounds, course.initPosition().unaryExpr(x),
-                   Eigen::Quaterniond(x(q.w()), x(q.x()), x(q.y()), x(q.z())).normalized());
-  }
+  StackFeed feed(sim_params, config, options.noise_seed);
+  feed.start(course, sim.time(), sim.quadrotor().state().p, sim.quadrotor().state().q, stack);
   RaceRunResult result{sim.referee(), 0, 0, 0, 0.0, {}, 0.0, {}, {}};
-  std::vector<MarkerPixel> pixels;
   const int k = std::max(1, config.control_decimation);
   std::map<std::string, double> error_at_pass;  // per gate: the worst over its passes
   CommandGate gate(CommandGateParams::forVehicle(sim_params.vehicle));  // as the bridge accepts commands
@@ -134,8 +139,7 @@ RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const R
     if (sim.steps() % k == 0) {
       RateThrustCommand cmd;
       stack.command(stampTime(sim.time()), &cmd);  // times as the nodes get them
-      const CommandGate::Verdict v = gate.check(&cmd, sim.time(), true);
-      if (v == CommandGate::Verdict::Accepted || v == CommandGate::Verdict::Clamped) sim.setCommand(cmd);
+      StackFeed::take(gate, cmd, sim);
     }
     const int passed_before = sim.referee().nextGate();
     Simulator::StepOutput out = sim.step();
@@ -145,52 +149,34 @@ RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const R
       auto it = error_at_pass.find(e.name);
       if (it == error_at_pass.end() || err > it->second) error_at_pass[e.name] = err;
     }
-    deliverState();
-    if (out.imu) stack.onImu(stampTime(out.imu_sample.t), out.imu_sample.accel, out.imu_sample.gyro);
-    if (out.camera) {
-      pixels.clear();
-      // Pixels as FlightGoggles' IRMarker carries them (float32), as the perception node gets them.
-      for (const auto& m : out.markers)
-        pixels.push_back({m.gate, m.id, Eigen::Vector2d(asFloat32(m.px.x()), asFloat32(m.px.y()))});
-      stack.onMarkers(stampTime(out.camera_stamp), pixels);  // the render time (= now without latency)
-    }
-    if (out.range)  // as sensor_msgs/Range carries it (float32, FlightGoggles' negative convention)
-      stack.onRange(stampTime(sim.time()),
-                    rangeFromFlightGoggles(asFloat32(flightgogglesRange(out.range_value, sim_params.range_max)),
-                                           sim_params.range_max));
+    feed.deliver(sim.time(), sim.quadrotor().state().p, sim.quadrotor().state().q, out, stack);
     Eigen::Matrix<double, 9, 1> last_error = Eigen::Matrix<double, 9, 1>::Constant(NAN), last_std = last_error;
-    if (out.camera && config.estimator != "pose_differencing" && sim.quadrotor().armed()) {
-      VehicleState e;
-      if (stack.estimator().state(&e)) {
-        const auto& s = sim.quadrotor().state();
-        Eigen::Matrix<double, 9, 1> err;
-        err << s.p - e.p, s.v - e.v, logq(e.q.conjugate() * s.q);
-        const Eigen::Matrix<double, 15, 15> P15 = stack.estimator().covariance();
-        const Eigen::Matrix<double, 9, 9> P = P15.topLeftCorner<9, 9>();
-        auto& r = result.estimation;
-        for (int b = 0; b < 3; ++b) {
-          const Eigen::Vector3d eb = err.segment<3>(3 * b);
-          r.sq_error[b] += eb.squaredNorm();
-          r.nees[b] += eb.dot(P.block<3, 3>(3 * b, 3 * b).ldlt().solve(eb));
-        }
-        r.nees[3] += err.dot(P.ldlt().solve(err));
-        r.max_position_error = std::max(r.max_position_error, err.head<3>().norm());
-        ++r.samples;
-        last_error = err;
-        last_std = P.diagonal().cwiseSqrt();
+    VehicleState est;
+    if (out.camera && config.estimator != "pose_differencing" && sim.quadrotor().armed() && stack.estimator().state(&est)) {
+      const auto& s = sim.quadrotor().state();
+      Eigen::Matrix<double, 9, 1> err;
+      err << s.p - est.p, s.v - est.v, logq(est.q.conjugate() * s.q);
+      const Eigen::Matrix<double, 9, 9> P = stack.estimator().covariance().topLeftCorner<9, 9>();
+      auto& r = result.estimation;
+      for (int b = 0; b < 3; ++b) {
+        const Eigen::Vector3d eb = err.segment<3>(3 * b);
+        r.sq_error[b] += eb.squaredNorm();
+        r.nees[b] += eb.dot(P.block<3, 3>(3 * b, 3 * b).ldlt().solve(eb));
       }
+      r.nees[3] += err.dot(P.ldlt().solve(err));
+      r.max_position_error = std::max(r.max_position_error, err.head<3>().norm());
+      ++r.samples;
+      last_error = err, last_std = P.diagonal().cwiseSqrt();
     }
-    if (out.camera) {
-      if (options.record) {
-        const auto& s = sim.quadrotor().state();
-        std::vector<double> err, sd;
-        for (const auto& e : stack.perception().estimates()) {
-          err.push_back((e.center - course.trueGate(e.name).center()).norm());
-          sd.push_back(stack.perception().uncertainty(e));
-        }
-        result.log.push_back({sim.time(), s.p, s.v, stack.reference().p, err, yawOf(s.q), stack.reference().yaw,
-                              last_error, last_std, sd});
+    if (out.camera && options.record) {
+      const auto& s = sim.quadrotor().state();
+      std::vector<double> err, sd;
+      for (const auto& e : stack.perception().estimates()) {
+        err.push_back((e.center - course.trueGate(e.name).center()).norm());
+        sd.push_back(stack.perception().uncertainty(e));
       }
+      result.log.push_back({sim.time(), s.p, s.v, stack.reference().p, err, yawOf(s.q), stack.reference().yaw,
+                            last_error, last_std, sd});
     }
     if (options.verbose && sim.steps() % 960 == 0) {
       const auto& s = sim.quadrotor().state();
@@ -200,18 +186,13 @@ RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const R
                   stack.longHorizon().nextIndex(), stack.replans(), stack.failedPlans());
       std::fflush(stdout);
     }
-    if (options.max_sim_time > 0 && sim.time() >= options.max_sim_time && !out.finished) {
-      sim.interrupt();
-      out.finished = true;
-    }
+    if (options.max_sim_time > 0 && sim.time() >= options.max_sim_time && !out.finished) sim.interrupt(), out.finished = true;
     if (out.finished) break;
   }
   result.referee = sim.referee();
   result.failure = classifyFailure(course, result.referee, sim.quadrotor().state(), stack);
-  result.replans = stack.replans();
-  result.failed_plans = stack.failedPlans();
-  result.invalid_commands = sim.invalidCommands();
-  result.sim_time = sim.time();
+  result.replans = stack.replans(), result.failed_plans = stack.failedPlans();
+  result.invalid_commands = sim.invalidCommands(), result.sim_time = sim.time();
   for (const auto& e : stack.perception().estimates()) {
     const double err = (e.center - course.trueGate(e.name).center()).norm();
     result.maxGateError = std::max(result.maxGateError, err);

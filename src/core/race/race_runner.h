@@ -3,11 +3,11 @@
 // at 960 Hz, pose sensor, beacons at 60 Hz, a command every control period).
 #pragma once
 #include <cmath>
-#include <functional>
 #include <memory>
 #include <string>
 
 #include "race/race_stack.h"
+#include "sim/command_gate.h"
 #include "sim/pose_sensor.h"
 #include "sim/simulator.h"
 
@@ -81,6 +81,25 @@ std::string splitSRole(const std::vector<Gate>& race_gates, int i);
 // The bar of a gate's frame a point is nearest beyond (top, bottom, left, right as seen along the flight
 // direction `heading`, a unit vector); for a point inside the opening's outline, the edge it is nearest.
 std::string frameSide(const Gate& gate, const Eigen::Vector3d& heading, const Eigen::Vector3d& p);
+
+// The simulator's outputs handed to a RaceStack as the nodes receive them (flyRace, the Python racer): after each physics
+// step the truth pose (ekf: the pose sensor's), IMU, beacon pixels as float32, range as sensor_msgs/Range carries it.
+class StackFeed {
+ public:
+  StackFeed(const SimParams& sim_params, const RaceConfig& config, uint64_t noise_seed);
+  // Before the first step: the pose at t = 0, and vio's start from the map and start pose of the rosparams.
+  void start(const Course& course, double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q, RaceStack& stack);
+  void deliver(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q, const Simulator::StepOutput& out, RaceStack& stack);
+  // The bridge's lockstep command gate: true when `sim` took the command for the period starting now.
+  static bool take(CommandGate& gate, RateThrustCommand cmd, Simulator& sim) {
+    const CommandGate::Verdict v = gate.check(&cmd, sim.time(), true);
+    return (v == CommandGate::Verdict::Accepted || v == CommandGate::Verdict::Clamped) && sim.setCommand(cmd);
+  }
+
+ private:
+  double range_max_;
+  std::unique_ptr<PoseSensor> pose_sensor_;  // ekf
+};
 
 RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const RaceConfig& config,
                       const RaceRunOptions& options = {});
