@@ -107,11 +107,12 @@ endforeach()
 
 # ---- the Python package (python/, docs/python.md): drone_racing.core, the core through pybind11, built into the
 # devel space's drone_racing package beside the messages and installed with it ----
-pybind11_add_module(drone_racing_core MODULE python/bindings/core.cpp python/bindings/racing.cpp)
-target_link_libraries(drone_racing_core PRIVATE ${DR_CORE_LIBS})
-set_target_properties(drone_racing_core PROPERTIES OUTPUT_NAME core
+add_library(${PROJECT_NAME}_core MODULE python/bindings/core.cpp python/bindings/racing.cpp)
+target_link_libraries(${PROJECT_NAME}_core PRIVATE pybind11::module ${DR_CORE_LIBS})
+pybind11_extension(${PROJECT_NAME}_core)  # the extension's file name (core.cpython-311-...so)
+set_target_properties(${PROJECT_NAME}_core PROPERTIES OUTPUT_NAME core CXX_VISIBILITY_PRESET hidden
   LIBRARY_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_PYTHON_DESTINATION})
-install(TARGETS drone_racing_core LIBRARY DESTINATION ${CATKIN_PACKAGE_PYTHON_DESTINATION})
+install(TARGETS ${PROJECT_NAME}_core LIBRARY DESTINATION ${CATKIN_PACKAGE_PYTHON_DESTINATION})
 
 # ---- the loopback bind shim (src/net/loopback_bind.c), preloaded by scripts/race_launch.py ----
 add_library(dr_loopback MODULE src/net/loopback_bind.c)
@@ -166,6 +167,17 @@ if(CATKIN_ENABLE_TESTING)
     catkin_run_tests_target(python ${n} ${n}.xml COMMAND
       "/usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test/${t}.py --junit ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/${n}.xml"
       DEPENDENCIES batch_racer print_gates)
+  endforeach()
+
+  # The Python package's tests (test/python, docs/python.md): the core with Debian's python3, the Gymnasium
+  # environment with .venv's (scripts/python_env.sh, made by scripts/install_deps.sh).
+  foreach(t test_core:/usr/bin/python3 test_envs:${CMAKE_CURRENT_SOURCE_DIR}/.venv/bin/python3)
+    string(REPLACE ":" ";" t ${t})
+    list(GET t 0 n)
+    list(GET t 1 py)
+    catkin_run_tests_target(python ${n} ${n}.xml COMMAND
+      "${py} ${CMAKE_CURRENT_SOURCE_DIR}/test/python/${n}.py --junit ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/${n}.xml"
+      DEPENDENCIES batch_racer ${PROJECT_NAME}_core)
   endforeach()
 
   find_package(rostest REQUIRED)

@@ -16,6 +16,7 @@
   <buildtool_depend>cmake</buildtool_depend>
   <build_depend>message_generation</build_depend>
   <build_depend>benchmark</build_depend>                <!-- src/tools/bench_* -->
+  <build_depend>pybind11-dev</build_depend>             <!-- python/bindings: drone_racing.core -->
   <exec_depend>message_runtime</exec_depend>
 
   <depend>roscpp</depend>
@@ -53,6 +54,8 @@
   <exec_depend>python3-distributed</exec_depend>
   <exec_depend>python3-optuna</exec_depend>
   <exec_depend>python3-pandas</exec_depend>
+  <!-- the Python package: scripts/python_env.sh makes .venv (python/requirements.txt: Gymnasium from PyPI) -->
+  <exec_depend>python3-venv</exec_depend>
 
   <!-- test/: gtest units, rostest races, the rviz screenshot under Xvfb -->
   <test_depend>gtest</test_depend>

@@ -7,7 +7,8 @@
 FROM debian:bookworm
 ENV DEBIAN_FRONTEND=noninteractive DR_ALPHAPILOT_DATA=/data
 WORKDIR /drone_racing
-COPY scripts/install_deps.sh scripts/install_deps.sh
+COPY scripts/install_deps.sh scripts/python_env.sh scripts/
+COPY python/requirements.txt python/requirements.txt
 RUN bash scripts/install_deps.sh && rm -rf /var/lib/apt/lists/*
 COPY . .
 RUN bash scripts/build.sh && bash scripts/build.sh tests

@@ -32,6 +32,8 @@ PACKAGES=(
   catkin-lint iproute2
   # test_depend: the sanitizer stage (scripts/sanitize.sh): clang, its ASan/UBSan/libFuzzer runtimes
   clang libclang-rt-14-dev
+  # the Python package (python/, docs/python.md): pybind11 for drone_racing.core; venv for Gymnasium (scripts/python_env.sh)
+  pybind11-dev python3-venv
 )
 
 missing=()
@@ -43,7 +45,7 @@ done
 
 if [ ${#missing[@]} -eq 0 ]; then
   echo "[install_deps] all ${#PACKAGES[@]} packages present"
-  exit 0
+  exec bash "$(dirname "$0")/python_env.sh"  # then what Debian lacks (Gymnasium), in the clone's .venv
 fi
 
 SUDO=""
@@ -52,3 +54,4 @@ echo "[install_deps] installing ${#missing[@]} missing packages: ${missing[*]}"
 $SUDO apt-get update -q
 DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
 echo "[install_deps] done"
+exec bash "$(dirname "$0")/python_env.sh"

@@ -330,6 +330,7 @@ PYBIND11_MODULE(core, m) {
            "dropout"_a = -1.0, "config_dir"_a = "")
       .def_property_readonly("num_envs", &Envs::size)
       .def_property_readonly("obs_size", &Envs::obsSize)
+      .def_property_readonly("gates_ahead", [](const Envs& e) { return e.options().gates_ahead; })
       .def("reset", [](Envs& e, int i, long long course_seed, long long noise_seed, py::array_t<float, py::array::c_style> obs) {
              if (noise_seed < 0) throw py::value_error("noise_seed must be >= 0");
              e.reset(i, course_seed, static_cast<uint64_t>(noise_seed), rowData(obs, e.obsSize(), 0, "obs"));
@@ -359,6 +360,15 @@ PYBIND11_MODULE(core, m) {
              e.action(commandOf(rates, thrust), a.data());
              return vec(a);
            }, "rates"_a, "thrust"_a, "The action nearest to giving this command (exactly, when one does).")
+      .def("info", [](Envs& e, int i, bool frame) {
+             if (i < 0 || i >= e.size()) throw py::index_error("no environment " + std::to_string(i));
+             const Frame& f = e.drone(i).frame();
+             py::dict d("t"_a = f.t, "gates_passed"_a = f.gates_passed, "next_gate"_a = f.next_gate, "outcome"_a = f.outcome,
+                        "noise_seed"_a = e.drone(i).noiseSeed());
+             if (std::isfinite(f.lap_time)) d["lap_time"] = f.lap_time;
+             if (frame) d["frame"] = f;
+             return d;
+           }, "i"_a, "frame"_a = false, "Environment i's time, gates passed, outcome (lap_time once completed; frame: a copy).")
       .def("simulator", [](Envs& e, int i) -> Drone& {
              if (i < 0 || i >= e.size()) throw py::index_error("no environment " + std::to_string(i));
              return e.drone(i);

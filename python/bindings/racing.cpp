@@ -207,7 +207,9 @@ void Envs::observe(Slot& s, float* o) const {
     for (const IRMarkerObs& m : s.markers)
       if (m.gate == name && m.id >= 1 && m.id <= 4) {
         float* e = px + 12 * j + 3 * (m.id - 1);
-        e[0] = m.px.x() / params_.camera.width, e[1] = m.px.y() / params_.camera.height, e[2] = 1.0f;
+        e[0] = std::clamp(m.px.x() / params_.camera.width, 0.0, 1.0);  // pixel noise may reach past the edge
+        e[1] = std::clamp(m.px.y() / params_.camera.height, 0.0, 1.0);
+        e[2] = 1.0f;
       }
   }
 }

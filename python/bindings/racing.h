@@ -124,6 +124,7 @@ class Envs {
   RateThrustCommand command(const double* a) const;
   void action(const RateThrustCommand& c, double* a) const;
   Drone& drone(int i) { return *slots_[i].drone; }
+  const EnvOptions& options() const { return opt_; }
 
  private:
   struct Slot {

@@ -2,8 +2,9 @@
 """Checks the project's three dependency lists against each other and against what Debian installed:
 
   scripts/install_deps.sh (PACKAGES=(...), Debian package names), package.xml (ROS / rosdep keys with
-  their tags), and what the code really uses: the Python modules imported by test/ and scripts/ (also
-  inside `python3 - <<EOF` blocks of shell scripts), the find_package() packages and catkin COMPONENTS of
+  their tags), and what the code really uses: the Python modules imported by test/, scripts/ and python/ (also
+  inside `python3 - <<EOF` blocks of shell scripts; a module Debian lacks: from .venv, pinned in
+  python/requirements.txt), the find_package() packages and catkin COMPONENTS of
   CMakeLists.txt, and the programs the scripts and tests call. And catkin_lint -W2 finds nothing.
 
 Each used thing is mapped to the Debian package that owns its file (dpkg -S); that package must be in
@@ -24,6 +25,10 @@ import xml.etree.ElementTree as ET
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.realpath(__file__))))
 PY = "/usr/bin/python3"
+# The virtual environment scripts/python_env.sh makes (Debian's python3 with its site packages) and what it
+# installs from PyPI: a module Debian does not have must come from there, pinned in the requirements file.
+VENV_PY = os.path.join(ROOT, ".venv", "bin", "python3")
+REQUIREMENTS = os.path.join(ROOT, "python", "requirements.txt")
 # Modules of this repository (not from a package).
 LOCAL_MODULES = {"drone_racing"} | {os.path.splitext(os.path.basename(p))[0]
                                     for p in glob.glob(os.path.join(ROOT, "scripts", "*.py"))
@@ -118,7 +123,7 @@ def python_imports():
                 if top not in sys.stdlib_module_names and top not in LOCAL_MODULES:
                     mods.setdefault(top, set()).add(kind)
 
-    for kind, folder in (("test", "test"), ("exec", "scripts")):
+    for kind, folder in (("test", "test"), ("exec", "scripts"), ("exec", "python")):
         for p in glob.glob(os.path.join(ROOT, folder, "**", "*.py"), recursive=True):
             add(ast.parse(open(p).read(), p), kind)
         if kind == "exec":  # dynamic_reconfigure's .cfg files are Python run at build time
@@ -131,11 +136,26 @@ def python_imports():
     return mods
 
 
-def module_file(mod):
+def module_file(mod, python=PY):
     code = ("import importlib.util as u, sys\ns = u.find_spec(sys.argv[1])\n"
             "print(s.origin if s and s.origin not in (None, 'namespace') else "
             "(list(s.submodule_search_locations)[0] if s and s.submodule_search_locations else ''))")
-    return run([PY, "-c", code, mod]).strip()
+    return run([python, "-c", code, mod]).strip() if os.path.exists(python) else ""
+
+
+def requirements():
+    """Distribution name (lower case, '-') -> pinned version, from python/requirements.txt."""
+    out = {}
+    for line in open(REQUIREMENTS):
+        line = line.split("#")[0].strip()
+        if line:
+            name, version = line.split("==")
+            out[name.strip().lower().replace("_", "-")] = version.strip()
+    return out
+
+
+def venv_query(code, *args):
+    return run([VENV_PY, "-c", code, *args]).strip() if os.path.exists(VENV_PY) else ""
 
 
 def cmake_packages():
@@ -236,8 +256,17 @@ def main():
 
     cases["python_imports_installed"] = []
     cases["package_xml_declares_python_ros_modules"] = []
+    cases["venv_has_requirements"] = []
+    pinned = requirements()
+    venv_site = venv_query("import site; print(site.getsitepackages()[0])")
     for mod, kinds in sorted(python_imports().items()):
         f = module_file(mod)
+        if not f and venv_site and module_file(mod, VENV_PY).startswith(venv_site):  # from PyPI, in .venv
+            dist = venv_query("import importlib.metadata as m, sys; print(m.packages_distributions()[sys.argv[1]][0])", mod)
+            if dist.lower().replace("_", "-") not in pinned:
+                cases["venv_has_requirements"].append(f"python module '{mod}' ({dist}) is in .venv but not pinned in "
+                                                      "python/requirements.txt")
+            continue
         need(f"python module '{mod}'", owner(f) if f else None, "python_imports_installed")
         # ROS modules (rospy, rostest, *_msgs, ...): their ROS package is in package.xml with the right tag.
         ros_pkg = mod if os.path.exists(f"/usr/share/{mod}/package.xml") else None
@@ -250,6 +279,19 @@ def main():
                     cases["package_xml_declares_python_ros_modules"].append(
                         f"'{mod}' imported by {'test/' if k == 'test' else 'scripts/'} but package.xml has no "
                         f"{'test_depend/exec_depend' if k == 'test' else 'exec_depend'} on {ros_pkg}")
+
+    # python/requirements.txt: each pinned version is what .venv has, made by `python3 -m venv` (ensurepip) with
+    # Debian's site packages.
+    for name, version in sorted(pinned.items()):
+        have = venv_query("import importlib.metadata as m, sys; print(m.version(sys.argv[1]))", name)
+        if have != version:
+            cases["venv_has_requirements"].append(f"{name}=={version} of python/requirements.txt: .venv has "
+                                                  f"{have or 'none'} (scripts/python_env.sh makes it)")
+    cfg = os.path.join(ROOT, ".venv", "pyvenv.cfg")
+    if not os.path.exists(cfg) or "include-system-site-packages = true" not in open(cfg).read():
+        cases["venv_has_requirements"].append(".venv is missing or made without --system-site-packages")
+    f = module_file("ensurepip")
+    need("python module 'ensurepip' (python3 -m venv)", owner(f) if f else None, "python_imports_installed")
 
     cases["cmake_packages_installed"] = []
     cases["package_xml_declares_catkin_components"] = []
