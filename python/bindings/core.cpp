@@ -374,11 +374,11 @@ PYBIND11_MODULE(core, m) {
              return e.drone(i);
            }, "i"_a, py::return_value_policy::reference_internal);
 
-  m.def("bare_loop", [](const Course& c, int n, long periods, bool camera, std::vector<double> command) {
+  m.def("bare_loop", [](const Course& c, int n, long periods, bool camera, std::vector<double> command, double max_time) {
           if (n < 1 || periods < 1) throw py::value_error("n and periods must be >= 1");
-          return bareLoop(c, n, periods, simOptions("", 4, camera, -1, -1, -1, 0, false), command);
+          return bareLoop(c, n, periods, simOptions("", 4, camera, -1, -1, -1, max_time, false), command);
         },
-        "course"_a, "n"_a, "periods"_a, "camera"_a = false, "command"_a,
+        "course"_a, "n"_a, "periods"_a, "camera"_a = false, "command"_a, "max_time"_a = 0.0,
         "bench_sim's simulator loop on n drones (each: one command per control period, 4 physics steps, restarted "
-        "when its run ends): wall seconds for `periods` periods of every drone.");
+        "when its run ends or at max_time s): wall seconds for `periods` periods of every drone.");
 }

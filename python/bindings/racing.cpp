@@ -290,7 +290,7 @@ double bareLoop(const Course& course, int n, long periods, const SimOptions& sim
       cmd.t = s->time();
       s->setCommand(cmd);
       for (int j = 0; j < sim.steps_per_command; ++j)
-        if (s->step().finished) {
+        if (s->step().finished || (sim.max_time > 0 && s->time() >= sim.max_time)) {
           s = std::make_unique<Simulator>(p, course, ++restarts + n);
           break;
         }

@@ -154,7 +154,7 @@ class Envs {
 };
 
 // The bare simulator loop of bench_sim on `n` drones: each holds one command per control period, 4 physics
-// steps, restarted when its run ends. Returns the wall seconds for `periods` control periods of every drone.
+// steps, restarted when its run ends or at sim.max_time. Returns the wall seconds for `periods` periods of all.
 double bareLoop(const Course& course, int n, long periods, const SimOptions& sim, const std::vector<double>& commands);
 
 }  // namespace dr::python
