@@ -112,7 +112,8 @@ class Reward(unittest.TestCase):
         self.assertEqual(info["outcome"], "completed")
         self.assertEqual(info["gates_passed"], 11)
         self.assertEqual("%.6f" % info["lap_time"], row["lap_time"])  # the batch racer's lap
-        self.assertEqual(info["frame"].gates_passed, int(row["gates_passed"]))
+        report = envs.core.race_report(env.unwrapped._core.simulator(0), policy.racer)
+        self.assertEqual(report["gate_times_text"], row["gate_times"])  # every gate at the batch race's time
         course = env.unwrapped.course
         points = np.vstack([course.start_position, course.race_gates().mean(axis=1)])
         self.assertAlmostEqual(total, np.linalg.norm(np.diff(points, axis=0), axis=1).sum(), places=6)
