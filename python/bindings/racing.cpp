@@ -81,6 +81,7 @@ void Racer::observe(const Frame& f) {
     last_t_ = f.t;
     return;
   }
+  if (f.t < last_t_) throw std::invalid_argument("the frame is older than the racer's last one (a new run needs a new Racer)");
   if (f.steps.empty() && f.t > last_t_)
     throw std::invalid_argument("the frame has no physics steps (a Simulator made with keep_steps=False)");
   for (const StepRecord& s : f.steps)

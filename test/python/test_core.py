@@ -190,6 +190,11 @@ class BadInput(unittest.TestCase):
             sim.reset(seed=-1)
         with self.assertRaises(ValueError):
             core.Racer(sim.course).act(sim.step([0, 0, 0], 10.0))  # a racer starts on a run's first frame
+        racer = core.Racer(sim.course)
+        racer.act(sim.reset(seed=0))
+        racer.act(sim.step([0, 0, 0], 10.0))
+        with self.assertRaises(ValueError):
+            racer.act(sim.reset(seed=0))  # a new run needs a new racer
 
 
 if __name__ == "__main__":
