@@ -15,6 +15,10 @@ find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(OpenCV REQUIRED COMPONENTS core calib3d)
 find_package(Ceres REQUIRED)
 find_package(yaml-cpp REQUIRED)
+set(Python3_EXECUTABLE ${PYTHON_EXECUTABLE})  # catkin's (/usr/bin/python3 in scripts/build.sh)
+find_package(Python3 REQUIRED COMPONENTS Interpreter Development)
+find_package(pybind11 REQUIRED)  # python/bindings: drone_racing.core
+catkin_python_setup()  # python/drone_racing beside the generated drone_racing.msg (setup.py)
 
 add_message_files(FILES
   FlatReference.msg GateEstimate.msg GateEstimateArray.msg IRMarker.msg IRMarkerArray.msg LockstepTick.msg
@@ -101,6 +105,15 @@ foreach(src ${TOOL_SOURCES})
   endif()
 endforeach()
 
+# ---- the Python package (python/, docs/python.md): drone_racing.core, the core through pybind11, built into the
+# devel space's drone_racing package beside the messages and installed with it ----
+add_library(${PROJECT_NAME}_core MODULE python/bindings/core.cpp python/bindings/racing.cpp)
+target_link_libraries(${PROJECT_NAME}_core PRIVATE pybind11::module ${DR_CORE_LIBS})
+pybind11_extension(${PROJECT_NAME}_core)  # the extension's file name (core.cpython-311-...so)
+set_target_properties(${PROJECT_NAME}_core PROPERTIES OUTPUT_NAME core CXX_VISIBILITY_PRESET hidden
+  LIBRARY_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_PYTHON_DESTINATION})
+install(TARGETS ${PROJECT_NAME}_core LIBRARY DESTINATION ${CATKIN_PACKAGE_PYTHON_DESTINATION})
+
 # ---- the loopback bind shim (src/net/loopback_bind.c), preloaded by scripts/race_launch.py ----
 add_library(dr_loopback MODULE src/net/loopback_bind.c)
 target_link_libraries(dr_loopback ${CMAKE_DL_LIBS})
@@ -154,6 +167,17 @@ if(CATKIN_ENABLE_TESTING)
     catkin_run_tests_target(python ${n} ${n}.xml COMMAND
       "/usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test/${t}.py --junit ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/${n}.xml"
       DEPENDENCIES batch_racer print_gates)
+  endforeach()
+
+  # The Python package's tests (test/python, docs/python.md): the core with Debian's python3, the Gymnasium
+  # environment with .venv's (scripts/python_env.sh, made by scripts/install_deps.sh).
+  foreach(t test_core:/usr/bin/python3 test_envs:${CMAKE_CURRENT_SOURCE_DIR}/.venv/bin/python3)
+    string(REPLACE ":" ";" t ${t})
+    list(GET t 0 n)
+    list(GET t 1 py)
+    catkin_run_tests_target(python ${n} ${n}.xml COMMAND
+      "${py} ${CMAKE_CURRENT_SOURCE_DIR}/test/python/${n}.py --junit ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/${n}.xml"
+      DEPENDENCIES batch_racer ${PROJECT_NAME}_core)
   endforeach()
 
   find_package(rostest REQUIRED)
