@@ -98,7 +98,7 @@ RaceConfig raceConfig(const std::string& config_dir, const std::string& controll
     throw py::value_error("estimator '" + estimator + "' is not pose_differencing, ekf or vio");
   if (decimation < 1 || decimation > 100) throw py::value_error("decimation must be within 1..100");
   RaceConfig c = RaceConfig::defaults(configDir(config_dir));
-  if (!profile.empty()) c.planner_file = profile;
+  if (!profile.empty()) c.profile = profile;
   if (!perception.empty()) c.perception_file = perception;
   c.controller = controller, c.estimator = estimator, c.control_decimation = decimation;
   return c;
