@@ -9,7 +9,7 @@ namespace dr::python {
 std::string configDir(const std::string& given) { return given.empty() ? repositoryRoot() + "/config" : given; }
 
 SimParams simParams(const SimOptions& o) {
-  SimParams p = SimParams::fromYaml(YamlFile::load(configDir(o.config_dir) + "/vehicle/flightgoggles.yaml"));
+  SimParams p = SimParams::fromYaml(loadConfig(configDir(o.config_dir) + "/vehicle/flightgoggles.yaml", ConfigKind::Vehicle));
   p.camera_enabled = o.camera;
   if (o.pixel_noise >= 0) p.camera.pixel_noise_std = o.pixel_noise;
   if (o.dropout >= 0) p.camera.dropout_probability = o.dropout;
@@ -71,7 +71,7 @@ std::map<std::string, GateCorners> cornersOf(const std::vector<Gate>& gates) {
 Racer::Racer(const Course& course, const RaceConfig& config, uint64_t noise_seed)
     : course_(course),
       stack_(config, cornersOf(course.nominalGates()), course.raceGateNames(), course.initPosition()),
-      feed_(SimParams::fromYaml(YamlFile::load(config.vehicle)), config, noise_seed) {}
+      feed_(SimParams::fromYaml(loadConfig(config.vehicle, ConfigKind::Vehicle)), config, noise_seed) {}
 
 void Racer::observe(const Frame& f) {
   if (!started_) {

@@ -44,7 +44,7 @@ namespace dr {
 class ControllerNode {
  public:
   ControllerNode(ros::NodeHandle& nh, ros::NodeHandle& pnh, const std::string& name) : pnh_(pnh) {
-    vehicle_ = std::make_unique<YamlFile>(loadConfigParam(pnh_, "vehicle"));
+    vehicle_ = std::make_unique<YamlFile>(loadConfigParam(pnh_, "vehicle", ConfigKind::Vehicle));
     // One command per `decimation`-th odometry message: the simulator's lockstep waits for a command
     // at every control period of `decimation` physics steps (stamps on the step grid of integration.dt).
     pnh_.param("decimation", decimation_, 1);
@@ -88,7 +88,7 @@ class ControllerNode {
       return false;
     }
     try {
-      const YamlFile yaml = YamlFile::load(config);
+      const YamlFile yaml = loadConfig(config, ConfigKind::Controller, vehicle_->file());
       ControlLimits limits = ControlLimits::fromYaml(*vehicle_, yaml);
       // ~plugin (pkg/Type, drone_racing/plugins.h): a controller from pluginlib instead of ~controller's.
       const std::string plugin = pnh_.param<std::string>("plugin", "");

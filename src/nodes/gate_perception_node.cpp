@@ -38,8 +38,8 @@ namespace dr {
 class GatePerceptionNode {
  public:
   GatePerceptionNode(ros::NodeHandle& nh, ros::NodeHandle& pnh, const std::string& name) {
-    const YamlFile config = loadConfigParam(pnh, "config");
-    const YamlFile vehicle = loadConfigParam(pnh, "vehicle");
+    const YamlFile config = loadConfigParam(pnh, "config", ConfigKind::Perception);
+    const YamlFile vehicle = loadConfigParam(pnh, "vehicle", ConfigKind::Vehicle);
     const auto params = GatePerceptionParams::fromYaml(config);
     const CameraIntrinsics camera = CameraIntrinsics::fromYaml(vehicle.child("camera"));
 

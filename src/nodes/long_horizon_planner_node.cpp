@@ -30,7 +30,7 @@ namespace dr {
 class LongHorizonNode {
  public:
   LongHorizonNode(ros::NodeHandle& nh, ros::NodeHandle& pnh, const std::string& name) {
-    params_ = PlannerParams::fromYaml(loadConfigParam(pnh, "profile"));
+    params_ = PlannerParams::fromYaml(loadConfigParam(pnh, "profile", ConfigKind::Profile));
     loadNominalGates(nh, pnh);
     lockstep_ = std::make_unique<Lockstep>(nh, pnh.param("lockstep", false),
                                            std::vector<std::string>{"sim_bridge", "state_estimator",

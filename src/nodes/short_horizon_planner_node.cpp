@@ -26,7 +26,7 @@ namespace dr {
 class ShortHorizonNode {
  public:
   ShortHorizonNode(ros::NodeHandle& nh, ros::NodeHandle& pnh, const std::string& name) {
-    params_ = PlannerParams::fromYaml(loadConfigParam(pnh, "profile"));
+    params_ = PlannerParams::fromYaml(loadConfigParam(pnh, "profile", ConfigKind::Profile));
     // ~plugin (pkg/Type, drone_racing/plugins.h): a short horizon from pluginlib instead of the built-in one.
     planner_ = pluginOrBuiltin<drone_racing::ShortHorizonPlugin, MinSnapShortHorizonPlugin>(
         pnh, "drone_racing::ShortHorizonPlugin", &loader_);
@@ -38,7 +38,8 @@ class ShortHorizonNode {
     if (decimation_ < 1 || decimation_ > 96)
       throw ConfigError("~decimation: value " + std::to_string(decimation_) + " outside [1, 96]");
     std::string vehicle;
-    if (pnh.getParam("vehicle", vehicle)) dt_ = YamlFile::load(vehicle).child("integration").getDouble("dt", 1e-5, 0.1);
+    if (pnh.getParam("vehicle", vehicle))
+      dt_ = loadConfig(vehicle, ConfigKind::Vehicle).child("integration").getDouble("dt", 1e-5, 0.1);
     // Lockstep: a tick's long-horizon trajectory is handed over before its odometry (as the batch
     // racer re-plans the long horizon before the short one).
     lockstep_ = std::make_unique<Lockstep>(nh, pnh.param("lockstep", false),

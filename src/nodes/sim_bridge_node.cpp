@@ -59,7 +59,7 @@ class SimBridge {
   // name: "" as a process; the nodelet's name as a nodelet (its handles then are the nodelet's).
   SimBridge(ros::NodeHandle& nh, ros::NodeHandle& pnh, const std::string& name)
       : nh_(nh), pnh_(pnh), nodelet_(!name.empty()) {
-    YamlFile vehicle = loadConfigParam(pnh_, "vehicle");
+    YamlFile vehicle = loadConfigParam(pnh_, "vehicle", ConfigKind::Vehicle);
     params_ = SimParams::fromYaml(vehicle);
     // The course: ~course (a course file, config/courses/README.md), else FlightGoggles' ~challenge +
     // ~nominal if given, else config/courses/alphapilot_final.yaml (the AlphaPilot final course from the
@@ -102,7 +102,7 @@ class SimBridge {
 
     std::string pose_cfg = pnh_.param<std::string>("pose_sensor", "");
     if (!pose_cfg.empty()) {
-      YamlFile f = YamlFile::load(pose_cfg);
+      YamlFile f = loadConfig(pose_cfg, ConfigKind::Estimator, vehicle.file());
       pose_sensor_ = std::make_unique<PoseSensor>(PoseSensor::Params::fromYaml(f.child("pose_sensor")),
                                                   noise_seed_ + 7);
     }

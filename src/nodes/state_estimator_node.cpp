@@ -47,8 +47,8 @@ namespace dr {
 class StateEstimatorNode {
  public:
   StateEstimatorNode(ros::NodeHandle& nh, ros::NodeHandle& pnh, const std::string& name) {
-    const YamlFile config = loadConfigParam(pnh, "config");
-    const YamlFile vehicle = loadConfigParam(pnh, "vehicle");
+    const YamlFile config = loadConfigParam(pnh, "config", ConfigKind::Estimator);
+    const YamlFile vehicle = loadConfigParam(pnh, "vehicle", ConfigKind::Vehicle);
     const std::string mode = pnh.param<std::string>("mode", "");
     const auto params = StateEstimatorParams::fromYaml(config, vehicle, mode);
     stage_ = std::make_unique<EstimatorStage>(params);

@@ -28,6 +28,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <iostream>
 #include <map>
 #include <numeric>
@@ -166,23 +167,24 @@ double percentile(std::vector<double> v, double q) {
   return v[lo] + (idx - lo) * (v[hi] - v[lo]);
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  std::string perception_file;
-  std::string config_dir = repositoryRoot() + "/config", profile, out_dir, controller = "geometric", estimator = "pose_differencing";
+// The command line.
+struct Options {
+  std::string config_dir = repositoryRoot() + "/config", profile, perception_file, out_dir, controller = "geometric",
+              estimator = "pose_differencing", log_csv, data_dir, csv, course_file, courses_dir;
   std::vector<RaceSpec> races;
   double pixel_noise = -1, dropout = -1, mislabel = -1;
   uint64_t noise_seed = 1;
-  double bound_scale = 1.0;  // --bound-scale: seeded draws within this multiple of each gate's bound
+  double bound_scale = 1.0;  // seeded draws within this multiple of each gate's bound
   int decimation = 4;
   double max_time = 0;
-  std::string log_csv, data_dir, csv, course_file, courses_dir;
   int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  bool progress = true;
-  bool verbose = false;
+  bool progress = true, verbose = false;
   RaceStack::KnownGates known_gates = RaceStack::KnownGates::Off;
   std::string known_gates_name = "off";  // as given, for the console and the CSV
+};
+
+Options parseArguments(int argc, char** argv) {
+  Options o;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     auto next = [&]() -> std::string {
@@ -190,308 +192,375 @@ int main(int argc, char** argv) {
       return argv[++i];
     };
     try {
-      if (a == "--seeds") races = parseSeeds(next());
-      else if (a == "--gates-dir") races = parseDir(next());
-      else if (a == "--course") course_file = next();
-      else if (a == "--courses") courses_dir = next();
-      else if (a == "--controller") controller = next();
-      else if (a == "--estimator") estimator = next();
-      else if (a == "--profile") profile = next();
-      else if (a == "--perception") perception_file = next();
-      else if (a == "--config-dir") config_dir = next();
-      else if (a == "--data") data_dir = next();
-      else if (a == "--jobs") jobs = static_cast<int>(number(a, next(), 1, 1024));
-      else if (a == "--csv") csv = next();
-      else if (a == "--quiet") progress = false;
-      else if (a == "--pixel-noise") pixel_noise = number(a, next(), 0.0, 100.0);
-      else if (a == "--dropout") dropout = number(a, next(), 0.0, 1.0);
-      else if (a == "--mislabel") mislabel = number(a, next(), 0.0, 1.0);
-      else if (a == "--out") out_dir = next();
-      else if (a == "--bound-scale") bound_scale = number(a, next(), 0.01, 100.0);
-      else if (a == "--noise-seed") noise_seed = static_cast<uint64_t>(number(a, next(), 0.0, 9007199254740992.0));
-      else if (a == "--decimation") decimation = static_cast<int>(number(a, next(), 1, 100));
-      else if (a == "--max-time") max_time = number(a, next(), 0.0, 1e6);
-      else if (a == "--verbose") verbose = true;
+      if (a == "--seeds") o.races = parseSeeds(next());
+      else if (a == "--gates-dir") o.races = parseDir(next());
+      else if (a == "--course") o.course_file = next();
+      else if (a == "--courses") o.courses_dir = next();
+      else if (a == "--controller") o.controller = next();
+      else if (a == "--estimator") o.estimator = next();
+      else if (a == "--profile") o.profile = next();
+      else if (a == "--perception") o.perception_file = next();
+      else if (a == "--config-dir") o.config_dir = next();
+      else if (a == "--data") o.data_dir = next();
+      else if (a == "--jobs") o.jobs = static_cast<int>(number(a, next(), 1, 1024));
+      else if (a == "--csv") o.csv = next();
+      else if (a == "--quiet") o.progress = false;
+      else if (a == "--pixel-noise") o.pixel_noise = number(a, next(), 0.0, 100.0);
+      else if (a == "--dropout") o.dropout = number(a, next(), 0.0, 1.0);
+      else if (a == "--mislabel") o.mislabel = number(a, next(), 0.0, 1.0);
+      else if (a == "--out") o.out_dir = next();
+      else if (a == "--bound-scale") o.bound_scale = number(a, next(), 0.01, 100.0);
+      else if (a == "--noise-seed") o.noise_seed = static_cast<uint64_t>(number(a, next(), 0.0, 9007199254740992.0));
+      else if (a == "--decimation") o.decimation = static_cast<int>(number(a, next(), 1, 100));
+      else if (a == "--max-time") o.max_time = number(a, next(), 0.0, 1e6);
+      else if (a == "--verbose") o.verbose = true;
       else if (a == "--known-gates") {
-        const std::string m = next();
-        if (m != "certain" && m != "perceived") usage("--known-gates '" + m + "' is not certain or perceived");
-        known_gates = m == "certain" ? RaceStack::KnownGates::Certain : RaceStack::KnownGates::Perceived;
-        known_gates_name = m;
+        o.known_gates_name = next();
+        if (o.known_gates_name != "certain" && o.known_gates_name != "perceived")
+          usage("--known-gates '" + o.known_gates_name + "' is not certain or perceived");
+        o.known_gates = o.known_gates_name == "certain" ? RaceStack::KnownGates::Certain : RaceStack::KnownGates::Perceived;
       }
-      else if (a == "--log") log_csv = next();
+      else if (a == "--log") o.log_csv = next();
       else if (a == "--help" || a == "-h") usage("help");
       else usage("unknown argument " + a);
     } catch (const std::logic_error&) {
       usage("bad value for " + a);
     }
   }
-  if (races.empty()) races = parseSeeds("0:9");
-  if (!course_file.empty() && !courses_dir.empty()) usage("--course and --courses exclude each other");
-  if (jobs < 1 || jobs > 1024) usage("--jobs " + std::to_string(jobs) + " is not within 1..1024");
-  if (controller != "geometric" && controller != "small_angle") usage("--controller " + controller);
-  if (estimator != "pose_differencing" && estimator != "ekf" && estimator != "vio") usage("--estimator " + estimator);
+  if (o.races.empty()) o.races = parseSeeds("0:9");
+  if (!o.course_file.empty() && !o.courses_dir.empty()) usage("--course and --courses exclude each other");
+  if (o.controller != "geometric" && o.controller != "small_angle") usage("--controller " + o.controller);
+  if (o.estimator != "pose_differencing" && o.estimator != "ekf" && o.estimator != "vio") usage("--estimator " + o.estimator);
+  return o;
+}
 
-  try {
-    RaceConfig cfg = RaceConfig::defaults(config_dir);
-    if (!profile.empty()) cfg.profile = profile;
-    if (!perception_file.empty()) cfg.perception_file = perception_file;
-    cfg.controller = controller;
-    cfg.estimator = estimator;
-    cfg.control_decimation = decimation;
-    SimParams sp = SimParams::fromYaml(YamlFile::load(cfg.vehicle));
-    if (pixel_noise >= 0) sp.camera.pixel_noise_std = pixel_noise;
-    if (dropout >= 0) sp.camera.dropout_probability = dropout;
-    if (mislabel >= 0) sp.camera.mislabel_probability = mislabel;
-    std::vector<Course> courses;
-    if (courses_dir.empty()) {
-      courses.push_back(Course::loadFile(course_file.empty() ? Course::defaultFile() : course_file, data_dir));
-    } else {  // every track with every draw
-      for (const std::string& f : courseFiles(courses_dir)) courses.push_back(Course::loadFile(f, data_dir));
-      std::vector<RaceSpec> draws;
-      draws.swap(races);
-      for (size_t c = 0; c < courses.size(); ++c)
-        for (RaceSpec r : draws) {
-          r.course = c;
-          r.label = courses[c].challengeName() + " " + r.label;
-          races.push_back(r);
-        }
+// What is flown: the configuration (every file read strictly before the first race), the courses, the races.
+struct Campaign {
+  RaceConfig cfg;
+  SimParams sim;
+  std::vector<Course> courses;
+  std::vector<RaceSpec> races;
+};
+
+Campaign prepare(const Options& o) {
+  Campaign c{RaceConfig::defaults(o.config_dir), {}, {}, o.races};
+  if (!o.profile.empty()) c.cfg.profile = o.profile;
+  if (!o.perception_file.empty()) c.cfg.perception_file = o.perception_file;
+  c.cfg.controller = o.controller;
+  c.cfg.estimator = o.estimator;
+  c.cfg.control_decimation = o.decimation;
+  loadConfig(c.cfg.profile, ConfigKind::Profile);
+  loadConfig(c.cfg.controller_file, ConfigKind::Controller, c.cfg.vehicle);
+  loadConfig(c.cfg.perception_file, ConfigKind::Perception);
+  loadConfig(c.cfg.estimator_file, ConfigKind::Estimator, c.cfg.vehicle);
+  c.sim = SimParams::fromYaml(loadConfig(c.cfg.vehicle, ConfigKind::Vehicle));
+  if (o.pixel_noise >= 0) c.sim.camera.pixel_noise_std = o.pixel_noise;
+  if (o.dropout >= 0) c.sim.camera.dropout_probability = o.dropout;
+  if (o.mislabel >= 0) c.sim.camera.mislabel_probability = o.mislabel;
+  if (o.courses_dir.empty()) {
+    c.courses.push_back(Course::loadFile(o.course_file.empty() ? Course::defaultFile() : o.course_file, o.data_dir));
+    return c;
+  }
+  for (const std::string& f : courseFiles(o.courses_dir)) c.courses.push_back(Course::loadFile(f, o.data_dir));
+  c.races.clear();  // every track with every draw
+  for (size_t k = 0; k < c.courses.size(); ++k)
+    for (RaceSpec r : o.races) {
+      r.course = k;
+      r.label = c.courses[k].challengeName() + " " + r.label;
+      c.races.push_back(r);
     }
-    if (!out_dir.empty()) fs::create_directories(out_dir);
+  return c;
+}
 
-    if (courses.size() == 1)
-      std::printf("batch_racer: course '%s' (%zu gates a lap, %d laps), ", courses[0].challengeName().c_str(),
-                  static_cast<size_t>(courses[0].gatesPerLap()), courses[0].laps());
-    else
-      std::printf("batch_racer: %zu courses of %s, ", courses.size(), courses_dir.c_str());
-    std::printf("%zu races on %d jobs, %s controller, %s estimator, profile %s, pixel noise %.2f px, "
-                "dropout %.2f\n",
-                races.size(), jobs, controller.c_str(), estimator.c_str(), cfg.profile.c_str(),
-                sp.camera.pixel_noise_std, sp.camera.dropout_probability);
-    if (known_gates != RaceStack::KnownGates::Off)
-      std::printf("batch_racer: DIAGNOSTIC --known-gates %s: the planner is given the true gates%s\n",
-                  known_gates_name.c_str(),
-                  known_gates == RaceStack::KnownGates::Certain ? ", certain from the start"
-                                                                : ", with perception's uncertainty");
-    std::fflush(stdout);
-    // Each race is independent (its own course copy, simulator and stack, seeded by its spec), so the
-    // races are flown on `jobs` threads and reported in race order: the output, the table and the
-    // summary are the same for any --jobs.
-    struct Slot {
-      explicit Slot(const Course& c) : course(c) {}
-      std::optional<RaceRunResult> res;
-      Course course;
-      double wall = 0;
-      bool done = false;
-    };
-    std::vector<std::unique_ptr<Slot>> slots(races.size());
-    std::mutex mu;
-    std::condition_variable cv;
-    std::atomic<size_t> next_race{0};
-    std::string worker_error;
-    auto worker = [&]() {
-      for (size_t i; (i = next_race++) < races.size();) {
-        auto slot = std::make_unique<Slot>(courses[races[i].course]);
-        try {
-          const RaceSpec& r = races[i];
-          if (r.kind == "seed") slot->course.setTrueFromSeed(r.seed, bound_scale);
-          else if (r.kind == "locations") slot->course.setTrueFromLocations(r.file);
-          else slot->course.setTrueFromPerturbation(r.file, bound_scale);
-          auto t0 = std::chrono::steady_clock::now();
-          RaceRunOptions opt;
-          opt.noise_seed = noise_seed + r.seed;
-          opt.max_sim_time = max_time;
-          opt.verbose = verbose && jobs == 1;
-          opt.known_gates = known_gates;
-          opt.record = !log_csv.empty() && i + 1 == races.size();
-          slot->res.emplace(flyRace(sp, slot->course, cfg, opt));
-          slot->wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        } catch (const std::exception& e) {
-          std::lock_guard<std::mutex> lock(mu);
-          if (worker_error.empty()) worker_error = races[i].label + ": " + e.what();
-          next_race = races.size();
-        }
+// One race flown: its course (with the true gates of its draw), the result and the wall time.
+struct Flown {
+  explicit Flown(const Course& c) : course(c) {}
+  Course course;
+  std::optional<RaceRunResult> res;
+  double wall = 0;
+};
+
+// Flies the races on o.jobs threads and hands them to `report` in race order (each race is independent: its own
+// course copy, simulator and stack, seeded by its spec), so every output is the same for any --jobs.
+void flyAll(const Campaign& c, const Options& o, const std::function<void(size_t, const Flown&)>& report) {
+  std::vector<std::unique_ptr<Flown>> slots(c.races.size());
+  std::mutex mu;
+  std::condition_variable cv;
+  std::atomic<size_t> next_race{0};
+  std::string error;
+  auto worker = [&]() {
+    for (size_t i; (i = next_race++) < c.races.size();) {
+      const RaceSpec& r = c.races[i];
+      auto f = std::make_unique<Flown>(c.courses[r.course]);
+      try {
+        if (r.kind == "seed") f->course.setTrueFromSeed(r.seed, o.bound_scale);
+        else if (r.kind == "locations") f->course.setTrueFromLocations(r.file);
+        else f->course.setTrueFromPerturbation(r.file, o.bound_scale);
+        const auto t0 = std::chrono::steady_clock::now();
+        RaceRunOptions opt;
+        opt.noise_seed = o.noise_seed + r.seed;
+        opt.max_sim_time = o.max_time;
+        opt.verbose = o.verbose && o.jobs == 1;
+        opt.known_gates = o.known_gates;
+        opt.record = !o.log_csv.empty() && i + 1 == c.races.size();
+        f->res.emplace(flyRace(c.sim, f->course, c.cfg, opt));
+        f->wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      } catch (const std::exception& e) {
         std::lock_guard<std::mutex> lock(mu);
-        slot->done = slot->res.has_value();
-        slots[i] = std::move(slot);
-        cv.notify_all();
+        if (error.empty()) error = r.label + ": " + e.what();
+        next_race = c.races.size();
       }
-    };
-    auto wall0 = std::chrono::steady_clock::now();
-    std::vector<std::thread> pool;
-    for (int k = 0; k < jobs; ++k) pool.emplace_back(worker);
+      std::lock_guard<std::mutex> lock(mu);
+      slots[i] = std::move(f);
+      cv.notify_all();
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int k = 0; k < o.jobs; ++k) pool.emplace_back(worker);
+  for (size_t i = 0; i < c.races.size(); ++i) {
+    std::unique_lock<std::mutex> lock(mu);
+    cv.wait(lock, [&] { return (slots[i] && slots[i]->res) || !error.empty(); });
+    if (!error.empty()) break;
+    std::unique_ptr<Flown> f = std::move(slots[i]);
+    lock.unlock();
+    report(i, *f);
+  }
+  for (auto& t : pool) t.join();
+  if (!error.empty()) throw std::runtime_error(error);
+}
 
-    FILE* table = nullptr;
-    if (!csv.empty()) {
-      table = std::fopen(csv.c_str(), "w");
-      if (!table) throw std::runtime_error(csv + ": cannot write");
-      std::fprintf(table, "race,kind,seed,file,noise_seed,controller,estimator,profile,perception,pixel_noise,dropout,"
-                          "mislabel,outcome,gates_passed,gates_total,all_gates,lap_time,score,max_speed,mean_speed,"
-                          "collision_with,end_time,gate_times,max_gate_error,wall_time,course,family,failure,"
-                          "failure_gate,failure_role,failure_side,failure_speed,failure_tracking_error,"
-                          "failure_gate_error,failure_gate_seen,known_gates\n");
+// Everything printed and written of a campaign: a line per race (and its CSV row, its results YAML, the last
+// race's 60 Hz log), then the summary.
+class Report {
+ public:
+  Report(const Options& o, const Campaign& c) : o_(o), c_(c), wall0_(std::chrono::steady_clock::now()) {
+    if (!o.out_dir.empty()) fs::create_directories(o.out_dir);
+    if (o.csv.empty()) return;
+    table_ = std::fopen(o.csv.c_str(), "w");
+    if (!table_) throw std::runtime_error(o.csv + ": cannot write");
+    std::fprintf(table_, "race,kind,seed,file,noise_seed,controller,estimator,profile,perception,pixel_noise,dropout,"
+                         "mislabel,outcome,gates_passed,gates_total,all_gates,lap_time,score,max_speed,mean_speed,"
+                         "collision_with,end_time,gate_times,max_gate_error,wall_time,course,family,failure,"
+                         "failure_gate,failure_role,failure_side,failure_speed,failure_tracking_error,"
+                         "failure_gate_error,failure_gate_seen,known_gates\n");
+  }
+  ~Report() {
+    if (table_) std::fclose(table_);
+  }
+  void header() const;
+  void add(size_t i, const Flown& f);
+  int summary() const;  // the exit status: 0 when every race completed, else 3
+
+ private:
+  void count(const Flown& f);
+  void line(size_t i, const Flown& f) const;
+  void row(const RaceSpec& r, const Flown& f) const;
+  void writeLog(const RaceRunResult& res) const;
+  void writeYaml(const RaceSpec& r, const Flown& f) const;
+
+  const Options& o_;
+  const Campaign& c_;
+  std::chrono::steady_clock::time_point wall0_;
+  FILE* table_ = nullptr;
+  std::vector<double> laps_, scores_, pass_errors_;
+  RaceRunResult::EstimationReport est_;
+  std::vector<double> race_rmse_;  // position RMSE per race
+  int completed_ = 0, all_gates_ = 0, collisions_ = 0, timeouts_ = 0, other_ = 0;
+  struct FamilyCount {
+    int races = 0, all_gates = 0;
+    std::vector<double> laps;
+    std::map<std::string, int> failures;  // kind (collision: split-S role and bar) -> races
+  };
+  std::map<std::string, FamilyCount> families_;
+};
+
+void Report::header() const {
+  if (c_.courses.size() == 1)
+    std::printf("batch_racer: course '%s' (%zu gates a lap, %d laps), ", c_.courses[0].challengeName().c_str(),
+                static_cast<size_t>(c_.courses[0].gatesPerLap()), c_.courses[0].laps());
+  else
+    std::printf("batch_racer: %zu courses of %s, ", c_.courses.size(), o_.courses_dir.c_str());
+  std::printf("%zu races on %d jobs, %s controller, %s estimator, profile %s, pixel noise %.2f px, dropout %.2f\n",
+              c_.races.size(), o_.jobs, o_.controller.c_str(), o_.estimator.c_str(), c_.cfg.profile.c_str(),
+              c_.sim.camera.pixel_noise_std, c_.sim.camera.dropout_probability);
+  if (o_.known_gates != RaceStack::KnownGates::Off)
+    std::printf("batch_racer: DIAGNOSTIC --known-gates %s: the planner is given the true gates%s\n",
+                o_.known_gates_name.c_str(),
+                o_.known_gates == RaceStack::KnownGates::Certain ? ", certain from the start"
+                                                                 : ", with perception's uncertainty");
+  std::fflush(stdout);
+}
+
+void Report::add(size_t i, const Flown& f) {
+  const RaceSpec& r = c_.races[i];
+  count(f);
+  line(i, f);
+  if (o_.progress && (i + 1) % std::max<size_t>(1, c_.races.size() / 20) == 0 && i + 1 < c_.races.size()) {
+    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count();
+    const double rate = (i + 1) / el;
+    std::fprintf(stderr, "batch_racer: %zu/%zu races, %.1f races/min, ETA %.0f s\n", i + 1, c_.races.size(),
+                 rate * 60.0, (c_.races.size() - i - 1) / rate);
+  }
+  if (table_) row(r, f);
+  if (!o_.log_csv.empty() && i + 1 == c_.races.size()) writeLog(*f.res);
+  if (!o_.out_dir.empty()) writeYaml(r, f);
+}
+
+void Report::count(const Flown& f) {
+  const RaceRunResult& res = *f.res;
+  const Referee& ref = res.referee;
+  if (ref.outcome() == Referee::Outcome::Completed) {
+    ++completed_;
+    if (ref.gatesPassed() == static_cast<int>(ref.gates().size())) ++all_gates_;
+    laps_.push_back(ref.lapTime());
+  } else if (ref.outcome() == Referee::Outcome::Collision) {
+    ++collisions_;
+  } else if (ref.outcome() == Referee::Outcome::Timeout) {
+    ++timeouts_;
+  } else {
+    ++other_;
+  }
+  scores_.push_back(ref.score());
+  FamilyCount& fc = families_[familyOf(f.course.challengeName())];
+  ++fc.races;
+  const auto& fl = res.failure;
+  if (fl.kind.empty()) {
+    ++fc.all_gates;
+    fc.laps.push_back(ref.lapTime());
+  } else {
+    ++fc.failures[fl.kind + (fl.kind == "collision" ? " " + (fl.role.empty() ? "" : fl.role + " ") + fl.side : "")];
+  }
+  for (const auto& e : res.gates)
+    if (std::isfinite(e.error_at_pass)) pass_errors_.push_back(e.error_at_pass);
+  const auto& e = res.estimation;
+  if (e.samples > 0) race_rmse_.push_back(std::sqrt(e.sq_error[0] / e.samples));
+  est_.samples += e.samples;
+  est_.sq_error += e.sq_error;
+  est_.nees += e.nees;
+  est_.max_position_error = std::max(est_.max_position_error, e.max_position_error);
+}
+
+void Report::line(size_t i, const Flown& f) const {
+  const RaceRunResult& res = *f.res;
+  const Referee& ref = res.referee;
+  std::printf("[%3zu/%zu] %-22s %-10s %2d/%zu gates  lap %7.3f s  score %7.3f  vmax %5.2f m/s  gate err %.2f m  (%.2f s wall)%s%s\n",
+              i + 1, c_.races.size(), c_.races[i].label.c_str(), Referee::outcomeName(ref.outcome()).c_str(),
+              ref.gatesPassed(), ref.gates().size(), ref.outcome() == Referee::Outcome::Completed ? ref.lapTime() : 0.0,
+              ref.score(), ref.maxSpeed(), res.maxGateError, f.wall, res.failure.kind.empty() ? "" : ": ",
+              res.failure.summary().c_str());
+  if (o_.verbose)
+    for (const auto& e : res.gates)
+      std::printf("    %-7s accepted %4u rejected %4u  error at the pass %.3f m, at the end %.3f m\n", e.name.c_str(),
+                  e.accepted, e.rejected, e.error_at_pass, e.error);
+  std::fflush(stdout);
+}
+
+void Report::row(const RaceSpec& r, const Flown& f) const {
+  const RaceRunResult& res = *f.res;
+  const Referee& ref = res.referee;
+  std::string times;
+  for (const auto& g : ref.gates()) times += (times.empty() ? "" : ";") + (g.passed ? fmt(g.time) : std::string("nan"));
+  const auto& fl = res.failure;
+  const std::string& cname = f.course.challengeName();
+  const SimParams& sp = c_.sim;
+  std::fprintf(table_, "%s,%s,%llu,%s,%llu,%s,%s,%s,%s,%g,%g,%g,%s,%d,%zu,%d,%.6f,%.6f,%.4f,%.4f,%s,%.6f,%s,%.4f,%.3f,"
+                       "%s,%s,%s,%s,%s,%s,%.3f,%.3f,%.3f,%d,%s\n",
+               csvField(r.label).c_str(), r.kind.c_str(), static_cast<unsigned long long>(r.seed),
+               csvField(r.file).c_str(), static_cast<unsigned long long>(o_.noise_seed + r.seed), o_.controller.c_str(),
+               o_.estimator.c_str(), csvField(c_.cfg.profile).c_str(), csvField(c_.cfg.perception_file).c_str(),
+               sp.camera.pixel_noise_std, sp.camera.dropout_probability, sp.camera.mislabel_probability,
+               Referee::outcomeName(ref.outcome()).c_str(), ref.gatesPassed(), ref.gates().size(),
+               ref.gatesPassed() == static_cast<int>(ref.gates().size()) ? 1 : 0,
+               ref.outcome() == Referee::Outcome::Completed ? ref.lapTime() : NAN, ref.score(), ref.maxSpeed(),
+               ref.meanSpeed(), csvField(ref.collisionWith()).c_str(), ref.raceTime(), times.c_str(), res.maxGateError,
+               f.wall, csvField(cname).c_str(), csvField(familyOf(cname)).c_str(), fl.kind.c_str(),
+               csvField(fl.gate).c_str(), fl.role.c_str(), fl.side.c_str(), fl.speed, fl.tracking_error, fl.gate_error,
+               fl.gate_seen ? 1 : 0, o_.known_gates_name.c_str());
+  std::fflush(table_);
+}
+
+// The last race's 60 Hz log: state, reference, the estimator's error and std (ekf / vio: truth - estimate of
+// position m, velocity m/s, attitude rad), and each gate estimate's error and perception's uncertainty.
+void Report::writeLog(const RaceRunResult& res) const {
+  FILE* f = std::fopen(o_.log_csv.c_str(), "w");
+  if (!f) throw std::runtime_error(o_.log_csv + ": cannot write");
+  std::fprintf(f, "t,x,y,z,speed,ref_x,ref_y,ref_z,yaw,ref_yaw");
+  for (const char* k : {"e_", "s_"})
+    for (const char* q : {"px", "py", "pz", "vx", "vy", "vz", "rx", "ry", "rz"}) std::fprintf(f, ",%s%s", k, q);
+  for (const auto& g : res.gates) std::fprintf(f, ",err_%s", g.name.c_str());
+  for (const auto& g : res.gates) std::fprintf(f, ",std_%s", g.name.c_str());
+  std::fprintf(f, "\n");
+  for (const auto& l : res.log) {
+    std::fprintf(f, "%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f", l.t, l.p.x(), l.p.y(), l.p.z(), l.v.norm(),
+                 l.ref_p.x(), l.ref_p.y(), l.ref_p.z(), l.yaw, l.ref_yaw);
+    for (int k = 0; k < 9; ++k) std::fprintf(f, ",%.5f", l.est_error[k]);
+    for (int k = 0; k < 9; ++k) std::fprintf(f, ",%.5f", l.est_std[k]);
+    for (double e : l.gate_error) std::fprintf(f, ",%.4f", e);
+    for (double e : l.gate_std) std::fprintf(f, ",%.4f", e);
+    std::fprintf(f, "\n");
+  }
+  std::fclose(f);
+}
+
+void Report::writeYaml(const RaceSpec& r, const Flown& f) const {
+  std::string name = r.kind == "seed" ? "seed_" + std::to_string(r.seed) : fs::path(r.file).stem().string();
+  if (c_.courses.size() > 1) name = f.course.challengeName() + "_" + name;
+  const std::string path = o_.out_dir + "/" + name + ".yaml";
+  FILE* y = std::fopen(path.c_str(), "w");
+  if (!y) throw std::runtime_error(path + ": cannot write");
+  std::fprintf(y, "race: '%s'\ncontroller: %s\nestimator: %s\n%s", r.label.c_str(), o_.controller.c_str(),
+               o_.estimator.c_str(), f.res->referee.resultsYaml().c_str());
+  std::fclose(y);
+}
+
+int Report::summary() const {
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count();
+  const size_t n_races = c_.races.size();
+  std::vector<double> best = scores_;
+  std::sort(best.rbegin(), best.rend());
+  best.resize(std::min<size_t>(5, best.size()));
+  const double leaderboard = best.empty() ? 0 : std::accumulate(best.begin(), best.end(), 0.0) / best.size();
+  std::printf("\nsummary: %zu races: %d completed (%.1f %%; %d with every gate, FlightGoggles also counts a race whose "
+              "last gate fired after a skipped one), %d collisions, %d timeouts, %d other\n",
+              n_races, completed_, 100.0 * completed_ / n_races, all_gates_, collisions_, timeouts_, other_);
+  if (!laps_.empty())
+    std::printf("lap time: min %.3f s, median %.3f s, max %.3f s (completed races)\n", percentile(laps_, 0),
+                percentile(laps_, 0.5), percentile(laps_, 1));
+  std::printf("leaderboard score (mean of the best 5): %.3f\n", leaderboard);
+  if (c_.courses.size() > 1)
+    for (const auto& [name, fc] : families_) {
+      std::string why;
+      for (const auto& [k, n] : fc.failures) why += (why.empty() ? "; lost: " : ", ") + k + " " + std::to_string(n);
+      std::printf("family %-10s %4d/%d with every gate (%.1f %%), median lap %.3f s%s\n", name.c_str(), fc.all_gates,
+                  fc.races, 100.0 * fc.all_gates / fc.races, percentile(fc.laps, 0.5), why.c_str());
     }
-    std::vector<double> laps, scores, pass_errors;
-    RaceRunResult::EstimationReport est;
-    std::vector<double> race_rmse;  // position RMSE per race
-    int completed = 0, all_gates = 0, collisions = 0, timeouts = 0, other = 0;
-    struct FamilyCount {
-      int races = 0, all_gates = 0;
-      std::vector<double> laps;
-      std::map<std::string, int> failures;  // kind (collision: split-S role and bar) -> races
-    };
-    std::map<std::string, FamilyCount> families;
-    for (size_t i = 0; i < races.size(); ++i) {
-      std::unique_lock<std::mutex> lock(mu);
-      cv.wait(lock, [&] { return (slots[i] && slots[i]->done) || !worker_error.empty(); });
-      if (!worker_error.empty()) {
-        lock.unlock();
-        for (auto& t : pool) t.join();
-        throw std::runtime_error(worker_error);
-      }
-      std::unique_ptr<Slot> slot = std::move(slots[i]);
-      lock.unlock();
-      const RaceSpec& r = races[i];
-      const RaceRunResult& res = *slot->res;
-      const Referee& ref = res.referee;
-      std::string outcome = Referee::outcomeName(ref.outcome());
-      const bool every_gate = ref.gatesPassed() == static_cast<int>(ref.gates().size());
-      if (ref.outcome() == Referee::Outcome::Completed) {
-        ++completed;
-        if (every_gate) ++all_gates;
-        laps.push_back(ref.lapTime());
-      } else if (ref.outcome() == Referee::Outcome::Collision) {
-        ++collisions;
-      } else if (ref.outcome() == Referee::Outcome::Timeout) {
-        ++timeouts;
-      } else {
-        ++other;
-      }
-      scores.push_back(ref.score());
-      {
-        FamilyCount& fc = families[familyOf(slot->course.challengeName())];
-        ++fc.races;
-        if (res.failure.kind.empty()) {
-          ++fc.all_gates;
-          fc.laps.push_back(ref.lapTime());
-        } else {
-          const auto& f = res.failure;
-          ++fc.failures[f.kind + (f.kind == "collision" ? " " + (f.role.empty() ? "" : f.role + " ") + f.side : "")];
-        }
-      }
-      for (const auto& e : res.gates)
-        if (std::isfinite(e.error_at_pass)) pass_errors.push_back(e.error_at_pass);
-      {
-        const auto& r = res.estimation;
-        if (r.samples > 0) race_rmse.push_back(std::sqrt(r.sq_error[0] / r.samples));
-        est.samples += r.samples;
-        est.sq_error += r.sq_error;
-        est.nees += r.nees;
-        est.max_position_error = std::max(est.max_position_error, r.max_position_error);
-      }
-      std::printf("[%3zu/%zu] %-22s %-10s %2d/%zu gates  lap %7.3f s  score %7.3f  vmax %5.2f m/s  gate err %.2f m  (%.2f s wall)%s%s\n",
-                  i + 1, races.size(), r.label.c_str(), outcome.c_str(), ref.gatesPassed(), ref.gates().size(),
-                  ref.outcome() == Referee::Outcome::Completed ? ref.lapTime() : 0.0, ref.score(), ref.maxSpeed(),
-                  res.maxGateError, slot->wall, res.failure.kind.empty() ? "" : ": ",
-                  res.failure.summary().c_str());
-      if (verbose)
-        for (const auto& e : res.gates)
-          std::printf("    %-7s accepted %4u rejected %4u  error at the pass %.3f m, at the end %.3f m\n", e.name.c_str(),
-                      e.accepted, e.rejected, e.error_at_pass, e.error);
-      std::fflush(stdout);
-      if (progress && (i + 1) % std::max<size_t>(1, races.size() / 20) == 0 && i + 1 < races.size()) {
-        const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-        const double rate = (i + 1) / el;
-        std::fprintf(stderr, "batch_racer: %zu/%zu races, %.1f races/min, ETA %.0f s\n", i + 1, races.size(),
-                     rate * 60.0, (races.size() - i - 1) / rate);
-      }
-      if (table) {
-        std::string times;
-        for (const auto& g : ref.gates()) times += (times.empty() ? "" : ";") + (g.passed ? fmt(g.time) : std::string("nan"));
-        const auto& fl = res.failure;
-        const std::string& cname = slot->course.challengeName();
-        std::fprintf(table, "%s,%s,%llu,%s,%llu,%s,%s,%s,%s,%g,%g,%g,%s,%d,%zu,%d,%.6f,%.6f,%.4f,%.4f,%s,%.6f,%s,%.4f,%.3f,"
-                            "%s,%s,%s,%s,%s,%s,%.3f,%.3f,%.3f,%d,%s\n",
-                     csvField(r.label).c_str(), r.kind.c_str(), static_cast<unsigned long long>(r.seed),
-                     csvField(r.file).c_str(), static_cast<unsigned long long>(noise_seed + r.seed),
-                     controller.c_str(), estimator.c_str(), csvField(cfg.profile).c_str(),
-                     csvField(cfg.perception_file).c_str(), sp.camera.pixel_noise_std, sp.camera.dropout_probability,
-                     sp.camera.mislabel_probability, outcome.c_str(), ref.gatesPassed(), ref.gates().size(),
-                     every_gate ? 1 : 0, ref.outcome() == Referee::Outcome::Completed ? ref.lapTime() : NAN,
-                     ref.score(), ref.maxSpeed(), ref.meanSpeed(), csvField(ref.collisionWith()).c_str(),
-                     ref.raceTime(), times.c_str(), res.maxGateError, slot->wall, csvField(cname).c_str(),
-                     csvField(familyOf(cname)).c_str(), fl.kind.c_str(), csvField(fl.gate).c_str(), fl.role.c_str(),
-                     fl.side.c_str(), fl.speed, fl.tracking_error, fl.gate_error, fl.gate_seen ? 1 : 0,
-                     known_gates_name.c_str());
-        std::fflush(table);
-      }
-      if (!log_csv.empty() && i + 1 == races.size()) {  // 60 Hz log of the last race: state, reference, gate errors and std
-        FILE* f = std::fopen(log_csv.c_str(), "w");
-        if (!f) throw std::runtime_error(log_csv + ": cannot write");
-        std::fprintf(f, "t,x,y,z,speed,ref_x,ref_y,ref_z,yaw,ref_yaw");
-        // ekf / vio: truth - estimate (position m, velocity m/s, attitude rad) and the estimator's std of each
-        for (const char* k : {"e_", "s_"})
-          for (const char* q : {"px", "py", "pz", "vx", "vy", "vz", "rx", "ry", "rz"}) std::fprintf(f, ",%s%s", k, q);
-        for (const auto& g : res.gates) std::fprintf(f, ",err_%s", g.name.c_str());  // one per gate (estimates)
-        for (const auto& g : res.gates) std::fprintf(f, ",std_%s", g.name.c_str());  // perception's uncertainty
-        std::fprintf(f, "\n");
-        for (const auto& l : res.log) {
-          std::fprintf(f, "%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f", l.t, l.p.x(), l.p.y(), l.p.z(),
-                       l.v.norm(), l.ref_p.x(), l.ref_p.y(), l.ref_p.z(), l.yaw, l.ref_yaw);
-          for (int k = 0; k < 9; ++k) std::fprintf(f, ",%.5f", l.est_error[k]);
-          for (int k = 0; k < 9; ++k) std::fprintf(f, ",%.5f", l.est_std[k]);
-          for (double e : l.gate_error) std::fprintf(f, ",%.4f", e);
-          for (double e : l.gate_std) std::fprintf(f, ",%.4f", e);
-          std::fprintf(f, "\n");
-        }
-        std::fclose(f);
-      }
-      if (!out_dir.empty()) {
-        std::string name = r.kind == "seed" ? "seed_" + std::to_string(r.seed) : fs::path(r.file).stem().string();
-        if (courses.size() > 1) name = slot->course.challengeName() + "_" + name;
-        std::string path = out_dir + "/" + name + ".yaml";
-        FILE* f = std::fopen(path.c_str(), "w");
-        if (!f) throw std::runtime_error(path + ": cannot write");
-        std::fprintf(f, "race: '%s'\ncontroller: %s\nestimator: %s\n%s", r.label.c_str(), controller.c_str(),
-                     estimator.c_str(), ref.resultsYaml().c_str());
-        std::fclose(f);
-      }
-    }
-    for (auto& t : pool) t.join();
-    if (table) std::fclose(table);
-    double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-    std::vector<double> best = scores;
-    std::sort(best.rbegin(), best.rend());
-    best.resize(std::min<size_t>(5, best.size()));
-    double leaderboard = best.empty() ? 0 : std::accumulate(best.begin(), best.end(), 0.0) / best.size();
-    std::printf("\nsummary: %zu races: %d completed (%.1f %%; %d with every gate, FlightGoggles also counts a race whose "
-                "last gate fired after a skipped one), %d collisions, %d timeouts, %d other\n",
-                races.size(), completed, 100.0 * completed / races.size(), all_gates, collisions, timeouts, other);
-    if (!laps.empty())
-      std::printf("lap time: min %.3f s, median %.3f s, max %.3f s (completed races)\n", percentile(laps, 0),
-                  percentile(laps, 0.5), percentile(laps, 1));
-    std::printf("leaderboard score (mean of the best 5): %.3f\n", leaderboard);
-    if (courses.size() > 1)
-      for (const auto& [name, fc] : families) {
-        std::string why;
-        for (const auto& [k, n] : fc.failures) why += (why.empty() ? "; lost: " : ", ") + k + " " + std::to_string(n);
-        std::printf("family %-10s %4d/%d with every gate (%.1f %%), median lap %.3f s%s\n", name.c_str(), fc.all_gates,
-                    fc.races, 100.0 * fc.all_gates / fc.races, percentile(fc.laps, 0.5), why.c_str());
-      }
-    if (!pass_errors.empty())
-      std::printf("gate estimate error when the gate is passed: median %.3f m, p95 %.3f m, max %.3f m (%zu passes)\n",
-                  percentile(pass_errors, 0.5), percentile(pass_errors, 0.95), percentile(pass_errors, 1.0),
-                  pass_errors.size());
-    if (est.samples > 0) {
-      const double n = static_cast<double>(est.samples);
-      std::printf("estimator vs truth (%ld samples at 60 Hz, armed): RMSE position %.3f m (per race: median %.3f, max %.3f), "
-                  "velocity %.3f m/s, attitude %.2f deg; max position error %.3f m\n",
-                  est.samples, std::sqrt(est.sq_error[0] / n), percentile(race_rmse, 0.5), percentile(race_rmse, 1.0),
-                  std::sqrt(est.sq_error[1] / n), std::sqrt(est.sq_error[2] / n) * 180.0 / M_PI, est.max_position_error);
-      std::printf("NEES per degree of freedom (1 = consistent): position %.2f, velocity %.2f, attitude %.2f, all 9 %.2f\n",
-                  est.nees[0] / (3 * n), est.nees[1] / (3 * n), est.nees[2] / (3 * n), est.nees[3] / (9 * n));
-    }
-    std::printf("wall time %.1f s: %.1f races per minute on %d jobs\n", wall, races.size() / wall * 60.0, jobs);
-    return completed == static_cast<int>(races.size()) ? 0 : 3;
+  if (!pass_errors_.empty())
+    std::printf("gate estimate error when the gate is passed: median %.3f m, p95 %.3f m, max %.3f m (%zu passes)\n",
+                percentile(pass_errors_, 0.5), percentile(pass_errors_, 0.95), percentile(pass_errors_, 1.0),
+                pass_errors_.size());
+  if (est_.samples > 0) {
+    const double n = static_cast<double>(est_.samples);
+    std::printf("estimator vs truth (%ld samples at 60 Hz, armed): RMSE position %.3f m (per race: median %.3f, max %.3f), "
+                "velocity %.3f m/s, attitude %.2f deg; max position error %.3f m\n",
+                est_.samples, std::sqrt(est_.sq_error[0] / n), percentile(race_rmse_, 0.5), percentile(race_rmse_, 1.0),
+                std::sqrt(est_.sq_error[1] / n), std::sqrt(est_.sq_error[2] / n) * 180.0 / M_PI, est_.max_position_error);
+    std::printf("NEES per degree of freedom (1 = consistent): position %.2f, velocity %.2f, attitude %.2f, all 9 %.2f\n",
+                est_.nees[0] / (3 * n), est_.nees[1] / (3 * n), est_.nees[2] / (3 * n), est_.nees[3] / (9 * n));
+  }
+  std::printf("wall time %.1f s: %.1f races per minute on %d jobs\n", wall, n_races / wall * 60.0, o_.jobs);
+  return completed_ == static_cast<int>(n_races) ? 0 : 3;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const Options o = parseArguments(argc, argv);
+  try {
+    const Campaign c = prepare(o);
+    Report report(o, c);
+    report.header();
+    flyAll(c, o, [&](size_t i, const Flown& f) { report.add(i, f); });
+    return report.summary();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "batch_racer: %s\n", e.what());
     return 1;

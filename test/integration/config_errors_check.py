@@ -85,6 +85,19 @@ class ConfigErrors(unittest.TestCase):
         code, out = launch("profile:=" + path)
         self.assert_fails_naming(code, out, path, "v_max", "-18")
 
+    def test_misspelt_keys(self):
+        # A key no loader knows stops the node that reads the file, naming the file, the key and the nearest one.
+        for arg, rel, old, new, key, near in [
+                ("profile", "config/profiles/generalist.yaml", "  v_unseen:", "  v_unsen:", "limits.v_unsen",
+                 "limits.v_unseen"),
+                ("controller_config", "config/controller.yaml", "  arm_duration:", "  arm_durration:",
+                 "limits.arm_durration", "limits.arm_duration"),
+                ("vehicle", "config/vehicle/flightgoggles.yaml", "  latency:", "  latncy:", "camera.latncy",
+                 "camera.latency")]:
+            path = self.broken_copy(rel, old, new)
+            code, out = launch(arg + ":=" + path)
+            self.assert_fails_naming(code, out, path, "'%s' is not a known key (did you mean '%s'?)" % (key, near))
+
     def test_unknown_plugin(self):
         # A controller plugin type nobody declares: the controller refuses to start, naming the parameter,
         # the type and the declared ones.

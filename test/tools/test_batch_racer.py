@@ -8,12 +8,15 @@ scripts/plot_estimate.py, has a small error inside the filter's own 3 sigma.
 import csv
 import io
 import os
+import shutil
 import subprocess
 import sys
 import unittest
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.realpath(__file__))), "campaign"))
 from campaign_testing import BATCH_RACER, ENV, main  # noqa: E402
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.realpath(__file__))))
 
 
 def run(*args):
@@ -53,6 +56,26 @@ class BatchRacer(unittest.TestCase):
         p = run("--seeds", "0", "--estimator", "kalman")
         self.assertEqual(p.returncode, 2)
         self.assertIn("--estimator", p.stderr)
+
+    def test_a_misspelt_key_is_refused_before_any_race(self):
+        import tempfile
+        for rel, old, new, key, near in [
+                ("profiles/generalist.yaml", "  v_unseen:", "  v_unsen:", "limits.v_unsen", "limits.v_unseen"),
+                ("controller.yaml", "  arm_duration:", "  arm_durration:", "limits.arm_durration",
+                 "limits.arm_duration")]:
+            with open(os.path.join(ROOT, "config", rel)) as f:
+                text = f.read()
+            self.assertIn(old, text)
+            with tempfile.TemporaryDirectory() as d:
+                shutil.copytree(os.path.join(ROOT, "config"), os.path.join(d, "config"))
+                path = os.path.join(d, "config", rel)
+                with open(path, "w") as f:
+                    f.write(text.replace(old, new, 1))
+                p = run("--seeds", "0:1", "--config-dir", os.path.join(d, "config"), "--csv", os.path.join(d, "t.csv"))
+                self.assertEqual(p.returncode, 1, p.stdout + p.stderr)
+                self.assertIn(path, p.stderr)
+                self.assertIn(f"'{key}' is not a known key (did you mean '{near}'?)", p.stderr)
+                self.assertNotIn("[  1/", p.stdout)  # refused before the first race
 
     def test_vio_log_and_estimate_plot(self):
         import tempfile

@@ -1,5 +1,6 @@
 #include "common/config.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -69,6 +70,7 @@ YamlFile YamlFile::load(const std::string& path) {
   return YamlFile(root, path, "");
 }
 
+
 YamlFile YamlFile::fromString(const std::string& text, const std::string& name) {
   YAML::Node root;
   try {
@@ -80,6 +82,34 @@ YamlFile YamlFile::fromString(const std::string& text, const std::string& name) 
   return YamlFile(root, name, "");
 }
 
+namespace {
+size_t editDistance(const std::string& a, const std::string& b) {
+  std::vector<size_t> d(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) d[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    size_t diag = d[0];
+    d[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j) {
+      const size_t up = d[j];
+      d[j] = std::min({d[j] + 1, d[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return d[b.size()];
+}
+
+// Of `names`, the one nearest to `key` if it is near enough to be a misspelling of it ("" if none).
+std::string nearest(const std::string& key, const std::vector<std::string>& names) {
+  std::string best;
+  size_t d = std::max<size_t>(3, key.size() / 3) + 1;
+  for (const std::string& n : names) {
+    const size_t e = editDistance(key, n);
+    if (e < d) d = e, best = n;
+  }
+  return best;
+}
+}  // namespace
+
 std::string YamlFile::where(const std::string& key) const {
   return file_ + ": key '" + prefix_ + key + "'";
 }
@@ -89,27 +119,58 @@ void YamlFile::fail(const std::string& key, const std::string& msg) const {
 }
 
 bool YamlFile::has(const std::string& key) const {
+  ask(key);
   return node_.IsMap() && node_[key].IsDefined() && !node_[key].IsNull();
 }
 
 YAML::Node YamlFile::get(const std::string& key) const {
+  ask(key);
   if (!node_.IsMap()) throw ConfigError(file_ + ": '" + prefix_ + "' is not a map");
   YAML::Node n = node_[key];
-  if (!n.IsDefined() || n.IsNull()) fail(key, "missing");
+  if (!n.IsDefined() || n.IsNull()) {
+    std::vector<std::string> present;
+    for (const auto& kv : node_) present.push_back(kv.first.Scalar());
+    const std::string near = nearest(key, present);
+    fail(key, near.empty() ? "missing" : "missing (the file has '" + prefix_ + near + "')");
+  }
   return n;
 }
 
 YamlFile YamlFile::child(const std::string& key) const {
   YAML::Node n = get(key);
   if (!n.IsMap()) fail(key, "expected a map");
-  return YamlFile(n, file_, prefix_ + key + ".");
+  YamlFile c(n, file_, prefix_ + key + ".");
+  c.asked_ = asked_;
+  return c;
 }
 
 std::vector<std::string> YamlFile::keys() const {
   std::vector<std::string> out;
   if (!node_.IsMap()) return out;
   for (const auto& kv : node_) out.push_back(kv.first.Scalar());  // keys are scalars (checkKeys)
+  for (const auto& k : out) ask(k);
   return out;
+}
+
+
+void YamlFile::refuseUnknownKeys() const { refuseUnknown(node_, prefix_); }
+
+void YamlFile::refuseUnknown(const YAML::Node& n, const std::string& prefix) const {
+  if (!n.IsMap()) return;
+  for (const auto& kv : n) {
+    const std::string key = prefix + kv.first.Scalar();
+    if (asked_->count(key)) {
+      refuseUnknown(kv.second, key + ".");
+      continue;
+    }
+    std::vector<std::string> known;
+    for (const std::string& k : *asked_)
+      if (k.compare(0, prefix.size(), prefix) == 0 && k.find('.', prefix.size()) == std::string::npos)
+        known.push_back(k.substr(prefix.size()));
+    const std::string near = nearest(kv.first.Scalar(), known);
+    throw ConfigError(file_ + ": key '" + key + "' is not a known key" +
+                      (near.empty() ? std::string(" (nothing reads it)") : " (did you mean '" + prefix + near + "'?)"));
+  }
 }
 
 static std::string show(const YAML::Node& n) {

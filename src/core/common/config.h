@@ -1,8 +1,11 @@
 // YAML loading with validation: every error names the file, the key and the value.
 // The one place where parameter files are read; a module's params struct has a
-// static fromYaml(const YamlFile&) built from these helpers.
+// static fromYaml(const YamlFile&) built from these helpers. An optional key's default is the struct member's
+// initializer (y.getDouble("key", p.key, min, max)).
 #pragma once
 #include <Eigen/Dense>
+#include <memory>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -22,7 +25,8 @@ class YamlFile {
   static YamlFile load(const std::string& path);
   static YamlFile fromString(const std::string& text, const std::string& name = "<string>");
   YamlFile(YAML::Node node, std::string file, std::string prefix)
-      : node_(std::move(node)), file_(std::move(file)), prefix_(std::move(prefix)) {}
+      : node_(std::move(node)), file_(std::move(file)), prefix_(std::move(prefix)),
+        asked_(std::make_shared<std::set<std::string>>()) {}
 
   bool has(const std::string& key) const;
   YamlFile child(const std::string& key) const;  // throws if missing / not a map
@@ -49,12 +53,19 @@ class YamlFile {
   const std::string& file() const { return file_; }
   std::string where(const std::string& key) const;  // "file: key a.b.c"
   [[noreturn]] void fail(const std::string& key, const std::string& msg) const;
+  // Strict files: the views of one file share the keys asked of them (has, get*, child; keys() asks every key of
+  // its map). Refuses (ConfigError) the first key under this view that no one asked for, naming the file, the key
+  // and the nearest key that was asked for: call it once every loader of the file has read it.
+  void refuseUnknownKeys() const;
 
  private:
   YAML::Node get(const std::string& key) const;
+  void ask(const std::string& key) const { asked_->insert(prefix_ + key); }
+  void refuseUnknown(const YAML::Node& n, const std::string& prefix) const;
   YAML::Node node_;
   std::string file_;
   std::string prefix_;
+  std::shared_ptr<std::set<std::string>> asked_;  // full keys (a.b.c)
 };
 
 // The repository root holding config/: $DR_ROOT if set, else the source tree this was built from.

@@ -36,12 +36,6 @@ DynamicLimits DynamicLimits::fromYaml(const YamlFile& y) {
 
 TimeAllocationParams TimeAllocationParams::fromYaml(const YamlFile& y) {
   TimeAllocationParams p;
-  // "optimized" (a Ceres allocation with numeric gradients) was removed on 2026-12-23: min_time supersedes it.
-  // Its keys are refused rather than ignored, so an old profile does not fly something else unnoticed.
-  if (y.has("method") && y.getString("method") == "optimized")
-    y.fail("method", "'optimized' was removed (2026-12-23); use min_time (planning/min_time.h) or thesis");
-  for (const char* k : {"smoothness_weight", "penalty_weight", "limit_margin", "max_solver_iterations"})
-    if (y.has(k)) y.fail(k, "belongs to the removed 'optimized' allocation (2026-12-23): delete it (min_time_* keys)");
   const std::string method = y.getEnum("method", {"thesis", "min_time"});
   p.method = method == "thesis" ? Method::Thesis : Method::MinTime;
   p.nominal_speed = y.getDouble("nominal_speed", 0.1, 50.0);
@@ -125,6 +119,13 @@ ShortHorizonParams ShortHorizonParams::fromYaml(const YamlFile& y) {
   p.search_step = y.getDouble("search_step", 1e-4, 1.0);
   p.decimation = y.getInt("decimation", 1, 1000);
   p.path_rate = y.getDouble("path_rate", 0.1, 1000.0);
+  return p;
+}
+
+PlannerParams PlannerParams::load(const std::string& path) {
+  const YamlFile y = YamlFile::load(path);
+  const PlannerParams p = fromYaml(y);
+  y.refuseUnknownKeys();
   return p;
 }
 

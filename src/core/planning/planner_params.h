@@ -143,7 +143,8 @@ struct PlannerParams {
   LongHorizonParams long_horizon;
   ShortHorizonParams short_horizon;
   static PlannerParams fromYaml(const YamlFile& y);
-  static PlannerParams load(const std::string& path) { return fromYaml(YamlFile::load(path)); }
+  static PlannerParams load(const std::string& path);  // fromYaml, every key of the file known
+
 };
 
 }  // namespace dr

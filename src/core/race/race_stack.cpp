@@ -1,6 +1,7 @@
 #include "race/race_stack.h"
 
 #include "control/limits.h"
+#include "race/config_files.h"
 
 namespace dr {
 
@@ -28,13 +29,13 @@ std::vector<GateCorners> raceCorners(const std::map<std::string, GateCorners>& n
 
 GatePerception makePerception(const RaceConfig& c, const std::map<std::string, GateCorners>& nominal,
                               const std::vector<std::string>& race) {
-  return GatePerception(GatePerceptionParams::fromYaml(YamlFile::load(c.perception_file)),
-                        CameraIntrinsics::fromYaml(YamlFile::load(c.vehicle).child("camera")), defaultBodyToCamera(),
-                        nominal, race);
+  return GatePerception(GatePerceptionParams::fromYaml(loadConfig(c.perception_file, ConfigKind::Perception)),
+                        CameraIntrinsics::fromYaml(loadConfig(c.vehicle, ConfigKind::Vehicle).child("camera")),
+                        defaultBodyToCamera(), nominal, race);
 }
 
 std::unique_ptr<Controller> makeControllerOf(const RaceConfig& c) {
-  const YamlFile ctrl = YamlFile::load(c.controller_file);
+  const YamlFile ctrl = loadConfig(c.controller_file, ConfigKind::Controller, c.vehicle);
   return makeController(c.controller, ctrl, ControlLimits::fromYaml(YamlFile::load(c.vehicle), ctrl));
 }
 }  // namespace
@@ -42,9 +43,9 @@ std::unique_ptr<Controller> makeControllerOf(const RaceConfig& c) {
 RaceStack::RaceStack(const RaceConfig& config, const std::map<std::string, GateCorners>& nominal,
                      const std::vector<std::string>& race_gates, const Eigen::Vector3d& start)
     : config_(config),
-      planner_params_(PlannerParams::load(config.profile)),
-      estimator_(StateEstimatorParams::fromYaml(YamlFile::load(config.estimator_file), YamlFile::load(config.vehicle),
-                                                config.estimator)),
+      planner_params_(PlannerParams::fromYaml(loadConfig(config.profile, ConfigKind::Profile))),
+      estimator_(StateEstimatorParams::fromYaml(loadConfig(config.estimator_file, ConfigKind::Estimator, config.vehicle),
+                                                YamlFile::load(config.vehicle), config.estimator)),
       perception_(makePerception(config, nominal, race_gates)),
       tracker_(planner_params_, race_gates, raceCorners(nominal, race_gates)),
       short_planner_(planner_params_),

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "common/config.h"
+#include "race/config_files.h"
 #include "race/controller_stage.h"
 #include "race/estimator_stage.h"
 #include "race/perception_stage.h"

@@ -188,16 +188,17 @@ Course Course::loadFile(const std::string& path, const std::string& data_dir) {
   if (y.has("flightgoggles")) {  // FlightGoggles' challenge + nominal gate files, unchanged
     const YamlFile fg = y.child("flightgoggles");
     Course c = load(alphapilotFile(fg.getString("challenge"), data_dir), alphapilotFile(fg.getString("nominal"), data_dir));
-    c.laps_ = y.getInt("laps", 1, 1, 100);
+    c.laps_ = y.getInt("laps", c.laps_, 1, 100);
     c.race_names_ = raceOrder(y, "laps", c.race_names_, c.laps_);
+    file.refuseUnknownKeys();
     return c;
   }
   Course c;
   c.challenge_name_ = y.getString("name");
   c.nominal_file_ = path;
-  c.laps_ = y.getInt("laps", 1, 1, 100);
-  c.timeout_ = y.getDouble("timeout", 300.0, 1.0, 1e5);
-  c.gate_width_ = y.getDouble("gate_width", 0.3, 0.01, 10.0);
+  c.laps_ = y.getInt("laps", c.laps_, 1, 100);
+  c.timeout_ = y.getDouble("timeout", c.timeout_, 1.0, 1e5);
+  c.gate_width_ = y.getDouble("gate_width", c.gate_width_, 0.01, 10.0);
   const YamlFile start = y.child("start");
   c.init_p_ = start.getVector3("position");
   c.init_q_ = Eigen::Quaterniond(
@@ -240,6 +241,7 @@ Course Course::loadFile(const std::string& path, const std::string& data_dir) {
   const int hit = frames.sphereContact(c.init_p_, 0.3);
   if (hit >= 0) start.fail("position", "start is inside the frame of gate '" + c.nominal_[hit].name + "'");
   if (hit == GateFrames::kGround) start.fail("position", "start is within 0.3 m of the ground (z = 0)");
+  file.refuseUnknownKeys();
   c.true_ = c.nominal_;
   return c;
 }

@@ -97,7 +97,7 @@ class Course {
   int laps_ = 1;
   Eigen::Vector3d init_p_;
   Eigen::Quaterniond init_q_;
-  double timeout_ = 0, gate_width_ = 0;
+  double timeout_ = 300.0, gate_width_ = 0.3;  // s; m (course files; a challenge file sets its own)
   std::string challenge_name_, nominal_file_, true_source_ = "nominal";
 };
 

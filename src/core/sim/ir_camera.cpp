@@ -25,7 +25,7 @@ CameraParams CameraParams::fromYaml(const YamlFile& file) {
   p.pixel_noise_std = c.getDouble("pixel_noise_std", 0.0, 1e3);
   p.dropout_probability = c.getDouble("dropout_probability", 0.0, 1.0);
   p.mislabel_probability = c.getDouble("mislabel_probability", 0.0, 1.0);
-  p.latency = c.getDouble("latency", 0.0, 0.0, 1.0);
+  p.latency = c.getDouble("latency", p.latency, 0.0, 1.0);
   p.q_body_camera = flightGogglesBodyToCamera();
   return p;
 }

@@ -14,7 +14,7 @@ SimParams SimParams::fromYaml(const YamlFile& file) {
   p.range_variance = r.getDouble("variance", 0.0, 100.0);
   p.range_max = r.getDouble("max_range", 1e-3, 1e4);
   p.range_rate = r.getDouble("rate", 1e-3, 1e5);
-  p.rangefinder_sees_gates = r.getBool("sees_gates", true);
+  p.rangefinder_sees_gates = r.getBool("sees_gates", p.rangefinder_sees_gates);
   const YamlFile imu = file.child("imu");
   p.imu_rate = imu.getDouble("rate", 1e-3, 1e6);
   if (std::abs(p.imu_rate * p.vehicle.dt - 1.0) > 1e-6)

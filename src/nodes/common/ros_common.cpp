@@ -108,19 +108,13 @@ drone_racing::RateThrust toMsg(const RateThrustCommand& c) {
   return m;
 }
 
-YamlFile loadConfigParam(ros::NodeHandle& pnh, const std::string& param) {
-  std::string path;
-  if (!pnh.getParam(param, path)) {
-    ROS_FATAL("%s: required parameter '%s' (path to a YAML file) is not set",
-              ros::this_node::getName().c_str(), pnh.resolveName(param).c_str());
-    std::exit(1);
-  }
-  try {
-    return YamlFile::load(path);
-  } catch (const ConfigError& e) {
-    ROS_FATAL("%s: %s", ros::this_node::getName().c_str(), e.what());
-    std::exit(1);
-  }
+YamlFile loadConfigParam(ros::NodeHandle& pnh, const std::string& param, ConfigKind kind) {
+  std::string path, vehicle;
+  if (!pnh.getParam(param, path))
+    throw ConfigError(pnh.resolveName(param) + ": required parameter (the path of a YAML file) is not set");
+  if ((kind == ConfigKind::Controller || kind == ConfigKind::Estimator) && !pnh.getParam("vehicle", vehicle))
+    throw ConfigError(pnh.resolveName("vehicle") + ": required parameter (the path of the vehicle file) is not set");
+  return loadConfig(path, kind, vehicle);
 }
 
 void runOrDie(const std::string& node, const std::function<void()>& f) {

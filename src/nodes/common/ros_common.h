@@ -14,6 +14,7 @@
 
 #include "common/config.h"
 #include "common/types.h"
+#include "race/config_files.h"
 #include "common/camera.h"
 
 // Throttled logging on wall time: ROS_*_THROTTLE use ros::Time, which is the simulator's /clock in
@@ -49,10 +50,10 @@ geometry_msgs::Quaternion toQuaternion(const Eigen::Quaterniond& q);
 RateThrustCommand fromMsg(const drone_racing::RateThrust& m);
 drone_racing::RateThrust toMsg(const RateThrustCommand& c);
 
-// Reads the private parameter `param` (a path to a YAML file) and loads it.
-// On a missing parameter or a bad file: logs the error (file, key, value) and
-// shuts the node down with exit code 1.
-YamlFile loadConfigParam(ros::NodeHandle& pnh, const std::string& param);
+// Reads the private parameter `param` (a path to a YAML file) and loads the file strictly as `kind`
+// (race/config_files.h; the controller's and the estimator's loaders also read ~vehicle). Throws ConfigError
+// naming the parameter, or the file, the key and the value.
+YamlFile loadConfigParam(ros::NodeHandle& pnh, const std::string& param, ConfigKind kind);
 
 // Runs `f`; a ConfigError (or any std::exception) is reported with ROS_FATAL and
 // the process exits 1. Nodes wrap their construction in this.

@@ -1,0 +1,45 @@
+#include "race/config_files.h"
+
+#include "common/camera.h"
+#include "control/controller.h"
+#include "control/small_angle.h"
+#include "control/geometric.h"
+#include "estimation/state_estimator.h"
+#include "perception/gate_perception.h"
+#include "planning/planner_params.h"
+#include "race/controller_stage.h"
+#include "sim/pose_sensor.h"
+#include "sim/simulator.h"
+
+namespace dr {
+
+YamlFile loadConfig(const std::string& path, ConfigKind kind, const std::string& vehicle) {
+  const YamlFile y = YamlFile::load(path);
+  switch (kind) {
+    case ConfigKind::Vehicle:
+      SimParams::fromYaml(y);
+      CameraIntrinsics::fromYaml(y.child("camera"));
+      break;
+    case ConfigKind::Profile:
+      PlannerParams::fromYaml(y);
+      break;
+    case ConfigKind::Controller: {
+      ControlLimits::fromYaml(YamlFile::load(vehicle), y);
+      ControllerStageParams::fromYaml(y);
+      if (y.has("small_angle")) SmallAngleParams::fromYaml(y.child("small_angle"));
+      if (y.has("geometric")) GeometricParams::fromYaml(y.child("geometric"));
+      break;
+    }
+    case ConfigKind::Perception:
+      GatePerceptionParams::fromYaml(y);
+      break;
+    case ConfigKind::Estimator:
+      StateEstimatorParams::fromYaml(y, YamlFile::load(vehicle));
+      if (y.has("pose_sensor")) PoseSensor::Params::fromYaml(y.child("pose_sensor"));
+      break;
+  }
+  y.refuseUnknownKeys();
+  return y;
+}
+
+}  // namespace dr
