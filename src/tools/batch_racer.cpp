@@ -9,7 +9,8 @@
 //               [--data DIR]  (FlightGoggles' AlphaPilot files; default $DR_ALPHAPILOT_DATA or ../shared/alphapilot)
 //               [--log race.csv]  (60 Hz log of the last race: state, reference, gate-estimate errors and uncertainties)
 //               [--jobs N]  (races flown on N threads, default: all cores; results identical to --jobs 1)
-//               [--csv FILE]  (one row per race: settings, outcome, gates, lap, per-gate times; pandas-readable)
+//               [--csv FILE]  (one row per race: settings, outcome, gates, lap, per-gate times, the NEES per dof of the
+//               gate estimates and of the ekf/vio pose; pandas-readable)
 //               [--known-gates certain|perceived]  (diagnostic, not a race: the planner takes the true gate corners,
 //               certain from the start or with perception's uncertainty; where the lap's time goes, docs/results.md)
 //               [--quiet]  (no progress line with rate and ETA on stderr)
@@ -328,10 +329,11 @@ int main(int argc, char** argv) {
                           "mislabel,outcome,gates_passed,gates_total,all_gates,lap_time,score,max_speed,mean_speed,"
                           "collision_with,end_time,gate_times,max_gate_error,wall_time,course,family,failure,"
                           "failure_gate,failure_role,failure_side,failure_speed,failure_tracking_error,"
-                          "failure_gate_error,failure_gate_seen,known_gates\n");
+                          "failure_gate_error,failure_gate_seen,known_gates,gate_nees,gate_nees_samples,pose_nees\n");
     }
     std::vector<double> laps, scores, pass_errors;
     RaceRunResult::EstimationReport est;
+    NeesSum gate_nees;
     std::vector<double> race_rmse;  // position RMSE per race
     int completed = 0, all_gates = 0, collisions = 0, timeouts = 0, other = 0;
     struct FamilyCount {
@@ -380,12 +382,13 @@ int main(int argc, char** argv) {
       }
       for (const auto& e : res.gates)
         if (std::isfinite(e.error_at_pass)) pass_errors.push_back(e.error_at_pass);
+      gate_nees.add(res.gate_nees);
       {
         const auto& r = res.estimation;
         if (r.samples > 0) race_rmse.push_back(std::sqrt(r.sq_error[0] / r.samples));
         est.samples += r.samples;
         est.sq_error += r.sq_error;
-        est.nees += r.nees;
+        for (int k = 0; k < 4; ++k) est.nees[k].add(r.nees[k]);
         est.max_position_error = std::max(est.max_position_error, r.max_position_error);
       }
       std::printf("[%3zu/%zu] %-22s %-10s %2d/%zu gates  lap %7.3f s  score %7.3f  vmax %5.2f m/s  gate err %.2f m  (%.2f s wall)%s%s\n",
@@ -410,7 +413,7 @@ int main(int argc, char** argv) {
         const auto& fl = res.failure;
         const std::string& cname = slot->course.challengeName();
         std::fprintf(table, "%s,%s,%llu,%s,%llu,%s,%s,%s,%s,%g,%g,%g,%s,%d,%zu,%d,%.6f,%.6f,%.4f,%.4f,%s,%.6f,%s,%.4f,%.3f,"
-                            "%s,%s,%s,%s,%s,%s,%.3f,%.3f,%.3f,%d,%s\n",
+                            "%s,%s,%s,%s,%s,%s,%.3f,%.3f,%.3f,%d,%s,%.4g,%ld,%.4g\n",
                      csvField(r.label).c_str(), r.kind.c_str(), static_cast<unsigned long long>(r.seed),
                      csvField(r.file).c_str(), static_cast<unsigned long long>(noise_seed + r.seed),
                      controller.c_str(), estimator.c_str(), csvField(cfg.planner_file).c_str(),
@@ -421,7 +424,8 @@ int main(int argc, char** argv) {
                      ref.raceTime(), times.c_str(), res.maxGateError, slot->wall, csvField(cname).c_str(),
                      csvField(familyOf(cname)).c_str(), fl.kind.c_str(), csvField(fl.gate).c_str(), fl.role.c_str(),
                      fl.side.c_str(), fl.speed, fl.tracking_error, fl.gate_error, fl.gate_seen ? 1 : 0,
-                     known_gates_name.c_str());
+                     known_gates_name.c_str(), res.gate_nees.perDof(), res.gate_nees.samples,
+                     res.estimation.nees[3].perDof());
         std::fflush(table);
       }
       if (!log_csv.empty() && i + 1 == races.size()) {  // 60 Hz log of the last race: state, reference, gate errors and std
@@ -488,8 +492,13 @@ int main(int argc, char** argv) {
                   est.samples, std::sqrt(est.sq_error[0] / n), percentile(race_rmse, 0.5), percentile(race_rmse, 1.0),
                   std::sqrt(est.sq_error[1] / n), std::sqrt(est.sq_error[2] / n) * 180.0 / M_PI, est.max_position_error);
       std::printf("NEES per degree of freedom (1 = consistent): position %.2f, velocity %.2f, attitude %.2f, all 9 %.2f\n",
-                  est.nees[0] / (3 * n), est.nees[1] / (3 * n), est.nees[2] / (3 * n), est.nees[3] / (9 * n));
+                  est.nees[0].perDof(), est.nees[1].perDof(), est.nees[2].perDof(), est.nees[3].perDof());
     }
+    if (gate_nees.samples > 0)
+      std::printf("gate estimate NEES per degree of freedom (centre, 3 dof; 1 = consistent): %.3f over %ld updates; "
+                  "%.1f %% above the chi2 99 %% quantile, %.1f %% below its 1 %% quantile (1 %% each when consistent)\n",
+                  gate_nees.perDof(), gate_nees.samples, 100.0 * gate_nees.fractionAbove(),
+                  100.0 * gate_nees.fractionBelow());
     std::printf("wall time %.1f s: %.1f races per minute on %d jobs\n", wall, races.size() / wall * 60.0, jobs);
     return completed == static_cast<int>(races.size()) ? 0 : 3;
   } catch (const std::exception& e) {

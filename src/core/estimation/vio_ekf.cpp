@@ -455,7 +455,8 @@ bool VioEkf::gate(const std::string& name, GateState* out) const {
   out->corners = corners(s, i);
   out->offset = l.index < 0 ? Eigen::Vector4d::Zero() : Eigen::Vector4d(s.g.segment<4>(l.index - kDrone));
   // Relative to the drone: what the planner flies by (the drone's own drift moves gate and drone together).
-  Eigen::Matrix3d C = s.P.block<3, 3>(0, 0);
+  Eigen::Matrix3d& C = out->covariance;
+  C = s.P.block<3, 3>(0, 0);
   if (l.index >= 0)
     C += s.P.block<3, 3>(l.index, l.index) - s.P.block<3, 3>(l.index, 0) - s.P.block<3, 3>(0, l.index);
   out->std = std::sqrt(std::max(0.0, C.diagonal().maxCoeff()));

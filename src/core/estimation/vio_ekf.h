@@ -68,7 +68,8 @@ class VioEkf {
     std::string name;
     GateCorners corners;      // estimated
     Eigen::Vector4d offset;   // dx, dy, dz, yaw w.r.t. nominal
-    double std = 0;           // m, largest std of the centre relative to the drone (per world axis)
+    Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  // m^2, of the centre relative to the drone (world axes)
+    double std = 0;           // m, its largest std per world axis
     uint32_t accepted = 0, rejected = 0;  // frames whose markers of this gate were used / rejected
   };
   struct Stats {

@@ -88,6 +88,21 @@ RaceRunResult::Failure classifyFailure(const Course& course, const Referee& ref,
   return f;
 }
 
+namespace {
+// The gate estimates the beacon frame stamped t updated, against the truth (RaceRunResult::gate_nees).
+void addGateNees(const Course& course, const RaceStack& stack, const Quadrotor::State& truth, double t, NeesSum* out) {
+  for (const auto& e : stack.perception().estimates()) {
+    if (e.accepted == 0 || e.last_update != t) continue;
+    const Eigen::Vector3d error = e.center - course.trueGate(e.name).center();
+    VioEkf::GateState g;
+    if (e.joint && stack.estimator().vio() && stack.estimator().vio()->gate(e.name, &g))
+      out->add(error - (stack.estimator().vio()->position() - truth.p), g.covariance);
+    else
+      out->add(error, e.covariance.topLeftCorner<3, 3>());
+  }
+}
+}  // namespace
+
 RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const RaceConfig& config,
                       const RaceRunOptions& options) {
   Simulator sim(sim_params, course, options.noise_seed);
@@ -153,6 +168,7 @@ RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const R
       for (const auto& m : out.markers)
         pixels.push_back({m.gate, m.id, Eigen::Vector2d(asFloat32(m.px.x()), asFloat32(m.px.y()))});
       stack.onMarkers(stampTime(out.camera_stamp), pixels);  // the render time (= now without latency)
+      addGateNees(course, stack, sim.quadrotor().state(), stampTime(out.camera_stamp), &result.gate_nees);
     }
     if (out.range)  // as sensor_msgs/Range carries it (float32, FlightGoggles' negative convention)
       stack.onRange(stampTime(sim.time()),
@@ -169,11 +185,10 @@ RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const R
         const Eigen::Matrix<double, 9, 9> P = P15.topLeftCorner<9, 9>();
         auto& r = result.estimation;
         for (int b = 0; b < 3; ++b) {
-          const Eigen::Vector3d eb = err.segment<3>(3 * b);
-          r.sq_error[b] += eb.squaredNorm();
-          r.nees[b] += eb.dot(P.block<3, 3>(3 * b, 3 * b).ldlt().solve(eb));
+          r.sq_error[b] += err.segment<3>(3 * b).squaredNorm();
+          r.nees[b].add(err.segment<3>(3 * b), P.block<3, 3>(3 * b, 3 * b));
         }
-        r.nees[3] += err.dot(P.ldlt().solve(err));
+        r.nees[3].add(err, P);
         r.max_position_error = std::max(r.max_position_error, err.head<3>().norm());
         ++r.samples;
         last_error = err;

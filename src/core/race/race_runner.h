@@ -7,6 +7,7 @@
 #include <memory>
 #include <string>
 
+#include "common/nees.h"
 #include "race/race_stack.h"
 #include "sim/pose_sensor.h"
 #include "sim/simulator.h"
@@ -47,15 +48,18 @@ struct RaceRunResult {
   };
   std::vector<GateEstimateReport> gates;
   // The estimator against the truth, once per beacon frame from arming to the end (ekf and vio modes):
-  // sums of squared errors and of NEES (error' P^-1 error) of position, velocity, attitude (body
-  // rotation vector, as the error state) and the three together.
+  // sums of squared errors and the NEES of position, velocity, attitude (body rotation vector, as the error
+  // state) and the three together.
   struct EstimationReport {
     long samples = 0;
     Eigen::Vector3d sq_error = Eigen::Vector3d::Zero();  // m^2, (m/s)^2, rad^2
-    Eigen::Vector4d nees = Eigen::Vector4d::Zero();      // p, v, attitude, all 9
+    NeesSum nees[4];                                     // p, v, attitude, all 9
     double max_position_error = 0;                       // m
   };
   EstimationReport estimation;
+  // Each gate estimate a beacon frame updated, its centre against the true centre, with the centre covariance
+  // perception reports (vio: the estimator's, of the gate relative to the drone, against that error).
+  NeesSum gate_nees;
   // Why a race did not complete with every gate (kind "" for one that did): what ended it, the gate it
   // concerns (the one hit, else the next one to pass, or the first skipped), that gate's role in a split-S
   // (the upper gate has the next race gate straight below it, the lower one is that gate), the part of its
