@@ -12,9 +12,10 @@ state_estimator:
     alpha: 0.5
     beta: 0.1667
     max_pose_gap: 0.05           # s, a larger gap restarts the filter (velocity 0)
-    # Covariance reported on /drone_racing/odometry (per-axis std; ground truth pose, so small).
-    position_std: 0.001          # m
-    attitude_std_deg: 0.01       # deg
+    # Covariance reported on /drone_racing/odometry (per-axis std). The pose is the ground truth's, passed on as it
+    # comes: its error is none (the alpha-beta filter's own position, which lags by 2.5e-5 m RMS, is not reported).
+    position_std: 0.0            # m
+    attitude_std_deg: 0.0        # deg
     velocity_std: 0.02           # m/s (measured: see perception_readme, mode-1 velocity error)
     rate_std: 0.055              # rad/s (gyro white noise, sqrt 0.003)
 
@@ -46,8 +47,10 @@ state_estimator:
     init_accel_bias_std: 0.05    # m/s^2
     init_gyro_bias_std: 0.01     # rad/s
     gate_prior_scale: 0.577      # gate offset prior std = this x the perturbation bound (uniform draw: 1/sqrt(3))
-    pixel_std: 1.0               # px per coordinate (FlightGoggles' beacons are noise-free; 1 px covers float32
-                                 # pixels and the model's small errors)
+    pixel_noise: estimated       # estimated: the beacons' noise per coordinate from the frames (as perception's:
+                                 # config/perception.yaml), from a prior of pixel_std | fixed: pixel_std always
+    pixel_std: 1.0               # px, the prior (fixed: the noise)
+    pixel_noise_prior_views: 2   # the prior's weight, in views (log scale)
     min_marker_depth: 0.2        # m
     chi2_scale: 1.0              # a gate's markers are rejected above chi2_scale x chi2(2k dof, p = 0.001)
     range_max_tilt_deg: 45.0     # deg, the rangefinder is used only this close to vertical

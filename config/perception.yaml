@@ -20,9 +20,17 @@ gate_perception:
   # pose the odometry's (with its covariance); every view of >= min_markers markers corrects it by their pixel residuals (iterated
   # EKF). A view whose residuals fail the chi2 test (p = 0.001; then each leave-one-out subset) is rejected:
   # that test replaces the trust ball, so a gate metres off its nominal place is still found.
-  pixel_std: 1.5                # px per coordinate, the beacons' own noise (FlightGoggles': none; 1 px noise races
-                                # keep a margin). The pose's error is the odometry's pose covariance, added per view
-                                # (3 px before it was: the EKF's 0.1-0.3 deg attitude error is 1-3 px)
+  pixel_noise: estimated        # estimated: the beacons' own noise per coordinate is estimated from the frames (the
+                                # residual of each 4-marker view's 6-dof fit, median of the last 256 views; never below
+                                # float32 rounding), from a prior of pixel_std | fixed: pixel_std always.
+                                # The pose's error is the odometry's pose covariance, added per view
+  pixel_std: 1.5                # px, the prior (fixed: the noise)
+  partial_view_pixel_std: 0.1   # px, the least noise a view of 2 or 3 markers counts with: such a view leaves a direction
+                                # of the gate's pose unseen, whose linearisation drifts as the estimate moves; with
+                                # near-exact pixels the drift poses as information (AlphaPilot seed 3, 0 px: Gate15, seen
+                                # by 2 markers, 3 cm off with a std of 1 mm). 0.1: seeds 0:49, 0 px, NEES/dof 1.1
+  pixel_noise_prior_views: 0.25 # the prior's weight, in views (log scale; the log of a median of n views has variance 2.1/n, so 0.25:
+                                # the prior within a factor 20 in variance)
   pose_error_frames: 30         # frames over which the odometry's pose error stays alike: each view's pose term counts
                                 # 30 times, so alike views do not average it down. Measured on the EKF's attitude
                                 # error (batch_racer --log, seeds 3, 7, 12): 1/e time 20-49 frames at 60 Hz,

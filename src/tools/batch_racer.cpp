@@ -329,11 +329,12 @@ int main(int argc, char** argv) {
                           "mislabel,outcome,gates_passed,gates_total,all_gates,lap_time,score,max_speed,mean_speed,"
                           "collision_with,end_time,gate_times,max_gate_error,wall_time,course,family,failure,"
                           "failure_gate,failure_role,failure_side,failure_speed,failure_tracking_error,"
-                          "failure_gate_error,failure_gate_seen,known_gates,gate_nees,gate_nees_samples,pose_nees\n");
+                          "failure_gate_error,failure_gate_seen,known_gates,gate_nees,gate_nees_samples,pose_nees,pixel_std\n");
     }
     std::vector<double> laps, scores, pass_errors;
     RaceRunResult::EstimationReport est;
     NeesSum gate_nees;
+    std::vector<double> pixel_stds;
     std::vector<double> race_rmse;  // position RMSE per race
     int completed = 0, all_gates = 0, collisions = 0, timeouts = 0, other = 0;
     struct FamilyCount {
@@ -383,6 +384,7 @@ int main(int argc, char** argv) {
       for (const auto& e : res.gates)
         if (std::isfinite(e.error_at_pass)) pass_errors.push_back(e.error_at_pass);
       gate_nees.add(res.gate_nees);
+      pixel_stds.push_back(res.pixel_std);
       {
         const auto& r = res.estimation;
         if (r.samples > 0) race_rmse.push_back(std::sqrt(r.sq_error[0] / r.samples));
@@ -413,7 +415,7 @@ int main(int argc, char** argv) {
         const auto& fl = res.failure;
         const std::string& cname = slot->course.challengeName();
         std::fprintf(table, "%s,%s,%llu,%s,%llu,%s,%s,%s,%s,%g,%g,%g,%s,%d,%zu,%d,%.6f,%.6f,%.4f,%.4f,%s,%.6f,%s,%.4f,%.3f,"
-                            "%s,%s,%s,%s,%s,%s,%.3f,%.3f,%.3f,%d,%s,%.4g,%ld,%.4g\n",
+                            "%s,%s,%s,%s,%s,%s,%.3f,%.3f,%.3f,%d,%s,%.4g,%ld,%.4g,%.4g\n",
                      csvField(r.label).c_str(), r.kind.c_str(), static_cast<unsigned long long>(r.seed),
                      csvField(r.file).c_str(), static_cast<unsigned long long>(noise_seed + r.seed),
                      controller.c_str(), estimator.c_str(), csvField(cfg.planner_file).c_str(),
@@ -425,7 +427,7 @@ int main(int argc, char** argv) {
                      csvField(familyOf(cname)).c_str(), fl.kind.c_str(), csvField(fl.gate).c_str(), fl.role.c_str(),
                      fl.side.c_str(), fl.speed, fl.tracking_error, fl.gate_error, fl.gate_seen ? 1 : 0,
                      known_gates_name.c_str(), res.gate_nees.perDof(), res.gate_nees.samples,
-                     res.estimation.nees[3].perDof());
+                     res.estimation.nees[3].perDof(), res.pixel_std);
         std::fflush(table);
       }
       if (!log_csv.empty() && i + 1 == races.size()) {  // 60 Hz log of the last race: state, reference, gate errors and std
@@ -499,6 +501,8 @@ int main(int argc, char** argv) {
                   "%.1f %% above the chi2 99 %% quantile, %.1f %% below its 1 %% quantile (1 %% each when consistent)\n",
                   gate_nees.perDof(), gate_nees.samples, 100.0 * gate_nees.fractionAbove(),
                   100.0 * gate_nees.fractionBelow());
+    std::printf("beacon pixel noise used at the end of a race: median %.3g px (min %.3g, max %.3g)\n",
+                percentile(pixel_stds, 0.5), percentile(pixel_stds, 0), percentile(pixel_stds, 1));
     std::printf("wall time %.1f s: %.1f races per minute on %d jobs\n", wall, races.size() / wall * 60.0, jobs);
     return completed == static_cast<int>(races.size()) ? 0 : 3;
   } catch (const std::exception& e) {

@@ -72,6 +72,8 @@ StateEstimatorParams StateEstimatorParams::fromYaml(const YamlFile& file, const 
   o.init_gyro_bias_std = v.getDouble("init_gyro_bias_std", 1e-6, 10.0);
   o.gate_prior_scale = v.getDouble("gate_prior_scale", 0.01, 10.0);
   o.pixel_std = v.getDouble("pixel_std", 1e-3, 100.0);
+  o.pixel_noise_fixed = v.getEnum("pixel_noise", "estimated", {"estimated", "fixed"}) == "fixed";
+  o.pixel_noise_prior_views = v.getDouble("pixel_noise_prior_views", 2.0, 0.0, 1e6);
   o.min_marker_depth = v.getDouble("min_marker_depth", 0.0, 100.0);
   o.chi2_scale = v.getDouble("chi2_scale", 0.01, 1e6);
   const YamlFile range = vehicle.child("rangefinder");
@@ -205,6 +207,7 @@ bool StateEstimator::onPose(double t, const Eigen::Vector3d& p, const Eigen::Qua
       x_ = predicted + params_.alpha * r;
       v_ += (params_.beta / dt) * r;
     }
+    p_ = p;
     q_ = qn;
   }
   last_pose_t_ = t;
@@ -260,7 +263,7 @@ bool StateEstimator::state(double now, VehicleState* out, std::string* why) cons
     v.a = e.has_imu ? Eigen::Vector3d(e.q * (e.f - e.ba) + g) : Eigen::Vector3d::Zero();
   } else {
     v.t = std::max(last_pose_t_, have_imu_ ? last_imu_t_ : last_pose_t_);
-    v.p = x_ + v_ * (v.t - last_pose_t_);  // the IMU may lead the pose by a step
+    v.p = p_ + v_ * (v.t - last_pose_t_);  // the pose itself (the IMU may lead it by a step)
     v.v = v_;
     v.q = q_;
     v.w = have_imu_ ? gyro_ : Eigen::Vector3d::Zero();

@@ -1,5 +1,5 @@
 // Vehicle state estimator, two modes (config/estimator.yaml `mode`):
-//  - pose_differencing (thesis): ground-truth pose in; velocity from its change over time through
+//  - pose_differencing (thesis): ground-truth pose in and out; velocity from its change over time through
 //    an alpha-beta filter; body rates from the IMU gyro; acceleration from the accelerometer.
 //  - ekf: error-state EKF propagated with the 960 Hz IMU, corrected with a noisy, delayed pose
 //    (estimation/imu_pose_ekf.h).
@@ -117,8 +117,8 @@ class StateEstimator {
   uint64_t rebases_ = 0;
   Eigen::Vector3d accel_ = Eigen::Vector3d::Zero(), gyro_ = Eigen::Vector3d::Zero();
   uint64_t dropped_ = 0;
-  // pose_differencing
-  Eigen::Vector3d x_ = Eigen::Vector3d::Zero(), v_ = Eigen::Vector3d::Zero();
+  // pose_differencing: the last pose (p_, q_) and the alpha-beta filter's position x_ and velocity v_
+  Eigen::Vector3d p_ = Eigen::Vector3d::Zero(), x_ = Eigen::Vector3d::Zero(), v_ = Eigen::Vector3d::Zero();
   Eigen::Quaterniond q_ = Eigen::Quaterniond::Identity();
 };
 

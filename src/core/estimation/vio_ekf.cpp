@@ -16,7 +16,12 @@ Eigen::Matrix3d rotZ(double yaw) { return Eigen::AngleAxisd(yaw, Eigen::Vector3d
 
 VioEkf::VioEkf(const Params& params, const CameraIntrinsics& camera, const Eigen::Isometry3d& T_body_camera,
                const std::vector<MapGate>& gates)
-    : params_(params), camera_(camera), R_body_camera_(T_body_camera.linear()), map_(gates) {
+    : params_(params),
+      camera_(camera),
+      R_body_camera_(T_body_camera.linear()),
+      map_(gates),
+      pixel_noise_({params.pixel_std > 0 ? params.pixel_std : 1.0, params.pixel_noise_prior_views, 256,
+                    float32PixelStd(camera)}) {
   if (!(params.gravity > 0) || !(params.max_imu_dt > 0) || !(params.buffer_duration >= 0) || !(params.pixel_std > 0) ||
       !(params.range_variance > 0) || !(params.chi2_scale > 0))
     throw std::invalid_argument("VioEkf: gravity, max_imu_dt, pixel_std, range_variance, chi2_scale > 0 required");
@@ -293,7 +298,7 @@ bool VioEkf::onMarkers(double t, const std::vector<MarkerPixel>& markers, std::s
   Node s = buffer_[i];
   int tried = 0, used = 0;
   bool reset = false;
-  const double var = params_.pixel_std * params_.pixel_std;
+  const double var = pixelStd() * pixelStd();  // this frame's: its views are samples for the next frames
   for (size_t g = 0; g < map_.size(); ++g) {
     auto& ms = by_gate[g];
     if (ms.empty()) continue;
@@ -310,6 +315,17 @@ bool VioEkf::onMarkers(double t, const std::vector<MarkerPixel>& markers, std::s
     // with every gate).
     if (unique.empty()) continue;
     ++tried;
+    if (unique.size() == 4) {  // a sample of the pixels' noise, against the prediction
+      const GateCorners c = corners(s, static_cast<int>(g));
+      const Eigen::Matrix3d R_cw = (s.q.toRotationMatrix() * R_body_camera_).transpose();
+      std::vector<Eigen::Vector3d> points;
+      std::vector<Eigen::Vector2d> pixels;
+      for (const MarkerPixel* m : unique) {
+        points.push_back(R_cw * (c[m->id - 1] - s.p));
+        pixels.push_back(m->px);
+      }
+      pixel_noise_.addView(camera_, points, pixels);
+    }
     // The markers together; if they fail, the best leave-one-out subset that passes.
     std::vector<std::vector<const MarkerPixel*>> subsets{unique};
     if (unique.size() >= 3)
@@ -431,6 +447,10 @@ void VioEkf::checkHealth() {
     diverged_ = true;
     divergence_ = "position std " + std::to_string(pos_std) + " m above max_position_std";
   }
+}
+
+double VioEkf::pixelStd() const {
+  return params_.pixel_noise_fixed ? params_.pixel_std : std::sqrt(pixel_noise_.variance());
 }
 
 Eigen::Vector3d VioEkf::bodyRate() const { return buffer_.back().w - buffer_.back().bg; }

@@ -26,6 +26,7 @@
 
 #include "estimation/imu_step.h"
 #include "common/camera.h"
+#include "common/pixel_noise.h"
 
 namespace dr {
 
@@ -37,7 +38,11 @@ struct VioEkfParams {
   double init_accel_bias_std = 0, init_gyro_bias_std = 0;
   double gate_prior_scale = 0;  // gate offset prior std = scale x bound (uniform within the bound: 1/sqrt(3))
   // Beacons.
-  double pixel_std = 0;          // px, per coordinate
+  // px per coordinate: the markers' noise, estimated from the frames (common/pixel_noise.h) from this prior weighing
+  // pixel_noise_prior_views views, or (pixel_noise_fixed) this always.
+  double pixel_std = 0;
+  double pixel_noise_prior_views = 2.0;
+  bool pixel_noise_fixed = false;
   double min_marker_depth = 0;   // m, markers nearer along the optical axis are not used
   double chi2_scale = 0;         // a gate's markers are rejected above chi2_scale x the chi2 quantile at p = 0.001
   // Rangefinder.
@@ -106,6 +111,7 @@ class VioEkf {
   const std::string& divergence() const { return divergence_; }  // why, "" if not
   const Stats& stats() const { return stats_; }
   int dimension() const { return dim_; }
+  double pixelStd() const;  // px, the markers' noise used now
 
  private:
   struct Node {
@@ -146,6 +152,7 @@ class VioEkf {
   int dim_ = kDrone;
   std::deque<Node> buffer_;
   Stats stats_;
+  PixelNoise pixel_noise_;
   int failed_frames_ = 0;
   bool diverged_ = false;
   std::string divergence_;

@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "common/gate_corners.h"
+#include "common/pixel_noise.h"
 #include "common/types.h"
 #include "common/so3.h"
 
@@ -28,8 +29,8 @@ double rotationAngle(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
 double tiltOf(const Eigen::Matrix3d& R) {
   return std::acos(std::clamp(R(2, 2), -1.0, 1.0));
 }
-// Gauss-Newton on the reprojection error (6 dof, R <- Exp(d) R). OpenCV's solvePnPRefineLM does
-// the same but costs ~300 us for 4 points (generic projectPoints Jacobians); this is ~2 us.
+// Gauss-Newton on the reprojection error (rigidFit). OpenCV's solvePnPRefineLM does the same but costs ~300 us
+// for 4 points (generic projectPoints Jacobians); this is ~2 us.
 void refinePose(const CameraIntrinsics& cam, const std::vector<cv::Point3d>& object,
                 const std::vector<cv::Point2d>& image, cv::Mat* rvec, cv::Mat* tvec) {
   cv::Mat Rcv;
@@ -37,31 +38,13 @@ void refinePose(const CameraIntrinsics& cam, const std::vector<cv::Point3d>& obj
   Eigen::Matrix3d R;
   cv::cv2eigen(Rcv, R);
   Eigen::Vector3d t(tvec->at<double>(0), tvec->at<double>(1), tvec->at<double>(2));
-  if (!R.allFinite() || !t.allFinite()) return;
-  for (int it = 0; it < 8; ++it) {
-    Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
-    Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
-    for (size_t i = 0; i < object.size(); ++i) {
-      const Eigen::Vector3d rx = R * Eigen::Vector3d(object[i].x, object[i].y, object[i].z);
-      const Eigen::Vector3d pc = rx + t;
-      if (pc.z() <= 1e-6) return;
-      const Eigen::Vector2d r = cam.project(pc) - Eigen::Vector2d(image[i].x, image[i].y);
-      const Eigen::Matrix<double, 2, 3> Jp = cam.projectJacobian(pc);
-      Eigen::Matrix<double, 2, 6> J;
-      Eigen::Matrix3d sk;
-      sk << 0, -rx.z(), rx.y(), rx.z(), 0, -rx.x(), -rx.y(), rx.x(), 0;
-      J.leftCols<3>() = -Jp * sk;  // d pc / d theta = -[R X]x
-      J.rightCols<3>() = Jp;
-      H += J.transpose() * J;
-      g += J.transpose() * r;
-    }
-    const Eigen::Matrix<double, 6, 1> d = -H.ldlt().solve(g);
-    if (!d.allFinite()) return;
-    const Eigen::Vector3d dth = d.head<3>();
-    if (dth.norm() > 1e-12) R = Eigen::AngleAxisd(dth.norm(), dth.normalized()).toRotationMatrix() * R;
-    t += d.tail<3>();
-    if (d.norm() < 1e-10) break;
+  std::vector<Eigen::Vector3d> X;
+  std::vector<Eigen::Vector2d> px;
+  for (size_t i = 0; i < object.size(); ++i) {
+    X.emplace_back(object[i].x, object[i].y, object[i].z);
+    px.emplace_back(image[i].x, image[i].y);
   }
+  if (!R.allFinite() || !t.allFinite() || !std::isfinite(rigidFit(cam, X, px, &R, &t))) return;
   cv::eigen2cv(R, Rcv);
   cv::Rodrigues(Rcv, *rvec);
   *tvec = (cv::Mat_<double>(3, 1) << t.x(), t.y(), t.z());
@@ -101,6 +84,9 @@ GatePerceptionParams GatePerceptionParams::fromYaml(const YamlFile& file) {
   p.sigma_min = num("sigma_min", kal, 0.02, 1e-4, 10.0);
   p.sigma_per_m2 = num("sigma_per_m2", kal, 0.001, 0.0, 1.0);
   p.pixel_std = num("pixel_std", rep, 1.5, 0.01, 100.0);
+  p.pixel_noise_fixed = y.getEnum("pixel_noise", "estimated", {"estimated", "fixed"}) == "fixed";
+  p.pixel_noise_prior_views = y.getDouble("pixel_noise_prior_views", 2.0, 0.0, 1e6);
+  p.partial_view_pixel_std = y.getDouble("partial_view_pixel_std", 0.0, 0.0, 100.0);
   p.pose_error_frames = y.getDouble("pose_error_frames", 1.0, 1.0, 1e4);
   p.initial_yaw_std = num("initial_yaw_std_deg", rep, 5.0, 0.01, 180.0) * kDeg;
   p.initial_tilt_std = num("initial_tilt_std_deg", rep, 2.0, 0.01, 90.0) * kDeg;
@@ -116,7 +102,11 @@ GatePerception::GatePerception(const Params& params, const CameraIntrinsics& cam
                                const Eigen::Isometry3d& T_body_camera,
                                const std::map<std::string, GateCorners>& nominal_gates,
                                const std::vector<std::string>& race_gates)
-    : params_(params), camera_(camera), T_body_camera_(T_body_camera) {
+    : params_(params),
+      camera_(camera),
+      T_body_camera_(T_body_camera),
+      pixel_noise_({params.pixel_std > 0 ? params.pixel_std : 1.0, params.pixel_noise_prior_views, 256,
+                    float32PixelStd(camera)}) {
   if (!T_body_camera.matrix().allFinite()) throw std::invalid_argument("T_body_camera is not finite");
   for (const std::string& name : race_gates) {
     auto it = nominal_gates.find(name);
@@ -154,6 +144,10 @@ bool GatePerception::setBodyToCamera(const Eigen::Isometry3d& T) {
                   T.translation().norm() < 10.0;
   if (ok) T_body_camera_ = T;
   return ok;
+}
+
+double GatePerception::pixelStd() const {
+  return params_.pixel_noise_fixed ? params_.pixel_std : std::sqrt(pixel_noise_.variance());
 }
 
 double GatePerception::uncertainty(const Estimate& e) const {
@@ -325,13 +319,14 @@ void GatePerception::update(double t, const std::vector<MarkerPixel>& markers, c
   T_world_body.linear() = q_world_body.normalized().toRotationMatrix();
   T_world_body.translation() = p_world_body;
   const Eigen::Isometry3d T_world_camera = T_world_body * T_body_camera_;
-  // A covariance that is not one (not finite, negative variances) is not used: pixel_std alone.
+  // A covariance that is not one (not finite, negative variances) is not used: the pixels' noise alone.
   Mat6 pose_covariance = 0.5 * (pose_covariance_in + pose_covariance_in.transpose());
   if (!pose_covariance.allFinite() || (pose_covariance.diagonal().array() < 0.0).any()) {
     ++stats_.bad_pose_covariances;
     pose_covariance.setZero();
   }
 
+  const double pixel_variance = pixelStd() * pixelStd();  // this frame's: its views are samples for the next frames
   // Group by gate; drop markers of gates not on the course, bad ids and duplicate ids.
   std::map<std::string, std::vector<MarkerPixel>> by_gate;
   for (const MarkerPixel& m : markers) {
@@ -359,12 +354,13 @@ void GatePerception::update(double t, const std::vector<MarkerPixel>& markers, c
     if (params_.filter == Params::Filter::Reprojection) {
       if (static_cast<int>(unique.size()) < params_.min_markers) {
         ++stats_.skipped_gates;
-      } else if (updateReprojection(&e, gates_.at(name), unique, T_world_camera, pose_covariance)) {
+      } else if (updateReprojection(&e, gates_.at(name), unique, T_world_camera, pose_covariance, pixel_variance)) {
         ++e.accepted;
         e.last_update = t;
       } else {
         ++e.rejected;
       }
+      addNoiseSample(e, gates_.at(name), unique, T_world_camera);
       continue;
     }
     if (unique.size() < 3 || (unique.size() == 3 && !params_.use_three_markers)) {
@@ -437,26 +433,27 @@ bool gateResiduals(const CameraIntrinsics& cam, const Eigen::Isometry3d& T_camer
 
 bool GatePerception::updateReprojection(Estimate* e, const Gate& g, const std::vector<MarkerPixel>& markers,
                                         const Eigen::Isometry3d& T_world_camera,
-                                        const Eigen::Matrix<double, 6, 6>& pose_covariance) {
+                                        const Eigen::Matrix<double, 6, 6>& pose_covariance, double var_px) {
   if (e->covariance.isZero()) {
     const double ps = params_.initial_std * params_.initial_std, ts = params_.initial_tilt_std * params_.initial_tilt_std;
     e->covariance.diagonal() << ps, ps, ps, ts, ts, params_.initial_yaw_std * params_.initial_yaw_std;
   }
   const Eigen::Isometry3d T_cw = T_world_camera.inverse();
   const Mat6& P = e->covariance;
-  const double var_px = params_.pixel_std * params_.pixel_std;
   Eigen::VectorXd r;
-  Eigen::MatrixXd H, G;
+  Eigen::MatrixXd H, G, noise;
   const bool pose_noise = !pose_covariance.isZero();
-  // The markers' noise: pixel_std, plus the pose's error, which moves all markers of the view together.
+  const double partial_var = params_.partial_view_pixel_std * params_.partial_view_pixel_std;
+  // The markers' noise: the pixels' own, plus the pose's error, which moves all markers of the view together.
   auto residuals = [&](const Eigen::Vector3d& c, const Eigen::Matrix3d& R, const std::vector<int>& use,
                        Eigen::MatrixXd* S) {
     if (!gateResiduals(camera_, T_cw, c, R, g.offsets, markers, use, params_.min_depth, &r, &H, &T_body_camera_,
                        pose_noise ? &G : nullptr))
       return false;
-    *S = H * P * H.transpose();
-    if (pose_noise) *S += params_.pose_error_frames * (G * pose_covariance * G.transpose());
-    S->diagonal().array() += var_px;
+    noise.setZero(r.size(), r.size());
+    if (pose_noise) noise = params_.pose_error_frames * (G * pose_covariance * G.transpose());
+    noise.diagonal().array() += use.size() < 4 ? std::max(var_px, partial_var) : var_px;
+    *S = H * P * H.transpose() + noise;
     return true;
   };
   // Mahalanobis distance of the markers `use` at the current estimate, relative to its chi2 quantile.
@@ -498,20 +495,24 @@ bool GatePerception::updateReprojection(Estimate* e, const Gate& g, const std::v
   Eigen::MatrixXd K;
   Eigen::Vector3d c = e->center;
   Eigen::Matrix3d R = e->rotation;
-  for (int it = 0; it < 5; ++it) {
+  // Re-linearised until a step moves it by less than 1 nm (near-exact pixels fix a gate to well under a micrometre).
+  bool converged = false;
+  for (int it = 0; it < 10 && !converged; ++it) {
     c = e->center + dx.head<3>();
     R = expq(dx.tail<3>()).toRotationMatrix() * e->rotation;
     Eigen::MatrixXd S;
     if (!residuals(c, R, use, &S)) return false;
-    K = P * H.transpose() * S.inverse();
+    K = S.ldlt().solve(H * P).transpose();  // P H' S^-1
     const Vec6 next = K * (r + H * dx);
     const double step = (next - dx).norm();
     dx = next;
-    if (step < 1e-6) break;
+    converged = step < 1e-9;
   }
   c = e->center + dx.head<3>();
   R = expq(dx.tail<3>()).toRotationMatrix() * e->rotation;
-  Mat6 P_new = (Mat6::Identity() - K * H) * P;
+  // Joseph form: a covariance whatever the rounding of K (near-exact pixels make S ill-conditioned).
+  const Mat6 IKH = Mat6::Identity() - K * H;
+  Mat6 P_new = IKH * P * IKH.transpose() + K * noise * K.transpose();
   P_new = 0.5 * (P_new + P_new.transpose()).eval();
   if (!dx.allFinite() || !P_new.allFinite() || !K.allFinite()) return false;
   e->center = c;
@@ -522,6 +523,19 @@ bool GatePerception::updateReprojection(Estimate* e, const Gate& g, const std::v
   e->rejected_in_row = 0;
   applyEstimate(e, g);
   return true;
+}
+
+void GatePerception::addNoiseSample(const Estimate& e, const Gate& g, const std::vector<MarkerPixel>& markers,
+                                    const Eigen::Isometry3d& T_world_camera) {
+  if (markers.size() != 4) return;
+  const Eigen::Isometry3d T_cw = T_world_camera.inverse();
+  std::vector<Eigen::Vector3d> points;
+  std::vector<Eigen::Vector2d> pixels;
+  for (const MarkerPixel& m : markers) {
+    points.push_back(T_cw * (e.center + e.rotation * g.offsets[m.id - 1]));
+    pixels.push_back(m.px);
+  }
+  pixel_noise_.addView(camera_, points, pixels);
 }
 
 const PoseSample* poseNearest(const std::deque<PoseSample>& history, double t, double max_gap) {

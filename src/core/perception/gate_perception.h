@@ -16,6 +16,7 @@
 
 #include "common/camera.h"
 #include "common/config.h"
+#include "common/pixel_noise.h"
 #include "common/types.h"
 
 namespace dr {
@@ -56,7 +57,14 @@ struct GatePerceptionParams {
   double initial_std = 0;            // m, Kalman / reprojection prior around the nominal centre
   double sigma_min = 0;              // m
   double sigma_per_m2 = 0;           // 1/m
-  double pixel_std = 0;              // px per coordinate (reprojection)
+  // reprojection: the markers' pixel noise per coordinate, estimated from the frames (common/pixel_noise.h) from a
+  // prior of pixel_std weighing pixel_noise_prior_views views, or (pixel_noise_fixed) pixel_std always.
+  double pixel_std = 0;              // px
+  double pixel_noise_prior_views = 2.0;
+  // px, the least noise a view of 2 or 3 markers counts with: it leaves a direction of the gate's pose unseen, whose
+  // linearisation moves with the estimate, and with pixels surer than this that drift would pose as information.
+  double partial_view_pixel_std = 0;
+  bool pixel_noise_fixed = false;
   // reprojection: frames over which the odometry's pose error stays alike (an EKF's attitude error drifts over
   // tenths of a second): each view's pose term counts this many times, so n alike views do not average it
   // down by sqrt(n). 1: independent from frame to frame.
@@ -131,6 +139,7 @@ class GatePerception {
   // weight alpha^n times initial_std.
   double uncertainty(const Estimate& e) const;
   const Stats& stats() const { return stats_; }
+  double pixelStd() const;           // px, the markers' noise the reprojection filter uses now
   const Params& params() const { return params_; }
 
   // e.g. from camera_info / tf; a non-finite or degenerate value is refused (false) and the old one kept.
@@ -146,7 +155,11 @@ class GatePerception {
   void applyEstimate(Estimate* e, const Gate& g) const;
   // Filter reprojection: one view of one gate (unique ids). False if rejected.
   bool updateReprojection(Estimate* e, const Gate& g, const std::vector<MarkerPixel>& markers,
-                          const Eigen::Isometry3d& T_world_camera, const Eigen::Matrix<double, 6, 6>& pose_covariance);
+                          const Eigen::Isometry3d& T_world_camera, const Eigen::Matrix<double, 6, 6>& pose_covariance,
+                          double pixel_variance);
+  // A view of all four markers of a gate, against the estimate: a sample of the pixels' noise.
+  void addNoiseSample(const Estimate& e, const Gate& g, const std::vector<MarkerPixel>& markers,
+                      const Eigen::Isometry3d& T_world_camera);
 
   Params params_;
   CameraIntrinsics camera_;
@@ -155,6 +168,7 @@ class GatePerception {
   std::map<std::string, size_t> index_;    // race gate -> position in estimates_
   std::vector<Estimate> estimates_;
   Stats stats_;
+  PixelNoise pixel_noise_;
 };
 
 // The pose a beacon frame was rendered at: of the odometry states kept (t = message stamp), the

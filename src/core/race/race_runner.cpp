@@ -227,6 +227,7 @@ RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const R
   result.failed_plans = stack.failedPlans();
   result.invalid_commands = sim.invalidCommands();
   result.sim_time = sim.time();
+  result.pixel_std = stack.estimator().vio() ? stack.estimator().vio()->pixelStd() : stack.perception().pixelStd();
   for (const auto& e : stack.perception().estimates()) {
     const double err = (e.center - course.trueGate(e.name).center()).norm();
     result.maxGateError = std::max(result.maxGateError, err);

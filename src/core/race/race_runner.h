@@ -60,6 +60,7 @@ struct RaceRunResult {
   // Each gate estimate a beacon frame updated, its centre against the true centre, with the centre covariance
   // perception reports (vio: the estimator's, of the gate relative to the drone, against that error).
   NeesSum gate_nees;
+  double pixel_std = NAN;  // px, the beacons' noise perception (vio: the estimator) used at the end
   // Why a race did not complete with every gate (kind "" for one that did): what ended it, the gate it
   // concerns (the one hit, else the next one to pass, or the first skipped), that gate's role in a split-S
   // (the upper gate has the next race gate straight below it, the lower one is that gate), the part of its
