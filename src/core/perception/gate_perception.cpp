@@ -434,7 +434,7 @@ bool gateResiduals(const CameraIntrinsics& cam, const Eigen::Isometry3d& T_camer
 bool GatePerception::updateReprojection(Estimate* e, const Gate& g, const std::vector<MarkerPixel>& markers,
                                         const Eigen::Isometry3d& T_world_camera,
                                         const Eigen::Matrix<double, 6, 6>& pose_covariance, double var_px) {
-  if (e->covariance.isZero()) {
+  if (e->covariance.isZero(0.0)) {
     const double ps = params_.initial_std * params_.initial_std, ts = params_.initial_tilt_std * params_.initial_tilt_std;
     e->covariance.diagonal() << ps, ps, ps, ts, ts, params_.initial_yaw_std * params_.initial_yaw_std;
   }
@@ -442,7 +442,7 @@ bool GatePerception::updateReprojection(Estimate* e, const Gate& g, const std::v
   const Mat6& P = e->covariance;
   Eigen::VectorXd r;
   Eigen::MatrixXd H, G, noise;
-  const bool pose_noise = !pose_covariance.isZero();
+  const bool pose_noise = !pose_covariance.isZero(0.0);
   const double partial_var = params_.partial_view_pixel_std * params_.partial_view_pixel_std;
   // The markers' noise: the pixels' own, plus the pose's error, which moves all markers of the view together.
   auto residuals = [&](const Eigen::Vector3d& c, const Eigen::Matrix3d& R, const std::vector<int>& use,
