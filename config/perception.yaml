@@ -29,8 +29,9 @@ gate_perception:
                                 # of the gate's pose unseen, whose linearisation drifts as the estimate moves; with
                                 # near-exact pixels the drift poses as information (AlphaPilot seed 3, 0 px: Gate15, seen
                                 # by 2 markers, 3 cm off with a std of 1 mm). 0.1: seeds 0:49, 0 px, NEES/dof 1.1
-  pixel_noise_prior_views: 0.25 # the prior's weight, in views (log scale; the log of a median of n views has variance 2.1/n, so 0.25:
-                                # the prior within a factor 20 in variance)
+  pixel_noise_prior_views: 2    # the prior's weight, in views (log scale; the log of a median of n views has variance 2.1/n).
+                                # 0.25 (the prior within a factor 20 in variance) lost races at 1 px + 10 %: a gate seen
+                                # first while the estimate rested on one or two views was made sure and wrong
   pose_error_frames: 30         # frames over which the odometry's pose error stays alike: each view's pose term counts
                                 # 30 times, so alike views do not average it down. Measured on the EKF's attitude
                                 # error (batch_racer --log, seeds 3, 7, 12): 1/e time 20-49 frames at 60 Hz,

@@ -24,7 +24,7 @@ struct Approaches {
   double pixel_std = 0;  // the filter's estimate at the end of the last approach
 };
 
-// `trials` approaches from 24 m to 4 m, swaying sideways and up and down (views of all four markers, and of two or
+// `trials` approaches (each after 100 views of another gate) from 24 m to 4 m, swaying sideways and up and down (views of all four markers, and of two or
 // three where a corner leaves the image), of Gate2 moved up to 1 m and turned up to 4 deg.
 Approaches approaches(const GatePerceptionParams& params, double noise_px, int trials = 30) {
   const CameraIntrinsics camera =
@@ -35,8 +35,24 @@ Approaches approaches(const GatePerceptionParams& params, double noise_px, int t
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   Approaches run;
   for (int trial = 0; trial < trials; ++trial) {
-    GatePerception gp(params, camera, defaultBodyToCamera(), nominal, {"Gate2"});
+    GatePerception gp(params, camera, defaultBodyToCamera(), nominal, {"Gate13", "Gate2"});
     const GateCorners& nom = nominal.at("Gate2");
+    {  // as in a race, the camera has delivered before: 100 views of another gate, from 8 m
+      const GateCorners& g = nominal.at("Gate13");
+      const Eigen::Vector3d c = (g[0] + g[1] + g[2] + g[3]) / 4.0, w = g[1] - g[0];
+      const Eigen::Vector3d normal = Eigen::Vector3d::UnitZ().cross(Eigen::Vector3d(w.x(), w.y(), 0)).normalized();
+      for (int v = 0; v < 100; ++v) {
+        Eigen::Isometry3d T_wb = Eigen::Isometry3d::Identity();
+        T_wb.translation() = c - 8.0 * normal + 0.02 * v * Eigen::Vector3d::UnitZ().cross(normal);
+        T_wb.linear() = Eigen::AngleAxisd(std::atan2(normal.y(), normal.x()), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+        auto markers = projectMarkers(camera, T_wb * defaultBodyToCamera(), "Gate13", g);
+        for (auto& m : markers) {
+          m.px += noise_px * Eigen::Vector2d(n01(rng), n01(rng));
+          m.px = Eigen::Vector2d(asFloat32(m.px.x()), asFloat32(m.px.y()));
+        }
+        gp.update(-10.0 + v / 60.0, markers, T_wb.translation(), Eigen::Quaterniond(T_wb.linear()));
+      }
+    }
     const Eigen::Vector3d c0 = (nom[0] + nom[1] + nom[2] + nom[3]) / 4.0;
     const Eigen::Vector3d shift(u(rng), u(rng), 0.3 * u(rng));
     const Eigen::Matrix3d turn = Eigen::AngleAxisd(4.0 * M_PI / 180 * u(rng), Eigen::Vector3d::UnitZ()).toRotationMatrix();
