@@ -9,7 +9,8 @@
 //               [--data DIR]  (FlightGoggles' AlphaPilot files; default $DR_ALPHAPILOT_DATA or ../shared/alphapilot)
 //               [--log race.csv]  (60 Hz log of the last race: state, reference, gate-estimate errors and uncertainties)
 //               [--jobs N]  (races flown on N threads, default: all cores; results identical to --jobs 1)
-//               [--csv FILE]  (one row per race: settings, outcome, gates, lap, per-gate times; pandas-readable)
+//               [--csv FILE]  (one row per race: settings, outcome, gates, lap, per-gate times, the NEES per dof of the
+//               gate estimates and of the ekf/vio pose; pandas-readable)
 //               [--known-gates certain|perceived]  (diagnostic, not a race: the planner takes the true gate corners,
 //               certain from the start or with perception's uncertainty; where the lap's time goes, docs/results.md)
 //               [--quiet]  (no progress line with rate and ETA on stderr)
@@ -342,7 +343,7 @@ class Report {
                          "mislabel,outcome,gates_passed,gates_total,all_gates,lap_time,score,max_speed,mean_speed,"
                          "collision_with,end_time,gate_times,max_gate_error,wall_time,course,family,failure,"
                          "failure_gate,failure_role,failure_side,failure_speed,failure_tracking_error,"
-                         "failure_gate_error,failure_gate_seen,known_gates\n");
+                         "failure_gate_error,failure_gate_seen,known_gates,gate_nees,gate_nees_samples,pose_nees,pixel_std\n");
   }
   ~Report() {
     if (table_) std::fclose(table_);
@@ -364,6 +365,8 @@ class Report {
   FILE* table_ = nullptr;
   std::vector<double> laps_, scores_, pass_errors_;
   RaceRunResult::EstimationReport est_;
+  NeesSum gate_nees_;
+  std::vector<double> pixel_stds_;
   std::vector<double> race_rmse_;  // position RMSE per race
   int completed_ = 0, all_gates_ = 0, collisions_ = 0, timeouts_ = 0, other_ = 0;
   struct FamilyCount {
@@ -432,11 +435,13 @@ void Report::count(const Flown& f) {
   }
   for (const auto& e : res.gates)
     if (std::isfinite(e.error_at_pass)) pass_errors_.push_back(e.error_at_pass);
+  gate_nees_.add(res.gate_nees);
+  pixel_stds_.push_back(res.pixel_std);
   const auto& e = res.estimation;
   if (e.samples > 0) race_rmse_.push_back(std::sqrt(e.sq_error[0] / e.samples));
   est_.samples += e.samples;
   est_.sq_error += e.sq_error;
-  est_.nees += e.nees;
+  for (int k = 0; k < 4; ++k) est_.nees[k].add(e.nees[k]);
   est_.max_position_error = std::max(est_.max_position_error, e.max_position_error);
 }
 
@@ -464,7 +469,7 @@ void Report::row(const RaceSpec& r, const Flown& f) const {
   const std::string& cname = f.course.challengeName();
   const SimParams& sp = c_.sim;
   std::fprintf(table_, "%s,%s,%llu,%s,%llu,%s,%s,%s,%s,%g,%g,%g,%s,%d,%zu,%d,%.6f,%.6f,%.4f,%.4f,%s,%.6f,%s,%.4f,%.3f,"
-                       "%s,%s,%s,%s,%s,%s,%.3f,%.3f,%.3f,%d,%s\n",
+                       "%s,%s,%s,%s,%s,%s,%.3f,%.3f,%.3f,%d,%s,%.4g,%ld,%.4g,%.4g\n",
                csvField(r.label).c_str(), r.kind.c_str(), static_cast<unsigned long long>(r.seed),
                csvField(r.file).c_str(), static_cast<unsigned long long>(o_.noise_seed + r.seed), o_.controller.c_str(),
                o_.estimator.c_str(), csvField(c_.cfg.profile).c_str(), csvField(c_.cfg.perception_file).c_str(),
@@ -475,7 +480,8 @@ void Report::row(const RaceSpec& r, const Flown& f) const {
                ref.meanSpeed(), csvField(ref.collisionWith()).c_str(), ref.raceTime(), times.c_str(), res.maxGateError,
                f.wall, csvField(cname).c_str(), csvField(familyOf(cname)).c_str(), fl.kind.c_str(),
                csvField(fl.gate).c_str(), fl.role.c_str(), fl.side.c_str(), fl.speed, fl.tracking_error, fl.gate_error,
-               fl.gate_seen ? 1 : 0, o_.known_gates_name.c_str());
+               fl.gate_seen ? 1 : 0, o_.known_gates_name.c_str(), res.gate_nees.perDof(), res.gate_nees.samples,
+               res.estimation.nees[3].perDof(), res.pixel_std);
   std::fflush(table_);
 }
 
@@ -545,8 +551,15 @@ int Report::summary() const {
                 est_.samples, std::sqrt(est_.sq_error[0] / n), percentile(race_rmse_, 0.5), percentile(race_rmse_, 1.0),
                 std::sqrt(est_.sq_error[1] / n), std::sqrt(est_.sq_error[2] / n) * 180.0 / M_PI, est_.max_position_error);
     std::printf("NEES per degree of freedom (1 = consistent): position %.2f, velocity %.2f, attitude %.2f, all 9 %.2f\n",
-                est_.nees[0] / (3 * n), est_.nees[1] / (3 * n), est_.nees[2] / (3 * n), est_.nees[3] / (9 * n));
+                est_.nees[0].perDof(), est_.nees[1].perDof(), est_.nees[2].perDof(), est_.nees[3].perDof());
   }
+  if (gate_nees_.samples > 0)
+    std::printf("gate estimate NEES per degree of freedom (centre, 3 dof; 1 = consistent): %.3f over %ld updates; "
+                "%.1f %% above the chi2 99 %% quantile, %.1f %% below its 1 %% quantile (1 %% each when consistent)\n",
+                gate_nees_.perDof(), gate_nees_.samples, 100.0 * gate_nees_.fractionAbove(),
+                100.0 * gate_nees_.fractionBelow());
+  std::printf("beacon pixel noise used at the end of a race: median %.3g px (min %.3g, max %.3g)\n",
+              percentile(pixel_stds_, 0.5), percentile(pixel_stds_, 0), percentile(pixel_stds_, 1));
   std::printf("wall time %.1f s: %.1f races per minute on %d jobs\n", wall, n_races / wall * 60.0, o_.jobs);
   return completed_ == static_cast<int>(n_races) ? 0 : 3;
 }
