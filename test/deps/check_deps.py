@@ -235,6 +235,35 @@ def rosdep_to_debian(key):
     return None
 
 
+def core_layering():
+    """The modules of src/core include each other along a DAG (no module includes a header of one that includes
+    it back, directly or through others) and none includes a ROS header."""
+    core = os.path.join(ROOT, "src", "core")
+    deps, errs = {}, []
+    for mod in sorted(os.listdir(core)):
+        for f in glob.glob(os.path.join(core, mod, "*.*")):
+            for line in open(f):
+                m = re.match(r'\s*#include\s*[<"]([a-z_0-9]+)/', line)
+                if not m:
+                    continue
+                inc = m.group(1)
+                if os.path.isdir(os.path.join(core, inc)):
+                    if inc != mod:
+                        deps.setdefault(mod, set()).add(inc)
+                elif inc in ("ros", "nodelet", "pluginlib", "tf2_ros", "drone_racing") or inc.endswith("_msgs"):
+                    errs.append(f"{os.path.relpath(f, ROOT)} includes the ROS header <{inc}/...>")
+    def reach(a, seen):
+        for b in deps.get(a, ()):
+            if b not in seen:
+                seen.add(b)
+                reach(b, seen)
+        return seen
+    for a in sorted(deps):
+        if a in reach(a, set()):
+            errs.append(f"src/core/{a} includes a module that includes it back: {' '.join(sorted(deps[a]))}")
+    return errs
+
+
 def main():
     junit = sys.argv[sys.argv.index("--junit") + 1] if "--junit" in sys.argv else None
     cases = {}  # name -> list of failure lines
@@ -381,6 +410,8 @@ def main():
     problems = [l for l in (out.stdout + out.stderr).splitlines() if l.startswith("drone_racing:")]
     if out.returncode != 0 or problems:
         cases["catkin_lint"] += problems or [f"catkin_lint exit code {out.returncode}: {out.stderr.strip()}"]
+
+    cases["core_layering"] = core_layering()
 
     failed = 0
     for name, errs in cases.items():
