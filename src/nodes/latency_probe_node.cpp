@@ -1,6 +1,6 @@
 // Latency probe: measures, on the steady wall clock, how long the racing nodes take to answer
-// their inputs, as seen by one passive subscriber of both ends (issue "Measured: latency from a
-// gate update to the published long trajectory, and from a state to the published reference").
+// their inputs, as seen by one passive subscriber of both ends: from a gate update to the published long
+// trajectory, and from a state to the published reference (docs/latency.md).
 //   in:  /uav/camera/left/ir_beacons, /drone_racing/gate_estimates, /drone_racing/long_horizon/trajectory,
 //        /drone_racing/odometry, /drone_racing/reference, /uav/input/rateThrust, /drone_racing/race_status
 //   params: ~out (YAML file for the figures; empty: print only),

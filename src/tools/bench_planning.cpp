@@ -126,9 +126,9 @@ void BM_DefaultProfileAllocation(benchmark::State& st) {
   }
   pp.allocation.tighten_passes = static_cast<int>(st.range(0));
   pp.gates.free_crossings = st.range(1) != 0;
-  // Third argument: 0 generalist_thesis.yaml (the default until 2026-12-22: thesis allocation + tightening
-  // passes), 1 the same with method min_time (thesis first, then the minimum-time solve from its durations,
-  // effort weight 1e-4), 2 generalist.yaml (today's default: min_time, effort weight 1e-3, as raced).
+  // Third argument: 0 generalist_thesis.yaml (the thesis allocation + tightening passes), 1 the same with method
+  // min_time (thesis first, then the minimum-time solve from its durations, effort weight 1e-4), 2 generalist.yaml
+  // (the default, as raced).
   if (st.range(2) == 0) pp.allocation.method = TimeAllocationParams::Method::Thesis;
   if (st.range(2) == 1) pp.allocation.method = TimeAllocationParams::Method::MinTime;
   std::vector<GateWaypoint> gates;  // every gate known (uncertainty 0: no v_unseen caps)

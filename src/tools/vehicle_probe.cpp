@@ -1,5 +1,5 @@
 // vehicle_probe: the figures that pin the simulated airframe and its sensors down, as YAML, to compare
-// with FlightGoggles' (issue 12; docs/results.md "Simulator"). ROS-free: the simulator core only.
+// with FlightGoggles' (docs/results.md "Simulator"). ROS-free: the simulator core only.
 //   vehicle_probe [--vehicle config/vehicle/flightgoggles.yaml] [--data DIR]
 // - hover rotor speed (analytic sqrt(m g / 4 kT), and the rotors after 2 s of hover)
 // - rate-step rise times, 10-90 %, noise off, from hover: roll 10 rad/s at 34 N collective; the same with

@@ -311,8 +311,7 @@ bool VioEkf::onMarkers(double t, const std::vector<MarkerPixel>& markers, std::s
     }
     const Landmark& l = landmarks_[g];
     // A lone marker counts too, through the same innovation test: near a gate the camera often keeps one
-    // corner only, and without it the gate goes unseen (seeds 0:199 at the default profile: 171 -> 198 of 200
-    // with every gate).
+    // corner only, and without it the gate goes unseen.
     if (unique.empty()) continue;
     ++tried;
     if (unique.size() == 4) {  // a sample of the pixels' noise, against the prediction

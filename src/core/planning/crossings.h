@@ -1,4 +1,4 @@
-// Crossing points free inside the gate openings (issue 14). A gate's centre waypoint, and its exit point
+// Crossing points free inside the gate openings. A gate's centre waypoint, and its exit point
 // with it, may move in the gate plane by o = (along the width axis, along the height axis) within a box
 // lo <= o <= hi (the caller's margins and height floor). At fixed durations a minimum-derivative spline's cost is a quadratic in its
 // waypoints, so the offsets that minimise it solve a small box-constrained QP: the gradient is the jump of

@@ -444,8 +444,7 @@ MinTimeResult MinTimeAllocator::solve(const State& start, const State& end, cons
   opt.parameter_tolerance = 1e-10;
   opt.logging_type = ceres::SILENT;
   // A memory of 60 pairs (Ceres' default 20): at least the variables of a 12-gate course (12 durations, 2 x 11
-  // crossings), so L-BFGS is near full BFGS there. bench_planning, AlphaPilot from rest: 201 -> 160 iterations
-  // (the cap was binding), 5.6 -> 4.5 ms, the plan 15.475 -> 15.465 s; a warm re-solve 201 -> 63 iterations.
+  // crossings), so L-BFGS is near full BFGS there (docs/results.md "Minimum-time allocation").
   opt.max_lbfgs_rank = 60;
   ceres::GradientProblemSolver::Summary summary;
   ceres::Solve(opt, problem, x.data(), &summary);

@@ -89,7 +89,7 @@ struct GateParams {
   // crossing_std_factor times its uncertainty from the opening's edges; false: at the centre.
   bool free_crossings = false;
   double crossing_margin = 0.5;        // m
-  double crossing_std_factor = 2.0;    // the uncertainty's multiple added to the margin (optional key; 2: until 2026-12-23)
+  double crossing_std_factor = 2.0;    // the uncertainty's multiple added to the margin
   double crossing_min_height = 0.0;    // m above the ground (z = 0): a free crossing is never lower (nor a gate
                                        // whose centre is lower crossed below its centre)
   static GateParams fromYaml(const YamlFile& y);

@@ -56,7 +56,7 @@ bool ShortHorizonPlanner::update(const Trajectory& lt, const VehicleState& state
   // Start state: the drone's p, v, a (thesis 6.3), or, while the drone is within max_deviation of
   // it, the last short horizon's p, v, a, j at state.t. Starting every 1/240 s from the measured
   // state makes the reference follow the drone, so the controller sees no error and never corrects
-  // a drift (measured: the drone sank into the ground within 2 s); starting from the last reference
+  // a drift; starting from the last reference
   // keeps the plan continuous and leaves the feedback to the controller.
   const bool have_last = !last_.empty() && state.t >= last_.t0() && state.t <= last_.endTime();
   MinSnapSpline::State start, end;
@@ -80,8 +80,8 @@ bool ShortHorizonPlanner::update(const Trajectory& lt, const VehicleState& state
   // Merge: the start is off the long trajectory by e (position) and e_v (velocity); the waypoints carry
   // that offset, fading to zero over merge_time along a cubic Hermite h00(x) e + h10(x) merge_time e_v
   // (x = time / merge_time), so the spline need not be back on the long trajectory one sample interval
-  // later. Without it (merge_time 0, the thesis) a start 0.7 m off asked for 200-300 m/s^2 that rang
-  // from one re-plan to the next until the drone hit the ground (docs/results.md "No cliff").
+  // later. Without it (merge_time 0, the thesis) a start off the long trajectory asks for accelerations that
+  // ring from one re-plan to the next (docs/results.md "No cliff").
   const double tm = sp.merge_time;
   if (tm > 0.0) {
     const Eigen::Vector3d e = p_start - lt.position(t_c_), e_v = start.col(1) - lt.derivative(t_c_, 1);

@@ -4,7 +4,6 @@
 //      sampled speed or acceleration exceeds v_max / a_max is raised (by the
 //      violation ratio, at least alpha_growth) until all samples are within limits.
 //  The long horizon's minimum-time allocation (analytic gradients) is planning/min_time.h; it starts from (1).
-//  (A Ceres allocation with numeric gradients, O(N^2) a step, was here until 2026-12-23: min_time supersedes it.)
 #pragma once
 #include <Eigen/Dense>
 #include <string>
