@@ -72,27 +72,29 @@ GatePerceptionParams GatePerceptionParams::fromYaml(const YamlFile& file) {
   p.use_three_markers = y.getBool("use_three_markers");
   p.max_prior_angle = y.getDouble("max_prior_angle_deg", 0.0, 180.0) * kDeg;
   p.refine = y.getBool("refine");
-  const std::string filter = y.getEnum("filter", "moving_average", {"moving_average", "kalman", "reprojection"});
   using F = GatePerceptionParams::Filter;
-  p.filter = filter == "kalman" ? F::Kalman : filter == "reprojection" ? F::Reprojection : F::MovingAverage;
+  if (y.has("filter")) {
+    const std::string filter = y.getEnum("filter", {"moving_average", "kalman", "reprojection"});
+    p.filter = filter == "kalman" ? F::Kalman : filter == "reprojection" ? F::Reprojection : F::MovingAverage;
+  }
   // The selected filter's keys are required; the others' default (a test or tool may switch filters).
-  auto num = [&](const char* key, bool needed, double def, double lo, double hi) {
-    return needed ? y.getDouble(key, lo, hi) : y.getDouble(key, def, lo, hi);
-  };
   const bool rep = p.filter == F::Reprojection, kal = p.filter == F::Kalman;
-  p.initial_std = num("initial_std", rep || kal, 1.5, 0.01, 100.0);  // moving average: for uncertainty() only
-  p.sigma_min = num("sigma_min", kal, 0.02, 1e-4, 10.0);
-  p.sigma_per_m2 = num("sigma_per_m2", kal, 0.001, 0.0, 1.0);
-  p.pixel_std = num("pixel_std", rep, 1.5, 0.01, 100.0);
-  p.pixel_noise_fixed = y.getEnum("pixel_noise", "estimated", {"estimated", "fixed"}) == "fixed";
-  p.pixel_noise_prior_views = y.getDouble("pixel_noise_prior_views", 2.0, 0.0, 1e6);
-  p.partial_view_pixel_std = y.getDouble("partial_view_pixel_std", 0.0, 0.0, 100.0);
-  p.pose_error_frames = y.getDouble("pose_error_frames", 1.0, 1.0, 1e4);
-  p.initial_yaw_std = num("initial_yaw_std_deg", rep, 5.0, 0.01, 180.0) * kDeg;
-  p.initial_tilt_std = num("initial_tilt_std_deg", rep, 2.0, 0.01, 90.0) * kDeg;
-  p.min_markers = rep ? y.getInt("min_markers", 1, 4) : y.getInt("min_markers", 2, 1, 4);
-  p.reset_after_rejections =
-      rep ? y.getInt("reset_after_rejections", 1, 1000000) : y.getInt("reset_after_rejections", 10, 1, 1000000);
+  auto num = [&](const char* key, bool needed, double* v, double lo, double hi, double unit = 1.0) {
+    *v = (needed ? y.getDouble(key, lo, hi) : y.getDouble(key, *v / unit, lo, hi)) * unit;
+  };
+  num("initial_std", rep || kal, &p.initial_std, 0.01, 100.0);  // moving average: for uncertainty() only
+  num("sigma_min", kal, &p.sigma_min, 1e-4, 10.0);
+  num("sigma_per_m2", kal, &p.sigma_per_m2, 0.0, 1.0);
+  num("pixel_std", rep, &p.pixel_std, 0.01, 100.0);
+  p.pixel_noise_fixed = y.getEnum("pixel_noise", p.pixel_noise_fixed ? "fixed" : "estimated", {"estimated", "fixed"}) == "fixed";
+  num("pixel_noise_prior_views", false, &p.pixel_noise_prior_views, 0.0, 1e6);
+  num("partial_view_pixel_std", false, &p.partial_view_pixel_std, 0.0, 100.0);
+  num("pose_error_frames", false, &p.pose_error_frames, 1.0, 1e4);
+  num("initial_yaw_std_deg", rep, &p.initial_yaw_std, 0.01, 180.0, kDeg);
+  num("initial_tilt_std_deg", rep, &p.initial_tilt_std, 0.01, 90.0, kDeg);
+  p.min_markers = rep ? y.getInt("min_markers", 1, 4) : y.getInt("min_markers", p.min_markers, 1, 4);
+  p.reset_after_rejections = rep ? y.getInt("reset_after_rejections", 1, 1000000)
+                                 : y.getInt("reset_after_rejections", p.reset_after_rejections, 1, 1000000);
   return p;
 }
 

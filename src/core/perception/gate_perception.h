@@ -54,12 +54,12 @@ struct GatePerceptionParams {
   // rejected reset_after_rejections views in a row gets its prior covariance back (never sure and wrong).
   enum class Filter { MovingAverage, Kalman, Reprojection };
   Filter filter = Filter::MovingAverage;
-  double initial_std = 0;            // m, Kalman / reprojection prior around the nominal centre
-  double sigma_min = 0;              // m
-  double sigma_per_m2 = 0;           // 1/m
+  double initial_std = 1.5;          // m, Kalman / reprojection prior around the nominal centre
+  double sigma_min = 0.02;           // m
+  double sigma_per_m2 = 0.001;       // 1/m
   // reprojection: the markers' pixel noise per coordinate, estimated from the frames (common/pixel_noise.h) from a
   // prior of pixel_std weighing pixel_noise_prior_views views, or (pixel_noise_fixed) pixel_std always.
-  double pixel_std = 0;              // px
+  double pixel_std = 1.5;            // px
   double pixel_noise_prior_views = 2.0;
   // px, the least noise a view of 2 or 3 markers counts with: it leaves a direction of the gate's pose unseen, whose
   // linearisation moves with the estimate, and with pixels surer than this that drift would pose as information.
@@ -69,10 +69,10 @@ struct GatePerceptionParams {
   // tenths of a second): each view's pose term counts this many times, so n alike views do not average it
   // down by sqrt(n). 1: independent from frame to frame.
   double pose_error_frames = 1.0;
-  double initial_yaw_std = 0;        // rad, reprojection prior of the gate's rotation about world z
-  double initial_tilt_std = 0;       // rad, about the horizontal axes
+  double initial_yaw_std = 5.0 * M_PI / 180.0;   // rad, reprojection prior of the gate's rotation about world z
+  double initial_tilt_std = 2.0 * M_PI / 180.0;  // rad, about the horizontal axes
   int min_markers = 2;               // reprojection: a view of fewer markers of a gate is skipped
-  int reset_after_rejections = 0;    // reprojection: consecutive rejected views after which P is reset
+  int reset_after_rejections = 10;   // reprojection: consecutive rejected views after which P is reset
   static GatePerceptionParams fromYaml(const YamlFile& file);  // config/perception.yaml
 };
 
