@@ -43,6 +43,20 @@ class BatchRacer(unittest.TestCase):
         strip = lambda s: [ln.split("(")[0] for ln in s.splitlines() if ln.startswith("[")]  # noqa: E731
         self.assertEqual(strip(out1), strip(out2))
         self.assertTrue(any(float(r["gates_passed"]) > 0 for r in one))  # the races really flew
+        # scripts/compare_races.py finds no race moved between them, and finds one lap that did.
+        compare = [sys.executable, os.path.join(ROOT, "scripts", "compare_races.py")]
+        paths = ["/tmp/dr_test_jobs_%d_%d.csv" % (os.getpid(), j) for j in (1, 2)]
+        self.assertEqual(subprocess.run(compare + paths, capture_output=True).returncode, 0)
+        with open(paths[1]) as f:
+            rows = list(csv.DictReader(f))
+        rows[0]["lap_time"] = "99.0"
+        with open(paths[1], "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=list(rows[0]))
+            w.writeheader()
+            w.writerows(rows)
+        p = subprocess.run(compare + paths, capture_output=True, text=True)
+        self.assertEqual(p.returncode, 1, p.stdout)
+        self.assertIn("lap_time", p.stdout)
 
     def test_bad_flag_values_are_refused(self):
         cases = [("--dropout", "5"), ("--mislabel", "-0.5"), ("--pixel-noise", "nan"), ("--noise-seed", "-1"),
