@@ -75,6 +75,7 @@ class LongHorizonPlanner {
     std::vector<double> arrival;          // absolute time
     std::vector<bool> uncertain;          // whether its gate was uncertain()
     std::vector<Eigen::Vector3d> offsets; // from its gate's own place (gates.free_crossings)
+    std::vector<Eigen::Vector3d> accel;   // the plan's acceleration there
     int find(long key) const;             // index of a key, -1 if not there
   };
   Draft draft(const VehicleState& state, const std::vector<GateWaypoint>& gates, int first_slot,
@@ -91,8 +92,9 @@ class LongHorizonPlanner {
   void remember(Draft* d, const Trajectory& tr, const AllocationResult& res);
   double arrival(const Draft& d, long key) const;  // the last plan's arrival at key (NaN: none, or not timed)
   bool uncertain(const GateWaypoint& g) const;     // approached at v_unseen
-  // The part of g's opening its crossing may use (gates.free_crossings); false: crossed at its centre.
-  bool crossingBox(const GateWaypoint& g, CrossingGroup* box) const;
+  // The part of the opening of waypoint i's gate its crossing may use (gates.free_crossings); false: crossed at
+  // its centre.
+  bool crossingBox(const Draft& d, int i, CrossingGroup* box) const;
 
   Params params_;
   TimeAllocator<2> allocator_;
