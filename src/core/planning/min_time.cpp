@@ -243,6 +243,18 @@ double MinTimeAllocator::value(const Eigen::VectorXd& T, const Eigen::Matrix3Xd&
         const double z = pr.floor_z - p.z();
         if (z > 0) gp.z() -= add(6, z);
       }
+      if ((pr.terms & MinTimeParams::kView) && pr.view_sin > 0.0 && view_.cols() == N && 2 * k >= K &&
+          view_.col(i).allFinite() && fn > 1e-9) {
+        // s = d.f / (|d| |f|), the sine of the target's angle from the body's x-y plane; z = s^2 / view_sin^2 - 1.
+        const Eigen::Vector3d d = view_.col(i) - p;
+        const double dn = d.norm(), sv = d.dot(f) / (dn * fn), S2 = pr.view_sin * pr.view_sin;
+        const double z = sv * sv / S2 - 1.0;
+        if (dn > pr.view_min_distance && z > 0) {
+          const double e = add(7, z) * 2.0 * sv / S2;
+          gp -= e * (f / (dn * fn) - sv / (dn * dn) * d);
+          gf += e * (d / (dn * fn) - sv / ff * f);
+        }
+      }
       Pen += w * pen;
       if (!grad || pen == 0.0) continue;
       // Back to v, a, j: f depends on a (I) and v (D); j_f on j (I), a (D) and v (dj_f/dv below).

@@ -47,15 +47,21 @@ struct MinTimeParams {
   double max_seconds = 1.0;
   int check_samples = 16;         // evaluateLimits() samples per piece of the result
   double init_speed_ratio = 0.6;  // cold start without durations: T_i = d_i / (ratio * v_max), at least 0.1 s
+  // The camera's view (setViewTargets): on the second half of a piece with a target, farther than
+  // view_min_distance from it, the target's direction d stays within the vertical field of view of a camera along
+  // the body's x axis facing it (the yaw is free: gaze), |d.f| / (|d| |f|) <= view_sin, f the thrust direction.
+  double view_sin = 0.0;          // sin of half the vertical field of view less a margin; 0: no view term
+  double view_min_distance = 3.0; // m
   // Terms of P (bits, for tests that isolate one term's gradient); default all.
-  enum Term : unsigned { kSpeed = 1, kAccel = 2, kThrustMax = 4, kThrustMin = 8, kTilt = 16, kRate = 32, kFloor = 64 };
-  unsigned terms = 127;
+  enum Term : unsigned { kSpeed = 1, kAccel = 2, kThrustMax = 4, kThrustMin = 8, kTilt = 16, kRate = 32, kFloor = 64,
+                         kView = 128 };
+  unsigned terms = 255;
 };
 
 // One evaluation's parts (of the last value()).
 struct MinTimeTerms {
   double time = 0.0, effort = 0.0;                    // sum T, E
-  double penalty[7] = {0, 0, 0, 0, 0, 0, 0};          // per Term bit, in bit order (unweighted)
+  double penalty[8] = {0, 0, 0, 0, 0, 0, 0, 0};       // per Term bit, in bit order (unweighted)
 };
 
 struct MinTimeResult {
@@ -107,6 +113,9 @@ class MinTimeAllocator {
   const DynamicLimits& limits() const { return limits_; }
   const MinTimeParams& params() const { return params_; }
   void setFloor(double z) { params_.floor_z = z; }
+  // Per piece the point the camera must keep in view on its second half (3 x N; a NaN column: none; an empty
+  // matrix: no piece). Read by the solves that follow.
+  void setViewTargets(const Eigen::Matrix3Xd& targets) { view_ = targets; }
 
  private:
   DynamicLimits limits_;
@@ -118,6 +127,7 @@ class MinTimeAllocator {
   std::vector<CrossingGroup> groups_;
   Eigen::VectorXd tail_vl_;   // per piece: the second half's speed threshold (margin * min(v_max, piece_vmax))
   std::vector<bool> held_;    // per piece: duration held (gradient zero)
+  Eigen::Matrix3Xd view_;     // setViewTargets
   double vl_ = 0, al_ = 0, fmax_ = 0, fmin_ = 0, cos_tilt_ = -2, wl_ = 0;  // penalty thresholds
   // Work buffers (no allocation once sized).
   Eigen::Matrix3Xd pos_, vel_, mu_, gpos_, gvel_;

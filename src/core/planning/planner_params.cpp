@@ -61,6 +61,7 @@ TimeAllocationParams TimeAllocationParams::fromYaml(const YamlFile& y) {
   p.min_time_thrust_margin = y.getDouble("min_time_thrust_margin", 0.0, 0.0, 1.0);
   p.min_time_hold_uncertain = y.getBool("min_time_hold_uncertain", false);
   p.min_time_warm_start = y.getBool("min_time_warm_start", false);
+  p.min_time_view = y.getBool("min_time_view", p.min_time_view);
   return p;
 }
 

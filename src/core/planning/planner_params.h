@@ -65,6 +65,9 @@ struct TimeAllocationParams {
   // A re-allocation starts from the last plan (its durations and crossings) when that plan reaches every
   // waypoint left (optional key; false: from (1)'s durations and the openings' centres).
   bool min_time_warm_start = false;
+  // The approach to an uncertain gate keeps the gate in the camera's view (limits.camera_vfov_deg, at the
+  // attitude the plan's thrust implies; MinTimeParams::view_sin) instead of min_time's speed cap (optional key).
+  bool min_time_view = false;
   static TimeAllocationParams fromYaml(const YamlFile& y);
 };
 

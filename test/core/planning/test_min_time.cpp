@@ -306,6 +306,76 @@ TEST(MinTime, PieceSpeedCapAndFixedFirstDuration) {
   EXPECT_FALSE(a.solve(start, end, points, {}, r0.durations, &fixed_tr, 0.0, nullptr, nullptr, -1.0).solved);
 }
 
+// The camera's view term: its gradient against central differences (targets above and beside the path, so the
+// term is active), with and without drag.
+TEST(MinTime, ViewTermGradientMatchesFiniteDifferences) {
+  for (double drag : {0.0, 0.1})
+    for (unsigned seed = 0; seed < 3; ++seed) {
+      const Problem p = randomProblem(5 + seed, 300 + seed);
+      MinTimeParams mp;
+      mp.terms = MinTimeParams::kView;
+      mp.view_sin = std::sin(10.0 * M_PI / 180.0);
+      mp.view_min_distance = 1.0;
+      mp.effort_weight = 1e-2;
+      mp.penalty_weight = 10.0;
+      MinTimeAllocator a(looseLimits(drag), mp);
+      const int N = static_cast<int>(p.T.size());
+      Eigen::Matrix3Xd targets = Eigen::Matrix3Xd::Constant(3, N, std::nan(""));
+      for (int i = 0; i + 1 < N; i += 2) targets.col(i) = p.points.col(i) + Eigen::Vector3d(8.0, 2.0, 4.0);
+      a.setViewTargets(targets);
+      const double err = rawGradientError(&a, p);
+      EXPECT_GT(a.lastTerms().penalty[7], 0.0) << "view term not active, seed " << seed;
+      EXPECT_LT(err, 1e-5) << "drag " << drag << " seed " << seed;
+    }
+}
+
+// An approach whose gate would leave the camera's view is slowed: flat out at 17 m/s the drag tilts the camera
+// 71 deg forward, so a gate at the drone's height ahead is out of its 70 deg view. With the gate as the view
+// target of the piece into it, the target stays within the view on the samples of its second half (beyond
+// view_min_distance) and the approach is slower; the other pieces are not.
+TEST(MinTime, ApproachKeepsItsGateInTheCamerasView) {
+  const PlannerParams pp = PlannerParams::load(std::string(DR_SOURCE_DIR) + "/config/profiles/generalist.yaml");
+  MinAccelerationSpline::State start, end;
+  start << Eigen::Vector3d(0, 0, 3), Eigen::Vector3d::Zero();
+  Eigen::Matrix3Xd points(3, 2);
+  points << 40, 80, 0, 0, 3, 3;
+  end << Eigen::Vector3d(120, 0, 3), Eigen::Vector3d(3, 0, 0);
+  MinTimeParams mp;
+  mp.view_sin = std::sin((35.0 - 1.5) * M_PI / 180.0);
+  MinTimeAllocator a(pp.limits, mp);
+  Trajectory blind, seeing;
+  const MinTimeResult r0 = a.solve(start, end, points, {}, Eigen::VectorXd(), &blind);
+  ASSERT_TRUE(r0.solved) << r0.error;
+  Eigen::Matrix3Xd targets = Eigen::Matrix3Xd::Constant(3, 3, std::nan(""));
+  targets.col(1) = points.col(1);  // the gate at x = 80, seen on the approach from x = 40
+  a.setViewTargets(targets);
+  const MinTimeResult r1 = a.solve(start, end, points, {}, r0.durations, &seeing);
+  ASSERT_TRUE(r1.solved) << r1.error;
+  const int K = mp.samples_per_piece;
+  auto worst = [&](const Trajectory& tr, double* vmax) {
+    double s = 0.0;
+    *vmax = 0.0;
+    for (int k = K / 2; k <= K; ++k) {
+      const double t = tr.durations()[1] * k / K;
+      const Eigen::Vector3d p = tr.pieceDerivative(1, t, 0), v = tr.pieceDerivative(1, t, 1);
+      const Eigen::Vector3d f = tr.pieceDerivative(1, t, 2) + pp.limits.drag_coefficient * v.norm() * v +
+                                Eigen::Vector3d(0, 0, kGravity);
+      const Eigen::Vector3d d = points.col(1) - p;
+      if (d.norm() > mp.view_min_distance) s = std::max(s, std::abs(d.dot(f)) / (d.norm() * f.norm()));
+      *vmax = std::max(*vmax, v.norm());
+    }
+    return s;
+  };
+  double v_blind, v_seeing;
+  EXPECT_GT(worst(blind, &v_blind), 1.2 * mp.view_sin);    // flat out, the gate leaves the view
+  EXPECT_LE(worst(seeing, &v_seeing), 1.02 * mp.view_sin);  // kept in view
+  std::printf("view: blind sin %.3f v %.2f m/s, seeing sin %.3f v %.2f m/s (limit %.3f)\n", worst(blind, &v_blind), v_blind,
+              worst(seeing, &v_seeing), v_seeing, mp.view_sin);
+  EXPECT_LT(v_seeing, v_blind - 2.0);
+  EXPECT_GT(r1.durations[1], r0.durations[1] + 0.1);
+  EXPECT_NEAR(r1.durations[0], r0.durations[0], 0.3 * r0.durations[0]);
+}
+
 // Free crossings: the optimum is not slower than with the crossings fixed at the centres, and stays in the boxes.
 TEST(MinTime, FreeCrossingsStayInTheirBoxes) {
   const PlannerParams pp = PlannerParams::load(std::string(DR_SOURCE_DIR) + "/config/profiles/generalist.yaml");
