@@ -117,6 +117,20 @@ void StackFeed::deliver(double t, const Eigen::Vector3d& p, const Eigen::Quatern
   if (out.range)  // as sensor_msgs/Range carries it (float32, FlightGoggles' negative convention)
     stack.onRange(stampTime(t), rangeFromFlightGoggles(asFloat32(flightgogglesRange(out.range_value, range_max_)), range_max_));
 }
+namespace {
+// The gate estimates the beacon frame stamped t updated, against the truth (RaceRunResult::gate_nees).
+void addGateNees(const Course& course, const RaceStack& stack, const Quadrotor::State& truth, double t, NeesSum* out) {
+  for (const auto& e : stack.perception().estimates()) {
+    if (e.accepted == 0 || e.last_update != t) continue;
+    const Eigen::Vector3d error = e.center - course.trueGate(e.name).center();
+    VioEkf::GateState g;
+    if (e.joint && stack.estimator().vio() && stack.estimator().vio()->gate(e.name, &g))
+      out->add(error - (stack.estimator().vio()->position() - truth.p), g.covariance);
+    else
+      out->add(error, e.covariance.topLeftCorner<3, 3>());
+  }
+}
+}  // namespace
 
 RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const RaceConfig& config,
                       const RaceRunOptions& options) {
@@ -150,6 +164,7 @@ RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const R
       if (it == error_at_pass.end() || err > it->second) error_at_pass[e.name] = err;
     }
     feed.deliver(sim.time(), sim.quadrotor().state().p, sim.quadrotor().state().q, out, stack);
+    if (out.camera) addGateNees(course, stack, sim.quadrotor().state(), stampTime(out.camera_stamp), &result.gate_nees);
     Eigen::Matrix<double, 9, 1> last_error = Eigen::Matrix<double, 9, 1>::Constant(NAN), last_std = last_error;
     VehicleState est;
     if (out.camera && config.estimator != "pose_differencing" && sim.quadrotor().armed() && stack.estimator().state(&est)) {
@@ -159,11 +174,10 @@ RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const R
       const Eigen::Matrix<double, 9, 9> P = stack.estimator().covariance().topLeftCorner<9, 9>();
       auto& r = result.estimation;
       for (int b = 0; b < 3; ++b) {
-        const Eigen::Vector3d eb = err.segment<3>(3 * b);
-        r.sq_error[b] += eb.squaredNorm();
-        r.nees[b] += eb.dot(P.block<3, 3>(3 * b, 3 * b).ldlt().solve(eb));
+        r.sq_error[b] += err.segment<3>(3 * b).squaredNorm();
+        r.nees[b].add(err.segment<3>(3 * b), P.block<3, 3>(3 * b, 3 * b));
       }
-      r.nees[3] += err.dot(P.ldlt().solve(err));
+      r.nees[3].add(err, P);
       r.max_position_error = std::max(r.max_position_error, err.head<3>().norm());
       ++r.samples;
       last_error = err, last_std = P.diagonal().cwiseSqrt();
@@ -193,6 +207,7 @@ RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const R
   result.failure = classifyFailure(course, result.referee, sim.quadrotor().state(), stack);
   result.replans = stack.replans(), result.failed_plans = stack.failedPlans();
   result.invalid_commands = sim.invalidCommands(), result.sim_time = sim.time();
+  result.pixel_std = stack.estimator().vio() ? stack.estimator().vio()->pixelStd() : stack.perception().pixelStd();
   for (const auto& e : stack.perception().estimates()) {
     const double err = (e.center - course.trueGate(e.name).center()).norm();
     result.maxGateError = std::max(result.maxGateError, err);
