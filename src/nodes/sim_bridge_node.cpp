@@ -226,16 +226,23 @@ class SimBridge {
         sim_->interrupt();
         out.finished = true;
       }
-      if (out.finished) {
+      if (out.finished && !finished_) {  // the world goes on for ~linger s, the racer flying (Simulator::goOn)
         finish();
-        break;
+        linger_end_ = sim_->time() + linger_;
+        sim_->goOn();
       }
+      if (finished_ && !sim_->collisionAfterFinish().empty())
+        ROS_ERROR("[race] after the finish: the drone hit %s at t = %.3f s", sim_->collisionAfterFinish().c_str(),
+                  sim_->time());
+      if (finished_ && (sim_->time() >= linger_end_ - 0.5 * dt || !sim_->collisionAfterFinish().empty())) break;
     }
+    if (finished_) end();
     if ((g_sigint || !ros::ok()) && !finished_) {  // roslaunch ends the race (a required node died, or Ctrl-C)
       checkNodes();
       ROS_WARN("[race] interrupted at t = %.3f s", sim_->time());
       sim_->interrupt();
       finish();
+      end();
     }
     if (!nodelet_) spinner.stop();
   }
@@ -728,6 +735,10 @@ class SimBridge {
         ROS_ERROR("cannot write results: %s", e.what());
       }
     }
+  }
+
+  // After the finish and the linger: the last tick, then the exit.
+  void end() {
     if (pacing_ == "lockstep" && !g_sigint) {
       // A last tick lists the final messages (status); the followers (recorder) get them before the exit.
       lockstep_->tickDone(ros::Time(sim_->time()));
@@ -735,31 +746,14 @@ class SimBridge {
       if (!followersAt(sim_->time(), lock, 5.0))
         ROS_WARN("[race] lockstep: a follower did not finish the last tick within 5 s (the bag may miss its end)");
     }
-    linger();
     // Let latched status and the last messages go out before the node exits.
     ros::WallDuration(0.3).sleep();
     if (exit_on_finish_ || g_sigint) ros::shutdown();
   }
 
-  // After the finish (results written) the world goes on for ~linger s of sim time, paced in real time
-  // (x real_time_factor when that is > 0), the drone holding its last command: clock, tf, ground truth
-  // and IMU, so a referee that polls tf, as FlightGoggles' reporter does, sees the last gate passed.
-  void linger() {
-    if (!(linger_ > 0.0) || g_sigint || !ros::ok()) return;
-    const double dt = params_.vehicle.dt, rate = rtf_ > 0 ? rtf_ : 1.0;
-    const long n = std::lround(linger_ / dt);
-    const auto start = std::chrono::steady_clock::now();
-    for (long i = 1; i <= n && ros::ok() && !g_sigint; ++i) {
-      sim_->coast();  // (commands are still judged at the finish time: the last one is not "in the past")
-      publishState();
-      lockstep_->publish(imu_pub_, imuMsg(sim_->quadrotor().imu()));  // every step, as in the race
-      std::this_thread::sleep_until(start + std::chrono::duration<double>(i * dt / rate));
-    }
-  }
-
   ros::NodeHandle nh_, pnh_;
   bool nodelet_ = false;
-  double linger_ = 0.5;
+  double linger_ = 0.5, linger_end_ = 0.0;  // s: after the finish, the race goes on for ~linger (run())
   SimParams params_;
   std::unique_ptr<Course> course_;
   std::unique_ptr<Simulator> sim_;

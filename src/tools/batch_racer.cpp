@@ -66,7 +66,7 @@ std::string familyOf(const std::string& name) {
   std::cerr << "batch_racer: " << why << "\n"
             << "usage: batch_racer [--course FILE] [--seeds A:B | --seeds a,b,c | --gates-dir DIR] [--controller K] [--estimator M]\n"
             << "       [--profile FILE] [--perception FILE] [--config-dir DIR] [--pixel-noise PX] [--dropout P] [--mislabel P]\n"
-            << "       [--jobs N] [--csv FILE] [--quiet] [--data DIR] [--out DIR] [--noise-seed N] [--bound-scale S] [--decimation K] [--max-time S] [--verbose] [--log CSV]\n"
+            << "       [--jobs N] [--csv FILE] [--quiet] [--data DIR] [--out DIR] [--noise-seed N] [--bound-scale S] [--decimation K] [--max-time S] [--linger S] [--verbose] [--log CSV]\n"
             << "       [--known-gates certain|perceived]  (diagnostic: the planner takes the true gates, docs/results.md)\n";
   std::exit(2);
 }
@@ -177,7 +177,7 @@ struct Options {
   uint64_t noise_seed = 1;
   double bound_scale = 1.0;  // seeded draws within this multiple of each gate's bound
   int decimation = 4;
-  double max_time = 0;
+  double max_time = 0, linger = 0;
   int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   bool progress = true, verbose = false;
   RaceStack::KnownGates known_gates = RaceStack::KnownGates::Off;
@@ -214,6 +214,7 @@ Options parseArguments(int argc, char** argv) {
       else if (a == "--noise-seed") o.noise_seed = static_cast<uint64_t>(number(a, next(), 0.0, 9007199254740992.0));
       else if (a == "--decimation") o.decimation = static_cast<int>(number(a, next(), 1, 100));
       else if (a == "--max-time") o.max_time = number(a, next(), 0.0, 1e6);
+      else if (a == "--linger") o.linger = number(a, next(), 0.0, 60.0);
       else if (a == "--verbose") o.verbose = true;
       else if (a == "--known-gates") {
         o.known_gates_name = next();
@@ -301,6 +302,7 @@ void flyAll(const Campaign& c, const Options& o, const std::function<void(size_t
         RaceRunOptions opt;
         opt.noise_seed = o.noise_seed + r.seed;
         opt.max_sim_time = o.max_time;
+        opt.linger = o.linger;
         opt.verbose = o.verbose && o.jobs == 1;
         opt.known_gates = o.known_gates;
         opt.record = !o.log_csv.empty() && i + 1 == c.races.size();
@@ -368,7 +370,7 @@ class Report {
   NeesSum gate_nees_;
   std::vector<double> pixel_stds_;
   std::vector<double> race_rmse_;  // position RMSE per race
-  int completed_ = 0, all_gates_ = 0, collisions_ = 0, timeouts_ = 0, other_ = 0;
+  int completed_ = 0, all_gates_ = 0, collisions_ = 0, timeouts_ = 0, other_ = 0, after_hit_ = 0, after_failsafe_ = 0;
   struct FamilyCount {
     int races = 0, all_gates = 0;
     std::vector<double> laps;
@@ -423,6 +425,8 @@ void Report::count(const Flown& f) {
   } else {
     ++other_;
   }
+  after_hit_ += !res.after_finish.empty();
+  after_failsafe_ += res.failsafe_after_finish;
   scores_.push_back(ref.score());
   FamilyCount& fc = families_[familyOf(f.course.challengeName())];
   ++fc.races;
@@ -529,6 +533,9 @@ int Report::summary() const {
   std::printf("\nsummary: %zu races: %d completed (%.1f %%; %d with every gate, FlightGoggles also counts a race whose "
               "last gate fired after a skipped one), %d collisions, %d timeouts, %d other\n",
               n_races, completed_, 100.0 * completed_ / n_races, all_gates_, collisions_, timeouts_, other_);
+  if (o_.linger > 0)
+    std::printf("after the finish (--linger %.1f s): %d races hit a gate or the ground, %d failed safe\n", o_.linger,
+                after_hit_, after_failsafe_);
   if (!laps_.empty())
     std::printf("lap time: min %.3f s, median %.3f s, max %.3f s (completed races)\n", percentile(laps_, 0),
                 percentile(laps_, 0.5), percentile(laps_, 1));

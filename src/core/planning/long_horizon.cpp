@@ -118,6 +118,16 @@ LongHorizonPlanner::Draft LongHorizonPlanner::draft(const VehicleState& state, c
   d.keys.resize(d.w.size());
   for (size_t i = 0; i < d.w.size(); ++i)
     d.keys[i] = 3L * (first_slot + d.w[i].gate) + (i > 0 && d.w[i - 1].gate == d.w[i].gate ? d.keys[i - 1] % 3 + 1 : 0);
+  // The end speed, at most what stop_accel reaches over the last piece (between the last two waypoints of the
+  // course) times cos^4 of its chord's angle from the normal: a boundary speed time cannot lower, fixed after a turn
+  // into the gate a few metres on, stretches every piece without end.
+  const size_t n = d.w.size();
+  double end_speed = params_.gates.end_speed;
+  if (params_.long_horizon.stop_accel > 0.0 && n > 1) {
+    const Eigen::Vector3d chord = d.w[n - 1].p - d.w[n - 2].p;
+    const double c = std::max(0.0, chord.normalized().dot(d.w[n - 1].normal));
+    end_speed = std::min(end_speed, std::sqrt(2.0 * params_.long_horizon.stop_accel * chord.norm()) * c * c * c * c);
+  }
   const double dmin = params_.gates.min_waypoint_distance;
   size_t first = 0;
   while (first + 1 < d.w.size()) {
@@ -135,7 +145,7 @@ LongHorizonPlanner::Draft LongHorizonPlanner::draft(const VehicleState& state, c
   d.keys.erase(d.keys.begin(), d.keys.begin() + first);
   const int M = d.pieces();
   d.start << state.p, state.v;
-  d.end << d.w.back().p, params_.gates.end_speed * d.w.back().normal;
+  d.end << d.w.back().p, end_speed * d.w.back().normal;
   d.base.resize(3, M - 1);
   for (int i = 0; i + 1 < M; ++i) d.base.col(i) = d.w[i].p;
   d.points = d.base;
@@ -438,13 +448,59 @@ bool LongHorizonTracker::updateState(const VehicleState& s) {
 }
 
 bool LongHorizonTracker::plan() {
-  if (!have_state_ || sequencer_.finished()) return false;
+  if (!have_state_) return false;
+  if (sequencer_.finished()) return !stopped_ && (stopped_ = stop());
   Trajectory tr;
   bool from_previous = false;
   const VehicleState start = replanStart(last_, state_, params_.long_horizon.max_deviation, &from_previous);
   if (!planner_.plan(start, sequencer_.remaining(), &tr, sequencer_.nextIndex(), from_previous)) return false;
   last_ = std::move(tr);
   return true;
+}
+
+// Whether p is clear of every gate's frame by c: outside its slab |(p - centre).n| < c, or outside its opening
+// grown by c, or (on the way, not to hover) inside its opening less the collision radius.
+bool LongHorizonTracker::clear(const Eigen::Vector3d& p, double c, bool hover) const {
+  const double r0 = params_.gates.collision_radius;
+  for (const GateWaypoint& g : gates_) {
+    const Eigen::Vector3d r = p - g.center;
+    const double w = std::abs(r.dot(gateWidthAxis(g))), h = std::abs(r.dot(gateHeightAxis(g)));
+    if (std::abs(r.dot(g.normal)) < c && w < g.half_width + c && h < g.half_height + c &&
+        (hover || w > g.half_width - r0 || h > g.half_height - r0))
+      return false;
+  }
+  return true;
+}
+
+// After the last gate (long_horizon.stop_accel > 0): a cubic from the state along the velocity to a hover point,
+// at a constant deceleration where no height is to be gained, the hover held kMaxPieceDuration at the start's yaw.
+// The hover point is not below gates.crossing_min_height; the deceleration is the first of 1, 1.5, 2 x stop_accel
+// whose path (every 0.05 s) and hover point are clear of every gate's frame by stop_clearance, else the hardest.
+bool LongHorizonTracker::stop() {
+  const LongHorizonParams& lh = params_.long_horizon;
+  if (!(lh.stop_accel > 0.0)) return false;
+  const VehicleState s = replanStart(last_, state_, lh.max_deviation);
+  const double yaw = yawOf(s.q);
+  for (double k : {1.0, 1.5, 2.0}) {
+    const double T = std::max(0.2, s.v.norm() / (k * lh.stop_accel));
+    Eigen::Vector3d h = s.p + 0.5 * T * s.v;
+    h.z() = std::max(h.z(), params_.gates.crossing_min_height);
+    const Eigen::Vector3d dp = h - s.p, c2 = 3.0 * dp / (T * T) - 2.0 * s.v / T, c3 = -2.0 * dp / (T * T * T) + s.v / (T * T);
+    std::vector<double> c(2 * 4 * 4, 0.0);
+    for (int a = 0; a < 3; ++a) {
+      c[4 * a] = s.p[a], c[4 * a + 1] = s.v[a], c[4 * a + 2] = c2[a], c[4 * a + 3] = c3[a];
+      c[16 + 4 * a] = h[a];
+    }
+    c[12] = c[28] = yaw;
+    Trajectory tr(s.t, 3, {T, Trajectory::kMaxPieceDuration}, c);
+    bool ok = clear(h, lh.stop_clearance, true);
+    for (double t = 0.0; t < T && ok; t += 0.05) ok = clear(tr.position(s.t + t), lh.stop_clearance, false);
+    if (ok || k == 2.0) {
+      last_ = std::move(tr);
+      return true;
+    }
+  }
+  return false;
 }
 
 std::vector<Eigen::Vector3d> LongHorizonTracker::waypoints() const {

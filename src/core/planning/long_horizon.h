@@ -143,7 +143,8 @@ class LongHorizonTracker : public LongHorizon {
   bool setGateCorners(int slot, const Corners& corners, double uncertainty) override;
   // Orients the gates along the race on the first call (from this position), then advances the sequencer.
   bool updateState(const VehicleState& s) override;
-  // False with no state yet, all gates passed, or a failed solve.
+  // False with no state yet, all gates passed, or a failed solve. The first plan after the last gate is the stop
+  // (long_horizon.stop_accel): a braking piece to a hover point clear of the gates and the floor, held.
   bool plan() override;
   const Trajectory& trajectory() const override { return last_; }
   int nextGate() const override { return sequencer_.nextIndex(); }
@@ -159,7 +160,9 @@ class LongHorizonTracker : public LongHorizon {
   LongHorizonPlanner planner_;
   GateSequencer sequencer_;
   std::vector<GateWaypoint> gates_;
-  bool have_state_ = false;
+  bool stop();
+  bool clear(const Eigen::Vector3d& p, double clearance, bool hover) const;
+  bool have_state_ = false, stopped_ = false;
   VehicleState state_;
   Trajectory last_;
 };

@@ -102,6 +102,8 @@ LongHorizonParams LongHorizonParams::fromYaml(const YamlFile& y) {
     p.settle_time = y.getDouble("settle_time", 0.0, 1.0);
     p.settle_body_rate = y.getDouble("settle_body_rate", 0.0, 100.0);
   }
+  p.stop_accel = y.getDouble("stop_accel", p.stop_accel, 0.0, 100.0);
+  p.stop_clearance = y.getDouble("stop_clearance", p.stop_clearance, 0.0, 10.0);
   return p;
 }
 

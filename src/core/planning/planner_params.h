@@ -126,6 +126,10 @@ struct LongHorizonParams {
   // LongHorizonPlanner::plan).
   double settle_time = 0.0;
   double settle_body_rate = 1.0;
+  // m/s^2, after the last gate: brake at this to a hover clear of the gates' frames by stop_clearance (m) and of
+  // the floor (LongHorizonTracker::plan); 0: the plan ends at the last gate (optional keys).
+  double stop_accel = 0.0;
+  double stop_clearance = 1.0;
   static LongHorizonParams fromYaml(const YamlFile& y);
 };
 

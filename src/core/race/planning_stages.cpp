@@ -25,13 +25,14 @@ std::vector<std::string> LongHorizonStage::gates(const std::vector<GateEstimateV
 LongHorizonStage::Outcome LongHorizonStage::plan() {
   error_.clear();
   if (!planner_->haveState()) return last_ = Outcome::NoState;
-  if (planner_->finished()) return last_ = Outcome::Finished;
+  const bool finished = planner_->finished();  // a planner may still plan the stop after the last gate
   bool ok = false;
   try {
     ok = planner_->plan();
   } catch (const std::exception& e) {
     error_ = std::string("the planner threw: ") + e.what();
   }
+  if (finished && !ok && error_.empty()) return last_ = Outcome::Finished;
   ++(ok ? replans_ : failed_);
   return last_ = ok ? Outcome::Planned : Outcome::Failed;
 }

@@ -25,8 +25,8 @@ class LongHorizonStage {
   bool advance() { return have_latest_ && planner_->updateState(latest_); }
   // A control tick's re-plans; true when a new trajectory was made.
   bool tick();
-  // A re-plan now. NoState: no odometry yet; Finished: every gate passed; Failed: the planner failed or threw
-  // (error()), the last trajectory kept.
+  // A re-plan now. NoState: no odometry yet; Finished: every gate passed and nothing planned (a planner may plan
+  // its stop after the last gate); Failed: the planner failed or threw (error()), the last trajectory kept.
   enum class Outcome { Planned, NoState, Finished, Failed };
   Outcome plan();
 

@@ -149,6 +149,7 @@ RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const R
   const int k = std::max(1, config.control_decimation);
   std::map<std::string, double> error_at_pass;  // per gate: the worst over its passes
   CommandGate gate(CommandGateParams::forVehicle(sim_params.vehicle));  // as the bridge accepts commands
+  double linger_end = -1.0;
   while (true) {
     if (sim.steps() % k == 0) {
       RateThrustCommand cmd;
@@ -201,9 +202,19 @@ RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const R
       std::fflush(stdout);
     }
     if (options.max_sim_time > 0 && sim.time() >= options.max_sim_time && !out.finished) sim.interrupt(), out.finished = true;
-    if (out.finished) break;
+    if (linger_end >= 0.0) {
+      const ControllerStage::Mode m = stack.controller().mode();
+      result.failsafe_after_finish |= m == ControllerStage::Mode::ReferenceLost || m == ControllerStage::Mode::StateLost;
+      if (sim.time() >= linger_end || !sim.collisionAfterFinish().empty()) break;
+    } else if (out.finished && options.linger > 0 && sim.referee().outcome() == Referee::Outcome::Completed) {
+      linger_end = sim.time() + options.linger;
+      sim.goOn();
+    } else if (out.finished) {
+      break;
+    }
   }
-  result.referee = sim.referee();
+  result.referee = sim.referee();  // the referee stops at the finish
+  result.after_finish = sim.collisionAfterFinish();
   result.failure = classifyFailure(course, result.referee, sim.quadrotor().state(), stack);
   result.replans = stack.replans(), result.failed_plans = stack.failedPlans();
   result.invalid_commands = sim.invalidCommands(), result.sim_time = sim.time();

@@ -20,6 +20,7 @@ struct RaceRunOptions {
   bool record = false;       // keep a 60 Hz log of truth, reference and speed
   bool verbose = false;      // one line per simulated second on stdout
   RaceStack::KnownGates known_gates = RaceStack::KnownGates::Off;  // diagnostic: the planner gets the true gates
+  double linger = 0;         // s the world goes on after a completed race (Simulator::goOn), the racer flying
 };
 
 struct RaceLogSample {
@@ -74,6 +75,10 @@ struct RaceRunResult {
     std::string summary() const;  // one phrase: "collision with G3 (split-S lower, bottom bar) at 9.1 m/s, ..."
   };
   Failure failure;
+  // Within RaceRunOptions::linger after the finish: what the drone hit ("" nothing), and whether the controller
+  // failed safe (a reference or state lost).
+  std::string after_finish;
+  bool failsafe_after_finish = false;
 };
 
 // The failure of a finished race (kind "" if it completed with every gate), from the referee, the vehicle's state

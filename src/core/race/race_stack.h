@@ -62,6 +62,7 @@ class RaceStack {
   const Trajectory& longTrajectory() const { return tracker_.trajectory(); }
   const Trajectory& shortTrajectory() const { return short_.shortTrajectory(); }
   const FlatReference& reference() const { return controller_.lastReference(); }
+  const ControllerStage& controller() const { return controller_; }
   const StateEstimator& estimator() const { return estimator_.estimator(); }
   int replans() const { return long_.replans(); }
   int failedPlans() const { return long_.failed(); }

@@ -67,7 +67,8 @@ void Simulator::interrupt() { referee_.interrupt(time()); }
 
 Simulator::StepOutput Simulator::step() {
   StepOutput out;
-  if (referee_.finished()) {
+  const bool racing = !referee_.finished();
+  if (!racing && !go_on_) {
     out.finished = true;
     return out;
   }
@@ -78,12 +79,11 @@ Simulator::StepOutput Simulator::step() {
   if (quad_.armed()) {
     if (!referee_.started()) referee_.start(quad_.armTime());
     const int contact = frames_.sphereContact(s.p, params_.vehicle.collider_radius);
-    if (contact != GateFrames::kNone) {
-      out.collision = true;
-      referee_.collision(t, contact == GateFrames::kGround ? "ground" : frames_.gateNames()[contact]);
-    } else {
-      referee_.update(t, s.p, s.v);
-    }
+    const std::string hit = contact == GateFrames::kNone ? "" : contact == GateFrames::kGround ? "ground" : frames_.gateNames()[contact];
+    out.collision = !hit.empty();
+    if (racing && out.collision) referee_.collision(t, hit);
+    else if (racing) referee_.update(t, s.p, s.v);
+    else if (after_finish_.empty()) after_finish_ = hit;
     // IMU: the vehicle's sample of this step (the rate loop reads its gyro at the next step), once armed.
     out.imu = true;
     out.imu_sample = quad_.imu();

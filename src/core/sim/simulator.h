@@ -70,11 +70,13 @@ class Simulator {
   Simulator(const SimParams& params, const Course& course, uint64_t seed);
 
   bool setCommand(const RateThrustCommand& cmd);  // forwards; invalid ones are counted and ignored
-  StepOutput step();  // no-op (finished = true) once the run has ended
+  // No-op (finished = true) once the run has ended, unless goOn() was called.
+  StepOutput step();
   void interrupt();   // ends the run as FlightGoggles' SIGINT
-  // After the run has ended: one physics step of the vehicle holding its last command, without referee
-  // or sensors (the bridge keeps the world going a little after the finish for referees that poll tf).
-  void coast() { quad_.step(); }
+  // After the run has ended, step() goes on as FlightGoggles' world does after the last gate (commands, sensors,
+  // collisions), without the referee; the first thing hit is collisionAfterFinish() ("" none, "ground", a gate).
+  void goOn() { go_on_ = referee_.finished(); }
+  const std::string& collisionAfterFinish() const { return after_finish_; }
 
   double time() const { return quad_.time(); }
   long steps() const { return steps_; }
@@ -107,6 +109,8 @@ class Simulator {
   std::deque<Frame> frames_in_flight_;  // rendered, not delivered yet
   long steps_ = 0;
   int invalid_commands_ = 0;
+  bool go_on_ = false;
+  std::string after_finish_;
 };
 
 }  // namespace dr

@@ -59,3 +59,41 @@ TEST(LongHorizonTracker, GateEstimatesMoveThePlanAndBadOnesAreIgnored) {
   EXPECT_NEAR(tr.gates()[0].center.y(), 1.5, 1e-9);
   EXPECT_THROW(LongHorizonTracker(params(), {"A", "B"}, {gateAt(10, 0)}), std::invalid_argument);
 }
+
+// After the last gate (long_horizon.stop_accel): one plan more, a braking piece along the velocity to a hover
+// point held at rest, not below gates.crossing_min_height, clear of every gate's frame by stop_clearance. Braking
+// straight at stop_accel would stop in the frame of gate A (flown first, the other way, its bar across the path
+// 7.4 m past the finish); the stop brakes twice as hard and hovers before it.
+TEST(LongHorizonTracker, StopsClearOfTheGatesAfterTheLastOne) {
+  PlannerParams p = params();
+  p.long_horizon.stop_accel = 10.0;
+  p.long_horizon.stop_clearance = 1.0;
+  p.gates.crossing_min_height = 3.5;
+  LongHorizonTracker tr(p, {"A", "C", "B"}, {gateAt(7.5, 1.2), gateAt(-20, 0), gateAt(0, 0)});
+  tr.updateState(at(0, {15, 1.2, 3}));  // A and C are flown towards -x, then B towards +x
+  tr.updateState(at(0.5, {7.6, 1.2, 3}));
+  EXPECT_TRUE(tr.updateState(at(0.6, {7.4, 1.2, 3})));
+  tr.updateState(at(1.5, {-19.9, 0, 3}));
+  EXPECT_TRUE(tr.updateState(at(1.6, {-20.1, 0, 3})));
+  tr.updateState(at(2.0, {-0.1, 0, 3}));
+  VehicleState s = at(2.1, {0.1, 0, 3});
+  s.v = Eigen::Vector3d(15, 0, 0);
+  EXPECT_TRUE(tr.updateState(s));
+  ASSERT_TRUE(tr.finished());
+  ASSERT_TRUE(tr.plan());
+  const Trajectory& stop = tr.trajectory();
+  const Eigen::Vector3d hover = stop.position(stop.t0() + 100.0);
+  EXPECT_LT(stop.derivative(stop.t0() + 100.0, 1).norm(), 1e-9);
+  EXPECT_NEAR(hover.z(), 3.5, 1e-9);                             // raised to the floor
+  EXPECT_LT(hover.x(), 7.5 - 1.0);                               // before A's plane by the clearance
+  EXPECT_NEAR(hover.x(), 0.1 + 15.0 * 15.0 / (2 * 20.0), 1e-6);  // 2 x stop_accel along x
+  EXPECT_NEAR((stop.derivative(stop.t0(), 1) - s.v).norm(), 0.0, 1e-9);
+  EXPECT_TRUE(isValid(stop.reference(stop.t0() + 3600.0)));
+  EXPECT_FALSE(tr.plan());  // the stop is planned once
+  // Without a gate in the way: at stop_accel.
+  LongHorizonTracker free_tr(p, {"B"}, {gateAt(0, 0)});
+  free_tr.updateState(at(2.0, {-0.1, 0, 3}));
+  EXPECT_TRUE(free_tr.updateState(s));
+  ASSERT_TRUE(free_tr.plan());
+  EXPECT_NEAR(free_tr.trajectory().position(s.t + 100).x(), 0.1 + 15.0 * 15.0 / (2 * 10.0), 1e-6);
+}

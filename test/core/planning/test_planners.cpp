@@ -1045,3 +1045,29 @@ TEST(LongHorizon, FreeCrossingsStayInsideTheOpeningAndShortenThePlan) {
   }
   EXPECT_GE(lowered, 1);  // without the floor some crossing is lower: the floor does bind
 }
+
+// A gate's crossing box from its first estimate (gates.crossing_correction_accel): the part of 2 sigma that
+// cannot be flown out in the time left narrows it. At the same sigma (0.4 m, above limits.unseen_std) the gate
+// 0.3 s ahead is crossed at least 0.5 m + (0.8 m less what 6 m/s^2 corrects in 0.3 s) inside its frame, nearer its
+// centre than the same gate 3 s ahead, which is no longer crossed at its centre.
+TEST(LongHorizon, ANearGateGetsABiggerMarginThanAFarOneAtEqualSigma) {
+  PlannerParams p = PlannerParams::load(kGeneralist);
+  p.gates.crossing_correction_accel = 6.0;
+  auto crossingAt = [&](double distance) {
+    std::vector<GateWaypoint> gates(2);
+    gates[0].name = "A", gates[0].center = Eigen::Vector3d(distance, 0, 3), gates[0].normal = Eigen::Vector3d::UnitX();
+    gates[1].name = "B", gates[1].center = Eigen::Vector3d(distance + 3, 20, 3), gates[1].normal = Eigen::Vector3d::UnitY();
+    for (GateWaypoint& g : gates) g.half_width = g.half_height = 1.5, g.uncertainty = 0.4;
+    LongHorizonPlanner planner(p);
+    Trajectory tr;
+    EXPECT_TRUE(planner.plan(stateAt(Eigen::Vector3d(0, 0, 3), 0.0, 0.0), gates, &tr));
+    return findCrossing(tr, gates[0], tr.t0(), tr.endTime());
+  };
+  const GateCrossing far = crossingAt(40.0), near = crossingAt(4.0);
+  ASSERT_TRUE(far.crossed && near.crossed);
+  const double tau = 4.0 / p.allocation.nominal_speed;  // no last plan: the distance at the nominal speed
+  EXPECT_GE(near.clearance, p.gates.crossing_margin + 0.8 - 6.0 * tau * tau / 6.0 - 1e-3);
+  EXPECT_GE(far.clearance, p.gates.crossing_margin - 1e-3);
+  EXPECT_GT(far.offset.norm(), 0.5);                     // turned into the turn, though sigma is 0.4 m
+  EXPECT_GT(far.offset.norm(), near.offset.norm() + 0.3);
+}
