@@ -82,12 +82,14 @@ gates:
                              # frame straight after the turn. Without it hairpins curved through the frame's depth
                              # and clipped a bar (generated train tracks: hairpin 96/100; 75 deg 100/100, 60 deg
                              # 99/100 and 12 % slower, 90 deg 98/100; docs/tracks.md)
-  free_crossings: true       # a certain gate (uncertainty <= limits.unseen_std) is crossed where the long
-                             # horizon's cost is least inside its opening (planning/crossings.h), not at its centre
+  free_crossings: true       # every gate is crossed where the long horizon's cost is least inside its opening
+                             # (planning/crossings.h), not at its centre, from its first estimate
   crossing_margin: 0.5       # m from the opening's edges, plus crossing_std_factor x the gate's uncertainty (0.4: the EKF race
                              # 185/200, where 0.5 gave 196, both at a_max 35; docs/results.md "Lap-time push")
   crossing_std_factor: 2.0   # x the gate's uncertainty, added to crossing_margin (1.0, train 2026-12-23: AlphaPilot
-                             # 16.40 s against 16.55, but VIO 195/200 with every gate against 197; not taken)
+                             # 16.40 s against 16.55, but VIO 195/200 with every gate against 197; not taken), less
+  crossing_correction_accel: 6.0 # m/s^2 x tau^2 / 6, what a correction can still fly out in the time tau left to
+                             # the gate (a far gate's error can, a near one's cannot; docs/results.md "Crossings committed early")
   crossing_min_height: 1.8   # m: never lower (nor a gate whose centre is lower crossed below it). The plan has
                              # no ground constraint: without it two low crossings in a row (Gates 22, 15) and a
                              # lagging drone's restarts dipped to the ground (2 of 1000 races at 1 px noise)
@@ -107,6 +109,8 @@ long_horizon:
   settle_time: 0.15       # s: a re-allocation that bends the piece the drone is on beyond settle_body_rate x
   settle_body_rate: 1.0   # body_rate_max waits while the drone is this close to its next waypoint (slalom
                           # train 387 -> 398 of 400; LongHorizonPlanner::plan)
+  stop_accel: 10.0        # m/s^2: after the last gate, brake at this (up to 2x, clear of the gates' frames by
+                          # stop_clearance 1 m) to a hover not below crossing_min_height, held until shut down
 short_horizon:
   horizon: 1.0            # t_h, s
   max_deviation: 1.0      # m, start from the last short horizon while the drone is this close to it

@@ -62,26 +62,19 @@ bool LongHorizonPlanner::uncertain(const GateWaypoint& g) const {
   return params_.limits.v_unseen > 0.0 && g.uncertainty > params_.limits.unseen_std;
 }
 
-// The opening less, from each edge: crossing_margin; the tracking error expected there, crossing_tracking_factor
-// times the last plan's acceleration along that axis at the gate's waypoints (the drone lags where the path pulls
-// hardest); and the part of the estimate's error (crossing_std_factor sigma) that cannot be flown out in the time
-// tau left to the gate, a late lateral correction d asking a cubic about 6 d / tau^2 of
-// crossing_correction_accel. tau: the last plan's arrival, else the distance at nominal_speed.
+// The opening less, from each edge, crossing_margin and the part of the estimate's error (crossing_std_factor
+// sigma) that cannot be flown out in the time tau left to the gate: a late lateral correction d asks a cubic about
+// 6 d / tau^2, at most crossing_correction_accel. tau: the last plan's arrival, else the distance at nominal_speed.
 bool LongHorizonPlanner::crossingBox(const Draft& d, int i, CrossingGroup* c) const {
   const GateParams& p = params_.gates;
   const GateWaypoint& g = (*d.gates)[d.w[i].gate];
   c->axes << gateWidthAxis(g), gateHeightAxis(g);
-  double tau = (g.center - d.state.p).norm() / params_.allocation.nominal_speed;
-  Eigen::Vector2d pull = Eigen::Vector2d::Zero();
-  for (int j = 0; j < d.pieces(); ++j) {
-    const int k = d.w[j].gate == d.w[i].gate ? last_.find(d.keys[j]) : -1;
-    if (k < 0) continue;
-    if (j == i) tau = std::max(0.0, last_.arrival[k] - d.state.t);
-    pull = pull.cwiseMax((c->axes.transpose() * last_.accel[k]).cwiseAbs());
-  }
-  const double unseen = std::max(0.0, p.crossing_std_factor * g.uncertainty - p.crossing_correction_accel * tau * tau / 6.0);
-  const Eigen::Vector2d m = Eigen::Vector2d::Constant(p.crossing_margin + unseen) + p.crossing_tracking_factor * pull;
-  const Eigen::Vector2d b = (Eigen::Vector2d(g.half_width, g.half_height) - m).cwiseMax(0.0);
+  const int k = last_.find(d.keys[i]);
+  const double tau = k >= 0 ? std::max(0.0, last_.arrival[k] - d.state.t)
+                            : (g.center - d.state.p).norm() / params_.allocation.nominal_speed;
+  const double m =
+      p.crossing_margin + std::max(0.0, p.crossing_std_factor * g.uncertainty - p.crossing_correction_accel * tau * tau / 6.0);
+  const Eigen::Vector2d b = Eigen::Vector2d(g.half_width - m, g.half_height - m).cwiseMax(0.0);
   if (!p.free_crossings || b.isZero()) return false;
   c->hi = b;
   c->lo = -b;
@@ -118,16 +111,6 @@ LongHorizonPlanner::Draft LongHorizonPlanner::draft(const VehicleState& state, c
   d.keys.resize(d.w.size());
   for (size_t i = 0; i < d.w.size(); ++i)
     d.keys[i] = 3L * (first_slot + d.w[i].gate) + (i > 0 && d.w[i - 1].gate == d.w[i].gate ? d.keys[i - 1] % 3 + 1 : 0);
-  // The end speed, at most what stop_accel reaches over the last piece (between the last two waypoints of the
-  // course) times cos^4 of its chord's angle from the normal: a boundary speed time cannot lower, fixed after a turn
-  // into the gate a few metres on, stretches every piece without end.
-  const size_t n = d.w.size();
-  double end_speed = params_.gates.end_speed;
-  if (params_.long_horizon.stop_accel > 0.0 && n > 1) {
-    const Eigen::Vector3d chord = d.w[n - 1].p - d.w[n - 2].p;
-    const double c = std::max(0.0, chord.normalized().dot(d.w[n - 1].normal));
-    end_speed = std::min(end_speed, std::sqrt(2.0 * params_.long_horizon.stop_accel * chord.norm()) * c * c * c * c);
-  }
   const double dmin = params_.gates.min_waypoint_distance;
   size_t first = 0;
   while (first + 1 < d.w.size()) {
@@ -145,37 +128,33 @@ LongHorizonPlanner::Draft LongHorizonPlanner::draft(const VehicleState& state, c
   d.keys.erase(d.keys.begin(), d.keys.begin() + first);
   const int M = d.pieces();
   d.start << state.p, state.v;
-  d.end << d.w.back().p, end_speed * d.w.back().normal;
+  d.end << d.w.back().p, params_.gates.end_speed * d.w.back().normal;
   d.base.resize(3, M - 1);
   for (int i = 0; i + 1 < M; ++i) d.base.col(i) = d.w[i].p;
   d.points = d.base;
   return d;
 }
 
-// The offset each waypoint carries from the last plan, within its gate's box now (at its centre if the box is
-// empty). The gate the drone flies to keeps its crossing where it is in the gate's plane while that point is still
-// inside the new box (a late view that moves the gate a little asks nothing of a drone about to cross it); then it
-// has not moved. Along the normal the point follows the new plane: kept off it, a path crossing a yawed gate
-// obliquely passes elsewhere (slalom).
+// The offset each waypoint carries from the last plan. The gate the drone flies to keeps its crossing where it
+// is in the gate's plane while that point is still inside the new opening (a late view that moves the gate a
+// little asks nothing of a drone about to cross it); then it has not moved. Along the normal the point follows
+// the new plane: kept off it, a path crossing a yawed gate obliquely passes elsewhere (slalom).
 void LongHorizonPlanner::carryCrossings(Draft* d) const {
   const int M = d->pieces();
   d->carry.assign(M, Eigen::Vector3d::Zero());
   d->stays.assign(M, false);
   for (int i = 0; i + 1 < M; ++i) {
     const int k = last_.find(d->keys[i]);
+    if (k >= 0) d->carry[i] = last_.offsets[k];
     CrossingGroup box;
-    const bool free = crossingBox(*d, i, &box);
-    if (k < 0) continue;
+    if (k < 0 || !d->timed || d->w[i].gate != d->w[0].gate || !crossingBox(*d, i, &box)) continue;
     const Eigen::Vector3d r = last_.waypoints[k].p - d->w[i].p;
-    Eigen::Vector2d uv = box.axes.transpose() * r;
-    if (free && d->timed && d->w[i].gate == d->w[0].gate && std::abs(r.dot(d->w[i].normal)) <= kMovedWaypoint &&
-        (uv.array() >= box.lo.array() - 1e-9).all() && (uv.array() <= box.hi.array() + 1e-9).all()) {
+    const Eigen::Vector2d uv = box.axes.transpose() * r;
+    if (std::abs(r.dot(d->w[i].normal)) <= kMovedWaypoint && (uv.array() >= box.lo.array() - 1e-9).all() &&
+        (uv.array() <= box.hi.array() + 1e-9).all()) {
       d->carry[i] = r - r.dot(d->w[i].normal) * d->w[i].normal;
       d->stays[i] = true;
-      continue;
     }
-    uv = box.axes.transpose() * last_.offsets[k];
-    d->carry[i] = box.axes * (free ? Eigen::Vector2d(uv.cwiseMax(box.lo).cwiseMin(box.hi)) : Eigen::Vector2d::Zero());
   }
 }
 
@@ -194,7 +173,7 @@ void LongHorizonPlanner::keepTimes(Draft* d) const {
     d->keep = d->keep && d->times_kept;
     const int k = last_.find(d->keys[i]);
     if (d->keep && k >= 0)
-      d->keep = (last_.waypoints[k].p - d->w[i].p - d->carry[i]).norm() <= kMovedWaypoint + 1e-9 &&
+      d->keep = (d->stays[i] || (last_.waypoints[k].p - last_.offsets[k] - d->w[i].p).norm() <= kMovedWaypoint) &&
                 last_.uncertain[k] == uncertain((*d->gates)[d->w[i].gate]);
     if (i == 0) d->first_kept = d->keep;
   }
@@ -370,11 +349,7 @@ void LongHorizonPlanner::remember(Draft* d, const Trajectory& tr, const Allocati
     d->w[i].p = d->points.col(i);
   }
   last_.uncertain.resize(M);
-  last_.accel.resize(M);
-  for (int i = 0; i < M; ++i) {
-    last_.uncertain[i] = uncertain((*d->gates)[d->w[i].gate]);
-    last_.accel[i] = tr.derivative(last_.arrival[i], 2);
-  }
+  for (int i = 0; i < M; ++i) last_.uncertain[i] = uncertain((*d->gates)[d->w[i].gate]);
   last_.keys = std::move(d->keys);
   last_.waypoints = std::move(d->w);
   kept_timing_ = d->keep;

@@ -75,7 +75,6 @@ class LongHorizonPlanner {
     std::vector<double> arrival;          // absolute time
     std::vector<bool> uncertain;          // whether its gate was uncertain()
     std::vector<Eigen::Vector3d> offsets; // from its gate's own place (gates.free_crossings)
-    std::vector<Eigen::Vector3d> accel;   // the plan's acceleration there
     int find(long key) const;             // index of a key, -1 if not there
   };
   Draft draft(const VehicleState& state, const std::vector<GateWaypoint>& gates, int first_slot,

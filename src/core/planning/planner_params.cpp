@@ -75,7 +75,6 @@ GateParams GateParams::fromYaml(const YamlFile& y) {
   p.crossing_min_height = y.getDouble("crossing_min_height", 0.0, 0.0, 100.0);
   p.crossing_std_factor = y.getDouble("crossing_std_factor", 2.0, 0.0, 10.0);
   p.crossing_correction_accel = y.getDouble("crossing_correction_accel", p.crossing_correction_accel, 0.0, 100.0);
-  p.crossing_tracking_factor = y.getDouble("crossing_tracking_factor", p.crossing_tracking_factor, 0.0, 1.0);
   return p;
 }
 

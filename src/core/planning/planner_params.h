@@ -88,15 +88,13 @@ struct GateParams {
   double entry_turn_deg = 180.0;       // deg
   double entry_distance = 0.0;         // m; 0: none
   // Crossing points free inside the opening (planning/crossings.h): every gate is crossed where the long
-  // horizon's cost is least, at least crossing_margin from the opening's edges, plus crossing_tracking_factor
-  // times the plan's acceleration along the edge's axis there, plus what of crossing_std_factor times its
-  // uncertainty cannot be corrected at crossing_correction_accel in the time left (LongHorizonPlanner::crossingBox);
-  // false: at the centre.
+  // horizon's cost is least, at least crossing_margin from the opening's edges plus what of crossing_std_factor
+  // times its uncertainty cannot be corrected at crossing_correction_accel in the time left
+  // (LongHorizonPlanner::crossingBox); false: at the centre.
   bool free_crossings = false;
   double crossing_margin = 0.5;        // m
   double crossing_std_factor = 2.0;    // the uncertainty's multiple added to the margin (optional key)
   double crossing_correction_accel = 0.0;  // m/s^2 (optional key; 0: the whole multiple, however far the gate)
-  double crossing_tracking_factor = 0.0;   // s^2 (optional key)
   double crossing_min_height = 0.0;    // m above the ground (z = 0): a free crossing is never lower (nor a gate
                                        // whose centre is lower crossed below its centre)
   static GateParams fromYaml(const YamlFile& y);
