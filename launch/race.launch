@@ -23,6 +23,7 @@
   <arg name="long_horizon_plugin" default=""/>
   <arg name="estimator" default="pose_differencing"/>    <!-- pose_differencing | ekf | vio (no ground truth) -->
   <arg name="pacing"    default="lockstep"/>             <!-- lockstep | realtime -->
+  <arg name="linger"    default="0.5"/>                  <!-- s the race goes on after the finish, the racer flying -->
   <arg name="controller_config" default="$(find drone_racing)/config/controller.yaml"/>
   <arg name="perception_config" default="$(find drone_racing)/config/perception.yaml"/>
   <arg name="estimator_config"  default="$(find drone_racing)/config/estimator.yaml"/>
@@ -101,6 +102,7 @@
       <param name="pixel_noise_std" value="$(arg pixel_noise)"/>
       <param name="dropout_probability" value="$(arg dropout)"/>
       <param name="max_sim_time" value="$(arg max_sim_time)"/>
+      <param name="linger" value="$(arg linger)"/>
     </node>
   </group>
 

@@ -15,6 +15,8 @@ import rospy
 import rostest
 import yaml
 from drone_racing.msg import RaceStatus
+from rosgraph_msgs.msg import Log
+from std_msgs.msg import Empty
 from tf2_msgs.msg import TFMessage
 
 sys.path.insert(0, os.path.join(rospkg.RosPack().get_path("drone_racing"), "scripts"))
@@ -63,6 +65,13 @@ class TfWatch:
         self.finish, self.p_finish = None, None  # the finish (race_status finished) and the drone there
         self.sub = rospy.Subscriber("/tf", TFMessage, self.on_tf, queue_size=1000)
         self.status = rospy.Subscriber("/drone_racing/race_status", RaceStatus, self.on_status, queue_size=100)
+        self.collisions, self.errors = [], []  # after the finish: /uav/collision, ERROR lines on /rosout
+        self.hit = rospy.Subscriber("/uav/collision", Empty, lambda m: self.collisions.append(self.stamp), queue_size=10)
+        self.log = rospy.Subscriber("/rosout_agg", Log, self.on_log, queue_size=1000)
+
+    def on_log(self, m):
+        if self.finish is not None and m.level >= Log.ERROR:
+            self.errors.append("%s: %s" % (m.name, m.msg))
 
     def on_status(self, m):
         if m.finished and self.finish is None:
@@ -115,6 +124,10 @@ class RaceMatchesBatch(unittest.TestCase):
                   (tf.finish, tf.stamp, moved))
             self.assertGreaterEqual(tf.stamp, tf.finish + linger - 0.01, "tf stopped at the finish")
             self.assertGreater(moved, 0.5, "the drone does not move in the tf after the finish")
+            if rospy.get_param("~clean_after_finish", False):  # it brakes and hovers: nothing hit, no fail-safe
+                time.sleep(1.0)
+                self.assertEqual(tf.collisions, [], "a collision after the finish")
+                self.assertEqual(tf.errors, [], "ERROR after the finish")
         # With a forger on the command topic (race_forged_commands.test): its commands were dropped.
         self.assertGreaterEqual(int(ros["commands"].get("foreign", 0)), int(rospy.get_param("~min_foreign_commands", 0)))
 

@@ -1010,6 +1010,7 @@ TEST(LongHorizon, FreeCrossingsStayInsideTheOpeningAndShortenThePlan) {
   Eigen::Vector3d start;
   auto gates = alphapilotGates(&start);
   gates[6].uncertainty = 1.5;  // Gate1 not yet seen
+  p.gates.crossing_correction_accel = 0.0;  // the whole 2 sigma, however far (the early box: ANearGateGets...)
   p.gates.free_crossings = false;
   const Trajectory centred = planFromRest(p, start, gates);
   p.gates.free_crossings = true;
