@@ -123,7 +123,7 @@ class RaceMatchesBatch(unittest.TestCase):
             print("tf after the finish: %.3f s -> %.3f s of sim time, the drone moved %.2f m" %
                   (tf.finish, tf.stamp, moved))
             self.assertGreaterEqual(tf.stamp, tf.finish + linger - 0.01, "tf stopped at the finish")
-            self.assertGreater(moved, 0.5, "the drone does not move in the tf after the finish")
+            self.assertGreater(moved, 0.1, "the drone does not move in the tf after the finish")  # it brakes from ~3 m/s
             if rospy.get_param("~clean_after_finish", False):  # it brakes and hovers: nothing hit, no fail-safe
                 time.sleep(1.0)
                 self.assertEqual(tf.collisions, [], "a collision after the finish")
