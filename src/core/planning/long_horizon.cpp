@@ -25,11 +25,18 @@ MinTimeParams minTimeParams(const TimeAllocationParams& a) {
   p.max_iterations = a.min_time_iterations;
   return p;
 }
+MinTimeParams minTimeParams(const PlannerParams& pp) {
+  MinTimeParams p = minTimeParams(pp.allocation);
+  const DynamicLimits& l = pp.limits;
+  if (l.camera_vfov_deg > 0.0) p.view_sin = std::sin((0.5 * l.camera_vfov_deg - l.unseen_view_margin_deg) * M_PI / 180.0);
+  p.view_min_distance = pp.yaw.gaze_min_distance;
+  return p;
+}
 }  // namespace
 
 LongHorizonPlanner::LongHorizonPlanner(const Params& params)
     : params_(params), allocator_(params.limits, params.allocation),
-      min_time_(params.limits, minTimeParams(params.allocation)) {}
+      min_time_(params.limits, minTimeParams(params)) {}
 
 VehicleState replanStart(const Trajectory& previous, const VehicleState& measured, double max_deviation,
                          bool* from_previous) {
@@ -55,17 +62,26 @@ bool LongHorizonPlanner::uncertain(const GateWaypoint& g) const {
   return params_.limits.v_unseen > 0.0 && g.uncertainty > params_.limits.unseen_std;
 }
 
-bool LongHorizonPlanner::crossingBox(const GateWaypoint& g, CrossingGroup* c) const {
-  const double m = params_.gates.crossing_margin + params_.gates.crossing_std_factor * g.uncertainty;
-  const Eigen::Vector2d b = Eigen::Vector2d(g.half_width - m, g.half_height - m).cwiseMax(0.0);
-  if (!params_.gates.free_crossings || g.uncertainty > params_.limits.unseen_std || b.isZero()) return false;
+// The opening less, from each edge, crossing_margin and the part of the estimate's error (crossing_std_factor
+// sigma) that cannot be flown out in the time tau left to the gate: a late lateral correction d asks a cubic about
+// 6 d / tau^2, at most crossing_correction_accel. tau: the last plan's arrival, else the distance at nominal_speed.
+bool LongHorizonPlanner::crossingBox(const Draft& d, int i, CrossingGroup* c) const {
+  const GateParams& p = params_.gates;
+  const GateWaypoint& g = (*d.gates)[d.w[i].gate];
   c->axes << gateWidthAxis(g), gateHeightAxis(g);
+  const int k = last_.find(d.keys[i]);
+  const double tau = k >= 0 ? std::max(0.0, last_.arrival[k] - d.state.t)
+                            : (g.center - d.state.p).norm() / params_.allocation.nominal_speed;
+  const double m =
+      p.crossing_margin + std::max(0.0, p.crossing_std_factor * g.uncertainty - p.crossing_correction_accel * tau * tau / 6.0);
+  const Eigen::Vector2d b = Eigen::Vector2d(g.half_width - m, g.half_height - m).cwiseMax(0.0);
+  if (!p.free_crossings || b.isZero()) return false;
   c->hi = b;
   c->lo = -b;
   // Not below crossing_min_height (nor above the centre on that account): the width axis is level, so the
   // height offset alone moves the crossing up or down.
   const double hz = c->axes(2, 1);
-  if (hz > 0.1) c->lo.y() = std::min(0.0, std::max(-b.y(), (params_.gates.crossing_min_height - g.center.z()) / hz));
+  if (hz > 0.1) c->lo.y() = std::min(0.0, std::max(-b.y(), (p.crossing_min_height - g.center.z()) / hz));
   return true;
 }
 
@@ -131,7 +147,7 @@ void LongHorizonPlanner::carryCrossings(Draft* d) const {
     const int k = last_.find(d->keys[i]);
     if (k >= 0) d->carry[i] = last_.offsets[k];
     CrossingGroup box;
-    if (k < 0 || !d->timed || d->w[i].gate != d->w[0].gate || !crossingBox((*d->gates)[d->w[i].gate], &box)) continue;
+    if (k < 0 || !d->timed || d->w[i].gate != d->w[0].gate || !crossingBox(*d, i, &box)) continue;
     const Eigen::Vector3d r = last_.waypoints[k].p - d->w[i].p;
     const Eigen::Vector2d uv = box.axes.transpose() * r;
     if (std::abs(r.dot(d->w[i].normal)) <= kMovedWaypoint && (uv.array() >= box.lo.array() - 1e-9).all() &&
@@ -187,7 +203,7 @@ std::vector<CrossingGroup> LongHorizonPlanner::crossingGroups(Draft* d) const {
       continue;
     }
     CrossingGroup c;
-    if (!crossingBox((*d->gates)[d->w[i].gate], &c)) continue;
+    if (!crossingBox(*d, i, &c)) continue;
     int& k = group_of[d->w[i].gate];
     if (k < 0) {
       k = static_cast<int>(groups.size());
@@ -257,9 +273,17 @@ bool LongHorizonPlanner::minTime(Draft* d, const std::vector<CrossingGroup>& gro
       off0.col(g) = (o / groups[g].points.size()).cwiseMax(groups[g].lo).cwiseMin(groups[g].hi);
     }
   }
+  // min_time_view: the approach to an uncertain gate keeps it in the camera's view instead of under the speed cap.
+  Eigen::Matrix3Xd view = Eigen::Matrix3Xd::Constant(3, M, std::numeric_limits<double>::quiet_NaN());
+  for (int i = 0; i < M && params_.allocation.min_time_view; ++i) {
+    const GateWaypoint& g = (*d->gates)[d->w[i].gate];
+    if (uncertain(g) && (g.center - d->w[i].p).dot(g.normal) >= -1e-9) view.col(i) = g.center;
+  }
+  min_time_.setViewTargets(view);
   Trajectory trm;
   const MinTimeResult r = min_time_.solve(d->start, d->end, d->points, groups, T0, &trm, d->state.t,
-                                          warm ? &off0 : nullptr, cap, d->first_kept ? d->kept[0] : 0.0, &hold);
+                                          warm ? &off0 : nullptr, params_.allocation.min_time_view ? nullptr : cap,
+                                          d->first_kept ? d->kept[0] : 0.0, &hold);
   const LimitReport thesis = evaluateLimits(*tr, params_.allocation.samples_per_piece, params_.limits.drag_coefficient);
   if (!r.solved || !(trm.duration() < tr->duration()) ||
       !r.report.notWorseThan(thesis, params_.limits, params_.allocation.all_limits))
@@ -399,13 +423,59 @@ bool LongHorizonTracker::updateState(const VehicleState& s) {
 }
 
 bool LongHorizonTracker::plan() {
-  if (!have_state_ || sequencer_.finished()) return false;
+  if (!have_state_) return false;
+  if (sequencer_.finished()) return !stopped_ && (stopped_ = stop());
   Trajectory tr;
   bool from_previous = false;
   const VehicleState start = replanStart(last_, state_, params_.long_horizon.max_deviation, &from_previous);
   if (!planner_.plan(start, sequencer_.remaining(), &tr, sequencer_.nextIndex(), from_previous)) return false;
   last_ = std::move(tr);
   return true;
+}
+
+// Whether p is clear of every gate's frame by c: outside its slab |(p - centre).n| < c, or outside its opening
+// grown by c, or (on the way, not to hover) inside its opening less the collision radius.
+bool LongHorizonTracker::clear(const Eigen::Vector3d& p, double c, bool hover) const {
+  const double r0 = params_.gates.collision_radius;
+  for (const GateWaypoint& g : gates_) {
+    const Eigen::Vector3d r = p - g.center;
+    const double w = std::abs(r.dot(gateWidthAxis(g))), h = std::abs(r.dot(gateHeightAxis(g)));
+    if (std::abs(r.dot(g.normal)) < c && w < g.half_width + c && h < g.half_height + c &&
+        (hover || w > g.half_width - r0 || h > g.half_height - r0))
+      return false;
+  }
+  return true;
+}
+
+// After the last gate (long_horizon.stop_accel > 0): a cubic from the state along the velocity to a hover point,
+// at a constant deceleration where no height is to be gained, the hover held kMaxPieceDuration at the start's yaw.
+// The hover point is not below gates.crossing_min_height; the deceleration is the first of 1, 1.5, 2 x stop_accel
+// whose path (every 0.05 s) and hover point are clear of every gate's frame by stop_clearance, else the hardest.
+bool LongHorizonTracker::stop() {
+  const LongHorizonParams& lh = params_.long_horizon;
+  if (!(lh.stop_accel > 0.0)) return false;
+  const VehicleState s = replanStart(last_, state_, lh.max_deviation);
+  const double yaw = yawOf(s.q);
+  for (double k : {1.0, 1.5, 2.0}) {
+    const double T = std::max(0.2, s.v.norm() / (k * lh.stop_accel));
+    Eigen::Vector3d h = s.p + 0.5 * T * s.v;
+    h.z() = std::max(h.z(), params_.gates.crossing_min_height);
+    const Eigen::Vector3d dp = h - s.p, c2 = 3.0 * dp / (T * T) - 2.0 * s.v / T, c3 = -2.0 * dp / (T * T * T) + s.v / (T * T);
+    std::vector<double> c(2 * 4 * 4, 0.0);
+    for (int a = 0; a < 3; ++a) {
+      c[4 * a] = s.p[a], c[4 * a + 1] = s.v[a], c[4 * a + 2] = c2[a], c[4 * a + 3] = c3[a];
+      c[16 + 4 * a] = h[a];
+    }
+    c[12] = c[28] = yaw;
+    Trajectory tr(s.t, 3, {T, Trajectory::kMaxPieceDuration}, c);
+    bool ok = clear(h, lh.stop_clearance, true);
+    for (double t = 0.0; t < T && ok; t += 0.05) ok = clear(tr.position(s.t + t), lh.stop_clearance, false);
+    if (ok || k == 2.0) {
+      last_ = std::move(tr);
+      return true;
+    }
+  }
+  return false;
 }
 
 std::vector<Eigen::Vector3d> LongHorizonTracker::waypoints() const {

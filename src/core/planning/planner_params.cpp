@@ -55,6 +55,7 @@ TimeAllocationParams TimeAllocationParams::fromYaml(const YamlFile& y) {
   p.min_time_thrust_margin = y.getDouble("min_time_thrust_margin", 0.0, 0.0, 1.0);
   p.min_time_hold_uncertain = y.getBool("min_time_hold_uncertain", false);
   p.min_time_warm_start = y.getBool("min_time_warm_start", false);
+  p.min_time_view = y.getBool("min_time_view", p.min_time_view);
   return p;
 }
 
@@ -73,6 +74,7 @@ GateParams GateParams::fromYaml(const YamlFile& y) {
   p.crossing_margin = y.getDouble("crossing_margin", 0.5, 0.0, 10.0);
   p.crossing_min_height = y.getDouble("crossing_min_height", 0.0, 0.0, 100.0);
   p.crossing_std_factor = y.getDouble("crossing_std_factor", 2.0, 0.0, 10.0);
+  p.crossing_correction_accel = y.getDouble("crossing_correction_accel", p.crossing_correction_accel, 0.0, 100.0);
   return p;
 }
 
@@ -99,6 +101,8 @@ LongHorizonParams LongHorizonParams::fromYaml(const YamlFile& y) {
     p.settle_time = y.getDouble("settle_time", 0.0, 1.0);
     p.settle_body_rate = y.getDouble("settle_body_rate", 0.0, 100.0);
   }
+  p.stop_accel = y.getDouble("stop_accel", p.stop_accel, 0.0, 100.0);
+  p.stop_clearance = y.getDouble("stop_clearance", p.stop_clearance, 0.0, 10.0);
   return p;
 }
 

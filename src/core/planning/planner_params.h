@@ -65,6 +65,9 @@ struct TimeAllocationParams {
   // A re-allocation starts from the last plan (its durations and crossings) when that plan reaches every
   // waypoint left (optional key; false: from (1)'s durations and the openings' centres).
   bool min_time_warm_start = false;
+  // The approach to an uncertain gate keeps the gate in the camera's view (limits.camera_vfov_deg, at the
+  // attitude the plan's thrust implies; MinTimeParams::view_sin) instead of min_time's speed cap (optional key).
+  bool min_time_view = false;
   static TimeAllocationParams fromYaml(const YamlFile& y);
 };
 
@@ -84,12 +87,14 @@ struct GateParams {
   // gates). 180: none.
   double entry_turn_deg = 180.0;       // deg
   double entry_distance = 0.0;         // m; 0: none
-  // Crossing points free inside the opening (planning/crossings.h): a gate that is certain (uncertainty at most
-  // limits.unseen_std) is crossed where the long horizon's cost is least, at least crossing_margin plus
-  // crossing_std_factor times its uncertainty from the opening's edges; false: at the centre.
+  // Crossing points free inside the opening (planning/crossings.h): every gate is crossed where the long
+  // horizon's cost is least, at least crossing_margin from the opening's edges plus what of crossing_std_factor
+  // times its uncertainty cannot be corrected at crossing_correction_accel in the time left
+  // (LongHorizonPlanner::crossingBox); false: at the centre.
   bool free_crossings = false;
   double crossing_margin = 0.5;        // m
   double crossing_std_factor = 2.0;    // the uncertainty's multiple added to the margin
+  double crossing_correction_accel = 0.0;  // m/s^2; 0: the whole multiple, however far the gate
   double crossing_min_height = 0.0;    // m above the ground (z = 0): a free crossing is never lower (nor a gate
                                        // whose centre is lower crossed below its centre)
   static GateParams fromYaml(const YamlFile& y);
@@ -119,6 +124,10 @@ struct LongHorizonParams {
   // LongHorizonPlanner::plan).
   double settle_time = 0.0;
   double settle_body_rate = 1.0;
+  // m/s^2, after the last gate: brake at this to a hover clear of the gates' frames by stop_clearance (m) and of
+  // the floor (LongHorizonTracker::plan); 0: the plan ends at the last gate (optional keys).
+  double stop_accel = 0.0;
+  double stop_clearance = 1.0;
   static LongHorizonParams fromYaml(const YamlFile& y);
 };
 
