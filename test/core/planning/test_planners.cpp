@@ -78,7 +78,9 @@ TEST(PlannerParams, BadValuesNameFileKeyValue) {
     ASSERT_NE(at, std::string::npos) << from;
     bad.replace(at, from.size(), to);
     try {
-      PlannerParams::fromYaml(YamlFile::fromString(bad, name));
+      const YamlFile y = YamlFile::fromString(bad, name);
+      PlannerParams::fromYaml(y);
+      y.refuseUnknownKeys();  // as loadConfig reads a profile
       FAIL() << "accepted " << to;
     } catch (const ConfigError& e) {
       const std::string msg = e.what();
@@ -129,13 +131,12 @@ TEST(PlannerParams, BadValuesNameFileKeyValue) {
            {"settle_time: 0.15", "settle_time: .nan", "settle_time"},
            {"settle_body_rate: 1.0", "settle_body_rate: -1.0", "settle_body_rate"},
            {"settle_body_rate: 1.0", "", "settle_body_rate"},  // settle_time without it: missing
-           // The removed Ceres allocation: its method and its keys are refused, not ignored.
-           {"method: min_time", "method: optimized", "'optimized' was removed"},
+           // An allocation that is not there: its method and its keys are refused, not ignored.
+           {"method: min_time", "method: optimized", "method"},
            {"min_time_hold_uncertain: true", "min_time_hold_uncertain: true\n  smoothness_weight: 0.01", "smoothness_weight"},
            {"min_time_hold_uncertain: true", "min_time_hold_uncertain: true\n  limit_margin: 0.95", "limit_margin"},
            {"min_time_hold_uncertain: true", "min_time_hold_uncertain: true\n  penalty_weight: 1.0", "penalty_weight"},
            {"min_time_hold_uncertain: true", "min_time_hold_uncertain: true\n  max_solver_iterations: 60", "max_solver_iterations"},
-           // The keys of 2026-12-23.
            {"min_time_warm_start: true", "min_time_warm_start: maybe", "min_time_warm_start"},
            {"crossing_std_factor: 2.0", "crossing_std_factor: -1.0", "crossing_std_factor"},
            {"crossing_std_factor: 2.0", "crossing_std_factor: .nan", "crossing_std_factor"}})
