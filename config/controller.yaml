@@ -7,7 +7,7 @@ limits:
   min_thrust: 1.0              # N, floor: keeps the rotors turning so the rate loop keeps authority
   max_thrust_fraction: 0.97    # of the vehicle's 4 kT wmax^2 = 36.98 N (margin for the torques)
   max_tilt_deg: 80.0           # deg, thrust axis from world z (15 m/s on R = 10 m needs ~73 deg)
-  max_rates: [10.0, 10.0, 6.0] # rad/s, body roll, pitch, yaw rate commands
+  rate_command_max: [10.0, 10.0, 6.0] # rad/s, body roll, pitch, yaw rate commands
   arm_duration: 0.2            # s after the first state: thrust at least the vehicle's arming thrust (FlightGoggles
                                # arms on the first command >= 9.9 N, above the hover thrust); 0: off
 

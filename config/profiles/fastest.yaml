@@ -17,7 +17,7 @@ limits:
   a_max: 25.0            # m/s^2, sampled |a|
   thrust_accel_min: 1.0   # m/s^2, T_min / m, |a + g z| (keeps the thrust direction defined)
   thrust_accel_max: 34.0  # m/s^2, T_max / m (vehicle 36.98 N / 1 kg); not enforced here (all_limits off)
-  body_rate_max: 6.0      # rad/s, roll/pitch rate of the flat trajectory
+  roll_pitch_rate_max: 6.0      # rad/s, roll/pitch rate of the flat trajectory
 time_allocation:
   method: thesis          # thesis (eqs 5.13-5.15) | min_time (planning/min_time.h)
   nominal_speed: 13.0     # v_m, m/s: T_i = alpha_i d_i / v_m

@@ -41,7 +41,7 @@ limits:
                          # ground after Gate1, found 3 m off)
   thrust_accel_min: 1.0   # m/s^2, T_min / m, |a + g z| (keeps the thrust direction defined)
   thrust_accel_max: 34.0  # m/s^2, T_max / m (vehicle 36.98 N / 1 kg); enforced by all_limits
-  body_rate_max: 6.0      # rad/s, roll/pitch rate of the flat trajectory (enforced: all_limits)
+  roll_pitch_rate_max: 6.0      # rad/s, roll/pitch rate of the flat trajectory (enforced: all_limits)
   tilt_max_deg: 75.0      # deg, a + g z from world z (the controller's limit is 80): no inverted pulls
   drag_coefficient: 0.1   # 1/m, the vehicle's (config/vehicle/flightgoggles.yaml): thrust, tilt and body rate are
                           # those of a + c |v| v + g z (at 17 m/s the drag alone takes 29 of the 34 m/s^2)
@@ -59,7 +59,7 @@ time_allocation:
   min_time_hold_uncertain: true # a piece into an uncertain gate keeps its thesis time (multilap train 391 -> 398 of 400)
   min_time_warm_start: true # a re-allocation starts from the last plan's durations and crossings (train 2026-12-23:
                           # 1793 -> 1794 of 1800 generated, AlphaPilot 200/200 16.55 s both; docs/results.md)
-  all_limits: true        # (1) also enforces thrust_accel_max, tilt_max_deg and body_rate_max
+  all_limits: true        # (1) also enforces thrust_accel_max, tilt_max_deg and roll_pitch_rate_max
   nominal_speed: 13.0     # v_m, m/s: T_i = alpha_i d_i / v_m
   alpha_growth: 1.1       # alpha_i of a violating piece grows by at least this per iteration
   max_iterations: 40
@@ -107,7 +107,7 @@ long_horizon:
   max_deviation: 1.0      # m, re-solve from the previous plan while the drone is this close to it, else from the drone
   keep_timing: true       # a re-solve from the previous plan keeps its durations (time-consistent plans)
   settle_time: 0.15       # s: a re-allocation that bends the piece the drone is on beyond settle_body_rate x
-  settle_body_rate: 1.0   # body_rate_max waits while the drone is this close to its next waypoint (slalom
+  settle_body_rate: 1.0   # roll_pitch_rate_max waits while the drone is this close to its next waypoint (slalom
                           # train 387 -> 398 of 400; LongHorizonPlanner::plan)
   stop_accel: 10.0        # m/s^2: after the last gate, brake at this (up to 2x, clear of the gates' frames by
                           # stop_clearance 1 m) to a hover not below crossing_min_height, held until shut down

@@ -32,7 +32,7 @@ limits:
                          # ground after Gate1, found 3 m off)
   thrust_accel_min: 1.0   # m/s^2, T_min / m, |a + g z| (keeps the thrust direction defined)
   thrust_accel_max: 34.0  # m/s^2, T_max / m (vehicle 36.98 N / 1 kg); enforced by all_limits
-  body_rate_max: 6.0      # rad/s, roll/pitch rate of the flat trajectory (enforced: all_limits)
+  roll_pitch_rate_max: 6.0      # rad/s, roll/pitch rate of the flat trajectory (enforced: all_limits)
   tilt_max_deg: 75.0      # deg, a + g z from world z (the controller's limit is 80): no inverted pulls
   drag_coefficient: 0.1   # 1/m, the vehicle's (config/vehicle/flightgoggles.yaml): thrust, tilt and body rate are
                           # those of a + c |v| v + g z (at 17 m/s the drag alone takes 29 of the 34 m/s^2)
@@ -46,7 +46,7 @@ limits:
                           # flew 192/200 (the unseen Gate15 48-50 deg above the optical axis at 10.3 m/s)
 time_allocation:
   method: thesis          # thesis (eqs 5.13-5.15) | min_time (planning/min_time.h)
-  all_limits: true        # (1) also enforces thrust_accel_max, tilt_max_deg and body_rate_max
+  all_limits: true        # (1) also enforces thrust_accel_max, tilt_max_deg and roll_pitch_rate_max
   nominal_speed: 13.0     # v_m, m/s: T_i = alpha_i d_i / v_m
   alpha_growth: 1.1       # alpha_i of a violating piece grows by at least this per iteration
   max_iterations: 40

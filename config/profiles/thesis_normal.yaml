@@ -9,7 +9,7 @@ limits:
   a_max: 15.0             # m/s^2, sampled |a|
   thrust_accel_min: 1.0   # m/s^2, T_min / m, |a + g z| (keeps the thrust direction defined)
   thrust_accel_max: 30.0  # m/s^2, T_max / m (vehicle: 36.98 N / 1.0 kg, ~20 % reserve for control)
-  body_rate_max: 6.0      # rad/s, roll/pitch rate of the flat trajectory
+  roll_pitch_rate_max: 6.0      # rad/s, roll/pitch rate of the flat trajectory
 time_allocation:
   method: thesis          # thesis (eqs 5.13-5.15) | min_time (planning/min_time.h)
   nominal_speed: 8.0      # v_m, m/s: T_i = alpha_i d_i / v_m

@@ -16,7 +16,7 @@ vehicle:
   reset_timeout: 0.1           # s, arming is possible only this long after a reset
   gravity: 9.81                # m/s^2
   collider_radius: 0.15        # m, collision sphere at the centre of mass
-  max_body_rate_command: 30.0  # rad/s per axis, ours (FlightGoggles has none): the bridge clamps commands here
+  rate_input_max: 30.0  # rad/s per axis, ours (FlightGoggles has none): the bridge clamps commands here
 
 integration:
   dt: 0.00104166666666666667   # s, 1/960

@@ -268,7 +268,7 @@ PYBIND11_MODULE(core, m) {
       .def_property_readonly("noise_seed", &Drone::noiseSeed)
       .def_property_readonly("commands_clamped", [](const Drone& d) { return d.gate().count(CommandGate::Verdict::Clamped); })
       .def_property_readonly("max_thrust", [](const Drone& d) { return d.params().vehicle.maxThrust(); })
-      .def_property_readonly("max_body_rate", [](const Drone& d) { return d.params().vehicle.max_body_rate_command; });
+      .def_property_readonly("max_body_rate", [](const Drone& d) { return d.params().vehicle.rate_input_max; });
 
   py::class_<Racer>(m, "Racer", "The built-in racing stack (estimator, perception, planners, controller) as a policy.")
       .def(py::init([](const Course& c, const std::string& controller, const std::string& estimator,

@@ -117,7 +117,7 @@ Envs::Envs(const Course& course, int n, const SimOptions& sim, const EnvOptions&
     ekf_params_ = StateEstimatorParams::fromYaml(est, YamlFile::load(configDir(sim.config_dir) + "/vehicle/flightgoggles.yaml"), "ekf");
     pose_params_ = PoseSensor::Params::fromYaml(est.child("pose_sensor"));
   }
-  rate_scale_ = params_.vehicle.max_body_rate_command;
+  rate_scale_ = params_.vehicle.rate_input_max;
   thrust_scale_ = params_.vehicle.maxThrust();
   slots_.resize(n);
   for (int i = 0; i < n; ++i) {

@@ -173,7 +173,7 @@ class SimBridge {
                                                        ros::TransportHints().tcpNoDelay());
     bad_commands_.what = "rate-thrust commands";
     gate_ = std::make_unique<CommandGate>(CommandGateParams::forVehicle(params_.vehicle));
-    max_rate_ = params_.vehicle.max_body_rate_command;
+    max_rate_ = params_.vehicle.rate_input_max;
 
     publishStaticTf();
     publishGateMarkers();

@@ -108,7 +108,7 @@ void BM_Allocation(benchmark::State& st) {
 void limitCounters(benchmark::State& st, const LimitReport& r, const DynamicLimits& l) {
   st.counters["thrust_ratio"] = r.max_thrust_accel / l.thrust_accel_max;
   st.counters["tilt_ratio"] = r.max_tilt_deg / l.tilt_max_deg;
-  st.counters["rate_ratio"] = r.max_body_rate / l.body_rate_max;
+  st.counters["rate_ratio"] = r.max_body_rate / l.roll_pitch_rate_max;
   st.counters["speed_ratio"] = r.max_speed / l.v_max;
   st.counters["accel_ratio"] = r.max_accel / l.a_max;
 }

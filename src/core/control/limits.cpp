@@ -24,9 +24,9 @@ ControlLimits ControlLimits::fromYaml(const YamlFile& vehicle, const YamlFile& c
     c.fail("max_thrust_fraction", "max thrust " + std::to_string(l.max_thrust) +
                                       " N does not exceed the hover thrust m g");
   l.max_tilt = c.getDouble("max_tilt_deg", 1.0, 89.0) * M_PI / 180.0;
-  l.max_rates = c.getVector3("max_rates");
-  if (!(l.max_rates.array() > 0.0).all() || !(l.max_rates.array() <= 100.0).all())
-    c.fail("max_rates", "each rate limit must be in (0, 100] rad/s");
+  l.rate_command_max = c.getVector3("rate_command_max");
+  if (!(l.rate_command_max.array() > 0.0).all() || !(l.rate_command_max.array() <= 100.0).all())
+    c.fail("rate_command_max", "each rate limit must be in (0, 100] rad/s");
   return l;
 }
 
@@ -52,7 +52,7 @@ double clampThrust(double thrust, const ControlLimits& limits) {
 Eigen::Vector3d clampRates(const Eigen::Vector3d& rates, const ControlLimits& limits) {
   Eigen::Vector3d r;
   for (int i = 0; i < 3; ++i)
-    r[i] = std::isfinite(rates[i]) ? std::clamp(rates[i], -limits.max_rates[i], limits.max_rates[i]) : 0.0;
+    r[i] = std::isfinite(rates[i]) ? std::clamp(rates[i], -limits.rate_command_max[i], limits.rate_command_max[i]) : 0.0;
   return r;
 }
 

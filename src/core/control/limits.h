@@ -21,7 +21,7 @@ struct ControlLimits {
   double min_thrust = 0;        // N, keeps the rotors spinning (attitude authority)
   double max_thrust = 0;        // N, vehicle_max_thrust * max_thrust_fraction
   double max_tilt = 0;          // rad, angle of the thrust axis from world z
-  Eigen::Vector3d max_rates = Eigen::Vector3d::Zero();  // rad/s, |p|, |q|, |r|
+  Eigen::Vector3d rate_command_max = Eigen::Vector3d::Zero();  // rad/s, |p|, |q|, |r|
 
   // vehicle: the vehicle file (keys vehicle.*); controller: config/controller.yaml (key limits.*).
   static ControlLimits fromYaml(const YamlFile& vehicle, const YamlFile& controller);
@@ -37,7 +37,7 @@ Eigen::Vector3d limitTilt(const Eigen::Vector3d& force, const ControlLimits& lim
 // Collective thrust clamped to [min_thrust, max_thrust]; NaN -> hover thrust.
 double clampThrust(double thrust, const ControlLimits& limits);
 
-// Per-axis clamp of body rates to +-max_rates; NaN components -> 0.
+// Per-axis clamp of body rates to +-rate_command_max; NaN components -> 0.
 Eigen::Vector3d clampRates(const Eigen::Vector3d& rates, const ControlLimits& limits);
 
 // Inner-loop compensation: the simulator's rate loop (angular acceleration

@@ -30,7 +30,7 @@ VehicleParams VehicleParams::fromYaml(const YamlFile& file) {
   p.reset_timeout = v.getDouble("reset_timeout", 0.0, 100.0);
   p.gravity = v.getDouble("gravity", 0.0, 100.0);
   p.collider_radius = v.getDouble("collider_radius", 0.0, 10.0);
-  p.max_body_rate_command = v.getDouble("max_body_rate_command", 1.0, 1e4);
+  p.rate_input_max = v.getDouble("rate_input_max", 1.0, 1e4);
 
   const YamlFile in = file.child("integration");
   p.dt = in.getDouble("dt", 1e-6, 0.1);

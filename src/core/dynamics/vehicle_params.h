@@ -21,7 +21,7 @@ struct VehicleParams {
   double reset_timeout;          // s
   double gravity;                // m/s^2
   double collider_radius;        // m
-  double max_body_rate_command;  // rad/s per axis: commanded rates are clamped here (sim/command_gate.h)
+  double rate_input_max;  // rad/s per axis: commanded rates are clamped here (sim/command_gate.h)
 
   double dt;  // s, fixed integration step (1/960)
   enum class Integrator { Euler, RK4 } integrator;

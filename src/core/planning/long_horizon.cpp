@@ -13,16 +13,10 @@ namespace dr {
 
 namespace {
 MinTimeParams minTimeParams(const TimeAllocationParams& a) {
-  MinTimeParams p;
-  p.effort_weight = a.min_time_effort_weight;
-  p.penalty_weight = a.min_time_penalty_weight;
-  p.margin = a.min_time_margin;
-  p.rate_margin = a.min_time_rate_margin;
-  p.thrust_margin = a.min_time_thrust_margin;
+  MinTimeParams p = a.min_time;
   p.samples_per_piece = a.samples_per_piece;
   p.check_samples = a.samples_per_piece;
   p.min_duration = std::min(0.5 * a.min_piece_duration, 0.05);
-  p.max_iterations = a.min_time_iterations;
   return p;
 }
 MinTimeParams minTimeParams(const PlannerParams& pp) {
@@ -301,13 +295,13 @@ bool LongHorizonPlanner::minTime(Draft* d, const std::vector<CrossingGroup>& gro
 // long_horizon.settle_time: while the drone is less than settle_time from the waypoint it flies to and that
 // waypoint stays, the piece it is on keeps its few hundredths of a second; re-timing the pieces after it (a gate
 // ahead moved or turned certain) can bend that short rest far beyond the body-rate limit, which the drone cannot
-// follow. Such a re-allocation (first piece above settle_body_rate x body_rate_max) is put off: the plan keeps
+// follow. Such a re-allocation (first piece above settle_body_rate x roll_pitch_rate_max) is put off: the plan keeps
 // the last times through the new points, and the allocation is tried again at every re-plan until it bends the
 // first piece less or the drone is past that waypoint.
 void LongHorizonPlanner::settle(Draft* d, bool settling, Trajectory* tr, AllocationResult* res) {
   if (d->keep || !settling ||
       !(evaluateLimits(*tr, params_.allocation.samples_per_piece, params_.limits.drag_coefficient, 1).max_body_rate >
-        params_.long_horizon.settle_body_rate * params_.limits.body_rate_max))
+        params_.long_horizon.settle_body_rate * params_.limits.roll_pitch_rate_max))
     return;
   Trajectory kept_tr;
   AllocationResult kept_res;

@@ -48,8 +48,8 @@ std::string MinTimeAllocator::setProblem(const State& start, const State& end, c
   const DynamicLimits& l = limits_;
   const MinTimeParams& p = params_;
   if (!(l.v_max > 0 && l.a_max > 0 && l.thrust_accel_min >= 0 && l.thrust_accel_max > l.thrust_accel_min &&
-        l.body_rate_max > 0 && l.tilt_max_deg > 0 && l.drag_coefficient >= 0))
-    return "limits: v_max, a_max, thrust_accel_max > thrust_accel_min >= 0, body_rate_max and tilt_max_deg must be "
+        l.roll_pitch_rate_max > 0 && l.tilt_max_deg > 0 && l.drag_coefficient >= 0))
+    return "limits: v_max, a_max, thrust_accel_max > thrust_accel_min >= 0, roll_pitch_rate_max and tilt_max_deg must be "
            "positive, drag_coefficient not negative";
   if (!(p.samples_per_piece >= 1 && p.samples_per_piece <= 1000 && p.margin > 0 && p.margin <= 1 &&
         p.effort_weight >= 0 && p.penalty_weight >= 0 && p.min_duration >= MinAccelerationSpline::kMinDuration &&
@@ -94,7 +94,7 @@ std::string MinTimeAllocator::setProblem(const State& start, const State& end, c
   fmax_ = (p.thrust_margin > 0.0 ? p.thrust_margin : m) * fmax;
   fmin_ = l.thrust_accel_min / m;
   cos_tilt_ = tilt < 90.0 ? std::cos(m * tilt * M_PI / 180.0) : -2.0;
-  wl_ = (p.rate_margin > 0.0 ? p.rate_margin : m) * l.body_rate_max;
+  wl_ = (p.rate_margin > 0.0 ? p.rate_margin : m) * l.roll_pitch_rate_max;
   pos_.resize(3, N + 1);
   vel_.resize(3, N + 1);
   mu_.resize(3, N + 1);

@@ -3,7 +3,7 @@
 //   minimise J(T, y) = sum_i T_i + w_e E(T, q) + w_p P(T, q),   q = waypoints, moved by the crossing offsets y
 //   E = int |a|^2 dt (the spline's cost, eq. 5.12), P = sum over K + 1 samples per piece of (T_i / K) h(z),
 //   h(z) = max(0, z)^3 (C2), z the relative violation of: |v| <= v_max, |a| <= a_max, |f| <= thrust_accel_max,
-//   |f| >= thrust_accel_min, tilt of f <= tilt_max, |j_f,perp| / |f| <= body_rate_max, z >= floor_z
+//   |f| >= thrust_accel_min, tilt of f <= tilt_max, |j_f,perp| / |f| <= roll_pitch_rate_max, z >= floor_z
 //   (f = a + c|v|v + g z, the thrust's share with the drag of LimitReport; j_f its rate), each at margin * limit.
 // Variables: T_i = min_duration + exp(tau_i) (always above min_duration), and per crossing group (a gate's free
 // waypoints, planning/crossings.h) y_k = mid_k + half_k sin(s_k) inside its box [lo, hi] (smooth, bounded).
@@ -27,36 +27,6 @@
 #include "planning/trajectory.h"
 
 namespace dr {
-
-struct MinTimeParams {
-  // Defaults measured on the AlphaPilot final course (bench_planning BM_MinTimeAllocation): w_p 1e4 at margin
-  // 0.99 ended a hair beyond the tilt limit, 1e5 within; w_e 1e-3 cost 0.06 s, 3e-3 1.3 s.
-  double effort_weight = 1e-4;    // w_e, s per (m^2/s^3) of int |a|^2 dt: a little smoothness
-  double penalty_weight = 1e5;    // w_p, on the sampled limit penalties (x time)
-  // Penalties act at margin * limit (thrust_accel_min / margin; tilt: margin * angle). The samples are
-  // evaluateLimits()'s when samples_per_piece = check_samples, so a margin near 1 still passes it on samples.
-  double margin = 0.99;
-  double thrust_margin = 0.0;     // the collective thrust's upper limit's own margin (feedback's reserve); 0: margin
-  double rate_margin = 0.0;       // the body rate's own margin (a sharp turn's rate is what tracking misses first); 0: margin
-  int samples_per_piece = 16;     // K: samples at k / K of every piece, k = 0..K
-  double min_duration = 0.02;     // s, every T_i stays above it
-  double floor_z = -1e9;          // m, z below it is penalised (z - floor_z relative to 1 m); -1e9: none
-  int max_iterations = 200;       // L-BFGS iterations (per phase: a cold start with free crossings has two)
-  // Wall time of the optimiser: a safety net only, far above what the iterations take (a cap that binds makes
-  // the plan depend on the machine's load, and a race no longer repeatable).
-  double max_seconds = 1.0;
-  int check_samples = 16;         // evaluateLimits() samples per piece of the result
-  double init_speed_ratio = 0.6;  // cold start without durations: T_i = d_i / (ratio * v_max), at least 0.1 s
-  // The camera's view (setViewTargets): on the second half of a piece with a target, farther than
-  // view_min_distance from it, the target's direction d stays within the vertical field of view of a camera along
-  // the body's x axis facing it (the yaw is free: gaze), |d.f| / (|d| |f|) <= view_sin, f the thrust direction.
-  double view_sin = 0.0;          // sin of half the vertical field of view less a margin; 0: no view term
-  double view_min_distance = 3.0; // m
-  // Terms of P (bits, for tests that isolate one term's gradient); default all.
-  enum Term : unsigned { kSpeed = 1, kAccel = 2, kThrustMax = 4, kThrustMin = 8, kTilt = 16, kRate = 32, kFloor = 64,
-                         kView = 128 };
-  unsigned terms = 255;
-};
 
 // One evaluation's parts (of the last value()).
 struct MinTimeTerms {

@@ -20,13 +20,13 @@ DynamicLimits DynamicLimits::fromYaml(const YamlFile& y) {
   l.a_max = y.getDouble("a_max", 0.1, 100.0);
   l.thrust_accel_min = y.getDouble("thrust_accel_min", 0.0, 9.0);
   l.thrust_accel_max = y.getDouble("thrust_accel_max", 10.0, 100.0);
-  l.body_rate_max = y.getDouble("body_rate_max", 0.1, 50.0);
-  l.tilt_max_deg = y.getDouble("tilt_max_deg", 90.0, 10.0, 180.0);
-  l.drag_coefficient = y.getDouble("drag_coefficient", 0.0, 0.0, 10.0);
-  l.v_unseen = y.getDouble("v_unseen", 0.0, 0.0, 50.0);
-  l.unseen_std = y.getDouble("unseen_std", 0.3, 0.0, 100.0);
-  l.camera_vfov_deg = y.getDouble("camera_vfov_deg", 0.0, 0.0, 179.0);
-  l.unseen_view_margin_deg = y.getDouble("unseen_view_margin_deg", 0.0, 0.0, 89.0);
+  l.roll_pitch_rate_max = y.getDouble("roll_pitch_rate_max", 0.1, 50.0);
+  l.tilt_max_deg = y.getDouble("tilt_max_deg", l.tilt_max_deg, 10.0, 180.0);
+  l.drag_coefficient = y.getDouble("drag_coefficient", l.drag_coefficient, 0.0, 10.0);
+  l.v_unseen = y.getDouble("v_unseen", l.v_unseen, 0.0, 50.0);
+  l.unseen_std = y.getDouble("unseen_std", l.unseen_std, 0.0, 100.0);
+  l.camera_vfov_deg = y.getDouble("camera_vfov_deg", l.camera_vfov_deg, 0.0, 179.0);
+  l.unseen_view_margin_deg = y.getDouble("unseen_view_margin_deg", l.unseen_view_margin_deg, 0.0, 89.0);
   if (l.camera_vfov_deg > 0.0 && !(l.unseen_view_margin_deg < 0.5 * l.camera_vfov_deg))
     y.fail("unseen_view_margin_deg", std::to_string(l.unseen_view_margin_deg) +
                                          " deg must be less than half of camera_vfov_deg " +
@@ -39,22 +39,23 @@ TimeAllocationParams TimeAllocationParams::fromYaml(const YamlFile& y) {
   const std::string method = y.getEnum("method", {"thesis", "min_time"});
   p.method = method == "thesis" ? Method::Thesis : Method::MinTime;
   p.nominal_speed = y.getDouble("nominal_speed", 0.1, 50.0);
-  p.all_limits = y.getBool("all_limits", false);
+  p.all_limits = y.getBool("all_limits", p.all_limits);
   p.alpha_growth = y.getDouble("alpha_growth", 1.001, 3.0);
   p.max_iterations = y.getInt("max_iterations", 1, 1000);
-  p.tighten_passes = y.getInt("tighten_passes", 0, 0, 20);
-  p.tighten_step = y.getDouble("tighten_step", 0.9, 0.5, 0.99);
+  p.tighten_passes = y.getInt("tighten_passes", p.tighten_passes, 0, 20);
+  p.tighten_step = y.getDouble("tighten_step", p.tighten_step, 0.5, 0.99);
   p.min_piece_duration = y.getDouble("min_piece_duration", 1e-3, 10.0);
   p.samples_per_piece = y.getInt("samples_per_piece", 2, 1000);
-  p.min_time_effort_weight = y.getDouble("min_time_effort_weight", 1e-4, 0.0, 1.0);
-  p.min_time_penalty_weight = y.getDouble("min_time_penalty_weight", 1e5, 1.0, 1e9);
-  p.min_time_margin = y.getDouble("min_time_margin", 0.99, 0.5, 1.0);
-  p.min_time_iterations = y.getInt("min_time_iterations", 200, 1, 10000);
-  p.min_time_floor = y.getDouble("min_time_floor", 0.5, -100.0, 100.0);
-  p.min_time_rate_margin = y.getDouble("min_time_rate_margin", 0.0, 0.0, 1.0);
-  p.min_time_thrust_margin = y.getDouble("min_time_thrust_margin", 0.0, 0.0, 1.0);
-  p.min_time_hold_uncertain = y.getBool("min_time_hold_uncertain", false);
-  p.min_time_warm_start = y.getBool("min_time_warm_start", false);
+  MinTimeParams& m = p.min_time;
+  m.effort_weight = y.getDouble("min_time_effort_weight", m.effort_weight, 0.0, 1.0);
+  m.penalty_weight = y.getDouble("min_time_penalty_weight", m.penalty_weight, 1.0, 1e9);
+  m.margin = y.getDouble("min_time_margin", m.margin, 0.5, 1.0);
+  m.max_iterations = y.getInt("min_time_iterations", m.max_iterations, 1, 10000);
+  m.rate_margin = y.getDouble("min_time_rate_margin", m.rate_margin, 0.0, 1.0);
+  m.thrust_margin = y.getDouble("min_time_thrust_margin", m.thrust_margin, 0.0, 1.0);
+  p.min_time_floor = y.getDouble("min_time_floor", p.min_time_floor, -100.0, 100.0);
+  p.min_time_hold_uncertain = y.getBool("min_time_hold_uncertain", p.min_time_hold_uncertain);
+  p.min_time_warm_start = y.getBool("min_time_warm_start", p.min_time_warm_start);
   p.min_time_view = y.getBool("min_time_view", p.min_time_view);
   return p;
 }
@@ -66,14 +67,14 @@ GateParams GateParams::fromYaml(const YamlFile& y) {
   p.sequencer_margin = y.getDouble("sequencer_margin", 0.0, 5.0);
   p.min_waypoint_distance = y.getDouble("min_waypoint_distance", 0.0, 10.0);
   p.end_speed = y.getDouble("end_speed", 0.0, 50.0);
-  p.exit_distance = y.getDouble("exit_distance", 0.0, 0.0, 10.0);
-  p.exit_turn_deg = y.getDouble("exit_turn_deg", 90.0, 0.0, 180.0);
-  p.entry_turn_deg = y.getDouble("entry_turn_deg", 180.0, 0.0, 180.0);
-  p.entry_distance = y.getDouble("entry_distance", 0.0, 0.0, 10.0);
-  p.free_crossings = y.getBool("free_crossings", false);
-  p.crossing_margin = y.getDouble("crossing_margin", 0.5, 0.0, 10.0);
-  p.crossing_min_height = y.getDouble("crossing_min_height", 0.0, 0.0, 100.0);
-  p.crossing_std_factor = y.getDouble("crossing_std_factor", 2.0, 0.0, 10.0);
+  p.exit_distance = y.getDouble("exit_distance", p.exit_distance, 0.0, 10.0);
+  p.exit_turn_deg = y.getDouble("exit_turn_deg", p.exit_turn_deg, 0.0, 180.0);
+  p.entry_turn_deg = y.getDouble("entry_turn_deg", p.entry_turn_deg, 0.0, 180.0);
+  p.entry_distance = y.getDouble("entry_distance", p.entry_distance, 0.0, 10.0);
+  p.free_crossings = y.getBool("free_crossings", p.free_crossings);
+  p.crossing_margin = y.getDouble("crossing_margin", p.crossing_margin, 0.0, 10.0);
+  p.crossing_min_height = y.getDouble("crossing_min_height", p.crossing_min_height, 0.0, 100.0);
+  p.crossing_std_factor = y.getDouble("crossing_std_factor", p.crossing_std_factor, 0.0, 10.0);
   p.crossing_correction_accel = y.getDouble("crossing_correction_accel", p.crossing_correction_accel, 0.0, 100.0);
   return p;
 }
@@ -83,12 +84,12 @@ YawParams YawParams::fromYaml(const YamlFile& y) {
   p.yaw_rate_max = y.getDouble("yaw_rate_max", 0.01, 50.0);
   p.min_speed = y.getDouble("min_speed", 0.0, 10.0);
   p.sample_dt = y.getDouble("sample_dt", 1e-4, 1.0);
-  p.look_ahead = y.getDouble("look_ahead", 0.0, 0.0, 5.0);
+  p.look_ahead = y.getDouble("look_ahead", p.look_ahead, 0.0, 5.0);
   if (y.has("gaze")) {
     const std::string g = y.getEnum("gaze", {"none", "uncertain", "all"});
     p.gaze = g == "none" ? Gaze::None : g == "uncertain" ? Gaze::Uncertain : Gaze::All;
   }
-  p.gaze_min_distance = y.getDouble("gaze_min_distance", 3.0, 0.0, 100.0);
+  p.gaze_min_distance = y.getDouble("gaze_min_distance", p.gaze_min_distance, 0.0, 100.0);
   return p;
 }
 
@@ -96,7 +97,7 @@ LongHorizonParams LongHorizonParams::fromYaml(const YamlFile& y) {
   LongHorizonParams p;
   p.rate = y.getDouble("rate", 60.0, 1000.0);  // the brief: at least 60 Hz
   p.max_deviation = y.getDouble("max_deviation", 0.0, 100.0);
-  p.keep_timing = y.getBool("keep_timing", false);
+  p.keep_timing = y.getBool("keep_timing", p.keep_timing);
   if (y.has("settle_time")) {  // optional: 0, off
     p.settle_time = y.getDouble("settle_time", 0.0, 1.0);
     p.settle_body_rate = y.getDouble("settle_body_rate", 0.0, 100.0);

@@ -13,7 +13,7 @@ struct DynamicLimits {
   double a_max = 0.0;             // m/s^2, |a|
   double thrust_accel_min = 0.0;  // m/s^2, collective thrust / mass lower bound, |a + g z|
   double thrust_accel_max = 0.0;  // m/s^2, upper bound (FlightGoggles: 36.98 N / 1 kg)
-  double body_rate_max = 0.0;     // rad/s, roll/pitch rate |w_xy| = |j_perp| / |a + g z|
+  double roll_pitch_rate_max = 0.0;     // rad/s, roll/pitch rate |w_xy| = |j_perp| / |a + g z|
   double tilt_max_deg = 90.0;     // deg, angle of a + g z from world z (a controller flies no steeper); >= 90: none
   // 1/m, the vehicle's drag (a_drag = -c |v| v): with it the thrust, tilt and body-rate limits apply to
   // a + c |v| v + g z, what the rotors must supply (FlightGoggles: 0.1, 29 m/s^2 at 17 m/s); 0: none.
@@ -35,11 +35,41 @@ struct DynamicLimits {
   static DynamicLimits fromYaml(const YamlFile& y);
 };
 
+struct MinTimeParams {
+  // The minimum-time allocation's solver (planning/min_time.h); the profile's time_allocation.min_time_* keys
+  // set effort_weight, penalty_weight, margin, thrust_margin, rate_margin and max_iterations.
+  double effort_weight = 1e-4;    // w_e, s per (m^2/s^3) of int |a|^2 dt: a little smoothness
+  double penalty_weight = 1e5;    // w_p, on the sampled limit penalties (x time)
+  // Penalties act at margin * limit (thrust_accel_min / margin; tilt: margin * angle). The samples are
+  // evaluateLimits()'s when samples_per_piece = check_samples, so a margin near 1 still passes it on samples.
+  double margin = 0.99;
+  double thrust_margin = 0.0;     // the collective thrust's upper limit's own margin (feedback's reserve); 0: margin
+  double rate_margin = 0.0;       // the body rate's own margin (a sharp turn's rate is what tracking misses first); 0: margin
+  int samples_per_piece = 16;     // K: samples at k / K of every piece, k = 0..K
+  double min_duration = 0.02;     // s, every T_i stays above it
+  double floor_z = -1e9;          // m, z below it is penalised (z - floor_z relative to 1 m); -1e9: none
+  int max_iterations = 200;       // L-BFGS iterations (per phase: a cold start with free crossings has two)
+  // Wall time of the optimiser: a safety net only, far above what the iterations take (a cap that binds makes
+  // the plan depend on the machine's load, and a race no longer repeatable).
+  double max_seconds = 1.0;
+  int check_samples = 16;         // evaluateLimits() samples per piece of the result
+  double init_speed_ratio = 0.6;  // cold start without durations: T_i = d_i / (ratio * v_max), at least 0.1 s
+  // The camera's view (setViewTargets): on the second half of a piece with a target, farther than
+  // view_min_distance from it, the target's direction d stays within the vertical field of view of a camera along
+  // the body's x axis facing it (the yaw is free: gaze), |d.f| / (|d| |f|) <= view_sin, f the thrust direction.
+  double view_sin = 0.0;          // sin of half the vertical field of view less a margin; 0: no view term
+  double view_min_distance = 3.0; // m
+  // Terms of P (bits, for tests that isolate one term's gradient); default all.
+  enum Term : unsigned { kSpeed = 1, kAccel = 2, kThrustMax = 4, kThrustMin = 8, kTilt = 16, kRate = 32, kFloor = 64,
+                         kView = 128 };
+  unsigned terms = 255;
+};
+
 struct TimeAllocationParams {
   enum class Method { Thesis, MinTime };
   Method method = Method::Thesis;
   double nominal_speed = 0.0;       // v_m of eq. 5.13, m/s
-  bool all_limits = false;          // (1) also enforces thrust_accel_max, tilt_max_deg and body_rate_max
+  bool all_limits = false;          // (1) also enforces thrust_accel_max, tilt_max_deg and roll_pitch_rate_max
   double alpha_growth = 0.0;        // minimum factor on alpha_i per iteration (> 1)
   int max_iterations = 0;           // thesis iterations
   // After the thesis allocation: passes of coordinate descent that shorten each piece by tighten_step while
@@ -51,14 +81,9 @@ struct TimeAllocationParams {
   int samples_per_piece = 0;        // limit checks per piece
   // min_time (planning/min_time.h): after (1), minimum time plus effort with sampled limit penalties over the
   // durations and the certain gates' crossings, from (1)'s durations (or the last plan's: min_time_warm_start),
-  // analytic gradients.
-  double min_time_effort_weight = 1e-4;    // s per (m^2/s^3) of int |a|^2 dt
-  double min_time_penalty_weight = 1e5;
-  double min_time_margin = 0.99;           // penalties at margin * limit
-  int min_time_iterations = 200;           // L-BFGS iterations (no wall-time cap: a race is repeatable)
+  // analytic gradients; the solver's weights, margins and iterations (keys min_time_effort_weight, ...).
+  MinTimeParams min_time;
   double min_time_floor = 0.5;             // m, z below it is penalised (lowered to the start's and waypoints')
-  double min_time_thrust_margin = 0.0;     // the thrust's upper limit at this share (a reserve for feedback); 0: margin
-  double min_time_rate_margin = 0.0;       // the body rate's penalty at this share of its limit; 0: min_time_margin
   // A piece into an uncertain gate keeps (1)'s duration (as the tightening passes leave it): min-time only
   // re-times the rest, so the approach to a gate not yet seen is as slow as before.
   bool min_time_hold_uncertain = false;
@@ -120,7 +145,7 @@ struct LongHorizonParams {
   // LongHorizonPlanner::plan) instead of allocating them anew.
   bool keep_timing = false;
   // s; with keep_timing: a re-allocation that bends the piece the drone is on beyond settle_body_rate x
-  // limits.body_rate_max waits while the drone is less than this from the waypoint it flies to (0: off; see
+  // limits.roll_pitch_rate_max waits while the drone is less than this from the waypoint it flies to (0: off; see
   // LongHorizonPlanner::plan).
   double settle_time = 0.0;
   double settle_body_rate = 1.0;

@@ -64,7 +64,7 @@ double pieceRatio(const Trajectory& tr, int piece, int K, double vlim, double al
     r = std::max({r, sv.speed / (2 * k >= K ? std::min(vlim, vtail) : vlim), std::sqrt(sv.accel / alim)});
     if (lim)
       r = std::max({r, thrustTiltRatio(sv.a, lim->thrust_accel_max, lim->tilt_max_deg * M_PI / 180.0),
-                    sv.rate / lim->body_rate_max});
+                    sv.rate / lim->roll_pitch_rate_max});
   }
   return r;
 }
@@ -79,13 +79,13 @@ bool LimitReport::notWorseThan(const LimitReport& o, const DynamicLimits& l, boo
   auto ok = [&](double mine, double theirs, double lim) { return mine <= std::max(lim, theirs) * (1 + tol); };
   return ok(max_speed, o.max_speed, l.v_max) && ok(max_accel, o.max_accel, l.a_max) &&
          (!all || (ok(max_thrust_accel, o.max_thrust_accel, l.thrust_accel_max) &&
-                   ok(max_body_rate, o.max_body_rate, l.body_rate_max) &&
+                   ok(max_body_rate, o.max_body_rate, l.roll_pitch_rate_max) &&
                    (l.tilt_max_deg >= 90.0 || ok(max_tilt_deg, o.max_tilt_deg, l.tilt_max_deg))));
 }
 
 bool LimitReport::allWithin(const DynamicLimits& l, double tol) const {
   return speedAccelWithin(l, tol) && max_thrust_accel <= l.thrust_accel_max * (1 + tol) &&
-         min_thrust_accel >= l.thrust_accel_min * (1 - tol) && max_body_rate <= l.body_rate_max * (1 + tol) &&
+         min_thrust_accel >= l.thrust_accel_min * (1 - tol) && max_body_rate <= l.roll_pitch_rate_max * (1 + tol) &&
          (l.tilt_max_deg >= 90.0 || max_tilt_deg <= l.tilt_max_deg * (1 + tol));
 }
 

@@ -8,7 +8,7 @@ namespace dr {
 CommandGateParams CommandGateParams::forVehicle(const VehicleParams& v) {
   CommandGateParams p;
   p.max_thrust = v.maxThrust();
-  p.max_rate = v.max_body_rate_command;
+  p.max_rate = v.rate_input_max;
   p.tol = 0.25 * v.dt;
   return p;
 }

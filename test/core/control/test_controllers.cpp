@@ -80,7 +80,7 @@ TEST(ControlLimits, LoadsVehicleAndMargins) {
 TEST(ControlLimits, BadConfigNamesKeyAndValue) {
   const YamlFile veh = YamlFile::load(kVehicle);
   const auto bad = YamlFile::fromString(
-      "limits: {min_thrust: 1.0, max_thrust_fraction: 0.97, max_tilt_deg: 95.0, max_rates: [10, 10, 6]}",
+      "limits: {min_thrust: 1.0, max_thrust_fraction: 0.97, max_tilt_deg: 95.0, rate_command_max: [10, 10, 6]}",
       "bad.yaml");
   try {
     ControlLimits::fromYaml(veh, bad);
@@ -92,11 +92,11 @@ TEST(ControlLimits, BadConfigNamesKeyAndValue) {
     EXPECT_NE(m.find("95"), std::string::npos) << m;
   }
   const auto low = YamlFile::fromString(
-      "limits: {min_thrust: 1.0, max_thrust_fraction: 0.2, max_tilt_deg: 60, max_rates: [10, 10, 6]}",
+      "limits: {min_thrust: 1.0, max_thrust_fraction: 0.2, max_tilt_deg: 60, rate_command_max: [10, 10, 6]}",
       "low.yaml");
   EXPECT_THROW(ControlLimits::fromYaml(veh, low), ConfigError);  // 7.4 N < m g
   const auto neg = YamlFile::fromString(
-      "limits: {min_thrust: 1.0, max_thrust_fraction: 0.9, max_tilt_deg: 60, max_rates: [10, -1, 6]}",
+      "limits: {min_thrust: 1.0, max_thrust_fraction: 0.9, max_tilt_deg: 60, rate_command_max: [10, -1, 6]}",
       "neg.yaml");
   EXPECT_THROW(ControlLimits::fromYaml(veh, neg), ConfigError);
 }
@@ -330,7 +330,7 @@ TEST(Saturation, FuzzNeverNaNAndWithinLimits) {
         ASSERT_TRUE(isValid(cmd)) << kind << " k " << k;
         ASSERT_GE(cmd.thrust, l.min_thrust) << kind;
         ASSERT_LE(cmd.thrust, l.max_thrust) << kind;
-        ASSERT_TRUE((cmd.rates.cwiseAbs().array() <= l.max_rates.array()).all()) << kind;
+        ASSERT_TRUE((cmd.rates.cwiseAbs().array() <= l.rate_command_max.array()).all()) << kind;
       }
     }
   }
@@ -382,7 +382,7 @@ TEST(FailSafe, Helpers) {
   EXPECT_TRUE(isValid(applyLimits(bad, l)));
   EXPECT_DOUBLE_EQ(clampThrust(-5, l), l.min_thrust);
   EXPECT_DOUBLE_EQ(clampThrust(1e9, l), l.max_thrust);
-  EXPECT_EQ(clampRates(Eigen::Vector3d(100, -100, NAN), l), Eigen::Vector3d(l.max_rates[0], -l.max_rates[1], 0));
+  EXPECT_EQ(clampRates(Eigen::Vector3d(100, -100, NAN), l), Eigen::Vector3d(l.rate_command_max[0], -l.rate_command_max[1], 0));
   VehicleState s;
   s.t = 4;
   s.p = {1, 2, 3};

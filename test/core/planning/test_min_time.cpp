@@ -19,7 +19,7 @@ DynamicLimits looseLimits(double drag) {
   l.a_max = 1000;
   l.thrust_accel_min = 0.0;
   l.thrust_accel_max = 1000;
-  l.body_rate_max = 1000;
+  l.roll_pitch_rate_max = 1000;
   l.tilt_max_deg = 90;
   l.drag_coefficient = drag;
   return l;
@@ -104,7 +104,7 @@ std::vector<TermCase> termCases(double drag) {
   l.tilt_max_deg = 15.0;
   cs.push_back({MinTimeParams::kTilt, 4, l, -1e9});
   l = looseLimits(drag);
-  l.body_rate_max = 0.8;
+  l.roll_pitch_rate_max = 0.8;
   cs.push_back({MinTimeParams::kRate, 5, l, -1e9});
   cs.push_back({MinTimeParams::kFloor, 6, looseLimits(drag), 2.0});
   return cs;
@@ -157,7 +157,7 @@ TEST(MinTime, GradientOfEachTermMatchesFiniteDifferences) {
   l.thrust_accel_min = 8;
   l.thrust_accel_max = 14;
   l.tilt_max_deg = 20;
-  l.body_rate_max = 1.0;
+  l.roll_pitch_rate_max = 1.0;
   MinTimeParams mp;
   mp.floor_z = 1.5;
   MinTimeAllocator a(l, mp);
@@ -177,7 +177,7 @@ TEST(MinTime, GradientOfVariablesMatchesFiniteDifferences) {
   l.v_max = 8;
   l.thrust_accel_max = 16;
   l.tilt_max_deg = 30;
-  l.body_rate_max = 1.5;
+  l.roll_pitch_rate_max = 1.5;
   MinTimeParams mp;
   mp.floor_z = 1.5;
   MinTimeAllocator a(l, mp);
@@ -211,7 +211,7 @@ TEST(MinTime, GradientCheckCatchesAWrongGradient) {
   const Problem p = randomProblem(6, 7);
   DynamicLimits l = looseLimits(0.1);
   l.v_max = 6;
-  l.body_rate_max = 1.0;
+  l.roll_pitch_rate_max = 1.0;
   MinTimeAllocator a(l, MinTimeParams());
   ASSERT_EQ(a.setProblem(p.start, p.end, p.points, {}), "");
   Eigen::VectorXd gT;
@@ -250,7 +250,7 @@ TEST(MinTime, FeasibleAndFasterThanThesis) {
     const LimitReport dense = evaluateLimits(*t, 64, pp.limits.drag_coefficient);
     std::printf("%s, 64 samples per piece: thrust %.4f tilt %.4f rate %.4f speed %.4f accel %.4f of the limits\n",
                 t == &t1 ? "thesis" : "min-time", dense.max_thrust_accel / pp.limits.thrust_accel_max,
-                dense.max_tilt_deg / pp.limits.tilt_max_deg, dense.max_body_rate / pp.limits.body_rate_max,
+                dense.max_tilt_deg / pp.limits.tilt_max_deg, dense.max_body_rate / pp.limits.roll_pitch_rate_max,
                 dense.max_speed / pp.limits.v_max, dense.max_accel / pp.limits.a_max);
     if (t == &t2) EXPECT_TRUE(dense.allWithin(pp.limits, 0.05));
   }

@@ -448,7 +448,7 @@ TEST(TimeAllocation, AllLimitsHoldThrustTiltAndBodyRate) {
   Eigen::Matrix3Xd pts;
   zigzag<2>(&s, &e, &pts);
   p.limits.tilt_max_deg = 45.0;
-  p.limits.body_rate_max = 3.0;
+  p.limits.roll_pitch_rate_max = 3.0;
   p.limits.drag_coefficient = 0.0;  // the limits of a + g z (drag: DragCountsInThrustTiltAndTheAllocation)
   p.allocation.all_limits = false;
   Trajectory loose, strict;
@@ -488,7 +488,7 @@ TEST(TimeAllocation, TighteningShortensThePlanWithinEveryLimit) {
   EXPECT_LE(rep.max_speed, p.limits.v_max * 1.02);
   EXPECT_LE(rep.max_accel, p.limits.a_max * 1.03);
   EXPECT_LE(rep.max_thrust_accel, p.limits.thrust_accel_max * 1.02);
-  EXPECT_LE(rep.max_body_rate, p.limits.body_rate_max * 1.05);
+  EXPECT_LE(rep.max_body_rate, p.limits.roll_pitch_rate_max * 1.05);
   EXPECT_LE(rep.max_tilt_deg, p.limits.tilt_max_deg * 1.02);
   // A piece into a gate not yet seen (capped at v_unseen) keeps its time; the one before it is tightened, and
   // the capped piece's approach still meets the cap.
@@ -616,14 +616,14 @@ TEST(LongHorizon, SettleTimePutsOffARetimingThatBendsThePieceTheDroneIsOn) {
     ASSERT_TRUE(planner.plan(s1, rest, &before, 2, true));
     const double rate = firstPieceRate(before);
     std::printf("settle_time %.2f: first piece's body rate %.1f rad/s (limit %.1f), timing kept %d\n", settle, rate,
-                p.limits.body_rate_max, planner.lastPlanKeptTiming());
+                p.limits.roll_pitch_rate_max, planner.lastPlanKeptTiming());
     if (settle == 0.0) {
       EXPECT_FALSE(planner.lastPlanKeptTiming());
       worst_without = rate;
       continue;
     }
     EXPECT_TRUE(planner.lastPlanKeptTiming());  // put off
-    EXPECT_LE(rate, p.limits.body_rate_max * 1.01);
+    EXPECT_LE(rate, p.limits.roll_pitch_rate_max * 1.01);
     EXPECT_NEAR(before.endTime(), first.endTime(), 1e-6);  // the last plan's times
     // Past gate 2 (its waypoint dropped): the re-allocation is made, and the capped approach is gone.
     const double t2 = t_gate + 0.05;
@@ -636,7 +636,7 @@ TEST(LongHorizon, SettleTimePutsOffARetimingThatBendsThePieceTheDroneIsOn) {
     EXPECT_LT(after.endTime(), before.endTime() - 0.05);
   }
   // The case is one the rule is for: re-timed at once, the piece bends beyond the limit.
-  EXPECT_GT(worst_without, 1.5 * p.limits.body_rate_max);
+  EXPECT_GT(worst_without, 1.5 * p.limits.roll_pitch_rate_max);
 }
 
 // min_time_warm_start: a re-allocation (here: gate 3 seen, 1 s into the race) starts from the last plan's
