@@ -120,7 +120,7 @@ install(TARGETS dr_common dr_control dr_dynamics dr_estimation dr_loopback dr_pe
   ${PROJECT_NAME}_nodes ${PROJECT_NAME}_plugins ${PROJECT_NAME}_ros
   ARCHIVE DESTINATION ${CATKIN_GLOBAL_LIB_DESTINATION} LIBRARY DESTINATION ${CATKIN_GLOBAL_LIB_DESTINATION})
 catkin_install_python(PROGRAMS
-  scripts/campaign.py scripts/plot_flight.py scripts/plot_gate_convergence.py scripts/plot_estimate.py scripts/point_mass_bound.py
+  scripts/campaign.py scripts/plot_flight.py scripts/plot_gate_convergence.py scripts/plot_estimate.py
   scripts/race_launch.py scripts/race_report.py scripts/trail_markers.py scripts/tune.py scripts/generate_tracks.py
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(FILES scripts/alphapilot_data.py scripts/course_file.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
@@ -148,12 +148,12 @@ if(CATKIN_ENABLE_TESTING)
     "/usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test/deps/check_deps.py --junit ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/check_deps.xml")
 
   # Python tests of the tools and of campaigns (test/tools, test/campaign): each writes its JUnit XML.
-  foreach(t tools/test_batch_racer tools/test_msg_md5 tools/test_course_file tools/test_tracks campaign/test_runner campaign/test_worker_loss campaign/test_tune
+  foreach(t tools/test_batch_racer tools/test_msg_md5 tools/test_course_file tools/test_tracks tools/test_point_mass_bound campaign/test_runner campaign/test_worker_loss campaign/test_tune
           campaign/test_errors campaign/test_report)
     get_filename_component(n ${t} NAME)
     catkin_run_tests_target(python ${n} ${n}.xml COMMAND
       "/usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test/${t}.py --junit ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/${n}.xml"
-      DEPENDENCIES batch_racer print_gates)
+      DEPENDENCIES batch_racer print_gates point_mass_bound)
   endforeach()
 
   find_package(rostest REQUIRED)

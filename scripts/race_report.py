@@ -30,9 +30,10 @@ Campaign (scripts/campaign.py --out FILE.csv, or batch_racer --csv FILE.csv):
   and prints outcome counts (per settings entry), lap-time statistics and the failures per segment.
 
 Tracks (batch_racer --courses DIR --csv FILE.csv: a table of several courses, e.g. generated tracks):
-    scripts/race_report.py tracks.csv [--courses DIR] [--out DIR]
+    scripts/race_report.py tracks.csv [--courses DIR | --bounds FILE] [--out DIR]
   prints per family (the generator's, from each course's name) the races with every gate, the median lap, the
-  median of lap / point-mass estimate (scripts/point_mass_bound.py, each track's file in --courses), the
+  median of lap / point-mass bound of the race's draw (point_mass_bound: computed for each track's file in
+  --courses and each seeded draw of the table, or read from --bounds FILE, point_mass_bound's --csv), the
   failure table (what ended each lost race: collision with a split-S's upper or lower gate or another gate,
   which bar of its frame, the ground, a timeout, a skipped gate) and one line per lost race (the moment: speed,
   distance to the reference, gate estimate error, whether the gate had been seen).
@@ -423,22 +424,49 @@ def failure_name(row):
     return kind
 
 
+POINT_MASS_BOUND = [os.path.join(os.path.dirname(os.path.realpath(__file__)), "point_mass_bound"),  # install space
+                    os.path.join(course_file.REPO, ".ws", "devel", "lib", "drone_racing", "point_mass_bound")]
+
+
+def draw_key(course, kind, seed, file):
+    """A race's track and draw, as batch_racer's and point_mass_bound's tables name them."""
+    file = "" if not isinstance(file, str) else os.path.basename(file)
+    return str(course), str(kind), int(seed) if kind == "seed" else 0, file
+
+
+def point_mass_bounds(args, df):
+    """{draw_key: point-mass bound [s]}: from --bounds (point_mass_bound --csv), else computed by point_mass_bound
+    for the table's courses (files in --courses) and seeded draws; {} without either."""
+    import pandas as pd
+    path = args.bounds
+    if not path and args.courses:
+        tool = next((t for t in POINT_MASS_BOUND if os.access(t, os.X_OK)), None)
+        if tool is None:
+            raise InputError("point_mass_bound is not built (scripts/build.sh); or give --bounds FILE")
+        seeds = sorted({int(s) for k, s in zip(df["kind"], df["seed"]) if k == "seed"})
+        if not seeds:
+            raise InputError("--courses computes bounds for seeded draws only; give --bounds FILE")
+        path = os.path.join(args.out or os.path.dirname(os.path.abspath(args.input)), "point_mass_bounds.csv")
+        print(f"(point-mass bounds of {df['course'].nunique()} tracks x {len(seeds)} draws -> {path})\n", flush=True)
+        import subprocess
+        r = subprocess.run([tool, "--courses", args.courses, "--seeds", ",".join(map(str, seeds)), "--csv", path,
+                            "--quiet", "--data", args.data], capture_output=True, text=True)
+        if r.returncode not in (0, 3):
+            raise InputError(f"point_mass_bound failed: {r.stderr.strip()}")
+    if not path:
+        return {}
+    b = pd.read_csv(path, keep_default_na=False)
+    return {draw_key(r.course, r.kind, r.seed, r.file): r.bound for r in b.itertuples() if int(r.converged) > 0}
+
+
 def tracks_report(args, df):
-    from point_mass_bound import speed_profile_estimate
     df = df.copy()
     df["family"] = df["family"].astype(str)
-    estimate = {}
-    if args.courses:
-        for name in df["course"].unique():
-            path = os.path.join(args.courses, f"{name}.yaml")
-            if not os.path.isfile(path):
-                raise InputError(f"--courses {args.courses}: no {name}.yaml for the table's course {name}")
-            _, start, order, gates, _ = course_file.load(path, args.data)
-            pts = [tuple(start)] + [course_file.center(gates[n]) for n in order]
-            estimate[name] = speed_profile_estimate(pts, 0.5)[0]
+    bound = point_mass_bounds(args, df)
     every = (df.outcome == "completed") & (df.all_gates == 1)
-    df["ratio"] = [r.lap_time / estimate[r.course] if r.course in estimate and e else float("nan")
-                   for r, e in zip(df.itertuples(), every)]
+    keys = [draw_key(r.course, r.kind, r.seed, r.file) for r in df.itertuples()]
+    df["ratio"] = [r.lap_time / bound[k] if k in bound and e else float("nan")
+                   for r, k, e in zip(df.itertuples(), keys, every)]
     df["failure_class"] = [failure_name(r) for _, r in df.iterrows()]
     print(f"## Tracks: {args.input} ({len(df)} races, {df['course'].nunique()} tracks)\n")
     rows = []
@@ -448,7 +476,7 @@ def tracks_report(args, df):
         rows.append([fam, part["course"].nunique(), len(part), f"{int(ok.sum())} ({100.0 * ok.mean():.1f} %)",
                      f"{laps.median():.2f}" if len(laps) else "-",
                      f"{part.ratio.median():.3f}" if part.ratio.notna().any() else "-"])
-    print(markdown_table(["family", "tracks", "races", "every gate", "median lap [s]", "median lap / point-mass estimate"],
+    print(markdown_table(["family", "tracks", "races", "every gate", "median lap [s]", "median lap / point-mass bound"],
                          rows))
     lost = df[~every]
     if len(lost):
@@ -614,8 +642,10 @@ def main(argv=None):
                          "data folder)")
     ap.add_argument("--data", default="", help="AlphaPilot data folder (default: $DR_ALPHAPILOT_DATA or ../shared/alphapilot)")
     ap.add_argument("--per-race", action="store_true", help="results mode: one table row per race")
-    ap.add_argument("--courses", default="", help="tracks mode: the folder of the table's course files (for the "
-                                                  "point-mass estimates)")
+    ap.add_argument("--courses", default="", help="tracks mode: the folder of the table's course files (their "
+                                                  "point-mass bounds are computed, a few seconds a track and draw)")
+    ap.add_argument("--bounds", default="", help="tracks mode: point_mass_bound --csv of the table's tracks and draws "
+                                                 "(instead of computing them)")
     args = ap.parse_args(argv)
     try:
         if not os.path.exists(args.input):

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The Python tools read course files as the C++ core does: for every course of config/courses/ the
 gate corners of scripts/course_file.py equal print_gates --course (the C++ loader's nominal gates), the
-race order covers every lap, and point_mass_bound.py gives each course a lower bound below its estimate.
+race order covers every lap, and the README's and the format's examples load.
 
   test_course_file.py [--junit FILE]"""
 import glob
@@ -43,28 +43,6 @@ class CourseFiles(unittest.TestCase):
                     for i in range(3):
                         self.assertAlmostEqual(a[i], b[i], places=5, msg="%s %s" % (path, name))
             self.assertEqual(len(order) % laps, 0)
-
-    def test_point_mass_bound_below_estimate(self):
-        for path in COURSES:
-            out = subprocess.run(["/usr/bin/python3", os.path.join(REPO, "scripts", "point_mass_bound.py"), "--course",
-                                  path], capture_output=True, text=True, check=True).stdout
-            bound = float(re.search(r"^lower bound .*: ([0-9.]+) s", out, re.M).group(1))
-            estimate = float(re.search(r"^estimate .*: ([0-9.]+) s,", out, re.M).group(1))
-            self.assertGreater(bound, 1.0, path)
-            self.assertLess(bound, estimate, path)
-
-    def test_less_thrust_gives_a_slower_estimate_and_bad_thrust_is_refused(self):
-        script = os.path.join(REPO, "scripts", "point_mass_bound.py")
-
-        def estimate(*extra):
-            out = subprocess.run(["/usr/bin/python3", script] + list(extra), capture_output=True, text=True,
-                                 check=True).stdout
-            return float(re.search(r"^estimate .*: ([0-9.]+) s,", out, re.M).group(1))
-        full, limited = estimate(), estimate("--thrust", "34")
-        self.assertGreater(limited, full + 0.3)  # drag-limited: 7 % less thrust, a slower top speed
-        r = subprocess.run(["/usr/bin/python3", script, "--thrust", "5"], capture_output=True, text=True)
-        self.assertEqual(r.returncode, 2)
-        self.assertIn("--thrust", r.stderr)
 
     def test_the_readme_and_format_examples_load(self):
         for doc, heading in (("README.md", "## Courses"), (os.path.join("config", "courses", "README.md"), "")):

@@ -124,7 +124,7 @@ class Racing(unittest.TestCase):
             q = script("race_report.py", table, "--courses", tracks)
             self.assertEqual(q.returncode, 0, q.stderr)
             self.assertIn("| split_s | 1 | 2 |", q.stdout)
-            self.assertIn("point-mass estimate", q.stdout)
+            self.assertIn("point-mass bound", q.stdout)
 
     def test_campaign_courses_is_the_batch_racers_table(self):
         import campaign
