@@ -429,8 +429,9 @@ POINT_MASS_BOUND = [os.path.join(os.path.dirname(os.path.realpath(__file__)), "p
 
 
 def draw_key(course, kind, seed, file):
-    """A race's track and draw, as batch_racer's and point_mass_bound's tables name them."""
-    file = "" if not isinstance(file, str) else os.path.basename(file)
+    """A race's track and draw, as batch_racer's and point_mass_bound's tables name them (a draw's file by its folder
+    and name: the two sets of official draws share file names)."""
+    file = "" if not isinstance(file, str) else os.path.join(*os.path.normpath(file).split(os.sep)[-2:])
     return str(course), str(kind), int(seed) if kind == "seed" else 0, file
 
 
@@ -503,7 +504,7 @@ def campaign_report(args):
         df = read_table(args.input)
     except CampaignError as e:
         raise InputError(str(e))
-    if "course" in df.columns and df["course"].nunique() > 1:
+    if "course" in df.columns and (df["course"].nunique() > 1 or args.bounds):
         return tracks_report(args, df)
     missing = [c for c in ("outcome", "gates_passed", "gates_total", "all_gates", "lap_time") if c not in df.columns]
     if missing:

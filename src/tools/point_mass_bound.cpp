@@ -450,7 +450,7 @@ int main(int argc, char** argv) {
     if (files.empty()) usage("no course files (*.yaml) in " + courses_dir);
     FILE* table = csv.empty() ? nullptr : std::fopen(csv.c_str(), "w");
     if (!csv.empty() && !table) throw std::runtime_error(csv + ": cannot write");
-    if (table) std::fprintf(table, "course,kind,seed,file,thrust,radius,nodes,bound,top_speed,converged,gap,seconds\n");
+    if (table) std::fprintf(table, "course,kind,seed,file,thrust,radius,nodes,bound,slowest_start,top_speed,converged,gap,seconds\n");
     std::printf("point_mass_bound: T %.2f m/s^2, g %.2f, drag %.3f 1/m, radius %.2f m, %d nodes a leg, %d starts\n",
                 model.thrust, model.g, model.c, radius, nodes, starts);
     std::vector<double> all;
@@ -467,10 +467,11 @@ int main(int argc, char** argv) {
         const State start{course.initPosition().x(), course.initPosition().y(), course.initPosition().z(), 0, 0, 0};
         Shooting problem{model, gates, start, nodes, {}};
         Solution best;
+        double slowest = 0;  // the slowest converged start's lap
         int converged = 0;
         std::string laps;
         for (int k = 0; k < starts; ++k) {
-          const double cruise = starts == 1 ? 12.0 : 8.0 + 12.0 * k / (starts - 1);
+          const double cruise = starts == 1 ? 8.0 : 8.0 + 12.0 * k / (starts - 1);
           Solution s = solve(problem, initialGuess(&problem, cruise));
           check(problem, &s);
           const bool ok = s.gap < 1e-4;
@@ -478,6 +479,7 @@ int main(int argc, char** argv) {
           std::snprintf(b, sizeof b, ok ? " %.3f" : " (%.3f)", s.lap);
           laps += b;
           converged += ok;
+          if (ok) slowest = std::max(slowest, s.lap);
           if (ok && s.lap < best.lap) best = s;
         }
         const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -486,12 +488,12 @@ int main(int argc, char** argv) {
         if (!converged) ++failed;
         else all.push_back(best.lap);
         if (!quiet || !converged)
-          std::printf("%-34s bound %7.3f s  top speed %5.2f m/s  check gap %.1e m  starts:%s  (%.2f s)\n", label.c_str(),
+          std::printf("%-40s bound %7.3f s  top speed %5.2f m/s  check gap %.1e m  starts:%s  (%.2f s)\n", label.c_str(),
                       best.lap, best.top_speed, best.gap, laps.c_str(), sec);
         if (table)
-          std::fprintf(table, "%s,%s,%llu,%s,%.4f,%.4f,%d,%.6f,%.4f,%d,%.2e,%.3f\n", course.challengeName().c_str(),
-                       d.kind.c_str(), d.seed, d.file.c_str(), model.thrust, radius, nodes, best.lap, best.top_speed,
-                       converged, best.gap, sec);
+          std::fprintf(table, "%s,%s,%llu,%s,%.4f,%.4f,%d,%.6f,%.6f,%.4f,%d,%.2e,%.3f\n", course.challengeName().c_str(),
+                       d.kind.c_str(), d.seed, d.file.c_str(), model.thrust, radius, nodes, best.lap, slowest,
+                       best.top_speed, converged, best.gap, sec);
         if (!trajectory.empty() && converged) {  // the last course and draw solved
           FILE* tf = std::fopen(trajectory.c_str(), "w");
           if (!tf) throw std::runtime_error(trajectory + ": cannot write");
