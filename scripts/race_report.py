@@ -456,8 +456,12 @@ def point_mass_bounds(args, df):
             raise InputError(f"point_mass_bound failed: {r.stderr.strip()}")
     if not path:
         return {}
-    b = pd.read_csv(path, keep_default_na=False)
-    return {draw_key(r.course, r.kind, r.seed, r.file): r.bound for r in b.itertuples() if int(r.converged) > 0}
+    try:
+        b = pd.read_csv(path, keep_default_na=False)
+        converged = pd.to_numeric(b["converged"], errors="coerce").fillna(0) > 0  # a row cut short: none
+        return {draw_key(r.course, r.kind, r.seed, r.file): float(r.bound) for r, ok in zip(b.itertuples(), converged) if ok}
+    except (OSError, KeyError, ValueError, pd.errors.ParserError) as e:
+        raise InputError(f"{path}: not a point_mass_bound --csv table ({e})")
 
 
 def tracks_report(args, df):
