@@ -9,7 +9,7 @@
 # leaderboard 90.87. With --pixel-noise 1 --dropout 0.1: 100/100, median 19.43 s (Kalman gate filter).
 # --controller small_angle: 2/20 (use geometric). Tuned on the AlphaPilot course: on the other library
 # courses (config/courses/) it completes 23-60 % (docs/results.md "Courses").
-# Point-mass bound (scripts/point_mass_bound.py): >= 10.75 s, estimate 14.2 s.
+# Point-mass bound (point_mass_bound, nominal gates): 12.66 s at 36.98 m/s^2, 13.25 s at 34.
 #
 # Trajectory generation (thesis ch. 5 and 6.3). Units: m, s, rad.
 limits:
