@@ -7,6 +7,10 @@
 //                    [--csv F] [--trajectory F] [--quiet]
 //
 // Without --seeds / --gates-dir: the nominal gates; with them, the true gates of each draw, as batch_racer.
+// --csv: a row per course and draw: course, kind, seed, file (as batch_racer's table names the draw), thrust,
+//   radius, nodes, bound [s], slowest_start (the slowest converged start's lap), top_speed, converged (starts),
+//   gap [m], seconds. --trajectory: the last bound's nodes (t, p, v, the interval's thrust, the gate a leg ends
+//   at and its crossing in the opening's width and height coordinates). Exit 3 if a draw has no converged start.
 // Problem: state p, v; thrust acceleration f with |f| <= T (the vehicle's max thrust / mass, or --thrust);
 //   p' = v, v' = f - g z - c |v| v (g, c: the vehicle file's gravity and drag coefficient). Start at rest at the
 //   course start. Race gate k (every lap) is passed at a point of its plane inside its opening shrunk by the
