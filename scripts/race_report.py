@@ -44,6 +44,7 @@ import argparse
 import glob
 import math
 import os
+import subprocess
 import sys
 
 import numpy as np
@@ -449,7 +450,6 @@ def point_mass_bounds(args, df):
             raise InputError("--courses computes bounds for seeded draws only; give --bounds FILE")
         path = os.path.join(args.out or os.path.dirname(os.path.abspath(args.input)), "point_mass_bounds.csv")
         print(f"(point-mass bounds of {df['course'].nunique()} tracks x {len(seeds)} draws -> {path})\n", flush=True)
-        import subprocess
         r = subprocess.run([tool, "--courses", args.courses, "--seeds", ",".join(map(str, seeds)), "--csv", path,
                             "--quiet", "--data", args.data], capture_output=True, text=True)
         if r.returncode not in (0, 3):
