@@ -18,28 +18,29 @@ SimParams simParams(const SimOptions& o) {
 }
 
 Drone::Drone(const Course& course, const SimOptions& options)
-    : course_(course), opt_(options), params_(simParams(options)), gate_(CommandGateParams::forVehicle(params_.vehicle)) {
+    : course_(course), opt_(options), params_(simParams(options)) {
   if (opt_.steps_per_command < 1) throw std::invalid_argument("steps_per_command must be >= 1");
   reset(1);
 }
 
 void Drone::reset(uint64_t noise_seed) {
   noise_seed_ = noise_seed;
-  sim_ = std::make_unique<Simulator>(params_, course_, noise_seed);
-  gate_ = CommandGate(CommandGateParams::forVehicle(params_.vehicle));
+  session_ = std::make_unique<RaceSession>(params_, course_, noise_seed,
+                                           RaceSession::Params{opt_.steps_per_command, opt_.max_time, 0.0, true});
+  sim_ = &session_->sim();
   frame_ = Frame();
   summarize();
 }
 
 bool Drone::step(RateThrustCommand cmd) {
-  cmd.t = stampTime(sim_->time());  // as the racer stamps its commands (StackFeed, RaceStack::command)
-  const bool taken = StackFeed::take(gate_, cmd, *sim_);
+  cmd.t = stampTime(sim_->time());  // as the racer stamps its commands (RaceStack::command)
+  session_->offer(&cmd, sim_->time());
+  const bool taken = session_->takeCommand();
   frame_.initial = false;
   frame_.collision = false;
   frame_.steps.clear();
-  for (int k = 0; k < opt_.steps_per_command && !sim_->referee().finished(); ++k) {
-    Simulator::StepOutput out = sim_->step();
-    if (opt_.max_time > 0 && sim_->time() >= opt_.max_time && !out.finished) sim_->interrupt(), out.finished = true;
+  for (int k = 0; k < opt_.steps_per_command && !session_->done(); ++k) {
+    Simulator::StepOutput out = session_->step();
     frame_.collision = frame_.collision || out.collision;
     if (!opt_.keep_steps) continue;
     const Quadrotor::State& s = sim_->quadrotor().state();

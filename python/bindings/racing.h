@@ -59,7 +59,7 @@ class Drone {
   Simulator& sim() { return *sim_; }
   const Frame& frame() const { return frame_; }
   const SimParams& params() const { return params_; }
-  const CommandGate& gate() const { return gate_; }
+  const CommandGate& gate() const { return session_->gate(); }
   uint64_t noiseSeed() const { return noise_seed_; }
 
  private:
@@ -67,8 +67,8 @@ class Drone {
   Course course_;
   SimOptions opt_;
   SimParams params_;
-  std::unique_ptr<Simulator> sim_;
-  CommandGate gate_;
+  std::unique_ptr<RaceSession> session_;
+  Simulator* sim_ = nullptr;  // the session's
   Frame frame_;
   uint64_t noise_seed_ = 1;
 };

@@ -134,7 +134,9 @@ void addGateNees(const Course& course, const RaceStack& stack, const Quadrotor::
 
 RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const RaceConfig& config,
                       const RaceRunOptions& options) {
-  Simulator sim(sim_params, course, options.noise_seed);
+  RaceSession session(sim_params, course, options.noise_seed,
+                      {std::max(1, config.control_decimation), options.max_sim_time, options.linger, true});
+  Simulator& sim = session.sim();
   std::map<std::string, GateCorners> nominal;
   for (const Gate& g : course.nominalGates()) nominal[g.name] = g.corners;
   RaceStack stack(config, nominal, course.raceGateNames(), course.initPosition());
@@ -146,18 +148,16 @@ RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const R
   StackFeed feed(sim_params, config, options.noise_seed);
   feed.start(course, sim.time(), sim.quadrotor().state().p, sim.quadrotor().state().q, stack);
   RaceRunResult result{sim.referee(), 0, 0, 0, 0.0, {}, 0.0, {}, {}};
-  const int k = std::max(1, config.control_decimation);
   std::map<std::string, double> error_at_pass;  // per gate: the worst over its passes
-  CommandGate gate(CommandGateParams::forVehicle(sim_params.vehicle));  // as the bridge accepts commands
-  double linger_end = -1.0;
-  while (true) {
-    if (sim.steps() % k == 0) {
+  while (!session.done()) {
+    if (session.controlTick()) {
       RateThrustCommand cmd;
       stack.command(stampTime(sim.time()), &cmd);  // times as the nodes get them
-      StackFeed::take(gate, cmd, sim);
+      session.offer(&cmd, sim.time());
+      session.takeCommand();
     }
     const int passed_before = sim.referee().nextGate();
-    Simulator::StepOutput out = sim.step();
+    const Simulator::StepOutput out = session.step();
     for (int g = passed_before; g < sim.referee().nextGate(); ++g) {  // gates the referee just counted
       const auto& e = *stack.perception().estimate(course.raceGateNames()[g]);
       const double err = (e.center - course.trueGate(e.name).center()).norm();
@@ -201,20 +201,13 @@ RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const R
                   stack.longHorizon().nextGate(), stack.replans(), stack.failedPlans());
       std::fflush(stdout);
     }
-    if (options.max_sim_time > 0 && sim.time() >= options.max_sim_time && !out.finished) sim.interrupt(), out.finished = true;
-    if (linger_end >= 0.0) {
+    if (session.lingering() && sim.referee().outcome() == Referee::Outcome::Completed) {
       const ControllerStage::Mode m = stack.controller().mode();
       result.failsafe_after_finish |= m == ControllerStage::Mode::ReferenceLost || m == ControllerStage::Mode::StateLost;
-      if (sim.time() >= linger_end || !sim.collisionAfterFinish().empty()) break;
-    } else if (out.finished && options.linger > 0 && sim.referee().outcome() == Referee::Outcome::Completed) {
-      linger_end = sim.time() + options.linger;
-      sim.goOn();
-    } else if (out.finished) {
-      break;
     }
   }
   result.referee = sim.referee();  // the referee stops at the finish
-  result.after_finish = sim.collisionAfterFinish();
+  if (sim.referee().outcome() == Referee::Outcome::Completed) result.after_finish = sim.collisionAfterFinish();
   result.failure = classifyFailure(course, result.referee, sim.quadrotor().state(), stack);
   result.replans = stack.replans(), result.failed_plans = stack.failedPlans();
   result.invalid_commands = sim.invalidCommands(), result.sim_time = sim.time();

@@ -8,9 +8,8 @@
 
 #include "common/nees.h"
 #include "race/race_stack.h"
-#include "sim/command_gate.h"
 #include "sim/pose_sensor.h"
-#include "sim/simulator.h"
+#include "sim/race_session.h"
 
 namespace dr {
 
@@ -100,11 +99,6 @@ class StackFeed {
   // Before the first step: the pose at t = 0, and vio's start from the map and start pose of the rosparams.
   void start(const Course& course, double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q, RaceStack& stack);
   void deliver(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q, const Simulator::StepOutput& out, RaceStack& stack);
-  // The bridge's lockstep command gate: true when `sim` took the command for the period starting now.
-  static bool take(CommandGate& gate, RateThrustCommand cmd, Simulator& sim) {
-    const CommandGate::Verdict v = gate.check(&cmd, sim.time(), true);
-    return (v == CommandGate::Verdict::Accepted || v == CommandGate::Verdict::Clamped) && sim.setCommand(cmd);
-  }
 
  private:
   double range_max_;
