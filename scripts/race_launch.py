@@ -8,6 +8,9 @@ differences a racer needs:
 - The exit status says what happened: 0 when every process ended with code 0, 1 when a node died
   with another code (each is named: a config error, a crash). Plain roslaunch returns 0 when a
   required node dies (its process monitor only ends the launch).
+- A required node that ends ends the launch with one line ("[launch] sim_bridge-2 finished: ending the
+  launch", or an ERROR with its exit code), not roslaunch's "REQUIRED process ... has died!", which it
+  prints also when the node finished cleanly (the simulator bridge after a race).
 - Every socket listens on loopback (docs/design.md "Network exposure"): unless ROS_IP or ROS_HOSTNAME is set,
   ROS_HOSTNAME=localhost and ROS_IP=127.0.0.1, and the bind shim libdr_loopback.so is preloaded into
   every process, so that roscpp's XML-RPC servers, which always bind all interfaces, listen on the
@@ -87,6 +90,7 @@ def main(argv):
     print("[launch] master %s, ROS_IP=%s ROS_HOSTNAME=%s" % (os.environ["ROS_MASTER_URI"], os.environ.get("ROS_IP", ""),
                                                              os.environ.get("ROS_HOSTNAME", "")), file=sys.stderr)
 
+    import rosgraph.names
     import roslaunch
     import roslaunch.parent
     import roslaunch.pmon
@@ -101,19 +105,39 @@ def main(argv):
 
     print("[launch] %s %s" % (launch_file, " ".join(args)), file=sys.stderr)
     died = []
+    ends = set()  # the required nodes' process names without roslaunch's counter
 
     class Deaths(roslaunch.pmon.ProcessListener):
+        def __init__(self, pm):
+            self.pm = pm
+
         def process_died(self, name, exit_code):
             if exit_code not in (0, None):
                 died.append((name, exit_code))
+            if name.rsplit("-", 1)[0] in ends:
+                if exit_code == 0:
+                    print("[launch] %s finished: ending the launch" % name, file=sys.stderr)
+                else:
+                    print("[launch] ERROR: required process %s died (exit code %s): ending the launch" % (name, exit_code),
+                          file=sys.stderr)
+                self.pm.shutdown()
 
     class Parent(roslaunch.parent.ROSLaunchParent):
+        # A required node ends the launch here, not in roslaunch's process monitor: that one prints
+        # "REQUIRED process [...] has died!" also when the node finished cleanly (the bridge after a race).
+        def _load_config(self):
+            super()._load_config()
+            for n in self.config.nodes:
+                if n.required:
+                    n.required = False
+                    ends.add(rosgraph.names.ns_join(n.namespace, n.name).lstrip("/"))
+
         # ROSLaunchParent adds its process_listeners only after every node is started: a node that fails
         # at once (a bad parameter) died unheard while the others were starting, and the launch exited 0
         # (seen once in a loaded CI run). The listener goes on the process monitor as soon as it exists.
         def _start_pm(self):
             super()._start_pm()
-            self.pm.add_process_listener(Deaths())
+            self.pm.add_process_listener(Deaths(self.pm))
 
     uuid = roslaunch.rlutil.get_or_generate_uuid(None, False)
     roslaunch.configure_logging(uuid)

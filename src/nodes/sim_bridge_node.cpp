@@ -147,7 +147,9 @@ class SimBridge {
     // a recorder in the chain gets them all).
     lockstep_ = std::make_unique<Lockstep>(nh_, pacing_ == "lockstep", std::vector<std::string>{}, 1.0, name);
     clock_pub_ = lockstep_->advertise<rosgraph_msgs::Clock>("/clock", 100);
-    tf_pub_ = lockstep_->advertise<tf2_msgs::TFMessage>("/tf", 100);
+    // Latched where the start state is repeated (see waitForCommand): a late listener gets the start tf from
+    // the latch, as a repeat of its stamp would make tf2 warn TF_REPEATED_DATA.
+    tf_pub_ = lockstep_->advertise<tf2_msgs::TFMessage>("/tf", 100, pacing_ == "realtime" || nodes.empty());
     truth_pub_ = lockstep_->advertise<nav_msgs::Odometry>("/uav/ground_truth/odometry", 100);
     pose_pub_ = lockstep_->advertise<geometry_msgs::PoseWithCovarianceStamped>("/uav/sensors/pose", 100);
     imu_pub_ = lockstep_->advertise<sensor_msgs::Imu>("/uav/sensors/imu", 100);
@@ -269,6 +271,7 @@ class SimBridge {
     RateThrustCommand c = fromMsg(*e.getMessage());
     {
       std::lock_guard<std::mutex> lock(mutex_);
+      if (finished_) return;  // the race is over: the drone holds its last command (linger)
       // A nodelet's commands carry its manager's name: as a nodelet, commands from this process are the
       // controller nodelet's (a forger in another process is still dropped).
       const bool same_process = nodelet_ && e.getPublisherName() == ros::this_node::getName();
@@ -318,7 +321,7 @@ class SimBridge {
         // (waitForNodes) and a repeat would break the batch race's message sequence.
         if ((pacing_ == "realtime" || watched_.empty()) && now - last_republish > std::chrono::milliseconds(100)) {
           lock.unlock();
-          publishState();
+          publishState(false);
           if (last_pose_) publishPose(*last_pose_);
           lock.lock();
           last_republish = now;
@@ -465,7 +468,7 @@ class SimBridge {
     }
   }
 
-  void publishState() {
+  void publishState(bool with_tf = true) {
     const ros::Time stamp(sim_->time());
     rosgraph_msgs::Clock clock;
     clock.clock = stamp;
@@ -481,7 +484,7 @@ class SimBridge {
     tf.transform.rotation = toQuaternion(s.q);
     tf2_msgs::TFMessage tfs;  // /tf as tf2_ros's broadcaster sends it, but listed in the tick (a recorder gets all)
     tfs.transforms.push_back(tf);
-    lockstep_->publish(tf_pub_, tfs);
+    if (with_tf) lockstep_->publish(tf_pub_, tfs);
     lockstep_->publish(truth_pub_, toMsg(sim_->truthState(), "world", "uav/imu"));
   }
 
@@ -750,7 +753,7 @@ class SimBridge {
     const long n = std::lround(linger_ / dt);
     const auto start = std::chrono::steady_clock::now();
     for (long i = 1; i <= n && ros::ok() && !g_sigint; ++i) {
-      sim_->coast();  // (commands are still judged at the finish time: the last one is not "in the past")
+      sim_->coast();  // (commands are no longer taken: onCommand)
       publishState();
       lockstep_->publish(imu_pub_, imuMsg(sim_->quadrotor().imu()));  // every step, as in the race
       std::this_thread::sleep_until(start + std::chrono::duration<double>(i * dt / rate));
@@ -768,7 +771,8 @@ class SimBridge {
   std::string pacing_, results_path_;
   double rtf_ = 1.0, lockstep_timeout_ = 3.0, first_command_timeout_ = 60.0, max_time_ = 0.0;
   int control_period_steps_ = 4, lockstep_timeouts_ = 0;
-  bool exit_on_finish_ = true, finished_ = false;
+  bool exit_on_finish_ = true;
+  std::atomic<bool> finished_{false};
   uint64_t noise_seed_ = 1;
   std::vector<bool> logged_;
 
@@ -812,10 +816,10 @@ int sim_bridgeMain(int argc, char** argv) {
   ros::init(argc, argv, "sim_bridge", ros::init_options::NoSigintHandler);
   std::signal(SIGINT, onSigint);
   std::signal(SIGTERM, onSigint);
+  runOrDie("sim_bridge", [] { applyPriority(); });
   ros::NodeHandle nh, pnh("~");
   std::unique_ptr<SimBridge> bridge;
   runOrDie("sim_bridge", [&] { bridge = std::make_unique<SimBridge>(nh, pnh, std::string()); });
-  runOrDie("sim_bridge", [&] { applyPriority(pnh, ros::this_node::getName()); });
   bridge->run();
   return 0;
 }

@@ -12,15 +12,14 @@
 
 namespace dr {
 
-// The node as a process: ros::init, construct (a bad configuration ends the process, runOrDie), spin.
+// The node as a process: ros::init, its priority, construct (a bad configuration ends the process, runOrDie), spin.
 template <class Node>
 int runNode(int argc, char** argv, const char* name) {
   ros::init(argc, argv, name);
+  runOrDie(name, [] { applyPriority(); });  // before roscpp starts a thread: they all inherit it
   ros::NodeHandle nh, pnh("~");
   std::unique_ptr<Node> node;
   runOrDie(name, [&] { node = std::make_unique<Node>(nh, pnh, std::string()); });
-  // After construction, so that every thread roscpp and the node have started by now gets it too.
-  runOrDie(name, [&] { applyPriority(pnh, ros::this_node::getName()); });
   ros::spin();
   return 0;
 }

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <dirent.h>
+#include <optional>
 #include <sched.h>
 #include <sys/resource.h>
 
@@ -124,9 +125,10 @@ YamlFile loadConfigParam(ros::NodeHandle& pnh, const std::string& param) {
 }
 
 void runOrDie(const std::string& node, const std::function<void()>& f) {
-  // Keeps roscpp up while f() unwinds: the NodeHandles of an object whose constructor throws are
-  // destroyed before the catch, and the last one shuts roscpp (and its console) down with them.
-  ros::NodeHandle keep_alive;
+  // Keeps roscpp up (once started) while f() unwinds: the NodeHandles of an object whose constructor throws
+  // are destroyed before the catch, and the last one shuts roscpp (and its console) down with them.
+  std::optional<ros::NodeHandle> keep_alive;
+  if (ros::isStarted()) keep_alive.emplace();
   try {
     f();
   } catch (const std::exception& e) {
@@ -149,10 +151,15 @@ static std::vector<pid_t> processThreads() {
   return tids;
 }
 
-// Sets nice / SCHED_FIFO on every thread the process has now; "" or the first failure.
-static std::string setPriority(int nice, int rt, size_t* threads) {
+void applyPriority() {
+  const std::string node = ros::this_node::getName();
+  int nice = 0, rt = 0;
+  ros::param::get("~nice", nice);
+  ros::param::get("~realtime_priority", rt);
+  if (nice < -20 || nice > 19) throw ConfigError("~nice: value " + std::to_string(nice) + " outside [-20, 19]");
+  if (rt < 0 || rt > 99) throw ConfigError("~realtime_priority: value " + std::to_string(rt) + " outside [0, 99]");
+  if (nice == 0 && rt == 0) return;
   const std::vector<pid_t> tids = processThreads();
-  if (threads) *threads = tids.size();
   std::string failed;
   for (pid_t tid : tids) {
     if (nice != 0 && setpriority(PRIO_PROCESS, static_cast<id_t>(tid), nice) != 0 && failed.empty())
@@ -162,28 +169,12 @@ static std::string setPriority(int nice, int rt, size_t* threads) {
     if (rt > 0 && sched_setscheduler(tid, SCHED_FIFO, &sp) != 0 && failed.empty())
       failed = "SCHED_FIFO " + std::to_string(rt) + ": " + std::strerror(errno);
   }
-  return failed;
-}
-
-void applyPriority(ros::NodeHandle& pnh, const std::string& node) {
-  const int nice = pnh.param("nice", 0), rt = pnh.param("realtime_priority", 0);
-  if (nice < -20 || nice > 19) throw ConfigError("~nice: value " + std::to_string(nice) + " outside [-20, 19]");
-  if (rt < 0 || rt > 99) throw ConfigError("~realtime_priority: value " + std::to_string(rt) + " outside [0, 99]");
-  if (nice == 0 && rt == 0) return;
-  size_t threads = 0;
-  const std::string failed = setPriority(nice, rt, &threads);
-  // Again once a second: a thread started later by one that had not been set yet (roscpp starts some
-  // lazily, and a thread born while the list was read is missed) runs at 0 otherwise; a fresh bare-machine
-  // check found one such thread in each control node.
-  static ros::WallTimer again;
-  if (failed.empty())
-    again = pnh.createWallTimer(ros::WallDuration(1.0), [nice, rt](const ros::WallTimerEvent&) { setPriority(nice, rt, nullptr); });
   if (!failed.empty())
     ROS_WARN("%s: priority not applied (%s): raising a priority needs root, CAP_SYS_NICE or an RLIMIT_NICE / "
              "RLIMIT_RTPRIO in limits.conf; running at the priority it has", node.c_str(), failed.c_str());
   else
-    ROS_INFO("%s: nice %d%s on its %zu threads (and any it starts later)", node.c_str(), nice,
-             rt > 0 ? (", SCHED_FIFO " + std::to_string(rt)).c_str() : "", threads);
+    ROS_INFO("%s: nice %d%s on its %zu threads (every thread started later inherits it)", node.c_str(), nice,
+             rt > 0 ? (", SCHED_FIFO " + std::to_string(rt)).c_str() : "", tids.size());
 }
 
 void waitForParam(ros::NodeHandle& nh, const std::string& key, double timeout) {

@@ -58,13 +58,14 @@ YamlFile loadConfigParam(ros::NodeHandle& pnh, const std::string& param);
 // the process exits 1. Nodes wrap their construction in this.
 void runOrDie(const std::string& node, const std::function<void()>& f);
 
-// Scheduling of a node's process, from its private parameters, applied to every thread it has (threads
-// started later inherit it; applied again once a second for threads born from one not yet set): `~nice` (int, -20..19, default 0) and `~realtime_priority` (int, 0..99,
-// default 0 = the normal scheduler; > 0: SCHED_FIFO at that priority). Lowering a priority (nice > 0) needs
-// nothing; raising it (nice < 0) or SCHED_FIFO needs root, CAP_SYS_NICE or an RLIMIT_NICE / RLIMIT_RTPRIO
-// (limits.conf): without it the node logs one warning and runs at the priority it has. A value outside
-// its range refuses to start (ConfigError). Process nodes only: nodelets share their manager's threads.
-void applyPriority(ros::NodeHandle& pnh, const std::string& node);
+// Scheduling of a node's process, from its private parameters `~nice` (int, -20..19, default 0) and
+// `~realtime_priority` (int, 0..99, default 0 = the normal scheduler; > 0: SCHED_FIFO at that priority),
+// set on every thread the process has. Called after ros::init and before roscpp starts (no NodeHandle yet):
+// every thread started later descends from one already set and inherits it. Lowering a priority (nice > 0)
+// needs nothing; raising it (nice < 0) or SCHED_FIFO needs root, CAP_SYS_NICE or an RLIMIT_NICE /
+// RLIMIT_RTPRIO (limits.conf): without it the node logs one warning and runs at the priority it has. A value
+// outside its range refuses to start (ConfigError). Process nodes only: nodelets share their manager's threads.
+void applyPriority();
 
 // Waits (wall time, up to timeout s) until the simulator bridge has set the rosparam `key`;
 // throws ConfigError naming the key when it does not appear.
