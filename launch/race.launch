@@ -40,6 +40,8 @@
   <!-- One worker thread: the nodelets run one callback at a time, as the lockstep chain does anyway. With 8,
        a race with a remote subscriber on /tf diverged from the batch race in 3 of 4 runs (cause not found). -->
   <arg name="manager_threads" default="1"/>
+  <!-- launch-prefix of the manager: a debugger, or the ThreadSanitizer runtime (scripts/sanitize.sh) -->
+  <arg name="manager_prefix" default=""/>
   <!-- Scheduling of the control path (sim_bridge, state_estimator, short_horizon_planner, controller) as
        processes: nice -10 in realtime pacing, where it has a deadline (raising a priority needs root or
        CAP_SYS_NICE: without it each logs a warning and runs at nice 0); control_realtime_priority > 0:
@@ -70,7 +72,8 @@
   <arg name="lockstep" value="$(eval pacing == 'lockstep' and sim != 'flightgoggles')"/>
 
   <!-- The manager. -->
-  <node if="$(arg nodelets)" pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen" required="true">
+  <node if="$(arg nodelets)" pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen" required="true"
+        launch-prefix="$(arg manager_prefix)">
     <param name="num_worker_threads" value="$(arg manager_threads)"/>
   </node>
 

@@ -834,7 +834,7 @@ class SimBridgeNodelet : public nodelet::Nodelet {
 
  private:
   void onInit() override {
-    runOrDie(getName(), [&] { bridge_ = std::make_unique<SimBridge>(getNodeHandle(), getPrivateNodeHandle(), getName()); });
+    constructNodelet(getName(), [&] { bridge_ = std::make_unique<SimBridge>(getNodeHandle(), getPrivateNodeHandle(), getName()); });
     thread_ = std::thread([this] { bridge_->run(); });
   }
   std::unique_ptr<SimBridge> bridge_;

@@ -26,9 +26,10 @@ int runNode(int argc, char** argv, const char* name) {
 
 // The node as a nodelet. Constructed from a one-shot timer on the nodelet's own (single-threaded)
 // queue, not in onInit: a node that waits for the simulator's rosparams then does not hold up the
-// manager while it loads the others (the sim_bridge nodelet sets them). Its callbacks run on that
-// queue one at a time, as in the process. A bad configuration ends the manager (runOrDie), as it ends
-// the process: roslaunch then ends the race.
+// manager while it loads the others (the sim_bridge nodelet sets them); one nodelet at a time
+// (constructNodelet). Its callbacks, wall timers included, run on that queue one at a time, as in the
+// process, whatever the manager's number of worker threads. A bad configuration ends the manager, as it
+// ends the process: roslaunch then ends the race.
 template <class Node>
 class NodeletOf : public nodelet::Nodelet {
  private:
@@ -36,7 +37,7 @@ class NodeletOf : public nodelet::Nodelet {
     timer_ = getNodeHandle().createWallTimer(
         ros::WallDuration(0.001),
         [this](const ros::WallTimerEvent&) {
-          runOrDie(getName(), [&] { node_ = std::make_unique<Node>(getNodeHandle(), getPrivateNodeHandle(), getName()); });
+          constructNodelet(getName(), [&] { node_ = std::make_unique<Node>(getNodeHandle(), getPrivateNodeHandle(), getName()); });
         },
         true);
   }

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <dirent.h>
+#include <mutex>
 #include <optional>
 #include <sched.h>
 #include <sys/resource.h>
@@ -140,6 +141,20 @@ void runOrDie(const std::string& node, const std::function<void()>& f) {
   }
 }
 
+namespace {
+std::mutex g_constructing;                 // held while a nodelet is constructed
+thread_local bool t_constructing = false;  // this thread holds it
+}  // namespace
+
+void constructNodelet(const std::string& name, const std::function<void()>& f) {
+  runOrDie(name, [&] {
+    const std::lock_guard<std::mutex> lock(g_constructing);
+    t_constructing = true;
+    f();
+    t_constructing = false;
+  });
+}
+
 // Every thread of this process (/proc/self/task): Linux keeps nice and the scheduling policy per thread.
 static std::vector<pid_t> processThreads() {
   std::vector<pid_t> tids;
@@ -184,7 +199,9 @@ void waitForParam(ros::NodeHandle& nh, const std::string& key, double timeout) {
       throw ConfigError("rosparam " + key + " not set within " + std::to_string(timeout) +
                         " s (is the simulator bridge running?)");
     DR_INFO_THROTTLE(5.0, "%s: waiting for rosparam %s", ros::this_node::getName().c_str(), key.c_str());
+    if (t_constructing) g_constructing.unlock();  // (the simulator's nodelet sets it)
     ros::WallDuration(0.05).sleep();
+    if (t_constructing) g_constructing.lock();
   }
 }
 

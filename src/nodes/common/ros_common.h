@@ -58,6 +58,13 @@ YamlFile loadConfigParam(ros::NodeHandle& pnh, const std::string& param);
 // the process exits 1. Nodes wrap their construction in this.
 void runOrDie(const std::string& node, const std::function<void()>& f);
 
+// Runs a nodelet's construction `f` as runOrDie does, while no other nodelet of this process is being
+// constructed. roscpp links a subscriber to a publisher of its own process twice when the subscribe and the
+// advertise of one topic run at once in two threads (TopicManager::subscribe finds the publication, and
+// ::advertise, waiting on the subscriptions' lock meanwhile, then finds the subscription): each message then
+// arrives twice. waitForParam lets the other nodelets be constructed while it waits.
+void constructNodelet(const std::string& name, const std::function<void()>& f);
+
 // Scheduling of a node's process, from its private parameters `~nice` (int, -20..19, default 0) and
 // `~realtime_priority` (int, 0..99, default 0 = the normal scheduler; > 0: SCHED_FIFO at that priority),
 // set on every thread the process has. Called after ros::init and before roscpp starts (no NodeHandle yet):
