@@ -71,7 +71,9 @@
   <!-- FlightGoggles paces by its own clock: the racing nodes then run as in realtime pacing. -->
   <arg name="lockstep" value="$(eval pacing == 'lockstep' and sim != 'flightgoggles')"/>
 
-  <!-- The manager. -->
+  <!-- The manager. Its nodelets are loaded with no bond (nodelet load ... no-bond): nodelet 1.10's manager aborts
+       when it shuts down with a bond still up (boost::lock_error from Bond::~Bond, ros/nodelet_core#99), and a
+       loader process that ends ends the launch anyway (required). -->
   <node if="$(arg nodelets)" pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen" required="true"
         launch-prefix="$(arg manager_prefix)">
     <param name="num_worker_threads" value="$(arg manager_threads)"/>
@@ -79,7 +81,7 @@
 
   <group if="$(eval sim == 'ours')">
     <node pkg="$(eval 'nodelet' if nodelets else 'drone_racing')" type="$(eval 'nodelet' if nodelets else 'sim_bridge_node')"
-          args="$(eval 'load drone_racing/SimBridge ' + manager if nodelets else '')" name="sim_bridge" output="screen" required="$(arg exit_on_finish)">
+          args="$(eval 'load drone_racing/SimBridge ' + manager + ' --no-bond' if nodelets else '')" name="sim_bridge" output="screen" required="$(arg exit_on_finish)">
       <param name="nice" value="$(arg control_nice)"/>
       <param name="realtime_priority" value="$(arg control_realtime_priority)"/>
       <param name="vehicle" value="$(arg vehicle)"/>
@@ -109,7 +111,7 @@
 
   <group if="$(arg racer)">
     <node pkg="$(eval 'nodelet' if nodelets else 'drone_racing')" type="$(eval 'nodelet' if nodelets else 'state_estimator_node')"
-          args="$(eval 'load drone_racing/StateEstimator ' + manager if nodelets else '')" name="state_estimator" output="screen" required="true">
+          args="$(eval 'load drone_racing/StateEstimator ' + manager + ' --no-bond' if nodelets else '')" name="state_estimator" output="screen" required="true">
       <param name="nice" value="$(arg control_nice)"/>
       <param name="realtime_priority" value="$(arg control_realtime_priority)"/>
       <remap if="$(eval nodelets and lockstep)" from="/clock" to="/drone_racing/loader_clock"/>  <!-- the loader process needs no clock -->
@@ -121,7 +123,7 @@
     </node>
 
     <node pkg="$(eval 'nodelet' if nodelets else 'drone_racing')" type="$(eval 'nodelet' if nodelets else 'gate_perception_node')"
-          args="$(eval 'load drone_racing/GatePerception ' + manager if nodelets else '')" name="gate_perception" output="screen" required="true">
+          args="$(eval 'load drone_racing/GatePerception ' + manager + ' --no-bond' if nodelets else '')" name="gate_perception" output="screen" required="true">
       <remap if="$(eval nodelets and lockstep)" from="/clock" to="/drone_racing/loader_clock"/>  <!-- the loader process needs no clock -->
       <param name="lockstep" value="$(arg lockstep)"/>
       <param name="config" value="$(arg perception_config)"/>
@@ -131,7 +133,7 @@
     </node>
 
     <node pkg="$(eval 'nodelet' if nodelets else 'drone_racing')" type="$(eval 'nodelet' if nodelets else 'long_horizon_planner_node')"
-          args="$(eval 'load drone_racing/LongHorizonPlanner ' + manager if nodelets else '')" name="long_horizon_planner" output="screen" required="true">
+          args="$(eval 'load drone_racing/LongHorizonPlanner ' + manager + ' --no-bond' if nodelets else '')" name="long_horizon_planner" output="screen" required="true">
       <remap if="$(eval nodelets and lockstep)" from="/clock" to="/drone_racing/loader_clock"/>  <!-- the loader process needs no clock -->
       <param name="lockstep" value="$(arg lockstep)"/>
       <param name="plugin" value="$(arg long_horizon_plugin)"/>
@@ -140,7 +142,7 @@
     </node>
 
     <node pkg="$(eval 'nodelet' if nodelets else 'drone_racing')" type="$(eval 'nodelet' if nodelets else 'short_horizon_planner_node')"
-          args="$(eval 'load drone_racing/ShortHorizonPlanner ' + manager if nodelets else '')" name="short_horizon_planner" output="screen" required="true">
+          args="$(eval 'load drone_racing/ShortHorizonPlanner ' + manager + ' --no-bond' if nodelets else '')" name="short_horizon_planner" output="screen" required="true">
       <param name="nice" value="$(arg control_nice)"/>
       <param name="realtime_priority" value="$(arg control_realtime_priority)"/>
       <remap if="$(eval nodelets and lockstep)" from="/clock" to="/drone_racing/loader_clock"/>  <!-- the loader process needs no clock -->
@@ -152,7 +154,7 @@
     </node>
 
     <node pkg="$(eval 'nodelet' if nodelets else 'drone_racing')" type="$(eval 'nodelet' if nodelets else 'controller_node')"
-          args="$(eval 'load drone_racing/Controller ' + manager if nodelets else '')" name="controller" output="screen" required="true">
+          args="$(eval 'load drone_racing/Controller ' + manager + ' --no-bond' if nodelets else '')" name="controller" output="screen" required="true">
       <param name="nice" value="$(arg control_nice)"/>
       <param name="realtime_priority" value="$(arg control_realtime_priority)"/>
       <remap if="$(eval nodelets and lockstep)" from="/clock" to="/drone_racing/loader_clock"/>  <!-- the loader process needs no clock -->

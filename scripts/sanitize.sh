@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The sanitizer stage of the test command (scripts/test.sh --sanitize; on by default in CI): builds the
 # ROS-free core with AddressSanitizer + UndefinedBehaviorSanitizer (-fno-sanitize-recover, clang if
-# installed, else g++) from test/sanitize/CMakeLists.txt, then runs every gtest unit
+# installed, else g++) from test/sanitize/CMakeLists.txt and the nodelets with ThreadSanitizer from
+# test/sanitize/tsan/ (after the workspace's build: they link its core), then runs one nodelet race under
+# TSan (8 manager threads, the slalom course, race_nodelets.test), every gtest unit
 # (but the statistical ones listed in SLOW, which repeat the same code paths over many races and run
 # un-sanitized in the gtest stage: 410 of the 470 s the sanitized units took), a few batch races,
 # and with clang each libFuzzer target of test/fuzz/ for FUZZ_SECONDS (default 20) from its corpus
@@ -26,6 +28,15 @@ if ! { cmake -S "$DR_ROOT/test/sanitize" -B "$build" -DCMAKE_CXX_COMPILER="$CXX"
        && make -C "$build" -j"${DR_JOBS:-2}"; } > "$log" 2>&1; then
   grep -E -A5 "error|Error" "$log" | head -40
   echo "[sanitize] FAILED to build (log: $log)"
+  exit 1
+fi
+# The nodelets under ThreadSanitizer (test/sanitize/tsan/CMakeLists.txt): g++, whose runtime the manager preloads.
+tsan="$DR_WS/sanitize/tsan"
+echo "[sanitize] TSan build of the nodelets with g++ in $tsan (log: $tsan.log)"
+if ! { cmake -S "$DR_ROOT/test/sanitize/tsan" -B "$tsan" -DCMAKE_CXX_COMPILER=g++ -DCMAKE_BUILD_TYPE=None \
+       -DPYTHON_EXECUTABLE=/usr/bin/python3 -DDR_WS="$DR_WS" && make -C "$tsan" -j"${DR_JOBS:-2}"; } > "$tsan.log" 2>&1; then
+  grep -E -A5 "error|Error" "$tsan.log" | head -40
+  echo "[sanitize] FAILED to build the TSan nodelets (log: $tsan.log; the workspace must be built first)"
   exit 1
 fi
 [ "$build_only" -eq 1 ] && { echo "[sanitize] build done"; exit 0; }
@@ -80,6 +91,28 @@ for est in pose_differencing:0:3 vio:0:1; do  # estimator:seeds
     junit "$name" 0 "$build/$name.log"; status=1
   fi
 done
+
+# The nodelet race with 8 manager threads, the manager under ThreadSanitizer: the short slalom course, the
+# batch racer's race to the last gate time, no report (test/sanitize/tsan.supp: ROS's uninstrumented atomics).
+name=tsan_nodelet_race
+rm -f "$build"/tsan.*
+opts="log_path=$build/tsan:suppressions=$DR_ROOT/test/sanitize/tsan.supp:ignore_noninstrumented_modules=1"
+command -v llvm-symbolizer > /dev/null && opts="$opts:external_symbolizer_path=$(command -v llvm-symbolizer)"
+preload="$(g++ -print-file-name=libtsan.so):$DR_WS/devel/lib/libdr_loopback.so"
+(
+  set +u; source "$DR_WS/devel/setup.bash"; set -u
+  export CMAKE_PREFIX_PATH="$tsan/prefix:$CMAKE_PREFIX_PATH" ROS_LOG_DIR="$build/ros_log"  # the TSan plugin library first
+  rostest drone_racing race_nodelets.test manager_threads:=8 course:="$DR_ROOT/config/courses/slalom.yaml" \
+    manager_prefix:="env LD_PRELOAD=$preload TSAN_OPTIONS=$opts"
+) > "$build/$name.log" 2>&1
+rc=$?
+cat "$build"/tsan.* >> "$build/$name.log" 2>/dev/null
+if [ $rc -eq 0 ] && ! grep -q "WARNING: ThreadSanitizer" "$build/$name.log"; then
+  junit "$name" 1 "$build/$name.log"; grep -E "^ROS: " "$build/$name.log" | sed 's/^/[sanitize]   /'
+else
+  junit "$name" 0 "$build/$name.log"; status=1
+  grep -E "SUMMARY: ThreadSanitizer|FAILURE|AssertionError" "$build/$name.log" | head -10 | sed 's/^/[sanitize]   /'
+fi
 
 for f in "$build"/fuzz_*; do
   [ -x "$f" ] || continue

@@ -16,13 +16,14 @@
 //             ~source   beacons (default: PnP + filter, as config) | vio
 //             ~config   path of config/perception.yaml
 //             ~vehicle  path of config/vehicle/flightgoggles.yaml (camera fallback)
-// tf          uav/imu -> uav/camera/left (tf2); until it is found the FlightGoggles value is used.
+// tf_static   uav/imu -> uav/camera/left; until it is found the FlightGoggles value is used.
 #include <pluginlib/class_list_macros.hpp>
 #include <drone_racing/GateEstimateArray.h>
 #include <drone_racing/IRMarkerArray.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <tf2_eigen/tf2_eigen.h>
-#include <tf2_ros/transform_listener.h>
+#include <tf2_msgs/TFMessage.h>
+#include <tf2_ros/buffer.h>
 #include <visualization_msgs/MarkerArray.h>
 
 #include <deque>
@@ -65,7 +66,10 @@ class GatePerceptionNode {
     }
     if (source != "beacons") throw ConfigError("~source: value '" + source + "' is not one of beacons | vio");
     tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
-    tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_);
+    // Only the static transforms (the camera's): the 960 Hz /tf is not needed here.
+    tf_static_sub_ = nh.subscribe<tf2_msgs::TFMessage>("/tf_static", 10, [this](const tf2_msgs::TFMessage::ConstPtr& m) {
+      for (const auto& t : m->transforms) tf_buffer_->setTransform(t, "tf_static", true);
+    });
     odom_sub_ = lockstep_->subscribe<nav_msgs::Odometry>("/drone_racing/odometry", "state_estimator",
                                                          [this](const nav_msgs::Odometry& m) { onOdometry(m); }, 200);
     beacon_sub_ = lockstep_->subscribe<drone_racing::IRMarkerArray>(
@@ -216,8 +220,7 @@ class GatePerceptionNode {
   }
 
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
-  std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
-  ros::Subscriber vio_sub_;
+  ros::Subscriber tf_static_sub_, vio_sub_;
   DropCounter vio_drops_{"gate_perception_node VIO gates"};
   std::unique_ptr<GatePerception> perception_;
   std::deque<PoseSample> odom_;

@@ -4,10 +4,15 @@
 (flightgoggles/IRMarkerArray on /uav/camera/left/ir_beacons), and takes the racer's commands on
 /uav/input/rateThrust as FlightGoggles' dynamics node does, typed mav_msgs/RateThrust, forwarding them to
 the simulator. The racer (race.launch sim:=flightgoggles) only ever talks to FlightGoggles' types."""
-import rospy
-from genpy.dynamic import generate_dynamic
+import signal
+import sys
 
-from drone_racing.msg import IRMarkerArray, RateThrust
+signal.signal(signal.SIGINT, lambda *_: sys.exit(0))  # a Ctrl-C while it starts (rospy's handler comes later)
+
+import rospy  # noqa: E402
+from genpy.dynamic import generate_dynamic  # noqa: E402
+
+from drone_racing.msg import IRMarkerArray, RateThrust  # noqa: E402
 
 
 def flightgoggles_types():

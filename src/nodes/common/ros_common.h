@@ -8,6 +8,7 @@
 #include <ros/ros.h>
 
 #include <array>
+#include <atomic>
 #include <functional>
 #include <vector>
 #include <string>
@@ -18,10 +19,11 @@
 
 // Throttled logging on wall time: ROS_*_THROTTLE use ros::Time, which is the simulator's /clock in
 // a race (it stands still while a node waits for it, so "waiting for ..." would never print).
-// The first call prints at once.
+// The first call prints at once. One clock per call site, shared by the nodelets of a manager (atomic:
+// their threads call it at once).
 #define DR_LOG_THROTTLE(level, period, ...)                                      \
   do {                                                                           \
-    static double dr_last_log_ = -1e18;                                          \
+    static std::atomic<double> dr_last_log_{-1e18};                              \
     const double dr_now_ = ::ros::WallTime::now().toSec();                       \
     if (dr_now_ - dr_last_log_ >= (period)) {                                    \
       dr_last_log_ = dr_now_;                                                    \
