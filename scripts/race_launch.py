@@ -90,7 +90,6 @@ def main(argv):
     print("[launch] master %s, ROS_IP=%s ROS_HOSTNAME=%s" % (os.environ["ROS_MASTER_URI"], os.environ.get("ROS_IP", ""),
                                                              os.environ.get("ROS_HOSTNAME", "")), file=sys.stderr)
 
-    import rosgraph.names
     import roslaunch
     import roslaunch.parent
     import roslaunch.pmon
@@ -130,7 +129,7 @@ def main(argv):
             for n in self.config.nodes:
                 if n.required:
                     n.required = False
-                    ends.add(rosgraph.names.ns_join(n.namespace, n.name).lstrip("/"))
+                    ends.add((n.namespace + n.name).lstrip("/"))  # (a node's namespace ends with "/")
 
         # ROSLaunchParent adds its process_listeners only after every node is started: a node that fails
         # at once (a bad parameter) died unheard while the others were starting, and the launch exited 0

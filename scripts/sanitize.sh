@@ -108,7 +108,7 @@ preload="$(g++ -print-file-name=libtsan.so):$DR_WS/devel/lib/libdr_loopback.so"
 rc=$?
 cat "$build"/tsan.* >> "$build/$name.log" 2>/dev/null
 if [ $rc -eq 0 ] && ! grep -q "WARNING: ThreadSanitizer" "$build/$name.log"; then
-  junit "$name" 1 "$build/$name.log"; grep -E "^ROS: " "$build/$name.log" | sed 's/^/[sanitize]   /'
+  junit "$name" 1 "$build/$name.log"; grep -oE "\[race\] finished: [^,]*, [^,]*, lap time [0-9.]+ s" "$build/$name.log" | sed 's/^/[sanitize]   /'
 else
   junit "$name" 0 "$build/$name.log"; status=1
   grep -E "SUMMARY: ThreadSanitizer|FAILURE|AssertionError" "$build/$name.log" | head -10 | sed 's/^/[sanitize]   /'

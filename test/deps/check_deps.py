@@ -32,9 +32,10 @@ LOCAL_MODULES = {"drone_racing"} | {os.path.splitext(os.path.basename(p))[0]
 PROGRAMS = ["cmake", "make", "g++", "catkin_make", "roslaunch", "rostest", "rosrun", "rostopic", "rosbag",
             "rviz", "Xvfb", "xwd", "convert", "clang++", "dask-scheduler", "dask-worker", "catkin_lint", "ip"]
 # Files the build links that no find_package names: the sanitizer and libFuzzer runtimes of clang
-# (scripts/sanitize.sh links -fsanitize=address,undefined,fuzzer).
+# (scripts/sanitize.sh links -fsanitize=address,undefined,fuzzer) and g++'s ThreadSanitizer runtime (the nodelets).
 FILES = ["/usr/lib/llvm-*/lib/clang/*/lib/linux/libclang_rt.fuzzer-x86_64.a",
-         "/usr/lib/llvm-*/lib/clang/*/lib/linux/libclang_rt.asan-x86_64.a"]
+         "/usr/lib/llvm-*/lib/clang/*/lib/linux/libclang_rt.asan-x86_64.a",
+         "/usr/lib/x86_64-linux-gnu/libtsan.so.*"]
 # rosdep keys of package.xml that are not ROS packages: the Debian package each resolves to on bookworm.
 ROSDEP_SYSTEM = {"eigen": "libeigen3-dev", "yaml-cpp": "libyaml-cpp-dev", "gtest": "libgtest-dev",
                  "opencv": "libopencv-dev", "ceres-solver": "libceres-dev", "benchmark": "libbenchmark-dev"}
@@ -141,7 +142,7 @@ def module_file(mod):
 def cmake_packages():
     """[(package, [components])] of find_package() calls in CMakeLists.txt and the sanitizer build's."""
     text = "".join(re.sub(r"#.*", "", open(os.path.join(ROOT, f)).read())
-                   for f in ("CMakeLists.txt", "test/sanitize/CMakeLists.txt"))
+                   for f in ("CMakeLists.txt", "test/sanitize/CMakeLists.txt", "test/sanitize/tsan/CMakeLists.txt"))
     out = []
     for args in re.findall(r"find_package\(([^)]*)\)", text):
         words = args.split()

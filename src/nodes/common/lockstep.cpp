@@ -160,7 +160,6 @@ void Lockstep::checkReady(const ros::WallTimerEvent&) {
     DR_INFO_THROTTLE(5.0, "lockstep: %s waiting for%s", self_.c_str(), missing.c_str());
     return;
   }
-  ready_ = true;
   ready_timer_.stop();
   drone_racing::LockstepTick m;
   m.node = self_;

@@ -92,7 +92,6 @@ class Lockstep {
     for (size_t i = 0; i < topics_.size(); ++i) out.emplace_back(topics_[i], published_[i]);
     return out;
   }
-  const ros::Publisher& publisher(int index) const { return pubs_[index]; }
 
   // Lockstep: called for each control tick once all its inputs were handed over; the tick is then
   // published. Realtime: not called; the node calls tickDone() itself (heartbeat).
@@ -101,9 +100,7 @@ class Lockstep {
   void setDispatchHook(const std::function<void(const ros::Time&)>& f) { dispatch_hook_ = f; }
   void tickDone(const ros::Time& t);
 
-  bool ready() const { return ready_; }
   const std::set<std::string>& lost() const { return lost_; }
-  uint64_t forged() const { return forged_; }
   double lastTick() const { return last_handled_; }
 
  private:
@@ -138,7 +135,7 @@ class Lockstep {
   std::function<void(const ros::Time&)> handler_, dispatch_hook_;
   std::set<std::string> lost_;
   double last_handled_ = -1.0;
-  bool ready_ = false, in_advance_ = false;
+  bool in_advance_ = false;
   uint64_t forged_ = 0;
   ros::WallTime pending_since_;
   bool pending_ = false;

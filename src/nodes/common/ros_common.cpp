@@ -5,7 +5,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <dirent.h>
 #include <mutex>
 #include <optional>
 #include <sched.h>
@@ -112,17 +111,9 @@ drone_racing::RateThrust toMsg(const RateThrustCommand& c) {
 
 YamlFile loadConfigParam(ros::NodeHandle& pnh, const std::string& param) {
   std::string path;
-  if (!pnh.getParam(param, path)) {
-    ROS_FATAL("%s: required parameter '%s' (path to a YAML file) is not set",
-              ros::this_node::getName().c_str(), pnh.resolveName(param).c_str());
-    std::exit(1);
-  }
-  try {
-    return YamlFile::load(path);
-  } catch (const ConfigError& e) {
-    ROS_FATAL("%s: %s", ros::this_node::getName().c_str(), e.what());
-    std::exit(1);
-  }
+  if (!pnh.getParam(param, path))
+    throw ConfigError("required parameter '" + pnh.resolveName(param) + "' (path to a YAML file) is not set");
+  return YamlFile::load(path);
 }
 
 void runOrDie(const std::string& node, const std::function<void()>& f) {
@@ -155,17 +146,6 @@ void constructNodelet(const std::string& name, const std::function<void()>& f) {
   });
 }
 
-// Every thread of this process (/proc/self/task): Linux keeps nice and the scheduling policy per thread.
-static std::vector<pid_t> processThreads() {
-  std::vector<pid_t> tids;
-  if (DIR* d = opendir("/proc/self/task")) {
-    while (const dirent* e = readdir(d))
-      if (e->d_name[0] != '.') tids.push_back(static_cast<pid_t>(std::atoi(e->d_name)));
-    closedir(d);
-  }
-  return tids;
-}
-
 void applyPriority() {
   const std::string node = ros::this_node::getName();
   int nice = 0, rt = 0;
@@ -174,22 +154,19 @@ void applyPriority() {
   if (nice < -20 || nice > 19) throw ConfigError("~nice: value " + std::to_string(nice) + " outside [-20, 19]");
   if (rt < 0 || rt > 99) throw ConfigError("~realtime_priority: value " + std::to_string(rt) + " outside [0, 99]");
   if (nice == 0 && rt == 0) return;
-  const std::vector<pid_t> tids = processThreads();
-  std::string failed;
-  for (pid_t tid : tids) {
-    if (nice != 0 && setpriority(PRIO_PROCESS, static_cast<id_t>(tid), nice) != 0 && failed.empty())
-      failed = "nice " + std::to_string(nice) + ": " + std::strerror(errno);
-    sched_param sp{};
-    sp.sched_priority = rt;
-    if (rt > 0 && sched_setscheduler(tid, SCHED_FIFO, &sp) != 0 && failed.empty())
-      failed = "SCHED_FIFO " + std::to_string(rt) + ": " + std::strerror(errno);
-  }
+  std::string failed;  // (Linux keeps both per thread: pid 0 is this one)
+  if (nice != 0 && setpriority(PRIO_PROCESS, 0, nice) != 0)
+    failed = "nice " + std::to_string(nice) + ": " + std::strerror(errno);
+  sched_param sp{};
+  sp.sched_priority = rt;
+  if (rt > 0 && sched_setscheduler(0, SCHED_FIFO, &sp) != 0 && failed.empty())
+    failed = "SCHED_FIFO " + std::to_string(rt) + ": " + std::strerror(errno);
   if (!failed.empty())
     ROS_WARN("%s: priority not applied (%s): raising a priority needs root, CAP_SYS_NICE or an RLIMIT_NICE / "
              "RLIMIT_RTPRIO in limits.conf; running at the priority it has", node.c_str(), failed.c_str());
   else
-    ROS_INFO("%s: nice %d%s on its %zu threads (every thread started later inherits it)", node.c_str(), nice,
-             rt > 0 ? (", SCHED_FIFO " + std::to_string(rt)).c_str() : "", tids.size());
+    ROS_INFO("%s: nice %d%s, inherited by every thread it starts", node.c_str(), nice,
+             rt > 0 ? (", SCHED_FIFO " + std::to_string(rt)).c_str() : "");
 }
 
 void waitForParam(ros::NodeHandle& nh, const std::string& key, double timeout) {

@@ -51,29 +51,25 @@ geometry_msgs::Quaternion toQuaternion(const Eigen::Quaterniond& q);
 RateThrustCommand fromMsg(const drone_racing::RateThrust& m);
 drone_racing::RateThrust toMsg(const RateThrustCommand& c);
 
-// Reads the private parameter `param` (a path to a YAML file) and loads it.
-// On a missing parameter or a bad file: logs the error (file, key, value) and
-// shuts the node down with exit code 1.
+// Reads the private parameter `param` (a path to a YAML file) and loads it; a missing parameter or a bad
+// file throws ConfigError (file, key, value), which the node's runOrDie reports before exit code 1.
 YamlFile loadConfigParam(ros::NodeHandle& pnh, const std::string& param);
 
 // Runs `f`; a ConfigError (or any std::exception) is reported with ROS_FATAL and
 // the process exits 1. Nodes wrap their construction in this.
 void runOrDie(const std::string& node, const std::function<void()>& f);
 
-// Runs a nodelet's construction `f` as runOrDie does, while no other nodelet of this process is being
-// constructed. roscpp links a subscriber to a publisher of its own process twice when the subscribe and the
-// advertise of one topic run at once in two threads (TopicManager::subscribe finds the publication, and
-// ::advertise, waiting on the subscriptions' lock meanwhile, then finds the subscription): each message then
-// arrives twice. waitForParam lets the other nodelets be constructed while it waits.
+// Runs a nodelet's construction `f` as runOrDie does, while no other nodelet of this process is constructed:
+// roscpp links a subscriber to a publisher of its own process twice (each message then arrives twice) when one
+// thread subscribes to a topic while another advertises it. waitForParam lets the others go on while it waits.
 void constructNodelet(const std::string& name, const std::function<void()>& f);
 
 // Scheduling of a node's process, from its private parameters `~nice` (int, -20..19, default 0) and
-// `~realtime_priority` (int, 0..99, default 0 = the normal scheduler; > 0: SCHED_FIFO at that priority),
-// set on every thread the process has. Called after ros::init and before roscpp starts (no NodeHandle yet):
-// every thread started later descends from one already set and inherits it. Lowering a priority (nice > 0)
-// needs nothing; raising it (nice < 0) or SCHED_FIFO needs root, CAP_SYS_NICE or an RLIMIT_NICE /
-// RLIMIT_RTPRIO (limits.conf): without it the node logs one warning and runs at the priority it has. A value
-// outside its range refuses to start (ConfigError). Process nodes only: nodelets share their manager's threads.
+// `~realtime_priority` (int, 0..99, default 0 = the normal scheduler; > 0: SCHED_FIFO at that priority), set on
+// the calling thread: call it from main after ros::init, before roscpp starts (no NodeHandle yet), so every
+// thread of the process descends from it and inherits it. Raising a priority (nice < 0) or SCHED_FIFO needs
+// root, CAP_SYS_NICE or an RLIMIT_NICE / RLIMIT_RTPRIO (limits.conf): without it the node logs one warning and
+// runs at the priority it has. A value outside its range refuses to start (ConfigError). Process nodes only.
 void applyPriority();
 
 // Waits (wall time, up to timeout s) until the simulator bridge has set the rosparam `key`;
