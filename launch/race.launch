@@ -37,8 +37,8 @@
        passed in-process without serialisation; the same classes and the same lockstep race. -->
   <arg name="nodelets" default="false"/>
   <arg name="manager" default="race_manager"/>
-  <!-- One worker thread: the nodelets run one callback at a time, as the lockstep chain does anyway. With 8,
-       a race with a remote subscriber on /tf diverged from the batch race in 3 of 4 runs (cause not found). -->
+  <!-- Worker threads of the manager: the race is the same with any number (race_nodelets.test); one is as
+       fast as two and faster than 4 or 8: the lockstep chain runs one node at a time (docs/results.md). -->
   <arg name="manager_threads" default="1"/>
   <!-- launch-prefix of the manager: a debugger, or the ThreadSanitizer runtime (scripts/sanitize.sh) -->
   <arg name="manager_prefix" default=""/>

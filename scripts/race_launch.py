@@ -20,6 +20,7 @@ A master is started on a free port (or --port); --master URI joins a running one
 import argparse
 import glob
 import os
+import signal
 import socket
 import sys
 
@@ -79,6 +80,13 @@ def main(argv):
     if not files:
         files = ["drone_racing", "race.launch"]
 
+    interrupted = []
+
+    def on_sigint(sig, frame):  # called by roslaunch's own handler, after it has begun its shutdown
+        interrupted.append(sig)
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGINT, on_sigint)
     for note in loopback_env(os.environ):
         print("[launch] WARNING: " + note, file=sys.stderr)
     if opts.master:
@@ -146,10 +154,11 @@ def main(argv):
         parent.start()
         parent.spin()
     except RLException as e:
-        # Also when a required node died while the others were still being started ("cannot add
-        # process ... after process monitor has been shut down"): its death is reported below.
-        print("[launch] %s" % e, file=sys.stderr)
-        status = 2
+        # Also when a required node died, or a Ctrl-C came, while the others were still being started ("cannot
+        # add process ... after process monitor has been shut down"): a death is reported below.
+        if not interrupted:
+            print("[launch] %s" % e, file=sys.stderr)
+            status = 2
     except KeyboardInterrupt:
         pass
     finally:

@@ -30,6 +30,12 @@ def main():
     beacons = rospy.Publisher("/uav/camera/left/ir_beacons", FgArray, queue_size=10, tcp_nodelay=True)
     to_sim = rospy.Publisher("/standin/rateThrust", RateThrust, queue_size=100, tcp_nodelay=True)
 
+    def send(pub, m):
+        try:
+            pub.publish(m)
+        except rospy.ROSException:  # a message that comes in while the node shuts down
+            pass
+
     def on_beacons(m):
         out = FgArray()
         out.header = m.header
@@ -37,12 +43,12 @@ def main():
             f = FgMarker()
             f.landmarkID, f.markerID, f.x, f.y, f.z = k.landmarkID, k.markerID, k.x, k.y, k.z
             out.markers.append(f)
-        beacons.publish(out)
+        send(beacons, out)
 
     def on_command(m):
         c = RateThrust()
         c.header, c.angular_rates, c.thrust = m.header, m.angular_rates, m.thrust
-        to_sim.publish(c)
+        send(to_sim, c)
 
     rospy.Subscriber("/standin/ir_beacons", IRMarkerArray, on_beacons, queue_size=10, tcp_nodelay=True)
     rospy.Subscriber("/uav/input/rateThrust", FgRate, on_command, queue_size=100, tcp_nodelay=True)
