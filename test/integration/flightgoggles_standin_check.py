@@ -21,7 +21,7 @@ class FlightGogglesStandIn(unittest.TestCase):
         start = time.time()
         types, nice = {}, {}
         while not rospy.is_shutdown() and time.time() - start < 300 and not os.path.exists(results):
-            if time.time() - start > 8 and not types:  # in flight (the nodes re-apply their priority each second)
+            if time.time() - start > 8 and not types:  # in flight (threads started late inherit the priority too)
                 types = dict(rospy.get_published_topics())
                 nice = {exe: self.nice_of(exe) for exe in ("controller_node", "short_horizon_planner_node",
                                                           "state_estimator_node", "gate_perception_node")}
