@@ -38,9 +38,12 @@
        passed in-process without serialisation; the same classes and the same lockstep race. -->
   <arg name="nodelets" default="false"/>
   <arg name="manager" default="race_manager"/>
-  <!-- One worker thread: the nodelets run one callback at a time, as the lockstep chain does anyway. With 8,
-       a race with a remote subscriber on /tf diverged from the batch race in 3 of 4 runs (cause not found). -->
-  <arg name="manager_threads" default="1"/>
+  <!-- Worker threads of the manager: the race is the same with any number (race_nodelets.test). Two are as fast
+       as one in lockstep (4 and 8 are slower: the chain runs one node at a time, docs/results.md), and in realtime
+       a slow callback of one node (a planner's) does not hold the control path up. -->
+  <arg name="manager_threads" default="2"/>
+  <!-- launch-prefix of the manager: a debugger, or the ThreadSanitizer runtime (scripts/sanitize.sh) -->
+  <arg name="manager_prefix" default=""/>
   <!-- Scheduling of the control path (sim_bridge, state_estimator, short_horizon_planner, controller) as
        processes: nice -10 in realtime pacing, where it has a deadline (raising a priority needs root or
        CAP_SYS_NICE: without it each logs a warning and runs at nice 0); control_realtime_priority > 0:
@@ -70,14 +73,17 @@
   <!-- FlightGoggles paces by its own clock: the racing nodes then run as in realtime pacing. -->
   <arg name="lockstep" value="$(eval pacing == 'lockstep' and sim != 'flightgoggles')"/>
 
-  <!-- The manager. -->
-  <node if="$(arg nodelets)" pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen" required="true">
+  <!-- The manager. Its nodelets are loaded with no bond (nodelet load ... no-bond): nodelet 1.10's manager aborts
+       when it shuts down with a bond still up (boost::lock_error from Bond::~Bond, ros/nodelet_core#99), and a
+       loader process that ends ends the launch anyway (required). -->
+  <node if="$(arg nodelets)" pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen" required="true"
+        launch-prefix="$(arg manager_prefix)">
     <param name="num_worker_threads" value="$(arg manager_threads)"/>
   </node>
 
   <group if="$(eval sim == 'ours')">
     <node pkg="$(eval 'nodelet' if nodelets else 'drone_racing')" type="$(eval 'nodelet' if nodelets else 'sim_bridge_node')"
-          args="$(eval 'load drone_racing/SimBridge ' + manager if nodelets else '')" name="sim_bridge" output="screen" required="$(arg exit_on_finish)">
+          args="$(eval 'load drone_racing/SimBridge ' + manager + ' --no-bond' if nodelets else '')" name="sim_bridge" output="screen" required="$(arg exit_on_finish)">
       <param name="nice" value="$(arg control_nice)"/>
       <param name="realtime_priority" value="$(arg control_realtime_priority)"/>
       <param name="vehicle" value="$(arg vehicle)"/>
@@ -108,7 +114,7 @@
 
   <group if="$(arg racer)">
     <node pkg="$(eval 'nodelet' if nodelets else 'drone_racing')" type="$(eval 'nodelet' if nodelets else 'state_estimator_node')"
-          args="$(eval 'load drone_racing/StateEstimator ' + manager if nodelets else '')" name="state_estimator" output="screen" required="true">
+          args="$(eval 'load drone_racing/StateEstimator ' + manager + ' --no-bond' if nodelets else '')" name="state_estimator" output="screen" required="true">
       <param name="nice" value="$(arg control_nice)"/>
       <param name="realtime_priority" value="$(arg control_realtime_priority)"/>
       <remap if="$(eval nodelets and lockstep)" from="/clock" to="/drone_racing/loader_clock"/>  <!-- the loader process needs no clock -->
@@ -120,7 +126,7 @@
     </node>
 
     <node pkg="$(eval 'nodelet' if nodelets else 'drone_racing')" type="$(eval 'nodelet' if nodelets else 'gate_perception_node')"
-          args="$(eval 'load drone_racing/GatePerception ' + manager if nodelets else '')" name="gate_perception" output="screen" required="true">
+          args="$(eval 'load drone_racing/GatePerception ' + manager + ' --no-bond' if nodelets else '')" name="gate_perception" output="screen" required="true">
       <remap if="$(eval nodelets and lockstep)" from="/clock" to="/drone_racing/loader_clock"/>  <!-- the loader process needs no clock -->
       <param name="lockstep" value="$(arg lockstep)"/>
       <param name="config" value="$(arg perception_config)"/>
@@ -130,7 +136,7 @@
     </node>
 
     <node pkg="$(eval 'nodelet' if nodelets else 'drone_racing')" type="$(eval 'nodelet' if nodelets else 'long_horizon_planner_node')"
-          args="$(eval 'load drone_racing/LongHorizonPlanner ' + manager if nodelets else '')" name="long_horizon_planner" output="screen" required="true">
+          args="$(eval 'load drone_racing/LongHorizonPlanner ' + manager + ' --no-bond' if nodelets else '')" name="long_horizon_planner" output="screen" required="true">
       <remap if="$(eval nodelets and lockstep)" from="/clock" to="/drone_racing/loader_clock"/>  <!-- the loader process needs no clock -->
       <param name="lockstep" value="$(arg lockstep)"/>
       <param name="plugin" value="$(arg long_horizon_plugin)"/>
@@ -139,7 +145,7 @@
     </node>
 
     <node pkg="$(eval 'nodelet' if nodelets else 'drone_racing')" type="$(eval 'nodelet' if nodelets else 'short_horizon_planner_node')"
-          args="$(eval 'load drone_racing/ShortHorizonPlanner ' + manager if nodelets else '')" name="short_horizon_planner" output="screen" required="true">
+          args="$(eval 'load drone_racing/ShortHorizonPlanner ' + manager + ' --no-bond' if nodelets else '')" name="short_horizon_planner" output="screen" required="true">
       <param name="nice" value="$(arg control_nice)"/>
       <param name="realtime_priority" value="$(arg control_realtime_priority)"/>
       <remap if="$(eval nodelets and lockstep)" from="/clock" to="/drone_racing/loader_clock"/>  <!-- the loader process needs no clock -->
@@ -151,7 +157,7 @@
     </node>
 
     <node pkg="$(eval 'nodelet' if nodelets else 'drone_racing')" type="$(eval 'nodelet' if nodelets else 'controller_node')"
-          args="$(eval 'load drone_racing/Controller ' + manager if nodelets else '')" name="controller" output="screen" required="true">
+          args="$(eval 'load drone_racing/Controller ' + manager + ' --no-bond' if nodelets else '')" name="controller" output="screen" required="true">
       <param name="nice" value="$(arg control_nice)"/>
       <param name="realtime_priority" value="$(arg control_realtime_priority)"/>
       <remap if="$(eval nodelets and lockstep)" from="/clock" to="/drone_racing/loader_clock"/>  <!-- the loader process needs no clock -->

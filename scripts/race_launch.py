@@ -8,6 +8,9 @@ differences a racer needs:
 - The exit status says what happened: 0 when every process ended with code 0, 1 when a node died
   with another code (each is named: a config error, a crash). Plain roslaunch returns 0 when a
   required node dies (its process monitor only ends the launch).
+- A required node that ends ends the launch with one line ("[launch] sim_bridge-2 finished: ending the
+  launch", or an ERROR with its exit code), not roslaunch's "REQUIRED process ... has died!", which it
+  prints also when the node finished cleanly (the simulator bridge after a race).
 - Every socket listens on loopback (docs/design.md "Network exposure"): unless ROS_IP or ROS_HOSTNAME is set,
   ROS_HOSTNAME=localhost and ROS_IP=127.0.0.1, and the bind shim libdr_loopback.so is preloaded into
   every process, so that roscpp's XML-RPC servers, which always bind all interfaces, listen on the
@@ -17,6 +20,7 @@ A master is started on a free port (or --port); --master URI joins a running one
 import argparse
 import glob
 import os
+import signal
 import socket
 import sys
 
@@ -76,6 +80,13 @@ def main(argv):
     if not files:
         files = ["drone_racing", "race.launch"]
 
+    interrupted = []
+
+    def on_sigint(sig, frame):  # called by roslaunch's own handler, after it has begun its shutdown
+        interrupted.append(sig)
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGINT, on_sigint)
     for note in loopback_env(os.environ):
         print("[launch] WARNING: " + note, file=sys.stderr)
     if opts.master:
@@ -101,19 +112,39 @@ def main(argv):
 
     print("[launch] %s %s" % (launch_file, " ".join(args)), file=sys.stderr)
     died = []
+    ends = set()  # the required nodes' process names without roslaunch's counter
 
     class Deaths(roslaunch.pmon.ProcessListener):
+        def __init__(self, pm):
+            self.pm = pm
+
         def process_died(self, name, exit_code):
             if exit_code not in (0, None):
                 died.append((name, exit_code))
+            if name.rsplit("-", 1)[0] in ends:
+                if exit_code == 0:
+                    print("[launch] %s finished: ending the launch" % name, file=sys.stderr)
+                else:
+                    print("[launch] ERROR: required process %s died (exit code %s): ending the launch" % (name, exit_code),
+                          file=sys.stderr)
+                self.pm.shutdown()
 
     class Parent(roslaunch.parent.ROSLaunchParent):
+        # A required node ends the launch here, not in roslaunch's process monitor: that one prints
+        # "REQUIRED process [...] has died!" also when the node finished cleanly (the bridge after a race).
+        def _load_config(self):
+            super()._load_config()
+            for n in self.config.nodes:
+                if n.required:
+                    n.required = False
+                    ends.add((n.namespace + n.name).lstrip("/"))  # (a node's namespace ends with "/")
+
         # ROSLaunchParent adds its process_listeners only after every node is started: a node that fails
         # at once (a bad parameter) died unheard while the others were starting, and the launch exited 0
         # (seen once in a loaded CI run). The listener goes on the process monitor as soon as it exists.
         def _start_pm(self):
             super()._start_pm()
-            self.pm.add_process_listener(Deaths())
+            self.pm.add_process_listener(Deaths(self.pm))
 
     uuid = roslaunch.rlutil.get_or_generate_uuid(None, False)
     roslaunch.configure_logging(uuid)
@@ -123,10 +154,11 @@ def main(argv):
         parent.start()
         parent.spin()
     except RLException as e:
-        # Also when a required node died while the others were still being started ("cannot add
-        # process ... after process monitor has been shut down"): its death is reported below.
-        print("[launch] %s" % e, file=sys.stderr)
-        status = 2
+        # Also when a required node died, or a Ctrl-C came, while the others were still being started ("cannot
+        # add process ... after process monitor has been shut down"): a death is reported below.
+        if not interrupted:
+            print("[launch] %s" % e, file=sys.stderr)
+            status = 2
     except KeyboardInterrupt:
         pass
     finally:

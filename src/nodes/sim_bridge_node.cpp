@@ -147,7 +147,9 @@ class SimBridge {
     // a recorder in the chain gets them all).
     lockstep_ = std::make_unique<Lockstep>(nh_, pacing_ == "lockstep", std::vector<std::string>{}, 1.0, name);
     clock_pub_ = lockstep_->advertise<rosgraph_msgs::Clock>("/clock", 100);
-    tf_pub_ = lockstep_->advertise<tf2_msgs::TFMessage>("/tf", 100);
+    // Latched where the start state is repeated (see waitForCommand): a late listener gets the start tf from
+    // the latch, as a repeat of its stamp would make tf2 warn TF_REPEATED_DATA.
+    tf_pub_ = lockstep_->advertise<tf2_msgs::TFMessage>("/tf", 100, pacing_ == "realtime" || nodes.empty());
     truth_pub_ = lockstep_->advertise<nav_msgs::Odometry>("/uav/ground_truth/odometry", 100);
     pose_pub_ = lockstep_->advertise<geometry_msgs::PoseWithCovarianceStamped>("/uav/sensors/pose", 100);
     imu_pub_ = lockstep_->advertise<sensor_msgs::Imu>("/uav/sensors/imu", 100);
@@ -325,7 +327,7 @@ class SimBridge {
         // (waitForNodes) and a repeat would break the batch race's message sequence.
         if ((pacing_ == "realtime" || watched_.empty()) && now - last_republish > std::chrono::milliseconds(100)) {
           lock.unlock();
-          publishState();
+          publishState(false);
           if (last_pose_) publishPose(*last_pose_);
           lock.lock();
           last_republish = now;
@@ -472,7 +474,7 @@ class SimBridge {
     }
   }
 
-  void publishState() {
+  void publishState(bool with_tf = true) {
     const ros::Time stamp(sim_->time());
     rosgraph_msgs::Clock clock;
     clock.clock = stamp;
@@ -488,7 +490,7 @@ class SimBridge {
     tf.transform.rotation = toQuaternion(s.q);
     tf2_msgs::TFMessage tfs;  // /tf as tf2_ros's broadcaster sends it, but listed in the tick (a recorder gets all)
     tfs.transforms.push_back(tf);
-    lockstep_->publish(tf_pub_, tfs);
+    if (with_tf) lockstep_->publish(tf_pub_, tfs);
     lockstep_->publish(truth_pub_, toMsg(sim_->truthState(), "world", "uav/imu"));
   }
 
@@ -762,7 +764,8 @@ class SimBridge {
   std::string pacing_, results_path_;
   double rtf_ = 1.0, lockstep_timeout_ = 3.0, first_command_timeout_ = 60.0, max_time_ = 0.0;
   int control_period_steps_ = 4, lockstep_timeouts_ = 0;
-  bool exit_on_finish_ = true, finished_ = false;
+  bool exit_on_finish_ = true;
+  std::atomic<bool> finished_{false};
   uint64_t noise_seed_ = 1;
   std::vector<bool> logged_;
 
@@ -806,10 +809,10 @@ int sim_bridgeMain(int argc, char** argv) {
   ros::init(argc, argv, "sim_bridge", ros::init_options::NoSigintHandler);
   std::signal(SIGINT, onSigint);
   std::signal(SIGTERM, onSigint);
+  runOrDie("sim_bridge", [] { applyPriority(); });
   ros::NodeHandle nh, pnh("~");
   std::unique_ptr<SimBridge> bridge;
   runOrDie("sim_bridge", [&] { bridge = std::make_unique<SimBridge>(nh, pnh, std::string()); });
-  runOrDie("sim_bridge", [&] { applyPriority(pnh, ros::this_node::getName()); });
   bridge->run();
   return 0;
 }
@@ -824,7 +827,7 @@ class SimBridgeNodelet : public nodelet::Nodelet {
 
  private:
   void onInit() override {
-    runOrDie(getName(), [&] { bridge_ = std::make_unique<SimBridge>(getNodeHandle(), getPrivateNodeHandle(), getName()); });
+    constructNodelet(getName(), [&] { bridge_ = std::make_unique<SimBridge>(getNodeHandle(), getPrivateNodeHandle(), getName()); });
     thread_ = std::thread([this] { bridge_->run(); });
   }
   std::unique_ptr<SimBridge> bridge_;

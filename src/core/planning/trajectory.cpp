@@ -135,13 +135,14 @@ FlatReference Trajectory::reference(double t) const {
   return ref;
 }
 
-std::vector<FlatReference> Trajectory::sample(double dt) const {
+std::vector<FlatReference> Trajectory::sample(double dt, double span) const {
   std::vector<FlatReference> out;
-  if (empty() || !(dt > 0.0) || !(total_ / dt <= kMaxSamples)) return out;  // bounded work (NaN refused)
-  const int n = static_cast<int>(std::floor(total_ / dt + 1e-9));
+  const double total = std::min(total_, span);
+  if (empty() || !(dt > 0.0) || !(total / dt <= kMaxSamples)) return out;  // bounded work (NaN refused)
+  const int n = static_cast<int>(std::floor(total / dt + 1e-9));
   out.reserve(n + 2);
   for (int k = 0; k <= n; ++k) out.push_back(reference(t0_ + k * dt));
-  if (n * dt < total_ - 1e-12) out.push_back(reference(endTime()));
+  if (n * dt < total - 1e-12) out.push_back(reference(t0_ + total));
   return out;
 }
 

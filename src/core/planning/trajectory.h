@@ -61,7 +61,7 @@ class Trajectory {
   // One reference every dt from t0 to the end (the end included); empty if dt is not positive or the
   // trajectory would need more than kMaxSamples samples.
   static constexpr double kMaxSamples = 1e6;
-  std::vector<FlatReference> sample(double dt) const;
+  std::vector<FlatReference> sample(double dt, double span = 1e300) const;  // over the first span s
   // State at the start / end of piece i (local time 0 / T_i), derivative k.
   Eigen::Vector3d pieceDerivative(int piece, double s, int k) const;
 

@@ -5,7 +5,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <dirent.h>
+#include <mutex>
+#include <optional>
 #include <sched.h>
 #include <sys/resource.h>
 
@@ -118,9 +119,10 @@ YamlFile loadConfigParam(ros::NodeHandle& pnh, const std::string& param, ConfigK
 }
 
 void runOrDie(const std::string& node, const std::function<void()>& f) {
-  // Keeps roscpp up while f() unwinds: the NodeHandles of an object whose constructor throws are
-  // destroyed before the catch, and the last one shuts roscpp (and its console) down with them.
-  ros::NodeHandle keep_alive;
+  // Keeps roscpp up (once started) while f() unwinds: the NodeHandles of an object whose constructor throws
+  // are destroyed before the catch, and the last one shuts roscpp (and its console) down with them.
+  std::optional<ros::NodeHandle> keep_alive;
+  if (ros::isStarted()) keep_alive.emplace();
   try {
     f();
   } catch (const std::exception& e) {
@@ -132,52 +134,41 @@ void runOrDie(const std::string& node, const std::function<void()>& f) {
   }
 }
 
-// Every thread of this process (/proc/self/task): Linux keeps nice and the scheduling policy per thread.
-static std::vector<pid_t> processThreads() {
-  std::vector<pid_t> tids;
-  if (DIR* d = opendir("/proc/self/task")) {
-    while (const dirent* e = readdir(d))
-      if (e->d_name[0] != '.') tids.push_back(static_cast<pid_t>(std::atoi(e->d_name)));
-    closedir(d);
-  }
-  return tids;
+namespace {
+std::mutex g_constructing;                 // held while a nodelet is constructed
+thread_local bool t_constructing = false;  // this thread holds it
+}  // namespace
+
+void constructNodelet(const std::string& name, const std::function<void()>& f) {
+  runOrDie(name, [&] {
+    const std::lock_guard<std::mutex> lock(g_constructing);
+    t_constructing = true;
+    f();
+    t_constructing = false;
+  });
 }
 
-// Sets nice / SCHED_FIFO on every thread the process has now; "" or the first failure.
-static std::string setPriority(int nice, int rt, size_t* threads) {
-  const std::vector<pid_t> tids = processThreads();
-  if (threads) *threads = tids.size();
-  std::string failed;
-  for (pid_t tid : tids) {
-    if (nice != 0 && setpriority(PRIO_PROCESS, static_cast<id_t>(tid), nice) != 0 && failed.empty())
-      failed = "nice " + std::to_string(nice) + ": " + std::strerror(errno);
-    sched_param sp{};
-    sp.sched_priority = rt;
-    if (rt > 0 && sched_setscheduler(tid, SCHED_FIFO, &sp) != 0 && failed.empty())
-      failed = "SCHED_FIFO " + std::to_string(rt) + ": " + std::strerror(errno);
-  }
-  return failed;
-}
-
-void applyPriority(ros::NodeHandle& pnh, const std::string& node) {
-  const int nice = pnh.param("nice", 0), rt = pnh.param("realtime_priority", 0);
+void applyPriority() {
+  const std::string node = ros::this_node::getName();
+  int nice = 0, rt = 0;
+  ros::param::get("~nice", nice);
+  ros::param::get("~realtime_priority", rt);
   if (nice < -20 || nice > 19) throw ConfigError("~nice: value " + std::to_string(nice) + " outside [-20, 19]");
   if (rt < 0 || rt > 99) throw ConfigError("~realtime_priority: value " + std::to_string(rt) + " outside [0, 99]");
   if (nice == 0 && rt == 0) return;
-  size_t threads = 0;
-  const std::string failed = setPriority(nice, rt, &threads);
-  // Again once a second: a thread started later by one that had not been set yet (roscpp starts some
-  // lazily, and a thread born while the list was read is missed) runs at 0 otherwise; a fresh bare-machine
-  // check found one such thread in each control node.
-  static ros::WallTimer again;
-  if (failed.empty())
-    again = pnh.createWallTimer(ros::WallDuration(1.0), [nice, rt](const ros::WallTimerEvent&) { setPriority(nice, rt, nullptr); });
+  std::string failed;  // (Linux keeps both per thread: pid 0 is this one)
+  if (nice != 0 && setpriority(PRIO_PROCESS, 0, nice) != 0)
+    failed = "nice " + std::to_string(nice) + ": " + std::strerror(errno);
+  sched_param sp{};
+  sp.sched_priority = rt;
+  if (rt > 0 && sched_setscheduler(0, SCHED_FIFO, &sp) != 0 && failed.empty())
+    failed = "SCHED_FIFO " + std::to_string(rt) + ": " + std::strerror(errno);
   if (!failed.empty())
     ROS_WARN("%s: priority not applied (%s): raising a priority needs root, CAP_SYS_NICE or an RLIMIT_NICE / "
              "RLIMIT_RTPRIO in limits.conf; running at the priority it has", node.c_str(), failed.c_str());
   else
-    ROS_INFO("%s: nice %d%s on its %zu threads (and any it starts later)", node.c_str(), nice,
-             rt > 0 ? (", SCHED_FIFO " + std::to_string(rt)).c_str() : "", threads);
+    ROS_INFO("%s: nice %d%s, inherited by every thread it starts", node.c_str(), nice,
+             rt > 0 ? (", SCHED_FIFO " + std::to_string(rt)).c_str() : "");
 }
 
 void waitForParam(ros::NodeHandle& nh, const std::string& key, double timeout) {
@@ -187,7 +178,9 @@ void waitForParam(ros::NodeHandle& nh, const std::string& key, double timeout) {
       throw ConfigError("rosparam " + key + " not set within " + std::to_string(timeout) +
                         " s (is the simulator bridge running?)");
     DR_INFO_THROTTLE(5.0, "%s: waiting for rosparam %s", ros::this_node::getName().c_str(), key.c_str());
+    if (t_constructing) g_constructing.unlock();  // (the simulator's nodelet sets it)
     ros::WallDuration(0.05).sleep();
+    if (t_constructing) g_constructing.lock();
   }
 }
 

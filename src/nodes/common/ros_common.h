@@ -8,6 +8,7 @@
 #include <ros/ros.h>
 
 #include <array>
+#include <atomic>
 #include <functional>
 #include <vector>
 #include <string>
@@ -19,10 +20,11 @@
 
 // Throttled logging on wall time: ROS_*_THROTTLE use ros::Time, which is the simulator's /clock in
 // a race (it stands still while a node waits for it, so "waiting for ..." would never print).
-// The first call prints at once.
+// The first call prints at once. One clock per call site, shared by the nodelets of a manager (atomic:
+// their threads call it at once).
 #define DR_LOG_THROTTLE(level, period, ...)                                      \
   do {                                                                           \
-    static double dr_last_log_ = -1e18;                                          \
+    static std::atomic<double> dr_last_log_{-1e18};                              \
     const double dr_now_ = ::ros::WallTime::now().toSec();                       \
     if (dr_now_ - dr_last_log_ >= (period)) {                                    \
       dr_last_log_ = dr_now_;                                                    \
@@ -59,13 +61,18 @@ YamlFile loadConfigParam(ros::NodeHandle& pnh, const std::string& param, ConfigK
 // the process exits 1. Nodes wrap their construction in this.
 void runOrDie(const std::string& node, const std::function<void()>& f);
 
-// Scheduling of a node's process, from its private parameters, applied to every thread it has (threads
-// started later inherit it; applied again once a second for threads born from one not yet set): `~nice` (int, -20..19, default 0) and `~realtime_priority` (int, 0..99,
-// default 0 = the normal scheduler; > 0: SCHED_FIFO at that priority). Lowering a priority (nice > 0) needs
-// nothing; raising it (nice < 0) or SCHED_FIFO needs root, CAP_SYS_NICE or an RLIMIT_NICE / RLIMIT_RTPRIO
-// (limits.conf): without it the node logs one warning and runs at the priority it has. A value outside
-// its range refuses to start (ConfigError). Process nodes only: nodelets share their manager's threads.
-void applyPriority(ros::NodeHandle& pnh, const std::string& node);
+// Runs a nodelet's construction `f` as runOrDie does, while no other nodelet of this process is constructed:
+// roscpp links a subscriber to a publisher of its own process twice (each message then arrives twice) when one
+// thread subscribes to a topic while another advertises it. waitForParam lets the others go on while it waits.
+void constructNodelet(const std::string& name, const std::function<void()>& f);
+
+// Scheduling of a node's process, from its private parameters `~nice` (int, -20..19, default 0) and
+// `~realtime_priority` (int, 0..99, default 0 = the normal scheduler; > 0: SCHED_FIFO at that priority), set on
+// the calling thread: call it from main after ros::init, before roscpp starts (no NodeHandle yet), so every
+// thread of the process descends from it and inherits it. Raising a priority (nice < 0) or SCHED_FIFO needs
+// root, CAP_SYS_NICE or an RLIMIT_NICE / RLIMIT_RTPRIO (limits.conf): without it the node logs one warning and
+// runs at the priority it has. A value outside its range refuses to start (ConfigError). Process nodes only.
+void applyPriority();
 
 // Waits (wall time, up to timeout s) until the simulator bridge has set the rosparam `key`;
 // throws ConfigError naming the key when it does not appear.

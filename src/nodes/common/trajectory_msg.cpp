@@ -30,7 +30,7 @@ nav_msgs::Path toPathMsg(const Trajectory& t, double dt, const ros::Time& stamp)
   nav_msgs::Path path;
   path.header.stamp = stamp;
   path.header.frame_id = "world";
-  for (const FlatReference& r : t.sample(dt)) {
+  for (const FlatReference& r : t.sample(dt, 60.0)) {  // a minute ahead: the hover held after the finish is 1e4 s
     geometry_msgs::PoseStamped ps;
     ps.header = path.header;
     ps.pose.position.x = r.p.x();

@@ -16,6 +16,6 @@ drone_racing::PolynomialTrajectory toMsg(const Trajectory& t, uint32_t gate_inde
 bool fromMsg(const drone_racing::PolynomialTrajectory& m, Trajectory* out);
 
 // The trajectory sampled every dt s as a nav_msgs/Path (world frame, yaw as orientation), for rviz.
-nav_msgs::Path toPathMsg(const Trajectory& t, double dt, const ros::Time& stamp);
+nav_msgs::Path toPathMsg(const Trajectory& t, double dt, const ros::Time& stamp);  // the first 60 s, every dt
 
 }  // namespace dr
