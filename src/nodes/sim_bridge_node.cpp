@@ -721,9 +721,21 @@ class SimBridge {
              static_cast<unsigned long>(gate_->count(CommandGate::Verdict::Past)),
              static_cast<unsigned long>(foreign_commands_),
              command_source_.empty() ? "(any accepted)" : command_source_.c_str());
+  }
+
+  // After the finish and the linger: the last tick, then the exit.
+  void end() {
+    if (pacing_ == "lockstep" && !g_sigint) {
+      // A last tick lists the final messages (status); the followers (recorder) get them before the exit.
+      lockstep_->tickDone(ros::Time(sim_->time()));
+      std::unique_lock<std::mutex> lock(mutex_);
+      if (!followersAt(sim_->time(), lock, 5.0))
+        ROS_WARN("[race] lockstep: a follower did not finish the last tick within 5 s (the bag may miss its end)");
+    }
+    // results.yaml once the world stops: its message counts take in the linger and the last tick.
     if (!results_path_.empty()) {
       try {
-        ref.writeResultsYaml(results_path_);
+        sim_->referee().writeResultsYaml(results_path_);
         std::ofstream(results_path_, std::ios::app)  // ours, beside FlightGoggles' keys
             << "commands:\n  accepted: " << gate_->count(CommandGate::Verdict::Accepted)
             << "\n  clamped: " << gate_->count(CommandGate::Verdict::Clamped)
@@ -736,17 +748,6 @@ class SimBridge {
       } catch (const std::exception& e) {
         ROS_ERROR("cannot write results: %s", e.what());
       }
-    }
-  }
-
-  // After the finish and the linger: the last tick, then the exit.
-  void end() {
-    if (pacing_ == "lockstep" && !g_sigint) {
-      // A last tick lists the final messages (status); the followers (recorder) get them before the exit.
-      lockstep_->tickDone(ros::Time(sim_->time()));
-      std::unique_lock<std::mutex> lock(mutex_);
-      if (!followersAt(sim_->time(), lock, 5.0))
-        ROS_WARN("[race] lockstep: a follower did not finish the last tick within 5 s (the bag may miss its end)");
     }
     // Let latched status and the last messages go out before the node exits.
     ros::WallDuration(0.3).sleep();
