@@ -1,15 +1,7 @@
-# Profile fastest: the fastest found that completes every race of seeds 0:99 without a collision.
-# Changes from planner.yaml: v_max 18 (near the 18.9 m/s drag limit), a_max 25, nominal_speed 13,
-# approach_distance 0 (centre-only waypoints: the approach/exit points force a slow-down at every gate),
-# thrust_accel_max 34 (not enforced here: all_limits is off), min_waypoint_distance 1.0 (drop the gate
-# waypoint 1 m before its plane; 0.5 dips into the ground or Gate1 on ~10 % of seeds, 1.25-1.5 are faster but hit
-# on 2-3 % of seeds 0:99).
-# Measured on the FlightGoggles airframe (batch_racer --seeds 0:99 --profile config/profiles/fastest.yaml,
-# geometric): 100/100 completed with every gate, 0 collisions, lap min 19.103 / median 19.509 / max 20.498 s,
-# leaderboard 90.87. With --pixel-noise 1 --dropout 0.1: 100/100, median 19.43 s (Kalman gate filter).
-# --controller small_angle: 2/20 (use geometric). Tuned on the AlphaPilot course: on the other library
-# courses (config/courses/) it completes 23-60 % (docs/results.md "Courses").
-# Point-mass bound (point_mass_bound, nominal gates): 12.66 s at 36.98 m/s^2, 13.25 s at 34.
+# Profile fastest: the AlphaPilot course's fastest thesis-allocation profile (centre-only waypoints, v_max 18 near
+# the airframe's drag limit, a_max 25, nominal_speed 13, the gate waypoint dropped 1 m before its plane). Made for
+# that course: on the other library courses it loses races; generalist.yaml flies any course. Figures:
+# docs/results.md "Courses".
 #
 # Trajectory generation (thesis ch. 5 and 6.3). Units: m, s, rad.
 limits:

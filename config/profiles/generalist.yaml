@@ -1,37 +1,18 @@
-# Profile generalist (the default since 2026-12-22): the limits of fastest.yaml, made to fly any course
-# without a per-course profile, with the minimum-time allocation (issue 30). Before that date the default was
-# generalist_thesis.yaml (the thesis allocation alone); docs/results.md "Minimum-time allocation" compares them.
-#  - the minimum-time allocation (planning/min_time.h): after the thesis allocation and its tightening passes,
-#    the long horizon minimises total time + 1e-3 x effort with sampled penalties on speed, acceleration,
-#    thrust (drag included), tilt, body rate and a floor, over the durations and the certain gates' crossings
-#    (analytic gradients, L-BFGS with 60 pairs, at most 200 iterations, from the thesis durations); a piece into an
-#    uncertain gate keeps the thesis duration. Kept only when faster and within every limit the thesis plan met;
-#  - long_horizon.settle_time: a re-allocation made while the drone is less than 0.15 s from its next waypoint
-#    waits if it would bend the rest of the piece the drone is on beyond the body-rate limit;
-#  - min_time_warm_start (2026-12-23): a re-allocation (a gate moved or turned certain) starts L-BFGS from the last
-#    plan's durations and crossings, not from the thesis durations and the openings' centres;
-# Tuned on the train range only (AlphaPilot seeds 0:199, generated tracks 0:199); held-out figures measured once.
-# Changes from fastest.yaml:
-#  - time-consistent re-plans (long_horizon.keep_timing): a re-solve from the previous plan keeps its
-#    durations, so the plan does not re-time itself 60 times a second; it is allocated anew (but for
-#    the piece the drone is on) only when a gate moves more than 0.3 m or changes certainty;
-#  - the thesis allocation also enforces thrust, tilt (75 deg) and body rate (all_limits);
-#  - v_unseen 8: a gate whose estimate is uncertain by more than unseen_std is approached at 8 m/s at most;
-#  - an exit point 1 m past every gate after which the race turns by more than 60 deg;
-#  - look-ahead yaw 0.3 s: the camera turns into a turn before the drone;
-#  - 4 tightening passes of the allocation (tighten_passes, 5 % each), never on a piece into a gate not yet
-#    seen (the piece before it is tightened);
-#  - the vehicle's drag in the allocation's thrust, tilt and rate checks (limits.drag_coefficient);
-#  - gaze yaw: while the gate a piece flies to is not yet certain, the camera faces it (yaw.gaze);
-#  - the short horizon merges onto the long trajectory over 0.3 s (short_horizon.merge_time);
-#  - crossings free inside the openings of gates already certain (gates.free_crossings) and a_max 30;
-#  - the approach to an uncertain gate at most at the camera's speed (limits.camera_vfov_deg).
-# Measured (docs/results.md "Courses"; batch_racer --course F --seeds 0:99, FlightGoggles airframe, geometric, the
-# default perception's reprojection filter at 1.5 px with the odometry's pose covariance): 100/100 completed with
-# every gate and 0 collisions on each library course; laps min / median / max: alphapilot_final 16.23 / 16.89 /
-# 17.81 s (leaderboard 93.60), figure_eight 16.39 / 17.02 / 18.30 s, split_s 8.28 / 8.88 / 9.34 s (issue 29's entry point), slalom 5.68 /
-# 6.07 / 6.46 s. AlphaPilot official draws 50/50 (both sets), median 16.93 s (docs/results.md "Lap-time push").
-# Every main parameter at -30 % and +30 %: docs/results.md "No cliff".
+# Profile generalist, the default: fastest.yaml's limits, made to fly any course without a per-course profile.
+#  - time allocation: the thesis allocation with its tightening passes (4 x 5 %, never on a piece into a gate not
+#    yet seen), then the minimum-time allocation (planning/min_time.h), kept only when faster and within every
+#    limit the thesis plan met; a re-allocation starts from the last plan (min_time_warm_start) and waits while
+#    the drone is within settle_time of its next waypoint if it would bend its piece beyond the body-rate limit;
+#  - time-consistent re-plans (long_horizon.keep_timing): a re-solve keeps the last plan's durations unless a gate
+#    moved more than 0.3 m or changed certainty;
+#  - every limit sampled with the vehicle's drag (thrust, tilt 75 deg, body rate), a_max 30, v_max 18;
+#  - a gate not yet localised (uncertainty above limits.unseen_std) is approached at v_unseen at most and faced by
+#    the camera (yaw.gaze), unless its perturbation bound keeps a path aimed at it inside its opening;
+#  - crossings free inside every opening from the first estimate (gates.free_crossings), less a margin from the
+#    gate's uncertainty; entry and exit points where the race turns hard into or out of a gate;
+#  - after the last gate, a brake to a hover clear of the gates (long_horizon.stop_accel).
+# Tuned on the train range only (AlphaPilot seeds 0:999, generated tracks 0:999); figures, the held-out tracks and
+# every main parameter at -30 % and +30 %: docs/results.md.
 #
 # Trajectory generation (thesis ch. 5 and 6.3). Units: m, s, rad.
 limits:
@@ -88,8 +69,9 @@ gates:
                              # 185/200, where 0.5 gave 196, both at a_max 35; docs/results.md "Lap-time push")
   crossing_std_factor: 2.0   # x the gate's uncertainty, added to crossing_margin (1.0, train 2026-12-23: AlphaPilot
                              # 16.40 s against 16.55, but VIO 195/200 with every gate against 197; not taken), less
-  crossing_correction_accel: 6.0 # m/s^2 x tau^2 / 6, what a correction can still fly out in the time tau left to
-                             # the gate (a far gate's error can, a near one's cannot; docs/results.md "Crossings committed early")
+  crossing_correction_accel: 6.0 # m/s^2: of a gate not yet localised, accel x tau^2 / 6 of that multiple is
+                             # taken off, what a correction can still fly out in the time tau left to the gate once it
+                             # is seen (docs/results.md "Crossings committed early")
   crossing_min_height: 1.8   # m: never lower (nor a gate whose centre is lower crossed below it). The plan has
                              # no ground constraint: without it two low crossings in a row (Gates 22, 15) and a
                              # lagging drone's restarts dipped to the ground (2 of 1000 races at 1 px noise)

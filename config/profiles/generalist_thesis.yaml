@@ -1,28 +1,6 @@
-# Profile generalist_thesis: the default profile until 2026-12-22 (generalist.yaml then had the thesis
-# allocation alone): generalist.yaml without the minimum-time allocation and without long_horizon.settle_time.
-# Kept to compare against (race_matches_batch_min_time.test, bench_planning, docs/results.md).
-# Profile generalist: the fastest profile's limits, made to fly any course (config/courses/) without a
-# per-course profile. Changes from fastest.yaml:
-#  - time-consistent re-plans (long_horizon.keep_timing): a re-solve from the previous plan keeps its
-#    durations, so the plan does not re-time itself 60 times a second; it is allocated anew (but for
-#    the piece the drone is on) only when a gate moves more than 0.3 m or changes certainty;
-#  - the thesis allocation also enforces thrust, tilt (75 deg) and body rate (all_limits);
-#  - v_unseen 8: a gate whose estimate is uncertain by more than unseen_std is approached at 8 m/s at most;
-#  - an exit point 1 m past every gate after which the race turns by more than 60 deg;
-#  - look-ahead yaw 0.3 s: the camera turns into a turn before the drone;
-#  - 4 tightening passes of the allocation (tighten_passes, 5 % each), never on a piece into a gate not yet
-#    seen (the piece before it is tightened);
-#  - the vehicle's drag in the allocation's thrust, tilt and rate checks (limits.drag_coefficient);
-#  - gaze yaw: while the gate a piece flies to is not yet certain, the camera faces it (yaw.gaze);
-#  - the short horizon merges onto the long trajectory over 0.3 s (short_horizon.merge_time);
-#  - crossings free inside the openings of gates already certain (gates.free_crossings) and a_max 30;
-#  - the approach to an uncertain gate at most at the camera's speed (limits.camera_vfov_deg).
-# Measured (docs/results.md "Courses"; batch_racer --course F --seeds 0:99, FlightGoggles airframe, geometric, the
-# default perception's reprojection filter at 1.5 px with the odometry's pose covariance): 100/100 completed with
-# every gate and 0 collisions on each library course; laps min / median / max: alphapilot_final 16.23 / 16.89 /
-# 17.81 s (leaderboard 93.60), figure_eight 16.39 / 17.02 / 18.30 s, split_s 8.28 / 8.88 / 9.34 s (issue 29's entry point), slalom 5.68 /
-# 6.07 / 6.46 s. AlphaPilot official draws 50/50 (both sets), median 16.93 s (docs/results.md "Lap-time push").
-# Every main parameter at -30 % and +30 %: docs/results.md "No cliff".
+# Profile generalist_thesis: generalist.yaml with the thesis allocation alone (no minimum-time allocation, no
+# long_horizon.settle_time): the baseline the minimum-time allocation is compared against
+# (race_matches_batch_min_time.test, bench_planning, docs/results.md "Minimum-time allocation").
 #
 # Trajectory generation (thesis ch. 5 and 6.3). Units: m, s, rad.
 limits:

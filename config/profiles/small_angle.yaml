@@ -1,5 +1,5 @@
-# Profile for the small-angle controller: its linearisation holds to 35 deg of tilt, so the
-# planner keeps horizontal acceleration under g tan 35 deg. Otherwise config/planner.yaml.
+# Profile for the small-angle controller: its linearisation holds to 35 deg of tilt, so the planner keeps the
+# horizontal acceleration under g tan 35 deg (v_max 9, a_max 6); otherwise thesis_normal.yaml.
 # Trajectory generation (thesis ch. 5 and 6.3). Units: m, s, rad.
 limits:
   v_max: 9.0             # m/s

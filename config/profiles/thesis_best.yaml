@@ -1,7 +1,5 @@
-# Profile thesis_best: the thesis's best speed (planner.yaml with v_max 14 and nominal_speed v_m 10;
-# approach points 1.0 m kept as in the thesis).
-# Measured (batch_racer --seeds 0:19 --profile config/profiles/thesis_best.yaml, geometric): 20/20 completed,
-# 0 collisions, lap min 29.740 / median 30.304 / max 30.849 s (FlightGoggles airframe).
+# Profile thesis_best: the thesis's best speed (v_max 14, nominal speed v_m 10, approach points 1.0 m, the thesis
+# time allocation). Figures: docs/results.md.
 #
 # Trajectory generation (thesis ch. 5 and 6.3). Units: m, s, rad.
 limits:

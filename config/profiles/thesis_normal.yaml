@@ -1,7 +1,5 @@
-# Profile thesis_normal: the thesis's "normal speed" (an unchanged copy of config/planner.yaml:
-# v_max 12, a_max 15, v_m 8, approach_distance 1.0, thesis time allocation).
-# Measured (batch_racer --seeds 0:19 --profile config/profiles/thesis_normal.yaml, geometric): 20/20 completed,
-# 0 collisions, lap min 32.003 / median 32.449 / max 33.175 s (FlightGoggles airframe).
+# Profile thesis_normal: the thesis's "normal speed" (v_max 12, a_max 15, v_m 8, approach points 1.0 m, the thesis
+# time allocation). Figures: docs/results.md.
 #
 # Trajectory generation (thesis ch. 5 and 6.3). Units: m, s, rad.
 limits:
