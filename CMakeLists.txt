@@ -135,6 +135,7 @@ install(TARGETS dr_common dr_control dr_dynamics dr_estimation dr_loopback dr_pe
 catkin_install_python(PROGRAMS
   scripts/campaign.py scripts/plot_flight.py scripts/plot_gate_convergence.py scripts/plot_estimate.py
   scripts/race_launch.py scripts/race_report.py scripts/trail_markers.py scripts/tune.py scripts/generate_tracks.py
+  scripts/compare_races.py
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(FILES scripts/alphapilot_data.py scripts/course_file.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(PROGRAMS scripts/race.sh DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

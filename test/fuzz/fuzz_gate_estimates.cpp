@@ -22,7 +22,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       C c = nominal[op % 3];
       for (auto& v : c)
         if (in.byte() & 1) v += Eigen::Vector3d(in.number(), in.number(), in.number());
-      tracker.setGateCorners(in.byte() % 4, c);
+      const int slot = in.byte() % 4;
+      tracker.setGateCorners(slot, c, in.number());  // any uncertainty, NaN and negative included
+      if (in.byte() & 1) tracker.setGateBound(slot, Eigen::Vector3d(in.number(), in.number(), in.number()));
     } else {
       VehicleState s;
       t += (op & 2) ? in.number() : 1.0 / 60;

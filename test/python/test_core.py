@@ -74,8 +74,8 @@ class Race(unittest.TestCase):
 
     def test_ekf_and_vio_races_are_batch_racers(self):
         for estimator in ("ekf", "vio"):
-            row = batch_rows("--seeds", "2", "--estimator", estimator, "--max-time", "7")[0]
-            got = as_csv(racing.race(seed=2, estimator=estimator, max_time=7.0))
+            row = batch_rows("--seeds", "2", "--estimator", estimator, "--max-time", "8")[0]
+            got = as_csv(racing.race(seed=2, estimator=estimator, max_time=8.0))
             self.assertEqual(got, {k: row[k] for k in got}, estimator)
             self.assertGreater(int(row["gates_passed"]), 2)
 

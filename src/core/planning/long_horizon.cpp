@@ -451,6 +451,7 @@ bool LongHorizonTracker::setGateCorners(int slot, const Corners& corners, double
 bool LongHorizonTracker::setGateBound(int slot, const Eigen::Vector3d& bound) {
   if (slot < 0 || static_cast<size_t>(slot) >= gates_.size() || !(bound.array() >= 0.0).all()) return false;
   gates_[slot].bound = bound;
+  sequencer_.setGates(gates_);
   return true;
 }
 
