@@ -58,10 +58,6 @@ class LongHorizonNode {
     tracker_ = pluginOrBuiltin<drone_racing::LongHorizonPlugin, MinAccelerationLongHorizonPlugin>(
         pnh, "drone_racing::LongHorizonPlugin", &loader_);
     tracker_->initialize(pnh, params_, gates.names, gates.corners);
-    const GateMapParams map = loadGateMapParams(nh);  // the perturbation bounds, as the batch race's StackFeed::start
-    for (size_t i = 0; i < gates.names.size(); ++i)
-      for (size_t k = 0; k < map.names.size(); ++k)
-        if (map.names[k] == gates.names[i]) tracker_->setGateBound(static_cast<int>(i), map.bounds[k].head<3>());
     stage_ = std::make_unique<LongHorizonStage>(tracker_.get(), gates.names);
     ROS_INFO("long_horizon_planner: %zu race gates", gates.names.size());
   }

@@ -24,7 +24,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         if (in.byte() & 1) v += Eigen::Vector3d(in.number(), in.number(), in.number());
       const int slot = in.byte() % 4;
       tracker.setGateCorners(slot, c, in.number());  // any uncertainty, NaN and negative included
-      if (in.byte() & 1) tracker.setGateBound(slot, Eigen::Vector3d(in.number(), in.number(), in.number()));
     } else {
       VehicleState s;
       t += (op & 2) ? in.number() : 1.0 / 60;

@@ -55,9 +55,6 @@ void markEntries(std::vector<GateWaypoint>* gates, const Eigen::Vector3d& start,
     GateWaypoint& g = (*gates)[i];
     const Eigen::Vector3d from = g.center - (i == 0 ? start : (*gates)[i - 1].center);
     g.entry = turn_deg < 180.0 && from.norm() > 1e-9 && from.normalized().dot(g.normal) < cos_turn;
-    g.from = from.norm() > 1e-9 ? from.normalized() : Eigen::Vector3d::Zero();
-    const Eigen::Vector3d to = i + 1 < gates->size() ? Eigen::Vector3d((*gates)[i + 1].center - g.center) : Eigen::Vector3d::Zero();
-    g.to = to.norm() > 1e-9 ? to.normalized() : Eigen::Vector3d::Zero();
   }
 }
 

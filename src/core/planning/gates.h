@@ -3,7 +3,6 @@
 #pragma once
 #include <Eigen/Dense>
 #include <array>
-#include <limits>
 #include <string>
 #include <vector>
 
@@ -17,12 +16,6 @@ struct GateWaypoint {
   Eigen::Vector3d normal = Eigen::Vector3d::UnitX();  // unit, the direction of flight through the gate
   double half_width = 0.0, half_height = 0.0;         // opening, m (along widthAxis / heightAxis)
   double uncertainty = 0.0;  // m, how far the estimate may be off (perception); see limits.v_unseen
-  // How far the true gate can be from `nominal`, its centre on the nominal course, along each world axis (m; the
-  // course's perturbation bound; infinite: unknown), and the race's directions into it and out of it (unit, from the
-  // previous gate and to the next one; zero: along the normal): LongHorizonPlanner::boundOffset.
-  Eigen::Vector3d bound = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
-  Eigen::Vector3d nominal = Eigen::Vector3d::Zero();
-  Eigen::Vector3d from = Eigen::Vector3d::Zero(), to = Eigen::Vector3d::Zero();
   bool entry = false;        // an entry point before it (gates.entry_turn_deg; markEntries)
 };
 
@@ -38,8 +31,8 @@ GateWaypoint gateFromCorners(const std::string& name, const std::array<Eigen::Ve
                              const Eigen::Vector3d& flight_direction);
 // Flips each normal to point from the previous gate (or start) to the next one.
 void orientGates(std::vector<GateWaypoint>* gates, const Eigen::Vector3d& start);
-// Sets each gate's entry flag (the direction from the previous gate, or start, differs from its normal by more
-// than turn_deg) and its directions from the previous gate and to the next.
+// Sets each gate's entry flag: the direction from the previous gate (or start) differs from its normal by more
+// than turn_deg.
 void markEntries(std::vector<GateWaypoint>* gates, const Eigen::Vector3d& start, double turn_deg);
 
 // A waypoint of the long horizon: position, the normal of the gate it belongs to,

@@ -52,44 +52,15 @@ constexpr double kNearGate = 3.0;
 // m: a waypoint that moved more than this since the last plan (a new gate estimate) re-times its pieces.
 constexpr double kMovedWaypoint = 0.3;
 
-namespace {
-// m: how far from the true gate's centre, along its in-plane axis a, a path aimed at the estimate's centre can
-// cross the true gate's plane, by the gate's bound (the true centre is nominal + D, |D_k| <= bound_k). A path along
-// u moved by D crosses the plane moved by D at D.q along a, q = a - (u.a / u.n) n; u: the race's direction into the
-// gate and out of it (the worse). Infinite: no bound, or a direction nearly in the plane.
-double boundOffset(const GateWaypoint& g, const Eigen::Vector3d& a) {
-  double worst = g.bound.allFinite() ? 0.0 : std::numeric_limits<double>::infinity();
-  for (const Eigen::Vector3d& d : {g.from, g.to}) {
-    const Eigen::Vector3d u = d.isZero() ? g.normal : d;
-    if (!(u.dot(g.normal) > 0.1)) return std::numeric_limits<double>::infinity();
-    const Eigen::Vector3d q = a - u.dot(a) / u.dot(g.normal) * g.normal;
-    worst = std::max(worst, q.cwiseAbs().dot(g.bound) + std::abs((g.center - g.nominal).dot(q)));
-  }
-  return worst;
-}
-}  // namespace
-
-// Every place gate g can be at by its bound keeps a path aimed at its estimate inside the opening less crossing_margin.
-bool LongHorizonPlanner::withinBound(const GateWaypoint& g) const {
-  const double m = params_.gates.crossing_margin;
-  return m + boundOffset(g, gateWidthAxis(g)) < g.half_width && m + boundOffset(g, gateHeightAxis(g)) < g.half_height;
+bool LongHorizonPlanner::uncertain(const GateWaypoint& g) const {
+  return params_.limits.v_unseen > 0.0 && g.uncertainty > params_.limits.unseen_std;
 }
 
-// Uncertain: perception's uncertainty above unseen_std, unless the gate is withinBound and the next one is localised
-// (then it is flown as a certain gate, its crossing in what its bound leaves of the opening; while the next one is
-// not, the slow approach to this one is where the camera can find it).
-bool LongHorizonPlanner::uncertain(const std::vector<GateWaypoint>& gates, int k) const {
-  const double s = params_.limits.unseen_std;
-  return params_.limits.v_unseen > 0.0 && gates[k].uncertainty > s &&
-         !(withinBound(gates[k]) && (k + 1 == static_cast<int>(gates.size()) || gates[k + 1].uncertainty <= s));
-}
-
-// The opening less, from each edge, crossing_margin and the estimate's error (crossing_std_factor sigma, at most
-// what the gate's bound allows along the axis). A gate not yet localised (uncertainty above unseen_std) takes off
-// the error what can be flown out in the time tau left to it once it is seen (a late lateral correction d asks a
-// cubic about 6 d / tau^2, at most crossing_correction_accel; tau: the last plan's arrival, else the distance at
-// nominal_speed), unless it is withinBound (its view may come late: the bound alone). A localised gate's error
-// is kept whole: later views refine it little.
+// The opening less, from each edge, crossing_margin and the estimate's error, crossing_std_factor sigma. A gate not
+// yet localised (uncertainty above unseen_std) takes off that error what can be flown out in the time tau left to it
+// once it is seen: a late lateral correction d asks a cubic about 6 d / tau^2, at most crossing_correction_accel (tau:
+// the last plan's arrival, else the distance at nominal_speed). A localised gate's error is kept whole: later views
+// refine it little.
 bool LongHorizonPlanner::crossingBox(const Draft& d, int i, CrossingGroup* c) const {
   const GateParams& p = params_.gates;
   const GateWaypoint& g = (*d.gates)[d.w[i].gate];
@@ -97,19 +68,17 @@ bool LongHorizonPlanner::crossingBox(const Draft& d, int i, CrossingGroup* c) co
   const int k = last_.find(d.keys[i]);
   const double tau = k >= 0 ? std::max(0.0, last_.arrival[k] - d.state.t)
                             : (g.center - d.state.p).norm() / params_.allocation.nominal_speed;
-  const bool unseen = g.uncertainty > params_.limits.unseen_std;
-  const double credit = unseen ? p.crossing_correction_accel * tau * tau / 6.0 : 0.0;
-  const double e = unseen && withinBound(g) ? std::numeric_limits<double>::infinity()
-                                             : std::max(0.0, p.crossing_std_factor * g.uncertainty - credit);
-  const Eigen::Vector2d b(g.half_width - p.crossing_margin - std::min(e, boundOffset(g, c->axes.col(0))),
-                          g.half_height - p.crossing_margin - std::min(e, boundOffset(g, c->axes.col(1))));
-  c->hi = b.cwiseMax(0.0);
-  if (!p.free_crossings || c->hi.isZero()) return false;
-  c->lo = -c->hi;
+  const double credit =
+      g.uncertainty > params_.limits.unseen_std ? p.crossing_correction_accel * tau * tau / 6.0 : 0.0;
+  const double m = p.crossing_margin + std::max(0.0, p.crossing_std_factor * g.uncertainty - credit);
+  const Eigen::Vector2d b = Eigen::Vector2d(g.half_width - m, g.half_height - m).cwiseMax(0.0);
+  if (!p.free_crossings || b.isZero()) return false;
+  c->hi = b;
+  c->lo = -b;
   // Not below crossing_min_height (nor above the centre on that account): the width axis is level, so the
   // height offset alone moves the crossing up or down.
   const double hz = c->axes(2, 1);
-  if (hz > 0.1) c->lo.y() = std::min(0.0, std::max(-c->hi.y(), (p.crossing_min_height - g.center.z()) / hz));
+  if (hz > 0.1) c->lo.y() = std::min(0.0, std::max(-b.y(), (p.crossing_min_height - g.center.z()) / hz));
   return true;
 }
 
@@ -160,7 +129,6 @@ LongHorizonPlanner::Draft LongHorizonPlanner::draft(const VehicleState& state, c
   d.base.resize(3, M - 1);
   for (int i = 0; i + 1 < M; ++i) d.base.col(i) = d.w[i].p;
   d.points = d.base;
-  d.caps = approachCaps(d);
   return d;
 }
 
@@ -203,7 +171,7 @@ void LongHorizonPlanner::keepTimes(Draft* d) const {
     const int k = last_.find(d->keys[i]);
     if (d->keep && k >= 0)
       d->keep = (d->stays[i] || (last_.waypoints[k].p - last_.offsets[k] - d->w[i].p).norm() <= kMovedWaypoint) &&
-                last_.capped[k] == (d->caps[i] < 1e299);
+                last_.uncertain[k] == uncertain((*d->gates)[d->w[i].gate]);
     if (i == 0) d->first_kept = d->keep;
   }
 }
@@ -243,24 +211,20 @@ std::vector<CrossingGroup> LongHorizonPlanner::crossingGroups(Draft* d) const {
   return groups;
 }
 
-// The approach to an uncertain gate: at most unseenSpeed() on the second half of each piece into one of its waypoints.
-Eigen::VectorXd LongHorizonPlanner::approachCaps(const Draft& d) const {
-  const int M = d.pieces();
-  const double v = params_.limits.unseenSpeed();
-  Eigen::VectorXd cap = Eigen::VectorXd::Constant(M, 1e300);
-  for (int j = 0; j < M; ++j)
-    if (uncertain(*d.gates, d.w[j].gate)) cap[j] = v;
-  return cap;
-}
-
 // Durations and crossings anew: the thesis allocation (pieces into an uncertain gate at most at v_unseen), then
 // min_time from its durations with the certain gates' crossings free, kept if faster and no limit the thesis plan
 // met is broken; else the crossings that minimise the thesis plan's cost, allocated again through them.
 bool LongHorizonPlanner::allocate(Draft* d, Trajectory* tr, AllocationResult* res) {
   const int M = d->pieces();
-  const bool capped = (d->caps.array() < 1e299).any();
+  Eigen::VectorXd vcap = Eigen::VectorXd::Constant(M, 1e300);
+  bool capped = false;
+  for (int i = 0; i < M; ++i)
+    if (uncertain((*d->gates)[d->w[i].gate])) {
+      vcap[i] = params_.limits.unseenSpeed();
+      capped = true;
+    }
   const std::vector<CrossingGroup> groups = crossingGroups(d);
-  const Eigen::VectorXd* cap = capped ? &d->caps : nullptr;
+  const Eigen::VectorXd* cap = capped ? &vcap : nullptr;
   const double first = d->first_kept ? d->kept[0] : 0.0;
   *res = allocator_.thesis(d->start, d->end, d->points, tr, d->state.t, nullptr, cap, first);
   if (!res->solved) return false;
@@ -294,7 +258,7 @@ bool LongHorizonPlanner::minTime(Draft* d, const std::vector<CrossingGroup>& gro
   Eigen::VectorXd T0 = Eigen::Map<const Eigen::VectorXd>(tr->durations().data(), M);
   std::vector<bool> hold(M, false);
   if (params_.allocation.min_time_hold_uncertain)
-    for (int i = 0; i < M; ++i) hold[i] = d->caps[i] < 1e299;
+    for (int i = 0; i < M; ++i) hold[i] = uncertain((*d->gates)[d->w[i].gate]);
   Eigen::Matrix2Xd off0 = Eigen::Matrix2Xd::Zero(2, static_cast<int>(groups.size()));
   const bool warm = params_.allocation.min_time_warm_start && d->times_kept;
   if (warm) {
@@ -310,7 +274,7 @@ bool LongHorizonPlanner::minTime(Draft* d, const std::vector<CrossingGroup>& gro
   Eigen::Matrix3Xd view = Eigen::Matrix3Xd::Constant(3, M, std::numeric_limits<double>::quiet_NaN());
   for (int i = 0; i < M && params_.allocation.min_time_view; ++i) {
     const GateWaypoint& g = (*d->gates)[d->w[i].gate];
-    if (d->caps[i] < 1e299 && (g.center - d->w[i].p).dot(g.normal) >= -1e-9) view.col(i) = g.center;
+    if (uncertain(g) && (g.center - d->w[i].p).dot(g.normal) >= -1e-9) view.col(i) = g.center;
   }
   min_time_.setViewTargets(view);
   Trajectory trm;
@@ -361,7 +325,7 @@ void LongHorizonPlanner::assignYaw(const Draft& d, Trajectory* tr) const {
       for (int j = i; j < M; ++j)
         if (d.w[j].center) {
           const GateWaypoint& g = (*d.gates)[d.w[j].gate];
-          if (params_.yaw.gaze == YawParams::Gaze::All || uncertain(*d.gates, d.w[j].gate)) gaze[i] = g.center;
+          if (params_.yaw.gaze == YawParams::Gaze::All || g.uncertainty > params_.limits.unseen_std) gaze[i] = g.center;
           break;
         }
   YawGuide guide;
@@ -381,8 +345,8 @@ void LongHorizonPlanner::remember(Draft* d, const Trajectory& tr, const Allocati
     last_.offsets[i] = d->points.col(i) - d->w[i].p;
     d->w[i].p = d->points.col(i);
   }
-  last_.capped.resize(M);
-  for (int i = 0; i < M; ++i) last_.capped[i] = d->caps[i] < 1e299;
+  last_.uncertain.resize(M);
+  for (int i = 0; i < M; ++i) last_.uncertain[i] = uncertain((*d->gates)[d->w[i].gate]);
   last_.keys = std::move(d->keys);
   last_.waypoints = std::move(d->w);
   kept_timing_ = d->keep;
@@ -426,7 +390,6 @@ LongHorizonTracker::LongHorizonTracker(const PlannerParams& params, const std::v
     if (!why.empty()) throw std::invalid_argument("LongHorizonTracker: gate " + names[i] + ": " + why);
     gates_.push_back(gateFromCorners(names[i], nominal[i], Eigen::Vector3d::UnitX()));
     gates_.back().uncertainty = 1e9;  // the nominal prior until perception says otherwise
-    gates_.back().nominal = gates_.back().center;
     if (!isValid(gates_.back())) throw std::invalid_argument("LongHorizonTracker: gate " + names[i] + " is degenerate");
   }
   sequencer_.setGates(gates_);
@@ -439,18 +402,7 @@ bool LongHorizonTracker::setGateCorners(int slot, const Corners& corners, double
   if (!isValid(g)) return false;
   g.uncertainty = uncertainty;
   g.entry = gates_[i].entry;  // from the nominal course, once
-  g.bound = gates_[i].bound;
-  g.nominal = gates_[i].nominal;
-  g.from = gates_[i].from;
-  g.to = gates_[i].to;
   gates_[i] = g;
-  sequencer_.setGates(gates_);
-  return true;
-}
-
-bool LongHorizonTracker::setGateBound(int slot, const Eigen::Vector3d& bound) {
-  if (slot < 0 || static_cast<size_t>(slot) >= gates_.size() || !(bound.array() >= 0.0).all()) return false;
-  gates_[slot].bound = bound;
   sequencer_.setGates(gates_);
   return true;
 }

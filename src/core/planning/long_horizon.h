@@ -65,7 +65,6 @@ class LongHorizonPlanner {
     std::vector<Eigen::Vector3d> carry;  // each waypoint's crossing offset from the last plan
     std::vector<bool> stays;             // the crossing the drone flies to stays where it was
     Eigen::VectorXd kept;                // the last plan's durations
-    Eigen::VectorXd caps;                // approachCaps()
     bool times_kept = false, keep = false, first_kept = false;  // see keepTimes()
     int pieces() const { return static_cast<int>(w.size()); }
   };
@@ -74,7 +73,7 @@ class LongHorizonPlanner {
     std::vector<PathWaypoint> waypoints;  // as crossed
     std::vector<long> keys;
     std::vector<double> arrival;          // absolute time
-    std::vector<bool> capped;             // whether the piece to it was (approachCaps)
+    std::vector<bool> uncertain;          // whether its gate was uncertain()
     std::vector<Eigen::Vector3d> offsets; // from its gate's own place (gates.free_crossings)
     int find(long key) const;             // index of a key, -1 if not there
   };
@@ -91,9 +90,7 @@ class LongHorizonPlanner {
   void assignYaw(const Draft& d, Trajectory* tr) const;
   void remember(Draft* d, const Trajectory& tr, const AllocationResult& res);
   double arrival(const Draft& d, long key) const;  // the last plan's arrival at key (NaN: none, or not timed)
-  bool uncertain(const std::vector<GateWaypoint>& gates, int k) const;  // gates[k] approached at v_unseen
-  bool withinBound(const GateWaypoint& g) const;
-  Eigen::VectorXd approachCaps(const Draft& d) const;  // per piece, the speed cap on its second half (1e300: none)
+  bool uncertain(const GateWaypoint& g) const;     // approached at v_unseen
   // The part of the opening of waypoint i's gate its crossing may use (gates.free_crossings); false: crossed at
   // its centre.
   bool crossingBox(const Draft& d, int i, CrossingGroup* box) const;
@@ -119,9 +116,6 @@ class LongHorizon {
   virtual ~LongHorizon() = default;
   // A gate estimate for race slot `slot` (uncertainty: m, the estimate's 1-sigma); false: refused.
   virtual bool setGateCorners(int slot, const Corners& corners, double uncertainty) = 0;
-  // How far race slot `slot`'s gate can be from its nominal place along each world axis (m, the course's
-  // perturbation bound); false: refused or not used.
-  virtual bool setGateBound(int /*slot*/, const Eigen::Vector3d& /*bound*/) { return false; }
   // The drone's state; true when it just passed a gate (a re-plan is due).
   virtual bool updateState(const VehicleState& state) = 0;
   virtual bool haveState() const = 0;
@@ -146,8 +140,6 @@ class LongHorizonTracker : public LongHorizon {
   // The gate keeps its flight direction. uncertainty: NaN or negative is refused; the nominal prior counts as
   // uncertain until the first call.
   bool setGateCorners(int slot, const Corners& corners, double uncertainty) override;
-  // Refused: a bound negative or NaN.
-  bool setGateBound(int slot, const Eigen::Vector3d& bound) override;
   // Orients the gates along the race on the first call (from this position), then advances the sequencer.
   bool updateState(const VehicleState& s) override;
   // False with no state yet, all gates passed, or a failed solve. The first plan after the last gate is the stop

@@ -90,14 +90,13 @@ StackFeed::StackFeed(const SimParams& sim_params, const RaceConfig& config, uint
 
 void StackFeed::start(const Course& course, double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q,
                       RaceStack& stack) {
+  deliver(t, p, q, {}, stack);
+  if (stack.config().estimator != "vio") return;
   auto x = [](double v) { return asXmlRpcDouble(v); };  // as the estimator node reads them (common/ros_common.h)
   std::map<std::string, Eigen::Vector4d> bounds;
   for (const Gate& g : course.nominalGates())
     bounds[g.name] = Eigen::Vector4d(x(g.perturbation_bound.x()), x(g.perturbation_bound.y()), x(g.bound_dz),
                                      x(g.perturbation_bound.z()) * M_PI / 180.0);
-  stack.gateBounds(bounds);  // before the first state, as the planner node reads them at start-up
-  deliver(t, p, q, {}, stack);
-  if (stack.config().estimator != "vio") return;
   stack.startVio(stampTime(t), bounds, course.initPosition().unaryExpr(x),
                  Eigen::Quaterniond(course.initOrientation().coeffs().unaryExpr(x)).normalized());
 }

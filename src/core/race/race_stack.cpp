@@ -77,13 +77,6 @@ void RaceStack::onPoseMeasurement(double t, const Eigen::Vector3d& p, const Eige
   if (config_.estimator == "ekf") route(estimator_.pose(t, p, q, cov));
 }
 
-void RaceStack::gateBounds(const std::map<std::string, Eigen::Vector4d>& bounds) {
-  for (size_t i = 0; i < tracker_.gates().size(); ++i) {
-    auto it = bounds.find(tracker_.gates()[i].name);
-    if (it != bounds.end()) tracker_.setGateBound(static_cast<int>(i), it->second.head<3>());
-  }
-}
-
 void RaceStack::startVio(double t, const std::map<std::string, Eigen::Vector4d>& bounds, const Eigen::Vector3d& p0,
                          const Eigen::Quaterniond& q0) {
   if (config_.estimator != "vio") return;

@@ -38,9 +38,6 @@ class RaceStack {
   void onImu(double t, const Eigen::Vector3d& accel, const Eigen::Vector3d& gyro);
   void onPoseMeasurement(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q,
                          const Eigen::Matrix<double, 6, 6>& cov);  // ekf
-  // The gates' perturbation bounds (|dx|, |dy|, |dz| m, |yaw| rad): how far each race gate can be from its nominal
-  // place, for the long horizon (LongHorizon::setGateBound; a gate not named: unknown).
-  void gateBounds(const std::map<std::string, Eigen::Vector4d>& bounds);
   // Estimator vio: the gates' perturbation bounds (|dx|, |dy|, |dz| m, |yaw| rad; a gate missing is
   // fixed) and the start pose, at time t at rest. No-op in the other modes.
   void startVio(double t, const std::map<std::string, Eigen::Vector4d>& bounds, const Eigen::Vector3d& p0,

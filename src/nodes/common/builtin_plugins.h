@@ -51,7 +51,6 @@ class MinAccelerationLongHorizonPlugin : public drone_racing::LongHorizonPlugin 
   void initialize(ros::NodeHandle&, const PlannerParams& params, const std::vector<std::string>& gates,
                   const std::vector<Corners>& nominal) override;
   bool setGateCorners(int slot, const Corners& c, double uncertainty) override;
-  bool setGateBound(int slot, const Eigen::Vector3d& b) override { return tracker_->setGateBound(slot, b); }
   bool updateState(const VehicleState& s) override { return tracker_->updateState(s); }
   bool haveState() const override { return tracker_->haveState(); }
   bool finished() const override { return tracker_->finished(); }

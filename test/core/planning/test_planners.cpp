@@ -701,53 +701,6 @@ TEST(LongHorizon, UnseenGatesAreApproachedAtVUnseen) {
   EXPECT_TRUE(tracker.setGateCorners(0, corners[0], 0.1));
   EXPECT_FALSE(tracker.setGateCorners(0, corners[0], NAN));
   EXPECT_FALSE(tracker.setGateCorners(0, corners[0], -1.0));
-  // A bound is kept through the estimates; a negative or NaN one, or one for no slot, is refused.
-  EXPECT_TRUE(tracker.setGateBound(0, Eigen::Vector3d(1.0, 0.0, 0.0)));
-  EXPECT_FALSE(tracker.setGateBound(0, Eigen::Vector3d(-1.0, 0.0, 0.0)));
-  EXPECT_FALSE(tracker.setGateBound(0, Eigen::Vector3d(NAN, 0.0, 0.0)));
-  EXPECT_FALSE(tracker.setGateBound(99, Eigen::Vector3d::Zero()));
-  EXPECT_TRUE(tracker.setGateCorners(0, corners[0], 0.2));
-  EXPECT_EQ(tracker.gates()[0].bound, Eigen::Vector3d(1.0, 0.0, 0.0));
-}
-
-// A gate not yet seen whose perturbation bound keeps it inside its opening (AlphaPilot's Gate9: turned by at most
-// 2 deg about a fixed centre) is flown as a certain gate while the next one is localised: its approach is not capped
-// at v_unseen, and its crossing stays where every place the bound allows leaves the opening's margin. While the next
-// gate is not localised the approach is capped again (there the camera finds that one); so is a gate without a
-// bound, or whose bound is wider than its opening, or whose bound moves it along a path that crosses it obliquely.
-TEST(LongHorizon, AnUnseenGateItsBoundKeepsInTheOpeningIsNotSlowed) {
-  PlannerParams p = PlannerParams::load(kGeneralist);
-  Eigen::Vector3d start;
-  auto gates = alphapilotGates(&start);
-  markEntries(&gates, start, p.gates.entry_turn_deg);
-  for (GateWaypoint& g : gates) g.nominal = g.center;
-  Trajectory tr;
-  auto speedAt = [&](const std::vector<GateWaypoint>& g) {
-    tr = planFromRest(p, start, g);
-    return tr.derivative(crossingTime(tr, g, 4), 1).norm();
-  };
-  const double vu = p.limits.unseenSpeed();
-  gates[4].uncertainty = 1.5;
-  EXPECT_LE(speedAt(gates), vu * 1.01);  // no bound known
-  gates[4].bound = Eigen::Vector3d::Zero();
-  EXPECT_GT(speedAt(gates), vu * 1.2);
-  const GateCrossing c = findCrossing(tr, gates[4], tr.t0(), tr.endTime());
-  ASSERT_TRUE(c.crossed);
-  EXPECT_GE(c.clearance, p.gates.crossing_margin - 1e-3);
-  gates[5].uncertainty = 1.5;            // the next gate not localised: found on this approach
-  EXPECT_LE(speedAt(gates), vu * 1.01);
-  gates[5].uncertainty = 0.0;
-  gates[4].bound = Eigen::Vector3d(0.5, 0.5, 0.0);  // the 1.8 m opening cannot hold it
-  EXPECT_LE(speedAt(gates), vu * 1.01);
-  // Gate14 (5.5 m wide) is crossed at 45 deg: a bound of 1.5 m along x and y would keep it in the opening's margin
-  // in its plane (0.5 + 2.12 m < 2.76 m), but moved along the flight, its plane moves the crossing by as much again.
-  gates[4].bound = Eigen::Vector3d::Zero();
-  gates[5].uncertainty = 1.5;
-  gates[5].bound = Eigen::Vector3d(1.0, 1.0, 0.0);
-  gates[6].uncertainty = 0.0;
-  const Trajectory base = planFromRest(p, start, gates);
-  gates[5].bound = Eigen::Vector3d(1.0, 1.0, 0.0) * 1.5;
-  EXPECT_GT(planFromRest(p, start, gates).endTime(), base.endTime() + 0.1);
 }
 
 // The approach to an uncertain gate is slow enough for the camera to see it: at the capped speed the drag's

@@ -48,23 +48,20 @@ TEST(Race, NominalRacerFailsWithoutPerceptionOnAPerturbedCourse) {
 }
 
 // The diagnostic of batch_racer --known-gates: the planner takes the true gates, so with the camera off (the
-// race above fails) it completes; certain from the start (camera on, as batch_racer flies it) it is faster than the
-// race with perception (the gates not yet seen cost time: docs/results.md "Where the time goes"). A gate missing
-// from the truth is refused.
+// race above fails) it completes; certain from the start it is faster than the race with perception (the
+// gates not yet seen cost time: docs/results.md "Where the time goes"). A gate missing from the truth is refused.
 TEST(Race, KnownGatesDiagnosticFliesTheTrueGates) {
   RaceConfig cfg = RaceConfig::defaults(kConfig);
   SimParams sp = SimParams::fromYaml(YamlFile::load(cfg.vehicle));
   const RaceRunResult seen = flyRace(sp, course(0), cfg);
   ASSERT_EQ(seen.referee.outcome(), Referee::Outcome::Completed);
+  sp.camera_enabled = false;
   RaceRunOptions opt;
   opt.known_gates = RaceStack::KnownGates::Certain;
   const RaceRunResult known = flyRace(sp, course(0), cfg, opt);
   ASSERT_EQ(known.referee.outcome(), Referee::Outcome::Completed) << Referee::outcomeName(known.referee.outcome());
+  EXPECT_EQ(known.referee.gatesPassed(), 11);
   EXPECT_LT(known.referee.lapTime(), seen.referee.lapTime());
-  sp.camera_enabled = false;
-  const RaceRunResult blind = flyRace(sp, course(0), cfg, opt);
-  ASSERT_EQ(blind.referee.outcome(), Referee::Outcome::Completed) << Referee::outcomeName(blind.referee.outcome());
-  EXPECT_EQ(blind.referee.gatesPassed(), 11);
   std::printf("seed 0: lap %.3f s with perception, %.3f s with the true gates known\n", seen.referee.lapTime(),
               known.referee.lapTime());
   const Course c = course(0);
