@@ -7,7 +7,7 @@
 #    moved more than 0.3 m or changed certainty;
 #  - every limit sampled with the vehicle's drag (thrust, tilt 75 deg, body rate), a_max 30, v_max 18;
 #  - a gate not yet localised (uncertainty above limits.unseen_std) is approached at v_unseen at most and faced by
-#    the camera (yaw.gaze), unless its perturbation bound keeps a path aimed at it inside its opening;
+#    the camera (yaw.gaze);
 #  - crossings free inside every opening from the first estimate (gates.free_crossings), less a margin from the
 #    gate's uncertainty; entry and exit points where the race turns hard into or out of a gate;
 #  - after the last gate, a brake to a hover clear of the gates (long_horizon.stop_accel).
@@ -69,9 +69,10 @@ gates:
                              # 185/200, where 0.5 gave 196, both at a_max 35; docs/results.md "Lap-time push")
   crossing_std_factor: 2.0   # x the gate's uncertainty, added to crossing_margin (1.0, train 2026-12-23: AlphaPilot
                              # 16.40 s against 16.55, but VIO 195/200 with every gate against 197; not taken), less
-  crossing_correction_accel: 6.0 # m/s^2: of a gate not yet localised, accel x tau^2 / 6 of that multiple is
+  crossing_correction_accel: 0.0 # m/s^2: of a gate not yet localised, accel x tau^2 / 6 of that multiple is
                              # taken off, what a correction can still fly out in the time tau left to the gate once it
-                             # is seen (docs/results.md "Crossings committed early")
+                             # is seen; 0: none (6: 0.1 s faster on AlphaPilot, but EKF seeds 0:199 198/200 and more
+                             # never-seen gates hit on loops; docs/results.md "The default of issue 40")
   crossing_min_height: 1.8   # m: never lower (nor a gate whose centre is lower crossed below it). The plan has
                              # no ground constraint: without it two low crossings in a row (Gates 22, 15) and a
                              # lagging drone's restarts dipped to the ground (2 of 1000 races at 1 px noise)
