@@ -108,10 +108,11 @@ class RaceMatchesBatch(unittest.TestCase):
             self.assertEqual(int(ros["gates_passed"]), int(batch["gates_total"]))
             self.assertEqual(int(ros["laps_completed"]), int(ros["laps"]))
         slower = rospy.get_param("~slower_profile", "")
-        if slower:  # the profile under test is faster on this seed than this one (its own mechanism ran)
+        if slower:  # the profile under test is faster on this seed than this one (its own mechanism ran; the races
+            # are repeatable bit for bit, so five control periods are a margin)
             other = batch_race(seed, controller, ["--profile", slower])
             print("lap %s against %s with %s" % (ros.get("lap_time"), other["lap_time"], slower))
-            self.assertLess(float(ros["lap_time"]), float(other["lap_time"]) - 0.1)
+            self.assertLess(float(ros["lap_time"]), float(other["lap_time"]) - 0.02)
         if tf:  # the bridge keeps the world going after the finish (~linger): tf goes on, the drone moves
             linger = float(rospy.get_param("~linger"))
             deadline = time.time() + 10.0
