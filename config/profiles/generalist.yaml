@@ -18,8 +18,7 @@
 limits:
   v_max: 18.0            # m/s, sampled |v| of every trajectory
   a_max: 30.0            # m/s^2, sampled |a|: thrust, tilt and body rate bind before it at speed; at low speed it keeps
-                         # a thrust margin for feedback (35: official median 17.31 s too, but the VIO race of seed 0 hits the
-                         # ground after Gate1, found 3 m off)
+                         # a thrust margin for feedback
   thrust_accel_min: 1.0   # m/s^2, T_min / m, |a + g z| (keeps the thrust direction defined)
   thrust_accel_max: 34.0  # m/s^2, T_max / m (vehicle 36.98 N / 1 kg); enforced by all_limits
   roll_pitch_rate_max: 6.0      # rad/s, roll/pitch rate of the flat trajectory (enforced: all_limits)
@@ -32,21 +31,19 @@ limits:
   camera_vfov_deg: 70.0   # deg, the camera's vertical field of view (config/vehicle/flightgoggles.yaml: fy 548.4 px, 768 px)
   unseen_view_margin_deg: 1.5 # deg: the approach to an uncertain gate is also capped where the drag's steady tilt,
                           # atan(c v^2 / g), is half the field of view minus this: 8.06 m/s here, so v_unseen binds.
-                          # Faster, a gate at the drone's height is above the view: v_unseen 10.4 without this cap
-                          # flew 192/200 (the unseen Gate15 48-50 deg above the optical axis at 10.3 m/s)
+                          # Faster, a gate at the drone's height is above the view (docs/planning.md)
 time_allocation:
   method: min_time        # thesis (eqs 5.13-5.15) | min_time (planning/min_time.h)
-  min_time_effort_weight: 0.001 # s per (m^2/s^3) of int |a|^2 (1e-4: 16.54 s but 391/400 slalom train; 2e-3: 16.97 s)
-  min_time_hold_uncertain: true # a piece into an uncertain gate keeps its thesis time (multilap train 391 -> 398 of 400)
-  min_time_warm_start: true # a re-allocation starts from the last plan's durations and crossings (train 2026-12-23:
-                          # 1793 -> 1794 of 1800 generated, AlphaPilot 200/200 16.55 s both; docs/results.md)
+  min_time_effort_weight: 0.001 # s per (m^2/s^3) of int |a|^2
+  min_time_hold_uncertain: true # a piece into an uncertain gate keeps its thesis time
+  min_time_warm_start: true # a re-allocation starts from the last plan's durations and crossings
   all_limits: true        # (1) also enforces thrust_accel_max, tilt_max_deg and roll_pitch_rate_max
   nominal_speed: 13.0     # v_m, m/s: T_i = alpha_i d_i / v_m
   alpha_growth: 1.1       # alpha_i of a violating piece grows by at least this per iteration
   max_iterations: 40
   tighten_passes: 4       # after the thesis allocation, 4 passes shortening each piece by 5 % (tighten_step) while
                           # every limit holds (the thesis only lengthens pieces); a piece into a gate not yet seen is
-                          # left as it is (docs/results.md "Lap-time push")
+                          # left as it is
   tighten_step: 0.95
   min_piece_duration: 0.2 # s
   samples_per_piece: 16
@@ -60,22 +57,16 @@ gates:
   exit_turn_deg: 60.0        # deg: the path leaves the frame straight before the turn (split-S, slalom)
   entry_distance: 1.0        # m, entry point before a gate the race turns into by more than
   entry_turn_deg: 75.0       # deg (the direction from the previous gate against its normal): the path crosses the
-                             # frame straight after the turn. Without it hairpins curved through the frame's depth
-                             # and clipped a bar (generated train tracks: hairpin 96/100; 75 deg 100/100, 60 deg
-                             # 99/100 and 12 % slower, 90 deg 98/100; docs/tracks.md)
+                             # frame straight after the turn, not curving through the frame's depth (docs/tracks.md)
   free_crossings: true       # every gate is crossed where the long horizon's cost is least inside its opening
                              # (planning/crossings.h), not at its centre, from its first estimate
-  crossing_margin: 0.5       # m from the opening's edges, plus crossing_std_factor x the gate's uncertainty (0.4: the EKF race
-                             # 185/200, where 0.5 gave 196, both at a_max 35; docs/results.md "Lap-time push")
-  crossing_std_factor: 2.0   # x the gate's uncertainty, added to crossing_margin (1.0, train 2026-12-23: AlphaPilot
-                             # 16.40 s against 16.55, but VIO 195/200 with every gate against 197; not taken), less
+  crossing_margin: 0.5       # m from the opening's edges, plus crossing_std_factor x the gate's uncertainty
+  crossing_std_factor: 2.0   # x the gate's uncertainty, added to crossing_margin, less
   crossing_correction_accel: 0.0 # m/s^2: of a gate not yet localised, accel x tau^2 / 6 of that multiple is
                              # taken off, what a correction can still fly out in the time tau left to the gate once it
-                             # is seen; 0: none (6: 0.1 s faster on AlphaPilot, but EKF seeds 0:199 198/200 and more
-                             # never-seen gates hit on loops; docs/results.md "The default of issue 40")
-  crossing_min_height: 1.8   # m: never lower (nor a gate whose centre is lower crossed below it). The plan has
-                             # no ground constraint: without it two low crossings in a row (Gates 22, 15) and a
-                             # lagging drone's restarts dipped to the ground (2 of 1000 races at 1 px noise)
+                             # is seen; 0: none (docs/results.md "The default of issue 40")
+  crossing_min_height: 1.8   # m: never lower (nor a gate whose centre is lower crossed below it): the plan has
+                             # no ground constraint
 yaw:
   look_ahead: 0.3         # s, face the trajectory 0.3 s ahead (the camera turns into a turn before the drone)
   yaw_rate_max: 3.0       # rad/s
@@ -90,8 +81,8 @@ long_horizon:
   max_deviation: 1.0      # m, re-solve from the previous plan while the drone is this close to it, else from the drone
   keep_timing: true       # a re-solve from the previous plan keeps its durations (time-consistent plans)
   settle_time: 0.15       # s: a re-allocation that bends the piece the drone is on beyond settle_body_rate x
-  settle_body_rate: 1.0   # roll_pitch_rate_max waits while the drone is this close to its next waypoint (slalom
-                          # train 387 -> 398 of 400; LongHorizonPlanner::plan)
+  settle_body_rate: 1.0   # roll_pitch_rate_max waits while the drone is this close to its next waypoint
+                          # (LongHorizonPlanner::plan)
   stop_accel: 10.0        # m/s^2: after the last gate, brake at this (up to 2x, clear of the gates' frames by
                           # stop_clearance 1 m) to a hover not below crossing_min_height, held until shut down
 short_horizon:
@@ -99,7 +90,7 @@ short_horizon:
   max_deviation: 1.0      # m, start from the last short horizon while the drone is this close to it
   sample_interval: 0.1    # t_d, s
   merge_time: 0.3         # s, waypoints carry the start's offset from the long trajectory, fading to 0 over
-                          # 0.3 s (0: the thesis, on it from the first waypoint; docs/results.md "No cliff")
+                          # 0.3 s (0: the thesis, on it from the first waypoint)
   search_window: 0.3      # s, t_c search around the last t_c (6.3.2)
   search_step: 0.005      # s
   decimation: 1           # plan on every k-th odometry message

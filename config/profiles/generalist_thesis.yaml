@@ -20,8 +20,7 @@ limits:
   camera_vfov_deg: 70.0   # deg, the camera's vertical field of view (config/vehicle/flightgoggles.yaml: fy 548.4 px, 768 px)
   unseen_view_margin_deg: 1.5 # deg: the approach to an uncertain gate is also capped where the drag's steady tilt,
                           # atan(c v^2 / g), is half the field of view minus this: 8.06 m/s here, so v_unseen binds.
-                          # Faster, a gate at the drone's height is above the view: v_unseen 10.4 without this cap
-                          # flew 192/200 (the unseen Gate15 48-50 deg above the optical axis at 10.3 m/s)
+                          # Faster, a gate at the drone's height is above the view (docs/planning.md)
 time_allocation:
   method: thesis          # thesis (eqs 5.13-5.15) | min_time (planning/min_time.h)
   all_limits: true        # (1) also enforces thrust_accel_max, tilt_max_deg and roll_pitch_rate_max
@@ -44,16 +43,12 @@ gates:
   exit_turn_deg: 60.0        # deg: the path leaves the frame straight before the turn (split-S, slalom)
   entry_distance: 1.0        # m, entry point before a gate the race turns into by more than
   entry_turn_deg: 75.0       # deg (the direction from the previous gate against its normal): the path crosses the
-                             # frame straight after the turn. Without it hairpins curved through the frame's depth
-                             # and clipped a bar (generated train tracks: hairpin 96/100; 75 deg 100/100, 60 deg
-                             # 99/100 and 12 % slower, 90 deg 98/100; docs/tracks.md)
+                             # frame straight after the turn, not curving through the frame's depth (docs/tracks.md)
   free_crossings: true       # a certain gate (uncertainty <= limits.unseen_std) is crossed where the long
                              # horizon's cost is least inside its opening (planning/crossings.h), not at its centre
-  crossing_margin: 0.5       # m from the opening's edges, plus twice the gate's uncertainty (0.4: the EKF race
-                             # 185/200, where 0.5 gave 196, both at a_max 35; docs/results.md "Lap-time push")
-  crossing_min_height: 1.8   # m: never lower (nor a gate whose centre is lower crossed below it). The plan has
-                             # no ground constraint: without it two low crossings in a row (Gates 22, 15) and a
-                             # lagging drone's restarts dipped to the ground (2 of 1000 races at 1 px noise)
+  crossing_margin: 0.5       # m from the opening's edges, plus twice the gate's uncertainty
+  crossing_min_height: 1.8   # m: never lower (nor a gate whose centre is lower crossed below it): the plan has
+                             # no ground constraint
 yaw:
   look_ahead: 0.3         # s, face the trajectory 0.3 s ahead (the camera turns into a turn before the drone)
   yaw_rate_max: 3.0       # rad/s
