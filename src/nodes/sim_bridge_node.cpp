@@ -1,6 +1,6 @@
-// sim_bridge: the FlightGoggles-style simulator as a ROS node. Wraps dr::Simulator (src/core/sim)
-// and speaks FlightGoggles' topics and frames; publishes /clock. Pacing: `lockstep` (each control
-// period publishes a lockstep tick (common/lockstep.h) and waits, with a timeout, for the racer's command
+// sim_bridge: the FlightGoggles-style simulator as a ROS node. Wraps dr::RaceSession (src/core/sim: the
+// simulator and the race's rules) and speaks FlightGoggles' topics and frames; publishes /clock. Pacing: `lockstep`
+// (each control period publishes a lockstep tick (common/lockstep.h) and waits, with a timeout, for the racer's command
 // stamped for that period; every racing node is in the chain, so a race does not depend on machine load
 // and is the batch racer's race) or `realtime` (with a real-time factor).
 // Either way it watches the racing nodes' ticks (~lockstep_nodes): a node that is gone or falls behind is
@@ -37,9 +37,8 @@
 #include "common/lockstep.h"
 #include "common/node_main.h"
 #include "common/ros_common.h"
-#include "sim/command_gate.h"
 #include "sim/pose_sensor.h"
-#include "sim/simulator.h"
+#include "sim/race_session.h"
 
 namespace dr {
 namespace {
@@ -98,7 +97,6 @@ class SimBridge {
     params_.camera.dropout_probability = pnh_.param("dropout_probability", params_.camera.dropout_probability);
     params_.camera.mislabel_probability = pnh_.param("mislabel_probability", params_.camera.mislabel_probability);
     noise_seed_ = static_cast<uint64_t>(pnh_.param("noise_seed", 1));
-    sim_ = std::make_unique<Simulator>(params_, *course_, noise_seed_);
 
     std::string pose_cfg = pnh_.param<std::string>("pose_sensor", "");
     if (!pose_cfg.empty()) {
@@ -115,20 +113,19 @@ class SimBridge {
     if (!(rtf_ >= (pacing_ == "lockstep" ? 0.0 : 1e-9) && rtf_ <= 100.0))
       throw ConfigError("~real_time_factor: value " + std::to_string(rtf_) + " outside " +
                         (pacing_ == "lockstep" ? "[0" : "(0") + ", 100] (pacing " + pacing_ + ")");
-    control_period_steps_ = pnh_.param("control_period_steps", 4);
-    if (control_period_steps_ < 1 || control_period_steps_ > 96)
-      throw ConfigError("~control_period_steps: value " + std::to_string(control_period_steps_) +
-                        " outside [1, 96]");
+    // The race's rules (sim/race_session.h): the control period, the time limit, the world after the finish.
+    RaceSession::Params race;
+    race.control_period_steps = control_period_steps_ = pnh_.param("control_period_steps", 4);
+    race.max_time = pnh_.param("max_sim_time", 0.0);  // 0 = only the challenge timeout
+    race.linger = pnh_.param("linger", 0.5);
+    race.lockstep = pacing_ == "lockstep";
+    session_ = std::make_unique<RaceSession>(params_, *course_, noise_seed_, race);  // refuses a bad value
     // Longer than the racing nodes' own lockstep timeout (1 s): when one of them is lost the others
     // answer after theirs, and the controller's fail-safe command comes in time.
     lockstep_timeout_ = pnh_.param("lockstep_timeout", 3.0);
     first_command_timeout_ = pnh_.param("first_command_timeout", 60.0);
     results_path_ = pnh_.param<std::string>("results", "");
     exit_on_finish_ = pnh_.param("exit_on_finish", true);
-    max_time_ = pnh_.param("max_sim_time", 0.0);  // 0 = only the challenge timeout
-    linger_ = pnh_.param("linger", 0.5);
-    if (!(linger_ >= 0.0 && linger_ <= 10.0))
-      throw ConfigError("~linger: value " + std::to_string(linger_) + " outside [0, 10] s");
 
     if (!results_path_.empty()) std::remove(results_path_.c_str());  // never leave a stale result
     nodes_timeout_ = pnh_.param("node_timeout", 1.0);
@@ -174,7 +171,6 @@ class SimBridge {
     cmd_sub_ = nh_.subscribe<drone_racing::RateThrust>("/uav/input/rateThrust", 100, on_command, ros::VoidConstPtr(),
                                                        ros::TransportHints().tcpNoDelay());
     bad_commands_.what = "rate-thrust commands";
-    gate_ = std::make_unique<CommandGate>(CommandGateParams::forVehicle(params_.vehicle));
     max_rate_ = params_.vehicle.rate_input_max;
 
     publishStaticTf();
@@ -197,52 +193,44 @@ class SimBridge {
     if (pose_sensor_) {
       // The pose sensor is initialised at rest: its first sample (t = 0) is delivered at once, so
       // an estimator that needs it can answer before the first command (lockstep start).
-      const auto& s0 = sim_->quadrotor().state();
+      const auto& s0 = sim().quadrotor().state();
       pose_sensor_->push(0.0, s0.p, s0.q);
       for (const PoseMeasurement& m : pose_sensor_->poll(pose_sensor_->params().latency)) publishPose(m);
     }
     while (ros::ok() && !g_sigint) {
-      if (sim_->steps() % control_period_steps_ == 0) {
+      if (sim().steps() % control_period_steps_ == 0) {
         checkNodes();
-        lockstep_->tickDone(ros::Time(sim_->time()));  // lockstep: the racing nodes' turn; realtime: heartbeat
+        lockstep_->tickDone(ros::Time(sim().time()));  // lockstep: the racing nodes' turn; realtime: heartbeat
         // Lockstep waits for every control period's command; both modes wait for the first one.
         if (pacing_ == "lockstep" || !have_command_) {
-          if (!waitForCommand(sim_->time())) break;
-          if (sim_->steps() == 0) wall_start = std::chrono::steady_clock::now();
+          if (!waitForCommand(sim().time())) break;
+          if (sim().steps() == 0) wall_start = std::chrono::steady_clock::now();
         }
         std::lock_guard<std::mutex> lock(mutex_);
-        if (have_command_) sim_->setCommand(command_);
+        session_->takeCommand();  // the command offered last (onCommand), if a new one came
       }
       if (rtf_ > 0) {  // realtime, or a paced lockstep race
-        auto due = wall_start + std::chrono::duration<double>((sim_->steps() + 1) * dt / rtf_);
+        auto due = wall_start + std::chrono::duration<double>((sim().steps() + 1) * dt / rtf_);
         std::this_thread::sleep_until(due);
       }
-      Simulator::StepOutput out = sim_->step();
+      const Simulator::StepOutput out = session_->step();
       {
         std::lock_guard<std::mutex> lock(mutex_);
-        sim_time_ = sim_->time();
+        sim_time_ = sim().time();
       }
       publishStep(out);
       logGateEvents();
-      if (max_time_ > 0 && sim_->time() >= max_time_ && !out.finished) {
-        sim_->interrupt();
-        out.finished = true;
-      }
-      if (out.finished && !finished_) {  // the world goes on for ~linger s, the racer flying (Simulator::goOn)
-        finish();
-        linger_end_ = sim_->time() + linger_;
-        sim_->goOn();
-      }
-      if (finished_ && !sim_->collisionAfterFinish().empty())
-        ROS_ERROR("[race] after the finish: the drone hit %s at t = %.3f s", sim_->collisionAfterFinish().c_str(),
-                  sim_->time());
-      if (finished_ && (sim_->time() >= linger_end_ - 0.5 * dt || !sim_->collisionAfterFinish().empty())) break;
+      if (out.finished && !finished_) finish();  // the world goes on for ~linger s, the racer flying
+      if (finished_ && !sim().collisionAfterFinish().empty())
+        ROS_ERROR("[race] after the finish: the drone hit %s at t = %.3f s", sim().collisionAfterFinish().c_str(),
+                  sim().time());
+      if (session_->done()) break;
     }
     if (finished_) end();
     if ((g_sigint || !ros::ok()) && !finished_) {  // roslaunch ends the race (a required node died, or Ctrl-C)
       checkNodes();
-      ROS_WARN("[race] interrupted at t = %.3f s", sim_->time());
-      sim_->interrupt();
+      ROS_WARN("[race] interrupted at t = %.3f s", sim().time());
+      sim().interrupt();
       finish();
       end();
     }
@@ -288,7 +276,7 @@ class SimBridge {
         return;
       }
       // Only the current period's command, clamped to the vehicle (sim/command_gate.h).
-      const CommandGate::Verdict v = gate_->check(&c, sim_time_, pacing_ == "lockstep");
+      const CommandGate::Verdict v = session_->offer(&c, sim_time_);
       if (v == CommandGate::Verdict::NotFinite || v == CommandGate::Verdict::Future ||
           v == CommandGate::Verdict::Past) {
         bad_commands_.drop(std::string(CommandGate::name(v)) + " (stamp " + std::to_string(c.t) + " s, sim time " +
@@ -298,8 +286,8 @@ class SimBridge {
       if (v == CommandGate::Verdict::Clamped)
         DR_WARN_THROTTLE(1.0, "[race] command clamped to the vehicle's limits (%lu so far): thrust <= %.2f N, "
                                "|rate| <= %.1f rad/s",
-                          static_cast<unsigned long>(gate_->count(v)), params_.vehicle.maxThrust(), max_rate_);
-      command_ = c;
+                          static_cast<unsigned long>(session_->gate().count(v)), params_.vehicle.maxThrust(),
+                          max_rate_);
       have_command_ = true;
       last_stamp_ = std::max(last_stamp_, c.t);
     }
@@ -336,7 +324,7 @@ class SimBridge {
         if (waited > first_command_timeout_) {
           ROS_ERROR("no command on /uav/input/rateThrust within %.0f s: ending the run", first_command_timeout_);
           lock.unlock();
-          sim_->interrupt();
+          sim().interrupt();
           finish();
           return false;
         }
@@ -406,7 +394,7 @@ class SimBridge {
   // is far behind the simulator (realtime) is lost; one a few periods behind is reported as behind.
   void checkNodes() {
     std::lock_guard<std::mutex> lock(mutex_);
-    const double t = sim_->time(), period = control_period_steps_ * params_.vehicle.dt;
+    const double t = sim().time(), period = control_period_steps_ * params_.vehicle.dt;
     const ros::WallTime now = ros::WallTime::now();
     for (auto& [name, w] : watched_) {
       if (!w.seen || w.lost) continue;
@@ -462,7 +450,7 @@ class SimBridge {
 
   // "[race] gate k of N" once per gate that fired (failed ones when a later gate skipped them).
   void logGateEvents() {
-    const auto& g = sim_->referee().gates();
+    const auto& g = sim().referee().gates();
     logged_.resize(g.size(), false);
     for (size_t i = 0; i < g.size(); ++i) {
       if (logged_[i] || !(g[i].passed || g[i].failed)) continue;
@@ -475,11 +463,11 @@ class SimBridge {
   }
 
   void publishState(bool with_tf = true) {
-    const ros::Time stamp(sim_->time());
+    const ros::Time stamp(sim().time());
     rosgraph_msgs::Clock clock;
     clock.clock = stamp;
     lockstep_->publish(clock_pub_, clock);
-    const auto& s = sim_->quadrotor().state();
+    const auto& s = sim().quadrotor().state();
     geometry_msgs::TransformStamped tf;
     tf.header.stamp = stamp;
     tf.header.frame_id = "world";
@@ -491,12 +479,12 @@ class SimBridge {
     tf2_msgs::TFMessage tfs;  // /tf as tf2_ros's broadcaster sends it, but listed in the tick (a recorder gets all)
     tfs.transforms.push_back(tf);
     if (with_tf) lockstep_->publish(tf_pub_, tfs);
-    lockstep_->publish(truth_pub_, toMsg(sim_->truthState(), "world", "uav/imu"));
+    lockstep_->publish(truth_pub_, toMsg(sim().truthState(), "world", "uav/imu"));
   }
 
   sensor_msgs::Imu imuMsg(const ImuSample& sample) const {
     sensor_msgs::Imu imu;
-    imu.header.stamp = ros::Time(sim_->time());
+    imu.header.stamp = ros::Time(sim().time());
     imu.header.frame_id = "uav/imu";
     imu.orientation_covariance[0] = -1.0;  // no orientation, as FlightGoggles
     imu.angular_velocity.x = sample.gyro.x();
@@ -514,9 +502,9 @@ class SimBridge {
 
   void publishStep(const Simulator::StepOutput& out) {
     publishState();
-    const double t = sim_->time();
+    const double t = sim().time();
     const ros::Time stamp(t);
-    const auto& s = sim_->quadrotor().state();
+    const auto& s = sim().quadrotor().state();
     if (pose_sensor_) {  // before the IMU sample, as the batch racer delivers them
       pose_sensor_->push(t, s.p, s.q);
       for (const PoseMeasurement& m : pose_sensor_->poll(t)) publishPose(m);
@@ -552,8 +540,8 @@ class SimBridge {
       lockstep_->publish(range_pub_, r);
     }
     if (out.collision) lockstep_->publish(collision_pub_, std_msgs::Empty());
-    if (sim_->steps() % 48 == 0 || out.finished) publishStatus(out.finished);  // 20 Hz
-    if (sim_->steps() % 32 == 0) publishVehicleMarker();                       // 30 Hz
+    if (sim().steps() % 48 == 0 || out.finished) publishStatus(out.finished);  // 20 Hz
+    if (sim().steps() % 32 == 0) publishVehicleMarker();                       // 30 Hz
   }
 
   void publishPose(const PoseMeasurement& m) {
@@ -584,10 +572,10 @@ class SimBridge {
   }
 
   void publishStatus(bool finished) {
-    const Referee& ref = sim_->referee();
+    const Referee& ref = sim().referee();
     drone_racing::RaceStatus st;
-    st.header.stamp = ros::Time(sim_->time());
-    st.armed = sim_->quadrotor().armed();
+    st.header.stamp = ros::Time(sim().time());
+    st.armed = sim().quadrotor().armed();
     st.finished = finished;
     switch (ref.outcome()) {
       case Referee::Outcome::Running: st.outcome = st.armed ? st.RUNNING : st.WAITING; break;
@@ -640,7 +628,7 @@ class SimBridge {
     for (const Gate& g : course_->trueGates())
       outline(g, is_race(g.name) ? "true_race_gates" : "true_other_gates", 0.1f, 0.9f, 0.2f,
               is_race(g.name) ? 0.12 : 0.06);
-    for (const auto& box : sim_->frames().boxes()) {
+    for (const auto& box : sim().frames().boxes()) {
       visualization_msgs::Marker m;
       m.header.frame_id = "world";
       m.ns = "gate_frames";
@@ -661,11 +649,11 @@ class SimBridge {
   }
 
   void publishVehicleMarker() {
-    const auto& s = sim_->quadrotor().state();
+    const auto& s = sim().quadrotor().state();
     visualization_msgs::MarkerArray arr;
     visualization_msgs::Marker m;
     m.header.frame_id = "world";
-    m.header.stamp = ros::Time(sim_->time());
+    m.header.stamp = ros::Time(sim().time());
     m.ns = "vehicle";
     m.id = 0;
     m.type = visualization_msgs::Marker::ARROW;
@@ -705,20 +693,20 @@ class SimBridge {
 
   void finish() {
     finished_ = true;
-    const Referee& ref = sim_->referee();
+    const Referee& ref = sim().referee();
     publishStatus(true);
     ROS_INFO("[race] finished: %s, %d of %zu gates, lap time %.3f s, score %.3f, max speed %.2f m/s, "
              "sim time %.2f s, %d invalid commands dropped, %d lockstep timeouts",
              Referee::outcomeName(ref.outcome()).c_str(), ref.gatesPassed(), ref.gates().size(),
              ref.outcome() == Referee::Outcome::Completed ? ref.lapTime() : 0.0, ref.score(), ref.maxSpeed(),
-             sim_->time(), sim_->invalidCommands() + static_cast<int>(bad_commands_.count), lockstep_timeouts_);
+             sim().time(), sim().invalidCommands() + static_cast<int>(bad_commands_.count), lockstep_timeouts_);
     ROS_INFO("[race] commands: %lu accepted, %lu clamped, %lu not finite, %lu stamped in the future, %lu in the past, "
              "%lu from another node than %s",
-             static_cast<unsigned long>(gate_->count(CommandGate::Verdict::Accepted)),
-             static_cast<unsigned long>(gate_->count(CommandGate::Verdict::Clamped)),
-             static_cast<unsigned long>(gate_->count(CommandGate::Verdict::NotFinite)),
-             static_cast<unsigned long>(gate_->count(CommandGate::Verdict::Future)),
-             static_cast<unsigned long>(gate_->count(CommandGate::Verdict::Past)),
+             static_cast<unsigned long>(session_->gate().count(CommandGate::Verdict::Accepted)),
+             static_cast<unsigned long>(session_->gate().count(CommandGate::Verdict::Clamped)),
+             static_cast<unsigned long>(session_->gate().count(CommandGate::Verdict::NotFinite)),
+             static_cast<unsigned long>(session_->gate().count(CommandGate::Verdict::Future)),
+             static_cast<unsigned long>(session_->gate().count(CommandGate::Verdict::Past)),
              static_cast<unsigned long>(foreign_commands_),
              command_source_.empty() ? "(any accepted)" : command_source_.c_str());
   }
@@ -727,21 +715,21 @@ class SimBridge {
   void end() {
     if (pacing_ == "lockstep" && !g_sigint) {
       // A last tick lists the final messages (status); the followers (recorder) get them before the exit.
-      lockstep_->tickDone(ros::Time(sim_->time()));
+      lockstep_->tickDone(ros::Time(sim().time()));
       std::unique_lock<std::mutex> lock(mutex_);
-      if (!followersAt(sim_->time(), lock, 5.0))
+      if (!followersAt(sim().time(), lock, 5.0))
         ROS_WARN("[race] lockstep: a follower did not finish the last tick within 5 s (the bag may miss its end)");
     }
     // results.yaml once the world stops: its message counts take in the linger and the last tick.
     if (!results_path_.empty()) {
       try {
-        sim_->referee().writeResultsYaml(results_path_);
+        sim().referee().writeResultsYaml(results_path_);
         std::ofstream(results_path_, std::ios::app)  // ours, beside FlightGoggles' keys
-            << "commands:\n  accepted: " << gate_->count(CommandGate::Verdict::Accepted)
-            << "\n  clamped: " << gate_->count(CommandGate::Verdict::Clamped)
-            << "\n  not_finite: " << gate_->count(CommandGate::Verdict::NotFinite)
-            << "\n  future: " << gate_->count(CommandGate::Verdict::Future)
-            << "\n  past: " << gate_->count(CommandGate::Verdict::Past)
+            << "commands:\n  accepted: " << session_->gate().count(CommandGate::Verdict::Accepted)
+            << "\n  clamped: " << session_->gate().count(CommandGate::Verdict::Clamped)
+            << "\n  not_finite: " << session_->gate().count(CommandGate::Verdict::NotFinite)
+            << "\n  future: " << session_->gate().count(CommandGate::Verdict::Future)
+            << "\n  past: " << session_->gate().count(CommandGate::Verdict::Past)
             << "\n  foreign: " << foreign_commands_ << "\n"
             << nodesYaml();
         ROS_INFO("[race] results written to %s", results_path_.c_str());
@@ -756,14 +744,15 @@ class SimBridge {
 
   ros::NodeHandle nh_, pnh_;
   bool nodelet_ = false;
-  double linger_ = 0.5, linger_end_ = 0.0;  // s: after the finish, the race goes on for ~linger (run())
   SimParams params_;
   std::unique_ptr<Course> course_;
-  std::unique_ptr<Simulator> sim_;
+  std::unique_ptr<RaceSession> session_;  // the simulator and the race's rules; offer/takeCommand under mutex_
+  Simulator& sim() { return session_->sim(); }
+  const Simulator& sim() const { return session_->sim(); }
   std::unique_ptr<PoseSensor> pose_sensor_;
   std::optional<PoseMeasurement> last_pose_;
   std::string pacing_, results_path_;
-  double rtf_ = 1.0, lockstep_timeout_ = 3.0, first_command_timeout_ = 60.0, max_time_ = 0.0;
+  double rtf_ = 1.0, lockstep_timeout_ = 3.0, first_command_timeout_ = 60.0;
   int control_period_steps_ = 4, lockstep_timeouts_ = 0;
   bool exit_on_finish_ = true;
   std::atomic<bool> finished_{false};
@@ -772,11 +761,9 @@ class SimBridge {
 
   std::mutex mutex_;
   std::condition_variable cv_;
-  RateThrustCommand command_;
   std::atomic<bool> have_command_{false};
   double last_stamp_ = -1.0;
   double sim_time_ = 0.0, max_rate_ = 0.0;  // sim_time_: the clock as the command callback sees it
-  std::unique_ptr<CommandGate> gate_;
   DropCounter bad_commands_;
   std::string command_source_;  // "" = any publisher
   uint64_t foreign_commands_ = 0;

@@ -1,7 +1,7 @@
-// One simulated race as the batch racer and the Python simulator run it: the simulator, the command gate that takes
-// the racer's commands (sim/command_gate.h), the control period, the time limit and the world going on after the
-// finish (sim_bridge applies the same rules in its own ROS-paced loop). The driver: at each controlTick() the
-// period's command goes through offer() and takeCommand(), then step() until done().
+// One simulated race as the batch racer, the Python simulator and sim_bridge run it: the simulator, the command gate
+// that takes the racer's commands (sim/command_gate.h), the control period, the time limit and the world going on
+// after the finish. The driver: commands go through offer(), at each controlTick() the last one offered is taken
+// (takeCommand()), then step() until done().
 #pragma once
 #include "sim/command_gate.h"
 #include "sim/simulator.h"
