@@ -4,7 +4,7 @@
 #    limit the thesis plan met; a re-allocation starts from the last plan (min_time_warm_start) and waits while
 #    the drone is within settle_time of its next waypoint if it would bend its piece beyond the body-rate limit;
 #  - time-consistent re-plans (long_horizon.keep_timing): a re-solve keeps the last plan's durations unless a gate
-#    moved more than 0.3 m or changed certainty;
+#    moved more than 0.3 m, changed certainty or its approach cap;
 #  - every limit sampled with the vehicle's drag (thrust, tilt 75 deg, body rate), a_max 30, v_max 18;
 #  - a gate not yet localised (uncertainty above limits.unseen_std) is approached at v_unseen at most and faced by
 #    the camera (yaw.gaze);
@@ -28,6 +28,9 @@ limits:
   v_unseen: 8.0           # m/s, approach speed to a gate whose estimate is uncertain (the prior may be off by
                           # the perturbation bound; a slower drone tilts less, so its camera sees farther)
   unseen_std: 0.3         # m, "uncertain": perception's uncertainty above this (1.5 m before any view)
+  v_unseen_near: 3.0      # m/s: within unseen_near_distance + unseen_ramp_distance (6 m) of an uncertain gate the
+  unseen_near_distance: 2.0 # cap falls to this at 2 m: a gate not found by then (above the view, or beside it
+  unseen_ramp_distance: 4.0 # after a turn) is approached slowly enough to brake it into view (docs/results.md)
   camera_vfov_deg: 70.0   # deg, the camera's vertical field of view (config/vehicle/flightgoggles.yaml: fy 548.4 px, 768 px)
   unseen_view_margin_deg: 1.5 # deg: the approach to an uncertain gate is also capped where the drag's steady tilt,
                           # atan(c v^2 / g), is half the field of view minus this: 8.06 m/s here, so v_unseen binds.

@@ -52,6 +52,11 @@ constexpr double kNearGate = 3.0;
 // m: a waypoint that moved more than this since the last plan (a new gate estimate) re-times its pieces.
 constexpr double kMovedWaypoint = 0.3;
 
+// The speed cap on the approach to g from p: limits.unseenSpeed at that distance for an uncertain gate.
+double LongHorizonPlanner::approachCap(const GateWaypoint& g, const Eigen::Vector3d& p) const {
+  return uncertain(g) ? params_.limits.unseenSpeed((g.center - p).norm()) : std::numeric_limits<double>::infinity();
+}
+
 bool LongHorizonPlanner::uncertain(const GateWaypoint& g) const {
   return params_.limits.v_unseen > 0.0 && g.uncertainty > params_.limits.unseen_std;
 }
@@ -156,8 +161,8 @@ void LongHorizonPlanner::carryCrossings(Draft* d) const {
 }
 
 // The last plan's durations (kept), whether each is there and positive (times_kept), whether they hold for the
-// re-plan (keep: and no waypoint moved beyond kMovedWaypoint or changed certainty) and for its first piece
-// (first_kept). A re-allocation keeps the first piece's duration when first_kept: the allocation's growth cannot
+// re-plan (keep: and no waypoint moved beyond kMovedWaypoint, changed certainty or its approach cap) and for its
+// first piece (first_kept). A re-allocation keeps the first piece's duration when first_kept: the allocation's growth cannot
 // lower what a fixed start velocity asks of it, and a far gate's new estimate must not re-time it.
 void LongHorizonPlanner::keepTimes(Draft* d) const {
   const int M = d->pieces();
@@ -171,7 +176,8 @@ void LongHorizonPlanner::keepTimes(Draft* d) const {
     const int k = last_.find(d->keys[i]);
     if (d->keep && k >= 0)
       d->keep = (d->stays[i] || (last_.waypoints[k].p - last_.offsets[k] - d->w[i].p).norm() <= kMovedWaypoint) &&
-                last_.uncertain[k] == uncertain((*d->gates)[d->w[i].gate]);
+                last_.uncertain[k] == uncertain((*d->gates)[d->w[i].gate]) &&
+                last_.cap[k] == approachCap((*d->gates)[d->w[i].gate], d->state.p);
     if (i == 0) d->first_kept = d->keep;
   }
 }
@@ -220,7 +226,7 @@ bool LongHorizonPlanner::allocate(Draft* d, Trajectory* tr, AllocationResult* re
   bool capped = false;
   for (int i = 0; i < M; ++i)
     if (uncertain((*d->gates)[d->w[i].gate])) {
-      vcap[i] = params_.limits.unseenSpeed();
+      vcap[i] = approachCap((*d->gates)[d->w[i].gate], d->state.p);
       capped = true;
     }
   const std::vector<CrossingGroup> groups = crossingGroups(d);
@@ -346,7 +352,11 @@ void LongHorizonPlanner::remember(Draft* d, const Trajectory& tr, const Allocati
     d->w[i].p = d->points.col(i);
   }
   last_.uncertain.resize(M);
-  for (int i = 0; i < M; ++i) last_.uncertain[i] = uncertain((*d->gates)[d->w[i].gate]);
+  last_.cap.resize(M);
+  for (int i = 0; i < M; ++i) {
+    last_.uncertain[i] = uncertain((*d->gates)[d->w[i].gate]);
+    last_.cap[i] = approachCap((*d->gates)[d->w[i].gate], d->state.p);
+  }
   last_.keys = std::move(d->keys);
   last_.waypoints = std::move(d->w);
   kept_timing_ = d->keep;

@@ -73,6 +73,7 @@ class LongHorizonPlanner {
     std::vector<PathWaypoint> waypoints;  // as crossed
     std::vector<long> keys;
     std::vector<double> arrival;          // absolute time
+    std::vector<double> cap;              // m/s, approachCap of its gate
     std::vector<bool> uncertain;          // whether its gate was uncertain()
     std::vector<Eigen::Vector3d> offsets; // from its gate's own place (gates.free_crossings)
     int find(long key) const;             // index of a key, -1 if not there
@@ -91,6 +92,7 @@ class LongHorizonPlanner {
   void remember(Draft* d, const Trajectory& tr, const AllocationResult& res);
   double arrival(const Draft& d, long key) const;  // the last plan's arrival at key (NaN: none, or not timed)
   bool uncertain(const GateWaypoint& g) const;     // approached at v_unseen
+  double approachCap(const GateWaypoint& g, const Eigen::Vector3d& p) const;  // m/s; +inf: none
   // The part of the opening of waypoint i's gate its crossing may use (gates.free_crossings); false: crossed at
   // its centre.
   bool crossingBox(const Draft& d, int i, CrossingGroup* box) const;

@@ -14,6 +14,13 @@ double DynamicLimits::unseenSpeed() const {
   return std::min(v_unseen, std::sqrt(kGravity * std::tan(tilt) / drag_coefficient));
 }
 
+double DynamicLimits::unseenSpeed(double distance) const {
+  const double far = unseenSpeed();
+  if (!(v_unseen_near > 0.0) || !(v_unseen_near < far)) return far;
+  const double s = std::clamp((distance - unseen_near_distance) / unseen_ramp_distance, 0.0, 1.0);
+  return std::min(far, 0.5 * std::ceil((v_unseen_near + (far - v_unseen_near) * s) / 0.5));
+}
+
 DynamicLimits DynamicLimits::fromYaml(const YamlFile& y) {
   DynamicLimits l;
   l.v_max = y.getDouble("v_max", 0.1, 50.0);
@@ -25,6 +32,9 @@ DynamicLimits DynamicLimits::fromYaml(const YamlFile& y) {
   l.drag_coefficient = y.getDouble("drag_coefficient", l.drag_coefficient, 0.0, 10.0);
   l.v_unseen = y.getDouble("v_unseen", l.v_unseen, 0.0, 50.0);
   l.unseen_std = y.getDouble("unseen_std", l.unseen_std, 0.0, 100.0);
+  l.v_unseen_near = y.getDouble("v_unseen_near", l.v_unseen_near, 0.0, 50.0);
+  l.unseen_near_distance = y.getDouble("unseen_near_distance", l.unseen_near_distance, 0.0, 100.0);
+  l.unseen_ramp_distance = y.getDouble("unseen_ramp_distance", l.unseen_ramp_distance, 0.1, 100.0);
   l.camera_vfov_deg = y.getDouble("camera_vfov_deg", l.camera_vfov_deg, 0.0, 179.0);
   l.unseen_view_margin_deg = y.getDouble("unseen_view_margin_deg", l.unseen_view_margin_deg, 0.0, 89.0);
   if (l.camera_vfov_deg > 0.0 && !(l.unseen_view_margin_deg < 0.5 * l.camera_vfov_deg))

@@ -30,8 +30,16 @@ struct DynamicLimits {
   // 8.06 m/s), so no v_unseen blinds the camera. 0: no such cap (also with drag_coefficient 0).
   double camera_vfov_deg = 0.0;
   double unseen_view_margin_deg = 0.0;
+  // m/s: nearer than unseen_near_distance + unseen_ramp_distance to an uncertain gate, the cap falls linearly
+  // to v_unseen_near at unseen_near_distance (a gate the camera has not found by then, above the view or beside
+  // it after a turn, is approached slowly enough that braking tilts it into view and the yaw turns to it); 0: off.
+  double v_unseen_near = 0.0;
+  double unseen_near_distance = 2.0;  // m
+  double unseen_ramp_distance = 4.0;  // m
   // m/s, the approach speed to an uncertain gate: v_unseen, at most the field of view's speed; 0: none.
   double unseenSpeed() const;
+  // The same at a distance (m) from the gate, in steps of 0.5 m/s (a re-plan re-times only when it moves a step).
+  double unseenSpeed(double distance) const;
   static DynamicLimits fromYaml(const YamlFile& y);
 };
 

@@ -703,6 +703,40 @@ TEST(LongHorizon, UnseenGatesAreApproachedAtVUnseen) {
   EXPECT_FALSE(tracker.setGateCorners(0, corners[0], -1.0));
 }
 
+// Near an uncertain gate the cap falls (limits.v_unseen_near): 6 m and farther it is v_unseen's, at 2 m
+// v_unseen_near, linear between in steps of 0.5 m/s. A drone at 8 m/s 4 m before a gate it has not found is
+// planned through it at that distance's cap; without the near cap at more.
+TEST(LongHorizon, AGateNotFoundNearbyIsApproachedSlower) {
+  PlannerParams p = PlannerParams::load(kGeneralist);
+  const DynamicLimits& l = p.limits;
+  ASSERT_GT(l.v_unseen_near, 0.0);
+  const double far = l.unseenSpeed(), d0 = l.unseen_near_distance, d1 = d0 + l.unseen_ramp_distance;
+  EXPECT_EQ(l.unseenSpeed(d1 + 5.0), far);
+  EXPECT_EQ(l.unseenSpeed(d1), far);
+  EXPECT_EQ(l.unseenSpeed(d0), l.v_unseen_near);
+  EXPECT_EQ(l.unseenSpeed(0.0), l.v_unseen_near);
+  const double mid = l.unseenSpeed(0.5 * (d0 + d1));
+  EXPECT_GT(mid, l.v_unseen_near);
+  EXPECT_LT(mid, far);
+  EXPECT_EQ(mid, 0.5 * std::ceil(mid / 0.5));
+  auto crossingSpeed = [&](const PlannerParams& q) {
+    std::vector<GateWaypoint> gates(2);
+    gates[0].name = "A", gates[0].center = Eigen::Vector3d(4, 0, 3), gates[0].uncertainty = 1.5;
+    gates[1].name = "B", gates[1].center = Eigen::Vector3d(30, 0, 3);
+    for (GateWaypoint& g : gates) g.normal = Eigen::Vector3d::UnitX(), g.half_width = g.half_height = 1.0;
+    VehicleState s = stateAt(Eigen::Vector3d(0, 0, 3));
+    s.v = Eigen::Vector3d(8, 0, 0);
+    LongHorizonPlanner planner(q);
+    Trajectory tr;
+    EXPECT_TRUE(planner.plan(s, gates, &tr));
+    return tr.derivative(findCrossing(tr, gates[0], tr.t0(), tr.endTime()).t, 1).norm();
+  };
+  EXPECT_LE(crossingSpeed(p), l.unseenSpeed(4.0) * 1.01);
+  PlannerParams off = p;
+  off.limits.v_unseen_near = 0.0;
+  EXPECT_GT(crossingSpeed(off), l.unseenSpeed(4.0) + 1.0);
+}
+
 // The approach to an uncertain gate is slow enough for the camera to see it: at the capped speed the drag's
 // steady tilt is half the vertical field of view minus the margin, whatever v_unseen says.
 TEST(LongHorizon, UnseenApproachKeepsTheGateInTheCamerasView) {
