@@ -198,7 +198,7 @@ class SimBridge {
       for (const PoseMeasurement& m : pose_sensor_->poll(pose_sensor_->params().latency)) publishPose(m);
     }
     while (ros::ok() && !g_sigint) {
-      if (sim().steps() % control_period_steps_ == 0) {
+      if (session_->controlTick()) {
         checkNodes();
         lockstep_->tickDone(ros::Time(sim().time()));  // lockstep: the racing nodes' turn; realtime: heartbeat
         // Lockstep waits for every control period's command; both modes wait for the first one.

@@ -79,6 +79,9 @@ class ConfigErrors(unittest.TestCase):
         self.assert_fails_naming(code, out, "~nice", "-30")
         code, out = launch("real_time_factor:=-1")
         self.assert_fails_naming(code, out, "~real_time_factor", "-1")
+        # The race's rules (sim/race_session.h) refuse a linger beyond 10 s.
+        code, out = launch("linger:=20")
+        self.assert_fails_naming(code, out, "linger", "20")
 
     def test_broken_profile(self):
         path = self.broken_copy("config/profiles/fastest.yaml", "  v_max: 18.0 ", "  v_max: -18.0 ")

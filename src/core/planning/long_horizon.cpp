@@ -161,9 +161,10 @@ void LongHorizonPlanner::carryCrossings(Draft* d) const {
 }
 
 // The last plan's durations (kept), whether each is there and positive (times_kept), whether they hold for the
-// re-plan (keep: and no waypoint moved beyond kMovedWaypoint, changed certainty or its approach cap) and for its
-// first piece (first_kept). A re-allocation keeps the first piece's duration when first_kept: the allocation's growth cannot
-// lower what a fixed start velocity asks of it, and a far gate's new estimate must not re-time it.
+// re-plan (keep: and no waypoint moved beyond kMovedWaypoint or changed its approach cap, which is +inf for a certain
+// gate) and for its first piece (first_kept). A re-allocation keeps the first piece's duration when first_kept: the
+// allocation's growth cannot lower what a fixed start velocity asks of it, and a far gate's new estimate must not
+// re-time it.
 void LongHorizonPlanner::keepTimes(Draft* d) const {
   const int M = d->pieces();
   d->kept.resize(M);
@@ -176,7 +177,6 @@ void LongHorizonPlanner::keepTimes(Draft* d) const {
     const int k = last_.find(d->keys[i]);
     if (d->keep && k >= 0)
       d->keep = (d->stays[i] || (last_.waypoints[k].p - last_.offsets[k] - d->w[i].p).norm() <= kMovedWaypoint) &&
-                last_.uncertain[k] == uncertain((*d->gates)[d->w[i].gate]) &&
                 last_.cap[k] == approachCap((*d->gates)[d->w[i].gate], d->state.p);
     if (i == 0) d->first_kept = d->keep;
   }
@@ -340,7 +340,7 @@ void LongHorizonPlanner::assignYaw(const Draft& d, Trajectory* tr) const {
 }
 
 // What the next re-plan reads of this one: each waypoint as crossed, its key, arrival time, crossing offset and
-// whether its gate was uncertain.
+// its gate's approach cap.
 void LongHorizonPlanner::remember(Draft* d, const Trajectory& tr, const AllocationResult& res) {
   const int M = d->pieces();
   last_.arrival.resize(M);
@@ -351,12 +351,8 @@ void LongHorizonPlanner::remember(Draft* d, const Trajectory& tr, const Allocati
     last_.offsets[i] = d->points.col(i) - d->w[i].p;
     d->w[i].p = d->points.col(i);
   }
-  last_.uncertain.resize(M);
   last_.cap.resize(M);
-  for (int i = 0; i < M; ++i) {
-    last_.uncertain[i] = uncertain((*d->gates)[d->w[i].gate]);
-    last_.cap[i] = approachCap((*d->gates)[d->w[i].gate], d->state.p);
-  }
+  for (int i = 0; i < M; ++i) last_.cap[i] = approachCap((*d->gates)[d->w[i].gate], d->state.p);
   last_.keys = std::move(d->keys);
   last_.waypoints = std::move(d->w);
   kept_timing_ = d->keep;

@@ -73,8 +73,7 @@ class LongHorizonPlanner {
     std::vector<PathWaypoint> waypoints;  // as crossed
     std::vector<long> keys;
     std::vector<double> arrival;          // absolute time
-    std::vector<double> cap;              // m/s, approachCap of its gate
-    std::vector<bool> uncertain;          // whether its gate was uncertain()
+    std::vector<double> cap;              // m/s, approachCap of its gate (+inf: the gate was certain)
     std::vector<Eigen::Vector3d> offsets; // from its gate's own place (gates.free_crossings)
     int find(long key) const;             // index of a key, -1 if not there
   };

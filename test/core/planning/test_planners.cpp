@@ -139,7 +139,11 @@ TEST(PlannerParams, BadValuesNameFileKeyValue) {
            {"min_time_hold_uncertain: true", "min_time_hold_uncertain: true\n  max_solver_iterations: 60", "max_solver_iterations"},
            {"min_time_warm_start: true", "min_time_warm_start: maybe", "min_time_warm_start"},
            {"crossing_std_factor: 2.0", "crossing_std_factor: -1.0", "crossing_std_factor"},
-           {"crossing_std_factor: 2.0", "crossing_std_factor: .nan", "crossing_std_factor"}})
+           {"crossing_std_factor: 2.0", "crossing_std_factor: .nan", "crossing_std_factor"},
+           {"v_unseen_near: 3.0", "v_unseen_near: -3.0", "v_unseen_near"},
+           {"v_unseen_near: 3.0", "v_unseen_near: .nan", "v_unseen_near"},
+           {"unseen_near_distance: 2.0", "unseen_near_distance: -2.0", "unseen_near_distance"},
+           {"unseen_ramp_distance: 4.0", "unseen_ramp_distance: 0.0", "unseen_ramp_distance"}})
     expectError(gtext, "generalist_bad.yaml", from, to, key);
 }
 

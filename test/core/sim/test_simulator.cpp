@@ -7,6 +7,7 @@
 
 #include <cmath>
 
+#include "sim/race_session.h"
 #include "sim/simulator.h"
 #include "sim_test_util.h"
 
@@ -55,6 +56,26 @@ RateThrustCommand pilot(const VehicleState& s, double z0, double y0, double v) {
 }
 
 }  // namespace
+
+// The race's rules refuse a bad value naming the key (the bridge's ~control_period_steps, ~max_sim_time, ~linger and
+// the batch racer's flags end here).
+TEST(RaceSession, RefusesBadRulesNamingTheKey) {
+  EXPECT_NO_THROW(RaceSession::Params{}.check());
+  for (const auto& [p, key] : std::vector<std::pair<RaceSession::Params, std::string>>{
+           {{0, 0.0, 0.0, true}, "control_period_steps"},
+           {{97, 0.0, 0.0, true}, "control_period_steps"},
+           {{4, -1.0, 0.0, true}, "max_sim_time"},
+           {{4, NAN, 0.0, true}, "max_sim_time"},
+           {{4, 0.0, 20.0, true}, "linger"},
+           {{4, 0.0, NAN, true}, "linger"}}) {
+    try {
+      p.check();
+      ADD_FAILURE() << "accepted a bad " << key;
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+    }
+  }
+}
 
 TEST(Simulator, ParamsFromTheVehicleFile) {
   const SimParams p = loadSim();
