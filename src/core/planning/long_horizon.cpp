@@ -19,18 +19,11 @@ MinTimeParams minTimeParams(const TimeAllocationParams& a) {
   p.min_duration = std::min(0.5 * a.min_piece_duration, 0.05);
   return p;
 }
-MinTimeParams minTimeParams(const PlannerParams& pp) {
-  MinTimeParams p = minTimeParams(pp.allocation);
-  const DynamicLimits& l = pp.limits;
-  if (l.camera_vfov_deg > 0.0) p.view_sin = std::sin((0.5 * l.camera_vfov_deg - l.unseen_view_margin_deg) * M_PI / 180.0);
-  p.view_min_distance = pp.yaw.gaze_min_distance;
-  return p;
-}
 }  // namespace
 
 LongHorizonPlanner::LongHorizonPlanner(const Params& params)
     : params_(params), allocator_(params.limits, params.allocation),
-      min_time_(params.limits, minTimeParams(params)) {}
+      min_time_(params.limits, minTimeParams(params.allocation)) {}
 
 VehicleState replanStart(const Trajectory& previous, const VehicleState& measured, double max_deviation,
                          bool* from_previous) {
@@ -276,17 +269,9 @@ bool LongHorizonPlanner::minTime(Draft* d, const std::vector<CrossingGroup>& gro
       off0.col(g) = (o / groups[g].points.size()).cwiseMax(groups[g].lo).cwiseMin(groups[g].hi);
     }
   }
-  // min_time_view: the approach to an uncertain gate keeps it in the camera's view instead of under the speed cap.
-  Eigen::Matrix3Xd view = Eigen::Matrix3Xd::Constant(3, M, std::numeric_limits<double>::quiet_NaN());
-  for (int i = 0; i < M && params_.allocation.min_time_view; ++i) {
-    const GateWaypoint& g = (*d->gates)[d->w[i].gate];
-    if (uncertain(g) && (g.center - d->w[i].p).dot(g.normal) >= -1e-9) view.col(i) = g.center;
-  }
-  min_time_.setViewTargets(view);
   Trajectory trm;
   const MinTimeResult r = min_time_.solve(d->start, d->end, d->points, groups, T0, &trm, d->state.t,
-                                          warm ? &off0 : nullptr, params_.allocation.min_time_view ? nullptr : cap,
-                                          d->first_kept ? d->kept[0] : 0.0, &hold);
+                                          warm ? &off0 : nullptr, cap, d->first_kept ? d->kept[0] : 0.0, &hold);
   const LimitReport thesis = evaluateLimits(*tr, params_.allocation.samples_per_piece, params_.limits.drag_coefficient);
   if (!r.solved || !(trm.duration() < tr->duration()) ||
       !r.report.notWorseThan(thesis, params_.limits, params_.allocation.all_limits))

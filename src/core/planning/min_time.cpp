@@ -91,10 +91,10 @@ std::string MinTimeAllocator::setProblem(const State& start, const State& end, c
     fmax = std::max(fmax, 1.05 * f.norm() / m);
     if (tilt < 90.0) tilt = std::max(tilt, 1.05 * std::atan2(f.head<2>().norm(), f.z()) * 180.0 / M_PI / m);
   }
-  fmax_ = (p.thrust_margin > 0.0 ? p.thrust_margin : m) * fmax;
+  fmax_ = m * fmax;
   fmin_ = l.thrust_accel_min / m;
   cos_tilt_ = tilt < 90.0 ? std::cos(m * tilt * M_PI / 180.0) : -2.0;
-  wl_ = (p.rate_margin > 0.0 ? p.rate_margin : m) * l.roll_pitch_rate_max;
+  wl_ = m * l.roll_pitch_rate_max;
   pos_.resize(3, N + 1);
   vel_.resize(3, N + 1);
   mu_.resize(3, N + 1);
@@ -242,18 +242,6 @@ double MinTimeAllocator::value(const Eigen::VectorXd& T, const Eigen::Matrix3Xd&
       if (pr.terms & MinTimeParams::kFloor) {
         const double z = pr.floor_z - p.z();
         if (z > 0) gp.z() -= add(6, z);
-      }
-      if ((pr.terms & MinTimeParams::kView) && pr.view_sin > 0.0 && view_.cols() == N && 2 * k >= K &&
-          view_.col(i).allFinite() && fn > 1e-9) {
-        // s = d.f / (|d| |f|), the sine of the target's angle from the body's x-y plane; z = s^2 / view_sin^2 - 1.
-        const Eigen::Vector3d d = view_.col(i) - p;
-        const double dn = d.norm(), sv = d.dot(f) / (dn * fn), S2 = pr.view_sin * pr.view_sin;
-        const double z = sv * sv / S2 - 1.0;
-        if (dn > pr.view_min_distance && z > 0) {
-          const double e = add(7, z) * 2.0 * sv / S2;
-          gp -= e * (f / (dn * fn) - sv / (dn * dn) * d);
-          gf += e * (d / (dn * fn) - sv / ff * f);
-        }
       }
       Pen += w * pen;
       if (!grad || pen == 0.0) continue;

@@ -31,7 +31,7 @@ namespace dr {
 // One evaluation's parts (of the last value()).
 struct MinTimeTerms {
   double time = 0.0, effort = 0.0;                    // sum T, E
-  double penalty[8] = {0, 0, 0, 0, 0, 0, 0, 0};       // per Term bit, in bit order (unweighted)
+  double penalty[7] = {0, 0, 0, 0, 0, 0, 0};          // per Term bit, in bit order (unweighted)
 };
 
 struct MinTimeResult {
@@ -83,9 +83,6 @@ class MinTimeAllocator {
   const DynamicLimits& limits() const { return limits_; }
   const MinTimeParams& params() const { return params_; }
   void setFloor(double z) { params_.floor_z = z; }
-  // Per piece the point the camera must keep in view on its second half (3 x N; a NaN column: none; an empty
-  // matrix: no piece). Read by the solves that follow.
-  void setViewTargets(const Eigen::Matrix3Xd& targets) { view_ = targets; }
 
  private:
   DynamicLimits limits_;
@@ -97,7 +94,6 @@ class MinTimeAllocator {
   std::vector<CrossingGroup> groups_;
   Eigen::VectorXd tail_vl_;   // per piece: the second half's speed threshold (margin * min(v_max, piece_vmax))
   std::vector<bool> held_;    // per piece: duration held (gradient zero)
-  Eigen::Matrix3Xd view_;     // setViewTargets
   double vl_ = 0, al_ = 0, fmax_ = 0, fmin_ = 0, cos_tilt_ = -2, wl_ = 0;  // penalty thresholds
   // Work buffers (no allocation once sized).
   Eigen::Matrix3Xd pos_, vel_, mu_, gpos_, gvel_;

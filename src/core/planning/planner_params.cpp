@@ -61,12 +61,9 @@ TimeAllocationParams TimeAllocationParams::fromYaml(const YamlFile& y) {
   m.penalty_weight = y.getDouble("min_time_penalty_weight", m.penalty_weight, 1.0, 1e9);
   m.margin = y.getDouble("min_time_margin", m.margin, 0.5, 1.0);
   m.max_iterations = y.getInt("min_time_iterations", m.max_iterations, 1, 10000);
-  m.rate_margin = y.getDouble("min_time_rate_margin", m.rate_margin, 0.0, 1.0);
-  m.thrust_margin = y.getDouble("min_time_thrust_margin", m.thrust_margin, 0.0, 1.0);
   p.min_time_floor = y.getDouble("min_time_floor", p.min_time_floor, -100.0, 100.0);
   p.min_time_hold_uncertain = y.getBool("min_time_hold_uncertain", p.min_time_hold_uncertain);
   p.min_time_warm_start = y.getBool("min_time_warm_start", p.min_time_warm_start);
-  p.min_time_view = y.getBool("min_time_view", p.min_time_view);
   return p;
 }
 

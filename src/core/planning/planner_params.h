@@ -45,14 +45,12 @@ struct DynamicLimits {
 
 struct MinTimeParams {
   // The minimum-time allocation's solver (planning/min_time.h); the profile's time_allocation.min_time_* keys
-  // set effort_weight, penalty_weight, margin, thrust_margin, rate_margin and max_iterations.
+  // set effort_weight, penalty_weight, margin and max_iterations.
   double effort_weight = 1e-4;    // w_e, s per (m^2/s^3) of int |a|^2 dt: a little smoothness
   double penalty_weight = 1e5;    // w_p, on the sampled limit penalties (x time)
   // Penalties act at margin * limit (thrust_accel_min / margin; tilt: margin * angle). The samples are
   // evaluateLimits()'s when samples_per_piece = check_samples, so a margin near 1 still passes it on samples.
   double margin = 0.99;
-  double thrust_margin = 0.0;     // the collective thrust's upper limit's own margin (feedback's reserve); 0: margin
-  double rate_margin = 0.0;       // the body rate's own margin (a sharp turn's rate is what tracking misses first); 0: margin
   int samples_per_piece = 16;     // K: samples at k / K of every piece, k = 0..K
   double min_duration = 0.02;     // s, every T_i stays above it
   double floor_z = -1e9;          // m, z below it is penalised (z - floor_z relative to 1 m); -1e9: none
@@ -62,15 +60,9 @@ struct MinTimeParams {
   double max_seconds = 1.0;
   int check_samples = 16;         // evaluateLimits() samples per piece of the result
   double init_speed_ratio = 0.6;  // cold start without durations: T_i = d_i / (ratio * v_max), at least 0.1 s
-  // The camera's view (setViewTargets): on the second half of a piece with a target, farther than
-  // view_min_distance from it, the target's direction d stays within the vertical field of view of a camera along
-  // the body's x axis facing it (the yaw is free: gaze), |d.f| / (|d| |f|) <= view_sin, f the thrust direction.
-  double view_sin = 0.0;          // sin of half the vertical field of view less a margin; 0: no view term
-  double view_min_distance = 3.0; // m
   // Terms of P (bits, for tests that isolate one term's gradient); default all.
-  enum Term : unsigned { kSpeed = 1, kAccel = 2, kThrustMax = 4, kThrustMin = 8, kTilt = 16, kRate = 32, kFloor = 64,
-                         kView = 128 };
-  unsigned terms = 255;
+  enum Term : unsigned { kSpeed = 1, kAccel = 2, kThrustMax = 4, kThrustMin = 8, kTilt = 16, kRate = 32, kFloor = 64 };
+  unsigned terms = 127;
 };
 
 struct TimeAllocationParams {
@@ -98,9 +90,6 @@ struct TimeAllocationParams {
   // A re-allocation starts from the last plan (its durations and crossings) when that plan reaches every
   // waypoint left (optional key; false: from (1)'s durations and the openings' centres).
   bool min_time_warm_start = false;
-  // The approach to an uncertain gate keeps the gate in the camera's view (limits.camera_vfov_deg, at the
-  // attitude the plan's thrust implies; MinTimeParams::view_sin) instead of min_time's speed cap (optional key).
-  bool min_time_view = false;
   static TimeAllocationParams fromYaml(const YamlFile& y);
 };
 
