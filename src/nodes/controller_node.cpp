@@ -19,7 +19,6 @@
 // The rules of a command (hold, fail-safe, arming, clamp: race/controller_stage.h) are the stage's; this node
 // logs its transitions (an ERROR names the silent input, /diagnostics says it). In realtime pacing /clock drives
 // the watchdog when odometry stops. Never publishes NaN.
-#include <pluginlib/class_list_macros.hpp>
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <drone_racing/ControllerConfig.h>
 #include <rosgraph_msgs/Clock.h>
@@ -47,10 +46,8 @@ class ControllerNode {
     vehicle_ = std::make_unique<YamlFile>(loadConfigParam(pnh_, "vehicle", ConfigKind::Vehicle));
     // One command per `decimation`-th odometry message: the simulator's lockstep waits for a command
     // at every control period of `decimation` physics steps (stamps on the step grid of integration.dt).
-    pnh_.param("decimation", decimation_, 1);
+    decimation_ = decimationParam(pnh_, 1);
     dt_ = vehicle_->child("integration").getDouble("dt", 1e-5, 0.1);
-    if (decimation_ < 1 || decimation_ > 96)
-      throw ConfigError("~decimation: value " + std::to_string(decimation_) + " outside [1, 96]");
     std::string error;
     if (!load(&error)) throw ConfigError(error);
     lockstep_ = std::make_unique<Lockstep>(nh, pnh_.param("lockstep", false),
@@ -193,9 +190,7 @@ class ControllerNode {
     }
   }
 
-  bool onGrid(double t) const {
-    return decimation_ <= 1 || !std::isfinite(t) || std::llround(t / dt_) % decimation_ == 0;
-  }
+  bool onGrid(double t) const { return onControlGrid(t, dt_, decimation_); }
 
   void onOdometry(const nav_msgs::Odometry& m) {
     const VehicleState s = fromMsg(m);
@@ -325,8 +320,4 @@ class ControllerNode {
 
 }  // namespace dr
 
-namespace dr {
-using ControllerNodelet = NodeletOf<ControllerNode>;
-int controllerMain(int argc, char** argv) { return runNode<ControllerNode>(argc, argv, "controller"); }
-}  // namespace dr
-PLUGINLIB_EXPORT_CLASS(dr::ControllerNodelet, nodelet::Nodelet)
+DR_NODE(ControllerNode, ControllerNodelet, controller)

@@ -17,7 +17,6 @@
 //             ~config   path of config/perception.yaml
 //             ~vehicle  path of config/vehicle/flightgoggles.yaml (camera fallback)
 // tf_static   uav/imu -> uav/camera/left; until it is found the FlightGoggles value is used.
-#include <pluginlib/class_list_macros.hpp>
 #include <drone_racing/GateEstimateArray.h>
 #include <drone_racing/IRMarkerArray.h>
 #include <sensor_msgs/CameraInfo.h>
@@ -84,7 +83,7 @@ class GatePerceptionNode {
       if (!perception_->estimate(g.name)) continue;  // not a race gate
       GateCorners c;
       bool ok = g.corners.size() == 4;
-      for (size_t k = 0; ok && k < 4; ++k) c[k] = Eigen::Vector3d(g.corners[k].x, g.corners[k].y, g.corners[k].z);
+      for (size_t k = 0; ok && k < 4; ++k) c[k] = toEigen(g.corners[k]);
       if (!ok || !perception_->setJoint(g.name, c, g.uncertainty, g.accepted, g.rejected, m.header.stamp.toSec()))
         vio_drops_.drop("VIO gate " + g.name + " without 4 finite corners and a finite uncertainty");
     }
@@ -120,8 +119,7 @@ class GatePerceptionNode {
   void onOdometry(const nav_msgs::Odometry& m) {
     Odometry o;
     o.state = fromMsg(m);
-    for (int i = 0; i < 6; ++i)
-      for (int j = 0; j < 6; ++j) o.pose_covariance(i, j) = m.pose.covariance[6 * i + j];  // checked by perception
+    o.pose_covariance = covarianceFromMsg(m.pose.covariance);  // checked by perception
     stage_->odometry(o);
   }
 
@@ -182,18 +180,10 @@ class GatePerceptionNode {
       g.last_update = e.last_update > 0 ? ros::Time(e.last_update) : ros::Time(0);
       arr.gates.push_back(g);
 
-      visualization_msgs::Marker mk;
-      mk.header = arr.header;
-      mk.ns = "gate_estimates";
-      mk.id = id++;
-      mk.type = visualization_msgs::Marker::LINE_STRIP;
-      mk.action = visualization_msgs::Marker::ADD;
-      mk.pose.orientation.w = 1.0;
-      mk.scale.x = 0.05;
-      mk.color.a = 1.0;
-      mk.color.g = e.accepted > 0 ? 1.0f : 0.5f;  // green once measured, grey-green at nominal
-      mk.color.r = e.accepted > 0 ? 0.0f : 0.5f;
-      mk.color.b = e.accepted > 0 ? 0.0f : 0.5f;
+      const float grey = e.accepted > 0 ? 0.0f : 0.5f;  // green once measured, grey-green at nominal
+      visualization_msgs::Marker mk = worldMarker("gate_estimates", id++, visualization_msgs::Marker::LINE_STRIP,
+                                                  0.05, grey, 1.0f - grey, grey, 1.0f);
+      mk.header.stamp = stamp;
       // Corners in outline order: some gates list them non-cyclically (UL, UR, LL, LR), so sort
       // the 4 corners by angle around the centre in the gate plane.
       std::vector<Eigen::Vector3d> c(e.corners.begin(), e.corners.end());
@@ -227,8 +217,4 @@ class GatePerceptionNode {
 
 }  // namespace dr
 
-namespace dr {
-using GatePerceptionNodelet = NodeletOf<GatePerceptionNode>;
-int gate_perceptionMain(int argc, char** argv) { return runNode<GatePerceptionNode>(argc, argv, "gate_perception"); }
-}  // namespace dr
-PLUGINLIB_EXPORT_CLASS(dr::GatePerceptionNodelet, nodelet::Nodelet)
+DR_NODE(GatePerceptionNode, GatePerceptionNodelet, gate_perception)

@@ -6,7 +6,6 @@
 //   in:  /drone_racing/odometry (nav_msgs/Odometry), /drone_racing/gate_estimates
 //   out: /drone_racing/long_horizon/trajectory, /drone_racing/long_horizon/path,
 //        /drone_racing/long_horizon/waypoints (MarkerArray)
-#include <pluginlib/class_list_macros.hpp>
 #include <drone_racing/GateEstimateArray.h>
 #include <drone_racing/PolynomialTrajectory.h>
 #include <nav_msgs/Odometry.h>
@@ -87,7 +86,7 @@ class LongHorizonNode {
       }
       GateEstimateView g;
       g.name = e.name;
-      for (int i = 0; i < 4; ++i) g.corners[i] = {e.corners[i].x, e.corners[i].y, e.corners[i].z};
+      for (int i = 0; i < 4; ++i) g.corners[i] = toEigen(e.corners[i]);
       g.uncertainty = e.uncertainty;
       gates.push_back(g);
     }
@@ -130,25 +129,10 @@ class LongHorizonNode {
     }
     if (marker_pub_.getNumSubscribers() > 0) {
       visualization_msgs::MarkerArray ma;
-      visualization_msgs::Marker mk;
-      mk.header.frame_id = "world";
+      visualization_msgs::Marker mk = worldMarker("long_horizon_waypoints", 0, visualization_msgs::Marker::SPHERE_LIST,
+                                                  0.2, 1.0f, 0.5f, 0.0f, 1.0f);
       mk.header.stamp = now;
-      mk.ns = "long_horizon_waypoints";
-      mk.id = 0;
-      mk.type = visualization_msgs::Marker::SPHERE_LIST;
-      mk.action = visualization_msgs::Marker::ADD;
-      mk.pose.orientation.w = 1.0;
-      mk.scale.x = mk.scale.y = mk.scale.z = 0.2;
-      mk.color.r = 1.0;
-      mk.color.g = 0.5;
-      mk.color.a = 1.0;
-      for (const Eigen::Vector3d& w : tracker_->waypoints()) {
-        geometry_msgs::Point p;
-        p.x = w.x();
-        p.y = w.y();
-        p.z = w.z();
-        mk.points.push_back(p);
-      }
+      for (const Eigen::Vector3d& w : tracker_->waypoints()) mk.points.push_back(toPoint(w));
       ma.markers.push_back(mk);
       marker_pub_.publish(ma);
     }
@@ -169,8 +153,4 @@ class LongHorizonNode {
 
 }  // namespace dr
 
-namespace dr {
-using LongHorizonPlannerNodelet = NodeletOf<LongHorizonNode>;
-int long_horizon_plannerMain(int argc, char** argv) { return runNode<LongHorizonNode>(argc, argv, "long_horizon_planner"); }
-}  // namespace dr
-PLUGINLIB_EXPORT_CLASS(dr::LongHorizonPlannerNodelet, nodelet::Nodelet)
+DR_NODE(LongHorizonNode, LongHorizonPlannerNodelet, long_horizon_planner)

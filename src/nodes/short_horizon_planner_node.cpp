@@ -4,8 +4,6 @@
 //   params: ~profile (config/profiles/), ~vehicle, ~decimation, ~plugin
 //   in:  /drone_racing/odometry, /drone_racing/long_horizon/trajectory
 //   out: /drone_racing/reference (drone_racing/FlatReference), /drone_racing/short_horizon/path
-#include <pluginlib/class_list_macros.hpp>
-#include <cmath>
 #include <drone_racing/FlatReference.h>
 #include <drone_racing/PolynomialTrajectory.h>
 #include <nav_msgs/Odometry.h>
@@ -34,9 +32,7 @@ class ShortHorizonNode {
     stage_ = std::make_unique<ShortHorizonStage>(planner_.get());
     // Plan on the odometry messages whose stamps fall on the controller's ticks (every
     // `decimation`-th step of the vehicle's integration.dt), as the controller node does.
-    decimation_ = pnh.param("decimation", params_.short_horizon.decimation);
-    if (decimation_ < 1 || decimation_ > 96)
-      throw ConfigError("~decimation: value " + std::to_string(decimation_) + " outside [1, 96]");
+    decimation_ = decimationParam(pnh, params_.short_horizon.decimation);
     std::string vehicle;
     if (pnh.getParam("vehicle", vehicle))
       dt_ = loadConfig(vehicle, ConfigKind::Vehicle).child("integration").getDouble("dt", 1e-5, 0.1);
@@ -66,7 +62,7 @@ class ShortHorizonNode {
 
   void onOdometry(const nav_msgs::Odometry& m) {
     const VehicleState s = fromMsg(m);
-    if (decimation_ > 1 && std::isfinite(s.t) && std::llround(s.t / dt_) % decimation_ != 0) return;
+    if (!onControlGrid(s.t, dt_, decimation_)) return;
     if (!isValid(s)) {
       odom_drops_.drop("non-finite odometry");
       return;
@@ -114,8 +110,4 @@ class ShortHorizonNode {
 
 }  // namespace dr
 
-namespace dr {
-using ShortHorizonPlannerNodelet = NodeletOf<ShortHorizonNode>;
-int short_horizon_plannerMain(int argc, char** argv) { return runNode<ShortHorizonNode>(argc, argv, "short_horizon_planner"); }
-}  // namespace dr
-PLUGINLIB_EXPORT_CLASS(dr::ShortHorizonPlannerNodelet, nodelet::Nodelet)
+DR_NODE(ShortHorizonNode, ShortHorizonPlannerNodelet, short_horizon_planner)

@@ -46,12 +46,11 @@ namespace {
 std::atomic<bool> g_sigint{false};
 void onSigint(int) { g_sigint = true; }
 
-XmlRpc::XmlRpcValue xmlList(const std::vector<double>& v) {
-  XmlRpc::XmlRpcValue l;
-  l.setSize(static_cast<int>(v.size()));
-  for (size_t i = 0; i < v.size(); ++i) l[static_cast<int>(i)] = v[i];
-  return l;
-}
+// results.yaml's keys of the command gate's verdicts.
+const std::pair<CommandGate::Verdict, const char*> kVerdicts[] = {
+    {CommandGate::Verdict::Accepted, "accepted"}, {CommandGate::Verdict::Clamped, "clamped"},
+    {CommandGate::Verdict::NotFinite, "not_finite"}, {CommandGate::Verdict::Future, "future"},
+    {CommandGate::Verdict::Past, "past"}};
 
 class SimBridge {
  public:
@@ -96,13 +95,13 @@ class SimBridge {
     params_.camera.pixel_noise_std = pnh_.param("pixel_noise_std", params_.camera.pixel_noise_std);
     params_.camera.dropout_probability = pnh_.param("dropout_probability", params_.camera.dropout_probability);
     params_.camera.mislabel_probability = pnh_.param("mislabel_probability", params_.camera.mislabel_probability);
-    noise_seed_ = static_cast<uint64_t>(pnh_.param("noise_seed", 1));
+    const auto noise_seed = static_cast<uint64_t>(pnh_.param("noise_seed", 1));
 
     std::string pose_cfg = pnh_.param<std::string>("pose_sensor", "");
     if (!pose_cfg.empty()) {
       YamlFile f = loadConfig(pose_cfg, ConfigKind::Estimator, vehicle.file());
       pose_sensor_ = std::make_unique<PoseSensor>(PoseSensor::Params::fromYaml(f.child("pose_sensor")),
-                                                  noise_seed_ + 7);
+                                                  noise_seed + 7);
     }
 
     pacing_ = pnh_.param<std::string>("pacing", "lockstep");
@@ -119,7 +118,7 @@ class SimBridge {
     race.max_time = pnh_.param("max_sim_time", 0.0);  // 0 = only the challenge timeout
     race.linger = pnh_.param("linger", 0.5);
     race.lockstep = pacing_ == "lockstep";
-    session_ = std::make_unique<RaceSession>(params_, *course_, noise_seed_, race);  // refuses a bad value
+    session_ = std::make_unique<RaceSession>(params_, *course_, noise_seed, race);  // refuses a bad value
     // Longer than the racing nodes' own lockstep timeout (1 s): when one of them is lost the others
     // answer after theirs, and the controller's fail-safe command comes in time.
     lockstep_timeout_ = pnh_.param("lockstep_timeout", 3.0);
@@ -171,7 +170,6 @@ class SimBridge {
     cmd_sub_ = nh_.subscribe<drone_racing::RateThrust>("/uav/input/rateThrust", 100, on_command, ros::VoidConstPtr(),
                                                        ros::TransportHints().tcpNoDelay());
     bad_commands_.what = "rate-thrust commands";
-    max_rate_ = params_.vehicle.rate_input_max;
 
     publishStaticTf();
     publishGateMarkers();
@@ -240,26 +238,23 @@ class SimBridge {
  private:
   // FlightGoggles puts the nominal gates and their bounds on the parameter server (never the truth).
   void setGateParams() {
-    XmlRpc::XmlRpcValue names;
-    names.setSize(static_cast<int>(course_->raceGateNames().size()));
-    for (size_t i = 0; i < course_->raceGateNames().size(); ++i)
-      names[static_cast<int>(i)] = course_->raceGateNames()[i];
     nh_.setParam("/uav/gate_width", course_->gateWidth());
     nh_.setParam("/uav/timeout", course_->timeout());
     for (const Gate& g : course_->nominalGates()) {
-      XmlRpc::XmlRpcValue loc;
-      loc.setSize(4);
-      for (int k = 0; k < 4; ++k) loc[k] = xmlList({g.corners[k].x(), g.corners[k].y(), g.corners[k].z()});
+      XmlRpc::XmlRpcValue loc;  // [[x, y, z] x4]
+      for (int k = 0; k < 4; ++k)
+        for (int i = 0; i < 3; ++i) loc[k][i] = g.corners[k][i];
       nh_.setParam("/uav/" + g.name + "/nominal_location", loc);
       // FlightGoggles' [dx, dy, yaw_deg]; a course file's dz and tilt bounds follow when it has them.
       std::vector<double> bound{g.perturbation_bound.x(), g.perturbation_bound.y(), g.perturbation_bound.z()};
       if (g.bound_dz != 0 || g.bound_tilt_deg != 0) bound.insert(bound.end(), {g.bound_dz, g.bound_tilt_deg});
-      nh_.setParam("/uav/" + g.name + "/perturbation_bound", xmlList(bound));
+      nh_.setParam("/uav/" + g.name + "/perturbation_bound", bound);
     }
     const auto& p = course_->initPosition();
     const auto& q = course_->initOrientation();
-    nh_.setParam("/uav/flightgoggles_uav_dynamics/init_pose", xmlList({p.x(), p.y(), p.z(), q.x(), q.y(), q.z(), q.w()}));
-    nh_.setParam("/uav/gate_names", names);  // last: the racing nodes wait for it, then read the rest
+    nh_.setParam("/uav/flightgoggles_uav_dynamics/init_pose",
+                 std::vector<double>{p.x(), p.y(), p.z(), q.x(), q.y(), q.z(), q.w()});
+    nh_.setParam("/uav/gate_names", course_->raceGateNames());  // last: the racing nodes wait for it, then read the rest
   }
 
   void onCommand(const ros::MessageEvent<drone_racing::RateThrust const>& e) {
@@ -287,7 +282,7 @@ class SimBridge {
         DR_WARN_THROTTLE(1.0, "[race] command clamped to the vehicle's limits (%lu so far): thrust <= %.2f N, "
                                "|rate| <= %.1f rad/s",
                           static_cast<unsigned long>(session_->gate().count(v)), params_.vehicle.maxThrust(),
-                          max_rate_);
+                          params_.vehicle.rate_input_max);
       have_command_ = true;
       last_stamp_ = std::max(last_stamp_, c.t);
     }
@@ -350,7 +345,7 @@ class SimBridge {
       {
         std::lock_guard<std::mutex> lock(mutex_);
         for (const auto& [name, w] : watched_)
-          if (!w.ready) missing += " " + name;
+          if (!w.seen) missing += " " + name;
       }
       if (missing.empty()) break;
       const double waited = (ros::WallTime::now() - start).toSec();
@@ -368,9 +363,8 @@ class SimBridge {
   void onNodeTick(const std::string& name, const drone_racing::LockstepTick& m) {
     std::lock_guard<std::mutex> lock(mutex_);
     Watched& w = watched_[name];
-    w.seen = true;
+    w.seen = true;  // a `ready` tick, or any tick
     w.last_wall = ros::WallTime::now();
-    w.ready = true;  // a `ready` tick, or any tick
     if (m.ready) return;
     w.last_tick = std::max(w.last_tick, m.header.stamp.toSec());
     if (w.follower) cv_.notify_all();
@@ -472,9 +466,7 @@ class SimBridge {
     tf.header.stamp = stamp;
     tf.header.frame_id = "world";
     tf.child_frame_id = "uav/imu";
-    tf.transform.translation.x = s.p.x();
-    tf.transform.translation.y = s.p.y();
-    tf.transform.translation.z = s.p.z();
+    tf.transform.translation = toVector3(s.p);
     tf.transform.rotation = toQuaternion(s.q);
     tf2_msgs::TFMessage tfs;  // /tf as tf2_ros's broadcaster sends it, but listed in the tick (a recorder gets all)
     tfs.transforms.push_back(tf);
@@ -487,12 +479,8 @@ class SimBridge {
     imu.header.stamp = ros::Time(sim().time());
     imu.header.frame_id = "uav/imu";
     imu.orientation_covariance[0] = -1.0;  // no orientation, as FlightGoggles
-    imu.angular_velocity.x = sample.gyro.x();
-    imu.angular_velocity.y = sample.gyro.y();
-    imu.angular_velocity.z = sample.gyro.z();
-    imu.linear_acceleration.x = sample.accel.x();
-    imu.linear_acceleration.y = sample.accel.y();
-    imu.linear_acceleration.z = sample.accel.z();
+    imu.angular_velocity = toVector3(sample.gyro);
+    imu.linear_acceleration = toVector3(sample.accel);
     for (int i = 0; i < 3; ++i) {
       imu.angular_velocity_covariance[4 * i] = params_.vehicle.gyro_variance;
       imu.linear_acceleration_covariance[4 * i] = params_.vehicle.accel_variance;
@@ -550,8 +538,7 @@ class SimBridge {
     pm.header.frame_id = "world";
     pm.pose.pose.position = toPoint(m.p);
     pm.pose.pose.orientation = toQuaternion(m.q);
-    for (int i = 0; i < 6; ++i)
-      for (int j = 0; j < 6; ++j) pm.pose.covariance[6 * i + j] = m.covariance(i, j);
+    covarianceToMsg(m.covariance, &pm.pose.covariance);
     lockstep_->publish(pose_pub_, pm);
     last_pose_ = m;
   }
@@ -607,17 +594,7 @@ class SimBridge {
     visualization_msgs::MarkerArray arr;
     int id = 0;
     auto outline = [&](const Gate& g, const std::string& ns, float r, float gr, float b, double width) {
-      visualization_msgs::Marker m;
-      m.header.frame_id = "world";
-      m.ns = ns;
-      m.id = id++;
-      m.type = visualization_msgs::Marker::LINE_STRIP;
-      m.scale.x = width;
-      m.color.r = r;
-      m.color.g = gr;
-      m.color.b = b;
-      m.color.a = 1.0;
-      m.pose.orientation.w = 1.0;
+      visualization_msgs::Marker m = worldMarker(ns, id++, visualization_msgs::Marker::LINE_STRIP, width, r, gr, b, 1.0f);
       auto order = g.cyclicOrder();
       for (int k = 0; k <= 4; ++k) m.points.push_back(toPoint(g.corners[order[k % 4]]));
       arr.markers.push_back(m);
@@ -629,20 +606,11 @@ class SimBridge {
       outline(g, is_race(g.name) ? "true_race_gates" : "true_other_gates", 0.1f, 0.9f, 0.2f,
               is_race(g.name) ? 0.12 : 0.06);
     for (const auto& box : sim().frames().boxes()) {
-      visualization_msgs::Marker m;
-      m.header.frame_id = "world";
-      m.ns = "gate_frames";
-      m.id = id++;
-      m.type = visualization_msgs::Marker::CUBE;
+      visualization_msgs::Marker m = worldMarker("gate_frames", id++, visualization_msgs::Marker::CUBE, 0.0, 0.9f, 0.5f,
+                                                 0.1f, 0.5f);
       m.pose.position = toPoint(box.center);
       m.pose.orientation = toQuaternion(Eigen::Quaterniond(box.axes));
-      m.scale.x = 2 * box.half.x();
-      m.scale.y = 2 * box.half.y();
-      m.scale.z = 2 * box.half.z();
-      m.color.r = 0.9f;
-      m.color.g = 0.5f;
-      m.color.b = 0.1f;
-      m.color.a = 0.5f;
+      m.scale = toVector3(2 * box.half);
       arr.markers.push_back(m);
     }
     gates_pub_.publish(arr);
@@ -651,21 +619,11 @@ class SimBridge {
   void publishVehicleMarker() {
     const auto& s = sim().quadrotor().state();
     visualization_msgs::MarkerArray arr;
-    visualization_msgs::Marker m;
-    m.header.frame_id = "world";
+    visualization_msgs::Marker m = worldMarker("vehicle", 0, visualization_msgs::Marker::ARROW, 0.1, 1.0f, 0.1f, 0.1f, 1.0f);
     m.header.stamp = ros::Time(sim().time());
-    m.ns = "vehicle";
-    m.id = 0;
-    m.type = visualization_msgs::Marker::ARROW;
     m.pose.position = toPoint(s.p);
     m.pose.orientation = toQuaternion(s.q);
     m.scale.x = 0.5;
-    m.scale.y = 0.1;
-    m.scale.z = 0.1;
-    m.color.r = 1.0f;
-    m.color.g = 0.1f;
-    m.color.b = 0.1f;
-    m.color.a = 1.0f;
     arr.markers.push_back(m);
     m.id = 1;
     m.type = visualization_msgs::Marker::SPHERE;
@@ -700,13 +658,10 @@ class SimBridge {
              Referee::outcomeName(ref.outcome()).c_str(), ref.gatesPassed(), ref.gates().size(),
              ref.outcome() == Referee::Outcome::Completed ? ref.lapTime() : 0.0, ref.score(), ref.maxSpeed(),
              sim().time(), sim().invalidCommands() + static_cast<int>(bad_commands_.count), lockstep_timeouts_);
-    ROS_INFO("[race] commands: %lu accepted, %lu clamped, %lu not finite, %lu stamped in the future, %lu in the past, "
-             "%lu from another node than %s",
-             static_cast<unsigned long>(session_->gate().count(CommandGate::Verdict::Accepted)),
-             static_cast<unsigned long>(session_->gate().count(CommandGate::Verdict::Clamped)),
-             static_cast<unsigned long>(session_->gate().count(CommandGate::Verdict::NotFinite)),
-             static_cast<unsigned long>(session_->gate().count(CommandGate::Verdict::Future)),
-             static_cast<unsigned long>(session_->gate().count(CommandGate::Verdict::Past)),
+    std::string counts;
+    for (const auto& [v, key] : kVerdicts)
+      counts += std::to_string(session_->gate().count(v)) + " " + CommandGate::name(v) + ", ";
+    ROS_INFO("[race] commands: %s%lu from another node than %s", counts.c_str(),
              static_cast<unsigned long>(foreign_commands_),
              command_source_.empty() ? "(any accepted)" : command_source_.c_str());
   }
@@ -724,14 +679,10 @@ class SimBridge {
     if (!results_path_.empty()) {
       try {
         sim().referee().writeResultsYaml(results_path_);
-        std::ofstream(results_path_, std::ios::app)  // ours, beside FlightGoggles' keys
-            << "commands:\n  accepted: " << session_->gate().count(CommandGate::Verdict::Accepted)
-            << "\n  clamped: " << session_->gate().count(CommandGate::Verdict::Clamped)
-            << "\n  not_finite: " << session_->gate().count(CommandGate::Verdict::NotFinite)
-            << "\n  future: " << session_->gate().count(CommandGate::Verdict::Future)
-            << "\n  past: " << session_->gate().count(CommandGate::Verdict::Past)
-            << "\n  foreign: " << foreign_commands_ << "\n"
-            << nodesYaml();
+        std::ofstream out(results_path_, std::ios::app);  // ours, beside FlightGoggles' keys
+        out << "commands:\n";
+        for (const auto& [v, key] : kVerdicts) out << "  " << key << ": " << session_->gate().count(v) << "\n";
+        out << "  foreign: " << foreign_commands_ << "\n" << nodesYaml();
         ROS_INFO("[race] results written to %s", results_path_.c_str());
       } catch (const std::exception& e) {
         ROS_ERROR("cannot write results: %s", e.what());
@@ -756,14 +707,13 @@ class SimBridge {
   int control_period_steps_ = 4, lockstep_timeouts_ = 0;
   bool exit_on_finish_ = true;
   std::atomic<bool> finished_{false};
-  uint64_t noise_seed_ = 1;
   std::vector<bool> logged_;
 
   std::mutex mutex_;
   std::condition_variable cv_;
   std::atomic<bool> have_command_{false};
   double last_stamp_ = -1.0;
-  double sim_time_ = 0.0, max_rate_ = 0.0;  // sim_time_: the clock as the command callback sees it
+  double sim_time_ = 0.0;  // sim_time_: the clock as the command callback sees it
   DropCounter bad_commands_;
   std::string command_source_;  // "" = any publisher
   uint64_t foreign_commands_ = 0;
@@ -776,7 +726,7 @@ class SimBridge {
   // The racing nodes' ticks (lockstep chain or heartbeats): gone, stalled or behind -> /diagnostics, results.
   struct Watched {
     ros::Subscriber sub;
-    bool seen = false, ready = false, lost = false, follower = false;
+    bool seen = false, lost = false, follower = false;
     double last_tick = -1.0, max_lag = 0.0;
     ros::WallTime last_wall;
     std::string why;

@@ -24,7 +24,6 @@
 //   pose_source  odometry (default) | tf   (mode pose_differencing)
 //   lockstep     bool (default false): lockstep pacing (common/lockstep.h); odometry at every control
 //                tick, from the inputs the simulator sent up to it, in the order it sent them
-#include <pluginlib/class_list_macros.hpp>
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <drone_racing/GateEstimateArray.h>
 #include <drone_racing/IRMarkerArray.h>
@@ -154,9 +153,8 @@ class StateEstimatorNode {
 
   void onImu(const sensor_msgs::Imu& m) {
     if (tf_buffer_) pollTf();
-    const Eigen::Vector3d f(m.linear_acceleration.x, m.linear_acceleration.y, m.linear_acceleration.z);
-    const Eigen::Vector3d w(m.angular_velocity.x, m.angular_velocity.y, m.angular_velocity.z);
-    publish(stage_->imu(m.header.stamp.toSec(), f, w), m.header.stamp);
+    publish(stage_->imu(m.header.stamp.toSec(), toEigen(m.linear_acceleration), toEigen(m.angular_velocity)),
+            m.header.stamp);
     if (stage_->dropped()) drops_.drop("IMU message (not finite or not newer)");
   }
 
@@ -168,19 +166,12 @@ class StateEstimatorNode {
   }
 
   void onTruth(const nav_msgs::Odometry& m) {
-    const auto& p = m.pose.pose.position;
-    const auto& q = m.pose.pose.orientation;
-    pose(m.header.stamp, Eigen::Vector3d(p.x, p.y, p.z), Eigen::Quaterniond(q.w, q.x, q.y, q.z),
-         StateEstimator::Mat6::Zero());
+    pose(m.header.stamp, toEigen(m.pose.pose.position), toEigen(m.pose.pose.orientation), StateEstimator::Mat6::Zero());
   }
 
   void onPoseSensor(const geometry_msgs::PoseWithCovarianceStamped& m) {
-    const auto& p = m.pose.pose.position;
-    const auto& q = m.pose.pose.orientation;
-    StateEstimator::Mat6 cov;
-    for (int i = 0; i < 6; ++i)
-      for (int j = 0; j < 6; ++j) cov(i, j) = m.pose.covariance[6 * i + j];
-    pose(m.header.stamp, Eigen::Vector3d(p.x, p.y, p.z), Eigen::Quaterniond(q.w, q.x, q.y, q.z), cov);
+    pose(m.header.stamp, toEigen(m.pose.pose.position), toEigen(m.pose.pose.orientation),
+         covarianceFromMsg(m.pose.covariance));
   }
 
   void pollTf() {
@@ -189,9 +180,7 @@ class StateEstimatorNode {
       if (have_tf_ && tf.header.stamp <= last_tf_) return;
       have_tf_ = true;
       last_tf_ = tf.header.stamp;
-      const auto& p = tf.transform.translation;
-      const auto& q = tf.transform.rotation;
-      pose(tf.header.stamp, Eigen::Vector3d(p.x, p.y, p.z), Eigen::Quaterniond(q.w, q.x, q.y, q.z),
+      pose(tf.header.stamp, toEigen(tf.transform.translation), toEigen(tf.transform.rotation),
            StateEstimator::Mat6::Zero());
     } catch (const tf2::TransformException&) {
     }
@@ -213,11 +202,8 @@ class StateEstimatorNode {
     }
     nav_msgs::Odometry o = toMsg(odom->state);
     o.header.stamp = stamp;
-    for (int i = 0; i < 6; ++i)
-      for (int j = 0; j < 6; ++j) {
-        o.pose.covariance[6 * i + j] = odom->pose_covariance(i, j);
-        o.twist.covariance[6 * i + j] = odom->twist_covariance(i, j);
-      }
+    covarianceToMsg(odom->pose_covariance, &o.pose.covariance);
+    covarianceToMsg(odom->twist_covariance, &o.twist.covariance);
     lockstep_->publish(odom_out_, o);
     if (!lockstep_->enabled()) lockstep_->tickDone(stamp);
   }
@@ -285,8 +271,4 @@ class StateEstimatorNode {
 
 }  // namespace dr
 
-namespace dr {
-using StateEstimatorNodelet = NodeletOf<StateEstimatorNode>;
-int state_estimatorMain(int argc, char** argv) { return runNode<StateEstimatorNode>(argc, argv, "state_estimator"); }
-}  // namespace dr
-PLUGINLIB_EXPORT_CLASS(dr::StateEstimatorNodelet, nodelet::Nodelet)
+DR_NODE(StateEstimatorNode, StateEstimatorNodelet, state_estimator)

@@ -3,6 +3,7 @@
 // (nh, pnh, name): global and private handles, and its node name ("" = the process's).
 #pragma once
 #include <nodelet/nodelet.h>
+#include <pluginlib/class_list_macros.hpp>
 #include <ros/ros.h>
 
 #include <memory>
@@ -46,3 +47,11 @@ class NodeletOf : public nodelet::Nodelet {
 };
 
 }  // namespace dr
+
+// Node `Class` as the executable's <name>Main (main.cpp) and as the nodelet dr::NodeletName (nodelet_plugins.xml).
+#define DR_NODE(Class, NodeletName, name)                                             \
+  namespace dr {                                                                      \
+  using NodeletName = NodeletOf<Class>;                                               \
+  int name##Main(int argc, char** argv) { return runNode<Class>(argc, argv, #name); } \
+  }                                                                                   \
+  PLUGINLIB_EXPORT_CLASS(dr::NodeletName, nodelet::Nodelet)

@@ -17,11 +17,10 @@ namespace dr {
 VehicleState fromMsg(const nav_msgs::Odometry& m) {
   VehicleState s;
   s.t = m.header.stamp.toSec();
-  s.p = {m.pose.pose.position.x, m.pose.pose.position.y, m.pose.pose.position.z};
-  s.q = Eigen::Quaterniond(m.pose.pose.orientation.w, m.pose.pose.orientation.x,
-                           m.pose.pose.orientation.y, m.pose.pose.orientation.z);
-  s.v = {m.twist.twist.linear.x, m.twist.twist.linear.y, m.twist.twist.linear.z};
-  s.w = {m.twist.twist.angular.x, m.twist.twist.angular.y, m.twist.twist.angular.z};
+  s.p = toEigen(m.pose.pose.position);
+  s.q = toEigen(m.pose.pose.orientation);
+  s.v = toEigen(m.twist.twist.linear);
+  s.w = toEigen(m.twist.twist.angular);
   return s;
 }
 
@@ -32,17 +31,12 @@ nav_msgs::Odometry toMsg(const VehicleState& s, const std::string& frame, const 
   m.child_frame_id = child;
   m.pose.pose.position = toPoint(s.p);
   m.pose.pose.orientation = toQuaternion(s.q);
-  m.twist.twist.linear.x = s.v.x();
-  m.twist.twist.linear.y = s.v.y();
-  m.twist.twist.linear.z = s.v.z();
-  m.twist.twist.angular.x = s.w.x();
-  m.twist.twist.angular.y = s.w.y();
-  m.twist.twist.angular.z = s.w.z();
+  m.twist.twist.linear = toVector3(s.v);
+  m.twist.twist.angular = toVector3(s.w);
   return m;
 }
 
-static Eigen::Vector3d vec(const geometry_msgs::Vector3& v) { return {v.x, v.y, v.z}; }
-static geometry_msgs::Vector3 vec(const Eigen::Vector3d& v) {
+geometry_msgs::Vector3 toVector3(const Eigen::Vector3d& v) {
   geometry_msgs::Vector3 m;
   m.x = v.x();
   m.y = v.y();
@@ -67,13 +61,37 @@ geometry_msgs::Quaternion toQuaternion(const Eigen::Quaterniond& q) {
   return m;
 }
 
+Eigen::Matrix<double, 6, 6> covarianceFromMsg(const boost::array<double, 36>& c) {
+  return Eigen::Map<const Eigen::Matrix<double, 6, 6, Eigen::RowMajor>>(c.data());
+}
+
+void covarianceToMsg(const Eigen::Matrix<double, 6, 6>& m, boost::array<double, 36>* c) {
+  Eigen::Map<Eigen::Matrix<double, 6, 6, Eigen::RowMajor>>(c->data()) = m;
+}
+
+visualization_msgs::Marker worldMarker(const std::string& ns, int id, int type, double scale, float r, float g,
+                                       float b, float a) {
+  visualization_msgs::Marker m;
+  m.header.frame_id = "world";
+  m.ns = ns;
+  m.id = id;
+  m.type = type;
+  m.pose.orientation.w = 1.0;
+  m.scale.x = m.scale.y = m.scale.z = scale;
+  m.color.r = r;
+  m.color.g = g;
+  m.color.b = b;
+  m.color.a = a;
+  return m;
+}
+
 FlatReference fromMsg(const drone_racing::FlatReference& m) {
   FlatReference r;
   r.t = m.header.stamp.toSec();
-  r.p = {m.position.x, m.position.y, m.position.z};
-  r.v = vec(m.velocity);
-  r.a = vec(m.acceleration);
-  r.j = vec(m.jerk);
+  r.p = toEigen(m.position);
+  r.v = toEigen(m.velocity);
+  r.a = toEigen(m.acceleration);
+  r.j = toEigen(m.jerk);
   r.yaw = m.yaw;
   r.yaw_rate = m.yaw_rate;
   return r;
@@ -84,9 +102,9 @@ drone_racing::FlatReference toMsg(const FlatReference& r, const std::string& fra
   m.header.stamp = ros::Time(r.t);
   m.header.frame_id = frame;
   m.position = toPoint(r.p);
-  m.velocity = vec(r.v);
-  m.acceleration = vec(r.a);
-  m.jerk = vec(r.j);
+  m.velocity = toVector3(r.v);
+  m.acceleration = toVector3(r.a);
+  m.jerk = toVector3(r.j);
   m.yaw = r.yaw;
   m.yaw_rate = r.yaw_rate;
   return m;
@@ -95,7 +113,7 @@ drone_racing::FlatReference toMsg(const FlatReference& r, const std::string& fra
 RateThrustCommand fromMsg(const drone_racing::RateThrust& m) {
   RateThrustCommand c;
   c.t = m.header.stamp.toSec();
-  c.rates = vec(m.angular_rates);
+  c.rates = toEigen(m.angular_rates);
   c.thrust = m.thrust.z;
   return c;
 }
@@ -104,9 +122,19 @@ drone_racing::RateThrust toMsg(const RateThrustCommand& c) {
   drone_racing::RateThrust m;
   m.header.stamp = ros::Time(c.t);
   m.header.frame_id = "uav/imu";
-  m.angular_rates = vec(c.rates);
+  m.angular_rates = toVector3(c.rates);
   m.thrust.z = c.thrust;
   return m;
+}
+
+int decimationParam(ros::NodeHandle& pnh, int fallback) {
+  const int d = pnh.param("decimation", fallback);
+  if (d < 1 || d > 96) throw ConfigError("~decimation: value " + std::to_string(d) + " outside [1, 96]");
+  return d;
+}
+
+bool onControlGrid(double t, double dt, int decimation) {
+  return decimation <= 1 || !std::isfinite(t) || std::llround(t / dt) % decimation == 0;
 }
 
 YamlFile loadConfigParam(ros::NodeHandle& pnh, const std::string& param, ConfigKind kind) {

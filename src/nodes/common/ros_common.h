@@ -6,6 +6,7 @@
 #include <drone_racing/RateThrust.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
+#include <visualization_msgs/Marker.h>
 
 #include <array>
 #include <atomic>
@@ -47,10 +48,29 @@ FlatReference fromMsg(const drone_racing::FlatReference& m);
 drone_racing::FlatReference toMsg(const FlatReference& r, const std::string& frame = "world");
 
 geometry_msgs::Point toPoint(const Eigen::Vector3d& v);
+geometry_msgs::Vector3 toVector3(const Eigen::Vector3d& v);
 geometry_msgs::Quaternion toQuaternion(const Eigen::Quaterniond& q);
+// A geometry_msgs Point or Vector3 as Eigen, and a Quaternion.
+template <class V>
+Eigen::Vector3d toEigen(const V& v) {
+  return {v.x, v.y, v.z};
+}
+inline Eigen::Quaterniond toEigen(const geometry_msgs::Quaternion& q) { return {q.w, q.x, q.y, q.z}; }
+// A message's row-major 6x6 covariance (pose: x y z, rotation about x y z) as Eigen, and back.
+Eigen::Matrix<double, 6, 6> covarianceFromMsg(const boost::array<double, 36>& c);
+void covarianceToMsg(const Eigen::Matrix<double, 6, 6>& m, boost::array<double, 36>* c);
+
+// A marker in the world frame (identity pose, scale `scale` on each axis, colour r g b a), for rviz.
+visualization_msgs::Marker worldMarker(const std::string& ns, int id, int type, double scale, float r, float g,
+                                       float b, float a);
 
 RateThrustCommand fromMsg(const drone_racing::RateThrust& m);
 drone_racing::RateThrust toMsg(const RateThrustCommand& c);
+
+// ~decimation (default `fallback`): one control tick every decimation-th physics step; ConfigError outside
+// [1, 96]. onControlGrid: whether stamp t (s) is on that grid of steps of dt (a non-finite t is).
+int decimationParam(ros::NodeHandle& pnh, int fallback);
+bool onControlGrid(double t, double dt, int decimation);
 
 // Reads the private parameter `param` (a path to a YAML file) and loads the file strictly as `kind`
 // (race/config_files.h; the controller's and the estimator's loaders also read ~vehicle). Throws ConfigError
