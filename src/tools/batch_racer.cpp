@@ -1,23 +1,17 @@
 // Headless batch racer: flies N races with the same core modules, config files and rates as the
-// ROS node graph (race/race_runner), prints progress and a summary, writes one results YAML each.
-//
-//   batch_racer [--seeds 0:99 | --seeds 0,4,7 | --gates-dir DIR] [--course FILE | --courses DIR]
-//               [--controller geometric|small_angle]
-//               [--estimator pose_differencing|ekf|vio] [--profile config/planner.yaml] [--config-dir config]
-//               [--perception config/perception.yaml]
-//               [--pixel-noise PX] [--dropout P] [--mislabel P] [--out DIR] [--noise-seed N] [--bound-scale S]
-//               [--data DIR]  (FlightGoggles' AlphaPilot files; default $DR_ALPHAPILOT_DATA or ../shared/alphapilot)
-//               [--log race.csv]  (60 Hz log of the last race: state, reference, gate-estimate errors and uncertainties)
-//               [--jobs N]  (races flown on N threads, default: all cores; results identical to --jobs 1)
-//               [--csv FILE]  (one row per race: settings, outcome, gates, lap, per-gate times, the NEES per dof of the
-//               gate estimates and of the ekf/vio pose; pandas-readable)
-//               [--known-gates certain|perceived]  (diagnostic, not a race: the planner takes the true gate corners,
-//               certain from the start or with perception's uncertainty; where the lap's time goes, docs/results.md)
-//               [--quiet]  (no progress line with rate and ETA on stderr)
-// --courses DIR: every course file (*.yaml) of the folder, each flown with every draw of --seeds (default
-// 0:9) or every file of --gates-dir: one race (and one table row) per track and draw, in file order.
-// --bound-scale S: seeded draws within S x each gate's bound; perturbation files are checked against the
-// same S x bound (a file drawn within 1.5x the bounds needs --bound-scale 1.5).
+// ROS node graph (race/race_runner), prints progress and a summary, writes one results YAML each (flags: usage()).
+//   --data DIR: FlightGoggles' AlphaPilot files (default $DR_ALPHAPILOT_DATA or ../shared/alphapilot)
+//   --log CSV: 60 Hz log of the last race: state, reference, gate-estimate errors and uncertainties
+//   --jobs N: races flown on N threads (default: all cores); results identical to --jobs 1
+//   --csv FILE: one row per race: settings, outcome, gates, lap, per-gate times, the NEES per dof of the gate
+//     estimates and of the ekf/vio pose; pandas-readable
+//   --known-gates certain|perceived: diagnostic, not a race: the planner takes the true gate corners, certain
+//     from the start or with perception's uncertainty; where the lap's time goes, docs/results.md
+//   --quiet: no progress line with rate and ETA on stderr
+//   --courses DIR: every course file (*.yaml) of the folder, each flown with every draw of --seeds (default
+//     0:9) or every file of --gates-dir: one race (and one table row) per track and draw, in file order.
+//   --bound-scale S: seeded draws within S x each gate's bound; perturbation files are checked against the
+//     same S x bound (a file drawn within 1.5x the bounds needs --bound-scale 1.5).
 #include <algorithm>
 #include <cctype>
 #include <atomic>
@@ -94,18 +88,15 @@ std::vector<RaceSpec> parseSeeds(const std::string& s) {
     out.push_back({"seed " + std::to_string(v), "seed", static_cast<uint64_t>(v), ""});
   };
   try {
-    auto colon = s.find(':');
+    const size_t colon = s.find(':');
     if (colon != std::string::npos) {
-      long a = std::stol(s.substr(0, colon)), b = std::stol(s.substr(colon + 1));
+      const long a = std::stol(s.substr(0, colon)), b = std::stol(s.substr(colon + 1));
       if (b < a) usage("seed range " + s + " is empty");
       for (long v = a; v <= b; ++v) add(v);
     } else {
-      size_t start = 0;
-      while (start <= s.size()) {
-        size_t comma = s.find(',', start);
-        add(std::stol(s.substr(start, comma - start)));
-        if (comma == std::string::npos) break;
-        start = comma + 1;
+      for (size_t p = 0, q; p <= s.size(); p = q + 1) {
+        q = std::min(s.find(',', p), s.size());
+        add(std::stol(s.substr(p, q - p)));
       }
     }
   } catch (const std::logic_error&) {
@@ -114,33 +105,25 @@ std::vector<RaceSpec> parseSeeds(const std::string& s) {
   return out;
 }
 
-// The course files of a folder (*.yaml), sorted.
-std::vector<std::string> courseFiles(const std::string& dir) {
-  if (!fs::is_directory(dir)) usage("--courses " + dir + " is not a folder");
-  std::vector<std::string> out;
+// The *.yaml files of the folder given to `flag`, sorted.
+std::vector<fs::path> yamlFiles(const std::string& flag, const std::string& dir) {
+  if (!fs::is_directory(dir)) usage(flag + " " + dir + " is not a folder");
+  std::vector<fs::path> out;
   for (const auto& e : fs::directory_iterator(dir))
-    if (e.path().extension() == ".yaml") out.push_back(e.path().string());
+    if (e.path().extension() == ".yaml") out.push_back(e.path());
   std::sort(out.begin(), out.end());
-  if (out.empty()) usage("no course files (*.yaml) in " + dir);
   return out;
 }
 
 std::vector<RaceSpec> parseDir(const std::string& dir) {
-  std::vector<RaceSpec> out;
-  if (!fs::is_directory(dir)) usage("--gates-dir " + dir + " is not a folder");
-  std::vector<fs::path> files;
-  for (const auto& e : fs::directory_iterator(dir)) files.push_back(e.path());
-  std::sort(files.begin(), files.end());
+  const std::vector<fs::path> files = yamlFiles("--gates-dir", dir);
+  auto named = [](const fs::path& p, const char* prefix) { return p.filename().string().rfind(prefix, 0) == 0; };
   // A folder of official draws has both kinds for each K: fly the true corners (gate_locations).
-  bool has_locations = std::any_of(files.begin(), files.end(), [](const fs::path& p) {
-    return p.filename().string().rfind("gate_locations", 0) == 0;
-  });
-  for (const auto& p : files) {
-    const std::string name = p.filename().string();
-    if (p.extension() != ".yaml") continue;
-    if (name.rfind("gate_locations", 0) == 0) out.push_back({name, "locations", 0, p.string()});
-    else if (!has_locations && name.rfind("perturbed_gates", 0) == 0) out.push_back({name, "perturbation", 0, p.string()});
-  }
+  const bool locations = std::any_of(files.begin(), files.end(), [&](auto& p) { return named(p, "gate_locations"); });
+  std::vector<RaceSpec> out;
+  for (const auto& p : files)
+    if (named(p, locations ? "gate_locations" : "perturbed_gates"))
+      out.push_back({p.filename().string(), locations ? "locations" : "perturbation", 0, p.string()});
   if (out.empty()) usage("no gate_locations_*.yaml or perturbed_gates_*.yaml in " + dir);
   return out;
 }
@@ -263,7 +246,8 @@ Campaign prepare(const Options& o) {
     c.courses.push_back(Course::loadFile(o.course_file.empty() ? Course::defaultFile() : o.course_file, o.data_dir));
     return c;
   }
-  for (const std::string& f : courseFiles(o.courses_dir)) c.courses.push_back(Course::loadFile(f, o.data_dir));
+  for (const fs::path& f : yamlFiles("--courses", o.courses_dir)) c.courses.push_back(Course::loadFile(f, o.data_dir));
+  if (c.courses.empty()) usage("no course files (*.yaml) in " + o.courses_dir);
   c.races.clear();  // every track with every draw
   for (size_t k = 0; k < c.courses.size(); ++k)
     for (RaceSpec r : o.races) {
