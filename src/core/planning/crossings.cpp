@@ -63,8 +63,5 @@ Eigen::Matrix2Xd optimizeCrossings(MinDerivativeSpline<S>* spline, const typenam
 template Eigen::Matrix2Xd optimizeCrossings<2>(MinDerivativeSpline<2>*, const MinDerivativeSpline<2>::State&,
                                                const MinDerivativeSpline<2>::State&, Eigen::Matrix3Xd*,
                                                const Eigen::VectorXd&, const std::vector<CrossingGroup>&, int);
-template Eigen::Matrix2Xd optimizeCrossings<4>(MinDerivativeSpline<4>*, const MinDerivativeSpline<4>::State&,
-                                               const MinDerivativeSpline<4>::State&, Eigen::Matrix3Xd*,
-                                               const Eigen::VectorXd&, const std::vector<CrossingGroup>&, int);
 
 }  // namespace dr

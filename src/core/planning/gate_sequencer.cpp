@@ -4,11 +4,6 @@
 
 namespace dr {
 
-void GateSequencer::reset(int next) {
-  next_ = next;
-  have_prev_ = false;
-}
-
 std::vector<GateWaypoint> GateSequencer::remaining() const {
   if (finished()) return {};
   return std::vector<GateWaypoint>(gates_.begin() + next_, gates_.end());

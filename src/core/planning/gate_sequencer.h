@@ -18,8 +18,6 @@ class GateSequencer {
   int nextIndex() const { return next_; }
   bool finished() const { return next_ >= static_cast<int>(gates_.size()); }
   std::vector<GateWaypoint> remaining() const;
-  const std::vector<GateWaypoint>& gates() const { return gates_; }
-  void reset(int next = 0);
 
  private:
   double margin_;

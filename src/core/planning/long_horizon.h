@@ -50,7 +50,6 @@ class LongHorizonPlanner {
 
   const std::vector<PathWaypoint>& waypoints() const { return last_.waypoints; }  // of the last plan (as crossed)
   const AllocationResult& lastAllocation() const { return result_; }
-  const Params& params() const { return params_; }
 
  private:
   // One re-plan's working set (plan() runs its steps on it in order).
@@ -153,7 +152,6 @@ class LongHorizonTracker : public LongHorizon {
   std::vector<Eigen::Vector3d> waypoints() const override;
   bool withinLimits() const override { return planner_.lastAllocation().within_limits; }
   const std::vector<GateWaypoint>& gates() const { return gates_; }
-  const LongHorizonPlanner& planner() const { return planner_; }
 
  private:
   PlannerParams params_;

@@ -452,7 +452,6 @@ MinTimeResult MinTimeAllocator::solve(const State& start, const State& end, cons
   res.evaluations = phase_evaluations + fn->evaluations;
 
   decode(x, &res.durations, &res.points, &res.offsets);
-  res.objective = valueOf(x, nullptr);
   if (!spline_.solve(start, end, res.points, res.durations, out, t0)) {
     res.error = "spline solve refused the optimised durations";
     return res;

@@ -38,7 +38,7 @@ struct MinTimeResult {
   bool solved = false;         // a trajectory was written
   bool within_limits = false;  // report.allWithin(limits) (the raw limits, not the boundary-relaxed ones)
   int iterations = 0, evaluations = 0;
-  double total_time = 0.0, objective = 0.0;
+  double total_time = 0.0;
   Eigen::VectorXd durations;   // N
   Eigen::Matrix3Xd points;     // 3 x (N-1), the crossings moved
   Eigen::Matrix2Xd offsets;    // 2 x groups: per group, the offset along its axes
@@ -80,8 +80,6 @@ class MinTimeAllocator {
   double valueOf(const Eigen::VectorXd& x, Eigen::VectorXd* grad);
   const MinTimeTerms& lastTerms() const { return terms_; }
 
-  const DynamicLimits& limits() const { return limits_; }
-  const MinTimeParams& params() const { return params_; }
   void setFloor(double z) { params_.floor_z = z; }
 
  private:

@@ -37,7 +37,6 @@ class ShortHorizonPlanner : public ShortHorizon {
 
   double progressTime() const { return t_c_; }  // t_c on the long trajectory (absolute)
   void reset();
-  const Params& params() const { return params_; }
 
  private:
   double closestTime(const Trajectory& tr, const Eigen::Vector3d& p, double lo, double hi) const;

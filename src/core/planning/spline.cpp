@@ -142,18 +142,9 @@ bool MinDerivativeSpline<S>::solve(const State& start, const State& end,
 
   // Coefficients of each piece from its Hermite end states (real time).
   out->reset(t0, kOrder, N);
-  Eigen::Matrix<double, 2 * S, 3> X;
   for (int i = 0; i < N; ++i) {
     const double T = durations[i];
-    const double tn = tn_[i];
-    X.row(0) = pos_.col(i).transpose();
-    X.row(S) = pos_.col(i + 1).transpose();
-    double p = 1.0;
-    for (int m = 1; m < S; ++m) {
-      p *= tn;  // normalised derivative * tn^m = real derivative * T^m
-      X.row(m) = rhs_[i].row(m - 1) * p;
-      X.row(S + m) = rhs_[i + 1].row(m - 1) * p;
-    }
+    const Eigen::Matrix<double, 2 * S, 3> X = endStates(i);
     const Eigen::Matrix<double, S, 3> hi = Minv.template bottomRows<S>() * X;
     const double invT = 1.0 / T;
     for (int d = 0; d < 3; ++d) {
@@ -177,41 +168,33 @@ bool MinDerivativeSpline<S>::solve(const State& start, const State& end,
 }
 
 template <int S>
+Eigen::Matrix<double, 2 * S, 3> MinDerivativeSpline<S>::endStates(int i) const {
+  Eigen::Matrix<double, 2 * S, 3> X;
+  X.row(0) = pos_.col(i).transpose();
+  X.row(S) = pos_.col(i + 1).transpose();
+  double p = 1.0;
+  for (int m = 1; m < S; ++m) {
+    p *= tn_[i];  // normalised derivative * tn^m = real derivative * T^m
+    X.row(m) = rhs_[i].row(m - 1) * p;
+    X.row(S + m) = rhs_[i + 1].row(m - 1) * p;
+  }
+  return X;
+}
+
+template <int S>
 double MinDerivativeSpline<S>::cost() const {
   if (n_ == 0) return 0.0;
   const Square& Qt = unitCostHessian();
   double J = 0.0;
-  Eigen::Matrix<double, 2 * S, 3> X;
   for (int i = 0; i < n_; ++i) {
-    const double tn = tn_[i];
-    X.row(0) = pos_.col(i).transpose();
-    X.row(S) = pos_.col(i + 1).transpose();
-    double p = 1.0;
-    for (int m = 1; m < S; ++m) {
-      p *= tn;
-      X.row(m) = rhs_[i].row(m - 1) * p;
-      X.row(S + m) = rhs_[i + 1].row(m - 1) * p;
-    }
+    const Eigen::Matrix<double, 2 * S, 3> X = endStates(i);
     // Unit-interval cost of the piece in tau = s / tn, scaled back: tn^(1-2S).
-    J += (X.transpose() * Qt * X).trace() * std::pow(tn, 1 - 2 * S);
+    J += (X.transpose() * Qt * X).trace() * std::pow(tn_[i], 1 - 2 * S);
   }
   return J * std::pow(tbar_, 1 - 2 * S);
 }
 
-template <int S>
-typename MinDerivativeSpline<S>::State MinDerivativeSpline<S>::jointState(int j) const {
-  State x;
-  x.col(0) = pos_.col(j);
-  double sc = 1.0;
-  for (int m = 1; m < S; ++m) {
-    sc *= tbar_;
-    x.col(m) = rhs_[j].row(m - 1).transpose() / sc;
-  }
-  return x;
-}
-
 template class MinDerivativeSpline<2>;
-template class MinDerivativeSpline<3>;
 template class MinDerivativeSpline<4>;
 
 }  // namespace dr

@@ -25,7 +25,7 @@ namespace dr {
 
 template <int S>
 class MinDerivativeSpline {
-  static_assert(S >= 2 && S <= 4, "S = 2 (min acceleration), 3 (min jerk) or 4 (min snap)");
+  static_assert(S == 2 || S == 4, "S = 2 (min acceleration) or 4 (min snap)");
 
  public:
   static constexpr int kOrder = 2 * S - 1;  // polynomial degree
@@ -48,8 +48,6 @@ class MinDerivativeSpline {
 
   // sum over x, y, z of int |p^(S)|^2 dt of the last solve.
   double cost() const;
-  // Solved joint state j (0 = start, N = end): column k = derivative k.
-  State jointState(int j) const;
   int pieces() const { return n_; }
 
   // Unit-interval Hermite data (for tests): c = hermiteInverse() * [x0 ; x1],
@@ -71,10 +69,11 @@ class MinDerivativeSpline {
   std::vector<double> tn_;   // normalised durations
   Eigen::Matrix3Xd pos_;     // joint positions 0..N
   Rhs z0_, zN_;              // scaled boundary free derivatives
+  // Piece i's Hermite end states in normalised time (rows p, p', ..., p^(S-1) at its start, then at its end).
+  Eigen::Matrix<double, 2 * S, 3> endStates(int i) const;
 };
 
 extern template class MinDerivativeSpline<2>;
-extern template class MinDerivativeSpline<3>;
 extern template class MinDerivativeSpline<4>;
 using MinAccelerationSpline = MinDerivativeSpline<2>;
 using MinSnapSpline = MinDerivativeSpline<4>;

@@ -53,8 +53,6 @@ class TimeAllocator {
                           Trajectory* out, double t0 = 0.0, Eigen::VectorXd* durations = nullptr,
                           const Eigen::VectorXd* piece_vmax = nullptr, double first_duration = 0.0);
 
-  const DynamicLimits& limits() const { return limits_; }
-  const TimeAllocationParams& params() const { return params_; }
   MinDerivativeSpline<S>& spline() { return spline_; }
 
  private:

@@ -35,7 +35,6 @@ class Trajectory {
   const double* coeffs(int piece, int dim) const { return &coefficients_[index(piece, dim)]; }
   void setDuration(int piece, double T);  // call for every piece after reset()
   void finalize();                        // recomputes piece start times and the total
-  void setT0(double t0) { t0_ = t0; }
 
   bool empty() const { return durations_.empty(); }
   int order() const { return order_; }
