@@ -279,19 +279,13 @@ class ControllerNode {
   void publishDiagnostics(const ros::WallTimerEvent&) {
     diagnostic_msgs::DiagnosticArray arr;
     arr.header.stamp = ros::Time::now();
-    diagnostic_msgs::DiagnosticStatus st;
-    st.name = "controller: watchdog";
-    st.hardware_id = "uav";
-    st.level = status_.empty() ? diagnostic_msgs::DiagnosticStatus::OK : diagnostic_msgs::DiagnosticStatus::ERROR;
-    st.message = status_.empty() ? (stage_->mode() != ControllerStage::Mode::Waiting ? "tracking" : "waiting for the first state")
-                                 : "fail safe: " + status_;
-    for (const std::string& n : lockstep_->lost()) {
-      diagnostic_msgs::KeyValue kv;
-      kv.key = "lockstep: lost";
-      kv.value = n;
-      st.values.push_back(kv);
-    }
-    arr.status.push_back(st);
+    std::vector<std::pair<std::string, std::string>> lost;
+    for (const std::string& n : lockstep_->lost()) lost.emplace_back("lockstep: lost", n);
+    using S = diagnostic_msgs::DiagnosticStatus;
+    const bool waiting = stage_->mode() == ControllerStage::Mode::Waiting;
+    arr.status.push_back(diagnosticStatus(
+        "controller: watchdog", status_.empty() ? S::OK : S::ERROR,
+        status_.empty() ? (waiting ? "waiting for the first state" : "tracking") : "fail safe: " + status_, lost));
     diag_pub_.publish(arr);
   }
 

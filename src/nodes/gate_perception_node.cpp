@@ -184,18 +184,7 @@ class GatePerceptionNode {
       visualization_msgs::Marker mk = worldMarker("gate_estimates", id++, visualization_msgs::Marker::LINE_STRIP,
                                                   0.05, grey, 1.0f - grey, grey, 1.0f);
       mk.header.stamp = stamp;
-      // Corners in outline order: some gates list them non-cyclically (UL, UR, LL, LR), so sort
-      // the 4 corners by angle around the centre in the gate plane.
-      std::vector<Eigen::Vector3d> c(e.corners.begin(), e.corners.end());
-      const Eigen::Vector3d u = (c[1] - c[0]).normalized();
-      const Eigen::Vector3d n = u.cross(c[2] - c[0]).normalized();
-      const Eigen::Vector3d w = n.cross(u);
-      std::sort(c.begin(), c.end(), [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-        const Eigen::Vector3d da = a - e.center, db = b - e.center;
-        return std::atan2(da.dot(w), da.dot(u)) < std::atan2(db.dot(w), db.dot(u));
-      });
-      for (const auto& p : c) mk.points.push_back(toPoint(p));
-      mk.points.push_back(toPoint(c[0]));
+      addOutline(e.corners, &mk);
       viz.markers.push_back(mk);
     }
     lockstep_->publish(est_out_, arr);

@@ -17,15 +17,11 @@
 //   beacons_to_gate_estimate: ir_beacons arrival -> gate estimates with the same stamp (perception)
 //   clock_lag_at_odometry (sim us): odometry stamp - ros::Time::now() when it arrives, i.e. how far
 //                       this node's /clock (roscpp's own subscription, as in every node) trails the state
-// The probe's own transport latency (one hop to the probe) is in both ends of every pair, so each
-// difference is the node's processing plus one hop (its publish -> the next subscriber), not the
-// raw hop from the upstream publisher. Arrivals are stamped in the callbacks (AsyncSpinner), so
-// the probe's callback-queue wait is in both ends too, unless the probe itself falls behind.
-// Not cancelled: a publisher writes its subscribers one after another, so the probe's place in that
-// order (set by connection order, per run) biases a pair by up to a few hundred us; the `negative`
-// counts show it. Run the probe at real-time priority (latency.launch probe_prefix:="chrt -f 10")
-// so its own scheduling does not dominate; it handles ~2600 messages/s (~20 % of a core here).
-// Steady clock: ros::SteadyTime (monotonic ros::WallTime).
+// The probe's own hop and callback-queue wait (arrivals are stamped in the callbacks, AsyncSpinner) are in both
+// ends of every pair, so each difference is the node's processing plus one hop (its publish -> the next
+// subscriber). Not cancelled: a publisher writes its subscribers one after another, so the probe's place in
+// that order (per run) biases a pair by up to a few hundred us; the `negative` counts show it. Run the probe at
+// real-time priority (latency.launch probe_prefix:="chrt -f 10"). Steady clock: ros::SteadyTime.
 // Results are printed and written when the race status says finished, or else at shutdown.
 #include <drone_racing/GateEstimateArray.h>
 #include <drone_racing/IRMarkerArray.h>
@@ -205,21 +201,17 @@ class LatencyProbe {
     if (!reported_) m->emplace(static_cast<int64_t>(stamp.toNSec()), wall);
   }
 
+  void record(std::vector<Event>* v, const ros::Time& stamp, int64_t wall) {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (!reported_) v->push_back({static_cast<int64_t>(stamp.toNSec()), wall});
+  }
+
   void onBeacons(const drone_racing::IRMarkerArray& m) {
-    const int64_t w = nowNs();
-    record(&beacons_, m.header.stamp, w);
+    record(&beacons_, m.header.stamp, nowNs());
     ++n_beacons_;
   }
-  void onGates(const drone_racing::GateEstimateArray& m) {
-    const int64_t w = nowNs();
-    std::lock_guard<std::mutex> lock(mu_);
-    if (!reported_) gates_.push_back({static_cast<int64_t>(m.header.stamp.toNSec()), w});
-  }
-  void onTrajectory(const drone_racing::PolynomialTrajectory& m) {
-    const int64_t w = nowNs();
-    std::lock_guard<std::mutex> lock(mu_);
-    if (!reported_) trajectories_.push_back({static_cast<int64_t>(m.header.stamp.toNSec()), w});
-  }
+  void onGates(const drone_racing::GateEstimateArray& m) { record(&gates_, m.header.stamp, nowNs()); }
+  void onTrajectory(const drone_racing::PolynomialTrajectory& m) { record(&trajectories_, m.header.stamp, nowNs()); }
   void onOdometry(const nav_msgs::Odometry& m) {
     const int64_t w = nowNs();
     const ros::Time sim_now = ros::Time::now();

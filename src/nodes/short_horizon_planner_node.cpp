@@ -16,7 +16,6 @@
 #include "common/lockstep.h"
 #include "common/node_main.h"
 #include "common/ros_common.h"
-#include "common/trajectory_msg.h"
 #include "race/planning_stages.h"
 
 namespace dr {

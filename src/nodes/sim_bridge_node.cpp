@@ -416,28 +416,14 @@ class SimBridge {
     diagnostic_msgs::DiagnosticArray arr;
     arr.header.stamp = ros::Time(t);
     for (const auto& [name, w] : watched_) {
-      diagnostic_msgs::DiagnosticStatus st;
-      st.name = "sim_bridge: node " + name;
-      st.hardware_id = "uav";
+      using S = diagnostic_msgs::DiagnosticStatus;
       const double lag = w.last_tick < 0 ? 0.0 : t - w.last_tick;
-      if (w.lost) {
-        st.level = st.ERROR;
-        st.message = "lost: " + w.why;
-      } else if (!w.seen) {
-        st.level = st.WARN;
-        st.message = "not seen yet";
-      } else if (lag > 3 * period + 1e-9) {
-        st.level = st.WARN;
-        st.message = "behind by " + std::to_string(lag) + " s";
-      } else {
-        st.level = st.OK;
-        st.message = "ticking";
-      }
-      diagnostic_msgs::KeyValue kv;
-      kv.key = "max lag (s)";
-      kv.value = std::to_string(w.max_lag);
-      st.values.push_back(kv);
-      arr.status.push_back(st);
+      const bool behind = lag > 3 * period + 1e-9;
+      arr.status.push_back(diagnosticStatus(
+          "sim_bridge: node " + name, w.lost ? S::ERROR : (!w.seen || behind ? S::WARN : S::OK),
+          w.lost ? "lost: " + w.why
+                 : (!w.seen ? "not seen yet" : (behind ? "behind by " + std::to_string(lag) + " s" : "ticking")),
+          {{"max lag (s)", std::to_string(w.max_lag)}}));
     }
     diag_pub_.publish(arr);
   }
@@ -595,8 +581,7 @@ class SimBridge {
     int id = 0;
     auto outline = [&](const Gate& g, const std::string& ns, float r, float gr, float b, double width) {
       visualization_msgs::Marker m = worldMarker(ns, id++, visualization_msgs::Marker::LINE_STRIP, width, r, gr, b, 1.0f);
-      auto order = g.cyclicOrder();
-      for (int k = 0; k <= 4; ++k) m.points.push_back(toPoint(g.corners[order[k % 4]]));
+      addOutline(g.corners, &m);
       arr.markers.push_back(m);
     };
     const auto& names = course_->raceGateNames();

@@ -223,32 +223,21 @@ class StateEstimatorNode {
     if (started && !ok) DR_ERROR_THROTTLE(1.0, "state_estimator_node: no odometry: %s", why.c_str());
     diagnostic_msgs::DiagnosticArray arr;
     arr.header.stamp = ros::Time::now();
-    diagnostic_msgs::DiagnosticStatus st;
-    st.name = "state_estimator: odometry";
-    st.hardware_id = "uav";
-    st.level = ok ? diagnostic_msgs::DiagnosticStatus::OK
-                  : (started ? diagnostic_msgs::DiagnosticStatus::ERROR : diagnostic_msgs::DiagnosticStatus::WARN);
-    st.message = ok ? "publishing" : (started ? "stopped: " + why : "waiting for the first input");
-    diagnostic_msgs::KeyValue kv;
-    kv.key = "dropped inputs";
-    kv.value = std::to_string(est.droppedInputs());
-    st.values.push_back(kv);
+    std::vector<std::pair<std::string, std::string>> values{{"dropped inputs", std::to_string(est.droppedInputs())}};
     if (const VioEkf* f = est.vio()) {
       const auto& c = f->stats();
-      auto add = [&](const std::string& k, const std::string& v) {
-        diagnostic_msgs::KeyValue x;
-        x.key = k;
-        x.value = v;
-        st.values.push_back(x);
-      };
-      add("vio diverged", f->diverged() ? f->divergence() : "no");
-      add("vio markers used / rejected / ignored", std::to_string(c.markers_used) + " / " +
-                                                       std::to_string(c.markers_rejected) + " / " +
-                                                       std::to_string(c.markers_ignored));
-      add("vio ranges used / rejected", std::to_string(c.ranges_used) + " / " + std::to_string(c.ranges_rejected));
-      add("vio position std (m)", std::to_string(std::sqrt(f->droneCovariance().block<3, 3>(0, 0).diagonal().maxCoeff())));
+      values.insert(values.end(), {
+        {"vio diverged", f->diverged() ? f->divergence() : "no"},
+        {"vio markers used / rejected / ignored", std::to_string(c.markers_used) + " / " +
+                                                      std::to_string(c.markers_rejected) + " / " +
+                                                      std::to_string(c.markers_ignored)},
+        {"vio ranges used / rejected", std::to_string(c.ranges_used) + " / " + std::to_string(c.ranges_rejected)},
+        {"vio position std (m)", std::to_string(std::sqrt(f->droneCovariance().block<3, 3>(0, 0).diagonal().maxCoeff()))}});
     }
-    arr.status.push_back(st);
+    using S = diagnostic_msgs::DiagnosticStatus;
+    arr.status.push_back(diagnosticStatus("state_estimator: odometry", ok ? S::OK : (started ? S::ERROR : S::WARN),
+                                          ok ? "publishing" : (started ? "stopped: " + why : "waiting for the first input"),
+                                          values));
     diag_pub_.publish(arr);
   }
 

@@ -21,7 +21,12 @@ namespace dr {
 class BuiltinController : public drone_racing::ControllerPlugin {
  public:
   explicit BuiltinController(std::string kind) : kind_(std::move(kind)) {}
-  void initialize(ros::NodeHandle& pnh, const ControlLimits& limits) override;
+  void initialize(ros::NodeHandle& pnh, const ControlLimits& limits) override {
+    std::string config;
+    if (!pnh.getParam("config", config))
+      throw ConfigError(pnh.resolveName("config") + ": required (the path of config/controller.yaml)");
+    c_ = makeController(kind_, YamlFile::load(config), limits);
+  }
   RateThrustCommand compute(const VehicleState& s, const FlatReference& r) override { return c_->compute(s, r); }
 
  private:
@@ -38,8 +43,12 @@ struct SmallAngleControllerPlugin : BuiltinController {
 // The thesis's short horizon (planning/short_horizon.h).
 class MinSnapShortHorizonPlugin : public drone_racing::ShortHorizonPlugin {
  public:
-  void initialize(ros::NodeHandle&, const PlannerParams& params) override;
-  bool update(const Trajectory& long_traj, const VehicleState& s, Trajectory* out) override;
+  void initialize(ros::NodeHandle&, const PlannerParams& params) override {
+    planner_ = std::make_unique<ShortHorizonPlanner>(params);
+  }
+  bool update(const Trajectory& long_traj, const VehicleState& s, Trajectory* out) override {
+    return planner_->update(long_traj, s, out);
+  }
 
  private:
   std::unique_ptr<ShortHorizonPlanner> planner_;
@@ -49,8 +58,12 @@ class MinSnapShortHorizonPlugin : public drone_racing::ShortHorizonPlugin {
 class MinAccelerationLongHorizonPlugin : public drone_racing::LongHorizonPlugin {
  public:
   void initialize(ros::NodeHandle&, const PlannerParams& params, const std::vector<std::string>& gates,
-                  const std::vector<Corners>& nominal) override;
-  bool setGateCorners(int slot, const Corners& c, double uncertainty) override;
+                  const std::vector<Corners>& nominal) override {
+    tracker_ = std::make_unique<LongHorizonTracker>(params, gates, nominal);
+  }
+  bool setGateCorners(int slot, const Corners& c, double uncertainty) override {
+    return tracker_->setGateCorners(slot, c, uncertainty);
+  }
   bool updateState(const VehicleState& s) override { return tracker_->updateState(s); }
   bool haveState() const override { return tracker_->haveState(); }
   bool finished() const override { return tracker_->finished(); }

@@ -6,6 +6,14 @@
 
 namespace dr {
 
+namespace {
+void callFront(std::deque<std::function<void()>>& q) {
+  auto f = std::move(q.front());
+  q.pop_front();
+  f();
+}
+}  // namespace
+
 std::string lockstepTopic(const std::string& node) {
   return "/drone_racing/lockstep/" + (node.rfind('/', 0) == 0 ? node.substr(1) : node);
 }
@@ -76,10 +84,7 @@ void Lockstep::dispatch(const drone_racing::LockstepTick& tick) {
   for (uint8_t i : tick.sequence) {
     if (i >= tick.topics.size()) continue;
     auto q = queues_.find(tick.topics[i]);
-    if (q == queues_.end() || q->second.empty()) continue;
-    auto f = std::move(q->second.front());
-    q->second.pop_front();
-    f();
+    if (q != queues_.end() && !q->second.empty()) callFront(q->second);
   }
 }
 
@@ -87,11 +92,7 @@ void Lockstep::flush(const std::string& node) {
   for (auto& [topic, q] : queues_) {
     auto s = source_.find(topic);
     if (s != source_.end() && s->second != node) continue;
-    while (!q.empty()) {
-      auto f = std::move(q.front());
-      q.pop_front();
-      f();
-    }
+    while (!q.empty()) callFront(q);
   }
 }
 

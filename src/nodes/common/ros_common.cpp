@@ -7,6 +7,7 @@
 #include <cstring>
 #include <mutex>
 #include <optional>
+#include <stdexcept>
 #include <sched.h>
 #include <sys/resource.h>
 
@@ -85,6 +86,11 @@ visualization_msgs::Marker worldMarker(const std::string& ns, int id, int type, 
   return m;
 }
 
+void addOutline(const std::array<Eigen::Vector3d, 4>& corners, visualization_msgs::Marker* m) {
+  const std::array<int, 4> order = cyclicOrder(corners);
+  for (int k = 0; k <= 4; ++k) m->points.push_back(toPoint(corners[order[k % 4]]));
+}
+
 FlatReference fromMsg(const drone_racing::FlatReference& m) {
   FlatReference r;
   r.t = m.header.stamp.toSec();
@@ -125,6 +131,58 @@ drone_racing::RateThrust toMsg(const RateThrustCommand& c) {
   m.angular_rates = toVector3(c.rates);
   m.thrust.z = c.thrust;
   return m;
+}
+
+diagnostic_msgs::DiagnosticStatus diagnosticStatus(const std::string& name, uint8_t level, const std::string& message,
+                                                   const std::vector<std::pair<std::string, std::string>>& values) {
+  diagnostic_msgs::DiagnosticStatus st;
+  st.name = name;
+  st.hardware_id = "uav";
+  st.level = level;
+  st.message = message;
+  for (const auto& [key, value] : values) {
+    st.values.emplace_back();
+    st.values.back().key = key;
+    st.values.back().value = value;
+  }
+  return st;
+}
+
+drone_racing::PolynomialTrajectory toMsg(const Trajectory& t, uint32_t gate_index, const std::string& frame) {
+  drone_racing::PolynomialTrajectory m;
+  m.header.stamp = ros::Time(std::max(0.0, t.t0()));
+  m.header.frame_id = frame;
+  m.order = t.order();
+  m.durations = t.durations();
+  m.coefficients = t.coefficients();
+  m.gate_index = gate_index;
+  return m;
+}
+
+bool fromMsg(const drone_racing::PolynomialTrajectory& m, Trajectory* out) {
+  try {
+    *out = Trajectory(m.header.stamp.toSec(), static_cast<int>(m.order), m.durations, m.coefficients);
+    return !out->empty();
+  } catch (const std::invalid_argument&) {
+    return false;
+  }
+}
+
+nav_msgs::Path toPathMsg(const Trajectory& t, double dt, const ros::Time& stamp) {
+  nav_msgs::Path path;
+  path.header.stamp = stamp;
+  path.header.frame_id = "world";
+  for (const FlatReference& r : t.sample(dt, 60.0)) {  // a minute ahead: the hover held after the finish is 1e4 s
+    geometry_msgs::PoseStamped ps;
+    ps.header = path.header;
+    ps.pose.position.x = r.p.x();
+    ps.pose.position.y = r.p.y();
+    ps.pose.position.z = r.p.z();
+    ps.pose.orientation.z = std::sin(0.5 * r.yaw);
+    ps.pose.orientation.w = std::cos(0.5 * r.yaw);
+    path.poses.push_back(ps);
+  }
+  return path;
 }
 
 int decimationParam(ros::NodeHandle& pnh, int fallback) {

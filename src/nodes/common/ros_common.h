@@ -1,10 +1,13 @@
 // ROS glue shared by all nodes: message <-> core type conversions and the one
 // way a node loads its configuration (fail loudly, never silently default).
 #pragma once
+#include <diagnostic_msgs/DiagnosticStatus.h>
 #include <drone_racing/FlatReference.h>
 #include <drone_racing/IRMarkerArray.h>
+#include <drone_racing/PolynomialTrajectory.h>
 #include <drone_racing/RateThrust.h>
 #include <nav_msgs/Odometry.h>
+#include <nav_msgs/Path.h>
 #include <ros/ros.h>
 #include <visualization_msgs/Marker.h>
 
@@ -18,6 +21,7 @@
 #include "common/types.h"
 #include "race/config_files.h"
 #include "common/camera.h"
+#include "planning/trajectory.h"
 
 // Throttled logging on wall time: ROS_*_THROTTLE use ros::Time, which is the simulator's /clock in
 // a race (it stands still while a node waits for it, so "waiting for ..." would never print).
@@ -63,9 +67,23 @@ void covarianceToMsg(const Eigen::Matrix<double, 6, 6>& m, boost::array<double, 
 // A marker in the world frame (identity pose, scale `scale` on each axis, colour r g b a), for rviz.
 visualization_msgs::Marker worldMarker(const std::string& ns, int id, int type, double scale, float r, float g,
                                        float b, float a);
+// A gate's outline as a LINE_STRIP's points: its corners in cyclic order (common/gate_corners.h), closed.
+void addOutline(const std::array<Eigen::Vector3d, 4>& corners, visualization_msgs::Marker* m);
 
 RateThrustCommand fromMsg(const drone_racing::RateThrust& m);
 drone_racing::RateThrust toMsg(const RateThrustCommand& c);
+
+// Trajectory <-> drone_racing/PolynomialTrajectory (same coefficient layout: piece-major, then x, y, z, yaw,
+// then c_0..c_order; header.stamp = t0). fromMsg: false (out untouched) on sizes that do not match,
+// non-positive durations or non-finite values.
+drone_racing::PolynomialTrajectory toMsg(const Trajectory& t, uint32_t gate_index, const std::string& frame = "world");
+bool fromMsg(const drone_racing::PolynomialTrajectory& m, Trajectory* out);
+// The first 60 s of the trajectory sampled every dt s as a nav_msgs/Path (world frame, yaw as orientation), for rviz.
+nav_msgs::Path toPathMsg(const Trajectory& t, double dt, const ros::Time& stamp);
+
+// A /diagnostics status of the drone's (hardware_id uav) with its (key, value) pairs.
+diagnostic_msgs::DiagnosticStatus diagnosticStatus(const std::string& name, uint8_t level, const std::string& message,
+                                                   const std::vector<std::pair<std::string, std::string>>& values = {});
 
 // ~decimation (default `fallback`): one control tick every decimation-th physics step; ConfigError outside
 // [1, 96]. onControlGrid: whether stamp t (s) is on that grid of steps of dt (a non-finite t is).
