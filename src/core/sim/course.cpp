@@ -1,11 +1,9 @@
 #include "sim/course.h"
 
-#include <limits>
-
 #include <algorithm>
-
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <random>
 #include <sstream>
 #include <stdexcept>
@@ -33,6 +31,77 @@ std::pair<Eigen::Vector3d, Eigen::Vector3d> edges(const Gate& g) {
   if (std::abs(a.normalized().z()) > std::abs(b.normalized().z())) std::swap(a, b);
   return {a, b};
 }
+
+// One lap's order flown `laps` times. A gate may recur, but never follow itself (across laps too): the
+// referee would not count it twice in a row. Errors name `key` of `file`.
+std::vector<std::string> raceOrder(const YamlFile& file, const std::string& key, const std::vector<std::string>& lap,
+                                   int laps) {
+  if (lap.empty()) file.fail(key, "empty list of gates");
+  for (size_t i = 1; i < lap.size(); ++i)
+    if (lap[i] == lap[i - 1]) file.fail(key, "gate '" + lap[i] + "' follows itself");
+  if (laps > 1 && lap.front() == lap.back())
+    file.fail(key, "gate '" + lap.front() + "' ends one lap and starts the next (it would follow itself)");
+  std::vector<std::string> out;
+  for (int k = 0; k < laps; ++k) out.insert(out.end(), lap.begin(), lap.end());
+  return out;
+}
+
+GatePerturbation parsePerturbation(const YamlFile& file, const std::string& key) {
+  const std::string s = file.getString(key);
+  std::stringstream in(s);
+  std::string item;
+  std::vector<double> v;
+  while (std::getline(in, item, ',')) {
+    try {
+      size_t used = 0;
+      v.push_back(std::stod(item, &used));
+      for (size_t i = used; i < item.size(); ++i)
+        if (!std::isspace(static_cast<unsigned char>(item[i]))) throw std::invalid_argument(item);
+    } catch (const std::exception&) {
+      file.fail(key, "value '" + s + "' is not 'dx,dy,yaw_deg' (bad number '" + item + "')");
+    }
+  }
+  if (v.size() != 3) file.fail(key, "value '" + s + "' is not 'dx,dy,yaw_deg' (3 numbers)");
+  for (double x : v)
+    if (!std::isfinite(x)) file.fail(key, "value '" + s + "' is not finite");
+  return {v[0], v[1], v[2]};
+}
+
+// A gate given as centre, heading of the flight direction through it (yaw_deg, about z), tilt about its
+// width axis (tilt_deg; 90 = lying flat, flown upwards) and opening size [width, height]. Corners in
+// cyclic order: upper left, upper right, lower right, lower left, seen along the flight direction.
+std::array<Eigen::Vector3d, 4> cornersFromCenter(const YamlFile& g) {
+  const Eigen::Vector3d c = g.getVector3("center");
+  const double yaw = g.getDouble("yaw_deg", 0.0, -360.0, 360.0) * M_PI / 180.0;
+  const double tilt = g.getDouble("tilt_deg", 0.0, -90.0, 90.0) * M_PI / 180.0;
+  const std::vector<double> size = g.getDoubles("size", 2);
+  for (int i = 0; i < 2; ++i)
+    if (!(size[i] >= 0.3 && size[i] <= 50.0))
+      g.fail("size", "opening " + std::string(i ? "height " : "width ") + std::to_string(size[i]) +
+                         " m is outside [0.3, 50] m");
+  const Eigen::Matrix3d R = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+                             Eigen::AngleAxisd(-tilt, Eigen::Vector3d::UnitY())).toRotationMatrix();
+  const double w = size[0] / 2, h = size[1] / 2;
+  return {c + R * Eigen::Vector3d(0, w, h), c + R * Eigen::Vector3d(0, -w, h), c + R * Eigen::Vector3d(0, -w, -h),
+          c + R * Eigen::Vector3d(0, w, -h)};
+}
+
+// The gate's perturbation_bound: [dx m, dy m, yaw deg], or (allow5) also [dx, dy, yaw, dz m, tilt deg].
+void readBound(const YamlFile& g, bool allow5, Gate* gate) {
+  const YAML::Node n = g.node()["perturbation_bound"];
+  const std::vector<double> b = g.getDoubles("perturbation_bound", allow5 && n.IsSequence() && n.size() == 5 ? 5 : 3);
+  const double hi[] = {100.0, 100.0, 180.0, 100.0, 45.0};
+  for (size_t i = 0; i < b.size(); ++i)
+    if (b[i] < 0 || b[i] > hi[i])
+      g.fail("perturbation_bound", "bound " + std::to_string(b[i]) + " is outside [0, " +
+                                       std::to_string(static_cast<int>(hi[i])) + (i == 2 || i == 4 ? "] deg" : "] m"));
+  gate->perturbation_bound = Eigen::Vector3d(b[0], b[1], b[2]);
+  if (b.size() == 5) {
+    gate->bound_dz = b[3];
+    gate->bound_tilt_deg = b[4];
+  }
+}
+
 }  // namespace
 
 Eigen::Vector3d Gate::widthAxis() const { return edges(*this).first.normalized(); }
@@ -52,9 +121,8 @@ std::array<Eigen::Vector3d, 4> perturbCorners(const std::array<Eigen::Vector3d, 
   }
   const Eigen::Vector3d pivot(pivot2.x(), pivot2.y(), 0.0);
   const Eigen::Matrix3d R = Eigen::AngleAxisd(-p.yaw_deg * M_PI / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  std::array<Eigen::Vector3d, 4> out;
-  for (int k = 0; k < 4; ++k) out[k] = R * (c[k] - pivot) + pivot + Eigen::Vector3d(p.dx, p.dy, p.dz);
-  return out;
+  for (auto& x : c) x = R * (x - pivot) + pivot + Eigen::Vector3d(p.dx, p.dy, p.dz);
+  return c;
 }
 
 Eigen::Vector2d flightGogglesPivot(const std::string& name, const std::array<Eigen::Vector3d, 4>& c) {
@@ -71,49 +139,6 @@ Eigen::Vector2d flightGogglesPivot(const std::string& name, const std::array<Eig
     if (name == k.name && (mean - k.nominal_mean).norm() < 0.01) return k.pivot;
   return mean;
 }
-
-namespace {
-
-// One lap's order flown `laps` times. A gate may recur, but never follow itself (across laps too): the
-// referee would not count it twice in a row. Errors name `key` of `file`.
-std::vector<std::string> raceOrder(const YamlFile& file, const std::string& key, const std::vector<std::string>& lap,
-                                   int laps) {
-  if (lap.empty()) file.fail(key, "empty list of gates");
-  for (size_t i = 1; i < lap.size(); ++i)
-    if (lap[i] == lap[i - 1]) file.fail(key, "gate '" + lap[i] + "' follows itself");
-  if (laps > 1 && lap.front() == lap.back())
-    file.fail(key, "gate '" + lap.front() + "' ends one lap and starts the next (it would follow itself)");
-  std::vector<std::string> out;
-  for (int k = 0; k < laps; ++k) out.insert(out.end(), lap.begin(), lap.end());
-  return out;
-}
-
-GatePerturbation parsePerturbation(const YamlFile& file, const std::string& key) {
-  const std::string s = file.getString(key);
-  GatePerturbation p;
-  std::stringstream in(s);
-  std::string item;
-  std::vector<double> v;
-  while (std::getline(in, item, ',')) {
-    try {
-      size_t used = 0;
-      v.push_back(std::stod(item, &used));
-      for (size_t i = used; i < item.size(); ++i)
-        if (!std::isspace(static_cast<unsigned char>(item[i]))) throw std::invalid_argument(item);
-    } catch (const std::exception&) {
-      file.fail(key, "value '" + s + "' is not 'dx,dy,yaw_deg' (bad number '" + item + "')");
-    }
-  }
-  if (v.size() != 3) file.fail(key, "value '" + s + "' is not 'dx,dy,yaw_deg' (3 numbers)");
-  for (double x : v)
-    if (!std::isfinite(x)) file.fail(key, "value '" + s + "' is not finite");
-  p.dx = v[0];
-  p.dy = v[1];
-  p.yaw_deg = v[2];
-  return p;
-}
-
-}  // namespace
 
 Course Course::load(const std::string& challenge_yaml, const std::string& nominal_yaml, PivotModel pivots) {
   Course c;
@@ -142,45 +167,18 @@ Course Course::load(const std::string& challenge_yaml, const std::string& nomina
     Gate gate;
     gate.name = name;
     gate.corners = readGateCorners(g, "nominal_location");
-    const std::vector<double> b = g.getDoubles("perturbation_bound", 3);
-    for (int i = 0; i < 3; ++i)
-      if (b[i] < 0 || b[i] > (i < 2 ? 100.0 : 180.0))
-        g.fail("perturbation_bound", "bound " + std::to_string(b[i]) + " is outside [0, " +
-                                         (i < 2 ? "100] m" : "180] deg"));
-    gate.perturbation_bound = Eigen::Vector3d(b[0], b[1], b[2]);
+    readBound(g, false, &gate);
     gate.pivot = pivots == PivotModel::FlightGoggles ? flightGogglesPivot(name, gate.corners)
                                                      : Eigen::Vector2d(gate.center().head<2>());
     c.nominal_.push_back(gate);
   }
-  for (size_t i = 0; i < c.race_names_.size(); ++i)
-    if (c.gateIndex(c.race_names_[i]) < 0)
-      ch.fail("gate_names", "gate '" + c.race_names_[i] + "' is not in " + nominal_yaml);
+  for (const std::string& n : c.race_names_)
+    if (c.gateIndex(n) < 0) ch.fail("gate_names", "gate '" + n + "' is not in " + nominal_yaml);
   c.true_ = c.nominal_;
   return c;
 }
 
 std::string Course::defaultFile() { return repositoryRoot() + "/config/courses/alphapilot_final.yaml"; }
-
-namespace {
-// A gate given as centre, heading of the flight direction through it (yaw_deg, about z), tilt about its
-// width axis (tilt_deg; 90 = lying flat, flown upwards) and opening size [width, height]. Corners in
-// cyclic order: upper left, upper right, lower right, lower left, seen along the flight direction.
-std::array<Eigen::Vector3d, 4> cornersFromCenter(const YamlFile& g) {
-  const Eigen::Vector3d c = g.getVector3("center");
-  const double yaw = g.getDouble("yaw_deg", 0.0, -360.0, 360.0) * M_PI / 180.0;
-  const double tilt = g.getDouble("tilt_deg", 0.0, -90.0, 90.0) * M_PI / 180.0;
-  const std::vector<double> size = g.getDoubles("size", 2);
-  for (int i = 0; i < 2; ++i)
-    if (!(size[i] >= 0.3 && size[i] <= 50.0))
-      g.fail("size", "opening " + std::string(i ? "height " : "width ") + std::to_string(size[i]) +
-                         " m is outside [0.3, 50] m");
-  const Eigen::Matrix3d R = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
-                             Eigen::AngleAxisd(-tilt, Eigen::Vector3d::UnitY())).toRotationMatrix();
-  const double w = size[0] / 2, h = size[1] / 2;
-  return {c + R * Eigen::Vector3d(0, w, h), c + R * Eigen::Vector3d(0, -w, h), c + R * Eigen::Vector3d(0, -w, -h),
-          c + R * Eigen::Vector3d(0, w, -h)};
-}
-}  // namespace
 
 Course Course::loadFile(const std::string& path, const std::string& data_dir) {
   const YamlFile file = YamlFile::load(path);
@@ -215,19 +213,7 @@ Course Course::loadFile(const std::string& path, const std::string& data_dir) {
     gate.corners = g.has("corners") ? readGateCorners(g, "corners") : cornersFromCenter(g);
     const std::string why = checkGateCorners(gate.corners);
     if (!why.empty()) g.fail(g.has("corners") ? "corners" : "center", why);
-    if (g.has("perturbation_bound")) {  // [dx m, dy m, yaw deg] or [dx, dy, yaw, dz m, tilt deg]
-      const YAML::Node n = g.node()["perturbation_bound"];
-      const std::vector<double> b = g.getDoubles("perturbation_bound", n.IsSequence() && n.size() == 5 ? 5 : 3);
-      const double hi[] = {100.0, 100.0, 180.0, 100.0, 45.0};
-      for (size_t i = 0; i < b.size(); ++i)
-        if (b[i] < 0 || b[i] > hi[i])
-          g.fail("perturbation_bound", "bound " + std::to_string(b[i]) + " is outside [0, " + std::to_string(hi[i]) + "]");
-      gate.perturbation_bound = Eigen::Vector3d(b[0], b[1], b[2]);
-      if (b.size() == 5) {
-        gate.bound_dz = b[3];
-        gate.bound_tilt_deg = b[4];
-      }
-    }
+    if (g.has("perturbation_bound")) readBound(g, true, &gate);
     gate.pivot = gate.center().head<2>();
     c.nominal_.push_back(gate);
   }
@@ -258,11 +244,8 @@ const Gate& Course::nominalGate(const std::string& name) const {
   return nominal_[i];
 }
 
-const Gate& Course::trueGate(const std::string& name) const {
-  const int i = gateIndex(name);
-  if (i < 0) throw std::out_of_range("unknown gate '" + name + "'");
-  return true_[i];
-}
+// The true gate has the nominal one's index.
+const Gate& Course::trueGate(const std::string& name) const { return true_[&nominalGate(name) - nominal_.data()]; }
 
 std::vector<Gate> Course::trueRaceGates() const {
   std::vector<Gate> out;
@@ -281,10 +264,6 @@ void Course::setTrueNominal() {
   true_source_ = "nominal";
 }
 
-// The corners of `located` in the order of `nominal`: a marker keeps its ID wherever the gate is moved,
-// but some gate-locations files list a gate's corners in another order (the original 2019-02 draws list
-// them cyclically where the nominal file does not). Picks the permutation that best matches the two
-// shapes about their centres (perturbations turn a gate by a few degrees, never by a half turn).
 std::array<Eigen::Vector3d, 4> matchCornerOrder(const std::array<Eigen::Vector3d, 4>& nominal,
                                                 const std::array<Eigen::Vector3d, 4>& located) {
   Eigen::Vector3d cn = Eigen::Vector3d::Zero(), cl = Eigen::Vector3d::Zero();

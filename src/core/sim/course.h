@@ -45,7 +45,9 @@ std::array<Eigen::Vector3d, 4> perturbCorners(const std::array<Eigen::Vector3d, 
 // gate's nominal corner mean matches the official nominal file. pivot_model "corner_mean" skips them.
 Eigen::Vector2d flightGogglesPivot(const std::string& name, const std::array<Eigen::Vector3d, 4>& nominal_corners);
 
-// `located` reordered to the corner order of `nominal` (marker IDs follow the physical corners).
+// `located` reordered to the corner order of `nominal`: a marker keeps its ID wherever the gate moves, but
+// some gate-locations files list the corners in another order. The permutation that best matches the two
+// shapes about their centres (perturbations turn a gate by a few degrees, never by a half turn).
 std::array<Eigen::Vector3d, 4> matchCornerOrder(const std::array<Eigen::Vector3d, 4>& nominal,
                                                 const std::array<Eigen::Vector3d, 4>& located);
 

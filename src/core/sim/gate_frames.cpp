@@ -1,5 +1,6 @@
 #include "sim/gate_frames.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -43,28 +44,29 @@ GateFrames::GateFrames(const std::vector<Gate>& gates, const GateFrameParams& pa
   }
 }
 
-bool GateFrames::segmentBox(const Box& box, const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double tmax,
-                            double* t_enter) {
-  // Slab test in the box frame.
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Slab test in the box frame: the entry distance of the segment origin + t dir, t in [0, tmax], into the box;
+// +inf if it misses.
+double segmentBox(const GateFrames::Box& box, const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double tmax) {
   const Eigen::Vector3d o = box.axes.transpose() * (origin - box.center);
   const Eigen::Vector3d v = box.axes.transpose() * dir;
   double t0 = 0, t1 = tmax;
   for (int i = 0; i < 3; ++i) {
     if (std::abs(v(i)) < 1e-15) {
-      if (std::abs(o(i)) > box.half(i)) return false;
+      if (std::abs(o(i)) > box.half(i)) return kInf;
       continue;
     }
     double ta = (-box.half(i) - o(i)) / v(i), tb = (box.half(i) - o(i)) / v(i);
     if (ta > tb) std::swap(ta, tb);
     t0 = std::max(t0, ta);
     t1 = std::min(t1, tb);
-    if (t0 > t1) return false;
+    if (t0 > t1) return kInf;
   }
-  if (t_enter) *t_enter = t0;
-  return true;
+  return t0;
 }
 
-namespace {
 // Does the segment origin + t dir, t in [0, tmax] (dir unit), pass within r of c?
 bool segmentNearSphere(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double tmax,
                        const Eigen::Vector3d& c, double r) {
@@ -96,7 +98,7 @@ bool GateFrames::segmentBlocked(const Eigen::Vector3d& a, const Eigen::Vector3d&
     if (static_cast<int>(gi) == skip_gate) continue;
     if (!segmentNearSphere(a, dir, len, bounds_[gi].center, bounds_[gi].radius)) continue;
     for (const Box& box : boxes_)
-      if (box.gate == static_cast<int>(gi) && segmentBox(box, a, dir, len, nullptr)) return true;
+      if (box.gate == static_cast<int>(gi) && segmentBox(box, a, dir, len) < kInf) return true;
   }
   return false;
 }
@@ -106,26 +108,22 @@ bool GateFrames::markerOccluded(const Eigen::Vector3d& camera, const Eigen::Vect
   const double len = (marker - camera).norm();
   if (len <= params_.marker_clearance) return false;
   const Eigen::Vector3d end = marker - (marker - camera) * (params_.marker_clearance / len);
-  int skip = kNone;
-  for (size_t i = 0; i < names_.size(); ++i)
-    if (names_[i] == own_gate) skip = static_cast<int>(i);
-  return segmentBlocked(camera, end, skip);
+  const auto own = std::find(names_.begin(), names_.end(), own_gate);
+  return segmentBlocked(camera, end, own == names_.end() ? kNone : static_cast<int>(own - names_.begin()));
 }
 
 double GateFrames::raycast(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double max_range,
                            bool include_gates) const {
-  double best = std::numeric_limits<double>::infinity();
+  double best = kInf;
   if (dir.z() < 0 && origin.z() >= 0) best = origin.z() / -dir.z();
   if (include_gates)
     for (size_t gi = 0; gi < bounds_.size(); ++gi) {
       if (!segmentNearSphere(origin, dir, std::min(max_range, best), bounds_[gi].center, bounds_[gi].radius)) continue;
-      for (const Box& box : boxes_) {
-        double t;
-        if (box.gate == static_cast<int>(gi) && segmentBox(box, origin, dir, std::min(max_range, best), &t))
-          best = std::min(best, t);
-      }
+      for (const Box& box : boxes_)
+        if (box.gate == static_cast<int>(gi))
+          best = std::min(best, segmentBox(box, origin, dir, std::min(max_range, best)));
     }
-  return best <= max_range ? best : std::numeric_limits<double>::infinity();
+  return best <= max_range ? best : kInf;
 }
 
 }  // namespace dr

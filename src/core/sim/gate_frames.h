@@ -49,11 +49,6 @@ class GateFrames {
 
   const std::vector<Box>& boxes() const { return boxes_; }
   const std::vector<std::string>& gateNames() const { return names_; }
-  const GateFrameParams& params() const { return params_; }
-
-  // Entry distance of the segment origin + t dir, t in [0, tmax], into the box; false if it misses.
-  static bool segmentBox(const Box& box, const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double tmax,
-                         double* t_enter);
 
  private:
   struct Bound {

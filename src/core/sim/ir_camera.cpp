@@ -4,36 +4,21 @@
 
 namespace dr {
 
-Eigen::Quaterniond CameraParams::flightGogglesBodyToCamera() {
-  // R = Rz(yaw) Ry(pitch) Rx(roll): columns are the optical axes x (right), y (down), z (forward)
-  // in the body frame: (0,-1,0), (0,0,-1), (1,0,0).
-  return Eigen::Quaterniond(Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitZ()) *
-                            Eigen::AngleAxisd(0.0, Eigen::Vector3d::UnitY()) *
-                            Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitX()));
-}
-
 CameraParams CameraParams::fromYaml(const YamlFile& file) {
   const YamlFile c = file.child("camera");
   CameraParams p;
-  p.width = c.getInt("width", 1, 100000);
-  p.height = c.getInt("height", 1, 100000);
-  p.fx = c.getDouble("fx", 1e-3, 1e6);
-  p.fy = c.getDouble("fy", 1e-3, 1e6);
-  p.cx = c.getDouble("cx", -1e6, 1e6);
-  p.cy = c.getDouble("cy", -1e6, 1e6);
+  static_cast<CameraIntrinsics&>(p) = CameraIntrinsics::fromYaml(c);
   p.rate = c.getDouble("rate", 1e-3, 1e4);
   p.pixel_noise_std = c.getDouble("pixel_noise_std", 0.0, 1e3);
   p.dropout_probability = c.getDouble("dropout_probability", 0.0, 1.0);
   p.mislabel_probability = c.getDouble("mislabel_probability", 0.0, 1.0);
   p.latency = c.getDouble("latency", p.latency, 0.0, 1.0);
-  p.q_body_camera = flightGogglesBodyToCamera();
+  // uav/imu -> uav/camera/left of FlightGoggles: R = Rz(-pi/2) Ry(0) Rx(-pi/2), the optical axes x (right),
+  // y (down), z (forward) are body -y, -z, x.
+  p.q_body_camera = Eigen::Quaterniond(Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitZ()) *
+                                       Eigen::AngleAxisd(0.0, Eigen::Vector3d::UnitY()) *
+                                       Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitX()));
   return p;
-}
-
-Eigen::Matrix3d CameraParams::K() const {
-  Eigen::Matrix3d k;
-  k << fx, 0, cx, 0, fy, cy, 0, 0, 1;
-  return k;
 }
 
 IRCamera::IRCamera(const CameraParams& params, const std::vector<Gate>& gates, const GateFrames* occluders,
@@ -44,10 +29,8 @@ bool IRCamera::project(const Eigen::Vector3d& p_world, const Eigen::Vector3d& p_
                        const Eigen::Quaterniond& q_world_body, Eigen::Vector2d* px) const {
   const Eigen::Vector3d pc = (q_world_body * params_.q_body_camera).conjugate() * (p_world - p_world_body);
   if (pc.z() < params_.min_depth) return false;
-  const double u = params_.fx * pc.x() / pc.z() + params_.cx, v = params_.fy * pc.y() / pc.z() + params_.cy;
-  if (!(u >= 0 && u < params_.width && v >= 0 && v < params_.height)) return false;
-  *px = Eigen::Vector2d(u, v);
-  return true;
+  *px = params_.project(pc);
+  return params_.inImage(*px);
 }
 
 std::vector<IRMarkerObs> IRCamera::observe(const Eigen::Vector3d& p_world_body, const Eigen::Quaterniond& q_world_body) {

@@ -9,15 +9,14 @@
 #include <string>
 #include <vector>
 
+#include "common/camera.h"
 #include "common/config.h"
 #include "sim/course.h"
 #include "sim/gate_frames.h"
 
 namespace dr {
 
-struct CameraParams {
-  int width, height;                  // px
-  double fx, fy, cx, cy;              // px
+struct CameraParams : CameraIntrinsics {  // the intrinsics under the racer's rules (common/camera.h)
   double rate;                        // Hz
   double pixel_noise_std;             // px
   double dropout_probability;         // per marker
@@ -29,9 +28,6 @@ struct CameraParams {
   double latency = 0.0;
 
   static CameraParams fromYaml(const YamlFile& vehicle_file);  // section `camera`
-  Eigen::Matrix3d K() const;
-  // uav/imu -> uav/camera/left of FlightGoggles: yaw -pi/2, pitch 0, roll -pi/2.
-  static Eigen::Quaterniond flightGogglesBodyToCamera();
 };
 
 struct IRMarkerObs {
@@ -46,7 +42,8 @@ class IRCamera {
   IRCamera(const CameraParams& params, const std::vector<Gate>& gates, const GateFrames* occluders, uint64_t seed);
 
   std::vector<IRMarkerObs> observe(const Eigen::Vector3d& p_world_body, const Eigen::Quaterniond& q_world_body);
-  // Ideal projection of a world point; false if behind the camera (depth < min_depth) or outside the image.
+  // Ideal projection of a world point (*px, set unless behind the camera: depth < min_depth); false if behind
+  // the camera or outside the image.
   bool project(const Eigen::Vector3d& p_world, const Eigen::Vector3d& p_world_body,
                const Eigen::Quaterniond& q_world_body, Eigen::Vector2d* px) const;
   const CameraParams& params() const { return params_; }

@@ -9,6 +9,15 @@
 
 namespace dr {
 
+namespace {
+// A number of the results file: %.6f, or .nan.
+std::string yamlNumber(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.6f", x);
+  return std::isfinite(x) ? buf : ".nan";
+}
+}  // namespace
+
 Referee::Referee(const Course& course, double inflation)
     : Referee(course.trueRaceGates(), course.gateWidth(), course.timeout(), inflation, course.gatesPerLap()) {}
 
@@ -17,11 +26,7 @@ Referee::Referee(const std::vector<Gate>& race_gates, double gate_width, double 
     : gates_(race_gates), gate_width_(gate_width), timeout_(timeout), inflation_(inflation) {
   const int n = static_cast<int>(gates_.size());
   gates_per_lap_ = gates_per_lap > 0 && n % gates_per_lap == 0 ? gates_per_lap : std::max(1, n);
-  for (const Gate& g : gates_) {
-    GateResult r;
-    r.name = g.name;
-    results_.push_back(r);
-  }
+  for (const Gate& g : gates_) results_.push_back({g.name});
 }
 
 bool Referee::isEvent(const Gate& g, const Eigen::Vector3d& p, double inflation, double gate_width) {
@@ -87,13 +92,8 @@ void Referee::interrupt(double t) {
 }
 
 std::string Referee::outcomeName(Outcome o) {
-  switch (o) {
-    case Outcome::Completed: return "completed";
-    case Outcome::Timeout: return "timeout";
-    case Outcome::Collision: return "collision";
-    case Outcome::Interrupted: return "interrupted";
-    default: return "running";
-  }
+  static const char* const names[] = {"running", "completed", "timeout", "collision", "interrupted"};
+  return names[static_cast<int>(o)];
 }
 
 int Referee::gatesPassed() const {
@@ -151,21 +151,11 @@ std::string Referee::resultsYaml() const {
       out += buf;
     }
   }
-  const char* result = outcome_ == Outcome::Completed   ? "Challenge Completed"
-                       : outcome_ == Outcome::Timeout   ? "Timed out"
-                       : outcome_ == Outcome::Collision ? "Collision"
-                       : outcome_ == Outcome::Interrupted ? "Interrupted"
-                                                          : "Running";
-  out += std::string("Result: ") + result + "\n";
+  static const char* const results[] = {"Running", "Challenge Completed", "Timed out", "Collision", "Interrupted"};
+  out += std::string("Result: ") + results[static_cast<int>(outcome_)] + "\n";
   out += "outcome: " + outcomeName(outcome_) + "\n";
   if (outcome_ == Outcome::Collision) out += "collision_with: " + collision_with_ + "\n";
-  const double lap = lapTime();
-  if (std::isfinite(lap)) {
-    std::snprintf(buf, sizeof(buf), "lap_time: %.6f\n", lap);
-    out += buf;
-  } else {
-    out += "lap_time: .nan\n";
-  }
+  out += "lap_time: " + yamlNumber(lapTime()) + "\n";
   std::snprintf(buf, sizeof(buf), "score: %.6f\nmax_speed: %.6f\nmean_speed: %.6f\ngates_passed: %d\n", score(),
                 maxSpeed(), meanSpeed(), gatesPassed());
   out += buf;
@@ -173,11 +163,7 @@ std::string Referee::resultsYaml() const {
   std::snprintf(buf, sizeof(buf), "laps: %d\nlaps_completed: %d\nlap_splits: [", laps(), lapsCompleted());
   out += buf;
   const std::vector<double> splits = lapSplits();
-  for (size_t k = 0; k < splits.size(); ++k) {
-    if (std::isfinite(splits[k])) std::snprintf(buf, sizeof(buf), "%s%.6f", k ? ", " : "", splits[k]);
-    else std::snprintf(buf, sizeof(buf), "%s.nan", k ? ", " : "");
-    out += buf;
-  }
+  for (size_t k = 0; k < splits.size(); ++k) out += (k ? ", " : "") + yamlNumber(splits[k]);
   out += "]\n";
   return out;
 }

@@ -1,8 +1,5 @@
 #include "sim/simulator.h"
 
-#include <cmath>
-#include <limits>
-
 namespace dr {
 
 SimParams SimParams::fromYaml(const YamlFile& file) {
@@ -93,8 +90,7 @@ Simulator::StepOutput Simulator::step() {
     out.range = true;
     const Eigen::Vector3d down = -(s.q * Eigen::Vector3d::UnitZ());
     double r = frames_.raycast(s.p, down, params_.range_max, params_.rangefinder_sees_gates);
-    if (std::isfinite(r) && params_.rangefinder_noise)
-      r = std::max(0.0, r + std::sqrt(params_.range_variance) * normal_(rng_));
+    if (std::isfinite(r)) r = std::max(0.0, r + std::sqrt(params_.range_variance) * normal_(rng_));
     out.range_value = r;
   }
   // Beacon frames arrive latency after their render, stamped with the render time (one per output).

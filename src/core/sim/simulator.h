@@ -7,7 +7,6 @@
 #include <Eigen/Dense>
 #include <cstdint>
 #include <deque>
-#include <memory>
 #include <random>
 #include <vector>
 
@@ -31,7 +30,6 @@ struct SimParams {
   double imu_rate;         // Hz (must equal 1 / dt: one sample per step)
   bool rangefinder_sees_gates = true;  // the ray also stops at gate bars, not only the ground
   bool camera_enabled = true;
-  bool rangefinder_noise = true;
 
   static SimParams fromYaml(const YamlFile& vehicle_yaml);  // config/vehicle/flightgoggles.yaml
 };
@@ -85,7 +83,6 @@ class Simulator {
   const Referee& referee() const { return referee_; }
   const Course& course() const { return course_; }
   const GateFrames& frames() const { return frames_; }
-  const IRCamera& camera() const { return camera_; }
   const SimParams& params() const { return params_; }
   VehicleState truthState() const { return quad_.vehicleState(); }
   int sensorDecimation() const { return decimation_; }
