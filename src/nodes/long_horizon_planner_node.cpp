@@ -29,7 +29,14 @@ class LongHorizonNode {
  public:
   LongHorizonNode(ros::NodeHandle& nh, ros::NodeHandle& pnh, const std::string& name) {
     params_ = PlannerParams::fromYaml(loadConfigParam(pnh, "profile", ConfigKind::Profile));
-    loadNominalGates(nh, pnh);
+    // Nominal gates, in race order, as the simulator's rosparams give them.
+    // ~plugin (pkg/Type, drone_racing/plugins.h): a long horizon from pluginlib instead of the built-in one.
+    const RaceGateParams gates = loadRaceGateParams(nh);
+    tracker_ = pluginOrBuiltin<drone_racing::LongHorizonPlugin, MinAccelerationLongHorizonPlugin>(
+        pnh, "drone_racing::LongHorizonPlugin", &loader_);
+    tracker_->initialize(pnh, params_, gates.names, gates.corners);
+    stage_ = std::make_unique<LongHorizonStage>(tracker_.get(), gates.names);
+    ROS_INFO("long_horizon_planner: %zu race gates", gates.names.size());
     lockstep_ = std::make_unique<Lockstep>(nh, pnh.param("lockstep", false),
                                            std::vector<std::string>{"sim_bridge", "state_estimator",
                                                                     "gate_perception"}, 1.0, name);
@@ -49,17 +56,6 @@ class LongHorizonNode {
   }
 
  private:
-  // Nominal gates, in race order, as the simulator's rosparams give them.
-  // ~plugin (pkg/Type, drone_racing/plugins.h): a long horizon from pluginlib instead of the built-in one.
-  void loadNominalGates(ros::NodeHandle& nh, ros::NodeHandle& pnh) {
-    const RaceGateParams gates = loadRaceGateParams(nh);
-    tracker_ = pluginOrBuiltin<drone_racing::LongHorizonPlugin, MinAccelerationLongHorizonPlugin>(
-        pnh, "drone_racing::LongHorizonPlugin", &loader_);
-    tracker_->initialize(pnh, params_, gates.names, gates.corners);
-    stage_ = std::make_unique<LongHorizonStage>(tracker_.get(), gates.names);
-    ROS_INFO("long_horizon_planner: %zu race gates", gates.names.size());
-  }
-
   void onOdometry(const nav_msgs::Odometry& m) {
     const VehicleState s = fromMsg(m);
     if (!isValid(s)) {

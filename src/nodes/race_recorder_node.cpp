@@ -113,18 +113,14 @@ int main(int argc, char** argv) {
   ros::init(argc, argv, "race_recorder", ros::init_options::NoSigintHandler);
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
-  try {
+  dr::runOrDie("race_recorder", [] {
     Recorder rec;
     ros::AsyncSpinner spinner(1);  // one thread: the bag is written from one place
     spinner.start();
     while (!g_stop && ros::ok()) ros::WallDuration(0.05).sleep();
     spinner.stop();
     rec.close();
-  } catch (const std::exception& e) {
-    ROS_FATAL("race_recorder: %s", e.what());
-    fprintf(stderr, "[FATAL] race_recorder: %s\n", e.what());
-    return 1;
-  }
+  });
   ros::shutdown();
   return 0;
 }
