@@ -1,5 +1,5 @@
-// Rotation helpers: the skew matrix, and the exponential and logarithm maps of unit quaternions
-// (rotation vectors in rad).
+// Rotation helpers: the skew matrix, the exponential and logarithm maps of unit quaternions (rotation vectors in
+// rad), the rotation about z by a yaw (rad).
 #pragma once
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
@@ -16,6 +16,7 @@ inline Eigen::Quaterniond expq(const Eigen::Vector3d& r) {
   if (a < 1e-12) return Eigen::Quaterniond(1.0, 0.5 * r.x(), 0.5 * r.y(), 0.5 * r.z()).normalized();
   return Eigen::Quaterniond(Eigen::AngleAxisd(a, r / a));
 }
+inline Eigen::Matrix3d rotZ(double yaw) { return Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
 inline Eigen::Vector3d logq(const Eigen::Quaterniond& q) {
   const Eigen::AngleAxisd aa(q.w() < 0 ? Eigen::Quaterniond(-q.coeffs()) : q);
   return aa.angle() * aa.axis();

@@ -5,10 +5,12 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <string>
 
 namespace dr {
 
 constexpr double kGravity = 9.81;  // m/s^2, as FlightGoggles
+constexpr double kDeg = M_PI / 180.0;  // rad per degree
 
 // Kinematic state of the vehicle, as the estimator reports it.
 struct VehicleState {
@@ -65,7 +67,11 @@ inline double asXmlRpcDouble(double v) {
   return std::strtod(buf, nullptr);
 }
 
-inline bool allFinite(const Eigen::Ref<const Eigen::MatrixXd>& m) { return m.allFinite(); }
+// For `return refuse(why, "reason")`: the reason into *why when given; false.
+inline bool refuse(std::string* why, const std::string& reason) {
+  if (why) *why = reason;
+  return false;
+}
 
 inline bool isValid(const RateThrustCommand& c) {
   return c.rates.allFinite() && std::isfinite(c.thrust) && c.thrust >= 0.0;

@@ -3,8 +3,6 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "estimation/imu_step.h"
-
 namespace dr {
 
 ImuPoseEkf::ImuPoseEkf(const Params& params) : params_(params) {
@@ -31,19 +29,15 @@ void ImuPoseEkf::propagate(const State& s, double t_next, State* o) const {
 }
 
 bool ImuPoseEkf::onImu(double t, const Eigen::Vector3d& f, const Eigen::Vector3d& w, std::string* why) {
-  auto fail = [&](const char* r) {
-    if (why) *why = r;
-    return false;
-  };
-  if (!std::isfinite(t) || !f.allFinite() || !w.allFinite()) return fail("IMU sample not finite");
-  if (f.norm() > kMaxSpecificForce || w.norm() > kMaxBodyRate) return fail("IMU sample beyond the sensor's range");
-  if (!initialized()) return fail("no pose yet");
+  if (!std::isfinite(t) || !f.allFinite() || !w.allFinite()) return refuse(why, "IMU sample not finite");
+  if (f.norm() > kMaxSpecificForce || w.norm() > kMaxBodyRate) return refuse(why, "IMU sample beyond the sensor's range");
+  if (!initialized()) return refuse(why, "no pose yet");
   const State& last = buffer_.back();
   if (!finite(last)) {  // cannot happen through the gates below; recover all the same
     reset();
-    return fail("state was not finite: re-initialising from the next pose");
+    return refuse(why, "state was not finite: re-initialising from the next pose");
   }
-  if (t <= last.t) return fail("IMU sample not newer than the state");
+  if (t <= last.t) return refuse(why, "IMU sample not newer than the state");
   State next;
   if (last.has_imu && t - last.t > params_.max_imu_dt) {
     next = last;  // gap: do not integrate a stale sample over it; the covariance grows below
@@ -52,7 +46,7 @@ bool ImuPoseEkf::onImu(double t, const Eigen::Vector3d& f, const Eigen::Vector3d
   } else {
     propagate(last, t, &next);
   }
-  if (!finite(next)) return fail("IMU sample makes the state non-finite");
+  if (!finite(next)) return refuse(why, "IMU sample makes the state non-finite");
   next.f = f;
   next.w = w;
   next.has_imu = true;
@@ -93,12 +87,8 @@ double ImuPoseEkf::correct(State* s, const Eigen::Vector3d& zp, const Eigen::Qua
 
 bool ImuPoseEkf::onPose(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q, const Mat6& R,
                         std::string* why) {
-  auto fail = [&](const char* r) {
-    if (why) *why = r;
-    return false;
-  };
   if (!std::isfinite(t) || !p.allFinite() || !q.coeffs().allFinite() || q.norm() < 0.5 || !R.allFinite())
-    return fail("pose not finite");
+    return refuse(why, "pose not finite");
   const Eigen::Quaterniond qn = q.normalized();
   if (!initialized() || !buffer_.back().has_imu) {
     // Before the first IMU sample (FlightGoggles sends IMU only once armed, at rest): take the pose.
@@ -119,7 +109,7 @@ bool ImuPoseEkf::onPose(double t, const Eigen::Vector3d& p, const Eigen::Quatern
   if (params_.compensate_latency) {
     if (t < buffer_.front().t - 1e-9) {
       ++dropped_poses_;
-      return fail("pose older than the IMU buffer");
+      return refuse(why, "pose older than the IMU buffer");
     }
     // The buffered state nearest in time at or before t (IMU at 960 Hz: within one step).
     while (i > 0 && buffer_[i].t > t + 1e-9) --i;
@@ -135,7 +125,7 @@ bool ImuPoseEkf::onPose(double t, const Eigen::Vector3d& p, const Eigen::Quatern
       reset();
       return onPose(t, p, qn, R, why);
     }
-    return fail("pose rejected by the Mahalanobis gate");
+    return refuse(why, "pose rejected by the Mahalanobis gate");
   }
   consecutive_gated_ = 0;
   buffer_[i] = corrected;

@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 
 #include "common/so3.h"
+#include "common/types.h"
 
 namespace dr {
 

@@ -8,10 +8,6 @@
 
 namespace dr {
 
-namespace {
-constexpr double kDeg = M_PI / 180.0;
-}
-
 StateEstimatorParams::Mode StateEstimatorParams::parseMode(const std::string& s) {
   if (s == "pose_differencing") return Mode::PoseDifferencing;
   if (s == "ekf") return Mode::Ekf;
@@ -102,14 +98,10 @@ void StateEstimator::startVio(const CameraIntrinsics& camera, const Eigen::Isome
 }
 
 bool StateEstimator::onMarkers(double t, const std::vector<MarkerPixel>& markers) {
-  if (!vio_) return false;
-  return vio_->onMarkers(t, markers);
+  return vio_ && vio_->onMarkers(t, markers);
 }
 
-bool StateEstimator::onRange(double t, double range) {
-  if (!vio_) return false;
-  return vio_->onRange(t, range);
-}
+bool StateEstimator::onRange(double t, double range) { return vio_ && vio_->onRange(t, range); }
 
 StreamClock::Verdict StreamClock::check(double t) {
   if (!std::isfinite(t)) return Verdict::Reject;
@@ -135,11 +127,8 @@ double StateEstimator::latestInput() const {
 }
 
 bool StateEstimator::onImu(double t, const Eigen::Vector3d& f, const Eigen::Vector3d& w) {
-  if (!f.allFinite() || !w.allFinite() || f.norm() > kMaxSpecificForce || w.norm() > kMaxBodyRate) {
-    ++dropped_;
-    return false;
-  }
-  const StreamClock::Verdict v = imu_clock_.check(t);
+  const bool bad = !f.allFinite() || !w.allFinite() || f.norm() > kMaxSpecificForce || w.norm() > kMaxBodyRate;
+  const StreamClock::Verdict v = bad ? StreamClock::Verdict::Reject : imu_clock_.check(t);
   if (v == StreamClock::Verdict::Reject) {
     ++dropped_;
     return false;
@@ -151,10 +140,8 @@ bool StateEstimator::onImu(double t, const Eigen::Vector3d& f, const Eigen::Vect
   if (params_.mode == Params::Mode::Vio) {
     if (!vio_ || !vio_->onImu(t, f, w)) ++dropped_;
   } else if (params_.mode == Params::Mode::Ekf) {
-    if (!ekf_.onImu(t, f, w)) {
-      if (ekf_.initialized()) ++dropped_;  // before the first pose an IMU sample has no use
-      // still count it as received: it tells the stream is alive
-    }
+    // Before the first pose an IMU sample has no use, but is still received: it tells the stream is alive.
+    if (!ekf_.onImu(t, f, w) && ekf_.initialized()) ++dropped_;
   }
   accel_ = f;
   gyro_ = w;
@@ -168,11 +155,8 @@ bool StateEstimator::onPose(double t, const Eigen::Vector3d& p, const Eigen::Qua
 }
 
 bool StateEstimator::onPose(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q, const Mat6& cov) {
-  if (!insideArena(p) || !q.coeffs().allFinite() || q.norm() < 0.5 || q.norm() > 2.0 || !cov.allFinite()) {
-    ++dropped_;
-    return false;
-  }
-  const StreamClock::Verdict verdict = pose_clock_.check(t);
+  const bool bad = !insideArena(p) || !q.coeffs().allFinite() || q.norm() < 0.5 || q.norm() > 2.0 || !cov.allFinite();
+  const StreamClock::Verdict verdict = bad ? StreamClock::Verdict::Reject : pose_clock_.check(t);
   if (verdict == StreamClock::Verdict::Reject) {
     ++dropped_;
     return false;
@@ -216,44 +200,32 @@ bool StateEstimator::onPose(double t, const Eigen::Vector3d& p, const Eigen::Qua
 }
 
 bool StateEstimator::state(double now, VehicleState* out, std::string* why) const {
-  auto fail = [&](const std::string& r) {
-    if (why) *why = r;
-    return false;
+  auto stale = [&](const char* input, double last) {
+    std::ostringstream s;
+    s.precision(3);
+    s << input << " stale: last " << (now - last) << " s ago (stale_timeout " << params_.stale_timeout << " s)";
+    return refuse(why, s.str());
   };
-  std::ostringstream s;
-  s.precision(3);
+  const bool vio = params_.mode == Params::Mode::Vio, ekf = params_.mode == Params::Mode::Ekf;
+  if (vio) {  // before the IMU starts (disarmed): the start pose at rest
+    if (!vio_) return refuse(why, "VIO not started (no start pose)");
+    if (vio_->diverged()) return refuse(why, "VIO diverged: " + vio_->divergence());
+  } else {
+    if (!have_pose_) return refuse(why, have_imu_ ? "no pose yet (IMU only)" : "no input yet");
+    if (now - last_pose_t_ > params_.stale_timeout) return stale("pose", last_pose_t_);
+  }
+  if (have_imu_ && now - last_imu_t_ > params_.stale_timeout) return stale("IMU", last_imu_t_);
+  if (ekf && !ekf_.initialized()) return refuse(why, "EKF not initialised");
   const Eigen::Vector3d g(0, 0, -params_.ekf.gravity);
-  if (params_.mode == Params::Mode::Vio) {  // before the IMU starts (disarmed): the start pose at rest
-    if (!vio_) return fail("VIO not started (no start pose)");
-    if (vio_->diverged()) return fail("VIO diverged: " + vio_->divergence());
-    if (have_imu_ && now - last_imu_t_ > params_.stale_timeout) {
-      s << "IMU stale: last " << (now - last_imu_t_) << " s ago (stale_timeout " << params_.stale_timeout << " s)";
-      return fail(s.str());
-    }
-    VehicleState v;
+  VehicleState v;
+  if (vio) {
     v.t = vio_->time();
     v.p = vio_->position();
     v.v = vio_->velocity();
     v.q = vio_->orientation();
     v.w = have_imu_ ? vio_->bodyRate() : Eigen::Vector3d::Zero();
     v.a = have_imu_ ? Eigen::Vector3d(v.q * (accel_ - vio_->accelBias()) + g) : Eigen::Vector3d::Zero();
-    if (!isValid(v)) return fail("state not finite");
-    if (why) why->clear();
-    *out = v;
-    return true;
-  }
-  if (!have_pose_) return fail(have_imu_ ? "no pose yet (IMU only)" : "no input yet");
-  if (now - last_pose_t_ > params_.stale_timeout) {
-    s << "pose stale: last " << (now - last_pose_t_) << " s ago (stale_timeout " << params_.stale_timeout << " s)";
-    return fail(s.str());
-  }
-  if (have_imu_ && now - last_imu_t_ > params_.stale_timeout) {
-    s << "IMU stale: last " << (now - last_imu_t_) << " s ago (stale_timeout " << params_.stale_timeout << " s)";
-    return fail(s.str());
-  }
-  if (params_.mode == Params::Mode::Ekf && !ekf_.initialized()) return fail("EKF not initialised");
-  VehicleState v;
-  if (params_.mode == Params::Mode::Ekf) {
+  } else if (ekf) {
     const ImuPoseEkf::State& e = ekf_.current();
     v.t = e.t;
     v.p = e.p;
@@ -269,7 +241,7 @@ bool StateEstimator::state(double now, VehicleState* out, std::string* why) cons
     v.w = have_imu_ ? gyro_ : Eigen::Vector3d::Zero();
     v.a = have_imu_ ? Eigen::Vector3d(q_ * accel_ + g) : Eigen::Vector3d::Zero();
   }
-  if (!isValid(v)) return fail("state not finite");
+  if (!isValid(v)) return refuse(why, "state not finite");
   if (why) why->clear();
   *out = v;
   return true;

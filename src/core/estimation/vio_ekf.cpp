@@ -10,8 +10,8 @@ namespace dr {
 
 namespace {
 constexpr double kStampTolerance = 2e-3;  // s, a frame's stamp to the IMU step it was rendered at
-
-Eigen::Matrix3d rotZ(double yaw) { return Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
+constexpr double kIterateStep = 0.05;     // m, correctMarkers
+constexpr int kMaxIterations = 5;
 }  // namespace
 
 VioEkf::VioEkf(const Params& params, const CameraIntrinsics& camera, const Eigen::Isometry3d& T_body_camera,
@@ -59,11 +59,9 @@ void VioEkf::initialize(double t, const Eigen::Vector3d& p, const Eigen::Quatern
   n.w.setZero();
   n.g = Eigen::VectorXd::Zero(dim_ - kDrone);
   n.P = Eigen::MatrixXd::Zero(dim_, dim_);
-  n.P.block<3, 3>(0, 0).diagonal().setConstant(std::pow(params_.init_position_std, 2));
-  n.P.block<3, 3>(3, 3).diagonal().setConstant(std::pow(params_.init_velocity_std, 2));
-  n.P.block<3, 3>(6, 6).diagonal().setConstant(std::pow(params_.init_attitude_std, 2));
-  n.P.block<3, 3>(9, 9).diagonal().setConstant(std::pow(params_.init_accel_bias_std, 2));
-  n.P.block<3, 3>(12, 12).diagonal().setConstant(std::pow(params_.init_gyro_bias_std, 2));
+  const double stds[5] = {params_.init_position_std, params_.init_velocity_std, params_.init_attitude_std,
+                          params_.init_accel_bias_std, params_.init_gyro_bias_std};  // p, v, theta, ba, bg
+  for (int b = 0; b < 5; ++b) n.P.block<3, 3>(3 * b, 3 * b).diagonal().setConstant(std::pow(stds[b], 2));
   for (size_t i = 0; i < map_.size(); ++i)
     if (landmarks_[i].index >= 0)
       for (int k = 0; k < kGate; ++k)
@@ -105,14 +103,10 @@ void VioEkf::propagate(const Node& s, double t_next, Node* o) const {
 }
 
 bool VioEkf::onImu(double t, const Eigen::Vector3d& f, const Eigen::Vector3d& w, std::string* why) {
-  auto fail = [&](const char* r) {
-    if (why) *why = r;
-    return false;
-  };
-  if (!std::isfinite(t) || !f.allFinite() || !w.allFinite()) return fail("IMU sample not finite");
-  if (f.norm() > kMaxSpecificForce || w.norm() > kMaxBodyRate) return fail("IMU sample beyond the sensor's range");
-  if (!initialized()) return fail("no start pose yet");
-  if (t <= buffer_.back().t) return fail("IMU sample not newer than the state");
+  if (!std::isfinite(t) || !f.allFinite() || !w.allFinite()) return refuse(why, "IMU sample not finite");
+  if (f.norm() > kMaxSpecificForce || w.norm() > kMaxBodyRate) return refuse(why, "IMU sample beyond the sensor's range");
+  if (!initialized()) return refuse(why, "no start pose yet");
+  if (t <= buffer_.back().t) return refuse(why, "IMU sample not newer than the state");
   Node next;
   // Reuse the storage of the node that leaves the buffer (the covariance is dim x dim).
   if (buffer_.size() > 2 && t - buffer_[1].t > params_.buffer_duration) {
@@ -132,7 +126,7 @@ bool VioEkf::onImu(double t, const Eigen::Vector3d& f, const Eigen::Vector3d& w,
   next.has_imu = true;
   if (!finite(next)) {
     ++stats_.non_finite;
-    return fail("IMU sample makes the state non-finite");
+    return refuse(why, "IMU sample makes the state non-finite");
   }
   buffer_.push_back(std::move(next));
   ++stats_.imu;
@@ -211,19 +205,15 @@ void VioEkf::inject(Node* s, const Eigen::VectorXd& dx) const {
   if (dim_ > kDrone) s->g += dx.tail(dim_ - kDrone);
 }
 
-namespace {
-constexpr double kIterateStep = 0.05;  // m
-constexpr int kMaxIterations = 5;
-}  // namespace
-
-bool VioEkf::correctMarkers(Node* s, int gate, const std::vector<const MarkerPixel*>& markers, Eigen::VectorXd r,
-                            Eigen::MatrixXd H, double var) const {
+bool VioEkf::correctMarkers(Node* s, int gate, const std::vector<const MarkerPixel*>& markers, double var) const {
   // Iterated EKF (Gauss-Newton on the pixels, as perception's gate filter): a gate metres off its prior, seen
-  // near, is re-linearised at each step's estimate. One linear step from the prior can leave it metres off with
-  // a std of centimetres (AlphaPilot seed 134: Gate1 2.0 m off at 0.07 m, hit at 12 m/s). Only while a step
-  // moves the drone or the gate by more than kIterateStep: a small correction is the linear one, so a wrong
-  // marker that passes the test is not fitted harder than before.
+  // near, is re-linearised at each step's estimate (one linear step can leave it metres off with a std of
+  // centimetres). Only while a step moves the drone or the gate by more than kIterateStep: a small correction is
+  // the linear one, so a wrong marker that passes the test is not fitted harder than before.
   const Landmark& l = landmarks_[gate];
+  Eigen::VectorXd r;
+  Eigen::MatrixXd H;
+  if (!linearize(*s, gate, markers, &r, &H)) return false;
   auto moved = [&](const Eigen::VectorXd& d) {
     return std::max(d.head<3>().norm(), l.index < 0 ? 0.0 : d.segment<3>(l.index).norm());
   };
@@ -262,25 +252,21 @@ bool VioEkf::correctMarkers(Node* s, int gate, const std::vector<const MarkerPix
 }
 
 bool VioEkf::onMarkers(double t, const std::vector<MarkerPixel>& markers, std::string* why) {
-  auto fail = [&](const char* r) {
-    if (why) *why = r;
-    return false;
-  };
-  if (!initialized()) return fail("no start pose yet");
-  if (!std::isfinite(t)) return fail("frame time not finite");
+  if (!initialized()) return refuse(why, "no start pose yet");
+  if (!std::isfinite(t)) return refuse(why, "frame time not finite");
   ++stats_.frames;
   // The step the frame was rendered at.
   size_t i = buffer_.size() - 1;
   if (t > buffer_.back().t + kStampTolerance) {
     if (buffer_.back().has_imu) {
       ++stats_.frames_dropped;
-      return fail("frame stamped after the newest IMU sample");
+      return refuse(why, "frame stamped after the newest IMU sample");
     }
     buffer_.back().t = t;  // at rest before arming: the state holds
   }
   if (t < buffer_.front().t - kStampTolerance) {
     ++stats_.frames_dropped;
-    return fail("frame older than the IMU buffer");
+    return refuse(why, "frame older than the IMU buffer");
   }
   while (i > 0 && buffer_[i].t > t + 1e-9) --i;
   if (i + 1 < buffer_.size() && buffer_[i + 1].t - t < t - buffer_[i].t) ++i;
@@ -333,25 +319,22 @@ bool VioEkf::onMarkers(double t, const std::vector<MarkerPixel>& markers, std::s
         sub.erase(sub.begin() + static_cast<long>(k));
         subsets.push_back(sub);
       }
-    Eigen::VectorXd r, best_r;
-    Eigen::MatrixXd H, best_H;
+    Eigen::VectorXd r;
+    Eigen::MatrixXd H;
     double best = -1;
-    size_t best_n = 0, best_k = 0;
+    size_t best_k = 0;
     for (size_t k = 0; k < subsets.size(); ++k) {
       if (!linearize(s, static_cast<int>(g), subsets[k], &r, &H)) continue;
-      const int dof = static_cast<int>(r.size());  // chi2Quantile999 clamps to 8
-      const double q = nis(s, r, H, var) / chi2Quantile999(dof);
+      const double q = nis(s, r, H, var) / chi2Quantile999(static_cast<int>(r.size()));  // clamps to 8 dof
       if (!(q <= params_.chi2_scale)) continue;
       if (best < 0 || q < best) {
         best = q;
-        best_r = r;
-        best_H = H;
-        best_n = subsets[k].size();
         best_k = k;
       }
       if (k == 0) break;  // all markers pass: use them all
     }
-    if (best < 0 || !correctMarkers(&s, static_cast<int>(g), subsets[best_k], best_r, best_H, var)) {
+    const size_t best_n = subsets[best_k].size();
+    if (best < 0 || !correctMarkers(&s, static_cast<int>(g), subsets[best_k], var)) {
       ++rejected_[g];
       ++stats_.gates_rejected;
       stats_.markers_rejected += unique.size();
@@ -378,29 +361,25 @@ bool VioEkf::onMarkers(double t, const std::vector<MarkerPixel>& markers, std::s
   if (used > 0 || reset) {
     if (!finite(s)) {
       ++stats_.non_finite;
-      return fail("correction made the state non-finite: not applied");
+      return refuse(why, "correction made the state non-finite: not applied");
     }
     buffer_[i] = std::move(s);
     repropagate(i);
   }
   checkHealth();
-  if (used == 0) return fail(tried > 0 ? "every gate's markers failed the Mahalanobis test" : "no usable markers");
+  if (used == 0) return refuse(why, tried > 0 ? "every gate's markers failed the Mahalanobis test" : "no usable markers");
   return true;
 }
 
 bool VioEkf::onRange(double t, double range, std::string* why) {
-  auto fail = [&](const char* r) {
-    if (why) *why = r;
-    return false;
-  };
-  if (!initialized()) return fail("no start pose yet");
-  if (std::isnan(range) || !std::isfinite(t)) return fail("range reading not a number");
-  if (!(range < params_.range_max) || range < 0) return fail("nothing within range");
-  if (std::abs(t - buffer_.back().t) > kStampTolerance + params_.max_imu_dt) return fail("range reading not at the newest state");
+  if (!initialized()) return refuse(why, "no start pose yet");
+  if (std::isnan(range) || !std::isfinite(t)) return refuse(why, "range reading not a number");
+  if (!(range < params_.range_max) || range < 0) return refuse(why, "nothing within range");
+  if (std::abs(t - buffer_.back().t) > kStampTolerance + params_.max_imu_dt) return refuse(why, "range reading not at the newest state");
   Node& s = buffer_.back();
   const Eigen::Matrix3d R = s.q.toRotationMatrix();
   const double c = R(2, 2);
-  if (c < std::cos(params_.range_max_tilt)) return fail("vehicle tilted beyond range_max_tilt");
+  if (c < std::cos(params_.range_max_tilt)) return refuse(why, "vehicle tilted beyond range_max_tilt");
   Eigen::VectorXd r(1);
   r[0] = range - s.p.z() / c;
   Eigen::MatrixXd H = Eigen::MatrixXd::Zero(1, dim_);
@@ -408,12 +387,12 @@ bool VioEkf::onRange(double t, double range, std::string* why) {
   H.block<1, 3>(0, 6) = (s.p.z() / (c * c)) * (R.row(2) * skew(Eigen::Vector3d::UnitZ()));
   if (!(nis(s, r, H, params_.range_variance) <= params_.range_gate_chi2)) {
     ++stats_.ranges_rejected;
-    return fail("range reading failed the Mahalanobis test (a gate bar, or the filter is off)");
+    return refuse(why, "range reading failed the Mahalanobis test (a gate bar, or the filter is off)");
   }
   Node corrected = s;
   if (!correct(&corrected, r, H, params_.range_variance) || !finite(corrected)) {
     ++stats_.non_finite;
-    return fail("correction made the state non-finite: not applied");
+    return refuse(why, "correction made the state non-finite: not applied");
   }
   s = std::move(corrected);
   ++stats_.ranges_used;

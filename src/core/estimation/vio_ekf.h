@@ -134,9 +134,8 @@ class VioEkf {
                  Eigen::MatrixXd* H) const;
   double nis(const Node& s, const Eigen::VectorXd& r, const Eigen::MatrixXd& H, double var) const;
   bool correct(Node* s, const Eigen::VectorXd& r, const Eigen::MatrixXd& H, double var) const;
-  // The same for one gate's markers (r, H: linearize at *s), iterated: re-linearised at each step's estimate.
-  bool correctMarkers(Node* s, int gate, const std::vector<const MarkerPixel*>& m, Eigen::VectorXd r,
-                      Eigen::MatrixXd H, double var) const;
+  // The same for one gate's markers, iterated: re-linearised at each step's estimate.
+  bool correctMarkers(Node* s, int gate, const std::vector<const MarkerPixel*>& m, double var) const;
   void inject(Node* s, const Eigen::VectorXd& dx) const;  // the error state dx into s (not P)
   void repropagate(size_t from);
   static bool finite(const Node& s);

@@ -1,7 +1,5 @@
 #include "perception/gate_perception.h"
 
-#include "common/chi2.h"
-
 #include <cmath>
 #include <limits>
 #include <opencv2/calib3d.hpp>
@@ -9,26 +7,12 @@
 #include <opencv2/core/eigen.hpp>
 #include <stdexcept>
 
-#include "common/gate_corners.h"
-#include "common/pixel_noise.h"
-#include "common/types.h"
+#include "common/chi2.h"
 #include "common/so3.h"
 
 namespace dr {
 
 namespace {
-constexpr double kDeg = M_PI / 180.0;
-
-Eigen::Matrix3d rotZ(double yaw) { return Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
-
-double rotationAngle(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
-  return Eigen::AngleAxisd(a.transpose() * b).angle();
-}
-
-// Angle between the gate's up axis and world up: 0 for an upright (yaw-only) gate.
-double tiltOf(const Eigen::Matrix3d& R) {
-  return std::acos(std::clamp(R(2, 2), -1.0, 1.0));
-}
 // Gauss-Newton on the reprojection error (rigidFit). OpenCV's solvePnPRefineLM does the same but costs ~300 us
 // for 4 points (generic projectPoints Jacobians); this is ~2 us.
 void refinePose(const CameraIntrinsics& cam, const std::vector<cv::Point3d>& object,
@@ -97,8 +81,6 @@ GatePerceptionParams GatePerceptionParams::fromYaml(const YamlFile& file) {
                                  : y.getInt("reset_after_rejections", p.reset_after_rejections, 1, 1000000);
   return p;
 }
-
-// ---- perception --------------------------------------------------------------------------
 
 GatePerception::GatePerception(const Params& params, const CameraIntrinsics& camera,
                                const Eigen::Isometry3d& T_body_camera,
@@ -195,16 +177,12 @@ void GatePerception::applyEstimate(Estimate* e, const Gate& g) const {
 bool GatePerception::measure(const std::string& name, const std::vector<MarkerPixel>& markers,
                              const Eigen::Isometry3d& T_world_camera, GateMeasurement* out,
                              std::string* why) const {
-  auto reject = [&](const std::string& reason) {
-    if (why) *why = reason;
-    return false;
-  };
   auto git = gates_.find(name);
-  if (git == gates_.end()) return reject("not a race gate");
-  if (!T_world_camera.matrix().allFinite()) return reject("camera pose is not finite");
+  if (git == gates_.end()) return refuse(why, "not a race gate");
+  if (!T_world_camera.matrix().allFinite()) return refuse(why, "camera pose is not finite");
   for (const MarkerPixel& m : markers) {
-    if (m.id < 1 || m.id > 4) return reject("marker id " + std::to_string(m.id) + " is not 1..4");
-    if (!m.px.allFinite()) return reject("marker pixel is not finite");
+    if (m.id < 1 || m.id > 4) return refuse(why, "marker id " + std::to_string(m.id) + " is not 1..4");
+    if (!m.px.allFinite()) return refuse(why, "marker pixel is not finite");
   }
   const Gate& gate = git->second;
   const Estimate& prior = estimates_[index_.at(name)];
@@ -219,7 +197,7 @@ bool GatePerception::measure(const std::string& name, const std::vector<MarkerPi
     image.emplace_back(m.px.x(), m.px.y());
   }
   const int n = static_cast<int>(object.size());
-  if (n < 3 || (n == 3 && !params_.use_three_markers)) return reject("too few markers");
+  if (n < 3 || (n == 3 && !params_.use_three_markers)) return refuse(why, "too few markers");
 
   cv::Mat K;
   cv::eigen2cv(camera_.K(), K);
@@ -262,11 +240,12 @@ bool GatePerception::measure(const std::string& name, const std::vector<MarkerPi
       return;
     }
     const Eigen::Matrix3d R_wg = T_wc.linear() * R_cg;
-    if (tiltOf(R_wg) > params_.max_tilt) {
-      last_reason = "gate tilted " + std::to_string(tiltOf(R_wg) / kDeg) + " deg";
+    const double tilt = std::acos(std::clamp(R_wg(2, 2), -1.0, 1.0));  // of the gate's up axis: 0 when upright
+    if (tilt > params_.max_tilt) {
+      last_reason = "gate tilted " + std::to_string(tilt / kDeg) + " deg";
       return;
     }
-    const double angle = rotationAngle(R_prior, R_wg);
+    const double angle = Eigen::AngleAxisd(R_prior.transpose() * R_wg).angle();
     if (angle > params_.max_prior_angle) {
       last_reason = "solution " + std::to_string(angle / kDeg) + " deg from the prior orientation";
       return;
@@ -303,7 +282,7 @@ bool GatePerception::measure(const std::string& name, const std::vector<MarkerPi
     tvec = (cv::Mat_<double>(3, 1) << t_cg0.x(), t_cg0.y(), t_cg0.z());
     if (cv::solvePnP(object, image, K, dist, rvec, tvec, true, cv::SOLVEPNP_ITERATIVE)) consider(rvec, tvec);
   }
-  if (!found) return reject(last_reason);
+  if (!found) return refuse(why, last_reason);
   return true;
 }
 

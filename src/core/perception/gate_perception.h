@@ -43,15 +43,12 @@ struct GatePerceptionParams {
   bool use_three_markers = false;    // 3 markers: P3P, solution chosen by the prior; false = skip
   double max_prior_angle = 0;        // rad, a solution must be this close to the prior orientation
   bool refine = true;                // refine IPPE's solutions with Levenberg-Marquardt (reprojection error)
-  // Filter after the trust ball: the thesis's moving average, or a per-gate Kalman filter (beyond the
-  // thesis) whose measurement noise grows with distance, sigma(d) = sigma_min + sigma_per_m2 d^2
-  // (the PnP error model measured in docs/perception.md), from a prior of initial_std around nominal.
-  // Or (beyond the thesis) `reprojection`: a per-gate EKF on the gate's pose error (centre dx dy dz, rotation
-  // about the world axes) with the vehicle pose as known, corrected by the markers' pixels themselves: every
-  // view with >= min_markers markers counts (no PnP), each direction is weighted as the pixels
-  // determine it (a far view fixes the gate across the line of sight far better than along it), a
-  // chi-square test on the innovation (then leave-one-out) takes the trust ball's place, and a gate
-  // rejected reset_after_rejections views in a row gets its prior covariance back (never sure and wrong).
+  // Filter after the trust ball (docs/perception.md): the thesis's moving average; `kalman`, a per-gate Kalman
+  // filter of measurement noise sigma(d) = sigma_min + sigma_per_m2 d^2 from a prior of initial_std around
+  // nominal; or `reprojection`, no PnP and no trust ball: a per-gate iterated EKF on the gate's pose error
+  // [dc, dtheta about the world axes], the vehicle pose known, corrected by the pixels of every view of
+  // >= min_markers markers behind a chi-square test (then leave-one-out); reset_after_rejections views rejected
+  // in a row give the gate its prior covariance back.
   enum class Filter { MovingAverage, Kalman, Reprojection };
   Filter filter = Filter::MovingAverage;
   double initial_std = 1.5;          // m, Kalman / reprojection prior around the nominal centre
@@ -61,13 +58,11 @@ struct GatePerceptionParams {
   // prior of pixel_std weighing pixel_noise_prior_views views, or (pixel_noise_fixed) pixel_std always.
   double pixel_std = 1.5;            // px
   double pixel_noise_prior_views = 2.0;
-  // px, the least noise a view of 2 or 3 markers counts with: it leaves a direction of the gate's pose unseen, whose
-  // linearisation moves with the estimate, and with pixels surer than this that drift would pose as information.
+  // px, the least noise a view of 2 or 3 markers counts with (it leaves a direction of the gate's pose unseen).
   double partial_view_pixel_std = 0;
   bool pixel_noise_fixed = false;
-  // reprojection: frames over which the odometry's pose error stays alike (an EKF's attitude error drifts over
-  // tenths of a second): each view's pose term counts this many times, so n alike views do not average it
-  // down by sqrt(n). 1: independent from frame to frame.
+  // reprojection: frames over which the odometry's pose error stays alike: each view's pose term counts this
+  // many times (1: independent from frame to frame).
   double pose_error_frames = 1.0;
   double initial_yaw_std = 5.0 * M_PI / 180.0;   // rad, reprojection prior of the gate's rotation about world z
   double initial_tilt_std = 2.0 * M_PI / 180.0;  // rad, about the horizontal axes
