@@ -2,6 +2,7 @@
 
 #include "common/gate_corners.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -54,11 +55,9 @@ bool LongHorizonPlanner::uncertain(const GateWaypoint& g) const {
   return params_.limits.v_unseen > 0.0 && g.uncertainty > params_.limits.unseen_std;
 }
 
-// The opening less, from each edge, crossing_margin and the estimate's error, crossing_std_factor sigma. A gate not
-// yet localised (uncertainty above unseen_std) takes off that error what can be flown out in the time tau left to it
-// once it is seen: a late lateral correction d asks a cubic about 6 d / tau^2, at most crossing_correction_accel (tau:
-// the last plan's arrival, else the distance at nominal_speed). A localised gate's error is kept whole: later views
-// refine it little.
+// The opening less, from each edge, crossing_margin and crossing_std_factor sigma; for a gate not yet localised
+// (uncertainty above unseen_std) less what a late correction d can fly out in the time tau left to it (a cubic asks
+// about 6 d / tau^2, at most crossing_correction_accel; tau: the last plan's arrival, else at nominal_speed).
 bool LongHorizonPlanner::crossingBox(const Draft& d, int i, CrossingGroup* c) const {
   const GateParams& p = params_.gates;
   const GateWaypoint& g = (*d.gates)[d.w[i].gate];
@@ -73,17 +72,15 @@ bool LongHorizonPlanner::crossingBox(const Draft& d, int i, CrossingGroup* c) co
   if (!p.free_crossings || b.isZero()) return false;
   c->hi = b;
   c->lo = -b;
-  // Not below crossing_min_height (nor above the centre on that account): the width axis is level, so the
-  // height offset alone moves the crossing up or down.
+  // Not below crossing_min_height (the width axis is level: the height offset alone moves the crossing in z).
   const double hz = c->axes(2, 1);
   if (hz > 0.1) c->lo.y() = std::min(0.0, std::max(-b.y(), (p.crossing_min_height - g.center.z()) / hz));
   return true;
 }
 
 int LongHorizonPlanner::LastPlan::find(long key) const {
-  for (size_t k = 0; k < keys.size(); ++k)
-    if (keys[k] == key) return static_cast<int>(k);
-  return -1;
+  const auto k = std::find(keys.begin(), keys.end(), key);
+  return k == keys.end() ? -1 : static_cast<int>(k - keys.begin());
 }
 
 double LongHorizonPlanner::arrival(const Draft& d, long key) const {
@@ -130,10 +127,9 @@ LongHorizonPlanner::Draft LongHorizonPlanner::draft(const VehicleState& state, c
   return d;
 }
 
-// The offset each waypoint carries from the last plan. The gate the drone flies to keeps its crossing where it
-// is in the gate's plane while that point is still inside the new opening (a late view that moves the gate a
-// little asks nothing of a drone about to cross it); then it has not moved. Along the normal the point follows
-// the new plane: kept off it, a path crossing a yawed gate obliquely passes elsewhere (slalom).
+// The offset each waypoint carries from the last plan. The gate the drone flies to keeps its crossing where it is
+// in the gate's plane while that point is inside the new opening (it then stays: has not moved); along the normal
+// the point follows the new plane.
 void LongHorizonPlanner::carryCrossings(Draft* d) const {
   const int M = d->pieces();
   d->carry.assign(M, Eigen::Vector3d::Zero());
@@ -154,10 +150,8 @@ void LongHorizonPlanner::carryCrossings(Draft* d) const {
 }
 
 // The last plan's durations (kept), whether each is there and positive (times_kept), whether they hold for the
-// re-plan (keep: and no waypoint moved beyond kMovedWaypoint or changed its approach cap, which is +inf for a certain
-// gate) and for its first piece (first_kept). A re-allocation keeps the first piece's duration when first_kept: the
-// allocation's growth cannot lower what a fixed start velocity asks of it, and a far gate's new estimate must not
-// re-time it.
+// re-plan (keep: and no waypoint moved beyond kMovedWaypoint or changed its approach cap) and for its first piece
+// (first_kept: a re-allocation then keeps the first piece's duration).
 void LongHorizonPlanner::keepTimes(Draft* d) const {
   const int M = d->pieces();
   d->kept.resize(M);
@@ -286,12 +280,9 @@ bool LongHorizonPlanner::minTime(Draft* d, const std::vector<CrossingGroup>& gro
   return true;
 }
 
-// long_horizon.settle_time: while the drone is less than settle_time from the waypoint it flies to and that
-// waypoint stays, the piece it is on keeps its few hundredths of a second; re-timing the pieces after it (a gate
-// ahead moved or turned certain) can bend that short rest far beyond the body-rate limit, which the drone cannot
-// follow. Such a re-allocation (first piece above settle_body_rate x roll_pitch_rate_max) is put off: the plan keeps
-// the last times through the new points, and the allocation is tried again at every re-plan until it bends the
-// first piece less or the drone is past that waypoint.
+// long_horizon.settle_time: while the drone is less than settle_time from the waypoint it flies to, a re-allocation
+// that bends the piece it is on beyond settle_body_rate x roll_pitch_rate_max is put off: the plan keeps the last
+// times through the new points, and the allocation is tried again at every re-plan.
 void LongHorizonPlanner::settle(Draft* d, bool settling, Trajectory* tr, AllocationResult* res) {
   if (d->keep || !settling ||
       !(evaluateLimits(*tr, params_.allocation.samples_per_piece, params_.limits.drag_coefficient, 1).max_body_rate >
@@ -365,10 +356,6 @@ bool LongHorizonPlanner::plan(const VehicleState& state, const std::vector<GateW
   *out = std::move(tr);
   return true;
 }
-
-}  // namespace dr
-
-namespace dr {
 
 LongHorizonTracker::LongHorizonTracker(const PlannerParams& params, const std::vector<std::string>& names,
                                        const std::vector<Corners>& nominal)

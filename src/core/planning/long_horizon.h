@@ -16,12 +16,9 @@
 
 namespace dr {
 
-// Where a re-solve starts. Re-solving from the measured state at 60 Hz feeds every tracking
-// error back into the plan (the reference follows the drone and the controller never corrects
-// it: in the simulator the drone sank 2 m in 3 s). So a re-solve starts from the previous
-// trajectory's p, v and yaw at state.t while the drone is within max_deviation of it, and from
-// the measured state otherwise (first plan, large disturbance). max_deviation 0: always measured.
-// from_previous (optional) tells which of the two it is.
+// Where a re-solve starts: the previous trajectory's p, v and yaw at measured.t while the drone is within
+// max_deviation of it (so tracking errors are not fed back into the plan, left for the controller to correct),
+// else the measured state (first plan, large disturbance; max_deviation 0: always). from_previous: which one.
 VehicleState replanStart(const Trajectory& previous, const VehicleState& measured, double max_deviation,
                          bool* from_previous = nullptr);
 
@@ -30,19 +27,15 @@ class LongHorizonPlanner {
   using Params = PlannerParams;
   explicit LongHorizonPlanner(const Params& params);
 
-  // Start: state p and v (a minimum-acceleration spline fixes derivatives 0..1 at
-  // its ends, so the state's acceleration is not imposed). Waypoints: gateWaypoints()
-  // of remaining_gates, without the leading ones the drone is already past or within
-  // min_waypoint_distance of. End: the last waypoint, velocity end_speed along the
-  // last gate's normal. Time: by params.allocation. Yaw: along the velocity from the
-  // state's yaw, or with yaw.gaze facing the gate each piece flies to while it is uncertain.
-  // t0 = state.t. Returns false (out untouched) on invalid input (non-finite state or gates,
-  // no gate) or a failed solve.
-  // Time-consistent re-plan (long_horizon.keep_timing, state taken from the last plan: from_previous):
-  // first_slot is the race slot of remaining_gates[0]; a waypoint the last plan also had keeps its
-  // arrival time, and is dropped once that time is less than kMinLead ahead. With the same gates
-  // the re-plan is then the last plan's tail (a minimum-acceleration spline's tail is optimal for
-  // its own boundary state and times); a moved gate only lengthens the pieces it makes break a limit.
+  // Start: state p and v (the spline fixes derivatives 0..1 at its ends). Waypoints: gateWaypoints() of
+  // remaining_gates, without the leading ones the drone is past or within min_waypoint_distance of. End: the last
+  // waypoint, end_speed along the last gate's normal. Time: params.allocation. Yaw: along the velocity from the
+  // state's yaw, or (yaw.gaze) facing the gate each piece flies to. t0 = state.t. Returns false (out untouched)
+  // on invalid input (non-finite state or gates, no gate) or a failed solve.
+  // Time-consistent re-plan (long_horizon.keep_timing, state from the last plan: from_previous): first_slot is
+  // the race slot of remaining_gates[0]; a waypoint the last plan also had keeps its arrival time, and is dropped
+  // once that is less than kMinLead ahead. With the same gates the re-plan is the last plan's tail (a minimum-
+  // acceleration spline's tail is optimal for its own boundary state and times).
   bool plan(const VehicleState& state, const std::vector<GateWaypoint>& remaining_gates, Trajectory* out,
             int first_slot = 0, bool from_previous = false);
   static constexpr double kMinLead = 0.02;  // s
@@ -91,8 +84,7 @@ class LongHorizonPlanner {
   double arrival(const Draft& d, long key) const;  // the last plan's arrival at key (NaN: none, or not timed)
   bool uncertain(const GateWaypoint& g) const;     // approached at v_unseen
   double approachCap(const GateWaypoint& g, const Eigen::Vector3d& p) const;  // m/s; +inf: none
-  // The part of the opening of waypoint i's gate its crossing may use (gates.free_crossings); false: crossed at
-  // its centre.
+  // The part of waypoint i's gate opening its crossing may use (gates.free_crossings); false: at its centre.
   bool crossingBox(const Draft& d, int i, CrossingGroup* box) const;
 
   Params params_;
@@ -103,10 +95,6 @@ class LongHorizonPlanner {
   bool realloc_pending_ = false;  // a re-allocation deferred by long_horizon.settle_time
   AllocationResult result_;
 };
-
-}  // namespace dr
-
-namespace dr {
 
 // A long horizon: gates and the drone's state in, the trajectory through the gates left out (the interface the
 // long-horizon stage and its plugins share). Slots are the race's gates in order (a gate flown twice has two).

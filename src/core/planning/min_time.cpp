@@ -209,7 +209,7 @@ double MinTimeAllocator::value(const Eigen::VectorXd& T, const Eigen::Matrix3Xd&
       // f = a + c |v| v + g z, j_f = j + D a with D = c (|v| I + v v^T / |v|) = d(c |v| v)/dv (symmetric).
       const double s = v.norm();
       const bool drag = c > 0.0 && s > 1e-9;
-      // D x without forming D (a 3 x 3 matrix a sample was a fifth of the solve's time).
+      // D x without forming D.
       auto Dx = [&](const Eigen::Vector3d& x) -> Eigen::Vector3d {
         if (!drag) return Eigen::Vector3d::Zero();
         return c * (s * x + v * (v.dot(x) / s));
@@ -252,12 +252,11 @@ double MinTimeAllocator::value(const Eigen::VectorXd& T, const Eigen::Matrix3Xd&
         const double va = v.dot(a);
         gv += c / s * (v * a.dot(gjf) + va * gjf + a * v.dot(gjf) - va * v.dot(gjf) / (s * s) * v);
       }
-      const Eigen::Vector3d gj = gjf;
       // Through the coefficients: dp/dc_k = t^k, dv/dc_k = k t^(k-1), da/dc_k = k (k-1) t^(k-2), dj/dc_3 = 6.
       G.row(0) += w * gp.transpose();
       G.row(1) += w * (gp * t + gv).transpose();
       G.row(2) += w * (gp * t * t + 2.0 * t * gv + 2.0 * ga).transpose();
-      G.row(3) += w * (gp * t * t * t + 3.0 * t * t * gv + 6.0 * t * ga + 6.0 * gj).transpose();
+      G.row(3) += w * (gp * t * t * t + 3.0 * t * t * gv + 6.0 * t * ga + 6.0 * gjf).transpose();
       // Through the sample time t = r T (the snap of a cubic is zero) and the weight T / K.
       gT_[i] += wp * (w * r * (gp.dot(v) + gv.dot(a) + ga.dot(j)));
     }
@@ -363,33 +362,26 @@ MinTimeResult MinTimeAllocator::solve(const State& start, const State& end, cons
                                       const Eigen::VectorXd* piece_vmax, double first_duration,
                                       const std::vector<bool>* hold) {
   MinTimeResult res;
+  auto refuse = [&res](const std::string& why) {
+    res.error = why;
+    return res;
+  };
   res.error = setProblem(start, end, points, groups);
   if (!res.error.empty()) return res;
-  if (piece_vmax) {
-    if (piece_vmax->size() != n_ || !(piece_vmax->array() > 0.0).all()) {
-      res.error = "piece speed limits: " + std::to_string(piece_vmax->size()) + " values for " +
-                  std::to_string(n_) + " pieces, or not positive";
-      return res;
-    }
-    tail_vl_ = tail_vl_.cwiseMin(params_.margin * *piece_vmax);
-  }
-  if (!(first_duration >= 0.0 && first_duration <= MinAccelerationSpline::kMaxDuration)) {
-    res.error = "first duration " + std::to_string(first_duration) + " s not in [0, 1e4]";
-    return res;
-  }
-  if (hold && static_cast<int>(hold->size()) != n_) {
-    res.error = "held pieces: " + std::to_string(hold->size()) + " flags for " + std::to_string(n_) + " pieces";
-    return res;
-  }
-  auto holdPieces = [&] {
+  if (piece_vmax && (piece_vmax->size() != n_ || !(piece_vmax->array() > 0.0).all()))
+    return refuse("piece speed limits: " + std::to_string(piece_vmax->size()) + " values for " + std::to_string(n_) +
+                  " pieces, or not positive");
+  if (!(first_duration >= 0.0 && first_duration <= MinAccelerationSpline::kMaxDuration))
+    return refuse("first duration " + std::to_string(first_duration) + " s not in [0, 1e4]");
+  if (hold && static_cast<int>(hold->size()) != n_)
+    return refuse("held pieces: " + std::to_string(hold->size()) + " flags for " + std::to_string(n_) + " pieces");
+  if (!std::isfinite(t0) || std::abs(t0) > 1e9) return refuse("t0 not finite");
+  auto constrain = [&] {  // on the problem set: the approach speed caps and the held pieces
+    if (piece_vmax) tail_vl_ = tail_vl_.cwiseMin(params_.margin * *piece_vmax);
     if (hold) held_ = *hold;
     if (first_duration > 0.0) held_[0] = true;
   };
-  holdPieces();
-  if (!std::isfinite(t0) || std::abs(t0) > 1e9) {
-    res.error = "t0 not finite";
-    return res;
-  }
+  constrain();
   const int N = n_, G = static_cast<int>(groups.size());
   Eigen::VectorXd T0(N);
   if (init.size() == 0) {  // cold start: the straight distance at a fraction of v_max
@@ -400,14 +392,13 @@ MinTimeResult MinTimeAllocator::solve(const State& start, const State& end, cons
     }
   } else if (init.size() != N || !init.allFinite() || (init.array() <= 0.0).any() ||
              (init.array() > MinAccelerationSpline::kMaxDuration).any()) {
-    res.error = "initial durations: " + std::to_string(init.size()) + " values for " + std::to_string(N) +
-                " pieces, or not in (0, 1e4] s";
-    return res;
+    return refuse("initial durations: " + std::to_string(init.size()) + " values for " + std::to_string(N) +
+                  " pieces, or not in (0, 1e4] s");
   } else {
     T0 = init.cwiseMax(params_.min_duration * 1.05 + 1e-4);
   }
   // Cold start with free crossings: the durations alone first (the crossings at their centres), then all
-  // variables from there; measured on the AlphaPilot course, both at once crept for thousands of iterations.
+  // variables from there (both at once creep for thousands of iterations).
   int phase_iterations = 0, phase_evaluations = 0;
   if (init.size() == 0 && G > 0 && !init_offsets) {
     const MinTimeResult r0 = solve(start, end, points, {}, init, out, t0, nullptr, piece_vmax, first_duration, hold);
@@ -415,24 +406,19 @@ MinTimeResult MinTimeAllocator::solve(const State& start, const State& end, cons
     phase_iterations = r0.iterations;
     phase_evaluations = r0.evaluations;
     setProblem(start, end, points, groups);
-    if (piece_vmax) tail_vl_ = tail_vl_.cwiseMin(params_.margin * *piece_vmax);
-    holdPieces();
+    constrain();
     T0 = r0.durations;
   }
   Eigen::Matrix2Xd off0 = Eigen::Matrix2Xd::Zero(2, G);
   if (init_offsets) {
-    if (init_offsets->cols() != G || !init_offsets->allFinite()) {
-      res.error = "initial offsets: " + std::to_string(init_offsets->cols()) + " for " + std::to_string(G) + " groups";
-      return res;
-    }
+    if (init_offsets->cols() != G || !init_offsets->allFinite())
+      return refuse("initial offsets: " + std::to_string(init_offsets->cols()) + " for " + std::to_string(G) +
+                    " groups");
     off0 = *init_offsets;
   }
   if (first_duration > 0.0) T0[0] = std::max(first_duration, params_.min_duration * 1.05 + 1e-4);
   Eigen::VectorXd x = encode(T0, off0);
-  if (!std::isfinite(valueOf(x, nullptr))) {
-    res.error = "objective not finite at the initial durations";
-    return res;
-  }
+  if (!std::isfinite(valueOf(x, nullptr))) return refuse("objective not finite at the initial durations");
   auto* fn = new Objective(this);  // owned by the problem
   ceres::GradientProblem problem(fn);
   ceres::GradientProblemSolver::Options opt;
@@ -443,8 +429,7 @@ MinTimeResult MinTimeAllocator::solve(const State& start, const State& end, cons
   opt.gradient_tolerance = 1e-10;
   opt.parameter_tolerance = 1e-10;
   opt.logging_type = ceres::SILENT;
-  // A memory of 60 pairs (Ceres' default 20): at least the variables of a 12-gate course (12 durations, 2 x 11
-  // crossings), so L-BFGS is near full BFGS there (docs/results.md "Minimum-time allocation").
+  // A memory of 60 pairs (Ceres' default 20): at least a 12-gate course's variables (12 durations, 2 x 11 crossings).
   opt.max_lbfgs_rank = 60;
   ceres::GradientProblemSolver::Summary summary;
   ceres::Solve(opt, problem, x.data(), &summary);
@@ -452,10 +437,8 @@ MinTimeResult MinTimeAllocator::solve(const State& start, const State& end, cons
   res.evaluations = phase_evaluations + fn->evaluations;
 
   decode(x, &res.durations, &res.points, &res.offsets);
-  if (!spline_.solve(start, end, res.points, res.durations, out, t0)) {
-    res.error = "spline solve refused the optimised durations";
-    return res;
-  }
+  if (!spline_.solve(start, end, res.points, res.durations, out, t0))
+    return refuse("spline solve refused the optimised durations");
   res.solved = true;
   res.total_time = out->duration();
   res.report = evaluateLimits(*out, params_.check_samples, limits_.drag_coefficient);

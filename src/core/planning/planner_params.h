@@ -1,5 +1,5 @@
-// Parameters of the planning module, from config/planner.yaml (one struct per
-// section, validated on load; errors name the file, key and value).
+// Parameters of the planning module, from a profile (one struct per section, validated on load; errors name the
+// file, key and value).
 #pragma once
 #include <string>
 
@@ -18,21 +18,16 @@ struct DynamicLimits {
   // 1/m, the vehicle's drag (a_drag = -c |v| v): with it the thrust, tilt and body-rate limits apply to
   // a + c |v| v + g z, what the rotors must supply (FlightGoggles: 0.1, 29 m/s^2 at 17 m/s); 0: none.
   double drag_coefficient = 0.0;
-  // m/s, speed limit on the approach to a gate whose estimate is still uncertain by more than
-  // unseen_std (a prior off by up to the perturbation bound, or one far view; slower flight tilts the
-  // camera less, so it sees farther, and leaves time to react); 0: v_max.
+  // m/s, speed limit on the approach to a gate whose estimate is still uncertain by more than unseen_std; 0: v_max.
   double v_unseen = 0.0;
   double unseen_std = 0.3;  // m
-  // deg, the camera's vertical field of view, and the margin kept inside its half: at a steady speed v the
-  // drag tilts the body (and the camera) forward by atan(c v^2 / g), and a gate at the drone's height leaves
-  // the view when that passes half the field of view. The approach to an uncertain gate is also capped at the
-  // speed whose tilt is half the field of view minus the margin (FlightGoggles, 70 deg, c 0.1, margin 1.5 deg:
-  // 8.06 m/s), so no v_unseen blinds the camera. 0: no such cap (also with drag_coefficient 0).
+  // deg, the camera's vertical field of view, and the margin kept inside its half: the approach to an uncertain
+  // gate is also capped at the speed whose steady drag tilt atan(c v^2 / g) is half the field of view less the
+  // margin (70 deg, c 0.1, 1.5 deg: 8.06 m/s). 0: no such cap (also with drag_coefficient 0).
   double camera_vfov_deg = 0.0;
   double unseen_view_margin_deg = 0.0;
   // m/s: nearer than unseen_near_distance + unseen_ramp_distance to an uncertain gate, the cap falls linearly
-  // to v_unseen_near at unseen_near_distance (a gate the camera has not found by then, above the view or beside
-  // it after a turn, is approached slowly enough that braking tilts it into view and the yaw turns to it); 0: off.
+  // to v_unseen_near at unseen_near_distance; 0: off.
   double v_unseen_near = 0.0;
   double unseen_near_distance = 2.0;  // m
   double unseen_ramp_distance = 4.0;  // m
@@ -55,9 +50,7 @@ struct MinTimeParams {
   double min_duration = 0.02;     // s, every T_i stays above it
   double floor_z = -1e9;          // m, z below it is penalised (z - floor_z relative to 1 m); -1e9: none
   int max_iterations = 200;       // L-BFGS iterations (per phase: a cold start with free crossings has two)
-  // Wall time of the optimiser: a safety net only, far above what the iterations take (a cap that binds makes
-  // the plan depend on the machine's load, and a race no longer repeatable).
-  double max_seconds = 1.0;
+  double max_seconds = 1.0;       // s, the optimiser's wall time: a safety net far above the iterations' (repeatable)
   int check_samples = 16;         // evaluateLimits() samples per piece of the result
   double init_speed_ratio = 0.6;  // cold start without durations: T_i = d_i / (ratio * v_max), at least 0.1 s
   // Terms of P (bits, for tests that isolate one term's gradient); default all.
@@ -73,19 +66,14 @@ struct TimeAllocationParams {
   double alpha_growth = 0.0;        // minimum factor on alpha_i per iteration (> 1)
   int max_iterations = 0;           // thesis iterations
   // After the thesis allocation: passes of coordinate descent that shorten each piece by tighten_step while
-  // every limit still holds (the thesis only lengthens pieces: a piece slowed by its neighbours' speed
-  // stays slow). 0: off.
+  // every limit still holds. 0: off.
   int tighten_passes = 0;
   double tighten_step = 0.9;
   double min_piece_duration = 0.0;  // s
   int samples_per_piece = 0;        // limit checks per piece
-  // min_time (planning/min_time.h): after (1), minimum time plus effort with sampled limit penalties over the
-  // durations and the certain gates' crossings, from (1)'s durations (or the last plan's: min_time_warm_start),
-  // analytic gradients; the solver's weights, margins and iterations (keys min_time_effort_weight, ...).
-  MinTimeParams min_time;
+  MinTimeParams min_time;  // method min_time (planning/min_time.h), after (1): keys min_time_effort_weight, ...
   double min_time_floor = 0.5;             // m, z below it is penalised (lowered to the start's and waypoints')
-  // A piece into an uncertain gate keeps (1)'s duration (as the tightening passes leave it): min-time only
-  // re-times the rest, so the approach to a gate not yet seen is as slow as before.
+  // A piece into an uncertain gate keeps (1)'s duration: min-time only re-times the rest.
   bool min_time_hold_uncertain = false;
   // A re-allocation starts from the last plan (its durations and crossings) when that plan reaches every
   // waypoint left (optional key; false: from (1)'s durations and the openings' centres).
@@ -99,26 +87,21 @@ struct GateParams {
   double sequencer_margin = 0.0;       // m, opening enlarged by this for a crossing to count
   double min_waypoint_distance = 0.0;  // m, leading waypoints closer than this (or behind) are dropped
   double end_speed = 0.0;              // m/s, speed along the last gate's normal at the end
-  // An exit point exit_distance past a gate along its normal where the race turns by more than
-  // exit_turn_deg to the next gate (the path then leaves the frame straight before it turns); 0: none.
+  // An exit point exit_distance past a gate along its normal where the race turns by more than exit_turn_deg to
+  // the next gate; 0: none.
   double exit_distance = 0.0;          // m
   double exit_turn_deg = 90.0;         // deg
   // An entry point entry_distance before a gate along its normal where the race arrives turning by more than
-  // entry_turn_deg (the direction from the previous gate, or the start, against the gate's normal; from the
-  // nominal gates, once): the path then crosses the frame straight after the turn (hairpins, split-S lower
-  // gates). 180: none.
+  // entry_turn_deg (the direction from the previous gate, or the start, against its normal; markEntries). 180: none.
   double entry_turn_deg = 180.0;       // deg
   double entry_distance = 0.0;         // m; 0: none
-  // Crossing points free inside the opening (planning/crossings.h): every gate is crossed where the long
-  // horizon's cost is least, at least crossing_margin from the opening's edges plus what of crossing_std_factor
-  // times its uncertainty cannot be corrected at crossing_correction_accel in the time left
-  // (LongHorizonPlanner::crossingBox); false: at the centre.
+  // Crossing points free inside the opening (planning/crossings.h, LongHorizonPlanner::crossingBox): where the
+  // long horizon's cost is least, within the opening less the margins below; false: at the centre.
   bool free_crossings = false;
   double crossing_margin = 0.5;        // m
   double crossing_std_factor = 2.0;    // the uncertainty's multiple added to the margin
   double crossing_correction_accel = 0.0;  // m/s^2; 0: the whole multiple, however far the gate
-  double crossing_min_height = 0.0;    // m above the ground (z = 0): a free crossing is never lower (nor a gate
-                                       // whose centre is lower crossed below its centre)
+  double crossing_min_height = 0.0;    // m above the ground (z = 0): a free crossing is never lower
   static GateParams fromYaml(const YamlFile& y);
 };
 
@@ -138,12 +121,9 @@ struct YawParams {
 struct LongHorizonParams {
   double rate = 0.0;  // Hz, re-solve timer (>= 60)
   double max_deviation = 0.0;  // m, re-solve from the previous plan while the drone is this close to it
-  // A re-solve from the previous plan keeps that plan's durations (a time-consistent plan: see
-  // LongHorizonPlanner::plan) instead of allocating them anew.
-  bool keep_timing = false;
+  bool keep_timing = false;    // a re-solve from the previous plan keeps its durations (LongHorizonPlanner::plan)
   // s; with keep_timing: a re-allocation that bends the piece the drone is on beyond settle_body_rate x
-  // limits.roll_pitch_rate_max waits while the drone is less than this from the waypoint it flies to (0: off; see
-  // LongHorizonPlanner::plan).
+  // limits.roll_pitch_rate_max waits while the drone is less than this from the waypoint it flies to; 0: off.
   double settle_time = 0.0;
   double settle_body_rate = 1.0;
   // m/s^2, after the last gate: brake at this to a hover clear of the gates' frames by stop_clearance (m) and of
@@ -175,7 +155,6 @@ struct PlannerParams {
   ShortHorizonParams short_horizon;
   static PlannerParams fromYaml(const YamlFile& y);
   static PlannerParams load(const std::string& path);  // fromYaml, every key of the file known
-
 };
 
 }  // namespace dr
