@@ -169,6 +169,11 @@ struct Options {
 
 Options parseArguments(int argc, char** argv) {
   Options o;
+  const std::map<std::string, std::string*> texts{
+      {"--course", &o.course_file}, {"--courses", &o.courses_dir}, {"--controller", &o.controller},
+      {"--estimator", &o.estimator}, {"--profile", &o.profile}, {"--perception", &o.perception_file},
+      {"--config-dir", &o.config_dir}, {"--data", &o.data_dir}, {"--csv", &o.csv}, {"--out", &o.out_dir},
+      {"--log", &o.log_csv}};
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     auto next = [&]() -> std::string {
@@ -176,23 +181,14 @@ Options parseArguments(int argc, char** argv) {
       return argv[++i];
     };
     try {
-      if (a == "--seeds") o.races = parseSeeds(next());
+      if (texts.count(a)) *texts.at(a) = next();
+      else if (a == "--seeds") o.races = parseSeeds(next());
       else if (a == "--gates-dir") o.races = parseDir(next());
-      else if (a == "--course") o.course_file = next();
-      else if (a == "--courses") o.courses_dir = next();
-      else if (a == "--controller") o.controller = next();
-      else if (a == "--estimator") o.estimator = next();
-      else if (a == "--profile") o.profile = next();
-      else if (a == "--perception") o.perception_file = next();
-      else if (a == "--config-dir") o.config_dir = next();
-      else if (a == "--data") o.data_dir = next();
       else if (a == "--jobs") o.jobs = static_cast<int>(number(a, next(), 1, 1024));
-      else if (a == "--csv") o.csv = next();
       else if (a == "--quiet") o.progress = false;
       else if (a == "--pixel-noise") o.pixel_noise = number(a, next(), 0.0, 100.0);
       else if (a == "--dropout") o.dropout = number(a, next(), 0.0, 1.0);
       else if (a == "--mislabel") o.mislabel = number(a, next(), 0.0, 1.0);
-      else if (a == "--out") o.out_dir = next();
       else if (a == "--bound-scale") o.bound_scale = number(a, next(), 0.01, 100.0);
       else if (a == "--noise-seed") o.noise_seed = static_cast<uint64_t>(number(a, next(), 0.0, 9007199254740992.0));
       else if (a == "--decimation") o.decimation = static_cast<int>(number(a, next(), 1, 100));
@@ -205,7 +201,6 @@ Options parseArguments(int argc, char** argv) {
           usage("--known-gates '" + o.known_gates_name + "' is not certain or perceived");
         o.known_gates = o.known_gates_name == "certain" ? RaceStack::KnownGates::Certain : RaceStack::KnownGates::Perceived;
       }
-      else if (a == "--log") o.log_csv = next();
       else if (a == "--help" || a == "-h") usage("help");
       else usage("unknown argument " + a);
     } catch (const std::logic_error&) {

@@ -46,10 +46,11 @@ const Inputs& inputs() {
   return in;
 }
 
+YamlFile config(const std::string& name) { return YamlFile::load(repositoryRoot() + "/config/" + name); }
+
 void run(benchmark::State& st, const std::string& kind, bool ff, bool drag) {
-  const YamlFile vehicle = YamlFile::load(repositoryRoot() + "/config/vehicle/flightgoggles.yaml");
-  const YamlFile config = YamlFile::load(repositoryRoot() + "/config/controller.yaml");
-  auto c = makeController(kind, config, ControlLimits::fromYaml(vehicle, config), ControllerOverrides{ff, drag});
+  const YamlFile vehicle = config("vehicle/flightgoggles.yaml"), controller = config("controller.yaml");
+  auto c = makeController(kind, controller, ControlLimits::fromYaml(vehicle, controller), {ff, drag});
   const Inputs& in = inputs();
   size_t i = 0;
   for (auto _ : st) {
@@ -66,9 +67,7 @@ void BM_GeometricFeedforward(benchmark::State& st) { run(st, "geometric", true, 
 void BM_GeometricFeedforwardDrag(benchmark::State& st) { run(st, "geometric", true, true); }
 
 void BM_ApplyLimits(benchmark::State& st) {
-  const YamlFile vehicle = YamlFile::load(repositoryRoot() + "/config/vehicle/flightgoggles.yaml");
-  const YamlFile config = YamlFile::load(repositoryRoot() + "/config/controller.yaml");
-  const ControlLimits l = ControlLimits::fromYaml(vehicle, config);
+  const ControlLimits l = ControlLimits::fromYaml(config("vehicle/flightgoggles.yaml"), config("controller.yaml"));
   RateThrustCommand c;
   c.rates = {3, -20, 1};
   c.thrust = 40;

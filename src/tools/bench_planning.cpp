@@ -3,11 +3,10 @@
 //   N pieces, boundary conditions + waypoints + durations -> Trajectory (memory reused,
 //   as in a planner loop); *Fresh builds a new Trajectory object every time.
 //   Allocation: the thesis allocation (eqs 5.13-5.15) alone.
-//   DefaultProfileAllocation: LongHorizonPlanner::plan with the default profile (generalist.yaml: thesis +
-//   all limits + tightening passes, yaw included) from rest through the AlphaPilot final course's nominal
+//   DefaultProfileAllocation: LongHorizonPlanner::plan from rest through the AlphaPilot final course's nominal
 //   gates with every gate known (no v_unseen caps: a race's re-allocation once the gates are seen; args:
-//   tighten_passes, gates.free_crossings 0/1: the default's is 1, the crossing QP and a second allocation
-//   through its crossings; method 0 thesis + passes, 1 min_time, 2 the min_time profile). Needs the AlphaPilot data (skipped with the reason if it is not found).
+//   tighten_passes, gates.free_crossings 0/1, the profile). Needs the AlphaPilot data (skipped with the reason
+//   if it is not found).
 //   MinTimeAllocation: planning/min_time.h on the same problem (cold / warm start, crossings fixed / free).
 //   Counters *_ratio: the worst sampled thrust, tilt, body rate, speed, acceleration over its limit.
 #include <benchmark/benchmark.h>
@@ -126,7 +125,7 @@ void BM_DefaultProfileAllocation(benchmark::State& st) {
   }
   pp.allocation.tighten_passes = static_cast<int>(st.range(0));
   pp.gates.free_crossings = st.range(1) != 0;
-  // Third argument: 0 generalist_thesis.yaml (the thesis allocation + tightening passes), 1 the same with method
+  // The profile: 0 generalist_thesis.yaml (the thesis allocation + tightening passes), 1 the same with method
   // min_time (thesis first, then the minimum-time solve from its durations, effort weight 1e-4), 2 generalist.yaml
   // (the default, as raced).
   if (st.range(2) == 0) pp.allocation.method = TimeAllocationParams::Method::Thesis;

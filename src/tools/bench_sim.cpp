@@ -7,7 +7,6 @@
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
-
 #include <cstdlib>
 #include <cstring>
 #include <string>
@@ -21,8 +20,7 @@ namespace {
 std::string kRoot = ".", kCourse;
 
 dr::SimParams simParams() {
-  dr::SimParams p = dr::SimParams::fromYaml(dr::YamlFile::load(kRoot + "/config/vehicle/flightgoggles.yaml"));
-  return p;
+  return dr::SimParams::fromYaml(dr::YamlFile::load(kRoot + "/config/vehicle/flightgoggles.yaml"));
 }
 
 dr::Course course() {

@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -144,12 +145,11 @@ Result fly(const Options& o, const VehicleParams& vp, const ControlLimits& limit
     if (write_csv && k % 4 == 0) {
       const Eigen::Matrix3d R = st.q.toRotationMatrix();
       const double roll = std::atan2(R(2, 1), R(2, 2)), pitch = std::asin(-R(2, 0));
-      csv << quad.time() - t_arm << ',' << rn.p.x() << ',' << rn.p.y() << ',' << rn.p.z() << ','
-          << st.p.x() << ',' << st.p.y() << ',' << st.p.z() << ',' << rn.v.x() << ',' << rn.v.y()
-          << ',' << rn.v.z() << ',' << st.v.x() << ',' << st.v.y() << ',' << st.v.z() << ','
-          << cmd.thrust << ',' << cmd.rates.x() << ',' << cmd.rates.y() << ',' << cmd.rates.z()
-          << ',' << roll << ',' << pitch << ',' << yawOf(st.q) << ',' << e.x() << ',' << e.y()
-          << ',' << e.z() << '\n';
+      const double row[] = {quad.time() - t_arm, rn.p.x(), rn.p.y(), rn.p.z(), st.p.x(), st.p.y(), st.p.z(),
+                            rn.v.x(), rn.v.y(), rn.v.z(), st.v.x(), st.v.y(), st.v.z(), cmd.thrust, cmd.rates.x(),
+                            cmd.rates.y(), cmd.rates.z(), roll, pitch, yawOf(st.q), e.x(), e.y(), e.z()};
+      for (size_t c = 0; c < std::size(row); ++c) csv << (c ? "," : "") << row[c];
+      csv << '\n';
     }
   }
   if (n > 0) {
@@ -174,6 +174,10 @@ void usage() {
 
 int main(int argc, char** argv) {
   Options o;
+  const std::map<std::string, double*> numbers{{"--speed", &o.speed}, {"--radius", &o.radius}, {"--laps", &o.laps},
+      {"--rate", &o.rate}, {"--ramp", &o.ramp}, {"--altitude", &o.altitude}, {"--rms-limit", &o.rms_limit}};
+  const std::map<std::string, std::string*> texts{
+      {"--controller", &o.controller}, {"--csv", &o.csv}, {"--config", &o.config}, {"--vehicle", &o.vehicle}};
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string {
@@ -190,23 +194,14 @@ int main(int argc, char** argv) {
       }
       return v;
     };
-    if (a == "--controller") o.controller = next();
-    else if (a == "--speed") o.speed = num();
-    else if (a == "--radius") o.radius = num();
-    else if (a == "--laps") o.laps = num();
-    else if (a == "--csv") o.csv = next();
+    if (numbers.count(a)) *numbers.at(a) = num();
+    else if (texts.count(a)) *texts.at(a) = next();
     else if (a == "--no-feedforward") o.overrides.feedforward = false;
     else if (a == "--feedforward") o.overrides.feedforward = true;
     else if (a == "--drag-ff") o.overrides.drag_feedforward = true;
     else if (a == "--no-drag-ff") o.overrides.drag_feedforward = false;
-    else if (a == "--rate") o.rate = num();
-    else if (a == "--ramp") o.ramp = num();
-    else if (a == "--altitude") o.altitude = num();
     else if (a == "--no-noise") o.noise = false;
     else if (a == "--seed") o.seed = uint64_t(num());
-    else if (a == "--config") o.config = next();
-    else if (a == "--vehicle") o.vehicle = next();
-    else if (a == "--rms-limit") o.rms_limit = num();
     else if (a == "--step") {
       const std::string ax = next();
       o.step_axis = ax == "x" ? 0 : ax == "y" ? 1 : ax == "z" ? 2 : -1;

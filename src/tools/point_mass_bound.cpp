@@ -2,11 +2,8 @@
 // limit through every race gate's opening, in order; the lap a quadrotor with that thrust limit cannot beat
 // (up to the local optimum and the discretisation, docs/results.md "The point-mass bound").
 //
-//   point_mass_bound [--course F | --courses DIR] [--seeds A:B | --seeds a,b,c | --gates-dir DIR]
-//                    [--thrust T] [--radius R] [--nodes N] [--starts K] [--vehicle F] [--data DIR]
-//                    [--csv F] [--trajectory F] [--quiet]
-//
-// Without --seeds / --gates-dir: the nominal gates; with them, the true gates of each draw, as batch_racer.
+// Flags: usage() below. Without --seeds / --gates-dir: the nominal gates; with them, the true gates of each
+// draw, as batch_racer.
 // --csv: a row per course and draw: course, kind, seed, file (as batch_racer's table names the draw), thrust,
 //   radius, nodes, bound [s], slowest_start (the slowest converged start's lap), top_speed, converged (starts),
 //   gap [m], seconds. --trajectory: the last bound's nodes (t, p, v, the interval's thrust, the gate a leg ends
@@ -35,6 +32,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -190,7 +188,6 @@ struct Solution {
   double lap = INFINITY, gap = INFINITY, top_speed = 0;  // gap: the check's largest miss of a crossing, m
   Eigen::VectorXd z;
   std::vector<Eigen::Matrix3d> frames;  // the problem's, for z
-  int iterations = 0;
 };
 
 // Hermite legs through the gate centres, V_k = cruise * normal_k, from rest; each interval's thrust direction
@@ -236,7 +233,7 @@ Solution solve(Shooting& p, Eigen::VectorXd z) {
   Solution s;
   std::vector<double> history;  // the lap at each iteration
   bool fresh = true;            // H is a scaled identity
-  for (s.iterations = 0; s.iterations < 1000; ++s.iterations) {
+  for (int it = 0; it < 1000; ++it) {
     HJ.noalias() = H * J.transpose();
     const Eigen::LDLT<Eigen::MatrixXd> schur(J * HJ);
     const Eigen::VectorXd Hg = H * grad;
@@ -244,8 +241,8 @@ Solution solve(Shooting& p, Eigen::VectorXd z) {
     const Eigen::VectorXd kkt = grad + J.transpose() * lambda, d = -H * kkt;  // B d = -kkt
     history.push_back(lap(z));
     if (kkt.lpNorm<Eigen::Infinity>() < 1e-7 ||  // stationary, or the lap no longer moves
-        (s.iterations >= 25 && c.lpNorm<Eigen::Infinity>() < 1e-4 &&
-         std::abs(history[s.iterations - 25] - history.back()) < 1e-6 * history.back()))
+        (it >= 25 && c.lpNorm<Eigen::Infinity>() < 1e-4 &&
+         std::abs(history[it - 25] - history.back()) < 1e-6 * history.back()))
       break;
     mu = std::max(mu, 1.1 * lambda.lpNorm<Eigen::Infinity>());
     const double merit = lap(z) + mu * c.lpNorm<1>(), slope = grad.dot(d) - mu * c.lpNorm<1>();
@@ -401,28 +398,28 @@ int main(int argc, char** argv) {
   double thrust = 0, radius = -1;
   int nodes = 16, starts = 3;
   bool quiet = false;
+  const std::map<std::string, std::string*> texts{{"--course", &course_file}, {"--courses", &courses_dir},
+      {"--vehicle", &vehicle_file}, {"--data", &data}, {"--csv", &csv}, {"--trajectory", &trajectory}};
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string {
       if (i + 1 >= argc) usage(a + " needs a value");
       return argv[++i];
     };
-    if (a == "--course") course_file = next();
-    else if (a == "--courses") courses_dir = next();
+    if (texts.count(a)) *texts.at(a) = next();
     else if (a == "--seeds") {
       const std::string s = next();
       const size_t colon = s.find(':');
-      std::vector<double> v;
+      auto add = [&](double x) { draws.push_back({"seed", "", static_cast<unsigned long long>(x)}); };
       if (colon != std::string::npos) {
         const double lo = number(a, s.substr(0, colon), 0, 1e15), hi = number(a, s.substr(colon + 1), lo, 1e15);
-        for (double x = lo; x <= hi; ++x) v.push_back(x);
+        for (double x = lo; x <= hi; ++x) add(x);
       } else {
         for (size_t p = 0, q; p <= s.size(); p = q + 1) {
           q = std::min(s.find(',', p), s.size());
-          v.push_back(number(a, s.substr(p, q - p), 0, 1e15));
+          add(number(a, s.substr(p, q - p), 0, 1e15));
         }
       }
-      for (double x : v) draws.push_back({"seed", "", static_cast<unsigned long long>(x)});
     } else if (a == "--gates-dir") {
       const std::string dir = next();
       std::vector<std::string> files = yamlFiles(dir, "gate_locations");
@@ -434,10 +431,6 @@ int main(int argc, char** argv) {
     else if (a == "--radius") radius = number(a, next(), 0.0, 10.0);
     else if (a == "--nodes") nodes = static_cast<int>(number(a, next(), 2, 1000));
     else if (a == "--starts") starts = static_cast<int>(number(a, next(), 1, 20));
-    else if (a == "--vehicle") vehicle_file = next();
-    else if (a == "--data") data = next();
-    else if (a == "--csv") csv = next();
-    else if (a == "--trajectory") trajectory = next();
     else if (a == "--quiet") quiet = true;
     else usage(a == "--help" || a == "-h" ? "help" : "unknown argument " + a);
   }
