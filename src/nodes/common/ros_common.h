@@ -9,6 +9,7 @@
 #include <nav_msgs/Odometry.h>
 #include <nav_msgs/Path.h>
 #include <ros/ros.h>
+#include <tf2_eigen/tf2_eigen.h>
 #include <visualization_msgs/Marker.h>
 
 #include <array>
@@ -51,9 +52,12 @@ nav_msgs::Odometry toMsg(const VehicleState& s, const std::string& frame = "worl
 FlatReference fromMsg(const drone_racing::FlatReference& m);
 drone_racing::FlatReference toMsg(const FlatReference& r, const std::string& frame = "world");
 
-geometry_msgs::Point toPoint(const Eigen::Vector3d& v);
-geometry_msgs::Vector3 toVector3(const Eigen::Vector3d& v);
-geometry_msgs::Quaternion toQuaternion(const Eigen::Quaterniond& q);
+inline geometry_msgs::Point toPoint(const Eigen::Vector3d& v) { return tf2::toMsg(v); }
+inline geometry_msgs::Quaternion toQuaternion(const Eigen::Quaterniond& q) { return tf2::toMsg(q); }
+inline geometry_msgs::Vector3 toVector3(const Eigen::Vector3d& v) {
+  geometry_msgs::Vector3 m;
+  return tf2::toMsg(v, m);
+}
 // A geometry_msgs Point or Vector3 as Eigen, and a Quaternion.
 template <class V>
 Eigen::Vector3d toEigen(const V& v) {
