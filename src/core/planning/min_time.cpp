@@ -209,10 +209,8 @@ double MinTimeAllocator::value(const Eigen::VectorXd& T, const Eigen::Matrix3Xd&
       // f = a + c |v| v + g z, j_f = j + D a with D = c (|v| I + v v^T / |v|) = d(c |v| v)/dv (symmetric).
       const double s = v.norm();
       const bool drag = c > 0.0 && s > 1e-9;
-      // D x without forming D.
-      auto Dx = [&](const Eigen::Vector3d& x) -> Eigen::Vector3d {
-        if (!drag) return Eigen::Vector3d::Zero();
-        return c * (s * x + v * (v.dot(x) / s));
+      auto Dx = [&](const Eigen::Vector3d& x) -> Eigen::Vector3d {  // D x without forming D
+        return drag ? Eigen::Vector3d(c * (s * x + v * (v.dot(x) / s))) : Eigen::Vector3d::Zero();
       };
       const Eigen::Vector3d f = a + (drag ? Eigen::Vector3d(c * s * v) : Eigen::Vector3d::Zero()) + kGz;
       const Eigen::Vector3d jf = j + Dx(a);

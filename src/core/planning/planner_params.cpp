@@ -92,10 +92,8 @@ YawParams YawParams::fromYaml(const YamlFile& y) {
   p.min_speed = y.getDouble("min_speed", 0.0, 10.0);
   p.sample_dt = y.getDouble("sample_dt", 1e-4, 1.0);
   p.look_ahead = y.getDouble("look_ahead", p.look_ahead, 0.0, 5.0);
-  if (y.has("gaze")) {
-    const std::string g = y.getEnum("gaze", {"none", "uncertain", "all"});
-    p.gaze = g == "none" ? Gaze::None : g == "uncertain" ? Gaze::Uncertain : Gaze::All;
-  }
+  const std::string g = y.getEnum("gaze", "none", {"none", "uncertain", "all"});
+  p.gaze = g == "none" ? Gaze::None : g == "uncertain" ? Gaze::Uncertain : Gaze::All;
   p.gaze_min_distance = y.getDouble("gaze_min_distance", p.gaze_min_distance, 0.0, 100.0);
   return p;
 }
@@ -122,11 +120,9 @@ ShortHorizonParams ShortHorizonParams::fromYaml(const YamlFile& y) {
   if (p.sample_interval > p.horizon)
     y.fail("sample_interval", "t_d = " + std::to_string(p.sample_interval) + " must not exceed horizon t_h = " +
                                   std::to_string(p.horizon));
-  if (y.has("merge_time")) {  // optional: 0, the thesis
-    p.merge_time = y.getDouble("merge_time", 0.0, 10.0);
-    if (p.merge_time > p.horizon)  // the offset would still be there at the horizon's end state
-      y.fail("merge_time", std::to_string(p.merge_time) + " s must not exceed horizon t_h = " + std::to_string(p.horizon));
-  }
+  p.merge_time = y.getDouble("merge_time", p.merge_time, 0.0, 10.0);  // optional: 0, the thesis
+  if (p.merge_time > p.horizon)  // the offset would still be there at the horizon's end state
+    y.fail("merge_time", std::to_string(p.merge_time) + " s must not exceed horizon t_h = " + std::to_string(p.horizon));
   p.search_window = y.getDouble("search_window", 0.01, 10.0);
   p.search_step = y.getDouble("search_step", 1e-4, 1.0);
   p.decimation = y.getInt("decimation", 1, 1000);

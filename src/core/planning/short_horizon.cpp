@@ -53,11 +53,8 @@ bool ShortHorizonPlanner::update(const Trajectory& lt, const VehicleState& state
   } else {
     guess = t_c_;
   }
-  // Start state: the drone's p, v, a (thesis 6.3), or, while the drone is within max_deviation of
-  // it, the last short horizon's p, v, a, j at state.t. Starting every 1/240 s from the measured
-  // state makes the reference follow the drone, so the controller sees no error and never corrects
-  // a drift; starting from the last reference
-  // keeps the plan continuous and leaves the feedback to the controller.
+  // Start state: the drone's p, v, a (thesis 6.3), or, while the drone is within max_deviation of it, the last
+  // short horizon's p, v, a, j at state.t (the plan stays continuous and the feedback is left to the controller).
   const bool have_last = !last_.empty() && state.t >= last_.t0() && state.t <= last_.endTime();
   MinSnapSpline::State start, end;
   if (have_last && sp.max_deviation > 0 && (last_.position(state.t) - state.p).norm() <= sp.max_deviation) {
@@ -77,11 +74,9 @@ bool ShortHorizonPlanner::update(const Trajectory& lt, const VehicleState& state
   const double dt = span / M;
   Eigen::Matrix3Xd points(3, M - 1);
   for (int k = 1; k < M; ++k) points.col(k - 1) = lt.position(t_c_ + k * dt);
-  // Merge: the start is off the long trajectory by e (position) and e_v (velocity); the waypoints carry
-  // that offset, fading to zero over merge_time along a cubic Hermite h00(x) e + h10(x) merge_time e_v
-  // (x = time / merge_time), so the spline need not be back on the long trajectory one sample interval
-  // later. Without it (merge_time 0, the thesis) a start off the long trajectory asks for accelerations that
-  // ring from one re-plan to the next (docs/results.md "No cliff").
+  // Merge: the start is off the long trajectory by e (position) and e_v (velocity); the waypoints carry that
+  // offset, fading to zero over merge_time along a cubic Hermite h00(x) e + h10(x) merge_time e_v (x = time /
+  // merge_time), so the spline need not be back on the long trajectory one sample interval later.
   const double tm = sp.merge_time;
   if (tm > 0.0) {
     const Eigen::Vector3d e = p_start - lt.position(t_c_), e_v = start.col(1) - lt.derivative(t_c_, 1);

@@ -131,9 +131,8 @@ AllocationResult TimeAllocator<S>::thesis(const State& start, const State& end, 
   }
   // Boundary velocities / accelerations above the limits cannot be fixed by time:
   // judge against the larger of the limit and what the boundary imposes.
-  double vlim = limits_.v_max, alim = limits_.a_max;
-  vlim = std::max({vlim, start.col(1).norm(), end.col(1).norm()});
-  if (S > 2) alim = std::max({alim, start.col(2).norm(), end.col(2).norm()});
+  const double vlim = std::max({limits_.v_max, start.col(1).norm(), end.col(1).norm()});
+  const double alim = S > 2 ? std::max({limits_.a_max, start.col(2).norm(), end.col(2).norm()}) : limits_.a_max;
   // Likewise the drag at a boundary velocity: c |v| v + g z is what no time scale can shrink (the thrust and
   // tilt limits are judged against 5 % above it where it is beyond them: a re-plan from a drone above 18 m/s).
   DynamicLimits blim = limits_;
@@ -144,12 +143,10 @@ AllocationResult TimeAllocator<S>::thesis(const State& start, const State& end, 
       blim.tilt_max_deg = std::max(blim.tilt_max_deg, 1.05 * std::atan2(f.head<2>().norm(), f.z()) * 180.0 / M_PI);
   }
   const DynamicLimits* lim = params_.all_limits ? &blim : nullptr;
-  // Two ways to raise alpha (eq. 5.15): per piece (only the violating pieces, by
-  // their violation ratio), and uniformly (every alpha by the worst ratio: speed
-  // scales with 1/alpha, acceleration with 1/alpha^2, so it always converges). The
-  // per-piece way is the thesis's and usually faster, but on minimum-snap splines a
-  // lone long piece between short ones can bulge and diverge; the feasible result
-  // with the shorter total time is kept.
+  // Two ways to raise alpha (eq. 5.15): per piece (the thesis's: only the violating pieces, by their violation
+  // ratio; it can diverge on minimum-snap splines), and uniformly (every alpha by the worst ratio: speed scales with
+  // 1/alpha, acceleration with 1/alpha^2, so it always converges); the feasible result with the shorter total time
+  // is kept.
   auto vtail = [&](int i) { return piece_vmax ? (*piece_vmax)[i] : 1e300; };  // the approach to an unseen gate
   Trajectory best, tr;
   bool best_ok = false;
@@ -165,8 +162,7 @@ AllocationResult TimeAllocator<S>::thesis(const State& start, const State& end, 
         refused = "spline solve refused the durations or waypoints (outside its limits or not finite)";
         res.error = refused;
         if (!res.solved) return res;  // the waypoints themselves: nothing to allocate
-        ok = false;                   // this mode diverged (durations beyond the spline's limits)
-        break;
+        break;                        // this mode diverged (durations beyond the spline's limits)
       }
       res.solved = true;
       ++res.iterations;
@@ -199,19 +195,16 @@ AllocationResult TimeAllocator<S>::thesis(const State& start, const State& end, 
   if (best_ok && params_.tighten_passes > 0) {
     Eigen::VectorXd Tb = Eigen::Map<const Eigen::VectorXd>(best.durations().data(), N);
     auto feasible = [&](const Trajectory& c) {
-      for (int i = 0; i < N; ++i) {
-        if (i == 0 && first_duration > 0.0) continue;
+      for (int i = (first_duration > 0.0 ? 1 : 0); i < N; ++i)
         if (pieceRatio(c, i, params_.samples_per_piece, vlim, alim, lim, vtail(i), limits_.drag_coefficient) > 1.0)
           return false;
-      }
       return true;
     };
     for (int pass = 0; pass < params_.tighten_passes; ++pass) {
       bool improved = false;
       for (int i = (first_duration > 0.0 ? 1 : 0); i < N; ++i) {
-        // A piece into a gate not yet seen keeps its time: hurrying there shortens the time the camera has
-        // to find the gate (it is re-allocated once the gate is seen). The piece before it is tightened:
-        // the cap on the capped piece's second half still holds (feasible() checks it).
+        // A piece into a gate not yet seen keeps its time (the camera's time to find the gate); the piece
+        // before it is tightened while the cap on the capped piece's second half holds (feasible()).
         if (piece_vmax && (*piece_vmax)[i] < 1e299) continue;
         Eigen::VectorXd Tc = Tb;
         Tc[i] = std::max(Tb[i] * params_.tighten_step, params_.min_piece_duration);
@@ -226,8 +219,7 @@ AllocationResult TimeAllocator<S>::thesis(const State& start, const State& end, 
   }
   res.within_limits = best_ok;
   res.error = best_ok ? "" : refused;
-  tr = std::move(best);
-  *out = std::move(tr);
+  *out = std::move(best);
   res.total_time = out->duration();
   if (durations_out) *durations_out = Eigen::Map<const Eigen::VectorXd>(out->durations().data(), N);
   return res;

@@ -17,15 +17,13 @@ void assignYawFromVelocity(Trajectory* tr, double yaw0, const YawParams& p, cons
   constexpr double kMaxYawSamples = 200000;
   const double dt_sample = std::max(p.sample_dt, tr->duration() / kMaxYawSamples);
   if (!(dt_sample > 0) || !std::isfinite(dt_sample)) return;
-  std::vector<int> K(N), first(N + 1);
-  first[0] = 0;
+  std::vector<int> K(N), first(N + 1);  // first[0] = 0
   for (int i = 0; i < N; ++i) {
     K[i] = static_cast<int>(std::clamp(std::ceil(tr->durations()[i] / dt_sample), 3.0, kMaxYawSamples));
     first[i + 1] = first[i] + K[i];
   }
   const int M = first[N] + 1;
-  std::vector<double> t(M), psi(M);
-  t[0] = 0.0;
+  std::vector<double> t(M), psi(M);  // t[0] = 0
   for (int i = 0; i < N; ++i)  // sample times, trajectory-relative
     for (int k = 1; k <= K[i]; ++k) t[first[i] + k] = t[first[i]] + tr->durations()[i] * k / K[i];
   // With a look-ahead: every sample's position, and a cursor to the first sample L later.
@@ -54,8 +52,7 @@ void assignYawFromVelocity(Trajectory* tr, double yaw0, const YawParams& p, cons
       }
       if (gaze && (*guide.gaze)[i].allFinite()) {
         const Eigen::Vector3d c = (*guide.gaze)[i] - pos[q];
-        // Moving: the same test as the heading's below (on the look-ahead chord when there is one, so with
-        // look_ahead 0.3 s the gaze starts above ~1.7 m/s; the measured figures are this rule's).
+        // Moving: the same test as the heading's below (on the look-ahead chord when there is one).
         if (std::hypot(c.x(), c.y()) > p.gaze_min_distance && std::hypot(v.x(), v.y()) > p.min_speed) v = c;
       }
       double target = psi[q - 1];  // hold the last yaw when (nearly) hovering
@@ -87,10 +84,8 @@ void assignYawFromVelocity(Trajectory* tr, double yaw0, const YawParams& p, cons
       ct[0] = y0;
       if (dg >= 1) ct[1] = y1 - y0;
     } else {
-      // KKT: min sum (P(sigma_k) - psi_k)^2  s.t. P(0), P(1), P'(0), P'(1). A cubic keeps only P(0) and P(1): with
-      // the end rates too it would be the Hermite cubic, which overshoots a rate-limited turn that starts at a
-      // joint and settles within the piece (the gaze turning to the next gate) by up to 0.7 rad; its rate may step
-      // at a joint.
+      // KKT: min sum (P(sigma_k) - psi_k)^2  s.t. P(0), P(1), P'(0), P'(1). A cubic keeps only P(0) and P(1) (the
+      // Hermite cubic overshoots a rate-limited turn that settles within the piece); its rate may step at a joint.
       const int nv = dg + 1, nk = dg == 3 ? 2 : 4;
       Eigen::MatrixXd Kt = Eigen::MatrixXd::Zero(nv + nk, nv + nk);
       Eigen::VectorXd rhs = Eigen::VectorXd::Zero(nv + nk);
