@@ -68,9 +68,7 @@ void BM_GeometricFeedforwardDrag(benchmark::State& st) { run(st, "geometric", tr
 
 void BM_ApplyLimits(benchmark::State& st) {
   const ControlLimits l = ControlLimits::fromYaml(config("vehicle/flightgoggles.yaml"), config("controller.yaml"));
-  RateThrustCommand c;
-  c.rates = {3, -20, 1};
-  c.thrust = 40;
+  RateThrustCommand c{0.0, {3, -20, 1}, 40};
   for (auto _ : st) {
     benchmark::DoNotOptimize(c);
     RateThrustCommand o = applyLimits(c, l);

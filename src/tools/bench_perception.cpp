@@ -1,13 +1,11 @@
-// Perception and estimation speed: one beacon message (the reprojection filter, or PnP + trust ball +
-// Kalman gain) with 3 gates in view, one gate's PnP with and without the LM refinement, one EKF IMU step, one EKF
-// pose update with the 20 ms latency (re-propagation over the buffered steps), one pose-
-// differencing step.
+// Perception and estimation speed: one beacon message (the reprojection filter, or PnP + trust ball + Kalman
+// gain) with 3 gates in view, one gate's PnP with and without the LM refinement, one EKF IMU step, one EKF pose
+// update with the 20 ms latency (re-propagation over the buffered steps), one pose-differencing step.
 //   bench_perception [--root=REPO] [--benchmark_filter=...]   (REPO: the repository root holding
 //   config/; default $DR_ROOT, else the source tree it was built from)
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
-#include <cstdlib>
 #include <cstring>
 #include <random>
 #include <string>
@@ -35,11 +33,9 @@ struct Scene {
   std::vector<dr::MarkerPixel> markers;
   Eigen::Vector3d p = Eigen::Vector3d(0, 0, 2);
   Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+  Eigen::Isometry3d T = Eigen::Translation3d(p) * dr::defaultBodyToCamera();  // world from camera
   Scene() {
     const double d[3] = {8, 12, 16}, y[3] = {-2.5, 0.5, 3.0};
-    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-    T.translation() = p;
-    T = T * dr::defaultBodyToCamera();
     std::mt19937 rng(1);
     std::normal_distribution<double> n01;
     for (int i = 0; i < 3; ++i) {
@@ -82,11 +78,8 @@ void BM_PnPOneGate(benchmark::State& state) {
   p.refine = state.range(0) != 0;
   dr::GatePerception gp(p, camera(), dr::defaultBodyToCamera(), s.gates, s.names);
   std::vector<dr::MarkerPixel> one(s.markers.begin(), s.markers.begin() + 4);
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.translation() = s.p;
-  T = T * dr::defaultBodyToCamera();
   dr::GateMeasurement z;
-  for (auto _ : state) benchmark::DoNotOptimize(gp.measure(one[0].gate, one, T, &z));
+  for (auto _ : state) benchmark::DoNotOptimize(gp.measure(one[0].gate, one, s.T, &z));
 }
 BENCHMARK(BM_PnPOneGate)->Arg(0)->Arg(1)->ArgName("refine")->Unit(benchmark::kMicrosecond);
 

@@ -7,7 +7,6 @@
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
-#include <cstdlib>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -30,10 +29,7 @@ dr::Course course() {
 }
 
 dr::RateThrustCommand command(double thrust, double t) {
-  dr::RateThrustCommand c;
-  c.thrust = thrust;
-  c.rates = Eigen::Vector3d(0.3 * std::sin(2 * t), 0.3 * std::cos(2 * t), 0.1);
-  return c;
+  return {0.0, Eigen::Vector3d(0.3 * std::sin(2 * t), 0.3 * std::cos(2 * t), 0.1), thrust};
 }
 
 void BM_Quadrotor(benchmark::State& state) {

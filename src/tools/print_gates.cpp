@@ -3,8 +3,9 @@
 //   print_gates [--course F | --challenge F --nominal F] [--data DIR] [--locations F | --perturbation F | --seed N]
 //               [--pivots flightgoggles|corner_mean]
 // Default course: config/courses/alphapilot_final.yaml (the AlphaPilot final course).
+#include <cerrno>
 #include <cstdio>
-#include <cstring>
+#include <cstdlib>
 #include <iostream>
 #include <string>
 
@@ -54,14 +55,10 @@ int main(int argc, char** argv) {
     if (!locations.empty()) c.setTrueFromLocations(locations);
     if (!perturbation.empty()) c.setTrueFromPerturbation(perturbation);
     if (!seed.empty()) {
-      size_t used = 0;
-      unsigned long long s = 0;
-      try {
-        s = std::stoull(seed, &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (used != seed.size() || seed[0] == '-') return usage(("--seed '" + seed + "' is not a non-negative integer").c_str());
+      char* end = nullptr;
+      errno = 0;
+      const unsigned long long s = std::strtoull(seed.c_str(), &end, 10);
+      if (*end || errno || seed[0] == '-') return usage(("--seed '" + seed + "' is not a non-negative integer").c_str());
       c.setTrueFromSeed(s);
     }
     std::cout << "# true gates of '" << c.challengeName() << "' from " << c.trueSource() << "\n"

@@ -24,14 +24,6 @@ using dr::Quadrotor;
 using dr::RateThrustCommand;
 using dr::VehicleParams;
 
-RateThrustCommand command(double t, double thrust, const Eigen::Vector3d& rates) {
-  RateThrustCommand c;
-  c.t = t;
-  c.thrust = thrust;
-  c.rates = rates;
-  return c;
-}
-
 // Noise-free vehicle at 100 m, armed and settled at hover.
 Quadrotor hovering(VehicleParams p) {
   p.angular_process_noise = 0.0;
@@ -41,7 +33,7 @@ Quadrotor hovering(VehicleParams p) {
   q.reset(Eigen::Vector3d(0, 0, 100), Eigen::Quaterniond::Identity());
   const double arm = std::max(p.hoverThrust(), p.min_arming_thrust + 1e-3);
   while (q.time() < p.reset_timeout + 2.0) {  // arming thrust until armed, then m g
-    q.setCommand(command(q.time(), q.armed() ? p.hoverThrust() : arm, Eigen::Vector3d::Zero()));
+    q.setCommand(RateThrustCommand{q.time(), Eigen::Vector3d::Zero(), q.armed() ? p.hoverThrust() : arm});
     q.step();
   }
   return q;
@@ -53,7 +45,7 @@ double riseTime(const VehicleParams& p, const Eigen::Vector3d& rates, double thr
   const double target = rates(axis), t0 = q.time();
   double t10 = -1, t90 = -1;
   while (q.time() - t0 < 2.0 && t90 < 0) {
-    q.setCommand(command(q.time(), thrust, rates));
+    q.setCommand(RateThrustCommand{q.time(), rates, thrust});
     q.step();
     const double w = q.state().w(axis);
     if (t10 < 0 && w >= 0.1 * target) t10 = q.time() - t0;
@@ -105,7 +97,7 @@ int main(int argc, char** argv) {
     while (sim.time() < 12.0) {
       // A slow climb (0.05 m/s^2) off the ground: a constant offset, not variance.
       const double thrust = sim.time() < 0.5 ? p.min_arming_thrust + 0.01 : p.mass * (p.gravity + 0.05);
-      sim.setCommand(command(sim.time(), thrust, Eigen::Vector3d::Zero()));
+      sim.setCommand(RateThrustCommand{sim.time(), Eigen::Vector3d::Zero(), thrust});
       const dr::Simulator::StepOutput out = sim.step();
       if (out.finished) break;
       if (out.imu && sim.time() > 2.0) {
