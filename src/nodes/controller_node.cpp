@@ -48,8 +48,7 @@ class ControllerNode {
     // at every control period of `decimation` physics steps (stamps on the step grid of integration.dt).
     decimation_ = decimationParam(pnh_, 1);
     dt_ = vehicle_->child("integration").getDouble("dt", 1e-5, 0.1);
-    std::string error;
-    if (!load(&error)) throw ConfigError(error);
+    load();
     lockstep_ = std::make_unique<Lockstep>(nh, pnh_.param("lockstep", false),
                                            std::vector<std::string>{"sim_bridge", "state_estimator",
                                                                     "short_horizon_planner"}, 1.0, name);
@@ -77,42 +76,34 @@ class ControllerNode {
   }
 
  private:
-  // (Re)loads ~controller and ~config; on failure keeps the current controller.
-  bool load(std::string* error) {
+  // (Re)loads ~controller and ~config; throws (keeping the current controller) on a bad one.
+  void load() {
     std::string kind, config;
-    if (!pnh_.getParam("controller", kind) || !pnh_.getParam("config", config)) {
-      *error = "private parameters ~controller and ~config are required";
-      return false;
+    if (!pnh_.getParam("controller", kind) || !pnh_.getParam("config", config))
+      throw ConfigError("private parameters ~controller and ~config are required");
+    const YamlFile yaml = loadConfig(config, ConfigKind::Controller, vehicle_->file());
+    ControlLimits limits = ControlLimits::fromYaml(*vehicle_, yaml);
+    // ~plugin (pkg/Type, drone_racing/plugins.h): a controller from pluginlib instead of ~controller's.
+    const std::string plugin = pnh_.param<std::string>("plugin", "");
+    std::unique_ptr<Controller> c;
+    if (plugin.empty()) {
+      c = makeController(kind, yaml, limits);
+    } else {
+      if (!plugin_loader_)
+        plugin_loader_ = std::make_unique<pluginlib::ClassLoader<drone_racing::ControllerPlugin>>(
+            "drone_racing", "drone_racing::ControllerPlugin");
+      auto p = loadPlugin(*plugin_loader_, pnh_.resolveName("plugin"), plugin);
+      p->initialize(pnh_, limits);
+      c = std::make_unique<PluginController>(p, plugin, limits);
     }
-    try {
-      const YamlFile yaml = loadConfig(config, ConfigKind::Controller, vehicle_->file());
-      ControlLimits limits = ControlLimits::fromYaml(*vehicle_, yaml);
-      // ~plugin (pkg/Type, drone_racing/plugins.h): a controller from pluginlib instead of ~controller's.
-      const std::string plugin = pnh_.param<std::string>("plugin", "");
-      std::unique_ptr<Controller> c;
-      if (plugin.empty()) {
-        c = makeController(kind, yaml, limits);
-      } else {
-        if (!plugin_loader_)
-          plugin_loader_ = std::make_unique<pluginlib::ClassLoader<drone_racing::ControllerPlugin>>(
-              "drone_racing", "drone_racing::ControllerPlugin");
-        auto p = loadPlugin(*plugin_loader_, pnh_.resolveName("plugin"), plugin);
-        p->initialize(pnh_, limits);
-        c = std::make_unique<PluginController>(p, plugin, limits);
-      }
-      const ControllerStageParams params = ControllerStageParams::fromYaml(yaml);
-      plugin_ = plugin;
-      if (stage_)
-        stage_->replace(std::move(c), params);
-      else
-        stage_ = std::make_unique<ControllerStage>(std::move(c), params);
-      kind_ = kind;
-      config_path_ = config;
-      return true;
-    } catch (const std::exception& e) {
-      *error = e.what();
-      return false;
-    }
+    const ControllerStageParams params = ControllerStageParams::fromYaml(yaml);
+    plugin_ = plugin;
+    if (stage_)
+      stage_->replace(std::move(c), params);
+    else
+      stage_ = std::make_unique<ControllerStage>(std::move(c), params);
+    kind_ = kind;
+    config_path_ = config;
   }
 
   // Gain names of the active controller's section of config/controller.yaml.
@@ -165,9 +156,10 @@ class ControllerNode {
   }
 
   bool onReload(std_srvs::Empty::Request&, std_srvs::Empty::Response&) {
-    std::string error;
-    if (!load(&error)) {
-      ROS_ERROR("controller_node: reload failed, keeping the running controller: %s", error.c_str());
+    try {
+      load();
+    } catch (const std::exception& e) {
+      ROS_ERROR("controller_node: reload failed, keeping the running controller: %s", e.what());
       return false;
     }
     ROS_INFO("controller_node: reloaded, %s controller", stage_->controller().name().c_str());

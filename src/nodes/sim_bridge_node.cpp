@@ -169,7 +169,6 @@ class SimBridge {
         [this](const ros::MessageEvent<drone_racing::RateThrust const>& e) { onCommand(e); };
     cmd_sub_ = nh_.subscribe<drone_racing::RateThrust>("/uav/input/rateThrust", 100, on_command, ros::VoidConstPtr(),
                                                        ros::TransportHints().tcpNoDelay());
-    bad_commands_.what = "rate-thrust commands";
 
     publishStaticTf();
     publishGateMarkers();
@@ -699,7 +698,7 @@ class SimBridge {
   std::atomic<bool> have_command_{false};
   double last_stamp_ = -1.0;
   double sim_time_ = 0.0;  // sim_time_: the clock as the command callback sees it
-  DropCounter bad_commands_;
+  DropCounter bad_commands_{"rate-thrust commands"};
   std::string command_source_;  // "" = any publisher
   uint64_t foreign_commands_ = 0;
 

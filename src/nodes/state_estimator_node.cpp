@@ -69,18 +69,10 @@ class StateEstimatorNode {
           "/uav/camera/left/ir_beacons", "sim_bridge", [this](const drone_racing::IRMarkerArray& m) { onBeacons(m); }, 10);
       range_sub_ = lockstep_->subscribe<sensor_msgs::Range>(
           "/uav/sensors/downward_laser_rangefinder", "sim_bridge", [this](const sensor_msgs::Range& m) { onRange(m); }, 10);
-      // Before arming (no IMU): odometry on every /clock tick, the start pose at rest (lockstep: every tick).
-      if (!lockstep_->enabled())
-        clock_sub_ = nh.subscribe("/clock", 100, &StateEstimatorNode::onClock, this, ros::TransportHints().tcpNoDelay());
     } else if (ekf) {
       pose_sub_ = lockstep_->subscribe<geometry_msgs::PoseWithCovarianceStamped>(
           "/uav/sensors/pose", "sim_bridge",
           [this](const geometry_msgs::PoseWithCovarianceStamped& m) { onPoseSensor(m); }, 100);
-      // Before arming there is no IMU and the pose sensor is slower than the control rate: until the
-      // IMU starts, odometry goes out on every /clock tick (the simulator's step), from the last pose
-      // (in lockstep: at every control tick).
-      if (!lockstep_->enabled())
-        clock_sub_ = nh.subscribe("/clock", 100, &StateEstimatorNode::onClock, this, ros::TransportHints().tcpNoDelay());
     } else if (pose_source_ == "odometry") {
       pose_sub_ = lockstep_->subscribe<nav_msgs::Odometry>("/uav/ground_truth/odometry", "sim_bridge",
                                                            [this](const nav_msgs::Odometry& m) { onTruth(m); }, 200);
@@ -89,10 +81,13 @@ class StateEstimatorNode {
         ROS_WARN("state_estimator_node: pose from tf is outside the lockstep chain: the race is not repeatable");
       tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
       tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_);
-      // The pose is read from tf at each IMU sample and, before the IMU starts (FlightGoggles publishes
-      // none until the drone is armed, and none until the first command), at each /clock tick.
-      clock_sub_ = nh.subscribe("/clock", 100, &StateEstimatorNode::onClock, this, ros::TransportHints().tcpNoDelay());
     }
+    // Before arming (FlightGoggles sends no IMU until armed, and none until the first command) odometry goes out
+    // on every /clock tick (the simulator's step): vio and ekf (the pose sensor is slower than the control rate)
+    // in realtime, from the start pose at rest or the last pose (lockstep: at every control tick); a pose from
+    // tf is read at each IMU sample and, until the IMU starts, at each /clock tick.
+    if (tf_buffer_ || ((vio || ekf) && !lockstep_->enabled()))
+      clock_sub_ = nh.subscribe("/clock", 100, &StateEstimatorNode::onClock, this, ros::TransportHints().tcpNoDelay());
     // Lockstep: every control tick gets its odometry, stamped with the tick (before arming there is no IMU).
     lockstep_->setTickHandler([this](const ros::Time& t) { publish(stage_->tick(t.toSec()), t); });
     watchdog_ = nh.createTimer(ros::Duration(0.05), &StateEstimatorNode::onWatchdog, this);
