@@ -60,16 +60,10 @@ void checkKeys(const YAML::Node& n, const std::string& file, const std::string& 
 YamlFile YamlFile::load(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw ConfigError(path + ": cannot open file");
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(path + ": malformed YAML: " + e.what());
-  }
-  checkKeys(root, path, "");
-  return YamlFile(root, path, "");
+  std::stringstream text;
+  text << in.rdbuf();
+  return fromString(text.str(), path);
 }
-
 
 YamlFile YamlFile::fromString(const std::string& text, const std::string& name) {
   YAML::Node root;
@@ -173,25 +167,37 @@ void YamlFile::refuseUnknown(const YAML::Node& n, const std::string& prefix) con
   }
 }
 
-static std::string show(const YAML::Node& n) {
+std::string YamlFile::show(const YAML::Node& n) {
   std::stringstream s;
   s << n;
   return s.str();
 }
 
-double YamlFile::getDouble(const std::string& key, double min, double max) const {
-  YAML::Node n = get(key);
-  double v;
+namespace {
+// The node as a T; else the key fails: "<what> '<node>' is not <kind>".
+template <class T>
+T as(const YamlFile& y, const std::string& key, const YAML::Node& n, const char* what, const char* kind) {
   try {
-    v = n.as<double>();
+    return n.as<T>();
   } catch (const YAML::Exception&) {
-    fail(key, "value '" + show(n) + "' is not a number");
+    y.fail(key, std::string(what) + " '" + YamlFile::show(n) + "' is not " + kind);
   }
-  if (!std::isfinite(v) || v < min || v > max) {
-    std::stringstream s;
-    s << "value " << show(n) << " outside the allowed range [" << min << ", " << max << "]";
-    fail(key, s.str());
-  }
+}
+
+// The key fails unless v is finite and within [min, max] (`shown`: v as the message gives it).
+template <class T>
+void checkRange(const YamlFile& y, const std::string& key, T v, const std::string& shown, T min, T max) {
+  if (std::isfinite(static_cast<double>(v)) && v >= min && v <= max) return;
+  std::stringstream s;
+  s << "value " << shown << " outside the allowed range [" << min << ", " << max << "]";
+  y.fail(key, s.str());
+}
+}  // namespace
+
+double YamlFile::getDouble(const std::string& key, double min, double max) const {
+  const YAML::Node n = get(key);
+  const double v = as<double>(*this, key, n, "value", "a number");
+  checkRange(*this, key, v, show(n), min, max);
   return v;
 }
 
@@ -200,18 +206,8 @@ double YamlFile::getDouble(const std::string& key, double def, double min, doubl
 }
 
 int YamlFile::getInt(const std::string& key, int min, int max) const {
-  YAML::Node n = get(key);
-  int v;
-  try {
-    v = n.as<int>();
-  } catch (const YAML::Exception&) {
-    fail(key, "value '" + show(n) + "' is not an integer");
-  }
-  if (v < min || v > max) {
-    std::stringstream s;
-    s << "value " << v << " outside the allowed range [" << min << ", " << max << "]";
-    fail(key, s.str());
-  }
+  const int v = as<int>(*this, key, get(key), "value", "an integer");
+  checkRange(*this, key, v, std::to_string(v), min, max);
   return v;
 }
 
@@ -219,14 +215,7 @@ int YamlFile::getInt(const std::string& key, int def, int min, int max) const {
   return has(key) ? getInt(key, min, max) : def;
 }
 
-bool YamlFile::getBool(const std::string& key) const {
-  YAML::Node n = get(key);
-  try {
-    return n.as<bool>();
-  } catch (const YAML::Exception&) {
-    fail(key, "value '" + show(n) + "' is not true/false");
-  }
-}
+bool YamlFile::getBool(const std::string& key) const { return as<bool>(*this, key, get(key), "value", "true/false"); }
 
 bool YamlFile::getBool(const std::string& key, bool def) const { return has(key) ? getBool(key) : def; }
 
@@ -261,12 +250,7 @@ std::vector<double> YamlFile::getDoubles(const std::string& key, size_t count) c
     fail(key, "expected " + std::to_string(count) + " numbers, got " + std::to_string(n.size()));
   std::vector<double> out;
   for (const auto& e : n) {
-    double v;
-    try {
-      v = e.as<double>();
-    } catch (const YAML::Exception&) {
-      fail(key, "element '" + show(e) + "' is not a number");
-    }
+    const double v = as<double>(*this, key, e, "element", "a number");
     if (!std::isfinite(v)) fail(key, "element '" + show(e) + "' is not finite");
     out.push_back(v);
   }

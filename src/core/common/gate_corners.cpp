@@ -56,29 +56,24 @@ std::string checkGateCorners(const Corners4& c) {
 Corners4 readGateCorners(const YamlFile& gate, const std::string& key) {
   if (!gate.has(key)) gate.fail(key, "missing");
   const YAML::Node n = gate.node()[key];
-  auto show = [](const YAML::Node& x) {
-    std::stringstream s;
-    s << x;
-    return s.str();
-  };
   if (!n.IsSequence() || n.size() != 4)
-    gate.fail(key, "expected a list of 4 corners [[x, y, z] x4], got '" + show(n) + "'");
+    gate.fail(key, "expected a list of 4 corners [[x, y, z] x4], got '" + YamlFile::show(n) + "'");
   Corners4 c;
   for (size_t k = 0; k < 4; ++k) {
     if (!n[k].IsSequence() || n[k].size() != 3)
-      gate.fail(key, "corner " + std::to_string(k) + " is not [x, y, z]: '" + show(n[k]) + "'");
+      gate.fail(key, "corner " + std::to_string(k) + " is not [x, y, z]: '" + YamlFile::show(n[k]) + "'");
     for (size_t i = 0; i < 3; ++i) {
       double v = NAN;
       try {
         v = n[k][i].as<double>();
       } catch (const YAML::Exception&) {
-        gate.fail(key, "corner " + std::to_string(k) + " value '" + show(n[k][i]) + "' is not a number");
+        gate.fail(key, "corner " + std::to_string(k) + " value '" + YamlFile::show(n[k][i]) + "' is not a number");
       }
       c[k](i) = v;
     }
   }
   const std::string why = checkGateCorners(c);
-  if (!why.empty()) gate.fail(key, why + ": '" + show(n) + "'");
+  if (!why.empty()) gate.fail(key, why + ": '" + YamlFile::show(n) + "'");
   return c;
 }
 

@@ -30,7 +30,8 @@ void ImuPoseEkf::propagate(const State& s, double t_next, State* o) const {
 
 bool ImuPoseEkf::onImu(double t, const Eigen::Vector3d& f, const Eigen::Vector3d& w, std::string* why) {
   if (!std::isfinite(t) || !f.allFinite() || !w.allFinite()) return refuse(why, "IMU sample not finite");
-  if (f.norm() > kMaxSpecificForce || w.norm() > kMaxBodyRate) return refuse(why, "IMU sample beyond the sensor's range");
+  if (f.norm() > kMaxSpecificForce || w.norm() > kMaxBodyRate)
+    return refuse(why, "IMU sample beyond the sensor's range");
   if (!initialized()) return refuse(why, "no pose yet");
   const State& last = buffer_.back();
   if (!finite(last)) {  // cannot happen through the gates below; recover all the same
@@ -129,14 +130,7 @@ bool ImuPoseEkf::onPose(double t, const Eigen::Vector3d& p, const Eigen::Quatern
   }
   consecutive_gated_ = 0;
   buffer_[i] = corrected;
-  for (size_t j = i + 1; j < buffer_.size(); ++j) {  // re-propagate to now with the stored samples
-    State next;
-    propagate(buffer_[j - 1], buffer_[j].t, &next);
-    next.f = buffer_[j].f;
-    next.w = buffer_[j].w;
-    next.has_imu = buffer_[j].has_imu;
-    buffer_[j] = next;
-  }
+  repropagate(&buffer_, i, [this](const State& s, double t1, State* o) { propagate(s, t1, o); });  // to now
   return true;
 }
 

@@ -3,6 +3,7 @@
 #pragma once
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
+#include <utility>
 
 #include "common/so3.h"
 #include "common/types.h"
@@ -49,6 +50,20 @@ inline ImuStep imuStep(const Eigen::Vector3d& p, const Eigen::Vector3d& v, const
   o.Q.block<3, 3>(9, 9).diagonal().setConstant(n.accel_bias_walk * dt);
   o.Q.block<3, 3>(12, 12).diagonal().setConstant(n.gyro_bias_walk * dt);
   return o;
+}
+
+// Propagates the states after buffer[from] again, each step with its own IMU sample (f, w, has_imu):
+// propagate(state, t_next, &next) as the filter's.
+template <class Buffer, class Propagate>
+void repropagate(Buffer* buffer, size_t from, const Propagate& propagate) {
+  for (size_t j = from + 1; j < buffer->size(); ++j) {
+    typename Buffer::value_type next;
+    propagate((*buffer)[j - 1], (*buffer)[j].t, &next);
+    next.f = (*buffer)[j].f;
+    next.w = (*buffer)[j].w;
+    next.has_imu = (*buffer)[j].has_imu;
+    (*buffer)[j] = std::move(next);
+  }
 }
 
 }  // namespace dr

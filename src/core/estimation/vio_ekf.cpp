@@ -104,7 +104,8 @@ void VioEkf::propagate(const Node& s, double t_next, Node* o) const {
 
 bool VioEkf::onImu(double t, const Eigen::Vector3d& f, const Eigen::Vector3d& w, std::string* why) {
   if (!std::isfinite(t) || !f.allFinite() || !w.allFinite()) return refuse(why, "IMU sample not finite");
-  if (f.norm() > kMaxSpecificForce || w.norm() > kMaxBodyRate) return refuse(why, "IMU sample beyond the sensor's range");
+  if (f.norm() > kMaxSpecificForce || w.norm() > kMaxBodyRate)
+    return refuse(why, "IMU sample beyond the sensor's range");
   if (!initialized()) return refuse(why, "no start pose yet");
   if (t <= buffer_.back().t) return refuse(why, "IMU sample not newer than the state");
   Node next;
@@ -124,12 +125,8 @@ bool VioEkf::onImu(double t, const Eigen::Vector3d& f, const Eigen::Vector3d& w,
   next.f = f;
   next.w = w;
   next.has_imu = true;
-  if (!finite(next)) {
-    ++stats_.non_finite;
-    return refuse(why, "IMU sample makes the state non-finite");
-  }
+  if (!finite(next)) return refuse(why, "IMU sample makes the state non-finite");
   buffer_.push_back(std::move(next));
-  ++stats_.imu;
   checkHealth();
   return true;
 }
@@ -254,20 +251,13 @@ bool VioEkf::correctMarkers(Node* s, int gate, const std::vector<const MarkerPix
 bool VioEkf::onMarkers(double t, const std::vector<MarkerPixel>& markers, std::string* why) {
   if (!initialized()) return refuse(why, "no start pose yet");
   if (!std::isfinite(t)) return refuse(why, "frame time not finite");
-  ++stats_.frames;
   // The step the frame was rendered at.
   size_t i = buffer_.size() - 1;
   if (t > buffer_.back().t + kStampTolerance) {
-    if (buffer_.back().has_imu) {
-      ++stats_.frames_dropped;
-      return refuse(why, "frame stamped after the newest IMU sample");
-    }
+    if (buffer_.back().has_imu) return refuse(why, "frame stamped after the newest IMU sample");
     buffer_.back().t = t;  // at rest before arming: the state holds
   }
-  if (t < buffer_.front().t - kStampTolerance) {
-    ++stats_.frames_dropped;
-    return refuse(why, "frame older than the IMU buffer");
-  }
+  if (t < buffer_.front().t - kStampTolerance) return refuse(why, "frame older than the IMU buffer");
   while (i > 0 && buffer_[i].t > t + 1e-9) --i;
   if (i + 1 < buffer_.size() && buffer_[i + 1].t - t < t - buffer_[i].t) ++i;
 
@@ -336,7 +326,6 @@ bool VioEkf::onMarkers(double t, const std::vector<MarkerPixel>& markers, std::s
     const size_t best_n = subsets[best_k].size();
     if (best < 0 || !correctMarkers(&s, static_cast<int>(g), subsets[best_k], var)) {
       ++rejected_[g];
-      ++stats_.gates_rejected;
       stats_.markers_rejected += unique.size();
       if (l.index >= 0 && ++rejected_in_row_[g] >= static_cast<uint32_t>(params_.gate_reset_frames)) {
         // Sure and wrong: views that keep failing say the gate's estimate is off, not the drone's. The gate
@@ -346,7 +335,6 @@ bool VioEkf::onMarkers(double t, const std::vector<MarkerPixel>& markers, std::s
         for (int k = 0; k < kGate; ++k)
           s.P(l.index + k, l.index + k) = std::pow(params_.gate_prior_scale * map_[g].bound[k], 2);
         rejected_in_row_[g] = 0;
-        ++stats_.gate_resets;
         reset = true;
       }
       continue;
@@ -359,15 +347,13 @@ bool VioEkf::onMarkers(double t, const std::vector<MarkerPixel>& markers, std::s
   }
   if (tried > 0) failed_frames_ = used > 0 ? 0 : failed_frames_ + 1;
   if (used > 0 || reset) {
-    if (!finite(s)) {
-      ++stats_.non_finite;
-      return refuse(why, "correction made the state non-finite: not applied");
-    }
+    if (!finite(s)) return refuse(why, "correction made the state non-finite: not applied");
     buffer_[i] = std::move(s);
-    repropagate(i);
+    repropagate(&buffer_, i, [this](const Node& n, double t1, Node* o) { propagate(n, t1, o); });
   }
   checkHealth();
-  if (used == 0) return refuse(why, tried > 0 ? "every gate's markers failed the Mahalanobis test" : "no usable markers");
+  if (used == 0)
+    return refuse(why, tried > 0 ? "every gate's markers failed the Mahalanobis test" : "no usable markers");
   return true;
 }
 
@@ -375,7 +361,8 @@ bool VioEkf::onRange(double t, double range, std::string* why) {
   if (!initialized()) return refuse(why, "no start pose yet");
   if (std::isnan(range) || !std::isfinite(t)) return refuse(why, "range reading not a number");
   if (!(range < params_.range_max) || range < 0) return refuse(why, "nothing within range");
-  if (std::abs(t - buffer_.back().t) > kStampTolerance + params_.max_imu_dt) return refuse(why, "range reading not at the newest state");
+  if (std::abs(t - buffer_.back().t) > kStampTolerance + params_.max_imu_dt)
+    return refuse(why, "range reading not at the newest state");
   Node& s = buffer_.back();
   const Eigen::Matrix3d R = s.q.toRotationMatrix();
   const double c = R(2, 2);
@@ -390,24 +377,11 @@ bool VioEkf::onRange(double t, double range, std::string* why) {
     return refuse(why, "range reading failed the Mahalanobis test (a gate bar, or the filter is off)");
   }
   Node corrected = s;
-  if (!correct(&corrected, r, H, params_.range_variance) || !finite(corrected)) {
-    ++stats_.non_finite;
+  if (!correct(&corrected, r, H, params_.range_variance) || !finite(corrected))
     return refuse(why, "correction made the state non-finite: not applied");
-  }
   s = std::move(corrected);
   ++stats_.ranges_used;
   return true;
-}
-
-void VioEkf::repropagate(size_t from) {
-  for (size_t j = from + 1; j < buffer_.size(); ++j) {
-    Node next;
-    propagate(buffer_[j - 1], buffer_[j].t, &next);
-    next.f = buffer_[j].f;
-    next.w = buffer_[j].w;
-    next.has_imu = buffer_[j].has_imu;
-    buffer_[j] = std::move(next);
-  }
 }
 
 bool VioEkf::finite(const Node& s) {

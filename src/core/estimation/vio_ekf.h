@@ -77,9 +77,8 @@ class VioEkf {
     double std = 0;           // m, its largest std per world axis
     uint32_t accepted = 0, rejected = 0;  // frames whose markers of this gate were used / rejected
   };
-  struct Stats {
-    uint64_t imu = 0, frames = 0, frames_dropped = 0, markers_used = 0, markers_rejected = 0, markers_ignored = 0;
-    uint64_t gates_rejected = 0, gate_resets = 0, ranges_used = 0, ranges_rejected = 0, non_finite = 0;
+  struct Stats {  // markers: used, failing the Mahalanobis test, malformed or of no map gate
+    uint64_t markers_used = 0, markers_rejected = 0, markers_ignored = 0, ranges_used = 0, ranges_rejected = 0;
   };
 
   VioEkf(const Params& params, const CameraIntrinsics& camera, const Eigen::Isometry3d& T_body_camera,
@@ -137,7 +136,6 @@ class VioEkf {
   // The same for one gate's markers, iterated: re-linearised at each step's estimate.
   bool correctMarkers(Node* s, int gate, const std::vector<const MarkerPixel*>& m, double var) const;
   void inject(Node* s, const Eigen::VectorXd& dx) const;  // the error state dx into s (not P)
-  void repropagate(size_t from);
   static bool finite(const Node& s);
   void checkHealth();
 
