@@ -7,6 +7,12 @@ namespace dr {
 
 Controller::~Controller() = default;
 
+Eigen::Vector3d readGains(const YamlFile& y, const std::string& key) {
+  const Eigen::Vector3d v = y.getVector3(key);
+  if (!(v.array() >= 0.0).all() || !(v.array() <= 1000.0).all()) y.fail(key, "each gain must be in [0, 1000]");
+  return v;
+}
+
 std::unique_ptr<Controller> makeController(const std::string& kind, const YamlFile& yaml,
                                            const ControlLimits& limits,
                                            const ControllerOverrides& o) {

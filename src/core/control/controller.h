@@ -27,6 +27,9 @@ struct ControllerOverrides {
   std::optional<bool> drag_feedforward;  // + c |v| v drag compensation
 };
 
+// The gains `key` of a controller section: 3 numbers, each in [0, 1000] (else ConfigError).
+Eigen::Vector3d readGains(const YamlFile& section, const std::string& key);
+
 // kind: "small_angle" | "geometric"; controller_yaml: config/controller.yaml
 // (sections small_angle / geometric). Throws ConfigError on an unknown kind or a bad gain.
 std::unique_ptr<Controller> makeController(const std::string& kind, const YamlFile& controller_yaml,

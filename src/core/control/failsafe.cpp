@@ -16,11 +16,6 @@ FailSafeParams FailSafeParams::fromYaml(const YamlFile& controller) {
   return p;
 }
 
-double FailSafe::verticalSpeedTarget(double elapsed, double z) const {
-  if (elapsed < p_.hover_time) return 0.0;
-  return z > p_.land_height ? -p_.descent_speed : 0.0;
-}
-
 RateThrustCommand FailSafe::blind(double t, const VehicleState& last) {
   if (!blind_) {
     blind_ = true;
@@ -56,7 +51,9 @@ RateThrustCommand FailSafe::blind(double t, const VehicleState& last) {
   if (pred_.p.z() <= p_.land_height && t - t_start_ >= p_.hover_time) {
     c.thrust = limits_.min_thrust;
   } else {
-    const double az = -p_.vertical_gain * (pred_.v.z() - verticalSpeedTarget(t - t_start_, pred_.p.z()));
+    // Above land_height here once the hover is over: hover, then descend.
+    const double vz_target = t - t_start_ < p_.hover_time ? 0.0 : -p_.descent_speed;
+    const double az = -p_.vertical_gain * (pred_.v.z() - vz_target);
     c.thrust = clampThrust(limits_.mass * (limits_.gravity + az) / std::max(0.5, up_body.z()), limits_);
   }
   last_cmd_ = c;

@@ -30,10 +30,8 @@ class FailSafe {
   void reset() { blind_ = hold_ = false; }
   bool blindActive() const { return blind_; }
   bool holdActive() const { return hold_; }
-  const VehicleState& predicted() const { return pred_; }
 
  private:
-  double verticalSpeedTarget(double t, double z) const;
   FailSafeParams p_;
   ControlLimits limits_;
   bool blind_ = false, hold_ = false;

@@ -4,18 +4,11 @@
 
 namespace dr {
 
-static Eigen::Vector3d gains(const YamlFile& y, const std::string& key) {
-  const Eigen::Vector3d v = y.getVector3(key);
-  if (!(v.array() >= 0.0).all() || !(v.array() <= 1000.0).all())
-    y.fail(key, "each gain must be in [0, 1000]");
-  return v;
-}
-
 GeometricParams GeometricParams::fromYaml(const YamlFile& y) {
   GeometricParams p;
-  p.kp = gains(y, "kp");
-  p.kv = gains(y, "kv");
-  p.k_r = gains(y, "k_r");
+  p.kp = readGains(y, "kp");
+  p.kv = readGains(y, "kv");
+  p.k_r = readGains(y, "k_r");
   p.feedforward = y.getBool("feedforward");
   p.drag_feedforward = y.getBool("drag_feedforward");
   p.inner_loop_boost = y.getDouble("inner_loop_boost", 1.0, 10.0);
@@ -55,11 +48,7 @@ RateThrustCommand GeometricController::compute(const VehicleState& s, const Flat
   rates = boostRateCommand(rates, s.w, params_.inner_loop_boost);
 
   debug_ = {F, R_des, e_R, w_ff};
-  RateThrustCommand cmd;
-  cmd.t = s.t;
-  cmd.rates = rates;
-  cmd.thrust = u1;
-  return applyLimits(cmd, limits_);
+  return applyLimits({s.t, rates, u1}, limits_);
 }
 
 }  // namespace dr

@@ -10,10 +10,8 @@ struct GeometricParams {
   Eigen::Vector3d kv = Eigen::Vector3d::Zero();   // 1/s, velocity gain per world axis
   Eigen::Vector3d k_r = Eigen::Vector3d::Zero();  // 1/s, attitude error -> body rate (x, y, z)
   bool feedforward = true;        // omega_T from differential flatness (thesis 3.2)
-  bool drag_feedforward = false;
-  // Compensation of the simulator's slow inner rate loop (dimensionless, 1 = off):
-  // the command sent is omega_c + (inner_loop_boost - 1)(omega_c - omega_measured).
-  double inner_loop_boost = 1.0;  // + m c |v_T| v_T in F_des, and its rate in the jerk
+  bool drag_feedforward = false;  // + m c |v_T| v_T in F_des, and its rate in the jerk
+  double inner_loop_boost = 1.0;  // boostRateCommand's boost (control/limits.h), 1 = off
   static GeometricParams fromYaml(const YamlFile& section);  // config/controller.yaml: geometric
 };
 

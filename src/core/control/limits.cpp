@@ -45,8 +45,7 @@ Eigen::Vector3d limitTilt(const Eigen::Vector3d& force, const ControlLimits& lim
 }
 
 double clampThrust(double thrust, const ControlLimits& limits) {
-  if (!std::isfinite(thrust)) return std::clamp(limits.hoverThrust(), limits.min_thrust, limits.max_thrust);
-  return std::clamp(thrust, limits.min_thrust, limits.max_thrust);
+  return std::clamp(std::isfinite(thrust) ? thrust : limits.hoverThrust(), limits.min_thrust, limits.max_thrust);
 }
 
 Eigen::Vector3d clampRates(const Eigen::Vector3d& rates, const ControlLimits& limits) {
@@ -63,20 +62,12 @@ Eigen::Vector3d boostRateCommand(const Eigen::Vector3d& omega_c, const Eigen::Ve
 }
 
 RateThrustCommand hoverCommand(const ControlLimits& limits, double t) {
-  RateThrustCommand c;
-  c.t = std::isfinite(t) ? t : 0.0;
-  c.rates.setZero();
-  c.thrust = clampThrust(limits.hoverThrust(), limits);
-  return c;
+  return {std::isfinite(t) ? t : 0.0, Eigen::Vector3d::Zero(), clampThrust(limits.hoverThrust(), limits)};
 }
 
 RateThrustCommand applyLimits(const RateThrustCommand& cmd, const ControlLimits& limits) {
   if (!cmd.rates.allFinite() || !std::isfinite(cmd.thrust)) return hoverCommand(limits, cmd.t);
-  RateThrustCommand c;
-  c.t = cmd.t;
-  c.rates = clampRates(cmd.rates, limits);
-  c.thrust = clampThrust(cmd.thrust, limits);
-  return c;
+  return {cmd.t, clampRates(cmd.rates, limits), clampThrust(cmd.thrust, limits)};
 }
 
 FlatReference holdReference(const VehicleState& state) {

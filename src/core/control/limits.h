@@ -59,9 +59,6 @@ RateThrustCommand applyLimits(const RateThrustCommand& cmd, const ControlLimits&
 // fail-safe reference before any reference has arrived.
 FlatReference holdReference(const VehicleState& state);
 
-}  // namespace dr
-
-namespace dr {
 // FlightGoggles arms on the first command with thrust >= arming_thrust (9.9 N, above the
 // 9.81 N hover): for arm_duration seconds after the racer's first command the thrust is
 // raised to at least arming_thrust. Shared by the controller node and the batch racer.
@@ -69,4 +66,5 @@ inline double armingThrust(double thrust, double time_since_first_command, doubl
                            const ControlLimits& limits) {
   return time_since_first_command < arm_duration ? std::max(thrust, limits.arming_thrust) : thrust;
 }
+
 }  // namespace dr

@@ -7,18 +7,11 @@
 
 namespace dr {
 
-static Eigen::Vector3d positiveVector3(const YamlFile& y, const std::string& key, double max) {
-  const Eigen::Vector3d v = y.getVector3(key);
-  if (!(v.array() >= 0.0).all() || !(v.array() <= max).all())
-    y.fail(key, "each gain must be in [0, " + std::to_string(max) + "]");
-  return v;
-}
-
 SmallAngleParams SmallAngleParams::fromYaml(const YamlFile& y) {
   SmallAngleParams p;
-  p.kp = positiveVector3(y, "kp", 1000.0);
-  p.kd = positiveVector3(y, "kd", 1000.0);
-  p.k_attitude = positiveVector3(y, "k_attitude", 1000.0);
+  p.kp = readGains(y, "kp");
+  p.kd = readGains(y, "kd");
+  p.k_attitude = readGains(y, "k_attitude");
   p.max_tilt = y.getDouble("max_tilt_deg", 1.0, 89.0) * M_PI / 180.0;
   p.feedforward = y.getBool("feedforward");
   p.drag_feedforward = y.getBool("drag_feedforward");
@@ -66,11 +59,7 @@ RateThrustCommand SmallAngleController::compute(const VehicleState& s, const Fla
     rates[1] += (j_ff.x() * cy + j_ff.y() * sy + wz * (a_ff.y() * cy - a_ff.x() * sy)) / g;
     rates[2] += wz;
   }
-  RateThrustCommand cmd;
-  cmd.t = s.t;
-  cmd.rates = boostRateCommand(rates, s.w, params_.inner_loop_boost);
-  cmd.thrust = u[0];
-  return applyLimits(cmd, limits_);
+  return applyLimits({s.t, boostRateCommand(rates, s.w, params_.inner_loop_boost), u[0]}, limits_);
 }
 
 }  // namespace dr

@@ -12,10 +12,8 @@ struct SmallAngleParams {
   double max_tilt = 0.6;          // rad, |(phi_des, theta_des)| (the linear model's range; also
                                   // capped by ControlLimits::max_tilt)
   bool feedforward = false;       // Euler-rate feed-forward from the reference jerk and yaw rate
-  bool drag_feedforward = false;
-  // Compensation of the simulator's slow inner rate loop (dimensionless, 1 = off):
-  // the command sent is omega_c + (inner_loop_boost - 1)(omega_c - omega_measured).
-  double inner_loop_boost = 1.0;  // + c |v_T| v_T in the commanded acceleration
+  bool drag_feedforward = false;  // + c |v_T| v_T in the commanded acceleration
+  double inner_loop_boost = 1.0;  // boostRateCommand's boost (control/limits.h), 1 = off
   static SmallAngleParams fromYaml(const YamlFile& section);  // config/controller.yaml: small_angle
 };
 

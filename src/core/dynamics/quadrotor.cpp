@@ -16,14 +16,9 @@ Eigen::Matrix<double, 2, 4> Quadrotor::rotorLevers(double arm) {
 Eigen::Vector4d Quadrotor::yawSigns() { return Eigen::Vector4d(-1, 1, -1, 1); }
 
 Quadrotor::Quadrotor(const VehicleParams& params, uint64_t seed) : params_(params), rng_(seed) {
-  const Eigen::Matrix<double, 2, 4> lever = rotorLevers(params_.moment_arm);
-  const Eigen::Vector4d s = yawSigns();
-  for (int i = 0; i < 4; ++i) {
-    mix_(0, i) = params_.thrust_coefficient * lever(0, i);
-    mix_(1, i) = params_.thrust_coefficient * lever(1, i);
-    mix_(2, i) = params_.torque_coefficient * s(i);
-    mix_(3, i) = params_.thrust_coefficient;
-  }
+  mix_.topRows<2>() = params_.thrust_coefficient * rotorLevers(params_.moment_arm);
+  mix_.row(2) = params_.torque_coefficient * yawSigns().transpose();
+  mix_.row(3).setConstant(params_.thrust_coefficient);
   mix_inv_ = mix_.inverse();
   reset(Eigen::Vector3d::Zero(), Eigen::Quaterniond::Identity(), 0.0);
 }
@@ -159,7 +154,7 @@ void Quadrotor::step() {
 }
 
 Eigen::Vector3d Quadrotor::specificForceBody() const {
-  const Eigen::Vector3d a = armed_ ? accelerationWorld() : Eigen::Vector3d::Zero();
+  const Eigen::Vector3d a = armed_ ? Eigen::Vector3d(accel_world_ + kick_) : Eigen::Vector3d::Zero();
   return state_.q.conjugate() * (a + Eigen::Vector3d(0, 0, params_.gravity));
 }
 

@@ -45,8 +45,6 @@ class Quadrotor {
   bool armed() const { return armed_; }
   double armTime() const { return arm_time_; }  // NaN until armed
   Eigen::Vector3d specificForceBody() const;    // accelerometer reading without its white noise (body)
-  // Acceleration over the next step (world), including the process-noise kick drawn this step.
-  Eigen::Vector3d accelerationWorld() const { return accel_world_ + kick_; }
   // The IMU sample of the last step (zero before arming): what the bridge publishes and the rate
   // loop's filter reads at the next step. White noise per params accel/gyro_variance and imu_noise.
   const ImuSample& imu() const { return imu_; }

@@ -23,28 +23,16 @@ CommandGate::Verdict CommandGate::check(RateThrustCommand* c, double now, bool l
   if (c->t > now + p_.tol) return verdict(Verdict::Future);
   if (c->t < lo || c->t < last_ - p_.tol) return verdict(Verdict::Past);
   last_ = std::max(last_, c->t);
-  bool clamped = false;
-  if (c->thrust > p_.max_thrust) {
-    c->thrust = p_.max_thrust;
-    clamped = true;
-  }
-  for (int i = 0; i < 3; ++i) {
-    const double r = std::clamp(c->rates[i], -p_.max_rate, p_.max_rate);
-    clamped |= r != c->rates[i];
-    c->rates[i] = r;
-  }
+  const Eigen::Vector3d rates = c->rates.cwiseMax(-p_.max_rate).cwiseMin(p_.max_rate);
+  const bool clamped = c->thrust > p_.max_thrust || rates != c->rates;
+  c->thrust = std::min(c->thrust, p_.max_thrust);
+  c->rates = rates;
   return verdict(clamped ? Verdict::Clamped : Verdict::Accepted);
 }
 
 const char* CommandGate::name(Verdict v) {
-  switch (v) {
-    case Verdict::Accepted: return "accepted";
-    case Verdict::Clamped: return "clamped";
-    case Verdict::NotFinite: return "not finite";
-    case Verdict::Future: return "stamped in the future";
-    case Verdict::Past: return "stamped in the past";
-  }
-  return "?";
+  static const char* const names[] = {"accepted", "clamped", "not finite", "stamped in the future", "stamped in the past"};
+  return names[static_cast<int>(v)];
 }
 
 }  // namespace dr

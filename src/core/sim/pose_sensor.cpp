@@ -20,13 +20,6 @@ PoseSensor::PoseSensor(const Params& params, uint64_t seed) : params_(params), r
     throw std::invalid_argument("PoseSensor: rate must be > 0, noise and latency >= 0");
 }
 
-Eigen::Matrix<double, 6, 6> PoseSensor::covariance() const {
-  Eigen::Matrix<double, 6, 6> c = Eigen::Matrix<double, 6, 6>::Zero();
-  c.topLeftCorner<3, 3>().diagonal().setConstant(params_.position_std * params_.position_std);
-  c.bottomRightCorner<3, 3>().diagonal().setConstant(params_.attitude_std * params_.attitude_std);
-  return c;
-}
-
 void PoseSensor::push(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
   const double period = 1.0 / params_.rate;
   if (t + 1e-9 < next_sample_) return;
@@ -41,7 +34,8 @@ void PoseSensor::push(double t, const Eigen::Vector3d& p, const Eigen::Quaternio
   const double a = r.norm();
   const Eigen::Quaterniond dq = a > 0 ? Eigen::Quaterniond(Eigen::AngleAxisd(a, r / a)) : Eigen::Quaterniond::Identity();
   m.q = (q.normalized() * dq).normalized();  // error in the body frame
-  m.covariance = covariance();
+  m.covariance.topLeftCorner<3, 3>().diagonal().setConstant(params_.position_std * params_.position_std);
+  m.covariance.bottomRightCorner<3, 3>().diagonal().setConstant(params_.attitude_std * params_.attitude_std);
   pending_.push_back(m);
 }
 

@@ -42,7 +42,6 @@ class PoseSensor {
   std::vector<PoseMeasurement> poll(double now);
 
   const Params& params() const { return params_; }
-  Eigen::Matrix<double, 6, 6> covariance() const;
 
  private:
   Params params_;
