@@ -108,10 +108,7 @@ bool ImuPoseEkf::onPose(double t, const Eigen::Vector3d& p, const Eigen::Quatern
   }
   size_t i = buffer_.size() - 1;
   if (params_.compensate_latency) {
-    if (t < buffer_.front().t - 1e-9) {
-      ++dropped_poses_;
-      return refuse(why, "pose older than the IMU buffer");
-    }
+    if (t < buffer_.front().t - 1e-9) return refuse(why, "pose older than the IMU buffer");
     // The buffered state nearest in time at or before t (IMU at 960 Hz: within one step).
     while (i > 0 && buffer_[i].t > t + 1e-9) --i;
     if (i + 1 < buffer_.size() && buffer_[i + 1].t - t < t - buffer_[i].t) ++i;

@@ -1,10 +1,6 @@
-// Error-state EKF: propagates with the IMU (specific force + body rates), corrects with a
-// noisy, delayed pose (position + attitude). Nominal state p, v (world), q (body -> world),
-// accelerometer and gyro biases; error state [dp dv dtheta dba dbg] (15), attitude error in
-// the body frame: q_true = q * Exp(dtheta).
-//
-// Delay: every IMU step is kept in a short buffer (state, covariance, sample). A pose stamped
-// t_m corrects the buffered state at t_m and the steps after it are propagated again.
+// Error-state EKF propagated with the IMU (specific force, body rates), corrected with a noisy, delayed pose
+// (position, attitude); state and error state as imu_step.h's. Every IMU step is kept in a short buffer (state,
+// covariance, sample): a pose stamped t_m corrects the buffered state at t_m, the steps after it are propagated again.
 #pragma once
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
@@ -28,10 +24,9 @@ struct ImuPoseEkfParams {
   double gravity = 0;              // m/s^2
   double buffer_duration = 0;      // s, how old a pose may be and still be applied in the past
   double max_imu_dt = 0;           // s, a larger gap between IMU samples is not integrated
-  // Mahalanobis gate of a pose: a squared normalised innovation (6 dof) above this is rejected; after
+  // Mahalanobis gate of a pose, for faults (a pose metres off its 5 cm noise gives ~1e4; a tight gate rejects the
+  // start-up transient): a squared normalised innovation (6 dof) above pose_gate_chi2 is rejected; after
   // pose_gate_resets consecutive rejections the filter re-initialises from the pose (it had diverged).
-  // The gate is for faults (a pose metres off its 5 cm noise gives ~1e4), not for tuning: a tight gate
-  // (chi2(6) at p = 1e-6 is 35.9) rejects the start-up transient and makes the filter diverge.
   double pose_gate_chi2 = 1e4;
   int pose_gate_resets = 20;
   bool compensate_latency = true;  // false: apply each pose to the newest state (ignore delay)
@@ -55,33 +50,28 @@ class ImuPoseEkf {
 
   explicit ImuPoseEkf(const Params& params);
 
-  // IMU sample at t: propagates from the previous sample to t (zero-order hold of the
-  // previous sample: it is the specific force the vehicle had over that interval).
-  // Returns false (and ignores it) if not initialised, not finite or not newer.
+  // IMU sample at t: propagates from the previous sample to t (zero-order hold of the previous sample: the
+  // specific force the vehicle had over that interval). False (ignored) if not initialised, not finite or not newer.
   bool onImu(double t, const Eigen::Vector3d& accel_body, const Eigen::Vector3d& gyro_body,
              std::string* why = nullptr);
-  // Pose sampled at t with covariance of [position, body attitude error] (6x6).
-  // The first pose initialises the filter. Returns false if it could not be applied.
+  // Pose sampled at t with covariance of [position, body attitude error] (6x6); the first initialises the filter.
   bool onPose(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q, const Mat6& R,
               std::string* why = nullptr);
 
   bool initialized() const { return !buffer_.empty(); }
   void reset() { buffer_.clear(); }  // the next pose initialises again
   const State& current() const { return buffer_.back(); }  // requires initialized()
-  uint64_t dropped_poses() const { return dropped_poses_; }
   uint64_t gated_poses() const { return gated_poses_; }  // rejected by the Mahalanobis gate
   uint64_t resets() const { return resets_; }            // re-initialisations after divergence
 
-  // One propagation step of `s` by dt with its stored IMU sample (public for benchmarks).
-  void propagate(const State& s, double t_next, State* out) const;
-
  private:
+  void propagate(const State& s, double t_next, State* out) const;  // one step with s's IMU sample
   // Returns the squared normalised innovation; applies the correction only if it is <= max_nis.
   double correct(State* s, const Eigen::Vector3d& p, const Eigen::Quaterniond& q, const Mat6& R, double max_nis) const;
   static bool finite(const State& s);
   Params params_;
   std::deque<State> buffer_;
-  uint64_t dropped_poses_ = 0, gated_poses_ = 0, resets_ = 0;
+  uint64_t gated_poses_ = 0, resets_ = 0;
   int consecutive_gated_ = 0;
 };
 

@@ -1,22 +1,19 @@
-// Vehicle state estimator, two modes (config/estimator.yaml `mode`):
+// Vehicle state estimator, three modes (config/estimator.yaml `mode`):
 //  - pose_differencing (thesis): ground-truth pose in and out; velocity from its change over time through
 //    an alpha-beta filter; body rates from the IMU gyro; acceleration from the accelerometer.
-//  - ekf: error-state EKF propagated with the 960 Hz IMU, corrected with a noisy, delayed pose
-//    (estimation/imu_pose_ekf.h).
-//  - vio: no ground truth and no pose sensor: IMU, IR beacons and rangefinder, with the race gates'
-//    offsets estimated jointly (estimation/vio_ekf.h). Starts from the known start pose (startVio).
-// Both report state() false until initialised and when an input stream stops (stale_timeout).
+//  - ekf: the IMU and a noisy, delayed pose (estimation/imu_pose_ekf.h).
+//  - vio: IMU, IR beacons and rangefinder, the race gates' offsets estimated jointly (estimation/vio_ekf.h),
+//    from the known start pose (startVio).
+// Each reports state() false until initialised and when an input stream stops (stale_timeout).
 #pragma once
-#include <Eigen/Dense>
-#include <Eigen/Geometry>
 #include <cstdint>
+#include <memory>
 #include <string>
 
 #include "common/config.h"
 #include "common/types.h"
 #include "estimation/imu_pose_ekf.h"
 #include "estimation/vio_ekf.h"
-#include <memory>
 
 namespace dr {
 
@@ -29,8 +26,6 @@ class StreamClock {
   enum class Verdict { Accept, Rebase, Reject };
   explicit StreamClock(double max_jump = 1.0, int confirm = 3) : max_jump_(max_jump), confirm_(confirm) {}
   Verdict check(double t);
-  bool started() const { return started_; }
-  double last() const { return last_; }
 
  private:
   double max_jump_;
@@ -50,13 +45,11 @@ struct StateEstimatorParams {
   // pose_differencing: alpha-beta filter x += alpha r, v += beta / dt r (r = pose innovation).
   double alpha = 0, beta = 0;
   double max_pose_gap = 0;   // s, a larger gap between poses restarts the velocity filter
-  // Covariance reported in pose_differencing mode (per axis std: position, attitude, velocity, rate).
+  // pose_differencing's reported covariance, per axis std: position, attitude, velocity, rate.
   double position_std = 0, attitude_std = 0, velocity_std = 0, rate_std = 0;
-  // ekf
   ImuPoseEkfParams ekf;
-  double pose_position_std = 0;  // m, used when a pose comes without covariance
+  double pose_position_std = 0;  // m, ekf: used when a pose comes without covariance
   double pose_attitude_std = 0;  // rad
-  // vio
   VioEkfParams vio;
 
   // estimator: config/estimator.yaml; vehicle: config/vehicle/flightgoggles.yaml (IMU noise,
@@ -110,7 +103,6 @@ class StateEstimator {
   Params params_;
   ImuPoseEkf ekf_;
   std::unique_ptr<VioEkf> vio_;
-  // common
   double last_imu_t_ = -1, last_pose_t_ = -1;
   bool have_imu_ = false, have_pose_ = false;
   StreamClock imu_clock_, pose_clock_;

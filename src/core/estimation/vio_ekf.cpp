@@ -401,12 +401,6 @@ void VioEkf::checkHealth() {
   }
 }
 
-double VioEkf::pixelStd() const {
-  return params_.pixel_noise_fixed ? params_.pixel_std : std::sqrt(pixel_noise_.variance());
-}
-
-Eigen::Vector3d VioEkf::bodyRate() const { return buffer_.back().w - buffer_.back().bg; }
-
 std::vector<VioEkf::GateState> VioEkf::gates() const {
   std::vector<GateState> out;
   for (size_t i = 0; i < map_.size(); ++i) {
@@ -425,7 +419,6 @@ bool VioEkf::gate(const std::string& name, GateState* out) const {
   const Landmark& l = landmarks_[i];
   out->name = name;
   out->corners = corners(s, i);
-  out->offset = l.index < 0 ? Eigen::Vector4d::Zero() : Eigen::Vector4d(s.g.segment<4>(l.index - kDrone));
   // Relative to the drone: what the planner flies by (the drone's own drift moves gate and drone together).
   Eigen::Matrix3d& C = out->covariance;
   C = s.P.block<3, 3>(0, 0);

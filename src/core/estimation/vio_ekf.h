@@ -1,19 +1,14 @@
-// Visual-inertial estimator without ground truth (estimator mode `vio`): an error-state EKF over the
-// drone (p, v, q body -> world, accelerometer and gyro biases) and the offsets of the gates the map
-// gives as uncertain (dx, dy, dz, yaw per gate, priors from their perturbation bounds), propagated
-// with the 960 Hz IMU and corrected with
-//  - the IR beacons' reprojection residuals (each marker is a known corner of a gate whose pose is a
-//    state: fixed gates are exact landmarks, perturbed ones are estimated jointly with the drone);
-//  - the downward rangefinder (height over a flat floor at z = 0; rays that hit a gate bar fail the gate).
-// Beacon frames are stamped with their render time and arrive a frame later: every IMU step is kept
-// (state, covariance, sample) for buffer_duration, a frame corrects the step it was rendered at, and
-// the steps after it are propagated again.
-// Outliers (mislabelled markers, a ray on a gate bar) are gated by Mahalanobis tests: a gate's markers
-// together, then each leave-one-out subset. Frames whose every visible gate fails, for
-// divergence_frames frames in a row, or a position std above max_position_std, mark the filter
-// diverged (latched until reset): the racer then stops trusting it (fail-safe hover).
-// Error state: [dp dv dtheta dba dbg | g_1 .. g_n], attitude error in the body frame (q_true = q Exp(dtheta)),
-// g_i = (dx, dy, dz, yaw) of the i-th uncertain gate: corner' = Rz(yaw) (corner - centre) + centre + d.
+// Visual-inertial estimator without ground truth (estimator mode `vio`): an error-state EKF over the drone
+// (imu_step.h's state) and the offsets of the gates the map gives as uncertain (priors from their perturbation
+// bounds), propagated with the IMU and corrected with the IR beacons' reprojection residuals (each marker a known
+// corner of a gate: fixed gates are exact landmarks, perturbed ones are estimated jointly) and the downward
+// rangefinder (height over a flat floor at z = 0). Beacon frames arrive a frame after their render: every IMU step
+// is kept for buffer_duration, a frame corrects the step it was rendered at and the steps after it are propagated
+// again. Outliers (mislabelled markers, a ray on a gate bar) fail Mahalanobis tests: a gate's markers together,
+// then each leave-one-out subset. divergence_frames frames in a row whose every visible gate fails, or a position
+// std above max_position_std, mark the filter diverged (latched): the racer stops trusting it (fail-safe hover).
+// Error state: [dp dv dtheta dba dbg | g_1 .. g_n], g_i = (dx, dy, dz, yaw) of the i-th uncertain gate:
+// corner' = Rz(yaw) (corner - centre) + centre + d.
 #pragma once
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
@@ -33,24 +28,20 @@ namespace dr {
 struct VioEkfParams {
   ImuNoise imu;  // the IMU's white noise (vehicle yaml) and the filter's bias walks
   double gravity = 0;
-  // Start: the known start pose at rest.
   double init_position_std = 0, init_attitude_std = 0, init_velocity_std = 0;
   double init_accel_bias_std = 0, init_gyro_bias_std = 0;
   double gate_prior_scale = 0;  // gate offset prior std = scale x bound (uniform within the bound: 1/sqrt(3))
-  // Beacons.
-  // px per coordinate: the markers' noise, estimated from the frames (common/pixel_noise.h) from this prior weighing
-  // pixel_noise_prior_views views, or (pixel_noise_fixed) this always.
+  // Beacons: px per coordinate, the markers' noise, estimated from the frames (common/pixel_noise.h) from this
+  // prior weighing pixel_noise_prior_views views, or (pixel_noise_fixed) this always.
   double pixel_std = 0;
   double pixel_noise_prior_views = 2.0;
   bool pixel_noise_fixed = false;
   double min_marker_depth = 0;   // m, markers nearer along the optical axis are not used
   double chi2_scale = 0;         // a gate's markers are rejected above chi2_scale x the chi2 quantile at p = 0.001
-  // Rangefinder.
-  double range_variance = 0;     // m^2
+  double range_variance = 0;     // m^2, rangefinder
   double range_max = 0;          // m, readings at or beyond are not used
   double range_max_tilt = 0;     // rad, body z farther than this from vertical: not used
   double range_gate_chi2 = 0;    // squared normalised innovation above this: rejected (gate bar, wall)
-  // Buffer and health.
   double buffer_duration = 0;    // s
   double max_imu_dt = 0;         // s, a larger IMU gap is not integrated
   int divergence_frames = 0;     // frames in a row with every visible gate rejected
@@ -66,13 +57,12 @@ class VioEkf {
   struct MapGate {
     std::string name;
     GateCorners corners;  // nominal
-    // Bounds of the perturbation: |dx|, |dy|, |dz| m, |yaw| rad. All zero: a fixed landmark.
+      // Bounds of the perturbation: |dx|, |dy|, |dz| m, |yaw| rad. All zero: a fixed landmark.
     Eigen::Vector4d bound = Eigen::Vector4d::Zero();
   };
   struct GateState {
     std::string name;
     GateCorners corners;      // estimated
-    Eigen::Vector4d offset;   // dx, dy, dz, yaw w.r.t. nominal
     Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  // m^2, of the centre relative to the drone (world axes)
     double std = 0;           // m, its largest std per world axis
     uint32_t accepted = 0, rejected = 0;  // frames whose markers of this gate were used / rejected
@@ -98,9 +88,8 @@ class VioEkf {
   Eigen::Vector3d position() const { return buffer_.back().p; }
   Eigen::Vector3d velocity() const { return buffer_.back().v; }
   Eigen::Quaterniond orientation() const { return buffer_.back().q; }
-  Eigen::Vector3d bodyRate() const;  // latest gyro minus its bias
+  Eigen::Vector3d bodyRate() const { return buffer_.back().w - buffer_.back().bg; }  // latest gyro minus its bias
   Eigen::Vector3d accelBias() const { return buffer_.back().ba; }
-  Eigen::Vector3d gyroBias() const { return buffer_.back().bg; }
   Eigen::Matrix<double, 15, 15> droneCovariance() const { return buffer_.back().P.topLeftCorner<15, 15>(); }
   const Eigen::MatrixXd& covariance() const { return buffer_.back().P; }
   // Gates of the map in map order (fixed ones too, with std 0).
@@ -110,7 +99,8 @@ class VioEkf {
   const std::string& divergence() const { return divergence_; }  // why, "" if not
   const Stats& stats() const { return stats_; }
   int dimension() const { return dim_; }
-  double pixelStd() const;  // px, the markers' noise used now
+  // px, the markers' noise used now
+  double pixelStd() const { return params_.pixel_noise_fixed ? params_.pixel_std : std::sqrt(pixel_noise_.variance()); }
 
  private:
   struct Node {

@@ -130,10 +130,6 @@ bool GatePerception::setBodyToCamera(const Eigen::Isometry3d& T) {
   return ok;
 }
 
-double GatePerception::pixelStd() const {
-  return params_.pixel_noise_fixed ? params_.pixel_std : std::sqrt(pixel_noise_.variance());
-}
-
 double GatePerception::uncertainty(const Estimate& e) const {
   if (e.joint) return std::sqrt(e.variance);
   if (e.accepted == 0) return params_.initial_std;
@@ -258,7 +254,6 @@ bool GatePerception::measure(const std::string& name, const std::vector<MarkerPi
       best_score = score;
       found = true;
       out->center = T_wc * t_cg;
-      out->R_world_gate = R_wg;
       out->yaw = std::atan2(R_wg(1, 0), R_wg(0, 0));
       out->reprojection_error = rms;
       out->distance = t_cg.norm();
@@ -290,7 +285,6 @@ void GatePerception::update(double t, const std::vector<MarkerPixel>& markers, c
                             const Eigen::Quaterniond& q_world_body,
                             const Eigen::Matrix<double, 6, 6>& pose_covariance_in) {
   using Mat6 = Eigen::Matrix<double, 6, 6>;
-  ++stats_.frames;
   const double qn = q_world_body.norm();
   if (!p_world_body.allFinite() || !q_world_body.coeffs().allFinite() || !std::isfinite(t) || qn < 0.5 || qn > 2.0) {
     ++stats_.rejected_frames;

@@ -1,13 +1,7 @@
-// Gate perception (thesis sec. 6.2): one PnP measurement per gate and frame from its IR
-// markers, then a per-gate filter: a trust ball around the current estimate and a moving
-// average g = alpha g_prev + (1 - alpha) g_new. No ROS; the node feeds it.
-//
-// Frames: world z up; body x forward, y left, z up; camera = optical frame (z forward,
-// x right, y down). T_a_b maps points of frame b into frame a.
+// Gate perception (thesis sec. 6.2): one PnP measurement per gate and frame from its IR markers, then a per-gate
+// filter: a trust ball around the current estimate and a moving average g = alpha g_prev + (1 - alpha) g_new (or
+// the filters beyond the thesis, GatePerceptionParams::filter). No ROS; the node feeds it. Frames: common/camera.h.
 #pragma once
-#include <Eigen/Dense>
-#include <Eigen/Geometry>
-#include <array>
 #include <cstdint>
 #include <deque>
 #include <map>
@@ -27,7 +21,6 @@ std::map<std::string, GateCorners> loadNominalGates(const YamlFile& file);
 // One accepted-by-PnP measurement of one gate (before the trust ball).
 struct GateMeasurement {
   Eigen::Vector3d center = Eigen::Vector3d::Zero();  // world, m
-  Eigen::Matrix3d R_world_gate = Eigen::Matrix3d::Identity();  // gate orientation w.r.t. nominal
   double yaw = 0.0;                  // rad, rotation about world z w.r.t. the nominal gate
   double reprojection_error = 0.0;   // px, RMS over the markers used
   double distance = 0.0;             // m, camera to gate centre
@@ -83,17 +76,14 @@ class GatePerception {
     uint32_t accepted = 0;           // measurements that passed PnP checks and the trust ball
     uint32_t rejected = 0;           // measurements rejected by PnP checks or the trust ball
     double last_update = 0.0;        // s, time of the last accepted measurement (0 if none)
-    double variance = 0.0;           // m^2, Kalman filter's variance of the centre (per axis; reprojection:
-                                     // the largest eigenvalue of the centre's covariance)
+    double variance = 0.0;           // m^2, Kalman: of the centre per axis; reprojection: its covariance's largest
     Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  // reprojection: world rotation w.r.t. nominal
     Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();  // reprojection: [dc, dtheta]
     uint32_t rejected_in_row = 0;    // reprojection: consecutive rejected views
     bool joint = false;              // set by setJoint (the VIO estimator's gate), not by this filter
   };
 
-  // Counters over all frames (for diagnostics).
-  struct Stats {
-    uint64_t frames = 0;
+  struct Stats {  // counters over all frames
     uint64_t ignored_markers = 0;    // gate not on the course (or unknown)
     uint64_t malformed_markers = 0;  // id outside 1..4, duplicate id, non-finite pixel
     uint64_t skipped_gates = 0;      // too few usable markers for a measurement
@@ -115,8 +105,8 @@ class GatePerception {
               const Eigen::Quaterniond& q_world_body,
               const Eigen::Matrix<double, 6, 6>& pose_covariance = Eigen::Matrix<double, 6, 6>::Zero());
 
-  // PnP on one gate's markers (no filter). Chooses among the PnP solutions with the gate's
-  // current estimate as prior. Returns false with the reason if the view is rejected.
+  // PnP on one gate's markers (no filter), its estimate the prior choosing among the PnP solutions; false (why) if
+  // the view is rejected.
   bool measure(const std::string& gate, const std::vector<MarkerPixel>& gate_markers,
                const Eigen::Isometry3d& T_world_camera, GateMeasurement* out,
                std::string* why = nullptr) const;
@@ -129,12 +119,12 @@ class GatePerception {
   // One per race gate, in the order of first appearance in the race (a gate passed again has one estimate).
   const std::vector<Estimate>& estimates() const { return estimates_; }
   const Estimate* estimate(const std::string& name) const;  // nullptr if not a race gate
-  // m, how far the estimate's centre may still be off, per axis: initial_std before any accepted view;
-  // then the Kalman filter's standard deviation, or for the moving average the prior's remaining
-  // weight alpha^n times initial_std.
+  // m, how far the estimate's centre may still be off, per axis: initial_std before any accepted view; then the
+  // filter's standard deviation, or for the moving average the prior's remaining weight alpha^n times initial_std.
   double uncertainty(const Estimate& e) const;
   const Stats& stats() const { return stats_; }
-  double pixelStd() const;           // px, the markers' noise the reprojection filter uses now
+  // px, the markers' noise the reprojection filter uses now
+  double pixelStd() const { return params_.pixel_noise_fixed ? params_.pixel_std : std::sqrt(pixel_noise_.variance()); }
   const Params& params() const { return params_; }
 
   // e.g. from camera_info / tf; a non-finite or degenerate value is refused (false) and the old one kept.
@@ -166,10 +156,9 @@ class GatePerception {
   PixelNoise pixel_noise_;
 };
 
-// The pose a beacon frame was rendered at: of the odometry states kept (t = message stamp), the
-// one nearest to the frame's stamp t (the latest on a tie), or nullptr when none is within max_gap s.
-// Frames arrive camera.latency after their render; the latest state would misplace every gate by
-// the distance flown since.
+// The pose a beacon frame was rendered at (frames arrive camera.latency after their render): of the odometry states
+// kept (t = message stamp), the one nearest to the frame's stamp t (the latest on a tie), or nullptr when none is
+// within max_gap s.
 struct PoseSample {
   VehicleState state;
   Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();  // as update()'s
