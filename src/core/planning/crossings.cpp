@@ -12,9 +12,8 @@ Eigen::Matrix3Xd splineCostGradient(const Trajectory& tr) {
   return g;
 }
 
-template <int S>
-Eigen::Matrix2Xd optimizeCrossings(MinDerivativeSpline<S>* spline, const typename MinDerivativeSpline<S>::State& start,
-                                   const typename MinDerivativeSpline<S>::State& end, Eigen::Matrix3Xd* points,
+Eigen::Matrix2Xd optimizeCrossings(MinAccelerationSpline* spline, const MinAccelerationSpline::State& start,
+                                   const MinAccelerationSpline::State& end, Eigen::Matrix3Xd* points,
                                    const Eigen::VectorXd& T, const std::vector<CrossingGroup>& groups, int sweeps) {
   const int G = static_cast<int>(groups.size()), n = 2 * G;
   Eigen::Matrix2Xd out = Eigen::Matrix2Xd::Zero(2, G);
@@ -59,9 +58,5 @@ Eigen::Matrix2Xd optimizeCrossings(MinDerivativeSpline<S>* spline, const typenam
   }
   return out;
 }
-
-template Eigen::Matrix2Xd optimizeCrossings<2>(MinDerivativeSpline<2>*, const MinDerivativeSpline<2>::State&,
-                                               const MinDerivativeSpline<2>::State&, Eigen::Matrix3Xd*,
-                                               const Eigen::VectorXd&, const std::vector<CrossingGroup>&, int);
 
 }  // namespace dr

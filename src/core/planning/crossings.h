@@ -27,10 +27,8 @@ struct CrossingGroup {
 
 // Moves *points by the offsets that minimise the spline's cost at durations T within each group's box, and
 // returns them (2 x groups; zero where a solve fails: *points is then unchanged).
-template <int S>
-Eigen::Matrix2Xd optimizeCrossings(MinDerivativeSpline<S>* spline, const typename MinDerivativeSpline<S>::State& start,
-                                   const typename MinDerivativeSpline<S>::State& end, Eigen::Matrix3Xd* points,
-                                   const Eigen::VectorXd& T, const std::vector<CrossingGroup>& groups,
-                                   int sweeps = 50);
+Eigen::Matrix2Xd optimizeCrossings(MinAccelerationSpline* spline, const MinAccelerationSpline::State& start,
+                                   const MinAccelerationSpline::State& end, Eigen::Matrix3Xd* points,
+                                   const Eigen::VectorXd& T, const std::vector<CrossingGroup>& groups, int sweeps = 50);
 
 }  // namespace dr

@@ -22,7 +22,7 @@ MinTimeParams minTimeParams(const TimeAllocationParams& a) {
 }
 }  // namespace
 
-LongHorizonPlanner::LongHorizonPlanner(const Params& params)
+LongHorizonPlanner::LongHorizonPlanner(const PlannerParams& params)
     : params_(params), allocator_(params.limits, params.allocation),
       min_time_(params.limits, minTimeParams(params.allocation)) {}
 

@@ -24,8 +24,7 @@ VehicleState replanStart(const Trajectory& previous, const VehicleState& measure
 
 class LongHorizonPlanner {
  public:
-  using Params = PlannerParams;
-  explicit LongHorizonPlanner(const Params& params);
+  explicit LongHorizonPlanner(const PlannerParams& params);
 
   // Start: state p and v (the spline fixes derivatives 0..1 at its ends). Waypoints: gateWaypoints() of
   // remaining_gates, without the leading ones the drone is past or within min_waypoint_distance of. End: the last
@@ -87,7 +86,7 @@ class LongHorizonPlanner {
   // The part of waypoint i's gate opening its crossing may use (gates.free_crossings); false: at its centre.
   bool crossingBox(const Draft& d, int i, CrossingGroup* box) const;
 
-  Params params_;
+  PlannerParams params_;
   TimeAllocator<2> allocator_;
   MinTimeAllocator min_time_;  // allocation.method min_time
   LastPlan last_;

@@ -7,7 +7,7 @@
 
 namespace dr {
 
-ShortHorizonPlanner::ShortHorizonPlanner(const Params& params) : params_(params) {}
+ShortHorizonPlanner::ShortHorizonPlanner(const PlannerParams& params) : params_(params) {}
 
 void ShortHorizonPlanner::reset() {
   have_tc_ = false;

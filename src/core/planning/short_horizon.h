@@ -19,8 +19,7 @@ class ShortHorizon {
 
 class ShortHorizonPlanner : public ShortHorizon {
  public:
-  using Params = PlannerParams;
-  explicit ShortHorizonPlanner(const Params& params);
+  explicit ShortHorizonPlanner(const PlannerParams& params);
 
   // 1. t_c: the time on long_traj closest to state.p, searched within
   //    +-search_window of the last t_c (6.3.2); on a new long trajectory (its id()
@@ -40,7 +39,7 @@ class ShortHorizonPlanner : public ShortHorizon {
 
  private:
   double closestTime(const Trajectory& tr, const Eigen::Vector3d& p, double lo, double hi) const;
-  Params params_;
+  PlannerParams params_;
   MinSnapSpline spline_;
   bool have_tc_ = false;
   uint64_t long_id_ = 0;

@@ -70,8 +70,6 @@ void Trajectory::reset(double t0, int order, int pieces) {
   id_ = g_next_id++;
 }
 
-void Trajectory::setDuration(int piece, double T) { durations_[piece] = T; }
-
 void Trajectory::finalize() {
   starts_.resize(durations_.size());
   double acc = 0.0;

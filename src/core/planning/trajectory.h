@@ -33,7 +33,7 @@ class Trajectory {
   void reset(double t0, int order, int pieces);
   double* coeffs(int piece, int dim) { return &coefficients_[index(piece, dim)]; }
   const double* coeffs(int piece, int dim) const { return &coefficients_[index(piece, dim)]; }
-  void setDuration(int piece, double T);  // call for every piece after reset()
+  void setDuration(int piece, double T) { durations_[piece] = T; }  // for every piece after reset()
   void finalize();                        // recomputes piece start times and the total
 
   bool empty() const { return durations_.empty(); }

@@ -78,9 +78,8 @@ void assignYawFromVelocity(Trajectory* tr, double yaw0, const YawParams& p, cons
     for (int k = 0; k <= order; ++k) c[k] = 0.0;
     const int a = first[i], b = first[i + 1];
     const double y0 = psi[a], y1 = psi[b], r0 = rateAt(a) * T, r1 = rateAt(b) * T;  // in sigma = s / T
-    Eigen::VectorXd ct(dg + 1);
+    Eigen::VectorXd ct = Eigen::VectorXd::Zero(dg + 1);
     if (dg < 3) {  // linear (order 0: constant)
-      ct.setZero();
       ct[0] = y0;
       if (dg >= 1) ct[1] = y1 - y0;
     } else {
