@@ -151,7 +151,6 @@ double percentile(std::vector<double> v, double q) {
   return v[lo] + (idx - lo) * (v[hi] - v[lo]);
 }
 
-// The command line.
 struct Options {
   std::string config_dir = repositoryRoot() + "/config", profile, perception_file, out_dir, controller = "geometric",
               estimator = "pose_differencing", log_csv, data_dir, csv, course_file, courses_dir;

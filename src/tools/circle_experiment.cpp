@@ -229,11 +229,10 @@ int main(int argc, char** argv) {
     std::printf("%8s %8s | %6s %6s %6s | %6s %6s %6s | %7s | %7s %6s %5s\n", "v [m/s]", "ach.",
                 "max x", "max y", "max z", "mean x", "mean y", "mean z", "RMS 3D", "T max", "sat%",
                 "ramp");
-    std::vector<double> speeds;
+    std::vector<double> speeds{o.speed};
     if (o.sweep_step > 0) {
+      speeds.clear();
       for (double v = o.sweep_from; v <= o.sweep_to + 1e-9; v += o.sweep_step) speeds.push_back(v);
-    } else {
-      speeds.push_back(o.speed);
     }
     double first_exceed = NAN;
     for (double v : speeds) {
