@@ -1,9 +1,7 @@
-// Crossing points free inside the gate openings. A gate's centre waypoint, and its exit point
-// with it, may move in the gate plane by o = (along the width axis, along the height axis) within a box
-// lo <= o <= hi (the caller's margins and height floor). At fixed durations a minimum-derivative spline's cost is a quadratic in its
-// waypoints, so the offsets that minimise it solve a small box-constrained QP: the gradient is the jump of
-// p^(2S-1) at each joint, the Hessian one spline solve per offset coordinate, and projected coordinate descent
-// (exact per coordinate) converges on it.
+// Crossing points free inside the gate openings: a gate's waypoints move together in its plane by o (along the
+// width, height axes) within a box lo <= o <= hi. At fixed durations the spline's cost is quadratic in its
+// waypoints: the offsets solve a small box-constrained QP (gradient: the jump of p^(2S-1) at each joint; Hessian:
+// one spline solve per offset coordinate) by projected coordinate descent, exact per coordinate.
 #pragma once
 #include <Eigen/Dense>
 #include <vector>

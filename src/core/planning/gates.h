@@ -1,5 +1,4 @@
-// Gates as the planners see them, the waypoints made from them, and the check
-// that a trajectory passes through an opening with room for the vehicle.
+// Gates as the planners see them, the waypoints made from them, and where a trajectory crosses an opening.
 #pragma once
 #include <Eigen/Dense>
 #include <array>
@@ -35,20 +34,17 @@ void orientGates(std::vector<GateWaypoint>* gates, const Eigen::Vector3d& start)
 // than turn_deg.
 void markEntries(std::vector<GateWaypoint>* gates, const Eigen::Vector3d& start, double turn_deg);
 
-// A waypoint of the long horizon: position, the normal of the gate it belongs to,
-// the gate's index in the list and whether it is the gate centre.
+// A waypoint of the long horizon: position, its gate's normal and index in the list, whether it is the centre.
 struct PathWaypoint {
   Eigen::Vector3d p;
   Eigen::Vector3d normal;
   int gate = -1;
   bool center = true;
 };
-// Each gate centre, with an approach point centre - d n before it and an exit point
-// centre + d n after it when approach_distance d > 0, so the path crosses the gate
-// plane close to perpendicular (the spline passes the three collinear points).
-// With exit_distance > 0 (and approach_distance 0), also an exit point exit_distance past every gate
-// after which the race turns by more than exit_turn_deg (normal to the direction to the next gate), and an
-// entry point entry_distance before every gate marked entry.
+// Each gate centre, with an approach point centre - d n and an exit point centre + d n when approach_distance
+// d > 0. Else, with exit_distance > 0, an exit point exit_distance past every gate after which the race turns by
+// more than exit_turn_deg (normal to the direction to the next gate), and with entry_distance > 0 an entry point
+// entry_distance before every gate marked entry.
 std::vector<PathWaypoint> gateWaypoints(const std::vector<GateWaypoint>& gates, double approach_distance,
                                         double exit_distance = 0.0, double exit_turn_deg = 90.0,
                                         double entry_distance = 0.0);

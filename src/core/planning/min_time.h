@@ -51,15 +51,13 @@ class MinTimeAllocator {
   using State = MinAccelerationSpline::State;  // columns p, v
   MinTimeAllocator(const DynamicLimits& limits, const MinTimeParams& params);
 
-  // Start / end state, the inner waypoints (3 x (N-1); the free ones at their box's zero offset, the gate
-  // centre), the crossing groups (may be empty: every waypoint fixed), the initial durations (N values: a warm
-  // start, e.g. the previous plan's; empty: cold start, see init_speed_ratio, and with groups the durations
-  // are optimised alone first) and optionally the initial offsets (2 x groups). Writes the trajectory (t0, yaw
-  // coefficients zero) into *out unless refused (out untouched then).
-  // piece_vmax (N values, > 0): a speed limit on the second half of each piece, the approach to its end
-  // waypoint (as TimeAllocator::thesis: an uncertain gate's approach); first_duration > 0: the first piece
-  // keeps that duration (its gradient is held at zero, so L-BFGS never moves it); hold (N flags): pieces that
-  // keep their initial duration the same way.
+  // Start / end state, the inner waypoints (3 x (N-1); the free ones at their box's zero offset), the crossing
+  // groups (may be empty), the initial durations (N values: a warm start; empty: cold start, see init_speed_ratio,
+  // with groups the durations optimised alone first) and optionally the initial offsets (2 x groups). Writes the
+  // trajectory (t0, yaw coefficients zero) into *out unless refused (out untouched then).
+  // piece_vmax (N values, > 0): a speed limit on the second half of each piece (as TimeAllocator::thesis);
+  // first_duration > 0: the first piece keeps that duration (its gradient held at zero); hold (N flags): pieces
+  // that keep their initial duration the same way.
   MinTimeResult solve(const State& start, const State& end, const Eigen::Matrix3Xd& points,
                       const std::vector<CrossingGroup>& groups, const Eigen::VectorXd& initial_durations,
                       Trajectory* out, double t0 = 0.0, const Eigen::Matrix2Xd* initial_offsets = nullptr,

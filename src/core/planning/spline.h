@@ -3,17 +3,11 @@
 //   s.t. p(t_i) = q_i at every waypoint, p^(k)(0), p^(k)(T) given for k < S,
 // S = 2: minimum acceleration (cubic pieces, C2); S = 4: minimum snap (degree 7, C6).
 //
-// Solution method (O(N), banded): the optimal pieces are degree 2S-1 and
-// C^{2S-2} at the joints (MINCO's optimality conditions). Each piece is written
-// in Hermite form from its two end states (p, p', ..., p^(S-1)), so positions and
-// C^{S-1} hold by construction; the unknowns are the S-1 free derivatives at each
-// inner joint. Stationarity of the cost in those unknowns is exactly continuity
-// of p^(S)..p^(2S-2) at the joints, and it is a symmetric positive-definite
-// block-tridiagonal system (bandwidth 2(S-1)-1) with (S-1)x(S-1) blocks:
-// factorised in place once by block LDL^T (no pivoting needed, SPD), with the
-// three axes as three right-hand sides. That is (S-1)(N-1) unknowns instead of
-// MINCO's 2SN coefficients, same optimum (checked against a dense KKT solve in
-// the tests).
+// Solution (O(N)): the optimal pieces are degree 2S-1 and C^{2S-2} at the joints (MINCO's optimality
+// conditions). Each piece is in Hermite form from its two end states (p, ..., p^(S-1)); the unknowns are the S-1
+// free derivatives at each inner joint, whose stationarity (continuity of p^(S)..p^(2S-2)) is a symmetric
+// positive-definite block-tridiagonal system with (S-1)x(S-1) blocks, factorised once by block LDL^T, the three
+// axes as right-hand sides: (S-1)(N-1) unknowns instead of MINCO's 2SN coefficients, the same optimum.
 #pragma once
 #include <Eigen/Dense>
 #include <Eigen/StdVector>
@@ -39,9 +33,8 @@ class MinDerivativeSpline {
   static constexpr int kMaxPieces = 100000;
   static constexpr double kMinDuration = 1e-3, kMaxDuration = 1e4, kMaxValue = 1e9;
 
-  // points: 3 x (N-1) inner waypoints; durations: N > 0 values, each > 0.
-  // Writes an N-piece trajectory starting at absolute time t0 (yaw coefficients
-  // zero) into *out, reusing its memory. Returns false (out untouched) on bad input
+  // points: 3 x (N-1) inner waypoints; durations: N > 0 values. Writes an N-piece trajectory starting at absolute
+  // time t0 (yaw coefficients zero) into *out, reusing its memory. Returns false (out untouched) on bad input
   // (sizes, values outside the limits above, non-finite values) and if the solution is not finite.
   bool solve(const State& start, const State& end, const Eigen::Ref<const Eigen::Matrix3Xd>& points,
              const Eigen::Ref<const Eigen::VectorXd>& durations, Trajectory* out, double t0 = 0.0);
@@ -50,8 +43,7 @@ class MinDerivativeSpline {
   double cost() const;
   int pieces() const { return n_; }
 
-  // Unit-interval Hermite data (for tests): c = hermiteInverse() * [x0 ; x1],
-  // state entries ordered p, p', ..., p^(S-1) at s = 0 then at s = 1.
+  // Unit-interval Hermite data: c = hermiteInverse() * [x0 ; x1], x0 = p, ..., p^(S-1) at s = 0, x1 at s = 1.
   static const Eigen::Matrix<double, 2 * S, 2 * S>& hermiteInverse();
   static const Eigen::Matrix<double, 2 * S, 2 * S>& unitCostHessian();
 

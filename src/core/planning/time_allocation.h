@@ -1,9 +1,7 @@
-// Time allocation for the minimum-derivative splines (thesis eqs 5.13-5.15).
-//  (1) thesis: T_i = alpha_i d_i / v_m, d_i the straight distance of piece i, v_m
-//      the nominal speed; alpha_i starts at 1 and the alpha_i of every piece whose
-//      sampled speed or acceleration exceeds v_max / a_max is raised (by the
-//      violation ratio, at least alpha_growth) until all samples are within limits.
-//  The long horizon's minimum-time allocation (analytic gradients) is planning/min_time.h; it starts from (1).
+// Time allocation for the minimum-derivative splines (thesis eqs 5.13-5.15), (1) thesis: T_i = alpha_i d_i / v_m,
+// d_i the straight distance of piece i, v_m the nominal speed; alpha_i starts at 1 and is raised (by the violation
+// ratio, at least alpha_growth) on every piece whose samples break v_max / a_max, until none does.
+// The long horizon's minimum-time allocation is planning/min_time.h; it starts from (1).
 #pragma once
 #include <Eigen/Dense>
 #include <string>
@@ -46,9 +44,9 @@ class TimeAllocator {
   TimeAllocator(const DynamicLimits& limits, const TimeAllocationParams& params)
       : limits_(limits), params_(params) {}
 
-  // Waypoints: start state, inner points (3 x (N-1)), end state. Writes *out (t0)
-  // and, if given, the durations. piece_vmax: a speed limit per piece on its second half, the
-  // approach to its end waypoint (N values). first_duration > 0: the first piece's duration, fixed.
+  // Waypoints: start state, inner points (3 x (N-1)), end state. Writes *out (t0) and, if given, the durations.
+  // piece_vmax: a speed limit per piece (N values) on its second half, the approach to its end waypoint.
+  // first_duration > 0: the first piece's duration, fixed.
   AllocationResult thesis(const State& start, const State& end, const Eigen::Matrix3Xd& points,
                           Trajectory* out, double t0 = 0.0, Eigen::VectorXd* durations = nullptr,
                           const Eigen::VectorXd* piece_vmax = nullptr, double first_duration = 0.0);

@@ -27,9 +27,7 @@ class Trajectory {
   // beyond the limits above.
   Trajectory(double t0, int order, std::vector<double> durations, std::vector<double> coefficients);
 
-  // Resizes to `pieces` pieces of degree `order` (coefficients left as they are, to be
-  // written through coeffs()); gives the trajectory a new id(). No allocation once
-  // the buffers are big enough.
+  // Resizes to `pieces` pieces of degree `order` (coefficients to be written through coeffs()); a new id().
   void reset(double t0, int order, int pieces);
   double* coeffs(int piece, int dim) { return &coefficients_[index(piece, dim)]; }
   const double* coeffs(int piece, int dim) const { return &coefficients_[index(piece, dim)]; }
@@ -54,8 +52,7 @@ class Trajectory {
   Eigen::Vector3d derivative(double t, int k) const;
   Eigen::Vector3d position(double t) const { return derivative(t, 0); }
   double yaw(double t, int k = 0) const;
-  // Position, velocity, acceleration, jerk, yaw and yaw rate at t (thesis: the
-  // short-horizon reference the controller tracks).
+  // Position, velocity, acceleration, jerk, yaw and yaw rate at t (the reference the controller tracks).
   FlatReference reference(double t) const;
   // One reference every dt from t0 to the end (the end included); empty if dt is not positive or the
   // trajectory would need more than kMaxSamples samples.

@@ -8,19 +8,13 @@
 
 namespace dr {
 
-// Fills the yaw polynomial of every piece of *traj: the heading is sampled every
-// sample_dt from yaw0 at the start, each step moving towards atan2(v_y, v_x)
-// (unwrapped: the nearest equivalent angle) by at most yaw_rate_max * dt, and kept
-// when the horizontal speed is below min_speed. Each piece then gets the
-// polynomial (degree min(order, 5)) matching the sampled yaw at both ends and, from
-// degree 4, its rate there too (C1 yaw), and the inner samples in least squares.
-//
-// guide (optional) changes the heading each step moves towards:
-// - gaze: one point per piece (NaN: none; another count throws std::invalid_argument): while the sample is
-//   more than yaw.gaze_min_distance (horizontal) from it and moving (the min_speed test below), face that
-//   point, the gate the piece flies to (the camera finds a gate not yet seen before the velocity turns to it);
-// - follow: face follow's yaw at follow_t + (sample time - traj's start) (the short horizon keeps the long
-//   plan's heading).
+// Fills the yaw polynomial of every piece of *traj: the heading is sampled every sample_dt from yaw0 at the start,
+// each step moving towards atan2(v_y, v_x) (unwrapped) by at most yaw_rate_max * dt, kept when the horizontal speed
+// is below min_speed. Each piece gets the polynomial (degree min(order, 5)) matching the sampled yaw at both ends
+// (from degree 4 its rate too: C1) and the inner samples in least squares. guide (optional) changes the target:
+// - gaze: one point per piece (NaN: none; another count throws std::invalid_argument): while the sample is more
+//   than yaw.gaze_min_distance (horizontal) from it and moving, face that point (the gate the piece flies to);
+// - follow: face follow's yaw at follow_t + (sample time - traj's start) (the short horizon: the long plan's).
 struct YawGuide {
   const std::vector<Eigen::Vector3d>* gaze = nullptr;
   const Trajectory* follow = nullptr;
