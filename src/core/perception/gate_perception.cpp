@@ -1,5 +1,6 @@
 #include "perception/gate_perception.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <opencv2/calib3d.hpp>
@@ -290,10 +291,8 @@ void GatePerception::update(double t, const std::vector<MarkerPixel>& markers, c
     ++stats_.rejected_frames;
     return;
   }
-  Eigen::Isometry3d T_world_body = Eigen::Isometry3d::Identity();
-  T_world_body.linear() = q_world_body.normalized().toRotationMatrix();
-  T_world_body.translation() = p_world_body;
-  const Eigen::Isometry3d T_world_camera = T_world_body * T_body_camera_;
+  const Eigen::Isometry3d T_world_camera =
+      Eigen::Translation3d(p_world_body) * q_world_body.normalized() * T_body_camera_;
   // A covariance that is not one (not finite, negative variances) is not used: the pixels' noise alone.
   Mat6 pose_covariance = 0.5 * (pose_covariance_in + pose_covariance_in.transpose());
   if (!pose_covariance.allFinite() || (pose_covariance.diagonal().array() < 0.0).any()) {
@@ -316,14 +315,11 @@ void GatePerception::update(double t, const std::vector<MarkerPixel>& markers, c
     by_gate[m.gate].push_back(m);
   }
   for (auto& [name, ms] : by_gate) {
-    std::array<int, 4> count{0, 0, 0, 0};
-    for (const auto& m : ms) ++count[m.id - 1];
-    std::vector<MarkerPixel> unique;
+    std::vector<MarkerPixel> unique;  // two markers that claim one corner: neither is trusted
     for (const auto& m : ms) {
-      if (count[m.id - 1] == 1)
-        unique.push_back(m);
-      else
-        ++stats_.malformed_markers;  // two markers claim one corner: trust neither
+      const auto same = [&](const MarkerPixel& o) { return o.id == m.id; };
+      if (std::count_if(ms.begin(), ms.end(), same) == 1) unique.push_back(m);
+      else ++stats_.malformed_markers;
     }
     Estimate& e = estimates_[index_.at(name)];
     if (params_.filter == Params::Filter::Reprojection) {
