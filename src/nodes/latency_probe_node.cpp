@@ -6,7 +6,7 @@
 //   params: ~out (YAML file for the figures; empty: print only),
 //           ~tcp_nodelay (default true; false subscribes like a node without tcpNoDelay(), to see
 //           what Nagle's algorithm on the publisher's side costs that link),
-//           ~raw (optional CSV of every arrival: topic,stamp_ns,steady_wall_ns, for offline analysis)
+//           ~raw (optional CSV of every arrival: topic,stamp_ns,wall_ns (steady), for offline analysis)
 // Figures (microseconds, count / median / p90 / p99 / max):
 //   gate_to_trajectory: gate estimate arrival -> first long trajectory arriving after it whose
 //                       header stamp (its t0) is >= the gate message's stamp

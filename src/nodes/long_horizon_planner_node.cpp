@@ -119,8 +119,7 @@ class LongHorizonNode {
     const ros::Time now = ros::Time::now();
     if ((now - last_path_).toSec() > 0.1 || now < last_path_) {
       last_path_ = now;
-      const nav_msgs::Path path = toPathMsg(tr, 0.05, ros::Time(tr.t0()));
-      path_pub_.publish(path);
+      path_pub_.publish(toPathMsg(tr, 0.05, ros::Time(tr.t0())));
     }
     if (marker_pub_.getNumSubscribers() > 0) {
       visualization_msgs::MarkerArray ma;

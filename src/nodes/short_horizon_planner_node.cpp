@@ -89,8 +89,7 @@ class ShortHorizonNode {
         stamp >= last_path_)
       return;
     last_path_ = stamp;
-    const nav_msgs::Path path = toPathMsg(stage_->shortTrajectory(), 0.02, stamp);
-    path_pub_.publish(path);
+    path_pub_.publish(toPathMsg(stage_->shortTrajectory(), 0.02, stamp));
   }
 
   PlannerParams params_;
