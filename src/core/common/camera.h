@@ -1,6 +1,5 @@
 // The IR beacon camera as the racer models it: a pinhole without distortion, its place on the body, and
 // the marker pixels it reports. Shared by perception and the VIO estimator.
-//
 // Frames: world z up; body x forward, y left, z up; camera = optical frame (z forward, x right, y down).
 // T_a_b maps points of frame b into frame a.
 #pragma once
@@ -14,16 +13,14 @@
 
 namespace dr {
 
-// Pinhole camera without distortion (FlightGoggles' IR beacon camera).
 struct CameraIntrinsics {
   int width = 0, height = 0;        // px
   double fx = 0, fy = 0, cx = 0, cy = 0;  // px
   // From the `camera` section of config/vehicle/flightgoggles.yaml (width, height, fx, fy, cx, cy).
   static CameraIntrinsics fromYaml(const YamlFile& camera);
   Eigen::Matrix3d K() const;
-  // Pixel of a camera-frame point (z > 0 assumed by the caller).
+  // The pixel of a camera-frame point and its derivative d project / d p_camera (z > 0 assumed by the caller).
   Eigen::Vector2d project(const Eigen::Vector3d& p_camera) const;
-  // d project / d p_camera (2x3) at a camera-frame point (z > 0 assumed by the caller).
   Eigen::Matrix<double, 2, 3> projectJacobian(const Eigen::Vector3d& p_camera) const;
   bool inImage(const Eigen::Vector2d& px) const;
 };

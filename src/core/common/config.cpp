@@ -146,7 +146,6 @@ std::vector<std::string> YamlFile::keys() const {
   return out;
 }
 
-
 void YamlFile::refuseUnknownKeys() const { refuseUnknown(node_, prefix_); }
 
 void YamlFile::refuseUnknown(const YAML::Node& n, const std::string& prefix) const {

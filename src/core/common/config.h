@@ -1,7 +1,6 @@
-// YAML loading with validation: every error names the file, the key and the value.
-// The one place where parameter files are read; a module's params struct has a
-// static fromYaml(const YamlFile&) built from these helpers. An optional key's default is the struct member's
-// initializer (y.getDouble("key", p.key, min, max)).
+// YAML loading with validation, every error naming the file, the key and the value: the one place where parameter
+// files are read. A module's params struct has a static fromYaml(const YamlFile&) built from these helpers; an
+// optional key's default is the struct member's initializer (y.getDouble("key", p.key, min, max)).
 #pragma once
 #include <Eigen/Dense>
 #include <memory>

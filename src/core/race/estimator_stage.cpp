@@ -42,10 +42,4 @@ std::optional<Odometry> EstimatorStage::tick(double t) {
   return at(t);
 }
 
-void EstimatorStage::startVio(const CameraIntrinsics& camera, const Eigen::Isometry3d& T_body_camera,
-                              const std::vector<VioEkf::MapGate>& gates, double t, const Eigen::Vector3d& p,
-                              const Eigen::Quaterniond& q) {
-  estimator_.startVio(camera, T_body_camera, gates, t, p, q);
-}
-
 }  // namespace dr

@@ -35,7 +35,9 @@ class EstimatorStage {
   // vio: the camera, the gate map and the start pose at rest; then beacon frames and ranges (m along body -z).
   void startVio(const CameraIntrinsics& camera, const Eigen::Isometry3d& T_body_camera,
                 const std::vector<VioEkf::MapGate>& gates, double t, const Eigen::Vector3d& p,
-                const Eigen::Quaterniond& q);
+                const Eigen::Quaterniond& q) {
+    estimator_.startVio(camera, T_body_camera, gates, t, p, q);
+  }
   void markers(double t, const std::vector<MarkerPixel>& markers) { estimator_.onMarkers(t, markers); }
   void range(double t, double range) { estimator_.onRange(t, range); }
 
