@@ -90,8 +90,7 @@ double LongHorizonPlanner::arrival(const Draft& d, long key) const {
 
 // The waypoints of the gates left, keyed by race slot (slot * 3 + rank within the gate), without the leading
 // ones the drone is done with: those the last plan had dropped or reaches within kMinLead; without its timing,
-// those the drone is on top of, or past (along their gate normal) while near the gate (a drone beside a gate's
-// plane but far from the gate, as on a course that starts level with a gate, has not passed it).
+// those the drone is on top of, or past (along their gate normal) while within kNearGate of the gate.
 LongHorizonPlanner::Draft LongHorizonPlanner::draft(const VehicleState& state, const std::vector<GateWaypoint>& gates,
                                                     int first_slot, bool from_previous) const {
   Draft d;

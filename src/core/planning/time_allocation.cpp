@@ -129,8 +129,7 @@ AllocationResult TimeAllocator<S>::thesis(const State& start, const State& end, 
     const Eigen::Vector3d b = i == N - 1 ? Eigen::Vector3d(end.col(0)) : Eigen::Vector3d(points.col(i));
     d[i] = (b - a).norm();  // eq. 5.14: straight-line length of piece i
   }
-  // Boundary velocities / accelerations above the limits cannot be fixed by time:
-  // judge against the larger of the limit and what the boundary imposes.
+  // Boundary values beyond a limit cannot be fixed by time: judge against the larger of the limit and them.
   const double vlim = std::max({limits_.v_max, start.col(1).norm(), end.col(1).norm()});
   const double alim = S > 2 ? std::max({limits_.a_max, start.col(2).norm(), end.col(2).norm()}) : limits_.a_max;
   // Likewise the drag at a boundary velocity: c |v| v + g z is what no time scale can shrink (the thrust and
@@ -143,10 +142,9 @@ AllocationResult TimeAllocator<S>::thesis(const State& start, const State& end, 
       blim.tilt_max_deg = std::max(blim.tilt_max_deg, 1.05 * std::atan2(f.head<2>().norm(), f.z()) * 180.0 / M_PI);
   }
   const DynamicLimits* lim = params_.all_limits ? &blim : nullptr;
-  // Two ways to raise alpha (eq. 5.15): per piece (the thesis's: only the violating pieces, by their violation
-  // ratio; it can diverge on minimum-snap splines), and uniformly (every alpha by the worst ratio: speed scales with
-  // 1/alpha, acceleration with 1/alpha^2, so it always converges); the feasible result with the shorter total time
-  // is kept.
+  // Two ways to raise alpha (eq. 5.15): per piece (the thesis's: the violating pieces by their ratio; it can diverge
+  // on minimum-snap splines), and uniformly (every alpha by the worst ratio: speed scales with 1/alpha, acceleration
+  // with 1/alpha^2, so it always converges); the feasible result with the shorter total time is kept.
   auto vtail = [&](int i) { return piece_vmax ? (*piece_vmax)[i] : 1e300; };  // the approach to an unseen gate
   Trajectory best, tr;
   bool best_ok = false;
