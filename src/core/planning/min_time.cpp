@@ -95,11 +95,7 @@ std::string MinTimeAllocator::setProblem(const State& start, const State& end, c
   fmin_ = l.thrust_accel_min / m;
   cos_tilt_ = tilt < 90.0 ? std::cos(m * tilt * M_PI / 180.0) : -2.0;
   wl_ = m * l.roll_pitch_rate_max;
-  pos_.resize(3, N + 1);
-  vel_.resize(3, N + 1);
-  mu_.resize(3, N + 1);
-  gpos_.resize(3, N + 1);
-  gvel_.resize(3, N + 1);
+  for (Eigen::Matrix3Xd* b : {&pos_, &vel_, &mu_, &gpos_, &gvel_}) b->resize(3, N + 1);
   piv_.resize(N + 1);
   low_.resize(N + 1);
   coef_.resize(N);

@@ -45,14 +45,12 @@ bool ShortHorizonPlanner::update(const Trajectory& lt, const VehicleState& state
   if (lt.empty() || !isValid(state) || !state.a.allFinite()) return false;
   const ShortHorizonParams& sp = params_.short_horizon;
   const double t0 = lt.t0(), tend = lt.endTime();
-  double guess;
   if (!have_tc_ || lt.id() != long_id_) {  // new long trajectory: restart the search (6.3.2)
-    guess = std::clamp(state.t, t0, tend);
+    t_c_ = std::clamp(state.t, t0, tend);
     long_id_ = lt.id();
     have_tc_ = true;
-  } else {
-    guess = t_c_;
   }
+  const double guess = t_c_;
   // Start state: the drone's p, v, a (thesis 6.3), or, while the drone is within max_deviation of it, the last
   // short horizon's p, v, a, j at state.t (the plan stays continuous and the feedback is left to the controller).
   const bool have_last = !last_.empty() && state.t >= last_.t0() && state.t <= last_.endTime();
