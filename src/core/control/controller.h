@@ -1,5 +1,4 @@
-// Controllers of thesis chapter 4: state + flat reference in, body rates +
-// collective thrust out (FlightGoggles' RateThrust input).
+// Controllers of thesis chapter 4: state + flat reference in, body rates + collective thrust out (RateThrust).
 #pragma once
 #include <memory>
 #include <optional>
@@ -30,8 +29,8 @@ struct ControllerOverrides {
 // The gains `key` of a controller section: 3 numbers, each in [0, 1000] (else ConfigError).
 Eigen::Vector3d readGains(const YamlFile& section, const std::string& key);
 
-// kind: "small_angle" | "geometric"; controller_yaml: config/controller.yaml
-// (sections small_angle / geometric). Throws ConfigError on an unknown kind or a bad gain.
+// kind: "small_angle" | "geometric"; controller_yaml: config/controller.yaml (sections small_angle / geometric).
+// Throws ConfigError on an unknown kind or a bad gain.
 std::unique_ptr<Controller> makeController(const std::string& kind, const YamlFile& controller_yaml,
                                            const ControlLimits& limits,
                                            const ControllerOverrides& overrides = {});

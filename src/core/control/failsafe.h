@@ -1,10 +1,9 @@
 // Controller watchdog fail-safe: what to fly when an input falls silent.
-//  - No state (the estimator is silent): dead reckoning from the last state with the commands sent
-//    (the rate loop is taken to track them, drag ignored): rates that bring the thrust axis back to
-//    vertical, thrust that cancels the predicted vertical velocity (level hover), then after hover_time a
-//    descent at descent_speed down to land_height, then the minimum thrust.
-//  - State but no reference (the planners are silent): closed loop on the state: hold the position
-//    and yaw where the reference stopped, then after hover_time descend at descent_speed to land_height.
+//  - No state (the estimator is silent): dead reckoning from the last state with the commands sent (the rate loop
+//    taken to track them, drag ignored): rates that bring the thrust axis back to vertical, thrust that cancels the
+//    predicted vertical velocity, after hover_time a descent at descent_speed to land_height, then minimum thrust.
+//  - State but no reference (the planners are silent): closed loop on the state, holding the position and yaw
+//    where the reference stopped, after hover_time descending at descent_speed to land_height.
 #pragma once
 #include "common/types.h"
 #include "control/limits.h"

@@ -1,14 +1,12 @@
-// Differential flatness (thesis section 3.2): feed-forward body rates of a
-// reference trajectory, and the drag feed-forward terms.
+// Differential flatness (thesis section 3.2): feed-forward body rates of a reference, and the drag feed-forward.
 #pragma once
 #include <Eigen/Dense>
 
 namespace dr {
 
-// Body rates (rad/s, in the frame R) of a vehicle with attitude R, collective
-// thrust per mass `thrust_per_mass` (m/s^2, > 0) following jerk j (m/s^3) and yaw rate:
-//   h_omega = m/u1 (j - (z_B . j) z_B),  p = -h_omega . y_B,  q = h_omega . x_B,
-//   r = yaw_rate z_W . z_B.
+// Body rates (rad/s, in the frame R) of a vehicle with attitude R and collective thrust per mass thrust_per_mass
+// (m/s^2, > 0) following jerk j (m/s^3) and yaw rate:
+//   h_omega = m/u1 (j - (z_B . j) z_B),  p = -h_omega . y_B,  q = h_omega . x_B,  r = yaw_rate z_W . z_B.
 Eigen::Vector3d flatBodyRates(const Eigen::Matrix3d& R, double thrust_per_mass,
                               const Eigen::Vector3d& jerk, double yaw_rate);
 

@@ -23,9 +23,8 @@ RateThrustCommand GeometricController::compute(const VehicleState& s, const Flat
     a_ff += dragCompensation(limits_.drag_coefficient, ref.v);
     j_ff += dragCompensationRate(limits_.drag_coefficient, ref.v, ref.a);
   }
-  // thesis 4.26: F_des = m (r_ddot_T + Kp e_p + Kv e_v) + m g z_W. The thesis prints
-  // "- m g z_W"; with z up that would ask for thrust along gravity (a typo): gravity
-  // is compensated upward here, and at hover F_des = m g z_W.
+  // thesis 4.26: F_des = m (r_ddot_T + Kp e_p + Kv e_v) + m g z_W. The thesis prints "- m g z_W", a typo (with
+  // z up it asks for thrust along gravity): at hover F_des = m g z_W.
   Eigen::Vector3d F = m * (a_ff + params_.kp.cwiseProduct(ref.p - s.p) +
                            params_.kv.cwiseProduct(ref.v - s.v) +
                            Eigen::Vector3d(0, 0, limits_.gravity));
@@ -42,8 +41,7 @@ RateThrustCommand GeometricController::compute(const VehicleState& s, const Flat
   Eigen::Vector3d w_ff = Eigen::Vector3d::Zero();
   if (params_.feedforward)
     w_ff = flatBodyRates(R_des, clampThrust(F_norm, limits_) / m, j_ff, ref.yaw_rate);
-  // thesis 4.38: omega_c = omega_T - K_R e_R; omega_T is expressed in the body frame
-  // (R^T R_des, the identity once the attitude error is zero).
+  // thesis 4.38: omega_c = omega_T - K_R e_R, omega_T in the body frame (R^T R_des: identity at zero error).
   Eigen::Vector3d rates = R.transpose() * R_des * w_ff - params_.k_r.cwiseProduct(e_R);
   rates = boostRateCommand(rates, s.w, params_.inner_loop_boost);
 

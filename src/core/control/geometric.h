@@ -1,5 +1,5 @@
-// Large-angle geometric controller on SO(3) (Mellinger & Kumar 2011; thesis
-// 4.26-4.32 and 4.38 for the rate output), with flatness feed-forward rates.
+// Large-angle geometric controller on SO(3) (Mellinger & Kumar 2011; thesis 4.26-4.32, 4.38 for the rate output),
+// with flatness feed-forward rates.
 #pragma once
 #include "control/controller.h"
 

@@ -1,7 +1,6 @@
-// Command limits of the controllers, all in one place: collective thrust range,
-// tilt limit, body-rate limits, and the fail-safe commands.
-// Vehicle constants come from config/vehicle/flightgoggles.yaml through this
-// struct (control does not link dynamics); the margins from config/controller.yaml.
+// Command limits of the controllers, all in one place: collective thrust range, tilt limit, body-rate limits, and
+// the fail-safe commands. Vehicle constants from config/vehicle/flightgoggles.yaml through this struct (control
+// does not link dynamics), the margins from config/controller.yaml.
 #pragma once
 #include <Eigen/Dense>
 
@@ -28,10 +27,9 @@ struct ControlLimits {
   double hoverThrust() const { return mass * gravity; }
 };
 
-// Tilt limit on a desired force (N, world): if the force leans more than max_tilt
-// from world z, its horizontal part is shortened so the vertical part (altitude) is
-// kept (Faessler et al. 2017: attitude/altitude first). A force with no upward part
-// becomes its projection on the tilt-limit direction (>= 0, then the thrust floor applies).
+// Tilt limit on a desired force (N, world): leaning more than max_tilt from world z, its horizontal part is
+// shortened, the vertical part (altitude) kept (Faessler et al. 2017: attitude/altitude first). A force with no
+// upward part becomes its projection on the tilt-limit direction (>= 0, then the thrust floor applies).
 Eigen::Vector3d limitTilt(const Eigen::Vector3d& force, const ControlLimits& limits);
 
 // Collective thrust clamped to [min_thrust, max_thrust]; NaN -> hover thrust.
@@ -40,28 +38,24 @@ double clampThrust(double thrust, const ControlLimits& limits);
 // Per-axis clamp of body rates to +-rate_command_max; NaN components -> 0.
 Eigen::Vector3d clampRates(const Eigen::Vector3d& rates, const ControlLimits& limits);
 
-// Inner-loop compensation: the simulator's rate loop (angular acceleration
-// 9 (omega_cmd - omega_filtered), 30 Hz gyro filter) has a ~0.15 s time constant;
-// sending omega_c + (boost - 1)(omega_c - omega) raises its effective proportional
-// gain by `boost`. boost = 1 returns omega_c unchanged.
+// Inner-loop compensation: the simulator's rate loop (angular acceleration 9 (omega_cmd - omega_filtered), 30 Hz
+// gyro filter) has a ~0.15 s time constant; sending omega_c + (boost - 1)(omega_c - omega) raises its effective
+// proportional gain by `boost` (1: omega_c unchanged).
 Eigen::Vector3d boostRateCommand(const Eigen::Vector3d& omega_c, const Eigen::Vector3d& omega,
                                  double boost);
 
 // Level-hover fail-safe: thrust m g (clamped), zero rates.
 RateThrustCommand hoverCommand(const ControlLimits& limits, double t);
 
-// The last step of every controller: clamp thrust and rates; a command with any
-// non-finite field becomes hoverCommand. The output always satisfies
-// isValid() and the limits.
+// The last step of every controller: thrust and rates clamped, a command with any non-finite field becomes
+// hoverCommand. The output is always isValid() and within the limits.
 RateThrustCommand applyLimits(const RateThrustCommand& cmd, const ControlLimits& limits);
 
-// Reference that holds the state's position and yaw (zero derivatives): the
-// fail-safe reference before any reference has arrived.
+// Reference holding the state's position and yaw (zero derivatives): the fail-safe before any reference came.
 FlatReference holdReference(const VehicleState& state);
 
-// FlightGoggles arms on the first command with thrust >= arming_thrust (9.9 N, above the
-// 9.81 N hover): for arm_duration seconds after the racer's first command the thrust is
-// raised to at least arming_thrust. Shared by the controller node and the batch racer.
+// FlightGoggles arms on the first command with thrust >= arming_thrust (9.9 N, above the 9.81 N hover): for
+// arm_duration s after the racer's first command the thrust is raised to at least that (controller node, batch racer).
 inline double armingThrust(double thrust, double time_since_first_command, double arm_duration,
                            const ControlLimits& limits) {
   return time_since_first_command < arm_duration ? std::max(thrust, limits.arming_thrust) : thrust;

@@ -1,5 +1,5 @@
-// Small-angle (linear) controller: PD position loop on the model linearised at
-// hover (thesis 4.16-4.21), attitude loop with rate output (4.35-4.37).
+// Small-angle (linear) controller: PD position loop on the model linearised at hover (thesis 4.16-4.21), attitude
+// loop with rate output (4.35-4.37).
 #pragma once
 #include "control/controller.h"
 
@@ -17,9 +17,8 @@ struct SmallAngleParams {
   static SmallAngleParams fromYaml(const YamlFile& section);  // config/controller.yaml: small_angle
 };
 
-// Inversion of the hover-linearised model (thesis 4.19-4.21): commanded
-// acceleration a (m/s^2, world) and yaw -> (u1 [N], phi_des, theta_des [rad]).
-// ZYX Euler angles, body x forward, y left, z up.
+// Inversion of the hover-linearised model (thesis 4.19-4.21): commanded acceleration a (m/s^2, world) and yaw ->
+// (u1 [N], phi_des, theta_des [rad]); ZYX Euler angles, body x forward, y left, z up.
 Eigen::Vector3d smallAngleInversion(const Eigen::Vector3d& a, double yaw, double mass, double g);
 
 // ZYX Euler angles (roll, pitch, yaw) of a rotation R = Rz(yaw) Ry(pitch) Rx(roll).

@@ -132,9 +132,8 @@ void Quadrotor::step() {
   }
   Eigen::Vector3d kick = Eigen::Vector3d::Zero();
   if (params_.process_noise) {
-    // White accelerations of variance q/dt per step (q per second), as FlightGoggles: the angular one
-    // enters the rate at once; the linear one is part of the specific force the accelerometer reads
-    // now and acts on the velocity over the next step.
+    // White accelerations of variance q/dt per step (q per second), as FlightGoggles: the angular one enters
+    // the rate at once, the linear one (the kick) acts over the next step (quadrotor.h).
     const double sa = std::sqrt(params_.angular_process_noise * dt);
     for (int i = 0; i < 3; ++i) state_.w(i) += sa * normal_(rng_);
     const double sl = std::sqrt(params_.linear_process_noise / dt);
@@ -159,14 +158,8 @@ Eigen::Vector3d Quadrotor::specificForceBody() const {
 }
 
 VehicleState Quadrotor::vehicleState() const {
-  VehicleState s;
-  s.t = t_;
-  s.p = state_.p;
-  s.v = state_.v;
-  s.q = state_.q;
-  s.w = state_.w;
-  s.a = armed_ ? accel_world_ : Eigen::Vector3d::Zero();  // without the process-noise kick
-  return s;
+  const Eigen::Vector3d a = armed_ ? accel_world_ : Eigen::Vector3d::Zero();  // without the process-noise kick
+  return {t_, state_.p, state_.v, state_.q, state_.w, a};
 }
 
 }  // namespace dr

@@ -1,10 +1,8 @@
-// FlightGoggles v2 quadrotor (AlphaPilot 2019): rigid body, X-frame mixer, first-order motors,
-// quadratic drag, gyro low-pass + rate PID inner loop, process noise, IMU, arming. Fixed step params.dt.
-// As FlightGoggles' flightgoggles_uav_dynamics node: each rotor's thrust acts with lever moment_arm on
-// roll and pitch, rotors FL, BL, BR, FR spin -,+,-,+ in yaw, the rate loop's low-pass filter is fed
-// the IMU's gyro sample of the previous step, and the accelerometer reads the specific force including
-// the linear process-noise kick (which then acts over the next step).
-// Frames: world z up; body x forward, y left, z up; q maps body to world.
+// FlightGoggles v2 quadrotor (AlphaPilot 2019) as its flightgoggles_uav_dynamics node: rigid body, X-frame mixer
+// (each rotor's lever on roll and pitch is moment_arm; rotors FL, BL, BR, FR spin -,+,-,+ in yaw), first-order
+// motors, quadratic drag, rate PID inner loop on the low-passed gyro sample of the previous step, process noise,
+// IMU (the specific force includes the linear process-noise kick, which then acts over the next step), arming.
+// Fixed step params.dt. Frames: world z up; body x forward, y left, z up; q maps body to world.
 #pragma once
 #include <Eigen/Dense>
 #include <cstdint>
@@ -57,8 +55,7 @@ class Quadrotor {
   const RateThrustCommand& command() const { return cmd_; }
   // Overwrite the physical state (tests and tools; does not change arming).
   void setState(const State& s);
-  // Roll and pitch levers (body y and -x, m) and yaw-torque signs of rotors FL, BL, BR, FR, as
-  // FlightGoggles: the lever of each rotor on roll and on pitch is moment_arm itself.
+  // Roll and pitch levers (body y and -x, m; each moment_arm itself) and yaw-torque signs of rotors FL, BL, BR, FR.
   static Eigen::Matrix<double, 2, 4> rotorLevers(double arm);
   static Eigen::Vector4d yawSigns();
 

@@ -31,7 +31,8 @@ CommandGate::Verdict CommandGate::check(RateThrustCommand* c, double now, bool l
 }
 
 const char* CommandGate::name(Verdict v) {
-  static const char* const names[] = {"accepted", "clamped", "not finite", "stamped in the future", "stamped in the past"};
+  static const char* const names[] = {"accepted", "clamped", "not finite", "stamped in the future",
+                                      "stamped in the past"};
   return names[static_cast<int>(v)];
 }
 

@@ -1,11 +1,9 @@
 // What the simulator bridge accepts as a rate + thrust command, decided in one place (ROS-free):
 //  - finite, thrust >= 0 (else NotFinite, dropped);
-//  - stamped for the current control period: in lockstep within tol of the period's start, in
-//    realtime no later than the sim clock + tol and no older than realtime_window, and never older than
-//    the last accepted command (else Future / Past, dropped). One forged stamp far ahead is dropped and
-//    leaves the pacing as it was;
-//  - thrust clamped to [0, max_thrust] (the rotors' limit) and each body rate to +-max_rate (Clamped,
-//    counted, then accepted).
+//  - stamped for the current control period: in lockstep within tol of the period's start, in realtime no later
+//    than the sim clock + tol and no older than realtime_window, and never older than the last accepted command
+//    (else Future / Past, dropped). One forged stamp far ahead is dropped and leaves the pacing as it was;
+//  - thrust clamped to [0, max_thrust] (the rotors' limit), each body rate to +-max_rate (Clamped, then accepted).
 #pragma once
 #include <cstdint>
 

@@ -233,9 +233,8 @@ Course Course::loadFile(const std::string& path, const std::string& data_dir) {
 }
 
 int Course::gateIndex(const std::string& name) const {
-  for (size_t i = 0; i < nominal_.size(); ++i)
-    if (nominal_[i].name == name) return static_cast<int>(i);
-  return -1;
+  const auto it = std::find_if(nominal_.begin(), nominal_.end(), [&](const Gate& g) { return g.name == name; });
+  return it == nominal_.end() ? -1 : static_cast<int>(it - nominal_.begin());
 }
 
 const Gate& Course::nominalGate(const std::string& name) const {
@@ -331,13 +330,11 @@ void Course::setTrueFromSeed(uint64_t seed, double bound_scale) {
   };
   true_ = nominal_;
   for (size_t i = 0; i < nominal_.size(); ++i) {
-    GatePerturbation p;
-    p.dx = draw(nominal_[i].perturbation_bound.x());
-    p.dy = draw(nominal_[i].perturbation_bound.y());
-    p.yaw_deg = draw(nominal_[i].perturbation_bound.z());
-    p.dz = draw(nominal_[i].bound_dz);  // course files only: FlightGoggles' bounds draw nothing here
-    p.tilt_deg = draw(nominal_[i].bound_tilt_deg);
-    true_[i].corners = perturbCorners(nominal_[i].corners, p, nominal_[i].pivot);
+    const Gate& g = nominal_[i];
+    // Drawn in this order (a braced list is evaluated left to right); dz, tilt: course files only (else 0, no draw).
+    const GatePerturbation p{draw(g.perturbation_bound.x()), draw(g.perturbation_bound.y()),
+                             draw(g.perturbation_bound.z()), draw(g.bound_dz), draw(g.bound_tilt_deg)};
+    true_[i].corners = perturbCorners(g.corners, p, g.pivot);
     true_[i].pivot += Eigen::Vector2d(p.dx, p.dy);
   }
   true_source_ = "seed " + std::to_string(seed) + (bound_scale == 1.0 ? "" : " (bounds x" + std::to_string(bound_scale) + ")");

@@ -39,10 +39,9 @@ struct GatePerturbation {
 };
 std::array<Eigen::Vector3d, 4> perturbCorners(const std::array<Eigen::Vector3d, 4>& corners,
                                               const GatePerturbation& p, const Eigen::Vector2d& pivot);
-// The pivot FlightGoggles used: the corner mean (README of the challenge data), except for the two
-// big diagonal gates 14 and 22, whose Unity origin sits 1.25 m off the mean along the gate; their
-// pivots were fitted to the 50 official draws (both sets agree to 0.1 mm) and are used only if the
-// gate's nominal corner mean matches the official nominal file. pivot_model "corner_mean" skips them.
+// The pivot FlightGoggles used: the corner mean (README of the challenge data), but for the big diagonal gates 14
+// and 22 (Unity origin 1.25 m off the mean along the gate): pivots fitted to the 50 official draws (both sets agree
+// to 0.1 mm), used if the gate's nominal corner mean is the official one. pivot_model "corner_mean" skips them.
 Eigen::Vector2d flightGogglesPivot(const std::string& name, const std::array<Eigen::Vector3d, 4>& nominal_corners);
 
 // `located` reordered to the corner order of `nominal`: a marker keeps its ID wherever the gate moves, but

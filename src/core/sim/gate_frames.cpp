@@ -30,14 +30,10 @@ GateFrames::GateFrames(const std::vector<Gate>& gates, const GateFrameParams& pa
       Eigen::Vector3d out = mid - c;
       out -= out.dot(e) * e + out.dot(n) * n;  // in-plane, perpendicular to the edge
       out.normalize();
-      Box box;
-      box.axes.col(0) = e;
-      box.axes.col(1) = out;
-      box.axes.col(2) = e.cross(out);
-      box.half = Eigen::Vector3d((b - a).norm() / 2 + w, w / 2, d / 2);  // bars overlap at the corners
-      box.center = mid + out * (w / 2);
-      box.gate = static_cast<int>(gi);
-      boxes_.push_back(box);
+      Eigen::Matrix3d axes;
+      axes << e, out, e.cross(out);
+      const Eigen::Vector3d half((b - a).norm() / 2 + w, w / 2, d / 2);  // bars overlap at the corners
+      const Box& box = boxes_.emplace_back(Box{mid + out * (w / 2), axes, half, static_cast<int>(gi)});
       radius = std::max(radius, (box.center - c).norm() + box.half.norm());
     }
     bounds_.push_back({c, radius});
@@ -90,7 +86,7 @@ int GateFrames::sphereContact(const Eigen::Vector3d& p, double r) const {
 }
 
 bool GateFrames::segmentBlocked(const Eigen::Vector3d& a, const Eigen::Vector3d& b, int skip_gate) const {
-  if (a.z() < 0 || b.z() < 0) return true;  // the ground is z = 0: both ends above means the segment is
+  if (a.z() < 0 || b.z() < 0) return true;  // the ground is z = 0: both ends above, all above
   const double len = (b - a).norm();
   if (len < 1e-12) return false;
   const Eigen::Vector3d dir = (b - a) / len;

@@ -34,13 +34,11 @@ class GateFrames {
 
   // What a sphere at p of radius r touches: a gate index, kGround or kNone.
   int sphereContact(const Eigen::Vector3d& p, double r) const;
-  // True if the segment a -> b passes through a bar or below the ground.
-  // skip_gate: a gate index whose bars are not tested.
+  // True if the segment a -> b passes through a bar (not those of gate index skip_gate) or below the ground.
   bool segmentBlocked(const Eigen::Vector3d& a, const Eigen::Vector3d& b, int skip_gate = kNone) const;
-  // Marker sight line: camera -> marker, the last marker_clearance metres ignored. A marker sits on
-  // the inner edge of its own frame, so a sight line grazes that frame's bar faces whenever the gate
-  // is seen head-on: the marker's own gate (own_gate, by name) is not an occluder (FlightGoggles'
-  // beacons are visible wherever the gate itself is in view); other gates and the ground are.
+  // Sight line camera -> marker, its last marker_clearance m ignored. A marker sits on its frame's inner edge, so
+  // the line grazes that frame whenever the gate is seen head-on: the own gate (own_gate, by name) never occludes
+  // (FlightGoggles' beacons are visible wherever their gate is in view); other gates and the ground do.
   bool markerOccluded(const Eigen::Vector3d& camera, const Eigen::Vector3d& marker,
                       const std::string& own_gate = "") const;
   // Distance along the unit direction to the first bar or the ground; +inf if none within max_range.

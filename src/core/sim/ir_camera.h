@@ -1,7 +1,6 @@
-// FlightGoggles' IR-beacon camera: a noise-free pinhole (1024 x 768, fx = fy = 548.41) at the
-// centre of mass reporting every gate marker (race gate or not) that is in front of the camera,
-// inside the image and not hidden by a gate frame or the ground. Optional pixel noise, dropout
-// and wrong gate IDs (camera section of the vehicle yaml, default off).
+// FlightGoggles' IR-beacon camera: a noise-free pinhole (1024 x 768, fx = fy = 548.41) at the centre of mass
+// reporting every gate marker (race gate or not) in front of the camera, inside the image and not hidden by a gate
+// frame or the ground. Optional pixel noise, dropout and wrong gate IDs (camera section of the vehicle yaml, off).
 #pragma once
 #include <Eigen/Dense>
 #include <cstdint>

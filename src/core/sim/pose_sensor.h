@@ -1,7 +1,6 @@
-// Noisy, delayed pose sensor (a stand-in for a visual-inertial or motion-capture pose): the
-// simulator pushes the true pose every step; at `rate` a sample is taken, Gaussian noise is
-// added (position, and attitude as a small rotation vector in the body frame) and the sample
-// is delivered `latency` seconds later, stamped with the time it was taken. Seeded.
+// Noisy, delayed pose sensor (a stand-in for a visual-inertial or motion-capture pose): the simulator pushes the
+// true pose every step; at `rate` a sample is taken, Gaussian noise added (position, and attitude as a small
+// rotation vector in the body frame), and delivered `latency` s later, stamped with the time it was taken. Seeded.
 #pragma once
 #include <Eigen/Dense>
 #include <Eigen/Geometry>

@@ -35,10 +35,7 @@ bool Referee::isEvent(const Gate& g, const Eigen::Vector3d& p, double inflation,
     lo = lo.cwiseMin(g.corners[k]);
     hi = hi.cwiseMax(g.corners[k]);
   }
-  lo.array() -= inflation;
-  hi.array() += inflation;
-  for (int i = 0; i < 3; ++i)
-    if (!(p(i) > lo(i) && p(i) < hi(i))) return false;
+  if (!((p.array() > lo.array() - inflation).all() && (p.array() < hi.array() + inflation).all())) return false;
   const Eigen::Vector3d n = (g.corners[2] - g.corners[0]).cross(g.corners[1] - g.corners[0]);
   return std::abs(n.dot(p - g.corners[2])) / n.norm() < gate_width;
 }

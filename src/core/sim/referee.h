@@ -1,12 +1,10 @@
-// FlightGoggles' reporter rules (flightgoggles_reporter): a race gate is passed when the vehicle
-// position is strictly inside the axis-aligned box of its 4 corners inflated by 0.1 m and closer
-// than gate_width to the plane through corners 0, 1, 2 (no direction check); gates count in
-// order, and if a later gate fires first the skipped ones are failed. The clock starts at arming.
-// Outcome: completed (the last gate fired), timeout, collision (ends the run) or interrupted.
-// Several laps, and gates that recur in the order: the race list is every lap's gates in order; a lap
-// counts only with each of its gates passed in order (none skipped); the gate that fired last cannot fire
-// again before another one has (else one pass, or hovering in its plane, would count its next occurrence;
-// course files never list a gate twice in a row, across laps included).
+// FlightGoggles' reporter rules (flightgoggles_reporter): a race gate is passed when the vehicle position is
+// strictly inside the axis-aligned box of its 4 corners inflated by 0.1 m and closer than gate_width to the plane
+// through corners 0, 1, 2 (no direction check); gates count in order, and if a later gate fires first the skipped
+// ones are failed. The clock starts at arming. Outcome: completed (the last gate fired), timeout, collision (ends
+// the run) or interrupted. Laps, and gates that recur: the race list is every lap's gates in order; a lap counts
+// only with each of its gates passed in order; the gate that fired last cannot fire again before another one has
+// (else one pass, or hovering in its plane, would count its next occurrence).
 #pragma once
 #include <Eigen/Dense>
 #include <string>

@@ -1,6 +1,6 @@
-// The ROS-free FlightGoggles stand-in: Quadrotor + Course + gate frames + IR camera + referee +
-// rangefinder + IMU, stepped at the vehicle's fixed 1/960 s. Camera and rangefinder fire every
-// 16th step (60 Hz); the IMU every step once armed.
+// The ROS-free FlightGoggles stand-in: Quadrotor + Course + gate frames + IR camera + referee + rangefinder + IMU,
+// stepped at the vehicle's fixed 1/960 s. Camera and rangefinder fire every 16th step (60 Hz), the IMU every step
+// once armed.
 #pragma once
 #include <cmath>
 #include <limits>
