@@ -97,9 +97,7 @@ void StateEstimator::startVio(const CameraIntrinsics& camera, const Eigen::Isome
   vio_->initialize(t, p, q, v);
 }
 
-bool StateEstimator::onMarkers(double t, const std::vector<MarkerPixel>& markers) {
-  return vio_ && vio_->onMarkers(t, markers);
-}
+bool StateEstimator::onMarkers(double t, const std::vector<MarkerPixel>& m) { return vio_ && vio_->onMarkers(t, m); }
 
 bool StateEstimator::onRange(double t, double range) { return vio_ && vio_->onRange(t, range); }
 

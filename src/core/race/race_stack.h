@@ -59,8 +59,6 @@ class RaceStack {
 
   const GatePerception& perception() const { return perception_.perception(); }
   const LongHorizonTracker& longHorizon() const { return tracker_; }
-  const Trajectory& longTrajectory() const { return tracker_.trajectory(); }
-  const Trajectory& shortTrajectory() const { return short_.shortTrajectory(); }
   const FlatReference& reference() const { return controller_.lastReference(); }
   const ControllerStage& controller() const { return controller_; }
   const StateEstimator& estimator() const { return estimator_.estimator(); }
