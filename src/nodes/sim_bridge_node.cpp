@@ -253,7 +253,7 @@ class SimBridge {
     const auto& q = course_->initOrientation();
     nh_.setParam("/uav/flightgoggles_uav_dynamics/init_pose",
                  std::vector<double>{p.x(), p.y(), p.z(), q.x(), q.y(), q.z(), q.w()});
-    nh_.setParam("/uav/gate_names", course_->raceGateNames());  // last: the racing nodes wait for it, then read the rest
+    nh_.setParam("/uav/gate_names", course_->raceGateNames());  // last: the racing nodes wait for it, then the rest
   }
 
   void onCommand(const ros::MessageEvent<drone_racing::RateThrust const>& e) {
@@ -579,7 +579,7 @@ class SimBridge {
     visualization_msgs::MarkerArray arr;
     int id = 0;
     auto outline = [&](const Gate& g, const std::string& ns, float r, float gr, float b, double width) {
-      visualization_msgs::Marker m = worldMarker(ns, id++, visualization_msgs::Marker::LINE_STRIP, width, r, gr, b, 1.0f);
+      auto m = worldMarker(ns, id++, visualization_msgs::Marker::LINE_STRIP, width, r, gr, b, 1.0f);
       addOutline(g.corners, &m);
       arr.markers.push_back(m);
     };
@@ -603,7 +603,7 @@ class SimBridge {
   void publishVehicleMarker() {
     const auto& s = sim().quadrotor().state();
     visualization_msgs::MarkerArray arr;
-    visualization_msgs::Marker m = worldMarker("vehicle", 0, visualization_msgs::Marker::ARROW, 0.1, 1.0f, 0.1f, 0.1f, 1.0f);
+    auto m = worldMarker("vehicle", 0, visualization_msgs::Marker::ARROW, 0.1, 1.0f, 0.1f, 0.1f, 1.0f);
     m.header.stamp = ros::Time(sim().time());
     m.pose.position = toPoint(s.p);
     m.pose.orientation = toQuaternion(s.q);

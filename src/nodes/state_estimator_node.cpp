@@ -227,12 +227,13 @@ class StateEstimatorNode {
                                                       std::to_string(c.markers_rejected) + " / " +
                                                       std::to_string(c.markers_ignored)},
         {"vio ranges used / rejected", std::to_string(c.ranges_used) + " / " + std::to_string(c.ranges_rejected)},
-        {"vio position std (m)", std::to_string(std::sqrt(f->droneCovariance().block<3, 3>(0, 0).diagonal().maxCoeff()))}});
+        {"vio position std (m)",
+         std::to_string(std::sqrt(f->droneCovariance().block<3, 3>(0, 0).diagonal().maxCoeff()))}});
     }
     using S = diagnostic_msgs::DiagnosticStatus;
-    arr.status.push_back(diagnosticStatus("state_estimator: odometry", ok ? S::OK : (started ? S::ERROR : S::WARN),
-                                          ok ? "publishing" : (started ? "stopped: " + why : "waiting for the first input"),
-                                          values));
+    const std::string message = ok ? "publishing" : (started ? "stopped: " + why : "waiting for the first input");
+    arr.status.push_back(
+        diagnosticStatus("state_estimator: odometry", ok ? S::OK : (started ? S::ERROR : S::WARN), message, values));
     diag_pub_.publish(arr);
   }
 
