@@ -32,7 +32,6 @@ class LongHorizonStage {
 
   Outcome lastOutcome() const { return last_; }
   const Trajectory& trajectory() const { return planner_->trajectory(); }
-  const LongHorizon& planner() const { return *planner_; }
   const std::string& error() const { return error_; }
   int replans() const { return replans_; }
   int failed() const { return failed_; }

@@ -60,10 +60,8 @@ RaceRunResult::Failure classifyFailure(const Course& course, const Referee& ref,
           gi = g;
           break;
         }
-  } else if (ref.outcome() == Referee::Outcome::Timeout) {
-    f.kind = "timeout";
-  } else if (ref.outcome() == Referee::Outcome::Interrupted) {
-    f.kind = "interrupted";
+  } else if (ref.outcome() == Referee::Outcome::Timeout || ref.outcome() == Referee::Outcome::Interrupted) {
+    f.kind = Referee::outcomeName(ref.outcome());  // timeout | interrupted
   } else if (ref.gatesPassed() < static_cast<int>(ref.gates().size())) {
     f.kind = "skipped";
   }
