@@ -34,8 +34,7 @@ void Quadrotor::reset(const Eigen::Vector3d& p, const Eigen::Quaterniond& q, dou
   integral_.setZero();
   accel_world_.setZero();
   kick_.setZero();
-  imu_ = ImuSample();
-  imu_.t = t;
+  imu_ = ImuSample{t};
   cmd_ = RateThrustCommand();
   t_ = t;
   reset_t_ = t;

@@ -29,11 +29,8 @@ struct CameraParams : CameraIntrinsics {  // the intrinsics under the racer's ru
   static CameraParams fromYaml(const YamlFile& vehicle_file);  // section `camera`
 };
 
-struct IRMarkerObs {
-  std::string gate;  // landmarkID, e.g. "Gate10"
-  int id;            // markerID 1..4 (corner k is k+1)
-  Eigen::Vector2d px;  // pixels, origin top-left, x right, y down
-};
+// A reported marker: landmarkID (gate, e.g. "Gate10"), markerID 1..4 (corner k is k+1), pixels (origin top-left).
+using IRMarkerObs = MarkerPixel;
 
 class IRCamera {
  public:
