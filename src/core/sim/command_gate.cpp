@@ -6,11 +6,7 @@
 namespace dr {
 
 CommandGateParams CommandGateParams::forVehicle(const VehicleParams& v) {
-  CommandGateParams p;
-  p.max_thrust = v.maxThrust();
-  p.max_rate = v.rate_input_max;
-  p.tol = 0.25 * v.dt;
-  return p;
+  return {v.maxThrust(), v.rate_input_max, 0.25 * v.dt};
 }
 
 CommandGate::Verdict CommandGate::check(RateThrustCommand* c, double now, bool lockstep) {

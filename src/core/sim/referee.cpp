@@ -94,9 +94,7 @@ std::string Referee::outcomeName(Outcome o) {
 }
 
 int Referee::gatesPassed() const {
-  int n = 0;
-  for (const auto& r : results_) n += r.passed;
-  return n;
+  return static_cast<int>(std::count_if(results_.begin(), results_.end(), [](const auto& r) { return r.passed; }));
 }
 
 double Referee::lapTime() const {
@@ -117,9 +115,8 @@ std::vector<double> Referee::lapSplits() const {
 }
 
 int Referee::lapsCompleted() const {
-  int n = 0;
-  for (double s : lapSplits()) n += std::isfinite(s);
-  return n;
+  const std::vector<double> splits = lapSplits();
+  return static_cast<int>(std::count_if(splits.begin(), splits.end(), [](double s) { return std::isfinite(s); }));
 }
 
 double Referee::score() const { return outcome_ == Outcome::Completed ? 10.0 * gatesPassed() - lap_time_ : 0.0; }
