@@ -57,12 +57,17 @@ class FlightGogglesStandIn(unittest.TestCase):
 
     @staticmethod
     def nice_of(exe):
-        """The nice values of every thread of the processes named exe."""
+        """The nice values of every thread of the processes named exe that this test's launch started (their
+        ROS_MASTER_URI is this test's master: another race on the machine is not looked at)."""
         values = set()
+        master = ("ROS_MASTER_URI=" + os.environ["ROS_MASTER_URI"]).encode()
         for comm in glob.glob("/proc/[0-9]*/comm"):
             try:
                 if open(comm).read().strip() != exe[:15]:  # comm: the first 15 characters
                     continue
+                with open(os.path.join(os.path.dirname(comm), "environ"), "rb") as f:
+                    if master not in f.read().split(b"\0"):
+                        continue
                 for stat in glob.glob(os.path.join(os.path.dirname(comm), "task", "*", "stat")):
                     values.add(int(open(stat).read().rsplit(")", 1)[1].split()[16]))  # field 19: nice
             except (OSError, ValueError, IndexError):
