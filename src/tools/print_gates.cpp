@@ -58,7 +58,8 @@ int main(int argc, char** argv) {
       char* end = nullptr;
       errno = 0;
       const unsigned long long s = std::strtoull(seed.c_str(), &end, 10);
-      if (*end || errno || seed[0] == '-') return usage(("--seed '" + seed + "' is not a non-negative integer").c_str());
+      if (*end || errno || seed[0] == '-')
+        return usage(("--seed '" + seed + "' is not a non-negative integer").c_str());
       c.setTrueFromSeed(s);
     }
     std::cout << "# true gates of '" << c.challengeName() << "' from " << c.trueSource() << "\n"

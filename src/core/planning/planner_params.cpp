@@ -122,7 +122,8 @@ ShortHorizonParams ShortHorizonParams::fromYaml(const YamlFile& y) {
                                   std::to_string(p.horizon));
   p.merge_time = y.getDouble("merge_time", p.merge_time, 0.0, 10.0);  // optional: 0, the thesis
   if (p.merge_time > p.horizon)  // the offset would still be there at the horizon's end state
-    y.fail("merge_time", std::to_string(p.merge_time) + " s must not exceed horizon t_h = " + std::to_string(p.horizon));
+    y.fail("merge_time",
+           std::to_string(p.merge_time) + " s must not exceed horizon t_h = " + std::to_string(p.horizon));
   p.search_window = y.getDouble("search_window", 0.01, 10.0);
   p.search_step = y.getDouble("search_step", 1e-4, 1.0);
   p.decimation = y.getInt("decimation", 1, 1000);
