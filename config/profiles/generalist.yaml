@@ -10,7 +10,8 @@
 #    the camera (yaw.gaze);
 #  - crossings free inside every opening from the first estimate (gates.free_crossings), less a margin from the
 #    gate's uncertainty; entry and exit points where the race turns hard into or out of a gate;
-#  - after the last gate, a brake to a hover clear of the gates (long_horizon.stop_accel).
+#  - the last gate flown through at the plan's speed (gates.free_end), then a brake to a hover clear of the gates
+#    (long_horizon.stop_accel).
 # Tuned on the train range only (AlphaPilot seeds 0:999, generated tracks 0:999); figures, the held-out tracks and
 # every main parameter at -30 % and +30 %: docs/results.md.
 #
@@ -20,11 +21,12 @@ limits:
   a_max: 30.0            # m/s^2, sampled |a|: thrust, tilt and body rate bind before it at speed; at low speed it keeps
                          # a thrust margin for feedback
   thrust_accel_min: 1.0   # m/s^2, T_min / m, |a + g z| (keeps the thrust direction defined)
-  thrust_accel_max: 34.0  # m/s^2, T_max / m (vehicle 36.98 N / 1 kg); enforced by all_limits
+  thrust_accel_max: 33.5  # m/s^2, T_max / m (vehicle 36.98 N / 1 kg); enforced by all_limits. 3.5 m/s^2 left for
+                          # feedback: at 34 the free end's dash into the last gate lost races at 1 px (docs/results.md)
   roll_pitch_rate_max: 6.0      # rad/s, roll/pitch rate of the flat trajectory (enforced: all_limits)
   tilt_max_deg: 75.0      # deg, a + g z from world z (the controller's limit is 80): no inverted pulls
   drag_coefficient: 0.1   # 1/m, the vehicle's (config/vehicle/flightgoggles.yaml): thrust, tilt and body rate are
-                          # those of a + c |v| v + g z (at 17 m/s the drag alone takes 29 of the 34 m/s^2)
+                          # those of a + c |v| v + g z (at 17 m/s the drag alone takes 29 of the 33.5 m/s^2)
   v_unseen: 8.0           # m/s, approach speed to a gate whose estimate is uncertain (the prior may be off by
                           # the perturbation bound; a slower drone tilts less, so its camera sees farther)
   unseen_std: 0.3         # m, "uncertain": perception's uncertainty above this (1.5 m before any view)
@@ -55,7 +57,9 @@ gates:
   collision_radius: 0.15     # m, FlightGoggles collision sphere
   sequencer_margin: 0.3      # m, opening enlarged by this before a crossing counts
   min_waypoint_distance: 1.0 # m, leading waypoints nearer (or behind the drone) are dropped
-  end_speed: 3.0             # m/s along the last gate's normal at the end of the long horizon
+  end_speed: 3.0             # m/s along the last gate's normal at the end of the long horizon (free_end: false)
+  free_end: true             # the finish is flown through: the plan ends free (its speed the fastest) at an exit
+                             # point past the last gate (v_max x min_piece_duration), then stop_accel brakes
   exit_distance: 1.0         # m, exit point past a gate after which the race turns by more than
   exit_turn_deg: 60.0        # deg: the path leaves the frame straight before the turn (split-S, slalom)
   entry_distance: 1.0        # m, entry point before a gate the race turns into by more than

@@ -154,8 +154,9 @@ void BM_DefaultProfileAllocation(benchmark::State& st) {
 
 // The long horizon's problem of BM_DefaultProfileAllocation, built as LongHorizonPlanner::plan builds it from
 // rest with every gate known: gateWaypoints() with the profile's exit / entry points, the leading waypoints the
-// drone is on or past dropped, the end along the last normal at end_speed, and each certain gate's crossing box
-// (crossing_margin from the edges, not below crossing_min_height) as one group of its inner waypoints.
+// drone is on or past dropped, the end along the last normal at end_speed (or free: gates.free_end), and each
+// certain gate's crossing box (crossing_margin from the edges, not below crossing_min_height) as one group of its
+// inner waypoints.
 struct RaceProblem {
   PlannerParams pp;
   MinAccelerationSpline::State start, end;
@@ -178,7 +179,8 @@ RaceProblem alphaPilotProblem() {
   for (const auto& gt : c.nominalRaceGates()) gates.push_back(gateFromCorners(gt.name, gt.corners, Eigen::Vector3d::UnitX()));
   orientGates(&gates, c.initPosition());
   std::vector<PathWaypoint> w =
-      gateWaypoints(gates, gp.approach_distance, gp.exit_distance, gp.exit_turn_deg, gp.entry_distance);
+      gateWaypoints(gates, gp.approach_distance, gp.exit_distance, gp.exit_turn_deg, gp.entry_distance,
+                    lastExitDistance(rp.pp));
   const Eigen::Vector3d p0 = c.initPosition();
   size_t first = 0;
   while (first + 1 < w.size()) {  // long_horizon.cpp's drop rule (kNearGate 3 m), without a previous plan
@@ -192,11 +194,12 @@ RaceProblem alphaPilotProblem() {
   const int M = static_cast<int>(w.size());
   rp.start << p0, Eigen::Vector3d::Zero();
   rp.end << w.back().p, gp.end_speed * w.back().normal;
+  if (gp.free_end) rp.end.col(1).setConstant(std::numeric_limits<double>::quiet_NaN());  // spline.h freeEnd
   rp.points.resize(3, M - 1);
   std::vector<int> group_of(gates.size(), -1);
   for (int i = 0; i + 1 < M; ++i) {
     rp.points.col(i) = w[i].p;
-    if (!gp.free_crossings) continue;
+    if (!gp.free_crossings || (gp.free_end && w[i].gate == w.back().gate)) continue;
     const GateWaypoint& g = gates[w[i].gate];
     const Eigen::Vector2d b =
         Eigen::Vector2d(g.half_width - gp.crossing_margin, g.half_height - gp.crossing_margin).cwiseMax(0.0);

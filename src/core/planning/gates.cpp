@@ -59,7 +59,7 @@ void markEntries(std::vector<GateWaypoint>* gates, const Eigen::Vector3d& start,
 }
 
 std::vector<PathWaypoint> gateWaypoints(const std::vector<GateWaypoint>& gates, double d, double exit_distance,
-                                        double exit_turn_deg, double entry_distance) {
+                                        double exit_turn_deg, double entry_distance, double last_exit_distance) {
   const double cos_turn = std::cos(exit_turn_deg * M_PI / 180.0);
   std::vector<PathWaypoint> w;
   w.reserve(gates.size() * 3);
@@ -75,6 +75,8 @@ std::vector<PathWaypoint> gateWaypoints(const std::vector<GateWaypoint>& gates, 
       if (to_next.norm() > 1e-9 && to_next.normalized().dot(g.normal) < cos_turn)
         w.push_back({g.center + exit_distance * g.normal, g.normal, static_cast<int>(i), false});
     }
+    if (d <= 0 && last_exit_distance > 0 && i + 1 == gates.size())
+      w.push_back({g.center + last_exit_distance * g.normal, g.normal, static_cast<int>(i), false});
   }
   return w;
 }

@@ -43,11 +43,11 @@ struct PathWaypoint {
 };
 // Each gate centre, with an approach point centre - d n and an exit point centre + d n when approach_distance
 // d > 0. Else, with exit_distance > 0, an exit point exit_distance past every gate after which the race turns by
-// more than exit_turn_deg (normal to the direction to the next gate), and with entry_distance > 0 an entry point
-// entry_distance before every gate marked entry.
+// more than exit_turn_deg (normal to the direction to the next gate) and last_exit_distance past the last gate; with
+// entry_distance > 0 an entry point entry_distance before every gate marked entry.
 std::vector<PathWaypoint> gateWaypoints(const std::vector<GateWaypoint>& gates, double approach_distance,
                                         double exit_distance = 0.0, double exit_turn_deg = 90.0,
-                                        double entry_distance = 0.0);
+                                        double entry_distance = 0.0, double last_exit_distance = 0.0);
 
 // Where a trajectory crosses a gate's plane (in the direction of the normal) near
 // the gate, in [t_begin, t_end].

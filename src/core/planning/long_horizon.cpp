@@ -98,7 +98,7 @@ LongHorizonPlanner::Draft LongHorizonPlanner::draft(const VehicleState& state, c
   d.gates = &gates;
   d.timed = params_.long_horizon.keep_timing && from_previous;
   d.w = gateWaypoints(gates, params_.gates.approach_distance, params_.gates.exit_distance, params_.gates.exit_turn_deg,
-                      params_.gates.entry_distance);
+                      params_.gates.entry_distance, lastExitDistance(params_));
   d.keys.resize(d.w.size());
   for (size_t i = 0; i < d.w.size(); ++i)
     d.keys[i] = 3L * (first_slot + d.w[i].gate) + (i > 0 && d.w[i - 1].gate == d.w[i].gate ? d.keys[i - 1] % 3 + 1 : 0);
@@ -120,6 +120,7 @@ LongHorizonPlanner::Draft LongHorizonPlanner::draft(const VehicleState& state, c
   const int M = d.pieces();
   d.start << state.p, state.v;
   d.end << d.w.back().p, params_.gates.end_speed * d.w.back().normal;
+  if (params_.gates.free_end) d.end.col(1).setConstant(std::numeric_limits<double>::quiet_NaN());  // spline.h freeEnd
   d.base.resize(3, M - 1);
   for (int i = 0; i + 1 < M; ++i) d.base.col(i) = d.w[i].p;
   d.points = d.base;
@@ -192,7 +193,8 @@ std::vector<CrossingGroup> LongHorizonPlanner::crossingGroups(Draft* d) const {
       continue;
     }
     CrossingGroup c;
-    if (!crossingBox(*d, i, &c)) continue;
+    // A free end (gates.free_end) is the last gate's exit point: that gate is crossed at its centre, along its normal.
+    if ((params_.gates.free_end && d->w[i].gate == d->w.back().gate) || !crossingBox(*d, i, &c)) continue;
     int& k = group_of[d->w[i].gate];
     if (k < 0) {
       k = static_cast<int>(groups.size());

@@ -22,6 +22,12 @@ namespace dr {
 VehicleState replanStart(const Trajectory& previous, const VehicleState& measured, double max_deviation,
                          bool* from_previous = nullptr);
 
+// m past the last gate along its normal where a free end (gates.free_end) puts the plan's end, else 0: at least
+// v_max x min_piece_duration, so that the piece past the finish never caps the speed through it.
+inline double lastExitDistance(const PlannerParams& p) {
+  return p.gates.free_end ? std::max(p.gates.exit_distance, p.limits.v_max * p.allocation.min_piece_duration) : 0.0;
+}
+
 class LongHorizonPlanner {
  public:
   explicit LongHorizonPlanner(const PlannerParams& params);

@@ -62,7 +62,9 @@ std::string MinTimeAllocator::setProblem(const State& start, const State& end, c
   auto bounded = [](const auto& m) {
     return m.allFinite() && (m.size() == 0 || m.cwiseAbs().maxCoeff() <= MinAccelerationSpline::kMaxValue);
   };
-  if (!bounded(start) || !bounded(end)) return "start or end state not finite (or beyond 1e9)";
+  free_end_ = MinAccelerationSpline::freeEnd(end);
+  if (!bounded(start) || !bounded(end.col(0)) || (!free_end_ && !bounded(end)))
+    return "start or end state not finite (or beyond 1e9)";
   if (!bounded(points)) return "a waypoint is not finite (or beyond 1e9)";
   for (size_t g = 0; g < groups.size(); ++g) {
     const CrossingGroup& c = groups[g];
@@ -76,17 +78,18 @@ std::string MinTimeAllocator::setProblem(const State& start, const State& end, c
   n_ = N;
   start_ = start;
   end_ = end;
+  if (free_end_) end_.col(1).setZero();  // the boundary's speed below raises no limit
   centres_ = points;
   groups_ = groups;
   // Thresholds at margin * limit; a boundary velocity beyond a limit is not something time can fix, so (as
   // the thesis allocation) the limits are raised to what the boundary imposes (5 % above, drag and tilt).
   const double m = p.margin;
-  vl_ = m * std::max({l.v_max, start.col(1).norm(), end.col(1).norm()});
+  vl_ = m * std::max({l.v_max, start.col(1).norm(), end_.col(1).norm()});
   tail_vl_ = Eigen::VectorXd::Constant(N, vl_);
   held_.assign(N, false);
   al_ = m * l.a_max;
   double fmax = l.thrust_accel_max, tilt = l.tilt_max_deg;
-  for (const Eigen::Vector3d& vb : {Eigen::Vector3d(start.col(1)), Eigen::Vector3d(end.col(1))}) {
+  for (const Eigen::Vector3d& vb : {Eigen::Vector3d(start.col(1)), Eigen::Vector3d(end_.col(1))}) {
     const Eigen::Vector3d f = l.drag_coefficient * vb.norm() * vb + kGz;
     fmax = std::max(fmax, 1.05 * f.norm() / m);
     if (tilt < 90.0) tilt = std::max(tilt, 1.05 * std::atan2(f.head<2>().norm(), f.z()) * 180.0 / M_PI / m);
@@ -104,11 +107,11 @@ std::string MinTimeAllocator::setProblem(const State& start, const State& end, c
   return "";
 }
 
-// A(T) over the inner joints j = 1..N-1 (R_j = dE/dv_j = A v - b):
-//   A_jj = 8 / T_{j-1} + 8 / T_j,   A_{j,j+1} = 4 / T_j.   LDL^T: piv_ (D), low_ (L's sub-diagonal).
+// A(T) over the unknown joints j = 1..J (R_j = dE/dv_j = A v - b; J = N - 1, or N with a free end):
+//   A_jj = 8 / T_{j-1} + 8 / T_j (no T_N),   A_{j,j+1} = 4 / T_j.   LDL^T: piv_ (D), low_ (L's sub-diagonal).
 void MinTimeAllocator::factor(const Eigen::VectorXd& T) {
-  for (int j = 1; j < n_; ++j) {
-    double d = 8.0 / T[j - 1] + 8.0 / T[j];
+  for (int j = 1; j <= lastUnknown(); ++j) {
+    double d = 8.0 / T[j - 1] + (j < n_ ? 8.0 / T[j] : 0.0);
     if (j > 1) {
       low_[j] = (4.0 / T[j - 1]) / piv_[j - 1];
       d -= low_[j] * (4.0 / T[j - 1]);
@@ -118,10 +121,11 @@ void MinTimeAllocator::factor(const Eigen::VectorXd& T) {
 }
 
 void MinTimeAllocator::solveFactored(const Eigen::VectorXd& T, Eigen::Matrix3Xd* r) const {
-  if (n_ < 2) return;
-  for (int j = 2; j < n_; ++j) r->col(j) -= low_[j] * r->col(j - 1);
-  r->col(n_ - 1) /= piv_[n_ - 1];
-  for (int j = n_ - 2; j >= 1; --j) r->col(j) = (r->col(j) - (4.0 / T[j]) * r->col(j + 1)) / piv_[j];
+  const int J = lastUnknown();
+  if (J < 1) return;
+  for (int j = 2; j <= J; ++j) r->col(j) -= low_[j] * r->col(j - 1);
+  r->col(J) /= piv_[J];
+  for (int j = J - 1; j >= 1; --j) r->col(j) = (r->col(j) - (4.0 / T[j]) * r->col(j + 1)) / piv_[j];
 }
 
 double MinTimeAllocator::value(const Eigen::VectorXd& T, const Eigen::Matrix3Xd& P, Eigen::VectorXd* gT_out,
@@ -141,11 +145,12 @@ double MinTimeAllocator::value(const Eigen::VectorXd& T, const Eigen::Matrix3Xd&
   vel_.col(0) = start_.col(1);
   vel_.col(N) = end_.col(1);
   factor(T);
-  for (int j = 1; j < N; ++j) {
-    const double a = T[j - 1], b = T[j];
-    vel_.col(j) = 12.0 * (pos_.col(j) - pos_.col(j - 1)) / (a * a) + 12.0 * (pos_.col(j + 1) - pos_.col(j)) / (b * b);
+  for (int j = 1; j <= lastUnknown(); ++j) {
+    const double a = T[j - 1];
+    vel_.col(j) = 12.0 * (pos_.col(j) - pos_.col(j - 1)) / (a * a);
+    if (j < N) vel_.col(j) += 12.0 * (pos_.col(j + 1) - pos_.col(j)) / (T[j] * T[j]);
     if (j == 1) vel_.col(j) -= 4.0 / a * vel_.col(0);
-    if (j == N - 1) vel_.col(j) -= 4.0 / b * vel_.col(N);
+    if (j == N - 1 && !free_end_) vel_.col(j) -= 4.0 / T[j] * vel_.col(N);
   }
   solveFactored(T, &vel_);
 
@@ -276,12 +281,12 @@ double MinTimeAllocator::value(const Eigen::VectorXd& T, const Eigen::Matrix3Xd&
     gvel_.col(i + 1) += wp * (-iT * G2 + iT2 * G3);
     gT_[i] += wp * (G2.dot(-6.0 * iT3 * dp + (2.0 * v0 + v1) * iT2) + G3.dot(6.0 * iT4 * dp - 2.0 * iT3 * (v0 + v1)));
   }
-  // Adjoint: A mu = dP/dv at the inner joints (the boundary velocities are fixed).
+  // Adjoint: A mu = dP/dv at the unknown joints (the fixed boundary velocities have none).
   mu_.setZero();
-  if (N > 1) mu_.middleCols(1, N - 1) = gvel_.middleCols(1, N - 1);
+  if (lastUnknown() >= 1) mu_.middleCols(1, lastUnknown()) = gvel_.middleCols(1, lastUnknown());
   solveFactored(T, &mu_);
   mu_.col(0).setZero();
-  mu_.col(N).setZero();
+  if (!free_end_) mu_.col(N).setZero();
   // d/dtheta -= mu^T dR/dtheta, R_j = sum of the pieces' g0 = dE_i/dv0 (at j = i) and g1 = dE_i/dv1 (j = i + 1):
   //   g0 = 4/T (2 v0 + v1) - 12/T^2 dp,   g1 = 4/T (v0 + 2 v1) - 12/T^2 dp.
   for (int i = 0; i < N; ++i) {

@@ -85,6 +85,8 @@ class MinTimeAllocator {
   MinTimeParams params_;
   // Problem.
   int n_ = 0;
+  bool free_end_ = false;  // the end velocity is an unknown (MinAccelerationSpline::freeEnd)
+  int lastUnknown() const { return free_end_ ? n_ : n_ - 1; }
   Eigen::Matrix<double, 3, 2> start_, end_;
   Eigen::Matrix3Xd centres_;
   std::vector<CrossingGroup> groups_;

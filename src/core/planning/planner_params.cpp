@@ -74,6 +74,7 @@ GateParams GateParams::fromYaml(const YamlFile& y) {
   p.sequencer_margin = y.getDouble("sequencer_margin", 0.0, 5.0);
   p.min_waypoint_distance = y.getDouble("min_waypoint_distance", 0.0, 10.0);
   p.end_speed = y.getDouble("end_speed", 0.0, 50.0);
+  p.free_end = y.getBool("free_end", p.free_end);
   p.exit_distance = y.getDouble("exit_distance", p.exit_distance, 0.0, 10.0);
   p.exit_turn_deg = y.getDouble("exit_turn_deg", p.exit_turn_deg, 0.0, 180.0);
   p.entry_turn_deg = y.getDouble("entry_turn_deg", p.entry_turn_deg, 0.0, 180.0);

@@ -87,6 +87,7 @@ struct GateParams {
   double sequencer_margin = 0.0;       // m, opening enlarged by this for a crossing to count
   double min_waypoint_distance = 0.0;  // m, leading waypoints closer than this (or behind) are dropped
   double end_speed = 0.0;              // m/s, speed along the last gate's normal at the end
+  bool free_end = false;               // the end velocity free (the last gate flown through at the plan's speed)
   // An exit point exit_distance past a gate along its normal where the race turns by more than exit_turn_deg to
   // the next gate; 0: none.
   double exit_distance = 0.0;          // m

@@ -52,8 +52,9 @@ bool MinDerivativeSpline<S>::solve(const State& start, const State& end,
                                    Trajectory* out, double t0) {
   const int N = static_cast<int>(durations.size());
   auto bounded = [](const auto& m) { return m.allFinite() && (m.size() == 0 || m.cwiseAbs().maxCoeff() <= kMaxValue); };
-  if (N < 1 || N > kMaxPieces || points.cols() != N - 1 || !bounded(start) || !bounded(end) || !bounded(points) ||
-      !std::isfinite(t0) || std::abs(t0) > 1e9)
+  const bool free_end = freeEnd(end);
+  if (N < 1 || N > kMaxPieces || points.cols() != N - 1 || !bounded(start) || !bounded(end.col(0)) ||
+      (!free_end && !bounded(end)) || !bounded(points) || !std::isfinite(t0) || std::abs(t0) > 1e9)
     return false;
   double sum = 0.0;
   for (int i = 0; i < N; ++i) {
@@ -77,7 +78,7 @@ bool MinDerivativeSpline<S>::solve(const State& start, const State& end,
   for (int m = 1; m < S; ++m) {
     sc *= tbar_;
     z0_.row(m - 1) = start.col(m).transpose() * sc;
-    zN_.row(m - 1) = end.col(m).transpose() * sc;
+    zN_.row(m - 1) = free_end ? Eigen::RowVector3d::Zero() : Eigen::RowVector3d(end.col(m).transpose() * sc);
   }
   dinv_.resize(N + 1);
   upper_.resize(N + 1);
@@ -88,6 +89,9 @@ bool MinDerivativeSpline<S>::solve(const State& start, const State& end,
     Block ss, se, ee;                              // free-free blocks
     Eigen::Matrix<double, kFree, 1> ss0, se0, ee0;  // free rows against start/end position
     Eigen::Matrix<double, kFree, 1> s0e;           // start position row against end free
+    void setZero() {
+      ss.setZero(), se.setZero(), ee.setZero(), ss0.setZero(), se0.setZero(), ee0.setZero(), s0e.setZero();
+    }
   };
   auto blocks = [&](double T, PieceBlocks* b) {
     double pw[2 * S - 1];
@@ -107,17 +111,19 @@ bool MinDerivativeSpline<S>::solve(const State& start, const State& end,
     }
   };
 
-  if (N > 1) {
-    // Forward sweep of block LDL^T over the inner joints j = 1..N-1.
+  const int J = free_end ? N : N - 1;  // the last joint whose free derivatives are unknowns
+  if (J >= 1) {
+    // Forward sweep of block LDL^T over the joints j = 1..J (a free end: its stationarity has one piece).
     PieceBlocks prev, cur;
     blocks(tn_[0], &prev);
-    for (int j = 1; j < N; ++j) {
-      blocks(tn_[j], &cur);
+    for (int j = 1; j <= J; ++j) {
+      if (j < N) blocks(tn_[j], &cur);
+      else cur.setZero();  // past the free end: no piece
       Block D = prev.ee + cur.ss;
-      Rhs r = -(prev.s0e * pos_.col(j - 1).transpose() + (prev.ee0 + cur.ss0) * pos_.col(j).transpose() +
-                cur.se0 * pos_.col(j + 1).transpose());
+      Rhs r = -(prev.s0e * pos_.col(j - 1).transpose() + (prev.ee0 + cur.ss0) * pos_.col(j).transpose());
+      if (j < N) r.noalias() -= cur.se0 * pos_.col(j + 1).transpose();
       if (j == 1) r.noalias() -= prev.se.transpose() * z0_;
-      if (j == N - 1) r.noalias() -= cur.se * zN_;
+      if (j == N - 1 && !free_end) r.noalias() -= cur.se * zN_;
       if (j > 1) {
         const Block G = prev.se.transpose() * dinv_[j - 1];  // L_j D'_{j-1}^{-1}
         D.noalias() -= G * prev.se;
@@ -129,14 +135,14 @@ bool MinDerivativeSpline<S>::solve(const State& start, const State& end,
       prev = cur;
     }
     // Back substitution: rhs_[j] becomes z_j (scaled free derivatives at joint j).
-    rhs_[N - 1] = dinv_[N - 1] * rhs_[N - 1];
-    for (int j = N - 2; j >= 1; --j) {
+    rhs_[J] = dinv_[J] * rhs_[J];
+    for (int j = J - 1; j >= 1; --j) {
       const Rhs t = rhs_[j] - upper_[j] * rhs_[j + 1];
       rhs_[j].noalias() = dinv_[j] * t;
     }
   }
   rhs_[0] = z0_;
-  rhs_[N] = zN_;
+  if (!free_end) rhs_[N] = zN_;
   for (int j = 0; j <= N; ++j)
     if (!rhs_[j].allFinite()) return false;  // an ill-conditioned system: refuse rather than emit NaN
 

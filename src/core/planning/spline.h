@@ -33,6 +33,9 @@ class MinDerivativeSpline {
   static constexpr int kMaxPieces = 100000;
   static constexpr double kMinDuration = 1e-3, kMaxDuration = 1e4, kMaxValue = 1e9;
 
+  // The end's derivatives are free (natural end: derivatives S .. 2S-2 vanish there) when its first
+  // derivative column is not finite (freeEnd); only its position is then read.
+  static bool freeEnd(const State& end) { return !end.col(1).allFinite(); }
   // points: 3 x (N-1) inner waypoints; durations: N > 0 values. Writes an N-piece trajectory starting at absolute
   // time t0 (yaw coefficients zero) into *out, reusing its memory. Returns false (out untouched) on bad input
   // (sizes, values outside the limits above, non-finite values) and if the solution is not finite.

@@ -129,13 +129,16 @@ AllocationResult TimeAllocator<S>::thesis(const State& start, const State& end, 
     const Eigen::Vector3d b = i == N - 1 ? Eigen::Vector3d(end.col(0)) : Eigen::Vector3d(points.col(i));
     d[i] = (b - a).norm();  // eq. 5.14: straight-line length of piece i
   }
-  // Boundary values beyond a limit cannot be fixed by time: judge against the larger of the limit and them.
-  const double vlim = std::max({limits_.v_max, start.col(1).norm(), end.col(1).norm()});
-  const double alim = S > 2 ? std::max({limits_.a_max, start.col(2).norm(), end.col(2).norm()}) : limits_.a_max;
+  // Boundary values beyond a limit cannot be fixed by time: judge against the larger of the limit and them (a
+  // free end has none).
+  State endb = end;
+  if (MinDerivativeSpline<S>::freeEnd(end)) endb.rightCols(S - 1).setZero();
+  const double vlim = std::max({limits_.v_max, start.col(1).norm(), endb.col(1).norm()});
+  const double alim = S > 2 ? std::max({limits_.a_max, start.col(2).norm(), endb.col(2).norm()}) : limits_.a_max;
   // Likewise the drag at a boundary velocity: c |v| v + g z is what no time scale can shrink (the thrust and
   // tilt limits are judged against 5 % above it where it is beyond them: a re-plan from a drone above 18 m/s).
   DynamicLimits blim = limits_;
-  for (const Eigen::Vector3d& vb : {Eigen::Vector3d(start.col(1)), Eigen::Vector3d(end.col(1))}) {
+  for (const Eigen::Vector3d& vb : {Eigen::Vector3d(start.col(1)), Eigen::Vector3d(endb.col(1))}) {
     const Eigen::Vector3d f = limits_.drag_coefficient * vb.norm() * vb + kG;
     blim.thrust_accel_max = std::max(blim.thrust_accel_max, 1.05 * f.norm());
     if (blim.tilt_max_deg < 90.0)

@@ -126,6 +126,13 @@ TEST(MinTime, EffortIsTheSplineCost) {
     ASSERT_TRUE(s.solve(p.start, p.end, p.points, p.T, &tr));
     EXPECT_NEAR(a.lastTerms().effort, s.cost(), 1e-9 * s.cost());
     EXPECT_NEAR(a.lastTerms().time, p.T.sum(), 1e-12);
+    // A free end (MinAccelerationSpline::freeEnd): the same, with the end velocity an unknown.
+    MinTimeAllocator::State end = p.end;
+    end.col(1).setConstant(std::numeric_limits<double>::quiet_NaN());
+    ASSERT_EQ(a.setProblem(p.start, end, p.points, {}), "");
+    a.value(p.T, p.points);
+    ASSERT_TRUE(s.solve(p.start, end, p.points, p.T, &tr));
+    EXPECT_NEAR(a.lastTerms().effort, s.cost(), 1e-9 * s.cost());
   }
 }
 
@@ -162,10 +169,15 @@ TEST(MinTime, GradientOfEachTermMatchesFiniteDifferences) {
   mp.floor_z = 1.5;
   MinTimeAllocator a(l, mp);
   for (unsigned seed = 0; seed < 3; ++seed) {
-    const double err = rawGradientError(&a, randomProblem(8, 200 + seed));
+    Problem p = randomProblem(8, 200 + seed);
+    const double err = rawGradientError(&a, p);
     for (int k = 0; k < 7; ++k) EXPECT_GT(a.lastTerms().penalty[k], 0.0) << "term " << k;
     EXPECT_LT(err, 1e-5) << "seed " << seed;
     worst = std::max(worst, err);
+    p.end.col(1).setConstant(std::numeric_limits<double>::quiet_NaN());  // a free end: its velocity an unknown too
+    const double err_free = rawGradientError(&a, p);
+    EXPECT_LT(err_free, 1e-5) << "free end, seed " << seed;
+    worst = std::max(worst, err_free);
   }
   std::printf("worst relative gradient error %.2e\n", worst);
 }

@@ -948,6 +948,7 @@ TEST(LongHorizon, GazesAtTheGateNotYetSeen) {
   p.yaw.gaze = YawParams::Gaze::Uncertain;
   p.gates.free_crossings = false;  // the same path with the gate seen or not (free crossings move a seen gate's)
   p.allocation.method = TimeAllocationParams::Method::Thesis;  // and the same times (min_time re-times a seen one)
+  p.gates.free_end = false;  // the path into the last gates as the cases below were chosen on
   Eigen::Vector3d start;
   auto gates = alphapilotGates(&start);
   auto errorToGate = [&](const std::vector<GateWaypoint>& g, int i) {
@@ -1093,6 +1094,7 @@ TEST(LongHorizon, FreeCrossingsStayInsideTheOpeningAndShortenThePlan) {
 TEST(LongHorizon, ANearGateGetsABiggerMarginThanAFarOneAtEqualSigma) {
   PlannerParams p = PlannerParams::load(kGeneralist);
   p.gates.crossing_correction_accel = 6.0;
+  p.gates.free_end = false;  // B along its normal: the turn at A that the far crossing cuts
   auto crossingAt = [&](double distance) {
     std::vector<GateWaypoint> gates(2);
     gates[0].name = "A", gates[0].center = Eigen::Vector3d(distance, 0, 3), gates[0].normal = Eigen::Vector3d::UnitX();
@@ -1110,4 +1112,35 @@ TEST(LongHorizon, ANearGateGetsABiggerMarginThanAFarOneAtEqualSigma) {
   EXPECT_GE(far.clearance, p.gates.crossing_margin - 1e-3);
   EXPECT_GT(far.offset.norm(), 0.5);                     // turned into the turn, though sigma is 0.4 m
   EXPECT_GT(far.offset.norm(), near.offset.norm() + 0.3);
+}
+
+// gates.free_end: the plan ends free at an exit point past the last gate (v_max x min_piece_duration), so the
+// finish is crossed at speed along the gate's normal and sooner than with end_speed's fixed end.
+TEST(LongHorizon, AFreeEndFliesThroughTheLastGateAtSpeed) {
+  Eigen::Vector3d start;
+  const auto gates = alphapilotGates(&start);
+  double crossing[2], speed[2];
+  for (bool free_end : {false, true}) {
+    PlannerParams p = PlannerParams::load(kGeneralist);
+    p.gates.free_end = free_end;
+    LongHorizonPlanner planner(p);
+    Trajectory tr;
+    ASSERT_TRUE(planner.plan(stateAt(start, 0.0, M_PI / 2), gates, &tr));
+    EXPECT_TRUE(planner.lastAllocation().within_limits);
+    const GateWaypoint& last = gates.back();
+    const Eigen::Vector3d end = tr.position(tr.endTime());
+    const double exit = free_end ? p.limits.v_max * p.allocation.min_piece_duration : 0.0;
+    EXPECT_LT((end - (last.center + exit * last.normal)).norm(), 1e-6) << "free_end " << free_end;
+    const GateCrossing c = findCrossing(tr, last, tr.endTime() - 2.0, tr.endTime());
+    ASSERT_TRUE(c.crossed);
+    const Eigen::Vector3d v = tr.derivative(c.t, 1);
+    EXPECT_GT(v.normalized().dot(last.normal), 0.95) << "free_end " << free_end;
+    crossing[free_end] = c.t;
+    speed[free_end] = v.norm();
+  }
+  EXPECT_NEAR(speed[0], PlannerParams::load(kGeneralist).gates.end_speed, 0.1);
+  EXPECT_GT(speed[1], 8.0);
+  EXPECT_LT(crossing[1], crossing[0] - 0.1);
+  std::printf("last gate: fixed end %.2f s at %.1f m/s, free end %.2f s at %.1f m/s\n", crossing[0], speed[0],
+              crossing[1], speed[1]);
 }

@@ -289,3 +289,39 @@ TEST(Trajectory, EvaluationAndClamping) {
   EXPECT_THROW(Trajectory(0.0, 2, {1.0}, std::vector<double>(5)), std::invalid_argument);
   EXPECT_THROW(Trajectory(0.0, 2, {-1.0}, c), std::invalid_argument);
 }
+
+// A free end (a non-finite end velocity): the end derivatives S .. 2S-2 vanish (natural end), and the solution is
+// the optimum over every end derivative: fixing them to the free solution's gives the same spline, any other
+// costs more.
+template <int S>
+void checkFreeEnd(int N, unsigned seed) {
+  const Problem<S> pr = randomProblem<S>(N, seed);
+  typename MinDerivativeSpline<S>::State end = pr.end;
+  end.rightCols(S - 1).setConstant(std::numeric_limits<double>::quiet_NaN());
+  MinDerivativeSpline<S> spline;
+  Trajectory tr, fixed;
+  ASSERT_TRUE(spline.solve(pr.start, end, pr.points, pr.T, &tr));
+  const double J = spline.cost();
+  const double Tn = pr.T[N - 1];
+  EXPECT_LT((tr.pieceDerivative(N - 1, Tn, 0) - pr.end.col(0)).norm(), 1e-9);
+  for (int k = S; k <= 2 * S - 2; ++k)
+    EXPECT_LT(tr.pieceDerivative(N - 1, Tn, k).norm(), 1e-6 * (1.0 + tr.pieceDerivative(N - 1, Tn, S - 1).norm()))
+        << "derivative " << k << " at a free end, N " << N;
+  typename MinDerivativeSpline<S>::State same = pr.end;
+  for (int k = 1; k < S; ++k) same.col(k) = tr.pieceDerivative(N - 1, Tn, k);
+  ASSERT_TRUE(spline.solve(pr.start, same, pr.points, pr.T, &fixed));
+  EXPECT_NEAR(spline.cost(), J, 1e-7 * J);
+  for (int i = 0; i < N; ++i) {
+    const double s = 0.5 * pr.T[i];
+    EXPECT_LT((fixed.pieceDerivative(i, s, 1) - tr.pieceDerivative(i, s, 1)).norm(), 1e-6) << "piece " << i;
+  }
+  ASSERT_TRUE(spline.solve(pr.start, pr.end, pr.points, pr.T, &fixed));
+  EXPECT_GT(spline.cost(), J);
+}
+
+TEST(MinAccelerationSpline, FreeEndIsNaturalAndOptimal) {
+  for (int N : {1, 2, 5}) checkFreeEnd<2>(N, 300 + N);
+}
+TEST(MinSnapSpline, FreeEndIsNaturalAndOptimal) {
+  for (int N : {1, 2, 5}) checkFreeEnd<4>(N, 400 + N);
+}
