@@ -194,7 +194,7 @@ RaceProblem alphaPilotProblem() {
   const int M = static_cast<int>(w.size());
   rp.start << p0, Eigen::Vector3d::Zero();
   rp.end << w.back().p, gp.end_speed * w.back().normal;
-  if (gp.free_end) rp.end.col(1).setConstant(std::numeric_limits<double>::quiet_NaN());  // spline.h freeEnd
+  if (gp.free_end) rp.end = MinAccelerationSpline::freeEndAt(w.back().p);
   rp.points.resize(3, M - 1);
   std::vector<int> group_of(gates.size(), -1);
   for (int i = 0; i + 1 < M; ++i) {

@@ -120,7 +120,7 @@ LongHorizonPlanner::Draft LongHorizonPlanner::draft(const VehicleState& state, c
   const int M = d.pieces();
   d.start << state.p, state.v;
   d.end << d.w.back().p, params_.gates.end_speed * d.w.back().normal;
-  if (params_.gates.free_end) d.end.col(1).setConstant(std::numeric_limits<double>::quiet_NaN());  // spline.h freeEnd
+  if (params_.gates.free_end) d.end = MinAccelerationSpline::freeEndAt(d.w.back().p);
   d.base.resize(3, M - 1);
   for (int i = 0; i + 1 < M; ++i) d.base.col(i) = d.w[i].p;
   d.points = d.base;

@@ -11,6 +11,7 @@
 #pragma once
 #include <Eigen/Dense>
 #include <Eigen/StdVector>
+#include <limits>
 #include <vector>
 
 #include "planning/trajectory.h"
@@ -33,9 +34,14 @@ class MinDerivativeSpline {
   static constexpr int kMaxPieces = 100000;
   static constexpr double kMinDuration = 1e-3, kMaxDuration = 1e4, kMaxValue = 1e9;
 
-  // The end's derivatives are free (natural end: derivatives S .. 2S-2 vanish there) when its first
-  // derivative column is not finite (freeEnd); only its position is then read.
-  static bool freeEnd(const State& end) { return !end.col(1).allFinite(); }
+  // A free end: every end derivative k = 1 .. S-1 NaN (freeEndAt); the spline then chooses them (natural end:
+  // derivatives S .. 2S-2 vanish there) and reads only the position. Any other non-finite end is refused.
+  static bool freeEnd(const State& end) { return end.rightCols(S - 1).array().isNaN().all(); }
+  static State freeEndAt(const Eigen::Vector3d& p) {
+    State s = State::Constant(std::numeric_limits<double>::quiet_NaN());
+    s.col(0) = p;
+    return s;
+  }
   // points: 3 x (N-1) inner waypoints; durations: N > 0 values. Writes an N-piece trajectory starting at absolute
   // time t0 (yaw coefficients zero) into *out, reusing its memory. Returns false (out untouched) on bad input
   // (sizes, values outside the limits above, non-finite values) and if the solution is not finite.

@@ -127,8 +127,7 @@ TEST(MinTime, EffortIsTheSplineCost) {
     EXPECT_NEAR(a.lastTerms().effort, s.cost(), 1e-9 * s.cost());
     EXPECT_NEAR(a.lastTerms().time, p.T.sum(), 1e-12);
     // A free end (MinAccelerationSpline::freeEnd): the same, with the end velocity an unknown.
-    MinTimeAllocator::State end = p.end;
-    end.col(1).setConstant(std::numeric_limits<double>::quiet_NaN());
+    const MinTimeAllocator::State end = MinAccelerationSpline::freeEndAt(p.end.col(0));
     ASSERT_EQ(a.setProblem(p.start, end, p.points, {}), "");
     a.value(p.T, p.points);
     ASSERT_TRUE(s.solve(p.start, end, p.points, p.T, &tr));
@@ -174,7 +173,7 @@ TEST(MinTime, GradientOfEachTermMatchesFiniteDifferences) {
     for (int k = 0; k < 7; ++k) EXPECT_GT(a.lastTerms().penalty[k], 0.0) << "term " << k;
     EXPECT_LT(err, 1e-5) << "seed " << seed;
     worst = std::max(worst, err);
-    p.end.col(1).setConstant(std::numeric_limits<double>::quiet_NaN());  // a free end: its velocity an unknown too
+    p.end = MinAccelerationSpline::freeEndAt(p.end.col(0));  // a free end: its velocity an unknown too
     const double err_free = rawGradientError(&a, p);
     EXPECT_LT(err_free, 1e-5) << "free end, seed " << seed;
     worst = std::max(worst, err_free);
@@ -371,6 +370,9 @@ TEST(MinTime, RefusesBadInput) {
   MinAccelerationSpline::State bad = start;
   bad(0, 1) = INFINITY;
   refused(a.solve(bad, end, points, {}, Eigen::VectorXd(), &out));
+  MinAccelerationSpline::State half_free = end;
+  half_free(2, 1) = NAN;  // one NaN of the end velocity: a bad end, not a free one (freeEndAt)
+  refused(a.solve(start, half_free, points, {}, Eigen::VectorXd(), &out));
   refused(a.solve(start, end, points, {}, Eigen::VectorXd::Ones(3), &out));       // 3 durations for 2 pieces
   refused(a.solve(start, end, points, {}, Eigen::Vector2d(1.0, -1.0), &out));     // a negative duration
   refused(a.solve(start, end, points, {}, Eigen::Vector2d(1.0, NAN), &out));

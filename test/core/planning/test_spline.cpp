@@ -270,6 +270,15 @@ TEST(MinSnapSpline, RejectsBadInput) {
   Eigen::Matrix3Xd bad = pr.points;
   bad(0, 0) = INFINITY;
   EXPECT_FALSE(sp.solve(pr.start, pr.end, bad, pr.T, &tr));
+  // A non-finite end that is not a free end (freeEndAt: every derivative NaN) is refused, not taken as free.
+  MinSnapSpline::State end = pr.end;
+  end(1, 1) = std::nan("");
+  EXPECT_FALSE(sp.solve(pr.start, end, pr.points, pr.T, &tr));
+  end = MinSnapSpline::freeEndAt(pr.end.col(0));
+  end(0, 2) = INFINITY;
+  EXPECT_FALSE(sp.solve(pr.start, end, pr.points, pr.T, &tr));
+  end = MinSnapSpline::freeEndAt(Eigen::Vector3d(std::nan(""), 0, 0));
+  EXPECT_FALSE(sp.solve(pr.start, end, pr.points, pr.T, &tr));
   EXPECT_TRUE(tr.empty());
 }
 
@@ -296,8 +305,7 @@ TEST(Trajectory, EvaluationAndClamping) {
 template <int S>
 void checkFreeEnd(int N, unsigned seed) {
   const Problem<S> pr = randomProblem<S>(N, seed);
-  typename MinDerivativeSpline<S>::State end = pr.end;
-  end.rightCols(S - 1).setConstant(std::numeric_limits<double>::quiet_NaN());
+  const typename MinDerivativeSpline<S>::State end = MinDerivativeSpline<S>::freeEndAt(pr.end.col(0));
   MinDerivativeSpline<S> spline;
   Trajectory tr, fixed;
   ASSERT_TRUE(spline.solve(pr.start, end, pr.points, pr.T, &tr));
