@@ -89,8 +89,11 @@ class Launch:
 
 class CleanEnds(unittest.TestCase):
     def assert_clean(self, case, code, out):
-        bad = [l for l in out.splitlines() if FORBIDDEN.search(l)]
-        self.assertEqual(bad, [], "%s: %d forbidden lines, the first: %s\n%s" % (case, len(bad), bad[:1], out[-4000:]))
+        lines = out.splitlines()
+        at = [i for i, l in enumerate(lines) if FORBIDDEN.search(l)]
+        context = "\n".join(lines[max(0, at[0] - 5):at[0] + 40]) if at else ""  # what printed it, and why
+        self.assertEqual([lines[i] for i in at], [], "%s: %d forbidden lines, the first with its context:\n%s\n"
+                         "--- the console's end:\n%s" % (case, len(at), context, out[-4000:]))
         self.assertEqual(code, 0, "%s: the launch exited %s\n%s" % (case, code, out[-4000:]))
 
     def run_mode(self, args):
