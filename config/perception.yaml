@@ -32,10 +32,11 @@ gate_perception:
   pixel_noise_prior_views: 2    # the prior's weight, in views (log scale; the log of a median of n views has variance 2.1/n).
                                 # 0.25 (the prior within a factor 20 in variance) lost races at 1 px + 10 %: a gate seen
                                 # first while the estimate rested on one or two views was made sure and wrong
-  pose_error_frames: 30         # frames over which the odometry's pose error stays alike: each view's pose term counts
-                                # 30 times, so alike views do not average it down. Measured on the EKF's attitude
-                                # error (batch_racer --log, seeds 3, 7, 12): 1/e time 20-49 frames at 60 Hz,
-                                # integrated autocorrelation 33-69 (docs/results.md "Lap-time push": 1, 10, 50 measured)
+  pose_error_frames: 15         # frames over which the odometry's pose error stays alike: each view's pose term
+                                # counts 15 times, so alike views do not average it down. From the gate NEES with
+                                # the EKF (batch_racer --estimator ekf, seeds 0:199, 0-2 px): 0.67-0.90 per dof at
+                                # 15; 0.36-0.57 at 30, the attitude error's 1/e time (docs/results.md "Consistent
+                                # uncertainty")
   initial_yaw_std_deg: 5.0      # deg, prior of the gate's turn about world z
   initial_tilt_std_deg: 2.0     # deg, about the horizontal axes (upright gates; course files may tilt them)
   min_markers: 2                # a gate seen with fewer markers is skipped (one marker cannot be told from a mislabel)

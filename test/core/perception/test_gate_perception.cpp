@@ -95,7 +95,7 @@ TEST(Config, BadValuesNameTheKey) {
   // The reprojection filter's keys: a NaN, an out-of-range count and an unknown filter name the key and value.
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"pixel_std: 1.5", "pixel_std: .nan"}, {"min_markers: 2", "min_markers: 0"}, {"filter: reprojection", "filter: pnp"},
-      {"pose_error_frames: 30", "pose_error_frames: 0.5"}, {"pose_error_frames: 30", "pose_error_frames: .nan"}};
+      {"pose_error_frames: 15", "pose_error_frames: 0.5"}, {"pose_error_frames: 15", "pose_error_frames: .nan"}};
   for (const auto& [from, to] : cases) {
     std::string b = good;
     ASSERT_NE(b.find(from), std::string::npos) << from;
