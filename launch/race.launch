@@ -47,9 +47,11 @@
   <!-- Scheduling of the control path (sim_bridge, state_estimator, short_horizon_planner, controller) as
        processes: nice -10 in realtime pacing, where it has a deadline (raising a priority needs root or
        CAP_SYS_NICE: without it each logs a warning and runs at nice 0); control_realtime_priority > 0:
-       SCHED_FIFO at that priority instead (root or RLIMIT_RTPRIO). Perception and the long horizon keep
-       nice 0. Nodelets: their manager's scheduling (not set). docs/results.md "Under overload". -->
+       SCHED_FIFO at that priority instead (root or RLIMIT_RTPRIO). Perception and the long horizon:
+       planning_nice, -5 in realtime (below the control path, above the machine's other work). Nodelets: their
+       manager's scheduling (not set). docs/results.md "Under overload". -->
   <arg name="control_nice" default="$(eval -10 if pacing == 'realtime' else 0)"/>
+  <arg name="planning_nice" default="$(eval -5 if pacing == 'realtime' else 0)"/>
   <arg name="control_realtime_priority" default="0"/>
   <arg name="control_decimation" default="4"/>           <!-- controller every 4th IMU step: 240 Hz -->
   <arg name="rviz"      default="false"/>
@@ -129,6 +131,7 @@
           args="$(eval 'load drone_racing/GatePerception ' + manager + ' --no-bond' if nodelets else '')" name="gate_perception" output="screen" required="true">
       <remap if="$(eval nodelets and lockstep)" from="/clock" to="/drone_racing/loader_clock"/>  <!-- the loader process needs no clock -->
       <param name="lockstep" value="$(arg lockstep)"/>
+      <param name="nice" value="$(arg planning_nice)"/>
       <param name="config" value="$(arg perception_config)"/>
       <param name="vehicle" value="$(arg vehicle)"/>
       <!-- estimator:=vio: the gates are the estimator's (estimated jointly with the drone) -->
@@ -139,6 +142,7 @@
           args="$(eval 'load drone_racing/LongHorizonPlanner ' + manager + ' --no-bond' if nodelets else '')" name="long_horizon_planner" output="screen" required="true">
       <remap if="$(eval nodelets and lockstep)" from="/clock" to="/drone_racing/loader_clock"/>  <!-- the loader process needs no clock -->
       <param name="lockstep" value="$(arg lockstep)"/>
+      <param name="nice" value="$(arg planning_nice)"/>
       <param name="plugin" value="$(arg long_horizon_plugin)"/>
       <param name="profile" value="$(arg profile)"/>
       <param name="vehicle" value="$(arg vehicle)"/>

@@ -4,10 +4,19 @@
 (flightgoggles/IRMarkerArray on /uav/camera/left/ir_beacons), and takes the racer's commands on
 /uav/input/rateThrust as FlightGoggles' dynamics node does, typed mav_msgs/RateThrust, forwarding them to
 the simulator. The racer (race.launch sim:=flightgoggles) only ever talks to FlightGoggles' types."""
+import os
 import signal
 import sys
 
 signal.signal(signal.SIGINT, lambda *_: sys.exit(0))  # a Ctrl-C while it starts (rospy's handler comes later)
+# The stand-in is the simulator's side of the command path: it runs at the priority given as _nice:=N (the
+# launch gives it the control path's), set before rospy starts a thread (threads inherit it).
+for arg in sys.argv:
+    if arg.startswith("_nice:="):
+        try:
+            os.setpriority(os.PRIO_PROCESS, 0, int(arg.split(":=", 1)[1]))
+        except OSError as e:
+            print("flightgoggles stand-in: %s not applied (%s): running at the priority it has" % (arg, e))
 
 import rospy  # noqa: E402
 from genpy.dynamic import generate_dynamic  # noqa: E402

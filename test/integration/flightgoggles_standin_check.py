@@ -24,7 +24,8 @@ class FlightGogglesStandIn(unittest.TestCase):
             if time.time() - start > 8 and not types:  # in flight (threads started late inherit the priority too)
                 types = dict(rospy.get_published_topics())
                 nice = {exe: self.nice_of(exe) for exe in ("controller_node", "short_horizon_planner_node",
-                                                          "state_estimator_node", "gate_perception_node")}
+                                                          "state_estimator_node", "gate_perception_node",
+                                                          "long_horizon_planner_node", "sim_bridge_node")}
             time.sleep(0.2)
         time.sleep(0.5)
         self.assertTrue(os.path.exists(results), "the race wrote no %s" % results)
@@ -40,11 +41,13 @@ class FlightGogglesStandIn(unittest.TestCase):
         self.assertEqual(types.get("/uav/camera/left/ir_beacons"), "flightgoggles/IRMarkerArray", types)
         self.assertNotIn("/uav/ground_truth/odometry", types)
         # Realtime pacing: the control path runs at nice -10 where raising a priority is allowed (CAP_SYS_NICE:
-        # root on a machine; not in a default Docker container), else at nice 0 after a warning; perception at 0.
+        # root on a machine; not in a default Docker container), else at nice 0 after a warning; perception and
+        # the long horizon at -5; the simulated FlightGoggles (the launch's bridge) at the control path's.
         print("nice values in flight:", nice, "CAP_SYS_NICE:", self.can_raise_priority())
-        control = -10 if self.can_raise_priority() else 0
+        control, planning = (-10, -5) if self.can_raise_priority() else (0, 0)
         self.assertEqual(nice, {"controller_node": [control], "short_horizon_planner_node": [control],
-                                "state_estimator_node": [control], "gate_perception_node": [0]})
+                                "state_estimator_node": [control], "gate_perception_node": [planning],
+                                "long_horizon_planner_node": [planning], "sim_bridge_node": [control]})
 
     @staticmethod
     def can_raise_priority():
