@@ -28,22 +28,29 @@
 #include <map>
 #include <numeric>
 #include <optional>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include "race/race_runner.h"
+#include "tool_args.h"
 
 namespace fs = std::filesystem;
 using namespace dr;
+using namespace dr::tools;
+
+[[noreturn]] void dr::tools::usage(const std::string& why) {
+  std::cerr << "batch_racer: " << why << "\n"
+            << "usage: batch_racer [--course FILE] [--seeds A:B | --seeds a,b,c | --gates-dir DIR] [--controller K] [--estimator M]\n"
+            << "       [--profile FILE] [--perception FILE] [--config-dir DIR] [--pixel-noise PX] [--dropout P] [--mislabel P]\n"
+            << "       [--jobs N] [--csv FILE] [--quiet] [--data DIR] [--out DIR] [--noise-seed N] [--bound-scale S] [--decimation K] [--max-time S] [--linger S] [--verbose] [--log CSV]\n"
+            << "       [--known-gates certain|perceived]  (diagnostic: the planner takes the true gates, docs/results.md)\n";
+  std::exit(2);
+}
 
 namespace {
 
-struct RaceSpec {
-  std::string label;  // "seed 3" or a file name (with the track's name first for --courses)
-  std::string kind;   // seed | locations | perturbation
-  uint64_t seed = 0;
-  std::string file;
+// A race: a draw of the true gates on one of the courses flown.
+struct RaceSpec : Draw {
   size_t course = 0;  // index into the courses flown
 };
 
@@ -54,78 +61,6 @@ std::string familyOf(const std::string& name) {
   for (size_t k = u + 1; k < name.size(); ++k)
     if (!std::isdigit(static_cast<unsigned char>(name[k]))) return name;
   return name.substr(0, u);
-}
-
-[[noreturn]] void usage(const std::string& why) {
-  std::cerr << "batch_racer: " << why << "\n"
-            << "usage: batch_racer [--course FILE] [--seeds A:B | --seeds a,b,c | --gates-dir DIR] [--controller K] [--estimator M]\n"
-            << "       [--profile FILE] [--perception FILE] [--config-dir DIR] [--pixel-noise PX] [--dropout P] [--mislabel P]\n"
-            << "       [--jobs N] [--csv FILE] [--quiet] [--data DIR] [--out DIR] [--noise-seed N] [--bound-scale S] [--decimation K] [--max-time S] [--linger S] [--verbose] [--log CSV]\n"
-            << "       [--known-gates certain|perceived]  (diagnostic: the planner takes the true gates, docs/results.md)\n";
-  std::exit(2);
-}
-
-// A flag's number: the whole text must be a finite number within [lo, hi] (the range the YAML path checks).
-double number(const std::string& flag, const std::string& text, double lo, double hi) {
-  size_t used = 0;
-  double v = NAN;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::logic_error&) {
-  }
-  if (used != text.size() || !std::isfinite(v) || v < lo || v > hi) {
-    std::ostringstream s;
-    s << flag << " '" << text << "' is not a number within [" << lo << ", " << hi << "]";
-    usage(s.str());
-  }
-  return v;
-}
-
-std::vector<RaceSpec> parseSeeds(const std::string& s) {
-  std::vector<RaceSpec> out;
-  auto add = [&](long v) {
-    if (v < 0) usage("seeds must be >= 0");
-    out.push_back({"seed " + std::to_string(v), "seed", static_cast<uint64_t>(v), ""});
-  };
-  try {
-    const size_t colon = s.find(':');
-    if (colon != std::string::npos) {
-      const long a = std::stol(s.substr(0, colon)), b = std::stol(s.substr(colon + 1));
-      if (b < a) usage("seed range " + s + " is empty");
-      for (long v = a; v <= b; ++v) add(v);
-    } else {
-      for (size_t p = 0, q; p <= s.size(); p = q + 1) {
-        q = std::min(s.find(',', p), s.size());
-        add(std::stol(s.substr(p, q - p)));
-      }
-    }
-  } catch (const std::logic_error&) {
-    usage("--seeds '" + s + "' is not A:B or a,b,c");
-  }
-  return out;
-}
-
-// The *.yaml files of the folder given to `flag`, sorted.
-std::vector<fs::path> yamlFiles(const std::string& flag, const std::string& dir) {
-  if (!fs::is_directory(dir)) usage(flag + " " + dir + " is not a folder");
-  std::vector<fs::path> out;
-  for (const auto& e : fs::directory_iterator(dir))
-    if (e.path().extension() == ".yaml") out.push_back(e.path());
-  std::sort(out.begin(), out.end());
-  return out;
-}
-
-std::vector<RaceSpec> parseDir(const std::string& dir) {
-  const std::vector<fs::path> files = yamlFiles("--gates-dir", dir);
-  auto named = [](const fs::path& p, const char* prefix) { return p.filename().string().rfind(prefix, 0) == 0; };
-  // A folder of official draws has both kinds for each K: fly the true corners (gate_locations).
-  const bool locations = std::any_of(files.begin(), files.end(), [&](auto& p) { return named(p, "gate_locations"); });
-  std::vector<RaceSpec> out;
-  for (const auto& p : files)
-    if (named(p, locations ? "gate_locations" : "perturbed_gates"))
-      out.push_back({p.filename().string(), locations ? "locations" : "perturbation", 0, p.string()});
-  if (out.empty()) usage("no gate_locations_*.yaml or perturbed_gates_*.yaml in " + dir);
-  return out;
 }
 
 std::string fmt(double v) {
@@ -142,19 +77,10 @@ std::string csvField(const std::string& v) {
   return q + "\"";
 }
 
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  double idx = q * (v.size() - 1);
-  size_t lo = static_cast<size_t>(idx);
-  size_t hi = std::min(lo + 1, v.size() - 1);
-  return v[lo] + (idx - lo) * (v[hi] - v[lo]);
-}
-
 struct Options {
   std::string config_dir = repositoryRoot() + "/config", profile, perception_file, out_dir, controller = "geometric",
               estimator = "pose_differencing", log_csv, data_dir, csv, course_file, courses_dir;
-  std::vector<RaceSpec> races;
+  std::vector<Draw> races;
   double pixel_noise = -1, dropout = -1, mislabel = -1;
   uint64_t noise_seed = 1;
   double bound_scale = 1.0;  // seeded draws within this multiple of each gate's bound
@@ -182,7 +108,7 @@ Options parseArguments(int argc, char** argv) {
     try {
       if (texts.count(a)) *texts.at(a) = next();
       else if (a == "--seeds") o.races = parseSeeds(next());
-      else if (a == "--gates-dir") o.races = parseDir(next());
+      else if (a == "--gates-dir") o.races = parseGatesDir(next());
       else if (a == "--jobs") o.jobs = static_cast<int>(number(a, next(), 1, 1024));
       else if (a == "--quiet") o.progress = false;
       else if (a == "--pixel-noise") o.pixel_noise = number(a, next(), 0.0, 100.0);
@@ -222,7 +148,7 @@ struct Campaign {
 };
 
 Campaign prepare(const Options& o) {
-  Campaign c{RaceConfig::defaults(o.config_dir), {}, {}, o.races};
+  Campaign c{RaceConfig::defaults(o.config_dir), {}, {}, {}};
   if (!o.profile.empty()) c.cfg.profile = o.profile;
   if (!o.perception_file.empty()) c.cfg.perception_file = o.perception_file;
   c.cfg.controller = o.controller;
@@ -236,18 +162,15 @@ Campaign prepare(const Options& o) {
   if (o.pixel_noise >= 0) c.sim.camera.pixel_noise_std = o.pixel_noise;
   if (o.dropout >= 0) c.sim.camera.dropout_probability = o.dropout;
   if (o.mislabel >= 0) c.sim.camera.mislabel_probability = o.mislabel;
-  if (o.courses_dir.empty()) {
+  if (o.courses_dir.empty())
     c.courses.push_back(Course::loadFile(o.course_file.empty() ? Course::defaultFile() : o.course_file, o.data_dir));
-    return c;
-  }
-  for (const fs::path& f : yamlFiles("--courses", o.courses_dir)) c.courses.push_back(Course::loadFile(f, o.data_dir));
+  else
+    for (const fs::path& f : yamlFiles("--courses", o.courses_dir)) c.courses.push_back(Course::loadFile(f, o.data_dir));
   if (c.courses.empty()) usage("no course files (*.yaml) in " + o.courses_dir);
-  c.races.clear();  // every track with every draw
-  for (size_t k = 0; k < c.courses.size(); ++k)
-    for (RaceSpec r : o.races) {
-      r.course = k;
-      r.label = c.courses[k].challengeName() + " " + r.label;
-      c.races.push_back(r);
+  for (size_t k = 0; k < c.courses.size(); ++k)  // every track with every draw
+    for (const Draw& d : o.races) {
+      c.races.push_back({d, k});
+      if (!o.courses_dir.empty()) c.races.back().label = c.courses[k].challengeName() + " " + d.label;
     }
   return c;
 }
@@ -273,9 +196,7 @@ void flyAll(const Campaign& c, const Options& o, const std::function<void(size_t
       const RaceSpec& r = c.races[i];
       auto f = std::make_unique<Flown>(c.courses[r.course]);
       try {
-        if (r.kind == "seed") f->course.setTrueFromSeed(r.seed, o.bound_scale);
-        else if (r.kind == "locations") f->course.setTrueFromLocations(r.file);
-        else f->course.setTrueFromPerturbation(r.file, o.bound_scale);
+        applyDraw(r, o.bound_scale, &f->course);
         const auto t0 = std::chrono::steady_clock::now();
         RaceRunOptions opt;
         opt.noise_seed = o.noise_seed + r.seed;

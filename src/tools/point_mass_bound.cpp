@@ -39,6 +39,17 @@
 #include "common/config.h"
 #include "dynamics/vehicle_params.h"
 #include "sim/course.h"
+#include "tool_args.h"
+
+using namespace dr::tools;
+
+[[noreturn]] void dr::tools::usage(const std::string& why) {
+  std::cerr << "point_mass_bound: " << why << "\n"
+            << "usage: point_mass_bound [--course F | --courses DIR] [--seeds A:B | --seeds a,b,c | --gates-dir DIR]\n"
+            << "       [--thrust T] [--radius R] [--nodes N] [--starts K] [--vehicle F] [--data DIR] [--csv F]\n"
+            << "       [--trajectory F] [--quiet]\n";
+  std::exit(2);
+}
 
 namespace {
 
@@ -357,38 +368,6 @@ std::vector<Opening> openings(const dr::Course& course, double radius) {
   return out;
 }
 
-struct Draw {
-  std::string kind, file;  // "nominal" | "seed" | "locations" | "perturbation"
-  unsigned long long seed = 0;
-};
-
-[[noreturn]] void usage(const std::string& why) {
-  std::cerr << "point_mass_bound: " << why << "\n"
-            << "usage: point_mass_bound [--course F | --courses DIR] [--seeds A:B | --seeds a,b,c | --gates-dir DIR]\n"
-            << "       [--thrust T] [--radius R] [--nodes N] [--starts K] [--vehicle F] [--data DIR] [--csv F]\n"
-            << "       [--trajectory F] [--quiet]\n";
-  std::exit(2);
-}
-
-double number(const std::string& flag, const std::string& text, double lo, double hi) {
-  char* end = nullptr;
-  const double v = std::strtod(text.c_str(), &end);
-  if (text.empty() || *end || !(v >= lo && v <= hi))
-    usage(flag + " '" + text + "' is not a number within [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-  return v;
-}
-
-std::vector<std::string> yamlFiles(const std::string& dir, const std::string& prefix = "") {
-  namespace fs = std::filesystem;
-  if (!fs::is_directory(dir)) usage(dir + " is not a folder");
-  std::vector<std::string> out;
-  for (const auto& e : fs::directory_iterator(dir))
-    if (e.path().extension() == ".yaml" && e.path().filename().string().rfind(prefix, 0) == 0)
-      out.push_back(e.path().string());
-  std::sort(out.begin(), out.end());
-  return out;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -407,26 +386,9 @@ int main(int argc, char** argv) {
       return argv[++i];
     };
     if (texts.count(a)) *texts.at(a) = next();
-    else if (a == "--seeds") {
-      const std::string s = next();
-      const size_t colon = s.find(':');
-      auto add = [&](double x) { draws.push_back({"seed", "", static_cast<unsigned long long>(x)}); };
-      if (colon != std::string::npos) {
-        const double lo = number(a, s.substr(0, colon), 0, 1e15), hi = number(a, s.substr(colon + 1), lo, 1e15);
-        for (double x = lo; x <= hi; ++x) add(x);
-      } else {
-        for (size_t p = 0, q; p <= s.size(); p = q + 1) {
-          q = std::min(s.find(',', p), s.size());
-          add(number(a, s.substr(p, q - p), 0, 1e15));
-        }
-      }
-    } else if (a == "--gates-dir") {
-      const std::string dir = next();
-      std::vector<std::string> files = yamlFiles(dir, "gate_locations");
-      const bool locations = !files.empty();
-      if (!locations) files = yamlFiles(dir, "perturbed_gates");
-      if (files.empty()) usage("no gate_locations_*.yaml or perturbed_gates_*.yaml in " + dir);
-      for (const auto& f : files) draws.push_back({locations ? "locations" : "perturbation", f});
+    else if (a == "--seeds" || a == "--gates-dir") {  // draws of every such flag, in order
+      const std::vector<Draw> more = a == "--seeds" ? parseSeeds(next()) : parseGatesDir(next());
+      draws.insert(draws.end(), more.begin(), more.end());
     } else if (a == "--thrust") thrust = number(a, next(), 10.0, 1000.0);
     else if (a == "--radius") radius = number(a, next(), 0.0, 10.0);
     else if (a == "--nodes") nodes = static_cast<int>(number(a, next(), 2, 1000));
@@ -435,15 +397,14 @@ int main(int argc, char** argv) {
     else usage(a == "--help" || a == "-h" ? "help" : "unknown argument " + a);
   }
   if (!course_file.empty() && !courses_dir.empty()) usage("--course and --courses exclude each other");
-  if (draws.empty()) draws.push_back({"nominal", ""});
+  if (draws.empty()) draws.push_back({"nominal", "nominal", 0, ""});
   try {
     const dr::VehicleParams vp = dr::VehicleParams::fromYaml(dr::YamlFile::load(vehicle_file));
     const Model model{thrust > 0 ? thrust : vp.maxThrust() / vp.mass, vp.gravity, vp.drag_coefficient};
     if (model.thrust <= model.g) usage("--thrust must exceed gravity");
     if (radius < 0) radius = vp.collider_radius;
-    std::vector<std::string> files = courses_dir.empty()
-                                         ? std::vector<std::string>{course_file.empty() ? dr::Course::defaultFile() : course_file}
-                                         : yamlFiles(courses_dir);
+    std::vector<std::filesystem::path> files{course_file.empty() ? dr::Course::defaultFile() : course_file};
+    if (!courses_dir.empty()) files = yamlFiles("--courses", courses_dir);
     if (files.empty()) usage("no course files (*.yaml) in " + courses_dir);
     FILE* table = csv.empty() ? nullptr : std::fopen(csv.c_str(), "w");
     if (!csv.empty() && !table) throw std::runtime_error(csv + ": cannot write");
@@ -452,13 +413,10 @@ int main(int argc, char** argv) {
                 model.thrust, model.g, model.c, radius, nodes, starts);
     std::vector<double> all;
     int failed = 0;
-    for (const std::string& f : files) {
+    for (const std::filesystem::path& f : files) {
       dr::Course course = dr::Course::loadFile(f, data);
       for (const Draw& d : draws) {
-        if (d.kind == "seed") course.setTrueFromSeed(d.seed);
-        else if (d.kind == "locations") course.setTrueFromLocations(d.file);
-        else if (d.kind == "perturbation") course.setTrueFromPerturbation(d.file);
-        else course.setTrueNominal();
+        applyDraw(d, 1.0, &course);
         const std::vector<Opening> gates = openings(course, radius);
         const auto t0 = std::chrono::steady_clock::now();
         const State start{course.initPosition().x(), course.initPosition().y(), course.initPosition().z(), 0, 0, 0};
@@ -480,8 +438,7 @@ int main(int argc, char** argv) {
           if (ok && s.lap < best.lap) best = s;
         }
         const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        const std::string label = course.challengeName() + (d.kind == "nominal" ? " nominal" : d.kind == "seed"
-                                      ? " seed " + std::to_string(d.seed) : " " + std::filesystem::path(d.file).filename().string());
+        const std::string label = course.challengeName() + " " + d.label;
         if (!converged) ++failed;
         else all.push_back(best.lap);
         if (!quiet || !converged)
@@ -489,7 +446,7 @@ int main(int argc, char** argv) {
                       best.lap, best.top_speed, best.gap, laps.c_str(), sec);
         if (table)
           std::fprintf(table, "%s,%s,%llu,%s,%.4f,%.4f,%d,%.6f,%.6f,%.4f,%d,%.2e,%.3f\n", course.challengeName().c_str(),
-                       d.kind.c_str(), d.seed, d.file.c_str(), model.thrust, radius, nodes, best.lap, slowest,
+                       d.kind.c_str(), static_cast<unsigned long long>(d.seed), d.file.c_str(), model.thrust, radius, nodes, best.lap, slowest,
                        best.top_speed, converged, best.gap, sec);
         if (!trajectory.empty() && converged) {  // the last course and draw solved
           FILE* tf = std::fopen(trajectory.c_str(), "w");
@@ -520,12 +477,9 @@ int main(int argc, char** argv) {
       }
     }
     if (table) std::fclose(table);
-    if (all.size() > 1) {
-      std::sort(all.begin(), all.end());
-      const size_t h = all.size() / 2;
-      std::printf("point_mass_bound: %zu bounds, median %.3f s, min %.3f, max %.3f\n", all.size(),
-                  all.size() % 2 ? all[h] : 0.5 * (all[h - 1] + all[h]), all.front(), all.back());
-    }
+    if (all.size() > 1)
+      std::printf("point_mass_bound: %zu bounds, median %.3f s, min %.3f, max %.3f\n", all.size(), percentile(all, 0.5),
+                  percentile(all, 0), percentile(all, 1));
     if (failed) std::printf("point_mass_bound: %d without a converged start\n", failed);
     return failed ? 3 : 0;
   } catch (const std::exception& e) {
