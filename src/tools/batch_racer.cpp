@@ -249,16 +249,200 @@ class Report {
   ~Report() {
     if (table_) std::fclose(table_);
   }
-  void header() const;
-  void add(size_t i, const Flown& f);
-  int summary() const;  // the exit status: 0 when every race completed, else 3
+
+  void header() const {
+    if (c_.courses.size() == 1)
+      std::printf("batch_racer: course '%s' (%zu gates a lap, %d laps), ", c_.courses[0].challengeName().c_str(),
+                  static_cast<size_t>(c_.courses[0].gatesPerLap()), c_.courses[0].laps());
+    else
+      std::printf("batch_racer: %zu courses of %s, ", c_.courses.size(), o_.courses_dir.c_str());
+    std::printf("%zu races on %d jobs, %s controller, %s estimator, profile %s, pixel noise %.2f px, dropout %.2f\n",
+                c_.races.size(), o_.jobs, o_.controller.c_str(), o_.estimator.c_str(), c_.cfg.profile.c_str(),
+                c_.sim.camera.pixel_noise_std, c_.sim.camera.dropout_probability);
+    if (o_.known_gates != RaceStack::KnownGates::Off)
+      std::printf("batch_racer: DIAGNOSTIC --known-gates %s: the planner is given the true gates%s\n",
+                  o_.known_gates_name.c_str(),
+                  o_.known_gates == RaceStack::KnownGates::Certain ? ", certain from the start"
+                                                                   : ", with perception's uncertainty");
+    std::fflush(stdout);
+  }
+
+  void add(size_t i, const Flown& f) {
+    const RaceSpec& r = c_.races[i];
+    count(f);
+    line(i, f);
+    if (o_.progress && (i + 1) % std::max<size_t>(1, c_.races.size() / 20) == 0 && i + 1 < c_.races.size()) {
+      const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count();
+      const double rate = (i + 1) / el;
+      std::fprintf(stderr, "batch_racer: %zu/%zu races, %.1f races/min, ETA %.0f s\n", i + 1, c_.races.size(),
+                   rate * 60.0, (c_.races.size() - i - 1) / rate);
+    }
+    if (table_) row(r, f);
+    if (!o_.log_csv.empty() && i + 1 == c_.races.size()) writeLog(*f.res);
+    if (!o_.out_dir.empty()) writeYaml(r, f);
+  }
+
+  // The summary; returns the exit status: 0 when every race completed, else 3.
+  int summary() const {
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count();
+    const size_t n_races = c_.races.size();
+    std::vector<double> best = scores_;
+    std::sort(best.rbegin(), best.rend());
+    best.resize(std::min<size_t>(5, best.size()));
+    const double leaderboard = best.empty() ? 0 : std::accumulate(best.begin(), best.end(), 0.0) / best.size();
+    std::printf("\nsummary: %zu races: %d completed (%.1f %%; %d with every gate, FlightGoggles also counts a race whose "
+                "last gate fired after a skipped one), %d collisions, %d timeouts, %d other\n",
+                n_races, completed_, 100.0 * completed_ / n_races, all_gates_, collisions_, timeouts_, other_);
+    if (o_.linger > 0)
+      std::printf("after the finish (--linger %.1f s): %d races hit a gate or the ground, %d failed safe\n", o_.linger,
+                  after_hit_, after_failsafe_);
+    if (!laps_.empty())
+      std::printf("lap time: min %.3f s, median %.3f s, max %.3f s (completed races)\n", percentile(laps_, 0),
+                  percentile(laps_, 0.5), percentile(laps_, 1));
+    std::printf("leaderboard score (mean of the best 5): %.3f\n", leaderboard);
+    if (c_.courses.size() > 1)
+      for (const auto& [name, fc] : families_) {
+        std::string why;
+        for (const auto& [k, n] : fc.failures) why += (why.empty() ? "; lost: " : ", ") + k + " " + std::to_string(n);
+        std::printf("family %-10s %4d/%d with every gate (%.1f %%), median lap %.3f s%s\n", name.c_str(), fc.all_gates,
+                    fc.races, 100.0 * fc.all_gates / fc.races, percentile(fc.laps, 0.5), why.c_str());
+      }
+    if (!pass_errors_.empty())
+      std::printf("gate estimate error when the gate is passed: median %.3f m, p95 %.3f m, max %.3f m (%zu passes)\n",
+                  percentile(pass_errors_, 0.5), percentile(pass_errors_, 0.95), percentile(pass_errors_, 1.0),
+                  pass_errors_.size());
+    if (est_.samples > 0) {
+      const double n = static_cast<double>(est_.samples);
+      std::printf("estimator vs truth (%ld samples at 60 Hz, armed): RMSE position %.3f m (per race: median %.3f, max %.3f), "
+                  "velocity %.3f m/s, attitude %.2f deg; max position error %.3f m\n",
+                  est_.samples, std::sqrt(est_.sq_error[0] / n), percentile(race_rmse_, 0.5), percentile(race_rmse_, 1.0),
+                  std::sqrt(est_.sq_error[1] / n), std::sqrt(est_.sq_error[2] / n) * 180.0 / M_PI, est_.max_position_error);
+      std::printf("NEES per degree of freedom (1 = consistent): position %.2f, velocity %.2f, attitude %.2f, all 9 %.2f\n",
+                  est_.nees[0].perDof(), est_.nees[1].perDof(), est_.nees[2].perDof(), est_.nees[3].perDof());
+    }
+    if (gate_nees_.samples > 0)
+      std::printf("gate estimate NEES per degree of freedom (centre, 3 dof; 1 = consistent): %.3f over %ld updates; "
+                  "%.1f %% above the chi2 99 %% quantile, %.1f %% below its 1 %% quantile (1 %% each when consistent)\n",
+                  gate_nees_.perDof(), gate_nees_.samples, 100.0 * gate_nees_.fractionAbove(),
+                  100.0 * gate_nees_.fractionBelow());
+    std::printf("beacon pixel noise used at the end of a race: median %.3g px (min %.3g, max %.3g)\n",
+                percentile(pixel_stds_, 0.5), percentile(pixel_stds_, 0), percentile(pixel_stds_, 1));
+    std::printf("wall time %.1f s: %.1f races per minute on %d jobs\n", wall, n_races / wall * 60.0, o_.jobs);
+    return completed_ == static_cast<int>(n_races) ? 0 : 3;
+  }
 
  private:
-  void count(const Flown& f);
-  void line(size_t i, const Flown& f) const;
-  void row(const RaceSpec& r, const Flown& f) const;
-  void writeLog(const RaceRunResult& res) const;
-  void writeYaml(const RaceSpec& r, const Flown& f) const;
+  void count(const Flown& f) {
+    const RaceRunResult& res = *f.res;
+    const Referee& ref = res.referee;
+    if (ref.outcome() == Referee::Outcome::Completed) {
+      ++completed_;
+      if (ref.gatesPassed() == static_cast<int>(ref.gates().size())) ++all_gates_;
+      laps_.push_back(ref.lapTime());
+    } else if (ref.outcome() == Referee::Outcome::Collision) {
+      ++collisions_;
+    } else if (ref.outcome() == Referee::Outcome::Timeout) {
+      ++timeouts_;
+    } else {
+      ++other_;
+    }
+    after_hit_ += !res.after_finish.empty();
+    after_failsafe_ += res.failsafe_after_finish;
+    scores_.push_back(ref.score());
+    FamilyCount& fc = families_[familyOf(f.course.challengeName())];
+    ++fc.races;
+    const auto& fl = res.failure;
+    if (fl.kind.empty()) {
+      ++fc.all_gates;
+      fc.laps.push_back(ref.lapTime());
+    } else {
+      ++fc.failures[fl.kind + (fl.kind == "collision" ? " " + (fl.role.empty() ? "" : fl.role + " ") + fl.side : "")];
+    }
+    for (const auto& e : res.gates)
+      if (std::isfinite(e.error_at_pass)) pass_errors_.push_back(e.error_at_pass);
+    gate_nees_.add(res.gate_nees);
+    pixel_stds_.push_back(res.pixel_std);
+    const auto& e = res.estimation;
+    if (e.samples > 0) race_rmse_.push_back(std::sqrt(e.sq_error[0] / e.samples));
+    est_.samples += e.samples;
+    est_.sq_error += e.sq_error;
+    for (int k = 0; k < 4; ++k) est_.nees[k].add(e.nees[k]);
+    est_.max_position_error = std::max(est_.max_position_error, e.max_position_error);
+  }
+
+  void line(size_t i, const Flown& f) const {
+    const RaceRunResult& res = *f.res;
+    const Referee& ref = res.referee;
+    std::printf("[%3zu/%zu] %-22s %-10s %2d/%zu gates  lap %7.3f s  score %7.3f  vmax %5.2f m/s  gate err %.2f m  (%.2f s wall)%s%s\n",
+                i + 1, c_.races.size(), c_.races[i].label.c_str(), Referee::outcomeName(ref.outcome()).c_str(),
+                ref.gatesPassed(), ref.gates().size(), ref.outcome() == Referee::Outcome::Completed ? ref.lapTime() : 0.0,
+                ref.score(), ref.maxSpeed(), res.maxGateError, f.wall, res.failure.kind.empty() ? "" : ": ",
+                res.failure.summary().c_str());
+    if (o_.verbose)
+      for (const auto& e : res.gates)
+        std::printf("    %-7s accepted %4u rejected %4u  error at the pass %.3f m, at the end %.3f m\n", e.name.c_str(),
+                    e.accepted, e.rejected, e.error_at_pass, e.error);
+    std::fflush(stdout);
+  }
+
+  void row(const RaceSpec& r, const Flown& f) const {
+    const RaceRunResult& res = *f.res;
+    const Referee& ref = res.referee;
+    std::string times;
+    for (const auto& g : ref.gates()) times += (times.empty() ? "" : ";") + (g.passed ? fmt(g.time) : std::string("nan"));
+    const auto& fl = res.failure;
+    const std::string& cname = f.course.challengeName();
+    const SimParams& sp = c_.sim;
+    std::fprintf(table_, "%s,%s,%llu,%s,%llu,%s,%s,%s,%s,%g,%g,%g,%s,%d,%zu,%d,%.6f,%.6f,%.4f,%.4f,%s,%.6f,%s,%.4f,%.3f,"
+                         "%s,%s,%s,%s,%s,%s,%.3f,%.3f,%.3f,%d,%s,%.4g,%ld,%.4g,%.4g\n",
+                 csvField(r.label).c_str(), r.kind.c_str(), static_cast<unsigned long long>(r.seed),
+                 csvField(r.file).c_str(), static_cast<unsigned long long>(o_.noise_seed + r.seed), o_.controller.c_str(),
+                 o_.estimator.c_str(), csvField(c_.cfg.profile).c_str(), csvField(c_.cfg.perception_file).c_str(),
+                 sp.camera.pixel_noise_std, sp.camera.dropout_probability, sp.camera.mislabel_probability,
+                 Referee::outcomeName(ref.outcome()).c_str(), ref.gatesPassed(), ref.gates().size(),
+                 ref.gatesPassed() == static_cast<int>(ref.gates().size()) ? 1 : 0,
+                 ref.outcome() == Referee::Outcome::Completed ? ref.lapTime() : NAN, ref.score(), ref.maxSpeed(),
+                 ref.meanSpeed(), csvField(ref.collisionWith()).c_str(), ref.raceTime(), times.c_str(), res.maxGateError,
+                 f.wall, csvField(cname).c_str(), csvField(familyOf(cname)).c_str(), fl.kind.c_str(),
+                 csvField(fl.gate).c_str(), fl.role.c_str(), fl.side.c_str(), fl.speed, fl.tracking_error, fl.gate_error,
+                 fl.gate_seen ? 1 : 0, o_.known_gates_name.c_str(), res.gate_nees.perDof(), res.gate_nees.samples,
+                 res.estimation.nees[3].perDof(), res.pixel_std);
+    std::fflush(table_);
+  }
+
+  // The last race's 60 Hz log: state, reference, the estimator's error and std (ekf / vio: truth - estimate of
+  // position m, velocity m/s, attitude rad), and each gate estimate's error and perception's uncertainty.
+  void writeLog(const RaceRunResult& res) const {
+    FILE* f = std::fopen(o_.log_csv.c_str(), "w");
+    if (!f) throw std::runtime_error(o_.log_csv + ": cannot write");
+    std::fprintf(f, "t,x,y,z,speed,ref_x,ref_y,ref_z,yaw,ref_yaw");
+    for (const char* k : {"e_", "s_"})
+      for (const char* q : {"px", "py", "pz", "vx", "vy", "vz", "rx", "ry", "rz"}) std::fprintf(f, ",%s%s", k, q);
+    for (const auto& g : res.gates) std::fprintf(f, ",err_%s", g.name.c_str());
+    for (const auto& g : res.gates) std::fprintf(f, ",std_%s", g.name.c_str());
+    std::fprintf(f, "\n");
+    for (const auto& l : res.log) {
+      std::fprintf(f, "%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f", l.t, l.p.x(), l.p.y(), l.p.z(), l.v.norm(),
+                   l.ref_p.x(), l.ref_p.y(), l.ref_p.z(), l.yaw, l.ref_yaw);
+      for (int k = 0; k < 9; ++k) std::fprintf(f, ",%.5f", l.est_error[k]);
+      for (int k = 0; k < 9; ++k) std::fprintf(f, ",%.5f", l.est_std[k]);
+      for (double e : l.gate_error) std::fprintf(f, ",%.4f", e);
+      for (double e : l.gate_std) std::fprintf(f, ",%.4f", e);
+      std::fprintf(f, "\n");
+    }
+    std::fclose(f);
+  }
+
+  void writeYaml(const RaceSpec& r, const Flown& f) const {
+    std::string name = r.kind == "seed" ? "seed_" + std::to_string(r.seed) : fs::path(r.file).stem().string();
+    if (c_.courses.size() > 1) name = f.course.challengeName() + "_" + name;
+    const std::string path = o_.out_dir + "/" + name + ".yaml";
+    FILE* y = std::fopen(path.c_str(), "w");
+    if (!y) throw std::runtime_error(path + ": cannot write");
+    std::fprintf(y, "race: '%s'\ncontroller: %s\nestimator: %s\n%s", r.label.c_str(), o_.controller.c_str(),
+                 o_.estimator.c_str(), f.res->referee.resultsYaml().c_str());
+    std::fclose(y);
+  }
 
   const Options& o_;
   const Campaign& c_;
@@ -277,198 +461,6 @@ class Report {
   };
   std::map<std::string, FamilyCount> families_;
 };
-
-void Report::header() const {
-  if (c_.courses.size() == 1)
-    std::printf("batch_racer: course '%s' (%zu gates a lap, %d laps), ", c_.courses[0].challengeName().c_str(),
-                static_cast<size_t>(c_.courses[0].gatesPerLap()), c_.courses[0].laps());
-  else
-    std::printf("batch_racer: %zu courses of %s, ", c_.courses.size(), o_.courses_dir.c_str());
-  std::printf("%zu races on %d jobs, %s controller, %s estimator, profile %s, pixel noise %.2f px, dropout %.2f\n",
-              c_.races.size(), o_.jobs, o_.controller.c_str(), o_.estimator.c_str(), c_.cfg.profile.c_str(),
-              c_.sim.camera.pixel_noise_std, c_.sim.camera.dropout_probability);
-  if (o_.known_gates != RaceStack::KnownGates::Off)
-    std::printf("batch_racer: DIAGNOSTIC --known-gates %s: the planner is given the true gates%s\n",
-                o_.known_gates_name.c_str(),
-                o_.known_gates == RaceStack::KnownGates::Certain ? ", certain from the start"
-                                                                 : ", with perception's uncertainty");
-  std::fflush(stdout);
-}
-
-void Report::add(size_t i, const Flown& f) {
-  const RaceSpec& r = c_.races[i];
-  count(f);
-  line(i, f);
-  if (o_.progress && (i + 1) % std::max<size_t>(1, c_.races.size() / 20) == 0 && i + 1 < c_.races.size()) {
-    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count();
-    const double rate = (i + 1) / el;
-    std::fprintf(stderr, "batch_racer: %zu/%zu races, %.1f races/min, ETA %.0f s\n", i + 1, c_.races.size(),
-                 rate * 60.0, (c_.races.size() - i - 1) / rate);
-  }
-  if (table_) row(r, f);
-  if (!o_.log_csv.empty() && i + 1 == c_.races.size()) writeLog(*f.res);
-  if (!o_.out_dir.empty()) writeYaml(r, f);
-}
-
-void Report::count(const Flown& f) {
-  const RaceRunResult& res = *f.res;
-  const Referee& ref = res.referee;
-  if (ref.outcome() == Referee::Outcome::Completed) {
-    ++completed_;
-    if (ref.gatesPassed() == static_cast<int>(ref.gates().size())) ++all_gates_;
-    laps_.push_back(ref.lapTime());
-  } else if (ref.outcome() == Referee::Outcome::Collision) {
-    ++collisions_;
-  } else if (ref.outcome() == Referee::Outcome::Timeout) {
-    ++timeouts_;
-  } else {
-    ++other_;
-  }
-  after_hit_ += !res.after_finish.empty();
-  after_failsafe_ += res.failsafe_after_finish;
-  scores_.push_back(ref.score());
-  FamilyCount& fc = families_[familyOf(f.course.challengeName())];
-  ++fc.races;
-  const auto& fl = res.failure;
-  if (fl.kind.empty()) {
-    ++fc.all_gates;
-    fc.laps.push_back(ref.lapTime());
-  } else {
-    ++fc.failures[fl.kind + (fl.kind == "collision" ? " " + (fl.role.empty() ? "" : fl.role + " ") + fl.side : "")];
-  }
-  for (const auto& e : res.gates)
-    if (std::isfinite(e.error_at_pass)) pass_errors_.push_back(e.error_at_pass);
-  gate_nees_.add(res.gate_nees);
-  pixel_stds_.push_back(res.pixel_std);
-  const auto& e = res.estimation;
-  if (e.samples > 0) race_rmse_.push_back(std::sqrt(e.sq_error[0] / e.samples));
-  est_.samples += e.samples;
-  est_.sq_error += e.sq_error;
-  for (int k = 0; k < 4; ++k) est_.nees[k].add(e.nees[k]);
-  est_.max_position_error = std::max(est_.max_position_error, e.max_position_error);
-}
-
-void Report::line(size_t i, const Flown& f) const {
-  const RaceRunResult& res = *f.res;
-  const Referee& ref = res.referee;
-  std::printf("[%3zu/%zu] %-22s %-10s %2d/%zu gates  lap %7.3f s  score %7.3f  vmax %5.2f m/s  gate err %.2f m  (%.2f s wall)%s%s\n",
-              i + 1, c_.races.size(), c_.races[i].label.c_str(), Referee::outcomeName(ref.outcome()).c_str(),
-              ref.gatesPassed(), ref.gates().size(), ref.outcome() == Referee::Outcome::Completed ? ref.lapTime() : 0.0,
-              ref.score(), ref.maxSpeed(), res.maxGateError, f.wall, res.failure.kind.empty() ? "" : ": ",
-              res.failure.summary().c_str());
-  if (o_.verbose)
-    for (const auto& e : res.gates)
-      std::printf("    %-7s accepted %4u rejected %4u  error at the pass %.3f m, at the end %.3f m\n", e.name.c_str(),
-                  e.accepted, e.rejected, e.error_at_pass, e.error);
-  std::fflush(stdout);
-}
-
-void Report::row(const RaceSpec& r, const Flown& f) const {
-  const RaceRunResult& res = *f.res;
-  const Referee& ref = res.referee;
-  std::string times;
-  for (const auto& g : ref.gates()) times += (times.empty() ? "" : ";") + (g.passed ? fmt(g.time) : std::string("nan"));
-  const auto& fl = res.failure;
-  const std::string& cname = f.course.challengeName();
-  const SimParams& sp = c_.sim;
-  std::fprintf(table_, "%s,%s,%llu,%s,%llu,%s,%s,%s,%s,%g,%g,%g,%s,%d,%zu,%d,%.6f,%.6f,%.4f,%.4f,%s,%.6f,%s,%.4f,%.3f,"
-                       "%s,%s,%s,%s,%s,%s,%.3f,%.3f,%.3f,%d,%s,%.4g,%ld,%.4g,%.4g\n",
-               csvField(r.label).c_str(), r.kind.c_str(), static_cast<unsigned long long>(r.seed),
-               csvField(r.file).c_str(), static_cast<unsigned long long>(o_.noise_seed + r.seed), o_.controller.c_str(),
-               o_.estimator.c_str(), csvField(c_.cfg.profile).c_str(), csvField(c_.cfg.perception_file).c_str(),
-               sp.camera.pixel_noise_std, sp.camera.dropout_probability, sp.camera.mislabel_probability,
-               Referee::outcomeName(ref.outcome()).c_str(), ref.gatesPassed(), ref.gates().size(),
-               ref.gatesPassed() == static_cast<int>(ref.gates().size()) ? 1 : 0,
-               ref.outcome() == Referee::Outcome::Completed ? ref.lapTime() : NAN, ref.score(), ref.maxSpeed(),
-               ref.meanSpeed(), csvField(ref.collisionWith()).c_str(), ref.raceTime(), times.c_str(), res.maxGateError,
-               f.wall, csvField(cname).c_str(), csvField(familyOf(cname)).c_str(), fl.kind.c_str(),
-               csvField(fl.gate).c_str(), fl.role.c_str(), fl.side.c_str(), fl.speed, fl.tracking_error, fl.gate_error,
-               fl.gate_seen ? 1 : 0, o_.known_gates_name.c_str(), res.gate_nees.perDof(), res.gate_nees.samples,
-               res.estimation.nees[3].perDof(), res.pixel_std);
-  std::fflush(table_);
-}
-
-// The last race's 60 Hz log: state, reference, the estimator's error and std (ekf / vio: truth - estimate of
-// position m, velocity m/s, attitude rad), and each gate estimate's error and perception's uncertainty.
-void Report::writeLog(const RaceRunResult& res) const {
-  FILE* f = std::fopen(o_.log_csv.c_str(), "w");
-  if (!f) throw std::runtime_error(o_.log_csv + ": cannot write");
-  std::fprintf(f, "t,x,y,z,speed,ref_x,ref_y,ref_z,yaw,ref_yaw");
-  for (const char* k : {"e_", "s_"})
-    for (const char* q : {"px", "py", "pz", "vx", "vy", "vz", "rx", "ry", "rz"}) std::fprintf(f, ",%s%s", k, q);
-  for (const auto& g : res.gates) std::fprintf(f, ",err_%s", g.name.c_str());
-  for (const auto& g : res.gates) std::fprintf(f, ",std_%s", g.name.c_str());
-  std::fprintf(f, "\n");
-  for (const auto& l : res.log) {
-    std::fprintf(f, "%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f", l.t, l.p.x(), l.p.y(), l.p.z(), l.v.norm(),
-                 l.ref_p.x(), l.ref_p.y(), l.ref_p.z(), l.yaw, l.ref_yaw);
-    for (int k = 0; k < 9; ++k) std::fprintf(f, ",%.5f", l.est_error[k]);
-    for (int k = 0; k < 9; ++k) std::fprintf(f, ",%.5f", l.est_std[k]);
-    for (double e : l.gate_error) std::fprintf(f, ",%.4f", e);
-    for (double e : l.gate_std) std::fprintf(f, ",%.4f", e);
-    std::fprintf(f, "\n");
-  }
-  std::fclose(f);
-}
-
-void Report::writeYaml(const RaceSpec& r, const Flown& f) const {
-  std::string name = r.kind == "seed" ? "seed_" + std::to_string(r.seed) : fs::path(r.file).stem().string();
-  if (c_.courses.size() > 1) name = f.course.challengeName() + "_" + name;
-  const std::string path = o_.out_dir + "/" + name + ".yaml";
-  FILE* y = std::fopen(path.c_str(), "w");
-  if (!y) throw std::runtime_error(path + ": cannot write");
-  std::fprintf(y, "race: '%s'\ncontroller: %s\nestimator: %s\n%s", r.label.c_str(), o_.controller.c_str(),
-               o_.estimator.c_str(), f.res->referee.resultsYaml().c_str());
-  std::fclose(y);
-}
-
-int Report::summary() const {
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count();
-  const size_t n_races = c_.races.size();
-  std::vector<double> best = scores_;
-  std::sort(best.rbegin(), best.rend());
-  best.resize(std::min<size_t>(5, best.size()));
-  const double leaderboard = best.empty() ? 0 : std::accumulate(best.begin(), best.end(), 0.0) / best.size();
-  std::printf("\nsummary: %zu races: %d completed (%.1f %%; %d with every gate, FlightGoggles also counts a race whose "
-              "last gate fired after a skipped one), %d collisions, %d timeouts, %d other\n",
-              n_races, completed_, 100.0 * completed_ / n_races, all_gates_, collisions_, timeouts_, other_);
-  if (o_.linger > 0)
-    std::printf("after the finish (--linger %.1f s): %d races hit a gate or the ground, %d failed safe\n", o_.linger,
-                after_hit_, after_failsafe_);
-  if (!laps_.empty())
-    std::printf("lap time: min %.3f s, median %.3f s, max %.3f s (completed races)\n", percentile(laps_, 0),
-                percentile(laps_, 0.5), percentile(laps_, 1));
-  std::printf("leaderboard score (mean of the best 5): %.3f\n", leaderboard);
-  if (c_.courses.size() > 1)
-    for (const auto& [name, fc] : families_) {
-      std::string why;
-      for (const auto& [k, n] : fc.failures) why += (why.empty() ? "; lost: " : ", ") + k + " " + std::to_string(n);
-      std::printf("family %-10s %4d/%d with every gate (%.1f %%), median lap %.3f s%s\n", name.c_str(), fc.all_gates,
-                  fc.races, 100.0 * fc.all_gates / fc.races, percentile(fc.laps, 0.5), why.c_str());
-    }
-  if (!pass_errors_.empty())
-    std::printf("gate estimate error when the gate is passed: median %.3f m, p95 %.3f m, max %.3f m (%zu passes)\n",
-                percentile(pass_errors_, 0.5), percentile(pass_errors_, 0.95), percentile(pass_errors_, 1.0),
-                pass_errors_.size());
-  if (est_.samples > 0) {
-    const double n = static_cast<double>(est_.samples);
-    std::printf("estimator vs truth (%ld samples at 60 Hz, armed): RMSE position %.3f m (per race: median %.3f, max %.3f), "
-                "velocity %.3f m/s, attitude %.2f deg; max position error %.3f m\n",
-                est_.samples, std::sqrt(est_.sq_error[0] / n), percentile(race_rmse_, 0.5), percentile(race_rmse_, 1.0),
-                std::sqrt(est_.sq_error[1] / n), std::sqrt(est_.sq_error[2] / n) * 180.0 / M_PI, est_.max_position_error);
-    std::printf("NEES per degree of freedom (1 = consistent): position %.2f, velocity %.2f, attitude %.2f, all 9 %.2f\n",
-                est_.nees[0].perDof(), est_.nees[1].perDof(), est_.nees[2].perDof(), est_.nees[3].perDof());
-  }
-  if (gate_nees_.samples > 0)
-    std::printf("gate estimate NEES per degree of freedom (centre, 3 dof; 1 = consistent): %.3f over %ld updates; "
-                "%.1f %% above the chi2 99 %% quantile, %.1f %% below its 1 %% quantile (1 %% each when consistent)\n",
-                gate_nees_.perDof(), gate_nees_.samples, 100.0 * gate_nees_.fractionAbove(),
-                100.0 * gate_nees_.fractionBelow());
-  std::printf("beacon pixel noise used at the end of a race: median %.3g px (min %.3g, max %.3g)\n",
-              percentile(pixel_stds_, 0.5), percentile(pixel_stds_, 0), percentile(pixel_stds_, 1));
-  std::printf("wall time %.1f s: %.1f races per minute on %d jobs\n", wall, n_races / wall * 60.0, o_.jobs);
-  return completed_ == static_cast<int>(n_races) ? 0 : 3;
-}
 
 }  // namespace
 

@@ -114,9 +114,11 @@ void BM_EkfDelayedPoseUpdate(benchmark::State& state) {
 }
 BENCHMARK(BM_EkfDelayedPoseUpdate)->Unit(benchmark::kMicrosecond);
 
+const Eigen::Vector3d kHoverAccel(0.0, 0.0, 9.81), kNoRate(0, 0, 0);  // IMU at hover
+
 // VIO over 13 perturbed gates (the AlphaPilot hall has 13 with a bound: a 67-state filter): the scene's
-// three ahead and ten more out of view.
-dr::StateEstimator startedVio(const Scene& s) {
+// three ahead and ten more out of view; then 1 s of hover IMU (the buffer full), *t its last time.
+dr::StateEstimator startedVio(const Scene& s, double* t) {
   dr::StateEstimator est(estimatorParams("vio"));
   std::vector<dr::VioEkf::MapGate> map;
   for (const auto& [name, c] : s.gates) map.push_back({name, c, Eigen::Vector4d(1, 1, 0, 0.09)});
@@ -126,16 +128,15 @@ dr::StateEstimator startedVio(const Scene& s) {
     map.push_back({"Behind" + std::to_string(i), c, Eigen::Vector4d(2.5, 2.5, 0, 0.09)});
   }
   est.startVio(camera(), dr::defaultBodyToCamera(), map, 0.0, s.p, s.q);
+  for (int k = 0; k < 960; ++k) est.onImu(*t += 1.0 / 960, kHoverAccel, kNoRate);
   return est;
 }
 
 void BM_VioImuStep(benchmark::State& state) {
   Scene s;
-  dr::StateEstimator est = startedVio(s);
   double t = 0;
-  const Eigen::Vector3d f(0.0, 0.0, 9.81), w(0, 0, 0);
-  for (int k = 0; k < 960; ++k) est.onImu(t += 1.0 / 960, f, w);  // buffer full
-  for (auto _ : state) benchmark::DoNotOptimize(est.onImu(t += 1.0 / 960, f, w));
+  dr::StateEstimator est = startedVio(s, &t);
+  for (auto _ : state) benchmark::DoNotOptimize(est.onImu(t += 1.0 / 960, kHoverAccel, kNoRate));
   state.counters["states"] = est.vio()->dimension();
 }
 BENCHMARK(BM_VioImuStep)->Unit(benchmark::kMicrosecond);
@@ -143,13 +144,11 @@ BENCHMARK(BM_VioImuStep)->Unit(benchmark::kMicrosecond);
 // A beacon frame rendered 16 steps ago (3 gates, 12 markers): correct that step, propagate 16 again.
 void BM_VioBeaconFrame(benchmark::State& state) {
   Scene s;
-  dr::StateEstimator est = startedVio(s);
   double t = 0;
-  const Eigen::Vector3d f(0.0, 0.0, 9.81), w(0, 0, 0);
-  for (int k = 0; k < 960; ++k) est.onImu(t += 1.0 / 960, f, w);
+  dr::StateEstimator est = startedVio(s, &t);
   for (auto _ : state) {
     state.PauseTiming();
-    for (int k = 0; k < 16; ++k) est.onImu(t += 1.0 / 960, f, w);
+    for (int k = 0; k < 16; ++k) est.onImu(t += 1.0 / 960, kHoverAccel, kNoRate);
     state.ResumeTiming();
     benchmark::DoNotOptimize(est.onMarkers(t - 16.0 / 960, s.markers));
   }

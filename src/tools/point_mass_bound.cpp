@@ -140,9 +140,10 @@ struct Shooting {
     return g.center + g.half_w * std::sin(a) * g.width + g.half_h * std::sin(b) * g.height;
   }
 
-  // c (4 per gate) and, if jac, dc/dz by forward sensitivities; states: every node's state (optional).
+  // c (4 per gate) and, if jac, dc/dz by forward sensitivities; states: every node's state (optional); steps:
+  // RK4 steps per interval (without jac).
   void evaluate(const Eigen::VectorXd& z, Eigen::VectorXd* c, Eigen::MatrixXd* jac,
-                std::vector<State>* states = nullptr) const {
+                std::vector<State>* states = nullptr, int steps = kSteps) const {
     using Jet = ceres::Jet<double, 9>;  // d/d(x (6), w (2), h)
     const int n = size();
     State x = start;
@@ -159,7 +160,7 @@ struct Shooting {
         const int i = k * nodes + j;
         if (!jac) {
           const Vector3d f = thrust(z, i);
-          integrate(m, x.data(), f.data(), h, kSteps, x.data());
+          integrate(m, x.data(), f.data(), h, steps, x.data());
         } else {
           Jet xj[6], wj[2] = {Jet(z[2 * i], 6), Jet(z[2 * i + 1], 7)}, fj[3], hj(h, 8);
           for (int a = 0; a < 6; ++a) xj[a] = Jet(x[a], a);
@@ -334,16 +335,15 @@ Solution solve(Shooting& p, Eigen::VectorXd z) {
 // the point mass is at each leg's end and its crossing point, and the top speed; NaN if a gate is crossed
 // against its race normal.
 void check(const Shooting& p, Solution* s) {
-  State x = p.start;
+  std::vector<State> states;
+  Eigen::VectorXd c;
+  p.evaluate(s->z, &c, nullptr, &states, 16);
   s->gap = 0;
   s->top_speed = 0;
+  for (const State& x : states) s->top_speed = std::max(s->top_speed, Vector3d(x[3], x[4], x[5]).norm());
   for (int k = 0; k < p.legs(); ++k) {
-    for (int j = 0; j < p.nodes; ++j) {
-      const Vector3d f = p.thrust(s->z, k * p.nodes + j);
-      integrate(p.m, x.data(), f.data(), s->z[p.timeIndex(k)] / p.nodes, 16, x.data());
-      s->top_speed = std::max(s->top_speed, Vector3d(x[3], x[4], x[5]).norm());
-    }
-    s->gap = std::max(s->gap, (Vector3d(x[0], x[1], x[2]) - p.crossing(s->z, k)).norm());
+    const State& x = states[(k + 1) * p.nodes];  // at the leg's end
+    s->gap = std::max(s->gap, c.segment<3>(4 * k).norm());
     if (Vector3d(x[3], x[4], x[5]).dot(p.gates[k].normal) <= 0) s->gap = NAN;
   }
 }

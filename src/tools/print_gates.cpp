@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
+#include <map>
 #include <string>
 
 #include "common/config.h"
@@ -24,19 +25,14 @@ int usage(const char* msg) {
 
 int main(int argc, char** argv) {
   std::string data, course, challenge, nominal, locations, perturbation, seed, pivots = "flightgoggles";
+  const std::map<std::string, std::string*> flags{{"--data", &data}, {"--course", &course},
+      {"--challenge", &challenge}, {"--nominal", &nominal}, {"--locations", &locations},
+      {"--perturbation", &perturbation}, {"--seed", &seed}, {"--pivots", &pivots}};
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (i + 1 >= argc) return usage(("missing value after " + a).c_str());
-    const std::string v = argv[++i];
-    if (a == "--data") data = v;
-    else if (a == "--course") course = v;
-    else if (a == "--challenge") challenge = v;
-    else if (a == "--nominal") nominal = v;
-    else if (a == "--locations") locations = v;
-    else if (a == "--perturbation") perturbation = v;
-    else if (a == "--seed") seed = v;
-    else if (a == "--pivots") pivots = v;
-    else return usage(("unknown option " + a).c_str());
+    if (!flags.count(a)) return usage(("unknown option " + a).c_str());
+    *flags.at(a) = argv[++i];
   }
   if (!locations.empty() + !perturbation.empty() + !seed.empty() > 1)
     return usage("give at most one of --locations, --perturbation, --seed");

@@ -107,12 +107,9 @@ int main(int argc, char** argv) {
         spread2 += (c.array() - c.mean()).square().sum() / 4;
       }
     }
-    auto variance = [](const std::vector<Eigen::Vector3d>& x) {
-      Eigen::Vector3d mean = Eigen::Vector3d::Zero(), var = Eigen::Vector3d::Zero();
-      for (const auto& v : x) mean += v;
-      mean /= static_cast<double>(x.size());
-      for (const auto& v : x) var += (v - mean).cwiseAbs2();
-      return Eigen::Vector3d(var / static_cast<double>(x.size() - 1));
+    auto variance = [](const std::vector<Eigen::Vector3d>& x) {  // per axis, of the sample (n - 1)
+      const Eigen::Map<const Eigen::Matrix3Xd> m(x[0].data(), 3, static_cast<Eigen::Index>(x.size()));
+      return Eigen::Vector3d((m.colwise() - m.rowwise().mean()).rowwise().squaredNorm() / (x.size() - 1.0));
     };
     if (acc.size() < 1000) throw std::runtime_error("the hover run for the IMU ended early");
     const Eigen::Vector3d va = variance(acc), vg = variance(gyr);
