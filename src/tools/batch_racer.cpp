@@ -105,32 +105,28 @@ Options parseArguments(int argc, char** argv) {
       if (i + 1 >= argc) usage(a + " needs a value");
       return argv[++i];
     };
-    try {
-      if (texts.count(a)) *texts.at(a) = next();
-      else if (a == "--seeds") o.races = parseSeeds(next());
-      else if (a == "--gates-dir") o.races = parseGatesDir(next());
-      else if (a == "--jobs") o.jobs = static_cast<int>(number(a, next(), 1, 1024));
-      else if (a == "--quiet") o.progress = false;
-      else if (a == "--pixel-noise") o.pixel_noise = number(a, next(), 0.0, 100.0);
-      else if (a == "--dropout") o.dropout = number(a, next(), 0.0, 1.0);
-      else if (a == "--mislabel") o.mislabel = number(a, next(), 0.0, 1.0);
-      else if (a == "--bound-scale") o.bound_scale = number(a, next(), 0.01, 100.0);
-      else if (a == "--noise-seed") o.noise_seed = static_cast<uint64_t>(number(a, next(), 0.0, 9007199254740992.0));
-      else if (a == "--decimation") o.decimation = static_cast<int>(number(a, next(), 1, 100));
-      else if (a == "--max-time") o.max_time = number(a, next(), 0.0, 1e6);
-      else if (a == "--linger") o.linger = number(a, next(), 0.0, 60.0);
-      else if (a == "--verbose") o.verbose = true;
-      else if (a == "--known-gates") {
-        o.known_gates_name = next();
-        if (o.known_gates_name != "certain" && o.known_gates_name != "perceived")
-          usage("--known-gates '" + o.known_gates_name + "' is not certain or perceived");
-        o.known_gates = o.known_gates_name == "certain" ? RaceStack::KnownGates::Certain : RaceStack::KnownGates::Perceived;
-      }
-      else if (a == "--help" || a == "-h") usage("help");
-      else usage("unknown argument " + a);
-    } catch (const std::logic_error&) {
-      usage("bad value for " + a);
+    if (texts.count(a)) *texts.at(a) = next();
+    else if (a == "--seeds") o.races = parseSeeds(next());
+    else if (a == "--gates-dir") o.races = parseGatesDir(next());
+    else if (a == "--jobs") o.jobs = static_cast<int>(number(a, next(), 1, 1024));
+    else if (a == "--quiet") o.progress = false;
+    else if (a == "--pixel-noise") o.pixel_noise = number(a, next(), 0.0, 100.0);
+    else if (a == "--dropout") o.dropout = number(a, next(), 0.0, 1.0);
+    else if (a == "--mislabel") o.mislabel = number(a, next(), 0.0, 1.0);
+    else if (a == "--bound-scale") o.bound_scale = number(a, next(), 0.01, 100.0);
+    else if (a == "--noise-seed") o.noise_seed = static_cast<uint64_t>(number(a, next(), 0.0, 9007199254740992.0));
+    else if (a == "--decimation") o.decimation = static_cast<int>(number(a, next(), 1, 100));
+    else if (a == "--max-time") o.max_time = number(a, next(), 0.0, 1e6);
+    else if (a == "--linger") o.linger = number(a, next(), 0.0, 60.0);
+    else if (a == "--verbose") o.verbose = true;
+    else if (a == "--known-gates") {
+      o.known_gates_name = next();
+      if (o.known_gates_name != "certain" && o.known_gates_name != "perceived")
+        usage("--known-gates '" + o.known_gates_name + "' is not certain or perceived");
+      o.known_gates = o.known_gates_name == "certain" ? RaceStack::KnownGates::Certain : RaceStack::KnownGates::Perceived;
     }
+    else if (a == "--help" || a == "-h") usage("help");
+    else usage("unknown argument " + a);
   }
   if (o.races.empty()) o.races = parseSeeds("0:9");
   if (!o.course_file.empty() && !o.courses_dir.empty()) usage("--course and --courses exclude each other");
