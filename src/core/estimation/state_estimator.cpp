@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "common/gate_corners.h"
+#include "common/so3.h"
 
 namespace dr {
 
@@ -232,12 +233,15 @@ bool StateEstimator::state(double now, VehicleState* out, std::string* why) cons
     v.w = e.has_imu ? Eigen::Vector3d(e.w - e.bg) : Eigen::Vector3d::Zero();
     v.a = e.has_imu ? Eigen::Vector3d(e.q * (e.f - e.ba) + g) : Eigen::Vector3d::Zero();
   } else {
+    // The pose carried to the newest input's time: the IMU may lead the pose (a step in lockstep order, a few
+    // in realtime, where tf and the IMU arrive apart): moved by the velocity, turned by the gyro.
     v.t = std::max(last_pose_t_, have_imu_ ? last_imu_t_ : last_pose_t_);
-    v.p = p_ + v_ * (v.t - last_pose_t_);  // the pose itself (the IMU may lead it by a step)
+    const double lead = v.t - last_pose_t_;
+    v.p = p_ + v_ * lead;
     v.v = v_;
-    v.q = q_;
+    v.q = have_imu_ && lead > 0 ? (q_ * expq(gyro_ * lead)).normalized() : q_;
     v.w = have_imu_ ? gyro_ : Eigen::Vector3d::Zero();
-    v.a = have_imu_ ? Eigen::Vector3d(q_ * accel_ + g) : Eigen::Vector3d::Zero();
+    v.a = have_imu_ ? Eigen::Vector3d(v.q * accel_ + g) : Eigen::Vector3d::Zero();
   }
   if (!isValid(v)) return refuse(why, "state not finite");
   if (why) why->clear();

@@ -134,6 +134,37 @@ TEST(PoseDifferencing, VelocityErrorOnSmoothFlight) {
   EXPECT_LT(std::sqrt(sum_sq / n), 0.03);
 }
 
+// Realtime: the IMU leads the pose by a few steps (tf and the IMU arrive apart). The state at the IMU's time is
+// the pose turned by the gyro over the lead, not the pose's attitude held (perception takes it as exact).
+TEST(PoseDifferencing, AttitudeCarriedOverTheImuLead) {
+  Flight::Options fo;
+  fo.linear_process_noise = 0.0;
+  fo.gyro_variance = 0.0;  // the rate within the lead is all that is left
+  Flight flight(fo);
+  StateEstimator est(params("pose_differencing"));
+  Eigen::Quaterniond q_pose = Eigen::Quaterniond::Identity();
+  double max_err = 0, max_turn = 0;
+  for (int k = 0; k < 960 * 4; ++k) {
+    const auto& s = flight.sample();
+    if (k % 5 == 0) {  // a pose every 5th step: the IMU leads it by 0-4 steps
+      est.onPose(s.t, s.p, s.q);
+      q_pose = s.q;
+    }
+    est.onImu(s.t, s.f_meas, s.w_meas);
+    VehicleState e;
+    ASSERT_TRUE(est.state(&e)) << est.reason();
+    EXPECT_DOUBLE_EQ(e.t, s.t);
+    if (s.t > 0.1) {
+      max_err = std::max(max_err, e.q.angularDistance(s.q));
+      max_turn = std::max(max_turn, q_pose.angularDistance(s.q));
+    }
+    flight.step();
+  }
+  RecordProperty("attitude_error_rad", std::to_string(max_err));
+  EXPECT_GT(max_turn, 2e-3);           // the held attitude would be this far off
+  EXPECT_LT(max_err, 0.05 * max_turn);  // carried by the gyro: within 5 % of it
+}
+
 TEST(PoseDifferencing, DuplicateOrNonFinitePosesDropped) {
   StateEstimator est(params("pose_differencing"));
   EXPECT_TRUE(est.onPose(0.0, {0, 0, 1}, Eigen::Quaterniond::Identity()));
