@@ -54,12 +54,20 @@ def main():
             out.markers.append(f)
         send(beacons, out)
 
+    started = []
+
     def on_command(m):
+        # FlightGoggles renders from its start: the world starts (on the first command it takes) only once the
+        # beacons flow through this relay to the racer, so no frame of the race's first 0.1 s is lost.
+        if not started:
+            if relay.get_num_connections() == 0 or beacons.get_num_connections() == 0:
+                return
+            started.append(True)
         c = RateThrust()
         c.header, c.angular_rates, c.thrust = m.header, m.angular_rates, m.thrust
         send(to_sim, c)
 
-    rospy.Subscriber("/standin/ir_beacons", IRMarkerArray, on_beacons, queue_size=10, tcp_nodelay=True)
+    relay = rospy.Subscriber("/standin/ir_beacons", IRMarkerArray, on_beacons, queue_size=10, tcp_nodelay=True)
     rospy.Subscriber("/uav/input/rateThrust", FgRate, on_command, queue_size=100, tcp_nodelay=True)
     rospy.loginfo("flightgoggles stand-in: %s, %s (md5 %s, %s)", FgRate._type, FgArray._type, FgRate._md5sum,
                   FgArray._md5sum)
