@@ -1,5 +1,7 @@
 #include "race/perception_stage.h"
 
+#include "common/so3.h"
+
 namespace dr {
 
 void PerceptionStage::odometry(const Odometry& o) {
@@ -14,7 +16,12 @@ void PerceptionStage::odometry(const Odometry& o) {
 bool PerceptionStage::beacons(double t, const std::vector<MarkerPixel>& markers) {
   const PoseSample* seen_from = poseNearest(odom_, t, kMaxPoseGap);
   if (!seen_from) return false;
-  perception_.update(t, markers, seen_from->state.p, seen_from->state.q, seen_from->covariance);
+  // The pose at the render time: the nearest odometry carried over the gap by its velocity and body rate (no gap
+  // in lockstep; in realtime a frame can come before the odometry of its stamp).
+  const VehicleState& s = seen_from->state;
+  const double gap = t - s.t;
+  const Eigen::Quaterniond q = gap == 0.0 ? s.q : (s.q * expq(s.w * gap)).normalized();
+  perception_.update(t, markers, s.p + s.v * gap, q, seen_from->covariance);
   return true;
 }
 
