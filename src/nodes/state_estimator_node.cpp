@@ -147,7 +147,7 @@ class StateEstimatorNode {
   }
 
   void onImu(const sensor_msgs::Imu& m) {
-    if (tf_buffer_) pollTf();
+    if (tf_buffer_) pollTf(m.header.stamp);
     publish(stage_->imu(m.header.stamp.toSec(), toEigen(m.linear_acceleration), toEigen(m.angular_velocity)),
             m.header.stamp);
     if (stage_->dropped()) drops_.drop("IMU message (not finite or not newer)");
@@ -169,16 +169,26 @@ class StateEstimatorNode {
          covarianceFromMsg(m.pose.covariance));
   }
 
-  void pollTf() {
+  // The pose at `at` (an IMU sample's stamp: the simulator sends tf at every step), else the newest one (the IMU
+  // ahead of tf; the estimator turns it on by the gyro). The listener fills the buffer from its own thread, so the
+  // newest tf can be newer than an IMU sample still in the queue: taken then, it would be stamped too early.
+  void pollTf(const ros::Time& at = ros::Time(0)) {
+    geometry_msgs::TransformStamped tf;
     try {
-      const auto tf = tf_buffer_->lookupTransform("world", "uav/imu", ros::Time(0));
-      if (have_tf_ && tf.header.stamp <= last_tf_) return;
-      have_tf_ = true;
-      last_tf_ = tf.header.stamp;
-      pose(tf.header.stamp, toEigen(tf.transform.translation), toEigen(tf.transform.rotation),
-           StateEstimator::Mat6::Zero());
+      tf = tf_buffer_->lookupTransform("world", "uav/imu", at);
     } catch (const tf2::TransformException&) {
+      try {
+        if (at.isZero()) return;
+        tf = tf_buffer_->lookupTransform("world", "uav/imu", ros::Time(0));
+      } catch (const tf2::TransformException&) {
+        return;
+      }
     }
+    if (have_tf_ && tf.header.stamp <= last_tf_) return;
+    have_tf_ = true;
+    last_tf_ = tf.header.stamp;
+    pose(tf.header.stamp, toEigen(tf.transform.translation), toEigen(tf.transform.rotation),
+         StateEstimator::Mat6::Zero());
   }
 
   void pose(const ros::Time& stamp, const Eigen::Vector3d& p, const Eigen::Quaterniond& q,
