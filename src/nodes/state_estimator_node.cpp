@@ -174,21 +174,22 @@ class StateEstimatorNode {
   // newest tf can be newer than an IMU sample still in the queue: taken then, it would be stamped too early.
   void pollTf(const ros::Time& at = ros::Time(0)) {
     geometry_msgs::TransformStamped tf;
-    try {
-      tf = tf_buffer_->lookupTransform("world", "uav/imu", at);
-    } catch (const tf2::TransformException&) {
-      try {
-        if (at.isZero()) return;
-        tf = tf_buffer_->lookupTransform("world", "uav/imu", ros::Time(0));
-      } catch (const tf2::TransformException&) {
-        return;
-      }
-    }
+    if (!lookupPose(at, &tf) && (at.isZero() || !lookupPose(ros::Time(0), &tf))) return;
     if (have_tf_ && tf.header.stamp <= last_tf_) return;
     have_tf_ = true;
     last_tf_ = tf.header.stamp;
     pose(tf.header.stamp, toEigen(tf.transform.translation), toEigen(tf.transform.rotation),
          StateEstimator::Mat6::Zero());
+  }
+
+  // world -> uav/imu at `at` (0: the newest); false if the buffer has none there.
+  bool lookupPose(const ros::Time& at, geometry_msgs::TransformStamped* tf) const {
+    try {
+      *tf = tf_buffer_->lookupTransform("world", "uav/imu", at);
+      return true;
+    } catch (const tf2::TransformException&) {
+      return false;
+    }
   }
 
   void pose(const ros::Time& stamp, const Eigen::Vector3d& p, const Eigen::Quaterniond& q,

@@ -1,5 +1,5 @@
 // Rotation helpers: the skew matrix, the exponential and logarithm maps of unit quaternions (rotation vectors in
-// rad), the rotation about z by a yaw (rad).
+// rad), an attitude turned by a body rate, the rotation about z by a yaw (rad).
 #pragma once
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
@@ -15,6 +15,10 @@ inline Eigen::Quaterniond expq(const Eigen::Vector3d& r) {
   const double a = r.norm();
   if (a < 1e-12) return Eigen::Quaterniond(1.0, 0.5 * r.x(), 0.5 * r.y(), 0.5 * r.z()).normalized();
   return Eigen::Quaterniond(Eigen::AngleAxisd(a, r / a));
+}
+// q turned over dt by the body rate w (rad/s, body axes), w held; q itself for dt = 0.
+inline Eigen::Quaterniond turned(const Eigen::Quaterniond& q, const Eigen::Vector3d& w, double dt) {
+  return dt == 0.0 ? q : (q * expq(w * dt)).normalized();
 }
 inline Eigen::Matrix3d rotZ(double yaw) { return Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
 inline Eigen::Vector3d logq(const Eigen::Quaterniond& q) {

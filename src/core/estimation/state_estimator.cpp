@@ -239,7 +239,7 @@ bool StateEstimator::state(double now, VehicleState* out, std::string* why) cons
     const double lead = v.t - last_pose_t_;
     v.p = p_ + v_ * lead;
     v.v = v_;
-    v.q = have_imu_ && lead > 0 ? (q_ * expq(gyro_ * lead)).normalized() : q_;
+    v.q = have_imu_ ? turned(q_, gyro_, lead) : q_;
     v.w = have_imu_ ? gyro_ : Eigen::Vector3d::Zero();
     v.a = have_imu_ ? Eigen::Vector3d(v.q * accel_ + g) : Eigen::Vector3d::Zero();
   }

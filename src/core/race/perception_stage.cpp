@@ -20,8 +20,7 @@ bool PerceptionStage::beacons(double t, const std::vector<MarkerPixel>& markers)
   // in lockstep; in realtime a frame can come before the odometry of its stamp).
   const VehicleState& s = seen_from->state;
   const double gap = t - s.t;
-  const Eigen::Quaterniond q = gap == 0.0 ? s.q : (s.q * expq(s.w * gap)).normalized();
-  perception_.update(t, markers, s.p + s.v * gap, q, seen_from->covariance);
+  perception_.update(t, markers, s.p + s.v * gap, turned(s.q, s.w, gap), seen_from->covariance);
   return true;
 }
 
