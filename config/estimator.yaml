@@ -47,14 +47,14 @@ state_estimator:
     init_accel_bias_std: 0.05    # m/s^2
     init_gyro_bias_std: 0.01     # rad/s
     gate_prior_scale: 0.577      # gate offset prior std = this x the perturbation bound (uniform draw: 1/sqrt(3))
-    pixel_noise: fixed           # fixed: pixel_std always | estimated: the beacons' noise per coordinate from the
-                                 # frames (as perception's, config/perception.yaml), from a prior of pixel_std. Fixed:
-                                 # the filter's own model errors (IMU integration, timing) are not pixel noise, and
-                                 # at 0 px the estimate (float32 rounding) makes it sure and wrong (seed 0, 6 s: the
-                                 # position within its 3 sigma 81 % of the time instead of > 95 %)
-    pixel_std: 1.0               # px per coordinate (FlightGoggles' beacons are noise-free; 1 px covers float32
-                                 # pixels and the model's small errors); estimated: the prior
+    pixel_noise: estimated       # estimated: the beacons' noise per coordinate from the frames (as perception's,
+                                 # config/perception.yaml), from a prior of pixel_std, plus model_pixel_std | fixed:
+                                 # pixel_std always
+    pixel_std: 1.0               # px per coordinate: the prior (fixed: the noise)
     pixel_noise_prior_views: 2   # the prior's weight, in views (log scale)
+    model_pixel_std: 0.3         # px, added in quadrature to the estimate: the filter's own model errors (IMU
+                                 # integration, timing) are not the beacons'; without it a noise-free camera makes
+                                 # the filter sure and wrong (docs/results.md "Consistent uncertainty")
     min_marker_depth: 0.2        # m
     chi2_scale: 1.0              # a gate's markers are rejected above chi2_scale x chi2(2k dof, p = 0.001)
     range_max_tilt_deg: 45.0     # deg, the rangefinder is used only this close to vertical

@@ -71,6 +71,7 @@ StateEstimatorParams StateEstimatorParams::fromYaml(const YamlFile& file, const 
   o.pixel_std = v.getDouble("pixel_std", 1e-3, 100.0);
   o.pixel_noise_fixed = v.getEnum("pixel_noise", o.pixel_noise_fixed ? "fixed" : "estimated", {"estimated", "fixed"}) == "fixed";
   o.pixel_noise_prior_views = v.getDouble("pixel_noise_prior_views", o.pixel_noise_prior_views, 0.0, 1e6);
+  o.model_pixel_std = v.getDouble("model_pixel_std", o.model_pixel_std, 0.0, 100.0);
   o.min_marker_depth = v.getDouble("min_marker_depth", 0.0, 100.0);
   o.chi2_scale = v.getDouble("chi2_scale", 0.01, 1e6);
   const YamlFile range = vehicle.child("rangefinder");

@@ -36,6 +36,7 @@ struct VioEkfParams {
   double pixel_std = 0;
   double pixel_noise_prior_views = 2.0;
   bool pixel_noise_fixed = false;
+  double model_pixel_std = 0;  // px, estimated: the filter's own model error, added in quadrature to the estimate
   double min_marker_depth = 0;   // m, markers nearer along the optical axis are not used
   double chi2_scale = 0;         // a gate's markers are rejected above chi2_scale x the chi2 quantile at p = 0.001
   double range_variance = 0;     // m^2, rangefinder
@@ -100,7 +101,10 @@ class VioEkf {
   const Stats& stats() const { return stats_; }
   int dimension() const { return dim_; }
   // px, the markers' noise used now
-  double pixelStd() const { return params_.pixel_noise_fixed ? params_.pixel_std : std::sqrt(pixel_noise_.variance()); }
+  double pixelStd() const {
+    return params_.pixel_noise_fixed ? params_.pixel_std
+                                     : std::sqrt(pixel_noise_.variance() + params_.model_pixel_std * params_.model_pixel_std);
+  }
 
  private:
   struct Node {

@@ -79,20 +79,21 @@ struct Hall {
 };
 
 struct VioRun {
-  double nees_per_dof = 0, rmse = 0, max_gate_error = 0;
+  double nees_per_dof = 0, rmse = 0, max_gate_error = 0, pixel_std = 0;
   long samples = 0;
   VioEkf::Stats stats;
   bool diverged = false;
 };
 
 // Flies `seconds` of the synthetic flight: IMU every step, a frame every 16th step delivered 16 steps
-// later stamped with its render time. mislabel: that share of markers gets another gate's name.
-VioRun fly(double seconds, double mislabel = 0.0, uint64_t seed = 1) {
+// later stamped with its render time. mislabel: that share of markers gets another gate's name; noise: px.
+VioRun fly(double seconds, double mislabel = 0.0, uint64_t seed = 1, const VioEkfParams& params = vioParams(),
+           double noise = 0.5) {
   Flight::Options o;
   o.seed = seed;
   Flight flight(o);
   Hall hall(seed);
-  VioEkf f(vioParams(), camera(), defaultBodyToCamera(), hall.map);
+  VioEkf f(params, camera(), defaultBodyToCamera(), hall.map);
   f.initialize(0.0, flight.sample().p, flight.sample().q, flight.sample().v);
   EXPECT_TRUE(f.onImu(1e-6, flight.sample().f_meas, flight.sample().w_meas));  // the sample held over the first step
   std::mt19937_64 rng(seed + 100);
@@ -105,7 +106,7 @@ VioRun fly(double seconds, double mislabel = 0.0, uint64_t seed = 1) {
     const auto& s = flight.sample();
     EXPECT_TRUE(f.onImu(s.t, s.f_meas, s.w_meas));  // held over the next step
     if (step % 16 == 0) {
-      auto m = hall.view(s.p, s.q, &rng);
+      auto m = hall.view(s.p, s.q, &rng, noise);
       for (auto& k : m)
         if (u(rng) < mislabel) k.gate = hall.map[static_cast<size_t>(u(rng) * hall.map.size())].name;
       in_flight.emplace_back(s.t, m);
@@ -133,6 +134,7 @@ VioRun fly(double seconds, double mislabel = 0.0, uint64_t seed = 1) {
   }
   r.stats = f.stats();
   r.diverged = f.diverged();
+  r.pixel_std = f.pixelStd();
   EXPECT_TRUE(f.position().allFinite() && f.covariance().allFinite());
   return r;
 }
@@ -148,6 +150,25 @@ TEST(Vio, ConsistentAndAccurateAmongFixedAndPerturbedGates) {
   EXPECT_LT(r.nees_per_dof, 2.0);
   EXPECT_LT(r.rmse, 0.1);
   EXPECT_LT(r.max_gate_error, 0.15);  // perturbed by up to 1.4 m: found
+}
+
+// A noise-free camera (FlightGoggles'): the beacons' noise is estimated from the frames (~0 px), and the filter's
+// model term (model_pixel_std) keeps what the markers count with at the filter's own error; with the estimate alone
+// the pixels would count as exact.
+TEST(Vio, ANoiseFreeCameraCountsWithTheModelTerm) {
+  VioEkfParams p = vioParams();
+  ASSERT_FALSE(p.pixel_noise_fixed);
+  ASSERT_GT(p.model_pixel_std, 0.0);
+  const VioRun r = fly(8.0, 0.0, 1, p, 0.0);
+  p.model_pixel_std = 0.0;
+  const VioRun alone = fly(8.0, 0.0, 1, p, 0.0);
+  std::printf("noise-free camera: %.4f px counted (NEES/dof %.2f); the estimate alone %.2e px (NEES/dof %.2f)\n",
+              r.pixel_std, r.nees_per_dof, alone.pixel_std, alone.nees_per_dof);
+  EXPECT_FALSE(r.diverged);
+  EXPECT_NEAR(r.pixel_std, vioParams().model_pixel_std, 0.05 * vioParams().model_pixel_std);
+  EXPECT_LT(alone.pixel_std, 0.01);
+  EXPECT_GT(r.nees_per_dof, 0.2);
+  EXPECT_LT(r.nees_per_dof, 2.0);
 }
 
 // A gate metres off its prior, seen near: the iterated correction re-linearises the pixels at each step's
