@@ -29,6 +29,8 @@ state_estimator:
     init_velocity_std: 0.5       # m/s at initialisation (vehicle at rest before arming)
     init_accel_bias_std: 0.05    # m/s^2
     init_gyro_bias_std: 0.01     # rad/s
+    start_position_std: 0.01     # m: the drone rests at the course's start pose (init_pose) until its IMU starts,
+    start_attitude_std_deg: 0.2  # deg; the filter starts there, not at the first noisy pose (5 cm, 1 deg)
     buffer_duration: 0.25        # s, IMU history kept to apply delayed poses in the past
     max_imu_dt: 0.05             # s, a larger IMU gap is not integrated
     compensate_latency: true     # false: apply each pose to the newest state (ignores the delay)

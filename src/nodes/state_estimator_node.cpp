@@ -70,6 +70,10 @@ class StateEstimatorNode {
       range_sub_ = lockstep_->subscribe<sensor_msgs::Range>(
           "/uav/sensors/downward_laser_rangefinder", "sim_bridge", [this](const sensor_msgs::Range& m) { onRange(m); }, 10);
     } else if (ekf) {
+      Eigen::Vector3d p0;
+      Eigen::Quaterniond q0;
+      loadStartPose(nh, &p0, &q0);
+      stage_->startEkf(p0, q0);
       pose_sub_ = lockstep_->subscribe<geometry_msgs::PoseWithCovarianceStamped>(
           "/uav/sensors/pose", "sim_bridge",
           [this](const geometry_msgs::PoseWithCovarianceStamped& m) { onPoseSensor(m); }, 100);

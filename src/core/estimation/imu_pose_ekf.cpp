@@ -86,19 +86,29 @@ double ImuPoseEkf::correct(State* s, const Eigen::Vector3d& zp, const Eigen::Qua
   return nis;
 }
 
+void ImuPoseEkf::setStart(const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
+  if (!p.allFinite() || !q.coeffs().allFinite() || q.norm() < 0.5) throw std::invalid_argument("ImuPoseEkf: start pose not finite");
+  have_start_ = true;
+  start_p_ = p;
+  start_q_ = q.normalized();
+}
+
 bool ImuPoseEkf::onPose(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q, const Mat6& R,
                         std::string* why) {
   if (!std::isfinite(t) || !p.allFinite() || !q.coeffs().allFinite() || q.norm() < 0.5 || !R.allFinite())
     return refuse(why, "pose not finite");
   const Eigen::Quaterniond qn = q.normalized();
   if (!initialized() || !buffer_.back().has_imu) {
-    // Before the first IMU sample (FlightGoggles sends IMU only once armed, at rest): take the pose.
+    // Before the first IMU sample (FlightGoggles sends IMU only once armed, at rest): take the pose, or the known
+    // start pose.
     State s;
     s.t = initialized() ? std::max(t, buffer_.back().t) : t;
-    s.p = p;
-    s.q = qn;
-    s.P.block<3, 3>(0, 0) = R.block<3, 3>(0, 0);
-    s.P.block<3, 3>(6, 6) = R.block<3, 3>(3, 3);
+    s.p = have_start_ ? start_p_ : p;
+    s.q = have_start_ ? start_q_ : qn;
+    s.P.block<3, 3>(0, 0) = have_start_ ? Eigen::Matrix3d::Identity() * std::pow(params_.start_position_std, 2)
+                                        : Eigen::Matrix3d(R.block<3, 3>(0, 0));
+    s.P.block<3, 3>(6, 6) = have_start_ ? Eigen::Matrix3d::Identity() * std::pow(params_.start_attitude_std, 2)
+                                        : Eigen::Matrix3d(R.block<3, 3>(3, 3));
     s.P.block<3, 3>(3, 3).diagonal().setConstant(std::pow(params_.init_velocity_std, 2));
     s.P.block<3, 3>(9, 9).diagonal().setConstant(std::pow(params_.init_accel_bias_std, 2));
     s.P.block<3, 3>(12, 12).diagonal().setConstant(std::pow(params_.init_gyro_bias_std, 2));

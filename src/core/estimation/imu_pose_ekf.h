@@ -21,6 +21,8 @@ struct ImuPoseEkfParams {
   double init_velocity_std = 0;    // m/s, at initialisation (vehicle assumed at rest)
   double init_accel_bias_std = 0;  // m/s^2
   double init_gyro_bias_std = 0;   // rad/s
+  double start_position_std = 0;   // m, of the known start pose (setStart)
+  double start_attitude_std = 0;   // rad, per axis
   double gravity = 0;              // m/s^2
   double buffer_duration = 0;      // s, how old a pose may be and still be applied in the past
   double max_imu_dt = 0;           // s, a larger gap between IMU samples is not integrated
@@ -58,8 +60,14 @@ class ImuPoseEkf {
   bool onPose(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q, const Mat6& R,
               std::string* why = nullptr);
 
+  // The pose the vehicle rests at until its first IMU sample (the course's start pose): it initialises the filter,
+  // with start_position_std and start_attitude_std, in place of the poses measured before that sample.
+  void setStart(const Eigen::Vector3d& p, const Eigen::Quaterniond& q);
   bool initialized() const { return !buffer_.empty(); }
-  void reset() { buffer_.clear(); }  // the next pose initialises again
+  void reset() {  // the next pose initialises again (from itself: the start pose is for the start)
+    buffer_.clear();
+    have_start_ = false;
+  }
   const State& current() const { return buffer_.back(); }  // requires initialized()
   uint64_t gated_poses() const { return gated_poses_; }  // rejected by the Mahalanobis gate
   uint64_t resets() const { return resets_; }            // re-initialisations after divergence
@@ -71,6 +79,9 @@ class ImuPoseEkf {
   static bool finite(const State& s);
   Params params_;
   std::deque<State> buffer_;
+  bool have_start_ = false;
+  Eigen::Vector3d start_p_ = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond start_q_ = Eigen::Quaterniond::Identity();
   uint64_t gated_poses_ = 0, resets_ = 0;
   int consecutive_gated_ = 0;
 };

@@ -48,6 +48,8 @@ StateEstimatorParams StateEstimatorParams::fromYaml(const YamlFile& file, const 
   p.ekf.init_velocity_std = e.getDouble("init_velocity_std", 1e-4, 100.0);
   p.ekf.init_accel_bias_std = e.getDouble("init_accel_bias_std", 1e-6, 10.0);
   p.ekf.init_gyro_bias_std = e.getDouble("init_gyro_bias_std", 1e-6, 10.0);
+  p.ekf.start_position_std = e.getDouble("start_position_std", 1e-6, 100.0);
+  p.ekf.start_attitude_std = e.getDouble("start_attitude_std_deg", 1e-6, 90.0) * kDeg;
   p.ekf.buffer_duration = e.getDouble("buffer_duration", 0.0, 5.0);
   p.ekf.max_imu_dt = e.getDouble("max_imu_dt", 1e-4, 1.0);
   p.ekf.compensate_latency = e.getBool("compensate_latency");

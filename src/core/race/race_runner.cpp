@@ -88,15 +88,17 @@ StackFeed::StackFeed(const SimParams& sim_params, const RaceConfig& config, uint
 
 void StackFeed::start(const Course& course, double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q,
                       RaceStack& stack) {
+  auto x = [](double v) { return asXmlRpcDouble(v); };  // as the estimator node reads them (common/ros_common.h)
+  const Eigen::Vector3d p0 = course.initPosition().unaryExpr(x);
+  const Eigen::Quaterniond q0 = Eigen::Quaterniond(course.initOrientation().coeffs().unaryExpr(x)).normalized();
+  stack.startEkf(p0, q0);
   deliver(t, p, q, {}, stack);
   if (stack.config().estimator != "vio") return;
-  auto x = [](double v) { return asXmlRpcDouble(v); };  // as the estimator node reads them (common/ros_common.h)
   std::map<std::string, Eigen::Vector4d> bounds;
   for (const Gate& g : course.nominalGates())
     bounds[g.name] = Eigen::Vector4d(x(g.perturbation_bound.x()), x(g.perturbation_bound.y()), x(g.bound_dz),
                                      x(g.perturbation_bound.z()) * M_PI / 180.0);
-  stack.startVio(stampTime(t), bounds, course.initPosition().unaryExpr(x),
-                 Eigen::Quaterniond(course.initOrientation().coeffs().unaryExpr(x)).normalized());
+  stack.startVio(stampTime(t), bounds, p0, q0);
 }
 
 void StackFeed::deliver(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q, const Simulator::StepOutput& out,

@@ -294,16 +294,21 @@ GateMapParams loadGateMapParams(ros::NodeHandle& nh) {
     g.bounds.push_back(b);
   }
   if (g.names.empty()) throw ConfigError("no rosparam /uav/<gate>/nominal_location: the gate map is empty");
+  loadStartPose(nh, &g.start_p, &g.start_q);
+  return g;
+}
+
+void loadStartPose(ros::NodeHandle& nh, Eigen::Vector3d* start_p, Eigen::Quaterniond* start_q) {
   const std::string pkey = "/uav/flightgoggles_uav_dynamics/init_pose";
+  waitForParam(nh, pkey);
   XmlRpc::XmlRpcValue p;
   if (!nh.getParam(pkey, p) || p.getType() != XmlRpc::XmlRpcValue::TypeArray || p.size() != 7)
     throw ConfigError("rosparam " + pkey + ": expected [x, y, z, qx, qy, qz, qw]");
-  g.start_p << xmlNumber(p[0], pkey), xmlNumber(p[1], pkey), xmlNumber(p[2], pkey);
-  g.start_q = Eigen::Quaterniond(xmlNumber(p[6], pkey), xmlNumber(p[3], pkey), xmlNumber(p[4], pkey), xmlNumber(p[5], pkey));
-  if (!g.start_p.allFinite() || !(g.start_q.norm() > 0.5 && g.start_q.norm() < 2.0))
+  *start_p << xmlNumber(p[0], pkey), xmlNumber(p[1], pkey), xmlNumber(p[2], pkey);
+  *start_q = Eigen::Quaterniond(xmlNumber(p[6], pkey), xmlNumber(p[3], pkey), xmlNumber(p[4], pkey), xmlNumber(p[5], pkey));
+  if (!start_p->allFinite() || !(start_q->norm() > 0.5 && start_q->norm() < 2.0))
     throw ConfigError("rosparam " + pkey + ": not a finite position and unit quaternion");
-  g.start_q.normalize();
-  return g;
+  start_q->normalize();
 }
 
 std::vector<MarkerPixel> markersFromMsg(const drone_racing::IRMarkerArray& m) {

@@ -439,3 +439,35 @@ TEST(EstimatorHardening, EkfGatesAPoseFarOffAndReinitialisesWhenEveryPoseDisagre
   EXPECT_GE(est.ekf().resets(), 1u);
   EXPECT_LT((s.p - Eigen::Vector3d(40, 2, 3)).norm(), 0.05);
 }
+
+// The drone rests at the course's start pose until its IMU starts: the EKF starts there with start_*_std, not at
+// the first pose the sensor reports (5 cm and 1 deg of noise); a far gate seen from the start is then placed within
+// start_attitude_std x its distance. After a reset (a rebased clock, a diverged filter) a pose initialises it again.
+TEST(Ekf, StartsAtTheKnownStartPoseNotAtTheFirstNoisyPose) {
+  const StateEstimatorParams p = params("ekf");
+  const Eigen::Vector3d p0(1, 2, 3), noisy = p0 + Eigen::Vector3d(0.05, -0.03, 0.02);
+  const Eigen::Quaterniond q0(Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitZ()));
+  const Eigen::Quaterniond q_noisy = q0 * Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 180, Eigen::Vector3d::UnitX()));
+  StateEstimator known(p), plain(p);
+  known.startEkf(p0, q0);
+  for (StateEstimator* est : {&known, &plain}) {
+    est->onPose(0.0, noisy, q_noisy);
+    est->onImu(1.0 / 960, {0, 0, 9.81}, {0, 0, 0});
+  }
+  VehicleState s, n;
+  ASSERT_TRUE(known.state(&s));
+  ASSERT_TRUE(plain.state(&n));
+  EXPECT_LT((s.p - p0).norm(), 1e-6);
+  EXPECT_LT(s.q.angularDistance(q0), 1e-6);
+  EXPECT_NEAR(std::sqrt(known.covariance()(6, 6)), p.ekf.start_attitude_std, 0.05 * p.ekf.start_attitude_std);
+  EXPECT_NEAR(std::sqrt(known.covariance()(0, 0)), p.ekf.start_position_std, 0.05 * p.ekf.start_position_std);
+  EXPECT_LT((n.p - noisy).norm(), 1e-6);  // without it: the first pose, and its 1 deg
+  EXPECT_NEAR(plain.ekf().current().q.angularDistance(q_noisy), 0.0, 1e-6);
+
+  ImuPoseEkf ekf(p.ekf);
+  ekf.setStart(p0, q0);
+  ekf.reset();
+  ASSERT_TRUE(ekf.onPose(0.0, noisy, q_noisy, StateEstimator::Mat6::Identity() * 1e-4));
+  EXPECT_LT((ekf.current().p - noisy).norm(), 1e-9);
+  EXPECT_THROW(ekf.setStart(Eigen::Vector3d(std::nan(""), 0, 0), q0), std::invalid_argument);
+}
