@@ -72,8 +72,12 @@ class StateEstimatorNode {
     } else if (ekf) {
       Eigen::Vector3d p0;
       Eigen::Quaterniond q0;
-      loadStartPose(nh, &p0, &q0);
-      stage_->startEkf(p0, q0);
+      try {  // a pose source without the simulator's start pose (e.g. motion capture): start at its first pose
+        loadStartPose(nh, &p0, &q0);
+        stage_->startEkf(p0, q0);
+      } catch (const ConfigError& e) {
+        ROS_WARN("state_estimator_node: %s; the EKF starts at the first pose instead", e.what());
+      }
       pose_sub_ = lockstep_->subscribe<geometry_msgs::PoseWithCovarianceStamped>(
           "/uav/sensors/pose", "sim_bridge",
           [this](const geometry_msgs::PoseWithCovarianceStamped& m) { onPoseSensor(m); }, 100);
