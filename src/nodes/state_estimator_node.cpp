@@ -70,13 +70,20 @@ class StateEstimatorNode {
       range_sub_ = lockstep_->subscribe<sensor_msgs::Range>(
           "/uav/sensors/downward_laser_rangefinder", "sim_bridge", [this](const sensor_msgs::Range& m) { onRange(m); }, 10);
     } else if (ekf) {
-      Eigen::Vector3d p0;
-      Eigen::Quaterniond q0;
-      try {  // a pose source without the simulator's start pose (e.g. motion capture): start at its first pose
+      // The start pose: a pose source without the simulator's (e.g. motion capture) starts at its first pose; a
+      // malformed one refuses to start (loadStartPose).
+      bool have_start = true;
+      try {
+        waitForParam(nh, kStartPoseParam);
+      } catch (const ConfigError& e) {
+        have_start = false;
+        ROS_WARN("state_estimator_node: %s; the EKF starts at the first pose instead", e.what());
+      }
+      if (have_start) {
+        Eigen::Vector3d p0;
+        Eigen::Quaterniond q0;
         loadStartPose(nh, &p0, &q0);
         stage_->startEkf(p0, q0);
-      } catch (const ConfigError& e) {
-        ROS_WARN("state_estimator_node: %s; the EKF starts at the first pose instead", e.what());
       }
       pose_sub_ = lockstep_->subscribe<geometry_msgs::PoseWithCovarianceStamped>(
           "/uav/sensors/pose", "sim_bridge",

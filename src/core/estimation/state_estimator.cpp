@@ -101,6 +101,11 @@ void StateEstimator::startVio(const CameraIntrinsics& camera, const Eigen::Isome
   vio_->initialize(t, p, q, v);
 }
 
+void StateEstimator::startEkf(const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
+  if (params_.mode != Params::Mode::Ekf) throw std::logic_error("startEkf: estimator mode is not ekf");
+  ekf_.setStart(p, q);
+}
+
 bool StateEstimator::onMarkers(double t, const std::vector<MarkerPixel>& m) { return vio_ && vio_->onMarkers(t, m); }
 
 bool StateEstimator::onRange(double t, double range) { return vio_ && vio_->onRange(t, range); }

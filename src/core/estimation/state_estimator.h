@@ -81,7 +81,7 @@ class StateEstimator {
   bool onRange(double t, double range);  // vio; m along body -z (+inf: nothing in range)
   const VioEkf* vio() const { return vio_.get(); }  // null unless started
   // ekf: the start pose at rest (ImuPoseEkf::setStart); before the first pose.
-  void startEkf(const Eigen::Vector3d& p, const Eigen::Quaterniond& q) { ekf_.setStart(p, q); }
+  void startEkf(const Eigen::Vector3d& p, const Eigen::Quaterniond& q);
 
   // State at the newest input time; false (and the reason) until initialised or when stale.
   bool state(VehicleState* out) const { return state(latestInput(), out); }

@@ -299,7 +299,7 @@ GateMapParams loadGateMapParams(ros::NodeHandle& nh) {
 }
 
 void loadStartPose(ros::NodeHandle& nh, Eigen::Vector3d* start_p, Eigen::Quaterniond* start_q) {
-  const std::string pkey = "/uav/flightgoggles_uav_dynamics/init_pose";
+  const std::string pkey = kStartPoseParam;
   waitForParam(nh, pkey);
   XmlRpc::XmlRpcValue p;
   if (!nh.getParam(pkey, p) || p.getType() != XmlRpc::XmlRpcValue::TypeArray || p.size() != 7)

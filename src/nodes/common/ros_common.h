@@ -141,7 +141,8 @@ struct GateMapParams {
   Eigen::Quaterniond start_q = Eigen::Quaterniond::Identity();
 };
 GateMapParams loadGateMapParams(ros::NodeHandle& nh);
-// The start pose at rest, /uav/flightgoggles_uav_dynamics/init_pose [x, y, z, qx, qy, qz, qw] (waited for).
+// The start pose at rest, kStartPoseParam [x, y, z, qx, qy, qz, qw] (waited for); ConfigError if malformed or unset.
+constexpr const char* kStartPoseParam = "/uav/flightgoggles_uav_dynamics/init_pose";
 void loadStartPose(ros::NodeHandle& nh, Eigen::Vector3d* p, Eigen::Quaterniond* q);
 
 // FlightGoggles' beacon message as the core takes it; a marker id that is not a number becomes 0

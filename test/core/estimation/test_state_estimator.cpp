@@ -470,4 +470,6 @@ TEST(Ekf, StartsAtTheKnownStartPoseNotAtTheFirstNoisyPose) {
   ASSERT_TRUE(ekf.onPose(0.0, noisy, q_noisy, StateEstimator::Mat6::Identity() * 1e-4));
   EXPECT_LT((ekf.current().p - noisy).norm(), 1e-9);
   EXPECT_THROW(ekf.setStart(Eigen::Vector3d(std::nan(""), 0, 0), q0), std::invalid_argument);
+  StateEstimator differencing(params("pose_differencing"));
+  EXPECT_THROW(differencing.startEkf(p0, q0), std::logic_error);
 }
