@@ -17,13 +17,23 @@ sys.path.insert(0, os.path.join(ROOT, "scripts"))
 from race_launch import prefix_file  # noqa: E402
 
 
-def run(node, *args):
+START_POSE = "/uav/flightgoggles_uav_dynamics/init_pose"
+
+
+def run(node, *args, timeout=60):
     try:
         p = subprocess.run([prefix_file("lib/drone_racing/" + node)] + list(args), capture_output=True, text=True,
-                           timeout=60)
+                           timeout=timeout)
     except subprocess.TimeoutExpired as e:
-        return None, "still running after 60 s: %s" % (e.stdout or "")
+        out = e.stdout.decode() if isinstance(e.stdout, bytes) else (e.stdout or "")
+        err = e.stderr.decode() if isinstance(e.stderr, bytes) else (e.stderr or "")
+        return None, out + err
     return p.returncode, p.stdout + p.stderr
+
+
+def estimator(mode, timeout=60):
+    return run("state_estimator_node", "_mode:=" + mode, "_config:=%s/config/estimator.yaml" % ROOT,
+               "_vehicle:=%s/config/vehicle/flightgoggles.yaml" % ROOT, timeout=timeout)
 
 
 class BadInput(unittest.TestCase):
@@ -49,6 +59,30 @@ class BadInput(unittest.TestCase):
         self.assertEqual(code, 1, out)
         self.assertIn(bad.name, out)
         self.assertIn("kp", out)
+
+    def test_malformed_start_pose_stops_the_estimators(self):
+        # EKF and VIO start at the simulator's start pose: a pose of 6 numbers, or a zero quaternion, refuses.
+        for pose in ([0.0, 0.0, 1.0, 0.0, 0.0, 1.0], [0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0]):
+            rospy.set_param(START_POSE, pose)
+            for mode in ("ekf", "vio"):
+                if mode == "vio":  # VIO reads the whole gate map: a valid one, so that the pose is what refuses
+                    rospy.set_param("/uav/Gate10/nominal_location", [[18.15, 3.63, 7.23], [16.35, 3.63, 7.23],
+                                                                     [18.15, 3.63, 5.38], [16.35, 3.63, 5.38]])
+                code, out = estimator(mode)
+                rospy.set_param("/uav/Gate10/nominal_location", [[18.15, 3.63, 7.23], [16.35, 3.63]])
+                self.assertEqual(code, 1, "%s %s:\n%s" % (mode, pose, out))
+                self.assertIn(START_POSE, out, mode)
+        rospy.delete_param(START_POSE)
+
+    def test_missing_start_pose_ekf_starts_at_its_first_pose(self):
+        # A pose source without the simulator's rosparams (motion capture): the EKF waits for the start pose,
+        # warns and runs on (no exit) from its first pose.
+        if rospy.has_param(START_POSE):
+            rospy.delete_param(START_POSE)
+        code, out = estimator("ekf", timeout=45)
+        self.assertIsNone(code, "the node exited %s:\n%s" % (code, out))
+        self.assertIn("the EKF starts at the first pose instead", out)
+        self.assertIn(START_POSE, out)
 
 
 if __name__ == "__main__":
