@@ -188,11 +188,13 @@ class SimBridge {
     auto wall_start = std::chrono::steady_clock::now();
     publishState();  // t = 0, so the estimator can start before the first command
     if (pose_sensor_) {
-      // The pose sensor is initialised at rest: its first sample (t = 0) is delivered at once, so
-      // an estimator that needs it can answer before the first command (lockstep start).
+      // Its sample at rest (t = 0). Lockstep: delivered after its latency, as the batch racer delivers it.
+      // Realtime: the world waits at t = 0 for the first command, which the controller sends only once it has
+      // odometry, so the sample goes out at once.
       const auto& s0 = sim().quadrotor().state();
       pose_sensor_->push(0.0, s0.p, s0.q);
-      for (const PoseMeasurement& m : pose_sensor_->poll(pose_sensor_->params().latency)) publishPose(m);
+      if (pacing_ == "realtime")
+        for (const PoseMeasurement& m : pose_sensor_->poll(pose_sensor_->params().latency)) publishPose(m);
     }
     while (ros::ok() && !g_sigint) {
       if (session_->controlTick()) {

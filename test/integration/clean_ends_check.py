@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """rostest (clean_ends.test): every way a race launch ends is clean, in every mode (lockstep and realtime,
-processes and nodelets, our simulator and the FlightGoggles stand-in). Each case launches
+processes and nodelets, our simulator and the FlightGoggles stand-in; realtime nodelets with the EKF). Each case launches
 scripts/race_launch.py on its own master (a two-gate course, test/integration/two_gates.yaml) and fails on a
 non-zero exit or on any line of FORBIDDEN in its console:
 - complete: the race completes and the launch ends by itself (the simulator's exit);
@@ -32,7 +32,7 @@ MODES = {  # name: launch file and arguments
     "ours_lockstep_processes": ["drone_racing", "race.launch"],
     "ours_lockstep_nodelets": ["drone_racing", "race.launch", "nodelets:=true"],
     "ours_realtime_processes": ["drone_racing", "race.launch", "pacing:=realtime"],
-    "ours_realtime_nodelets": ["drone_racing", "race.launch", "pacing:=realtime", "nodelets:=true"],
+    "ours_realtime_nodelets": ["drone_racing", "race.launch", "pacing:=realtime", "nodelets:=true", "estimator:=ekf"],
     "flightgoggles_processes": [os.path.join(ROOT, "test", "integration", "flightgoggles_standin.launch")],
     "flightgoggles_nodelets": [os.path.join(ROOT, "test", "integration", "flightgoggles_standin.launch"),
                                "nodelets:=true"],

@@ -91,7 +91,7 @@ class RaceMatchesBatch(unittest.TestCase):
         seed = int(rospy.get_param("~seed"))
         controller = rospy.get_param("~controller", "geometric")
         extra = []  # the course and profile of the ROS race, if not the defaults
-        for key in ("course", "profile"):
+        for key in ("course", "profile", "estimator"):
             if rospy.get_param("~" + key, ""):
                 extra += ["--" + key, rospy.get_param("~" + key)]
         start = time.time()
