@@ -64,6 +64,9 @@ state_estimator:
     buffer_duration: 0.1         # s, IMU steps kept to apply the beacon frames (rendered 1/60 s earlier)
     divergence_frames: 30        # frames in a row with every visible gate rejected: diverged (fail-safe hover)
     gate_reset_frames: 10        # a perturbed gate rejected 10 frames in a row gets its prior covariance back
+    gate_refit_radius: 6.0       # m: and, seen with four markers, its offset fitted to that view if within this of
+                                 # nominal (a gate drawn beyond its bound never passes the test from its prior);
+                                 # perception's trust ball (config/perception.yaml); 0: never
     max_position_std: 3.0        # m, position std above this: diverged
 
 # The noisy, delayed pose sensor the simulator runs for mode ekf (src/core/sim/pose_sensor.h).

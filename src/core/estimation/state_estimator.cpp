@@ -85,6 +85,7 @@ StateEstimatorParams StateEstimatorParams::fromYaml(const YamlFile& file, const 
   o.max_imu_dt = p.ekf.max_imu_dt;
   o.divergence_frames = v.getInt("divergence_frames", 1, 100000);
   o.gate_reset_frames = v.getInt("gate_reset_frames", 1, 100000);
+  o.gate_refit_radius = v.getDouble("gate_refit_radius", 0.0, 100.0);
   o.max_position_std = v.getDouble("max_position_std", 1e-3, 1e3);
   return p;
 }

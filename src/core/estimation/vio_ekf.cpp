@@ -172,6 +172,31 @@ bool VioEkf::linearize(const Node& s, int gi, const std::vector<const MarkerPixe
   return rows > 0;
 }
 
+bool VioEkf::refitGate(Node* s, int gi, const std::vector<const MarkerPixel*>& m, double var) const {
+  const Landmark& l = landmarks_[gi];
+  if (l.index < 0 || !(params_.gate_refit_radius > 0)) return false;
+  Node n = *s;
+  Eigen::VectorXd r;
+  Eigen::MatrixXd H;
+  for (int it = 0; it < 10; ++it) {
+    if (!linearize(n, gi, m, &r, &H) || r.size() < 8) return false;
+    Eigen::MatrixXd Hg = H.middleCols(l.index, kGate);
+    for (int k = 0; k < kGate; ++k)
+      if (!(map_[gi].bound[k] > 0)) Hg.col(k).setZero();  // a fixed axis stays at nominal
+    Eigen::Matrix4d A = Hg.transpose() * Hg;
+    A.diagonal().array() += 1e-9 * (A.trace() + 1.0);
+    const Eigen::Vector4d dx = A.ldlt().solve(Hg.transpose() * r);
+    if (!dx.allFinite()) return false;
+    n.g.segment<kGate>(l.index - kDrone) += dx;
+    if (dx.norm() < 1e-6) break;
+  }
+  if (!linearize(n, gi, m, &r, &H) || r.size() < 8) return false;
+  if (!(n.g.segment<3>(l.index - kDrone).norm() <= params_.gate_refit_radius)) return false;
+  if (!(nis(n, r, H, var) / chi2Quantile999(static_cast<int>(r.size())) <= params_.chi2_scale)) return false;
+  s->g = n.g;
+  return true;
+}
+
 double VioEkf::nis(const Node& s, const Eigen::VectorXd& r, const Eigen::MatrixXd& H, double var) const {
   Eigen::MatrixXd S = H * s.P * H.transpose();
   S.diagonal().array() += var;
@@ -329,11 +354,13 @@ bool VioEkf::onMarkers(double t, const std::vector<MarkerPixel>& markers, std::s
       stats_.markers_rejected += unique.size();
       if (l.index >= 0 && ++rejected_in_row_[g] >= static_cast<uint32_t>(params_.gate_reset_frames)) {
         // Sure and wrong: views that keep failing say the gate's estimate is off, not the drone's. The gate
-        // forgets what it learnt (its block back to the prior, no correlations) and the next view re-finds it.
+        // forgets what it learnt (its block back to the prior, no correlations) and the next view re-finds it;
+        // a view of all four markers places it (a gate drawn beyond its bound fails the test from its prior).
         s.P.middleRows(l.index, kGate).setZero();
         s.P.middleCols(l.index, kGate).setZero();
         for (int k = 0; k < kGate; ++k)
           s.P(l.index + k, l.index + k) = std::pow(params_.gate_prior_scale * map_[g].bound[k], 2);
+        if (unique.size() == 4) refitGate(&s, static_cast<int>(g), unique, var);
         rejected_in_row_[g] = 0;
         reset = true;
       }

@@ -47,6 +47,7 @@ struct VioEkfParams {
   double max_imu_dt = 0;         // s, a larger IMU gap is not integrated
   int divergence_frames = 0;     // frames in a row with every visible gate rejected
   int gate_reset_frames = 0;     // a perturbed gate rejected this many frames in a row gets its prior back
+  double gate_refit_radius = 0;  // m: and is re-fitted to a four-marker view if that puts it this close to nominal
   double max_position_std = 0;   // m
 };
 
@@ -129,6 +130,9 @@ class VioEkf {
   bool correct(Node* s, const Eigen::VectorXd& r, const Eigen::MatrixXd& H, double var) const;
   // The same for one gate's markers, iterated: re-linearised at each step's estimate.
   bool correctMarkers(Node* s, int gate, const std::vector<const MarkerPixel*>& m, double var) const;
+  // The gate's offset alone fitted to four markers (Gauss-Newton, the drone held); false, s untouched, if the fit
+  // lies beyond gate_refit_radius or fails the innovation test.
+  bool refitGate(Node* s, int gate, const std::vector<const MarkerPixel*>& m, double var) const;
   void inject(Node* s, const Eigen::VectorXd& dx) const;  // the error state dx into s (not P)
   static bool finite(const Node& s);
   void checkHealth();

@@ -201,6 +201,49 @@ TEST(Vio, AGateMetresOffItsPriorSeenNearIsFoundByOneView) {
   }
 }
 
+// A gate drawn beyond its perturbation bound (the official AlphaPilot draw 17 of 2019-02 put Gate23 4.8 m off
+// nominal against a bound of 2.5 m): no view passes the innovation test from its prior, so without the re-fit it is
+// never found; after gate_reset_frames rejected views the four markers place it.
+TEST(Vio, AGateBeyondItsBoundIsPlacedByAFourMarkerView) {
+  const Eigen::Vector3d nominal(12.0, 0.0, 0.0), off(0.0, 3.5, 0.0);
+  VioEkf::MapGate g{"G", square(nominal), Eigen::Vector4d(1.0, 1.0, 0.0, 5 * M_PI / 180)};
+  GateCorners truth;
+  for (int k = 0; k < 4; ++k) truth[k] = g.corners[k] + off;
+  const std::vector<MarkerPixel> markers = projectMarkers(camera(), defaultBodyToCamera(), "G", truth, 0.5);
+  ASSERT_EQ(markers.size(), 4u);
+  auto run = [&](double radius, int frames, VioEkf::GateState* s) {
+    VioEkfParams p = vioParams();
+    p.gate_refit_radius = radius;
+    VioEkf f(p, camera(), defaultBodyToCamera(), {g});
+    f.initialize(0.0, Eigen::Vector3d::Zero(), Eigen::Quaterniond::Identity(), Eigen::Vector3d::Zero());
+    double t = 0.0;
+    for (int frame = 0; frame < frames; ++frame) {
+      for (int step = 0; step < 16; ++step)
+        EXPECT_TRUE(f.onImu(t += 1.0 / 960, Eigen::Vector3d(0, 0, p.gravity), Eigen::Vector3d::Zero()));
+      f.onMarkers(t, markers);
+    }
+    EXPECT_TRUE(f.gate("G", s));
+    double err = 0.0;
+    for (int k = 0; k < 4; ++k) err = std::max(err, (s->corners[k] - truth[k]).norm());
+    return err;
+  };
+  const int frames = vioParams().gate_reset_frames + 5;
+  ASSERT_GT(vioParams().gate_refit_radius, off.norm());
+  VioEkf::GateState never, placed;
+  const double never_err = run(0.0, frames, &never), placed_err = run(vioParams().gate_refit_radius, frames, &placed);
+  std::printf("gate %.1f m off nominal (bound 1 m), %d views: without the re-fit %u used, %.2f m off; with it %u used, "
+              "%.3f m off, std %.3f m\n", off.norm(), frames, never.accepted, never_err, placed.accepted, placed_err,
+              placed.std);
+  EXPECT_EQ(never.accepted, 0u);
+  EXPECT_GT(never_err, 3.0);
+  EXPECT_GE(placed.accepted, 3u);
+  EXPECT_LT(placed_err, 0.1);
+  // Beyond the radius it is not placed: a view that far from the map is more likely another object's.
+  VioEkf::GateState far;
+  EXPECT_GT(run(0.5 * off.norm(), frames, &far), 3.0);
+  EXPECT_EQ(far.accepted, 0u);
+}
+
 TEST(Vio, MislabelledMarkersAreGatedOut) {
   const VioRun clean = fly(8.0), bad = fly(8.0, 0.1);
   std::printf("10 %% mislabelled: RMSE %.3f m (clean %.3f), gate error %.3f m, %lu markers rejected\n", bad.rmse,
