@@ -1,15 +1,11 @@
 #include "planning/spline.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace dr {
 
 namespace {
-double factorial(int n) {
-  double f = 1.0;
-  for (int i = 2; i <= n; ++i) f *= i;
-  return f;
-}
 double fallingFactorial(int k, int m) {  // k! / (k-m)!
   double f = 1.0;
   for (int i = 0; i < m; ++i) f *= (k - i);
@@ -22,7 +18,7 @@ const Eigen::Matrix<double, 2 * S, 2 * S>& MinDerivativeSpline<S>::hermiteInvers
   static const Square inv = [] {
     Square A = Square::Zero();
     for (int m = 0; m < S; ++m) {
-      A(m, m) = factorial(m);                                            // p^(m)(0)
+      A(m, m) = fallingFactorial(m, m);                                  // p^(m)(0) = m! c_m
       for (int k = m; k < 2 * S; ++k) A(S + m, k) = fallingFactorial(k, m);  // p^(m)(1)
     }
     return Square(A.fullPivLu().inverse());
@@ -156,17 +152,10 @@ bool MinDerivativeSpline<S>::solve(const State& start, const State& end,
     for (int d = 0; d < 3; ++d) {
       double* c = out->coeffs(i, d);
       double f = 1.0;
-      for (int k = 0; k < S; ++k) {  // low coefficients: c_k = x0_k T^k / k! / T^k
-        c[k] = X(k, d) * Minv(k, k) * f;
-        f *= invT;
-      }
-      for (int k = 0; k < S; ++k) {
-        c[S + k] = hi(k, d) * f;
-        f *= invT;
-      }
+      for (int k = 0; k < 2 * S; ++k, f *= invT)  // low coefficients: c_k = x0_k T^k / k! / T^k
+        c[k] = (k < S ? X(k, d) * Minv(k, k) : hi(k - S, d)) * f;
     }
-    double* cy = out->coeffs(i, Trajectory::kYaw);
-    for (int k = 0; k <= kOrder; ++k) cy[k] = 0.0;
+    std::fill_n(out->coeffs(i, Trajectory::kYaw), kOrder + 1, 0.0);
     out->setDuration(i, T);
   }
   out->finalize();
