@@ -65,18 +65,17 @@ std::vector<PathWaypoint> gateWaypoints(const std::vector<GateWaypoint>& gates, 
   w.reserve(gates.size() * 3);
   for (size_t i = 0; i < gates.size(); ++i) {
     const GateWaypoint& g = gates[i];
-    if (d > 0) w.push_back({g.center - d * g.normal, g.normal, static_cast<int>(i), false});
-    if (d <= 0 && entry_distance > 0 && g.entry)
-      w.push_back({g.center - entry_distance * g.normal, g.normal, static_cast<int>(i), false});
-    w.push_back({g.center, g.normal, static_cast<int>(i), true});
-    if (d > 0) w.push_back({g.center + d * g.normal, g.normal, static_cast<int>(i), false});
+    const int gi = static_cast<int>(i);
+    auto at = [&](double s) { w.push_back({g.center + s * g.normal, g.normal, gi, false}); };  // s m along n
+    if (d > 0) at(-d);
+    if (d <= 0 && entry_distance > 0 && g.entry) at(-entry_distance);
+    w.push_back({g.center, g.normal, gi, true});
+    if (d > 0) at(d);
     if (d <= 0 && exit_distance > 0 && i + 1 < gates.size()) {
       const Eigen::Vector3d to_next = gates[i + 1].center - g.center;
-      if (to_next.norm() > 1e-9 && to_next.normalized().dot(g.normal) < cos_turn)
-        w.push_back({g.center + exit_distance * g.normal, g.normal, static_cast<int>(i), false});
+      if (to_next.norm() > 1e-9 && to_next.normalized().dot(g.normal) < cos_turn) at(exit_distance);
     }
-    if (d <= 0 && last_exit_distance > 0 && i + 1 == gates.size())
-      w.push_back({g.center + last_exit_distance * g.normal, g.normal, static_cast<int>(i), false});
+    if (d <= 0 && last_exit_distance > 0 && i + 1 == gates.size()) at(last_exit_distance);
   }
   return w;
 }
