@@ -198,15 +198,12 @@ double MinTimeAllocator::value(const Eigen::VectorXd& T, const Eigen::Matrix3Xd&
         pen += h;
         return dhinge(z);
       };
-      if (pr.terms & MinTimeParams::kSpeed) {
-        const double vl = 2 * k >= K ? tail_vl_[i] : vl_;
-        const double z = v.squaredNorm() / (vl * vl) - 1.0;
-        if (z > 0) gv += add(0, z) * 2.0 / (vl * vl) * v;
-      }
-      if (pr.terms & MinTimeParams::kAccel) {
-        const double z = a.squaredNorm() / (al_ * al_) - 1.0;
-        if (z > 0) ga += add(1, z) * 2.0 / (al_ * al_) * a;
-      }
+      auto above = [&](int bit, const Eigen::Vector3d& x, double l, Eigen::Vector3d* g) {  // |x| > l
+        const double z = x.squaredNorm() / (l * l) - 1.0;
+        if (z > 0) *g += add(bit, z) * 2.0 / (l * l) * x;
+      };
+      if (pr.terms & MinTimeParams::kSpeed) above(0, v, 2 * k >= K ? tail_vl_[i] : vl_, &gv);
+      if (pr.terms & MinTimeParams::kAccel) above(1, a, al_, &ga);
       // f = a + c |v| v + g z, j_f = j + D a with D = c (|v| I + v v^T / |v|) = d(c |v| v)/dv (symmetric).
       const double s = v.norm();
       const bool drag = c > 0.0 && s > 1e-9;
@@ -216,10 +213,7 @@ double MinTimeAllocator::value(const Eigen::VectorXd& T, const Eigen::Matrix3Xd&
       const Eigen::Vector3d f = a + (drag ? Eigen::Vector3d(c * s * v) : Eigen::Vector3d::Zero()) + kGz;
       const Eigen::Vector3d jf = j + Dx(a);
       const double ff = f.squaredNorm(), fn = std::sqrt(ff);
-      if (pr.terms & MinTimeParams::kThrustMax) {
-        const double z = ff / (fmax_ * fmax_) - 1.0;
-        if (z > 0) gf += add(2, z) * 2.0 / (fmax_ * fmax_) * f;
-      }
+      if (pr.terms & MinTimeParams::kThrustMax) above(2, f, fmax_, &gf);
       if ((pr.terms & MinTimeParams::kThrustMin) && fmin_ > 0.0) {
         const double z = 1.0 - ff / (fmin_ * fmin_);
         if (z > 0) gf -= add(3, z) * 2.0 / (fmin_ * fmin_) * f;
