@@ -4,7 +4,6 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
-#include <vector>
 
 namespace dr {
 
@@ -23,21 +22,20 @@ void assignYawFromVelocity(Trajectory* tr, double yaw0, const YawParams& p, cons
     first[i + 1] = first[i] + K[i];
   }
   const int M = first[N] + 1;
-  std::vector<double> t(M), psi(M);  // t[0] = 0
-  for (int i = 0; i < N; ++i)  // sample times, trajectory-relative
-    for (int k = 1; k <= K[i]; ++k) t[first[i] + k] = t[first[i]] + tr->durations()[i] * k / K[i];
-  // With a look-ahead: every sample's position, and a cursor to the first sample L later.
-  std::vector<Eigen::Vector3d> pos;
   if (guide.gaze && static_cast<int>(guide.gaze->size()) != N)
     throw std::invalid_argument("assignYawFromVelocity: " + std::to_string(guide.gaze->size()) + " gaze points for " +
                                 std::to_string(N) + " pieces");
-  const bool gaze = guide.gaze != nullptr;
-  if (p.look_ahead > 0.0 || gaze) {
-    pos.reserve(M);
-    pos.push_back(tr->pieceDerivative(0, 0.0, 0));
-    for (int i = 0; i < N; ++i)
-      for (int k = 1; k <= K[i]; ++k) pos.push_back(tr->pieceDerivative(i, tr->durations()[i] * k / K[i], 0));
-  }
+  const bool gaze = guide.gaze != nullptr, keep_pos = p.look_ahead > 0.0 || gaze;
+  // Sample times (trajectory-relative, t[0] = 0) and, with a look-ahead or gaze, every sample's position (then a
+  // cursor to the first sample L later).
+  std::vector<double> t(M), psi(M);
+  std::vector<Eigen::Vector3d> pos;
+  if (keep_pos) pos.assign(1, tr->pieceDerivative(0, 0.0, 0));
+  for (int i = 0; i < N; ++i)
+    for (int k = 1; k <= K[i]; ++k) {
+      t[first[i] + k] = t[first[i]] + tr->durations()[i] * k / K[i];
+      if (keep_pos) pos.push_back(tr->pieceDerivative(i, tr->durations()[i] * k / K[i], 0));
+    }
   int ahead = 0;
   psi[0] = std::isfinite(yaw0) ? yaw0 : 0.0;
   for (int i = 0; i < N; ++i) {
