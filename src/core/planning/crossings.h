@@ -3,11 +3,7 @@
 // waypoints: the offsets solve a small box-constrained QP (gradient: the jump of p^(2S-1) at each joint; Hessian:
 // one spline solve per offset coordinate) by projected coordinate descent, exact per coordinate.
 #pragma once
-#include <Eigen/Dense>
-#include <vector>
-
 #include "planning/spline.h"
-#include "planning/trajectory.h"
 
 namespace dr {
 

@@ -2,8 +2,6 @@
 // when the drone crosses its plane (along the normal) inside its opening enlarged
 // by margin. The racer never sees the referee.
 #pragma once
-#include <vector>
-
 #include "planning/gates.h"
 
 namespace dr {

@@ -1,9 +1,6 @@
 // Gates as the planners see them, the waypoints made from them, and where a trajectory crosses an opening.
 #pragma once
-#include <Eigen/Dense>
 #include <array>
-#include <string>
-#include <vector>
 
 #include "planning/trajectory.h"
 

@@ -1,13 +1,11 @@
 #include "planning/long_horizon.h"
 
-#include "common/gate_corners.h"
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 
-#include "planning/crossings.h"
+#include "common/gate_corners.h"
 #include "planning/yaw.h"
 
 namespace dr {

@@ -2,17 +2,9 @@
 // current state through every remaining gate in race order.
 #pragma once
 #include <array>
-#include <string>
-#include <vector>
 
-#include "common/types.h"
-#include "planning/crossings.h"
 #include "planning/gate_sequencer.h"
-#include "planning/gates.h"
 #include "planning/min_time.h"
-#include "planning/planner_params.h"
-#include "planning/time_allocation.h"
-#include "planning/trajectory.h"
 
 namespace dr {
 

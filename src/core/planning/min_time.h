@@ -16,15 +16,8 @@
 // t = (k / K) T_i enter through dP/dt. So a value and its full gradient cost two tridiagonal sweeps plus the
 // samples: O(N K).
 #pragma once
-#include <Eigen/Dense>
-#include <string>
-#include <vector>
-
 #include "planning/crossings.h"
-#include "planning/planner_params.h"
-#include "planning/spline.h"
 #include "planning/time_allocation.h"
-#include "planning/trajectory.h"
 
 namespace dr {
 

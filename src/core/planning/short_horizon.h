@@ -1,10 +1,8 @@
 // Short-horizon planner (thesis 6.3): a minimum-snap spline from the drone's
 // current state over the next t_h seconds of the long-horizon trajectory.
 #pragma once
-#include "common/types.h"
 #include "planning/planner_params.h"
 #include "planning/spline.h"
-#include "planning/trajectory.h"
 
 namespace dr {
 

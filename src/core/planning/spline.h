@@ -9,10 +9,8 @@
 // positive-definite block-tridiagonal system with (S-1)x(S-1) blocks, factorised once by block LDL^T, the three
 // axes as right-hand sides: (S-1)(N-1) unknowns instead of MINCO's 2SN coefficients, the same optimum.
 #pragma once
-#include <Eigen/Dense>
 #include <Eigen/StdVector>
 #include <limits>
-#include <vector>
 
 #include "planning/trajectory.h"
 

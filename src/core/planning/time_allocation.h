@@ -3,12 +3,8 @@
 // ratio, at least alpha_growth) on every piece whose samples break v_max / a_max, until none does.
 // The long horizon's minimum-time allocation is planning/min_time.h; it starts from (1).
 #pragma once
-#include <Eigen/Dense>
-#include <string>
-
 #include "planning/planner_params.h"
 #include "planning/spline.h"
-#include "planning/trajectory.h"
 
 namespace dr {
 

@@ -4,8 +4,6 @@
 #include "planning/planner_params.h"
 #include "planning/trajectory.h"
 
-#include <vector>
-
 namespace dr {
 
 // Fills the yaw polynomial of every piece of *traj: the heading is sampled every sample_dt from yaw0 at the start,
