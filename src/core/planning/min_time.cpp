@@ -81,22 +81,16 @@ std::string MinTimeAllocator::setProblem(const State& start, const State& end, c
   if (free_end_) end_.col(1).setZero();  // the boundary's speed below raises no limit
   centres_ = points;
   groups_ = groups;
-  // Thresholds at margin * limit; a boundary velocity beyond a limit is not something time can fix, so (as
-  // the thesis allocation) the limits are raised to what the boundary imposes (5 % above, drag and tilt).
+  // Thresholds at margin * limit, the limits raised (as the thesis allocation) to what the boundary imposes.
   const double m = p.margin;
-  vl_ = m * std::max({l.v_max, start.col(1).norm(), end_.col(1).norm()});
+  const DynamicLimits b = boundaryLimits(l, start.col(1), end_.col(1), m);
+  vl_ = m * b.v_max;
   tail_vl_ = Eigen::VectorXd::Constant(N, vl_);
   held_.assign(N, false);
   al_ = m * l.a_max;
-  double fmax = l.thrust_accel_max, tilt = l.tilt_max_deg;
-  for (const Eigen::Vector3d& vb : {Eigen::Vector3d(start.col(1)), Eigen::Vector3d(end_.col(1))}) {
-    const Eigen::Vector3d f = l.drag_coefficient * vb.norm() * vb + kGz;
-    fmax = std::max(fmax, 1.05 * f.norm() / m);
-    if (tilt < 90.0) tilt = std::max(tilt, 1.05 * std::atan2(f.head<2>().norm(), f.z()) * 180.0 / M_PI / m);
-  }
-  fmax_ = m * fmax;
+  fmax_ = m * b.thrust_accel_max;
   fmin_ = l.thrust_accel_min / m;
-  cos_tilt_ = tilt < 90.0 ? std::cos(m * tilt * M_PI / 180.0) : -2.0;
+  cos_tilt_ = b.tilt_max_deg < 90.0 ? std::cos(m * b.tilt_max_deg * M_PI / 180.0) : -2.0;
   wl_ = m * l.roll_pitch_rate_max;
   for (Eigen::Matrix3Xd* b : {&pos_, &vel_, &mu_, &gpos_, &gvel_}) b->resize(3, N + 1);
   piv_.resize(N + 1);

@@ -71,6 +71,19 @@ double pieceRatio(const Trajectory& tr, int piece, int K, double vlim, double al
 
 }  // namespace
 
+DynamicLimits boundaryLimits(const DynamicLimits& l, const Eigen::Vector3d& v0, const Eigen::Vector3d& v1,
+                             double margin) {
+  DynamicLimits b = l;
+  b.v_max = std::max({l.v_max, v0.norm(), v1.norm()});
+  for (const Eigen::Vector3d& vb : {v0, v1}) {
+    const Eigen::Vector3d f = l.drag_coefficient * vb.norm() * vb + kG;
+    b.thrust_accel_max = std::max(b.thrust_accel_max, 1.05 * f.norm() / margin);
+    if (b.tilt_max_deg < 90.0)
+      b.tilt_max_deg = std::max(b.tilt_max_deg, 1.05 * std::atan2(f.head<2>().norm(), f.z()) * 180.0 / M_PI / margin);
+  }
+  return b;
+}
+
 bool LimitReport::speedAccelWithin(const DynamicLimits& l, double tol) const {
   return max_speed <= l.v_max * (1 + tol) && max_accel <= l.a_max * (1 + tol);
 }
@@ -133,17 +146,9 @@ AllocationResult TimeAllocator<S>::thesis(const State& start, const State& end, 
   // free end has none).
   State endb = end;
   if (MinDerivativeSpline<S>::freeEnd(end)) endb.rightCols(S - 1).setZero();
-  const double vlim = std::max({limits_.v_max, start.col(1).norm(), endb.col(1).norm()});
+  const DynamicLimits blim = boundaryLimits(limits_, start.col(1), endb.col(1));
+  const double vlim = blim.v_max;
   const double alim = S > 2 ? std::max({limits_.a_max, start.col(2).norm(), endb.col(2).norm()}) : limits_.a_max;
-  // Likewise the drag at a boundary velocity: c |v| v + g z is what no time scale can shrink (the thrust and
-  // tilt limits are judged against 5 % above it where it is beyond them: a re-plan from a drone above 18 m/s).
-  DynamicLimits blim = limits_;
-  for (const Eigen::Vector3d& vb : {Eigen::Vector3d(start.col(1)), Eigen::Vector3d(endb.col(1))}) {
-    const Eigen::Vector3d f = limits_.drag_coefficient * vb.norm() * vb + kG;
-    blim.thrust_accel_max = std::max(blim.thrust_accel_max, 1.05 * f.norm());
-    if (blim.tilt_max_deg < 90.0)
-      blim.tilt_max_deg = std::max(blim.tilt_max_deg, 1.05 * std::atan2(f.head<2>().norm(), f.z()) * 180.0 / M_PI);
-  }
   const DynamicLimits* lim = params_.all_limits ? &blim : nullptr;
   // Two ways to raise alpha (eq. 5.15): per piece (the thesis's: the violating pieces by their ratio; it can diverge
   // on minimum-snap splines), and uniformly (every alpha by the worst ratio: speed scales with 1/alpha, acceleration

@@ -24,6 +24,12 @@ struct LimitReport {
 // pieces >= 0: only the first that many pieces.
 LimitReport evaluateLimits(const Trajectory& traj, int samples_per_piece, double drag, int pieces = -1);
 
+// The limits between boundary velocities v0 and v1, raised where a boundary is beyond them (no time scale fixes
+// it): v_max to their speeds; thrust_accel_max and tilt_max_deg (below 90) to 5 % above the drag's c |v| v + g z
+// over margin (a re-plan from a drone above 18 m/s).
+DynamicLimits boundaryLimits(const DynamicLimits& l, const Eigen::Vector3d& v0, const Eigen::Vector3d& v1,
+                             double margin = 1.0);
+
 struct AllocationResult {
   bool solved = false;         // a trajectory was written
   bool within_limits = false;  // v_max and a_max hold on samples (all_limits: thrust, tilt, body rate too)
