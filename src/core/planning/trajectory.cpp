@@ -9,7 +9,6 @@ namespace dr {
 
 namespace {
 std::atomic<uint64_t> g_next_id{1};
-constexpr double kTimeEps = 1e-9;  // s: t0 + duration rounds; still inside
 }
 
 double polyDerivative(const double* c, int order, double s, int k) {
@@ -89,27 +88,19 @@ int Trajectory::pieceAt(double t, double* local) const {
   return i;
 }
 
-double Trajectory::evalDim(int piece, int dim, double s, int k) const {
-  return polyDerivative(coeffs(piece, dim), order_, s, k);
-}
-
 Eigen::Vector3d Trajectory::pieceDerivative(int piece, double s, int k) const {
   return {evalDim(piece, 0, s, k), evalDim(piece, 1, s, k), evalDim(piece, 2, s, k)};
 }
 
 Eigen::Vector3d Trajectory::derivative(double t, int k) const {
-  if (empty()) return Eigen::Vector3d::Zero();
-  const double r = t - t0_;
-  if (k > 0 && (r < -kTimeEps || r > total_ + kTimeEps)) return Eigen::Vector3d::Zero();  // held at the ends
+  if (empty() || held(t, k)) return Eigen::Vector3d::Zero();
   double s;
   const int i = pieceAt(t, &s);
   return pieceDerivative(i, s, k);
 }
 
 double Trajectory::yaw(double t, int k) const {
-  if (empty()) return 0.0;
-  const double r = t - t0_;
-  if (k > 0 && (r < -kTimeEps || r > total_ + kTimeEps)) return 0.0;
+  if (empty() || held(t, k)) return 0.0;
   double s;
   const int i = pieceAt(t, &s);
   return evalDim(i, kYaw, s, k);

@@ -13,6 +13,9 @@
 
 namespace dr {
 
+// Evaluates the k-th derivative of sum c_i s^i (degree `order`) at s (Horner).
+double polyDerivative(const double* c, int order, double s, int k);
+
 class Trajectory {
  public:
   static constexpr int kDims = 4;  // x, y, z, yaw
@@ -62,10 +65,11 @@ class Trajectory {
   Eigen::Vector3d pieceDerivative(int piece, double s, int k) const;
 
  private:
-  size_t index(int piece, int dim) const {
-    return (static_cast<size_t>(piece) * kDims + dim) * (order_ + 1);
-  }
-  double evalDim(int piece, int dim, double s, int k) const;
+  size_t index(int piece, int dim) const { return (static_cast<size_t>(piece) * kDims + dim) * (order_ + 1); }
+  double evalDim(int piece, int dim, double s, int k) const { return polyDerivative(coeffs(piece, dim), order_, s, k); }
+  // Whether derivative k > 0 at t is held at zero: t outside [t0, t0 + duration] (up to rounding).
+  bool held(double t, int k) const { return k > 0 && (t - t0_ < -kTimeEps || t - t0_ > total_ + kTimeEps); }
+  static constexpr double kTimeEps = 1e-9;  // s: t0 + duration rounds; still inside
 
   double t0_ = 0.0;
   int order_ = 0;
@@ -75,8 +79,5 @@ class Trajectory {
   std::vector<double> starts_;  // local start of each piece (relative to t0)
   std::vector<double> coefficients_;
 };
-
-// Evaluates the k-th derivative of sum c_i s^i (degree `order`) at s (Horner).
-double polyDerivative(const double* c, int order, double s, int k);
 
 }  // namespace dr
