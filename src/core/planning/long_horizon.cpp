@@ -102,16 +102,14 @@ LongHorizonPlanner::Draft LongHorizonPlanner::draft(const VehicleState& state, c
     d.keys[i] = 3L * (first_slot + d.w[i].gate) + (i > 0 && d.w[i - 1].gate == d.w[i].gate ? d.keys[i - 1] % 3 + 1 : 0);
   const double dmin = params_.gates.min_waypoint_distance;
   size_t first = 0;
-  while (first + 1 < d.w.size()) {
+  for (; first + 1 < d.w.size(); ++first) {
     const double ta = arrival(d, d.keys[first]);
     const Eigen::Vector3d r = state.p - d.w[first].p;
     const double along = r.dot(d.w[first].normal);
     const bool near = (r - along * d.w[first].normal).norm() < kNearGate;
     const bool dropped_before = d.timed && !last_.keys.empty() && d.keys[first] < last_.keys.front();
-    if (dropped_before || (std::isfinite(ta) ? ta < state.t + kMinLead : ((along > -dmin && near) || r.norm() < dmin)))
-      ++first;
-    else
-      break;
+    const bool done = std::isfinite(ta) ? ta < state.t + kMinLead : ((along > -dmin && near) || r.norm() < dmin);
+    if (!dropped_before && !done) break;
   }
   d.w.erase(d.w.begin(), d.w.begin() + first);
   d.keys.erase(d.keys.begin(), d.keys.begin() + first);
@@ -319,15 +317,17 @@ void LongHorizonPlanner::assignYaw(const Draft& d, Trajectory* tr) const {
 void LongHorizonPlanner::remember(Draft* d, const Trajectory& tr, const AllocationResult& res) {
   const int M = d->pieces();
   last_.arrival.resize(M);
+  last_.cap.resize(M);
   double t = d->state.t;
-  for (int i = 0; i < M; ++i) last_.arrival[i] = t += tr.durations()[i];
+  for (int i = 0; i < M; ++i) {
+    last_.arrival[i] = t += tr.durations()[i];
+    last_.cap[i] = approachCap((*d->gates)[d->w[i].gate], d->state.p);
+  }
   last_.offsets.assign(M, Eigen::Vector3d::Zero());
   for (int i = 0; i + 1 < M; ++i) {
     last_.offsets[i] = d->points.col(i) - d->w[i].p;
     d->w[i].p = d->points.col(i);
   }
-  last_.cap.resize(M);
-  for (int i = 0; i < M; ++i) last_.cap[i] = approachCap((*d->gates)[d->w[i].gate], d->state.p);
   last_.keys = std::move(d->keys);
   last_.waypoints = std::move(d->w);
   kept_timing_ = d->keep;

@@ -100,10 +100,8 @@ void assignYawFromVelocity(Trajectory* tr, double yaw0, const YawParams& p, cons
       if (nk == 4) {
         C(2, 1) = 1.0;
         for (int k = 1; k < nv; ++k) C(3, k) = k;
-        rhs.tail(nk) << y0, y1, r0, r1;
-      } else {
-        rhs.tail(nk) << y0, y1;
       }
+      rhs.tail(nk) = Eigen::Vector4d(y0, y1, r0, r1).head(nk);
       Kt.block(nv, 0, nk, nv) = C;
       Kt.block(0, nv, nv, nk) = C.transpose();
       ct = Kt.fullPivLu().solve(rhs).head(nv);
