@@ -330,9 +330,8 @@ double MinTimeAllocator::valueOf(const Eigen::VectorXd& x, Eigen::VectorXd* grad
   const double J = value(T, P, grad ? &gT : nullptr, grad ? &gP : nullptr);
   if (!grad || !std::isfinite(J)) return J;
   grad->resize(x.size());
-  for (int i = 0; i < n_; ++i) (*grad)[i] = gT[i] * (T[i] - params_.min_duration);  // dT/dtau = exp(tau)
-  for (int i = 0; i < n_; ++i)
-    if (held_[i]) (*grad)[i] = 0.0;  // held: L-BFGS moves no variable whose gradient is always zero
+  // dT/dtau = exp(tau); zero for a held piece (L-BFGS moves no variable whose gradient is always zero).
+  for (int i = 0; i < n_; ++i) (*grad)[i] = held_[i] ? 0.0 : gT[i] * (T[i] - params_.min_duration);
   for (size_t g = 0; g < groups_.size(); ++g)
     for (int d = 0; d < 2; ++d) {
       double s = 0.0;
@@ -412,9 +411,7 @@ MinTimeResult MinTimeAllocator::solve(const State& start, const State& end, cons
   opt.line_search_direction_type = ceres::LBFGS;
   opt.max_num_iterations = params_.max_iterations;
   opt.max_solver_time_in_seconds = params_.max_seconds;
-  opt.function_tolerance = 1e-10;
-  opt.gradient_tolerance = 1e-10;
-  opt.parameter_tolerance = 1e-10;
+  opt.function_tolerance = opt.gradient_tolerance = opt.parameter_tolerance = 1e-10;
   opt.logging_type = ceres::SILENT;
   // A memory of 60 pairs (Ceres' default 20): at least a 12-gate course's variables (12 durations, 2 x 11 crossings).
   opt.max_lbfgs_rank = 60;
