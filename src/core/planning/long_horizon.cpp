@@ -206,15 +206,10 @@ std::vector<CrossingGroup> LongHorizonPlanner::crossingGroups(Draft* d) const {
 // met is broken; else the crossings that minimise the thesis plan's cost, allocated again through them.
 bool LongHorizonPlanner::allocate(Draft* d, Trajectory* tr, AllocationResult* res) {
   const int M = d->pieces();
-  Eigen::VectorXd vcap = Eigen::VectorXd::Constant(M, 1e300);
-  bool capped = false;
-  for (int i = 0; i < M; ++i)
-    if (uncertain((*d->gates)[d->w[i].gate])) {
-      vcap[i] = approachCap((*d->gates)[d->w[i].gate], d->state.p);
-      capped = true;
-    }
+  Eigen::VectorXd vcap(M);  // 1e300: none (a certain gate)
+  for (int i = 0; i < M; ++i) vcap[i] = std::min(approachCap((*d->gates)[d->w[i].gate], d->state.p), 1e300);
   const std::vector<CrossingGroup> groups = crossingGroups(d);
-  const Eigen::VectorXd* cap = capped ? &vcap : nullptr;
+  const Eigen::VectorXd* cap = (vcap.array() < 1e300).any() ? &vcap : nullptr;
   const double first = d->first_kept ? d->kept[0] : 0.0;
   *res = allocator_.thesis(d->start, d->end, d->points, tr, d->state.t, nullptr, cap, first);
   if (!res->solved) return false;
