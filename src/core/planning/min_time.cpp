@@ -40,9 +40,6 @@ class Objective : public ceres::FirstOrderFunction {
 
 }  // namespace
 
-MinTimeAllocator::MinTimeAllocator(const DynamicLimits& limits, const MinTimeParams& params)
-    : limits_(limits), params_(params) {}
-
 std::string MinTimeAllocator::setProblem(const State& start, const State& end, const Eigen::Matrix3Xd& points,
                                          const std::vector<CrossingGroup>& groups) {
   const DynamicLimits& l = limits_;

@@ -42,7 +42,7 @@ struct MinTimeResult {
 class MinTimeAllocator {
  public:
   using State = MinAccelerationSpline::State;  // columns p, v
-  MinTimeAllocator(const DynamicLimits& limits, const MinTimeParams& params);
+  MinTimeAllocator(const DynamicLimits& limits, const MinTimeParams& params) : limits_(limits), params_(params) {}
 
   // Start / end state, the inner waypoints (3 x (N-1); the free ones at their box's zero offset), the crossing
   // groups (may be empty), the initial durations (N values: a warm start; empty: cold start, see init_speed_ratio,

@@ -7,8 +7,6 @@
 
 namespace dr {
 
-ShortHorizonPlanner::ShortHorizonPlanner(const PlannerParams& params) : params_(params) {}
-
 void ShortHorizonPlanner::reset() {
   have_tc_ = false;
   last_ = Trajectory();
@@ -56,8 +54,7 @@ bool ShortHorizonPlanner::update(const Trajectory& lt, const VehicleState& state
   const bool have_last = !last_.empty() && state.t >= last_.t0() && state.t <= last_.endTime();
   MinSnapSpline::State start, end;
   if (have_last && sp.max_deviation > 0 && (last_.position(state.t) - state.p).norm() <= sp.max_deviation) {
-    start << last_.derivative(state.t, 0), last_.derivative(state.t, 1), last_.derivative(state.t, 2),
-        last_.derivative(state.t, 3);
+    for (int k = 0; k < 4; ++k) start.col(k) = last_.derivative(state.t, k);
   } else {
     const Eigen::Vector3d j0 = have_last ? last_.derivative(state.t, 3) : lt.derivative(guess, 3);
     start << state.p, state.v, state.a, j0;

@@ -17,7 +17,7 @@ class ShortHorizon {
 
 class ShortHorizonPlanner : public ShortHorizon {
  public:
-  explicit ShortHorizonPlanner(const PlannerParams& params);
+  explicit ShortHorizonPlanner(const PlannerParams& params) : params_(params) {}
 
   // 1. t_c: the time on long_traj closest to state.p, searched within
   //    +-search_window of the last t_c (6.3.2); on a new long trajectory (its id()
