@@ -122,9 +122,9 @@ void MinTimeAllocator::solveFactored(const Eigen::VectorXd& T, Eigen::Matrix3Xd*
 double MinTimeAllocator::value(const Eigen::VectorXd& T, const Eigen::Matrix3Xd& P, Eigen::VectorXd* gT_out,
                                Eigen::Matrix3Xd* gP_out) {
   const int N = n_;
-  if (N < 1 || T.size() != N || P.cols() != N - 1 || !P.allFinite()) return kNaN;
-  for (int i = 0; i < N; ++i)
-    if (!(T[i] > 0.0 && T[i] <= MinAccelerationSpline::kMaxDuration)) return kNaN;
+  if (N < 1 || T.size() != N || P.cols() != N - 1 || !P.allFinite() ||
+      !(T.array() > 0.0 && T.array() <= MinAccelerationSpline::kMaxDuration).all())
+    return kNaN;
   const bool grad = gT_out || gP_out;
   const MinTimeParams& pr = params_;
   const double we = pr.effort_weight, wp = pr.penalty_weight, c = limits_.drag_coefficient;
