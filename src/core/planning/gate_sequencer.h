@@ -1,6 +1,5 @@
-// Tracks the next race gate from the estimated position: the next gate is passed
-// when the drone crosses its plane (along the normal) inside its opening enlarged
-// by margin. The racer never sees the referee.
+// Tracks the next race gate from the estimated position: the next gate is passed when the drone crosses its plane
+// (along the normal) inside its opening enlarged by margin. The racer never sees the referee.
 #pragma once
 #include "planning/gates.h"
 

@@ -20,9 +20,8 @@ Eigen::Vector3d gateWidthAxis(const GateWaypoint& g);
 Eigen::Vector3d gateHeightAxis(const GateWaypoint& g);
 bool isValid(const GateWaypoint& g);
 
-// From the 4 corners (any order; FlightGoggles' nominal_location). The normal is
-// the plane normal with the sign that points along flight_direction; half sizes are
-// the smallest corner extents along the in-plane axes (conservative).
+// From the 4 corners (any order; FlightGoggles' nominal_location). The normal is the plane normal with the sign that
+// points along flight_direction; half sizes are the smallest corner extents along the in-plane axes (conservative).
 GateWaypoint gateFromCorners(const std::string& name, const std::array<Eigen::Vector3d, 4>& corners,
                              const Eigen::Vector3d& flight_direction);
 // Flips each normal to point from the previous gate (or start) to the next one.
@@ -46,8 +45,7 @@ std::vector<PathWaypoint> gateWaypoints(const std::vector<GateWaypoint>& gates, 
                                         double exit_distance = 0.0, double exit_turn_deg = 90.0,
                                         double entry_distance = 0.0, double last_exit_distance = 0.0);
 
-// Where a trajectory crosses a gate's plane (in the direction of the normal) near
-// the gate, in [t_begin, t_end].
+// Where a trajectory crosses a gate's plane (in the direction of the normal) near the gate, in [t_begin, t_end].
 struct GateCrossing {
   bool crossed = false;
   double t = 0.0;

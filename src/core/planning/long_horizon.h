@@ -1,5 +1,5 @@
-// Long-horizon planner (thesis ch. 5): a minimum-acceleration spline from the
-// current state through every remaining gate in race order.
+// Long-horizon planner (thesis ch. 5): a minimum-acceleration spline from the current state through every
+// remaining gate in race order.
 #pragma once
 #include <array>
 

@@ -1,8 +1,7 @@
-// Piecewise polynomial trajectory in x, y, z and yaw (world frame), the common
-// currency of the planners (thesis ch. 5): piece i runs over local time
-// s in [0, durations[i]] and starts at t0 + sum(durations[0..i-1]) (absolute s).
-// Coefficient layout is the PolynomialTrajectory message's: piece-major, then
-// dimension (x, y, z, yaw), then c_0..c_order of p(s) = sum c_k s^k.
+// Piecewise polynomial trajectory in x, y, z and yaw (world frame), the common currency of the planners
+// (thesis ch. 5): piece i runs over local time s in [0, durations[i]] and starts at t0 + sum(durations[0..i-1])
+// (absolute s). Coefficient layout is the PolynomialTrajectory message's: piece-major, then dimension (x, y, z,
+// yaw), then c_0..c_order of p(s) = sum c_k s^k.
 #pragma once
 #include <Eigen/Dense>
 #include <cstdint>
