@@ -48,7 +48,6 @@ class MinDerivativeSpline {
 
   // sum over x, y, z of int |p^(S)|^2 dt of the last solve.
   double cost() const;
-  int pieces() const { return n_; }
 
   // Unit-interval Hermite data: c = hermiteInverse() * [x0 ; x1], x0 = p, ..., p^(S-1) at s = 0, x1 at s = 1.
   static const Eigen::Matrix<double, 2 * S, 2 * S>& hermiteInverse();
