@@ -394,12 +394,9 @@ bool LongHorizonTracker::updateState(const VehicleState& s) {
 bool LongHorizonTracker::plan() {
   if (!have_state_) return false;
   if (sequencer_.finished()) return !stopped_ && (stopped_ = stop());
-  Trajectory tr;
   bool from_previous = false;
   const VehicleState start = replanStart(last_, state_, params_.long_horizon.max_deviation, &from_previous);
-  if (!planner_.plan(start, sequencer_.remaining(), &tr, sequencer_.nextIndex(), from_previous)) return false;
-  last_ = std::move(tr);
-  return true;
+  return planner_.plan(start, sequencer_.remaining(), &last_, sequencer_.nextIndex(), from_previous);  // or untouched
 }
 
 // Whether p is clear of every gate's frame by c: outside its slab |(p - centre).n| < c, or outside its opening
