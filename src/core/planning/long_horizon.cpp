@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <utility>
 
 #include "common/gate_corners.h"
 #include "planning/yaw.h"
@@ -339,8 +340,7 @@ bool LongHorizonPlanner::plan(const VehicleState& state, const std::vector<GateW
   keepTimes(&d);
   const bool settling = params_.long_horizon.settle_time > 0.0 && d.timed && d.first_kept && d.times_kept &&
                         d.kept[0] < params_.long_horizon.settle_time;
-  if (realloc_pending_) d.keep = false;
-  realloc_pending_ = false;
+  if (std::exchange(realloc_pending_, false)) d.keep = false;
   Trajectory tr;
   AllocationResult res;
   if (!(d.keep ? solveKept(&d, &tr, &res) : allocate(&d, &tr, &res))) return false;
