@@ -14,8 +14,7 @@ namespace dr {
 namespace {
 MinTimeParams minTimeParams(const TimeAllocationParams& a) {
   MinTimeParams p = a.min_time;
-  p.samples_per_piece = a.samples_per_piece;
-  p.check_samples = a.samples_per_piece;
+  p.samples_per_piece = p.check_samples = a.samples_per_piece;
   p.min_duration = std::min(0.5 * a.min_piece_duration, 0.05);
   return p;
 }

@@ -64,10 +64,9 @@ void assignYawFromVelocity(Trajectory* tr, double yaw0, const YawParams& p, cons
       psi[q] = psi[q - 1] + std::clamp(target - psi[q - 1], -step, step);
     }
   }
-  auto rateAt = [&](int q) {
-    if (q == 0) return (psi[1] - psi[0]) / (t[1] - t[0]);
-    if (q == M - 1) return (psi[q] - psi[q - 1]) / (t[q] - t[q - 1]);
-    return (psi[q + 1] - psi[q - 1]) / (t[q + 1] - t[q - 1]);
+  auto rateAt = [&](int q) {  // central difference, one-sided at the ends
+    const int lo = std::max(q - 1, 0), hi = std::min(q + 1, M - 1);
+    return (psi[hi] - psi[lo]) / (t[hi] - t[lo]);
   };
   const int dg = std::min(order, 5);
   for (int i = 0; i < N; ++i) {
