@@ -18,8 +18,7 @@ struct SampleValues {
 SampleValues sampleAt(const Trajectory& tr, int piece, double s, double drag) {
   const Eigen::Vector3d v = tr.pieceDerivative(piece, s, 1);
   const double vn = v.norm();
-  Eigen::Vector3d a = tr.pieceDerivative(piece, s, 2);
-  Eigen::Vector3d j = tr.pieceDerivative(piece, s, 3);
+  Eigen::Vector3d a = tr.pieceDerivative(piece, s, 2), j = tr.pieceDerivative(piece, s, 3);
   const double accel = a.norm();
   if (drag > 0.0 && vn > 1e-9) {
     j += drag * (vn * a + v * (v.dot(a) / vn));
@@ -27,11 +26,9 @@ SampleValues sampleAt(const Trajectory& tr, int piece, double s, double drag) {
   }
   const Eigen::Vector3d f = a + kG;
   const double fn = f.norm();
-  double rate = 0.0;
-  if (fn > 1e-9) {
-    const Eigen::Vector3d b = f / fn;
-    rate = (j - j.dot(b) * b).norm() / fn;  // |d/dt (f/|f|)|: roll/pitch rate of the flat outputs
-  }
+  const Eigen::Vector3d b = f / fn;
+  // |d/dt (f/|f|)|: roll/pitch rate of the flat outputs (0 where |f| ~ 0).
+  const double rate = fn > 1e-9 ? (j - j.dot(b) * b).norm() / fn : 0.0;
   return {a, vn, accel, fn, rate};
 }
 
