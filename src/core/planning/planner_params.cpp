@@ -46,8 +46,7 @@ DynamicLimits DynamicLimits::fromYaml(const YamlFile& y) {
 
 TimeAllocationParams TimeAllocationParams::fromYaml(const YamlFile& y) {
   TimeAllocationParams p;
-  const std::string method = y.getEnum("method", {"thesis", "min_time"});
-  p.method = method == "thesis" ? Method::Thesis : Method::MinTime;
+  p.method = y.getEnum("method", {"thesis", "min_time"}) == "thesis" ? Method::Thesis : Method::MinTime;
   p.nominal_speed = y.getDouble("nominal_speed", 0.1, 50.0);
   p.all_limits = y.getBool("all_limits", p.all_limits);
   p.alpha_growth = y.getDouble("alpha_growth", 1.001, 3.0);
