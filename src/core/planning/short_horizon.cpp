@@ -82,16 +82,14 @@ bool ShortHorizonPlanner::update(const Trajectory& lt, const VehicleState& state
   }
   const double te = std::min(t_c_ + span, tend);
   end << lt.derivative(te, 0), lt.derivative(te, 1), lt.derivative(te, 2), lt.derivative(te, 3);
-  Eigen::VectorXd T = Eigen::VectorXd::Constant(M, dt);
   Trajectory tr;
-  if (!spline_.solve(start, end, points, T, &tr, state.t)) return false;
-  const double yaw0 = have_last ? last_.yaw(state.t) : yawOf(state.q);
+  if (!spline_.solve(start, end, points, Eigen::VectorXd::Constant(M, dt), &tr, state.t)) return false;
   YawGuide guide;
   if (params_.yaw.gaze != YawParams::Gaze::None) {  // the long plan's heading (gaze at its gates)
     guide.follow = &lt;
     guide.follow_t = t_c_;
   }
-  assignYawFromVelocity(&tr, yaw0, params_.yaw, guide);
+  assignYawFromVelocity(&tr, have_last ? last_.yaw(state.t) : yawOf(state.q), params_.yaw, guide);
   last_ = tr;
   *out = std::move(tr);
   return true;
