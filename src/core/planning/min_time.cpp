@@ -80,14 +80,14 @@ std::string MinTimeAllocator::setProblem(const State& start, const State& end, c
   groups_ = groups;
   // Thresholds at margin * limit, the limits raised (as the thesis allocation) to what the boundary imposes.
   const double m = p.margin;
-  const DynamicLimits b = boundaryLimits(l, start.col(1), end_.col(1), m);
-  vl_ = m * b.v_max;
+  const DynamicLimits bl = boundaryLimits(l, start.col(1), end_.col(1), m);
+  vl_ = m * bl.v_max;
   tail_vl_ = Eigen::VectorXd::Constant(N, vl_);
   held_.assign(N, false);
   al_ = m * l.a_max;
-  fmax_ = m * b.thrust_accel_max;
+  fmax_ = m * bl.thrust_accel_max;
   fmin_ = l.thrust_accel_min / m;
-  cos_tilt_ = b.tilt_max_deg < 90.0 ? std::cos(m * b.tilt_max_deg * M_PI / 180.0) : -2.0;
+  cos_tilt_ = bl.tilt_max_deg < 90.0 ? std::cos(m * bl.tilt_max_deg * M_PI / 180.0) : -2.0;
   wl_ = m * l.roll_pitch_rate_max;
   for (Eigen::Matrix3Xd* b : {&pos_, &vel_, &mu_, &gpos_, &gvel_}) b->resize(3, N + 1);
   piv_.resize(N + 1);
