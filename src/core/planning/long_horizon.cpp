@@ -171,8 +171,8 @@ bool LongHorizonPlanner::solveKept(Draft* d, Trajectory* tr, AllocationResult* r
   for (int i = 0; i + 1 < d->pieces(); ++i) d->points.col(i) += d->carry[i];
   res->solved = allocator_.spline().solve(d->start, d->end, d->points, d->kept, tr, d->state.t);
   if (!res->solved) return false;
-  const LimitReport rep = evaluateLimits(*tr, params_.allocation.samples_per_piece, params_.limits.drag_coefficient);
-  res->within_limits = params_.allocation.all_limits ? rep.allWithin(params_.limits) : rep.speedAccelWithin(params_.limits);
+  res->within_limits = evaluateLimits(*tr, params_.allocation.samples_per_piece, params_.limits.drag_coefficient)
+                           .within(params_.limits, params_.allocation.all_limits);
   res->total_time = tr->duration();
   return true;
 }
@@ -264,8 +264,7 @@ bool LongHorizonPlanner::minTime(Draft* d, const std::vector<CrossingGroup>& gro
     return false;
   d->points = r.points;
   *tr = std::move(trm);
-  res->within_limits =
-      params_.allocation.all_limits ? r.report.allWithin(params_.limits) : r.report.speedAccelWithin(params_.limits);
+  res->within_limits = r.report.within(params_.limits, params_.allocation.all_limits);
   res->min_time_used = true;
   res->iterations = r.iterations;
   res->total_time = tr->duration();

@@ -18,6 +18,7 @@ struct LimitReport {
   bool notWorseThan(const LimitReport& o, const DynamicLimits& l, bool all, double rel_tol = 1e-6) const;
   bool speedAccelWithin(const DynamicLimits& l, double rel_tol = 1e-6) const;
   bool allWithin(const DynamicLimits& l, double rel_tol = 1e-6) const;
+  bool within(const DynamicLimits& l, bool all) const { return all ? allWithin(l) : speedAccelWithin(l); }
 };
 // drag: the vehicle's c (a_drag = -c |v| v; limits.drag_coefficient, no default: a check without the drag is
 // a choice); thrust, tilt and body rate are those of a + c |v| v + g z.
