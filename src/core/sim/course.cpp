@@ -46,6 +46,12 @@ std::vector<std::string> raceOrder(const YamlFile& file, const std::string& key,
   return out;
 }
 
+// A perturbation of one gate: corners' = Rz(-yaw) (T(corners) - pivot) + pivot + (dx, dy, dz), where T
+// tilts the gate by tilt_deg about its width axis through its centre (FlightGoggles: dz = tilt = 0).
+struct GatePerturbation {
+  double dx = 0, dy = 0, yaw_deg = 0, dz = 0, tilt_deg = 0;
+};
+
 GatePerturbation parsePerturbation(const YamlFile& file, const std::string& key) {
   const std::string s = file.getString(key);
   std::stringstream in(s);
@@ -102,19 +108,11 @@ void readBound(const YamlFile& g, bool allow5, Gate* gate) {
   }
 }
 
-}  // namespace
-
-Eigen::Vector3d Gate::widthAxis() const { return edges(*this).first.normalized(); }
-Eigen::Vector3d Gate::heightAxis() const { return edges(*this).second.normalized(); }
-double Gate::halfWidth() const { return edges(*this).first.norm() / 2.0; }
-double Gate::halfHeight() const { return edges(*this).second.norm() / 2.0; }
-
 std::array<Eigen::Vector3d, 4> perturbCorners(const std::array<Eigen::Vector3d, 4>& corners,
                                               const GatePerturbation& p, const Eigen::Vector2d& pivot2) {
   std::array<Eigen::Vector3d, 4> c = corners;
   if (p.tilt_deg != 0.0) {  // about the width axis through the centre
-    Gate g;
-    g.corners = corners;
+    const Gate g{"", corners};
     const Eigen::Vector3d m = g.center();
     const Eigen::Matrix3d T = Eigen::AngleAxisd(p.tilt_deg * M_PI / 180.0, g.widthAxis()).toRotationMatrix();
     for (auto& x : c) x = T * (x - m) + m;
@@ -125,6 +123,9 @@ std::array<Eigen::Vector3d, 4> perturbCorners(const std::array<Eigen::Vector3d, 
   return c;
 }
 
+// The pivot FlightGoggles used: the corner mean (README of the challenge data), but for the big diagonal gates 14
+// and 22 (Unity origin 1.25 m off the mean along the gate): pivots fitted to the 50 official draws (both sets agree
+// to 0.1 mm), used if the gate's nominal corner mean is the official one. pivot_model "corner_mean" skips them.
 Eigen::Vector2d flightGogglesPivot(const std::string& name, const std::array<Eigen::Vector3d, 4>& c) {
   const Eigen::Vector2d mean = ((c[0] + c[1] + c[2] + c[3]) / 4.0).head<2>();
   struct Known {
@@ -139,6 +140,38 @@ Eigen::Vector2d flightGogglesPivot(const std::string& name, const std::array<Eig
     if (name == k.name && (mean - k.nominal_mean).norm() < 0.01) return k.pivot;
   return mean;
 }
+
+// `located` reordered to the corner order of `nominal`: a marker keeps its ID wherever the gate moves, but
+// some gate-locations files list the corners in another order. The permutation that best matches the two
+// shapes about their centres (perturbations turn a gate by a few degrees, never by a half turn).
+std::array<Eigen::Vector3d, 4> matchCornerOrder(const std::array<Eigen::Vector3d, 4>& nominal,
+                                                const std::array<Eigen::Vector3d, 4>& located) {
+  Eigen::Vector3d cn = Eigen::Vector3d::Zero(), cl = Eigen::Vector3d::Zero();
+  for (int k = 0; k < 4; ++k) {
+    cn += nominal[k] / 4.0;
+    cl += located[k] / 4.0;
+  }
+  std::array<int, 4> perm = {0, 1, 2, 3}, best = perm;
+  double best_cost = std::numeric_limits<double>::infinity();
+  do {
+    double cost = 0.0;
+    for (int k = 0; k < 4; ++k) cost += ((located[perm[k]] - cl) - (nominal[k] - cn)).squaredNorm();
+    if (cost < best_cost) {
+      best_cost = cost;
+      best = perm;
+    }
+  } while (std::next_permutation(perm.begin(), perm.end()));
+  std::array<Eigen::Vector3d, 4> out;
+  for (int k = 0; k < 4; ++k) out[k] = located[best[k]];
+  return out;
+}
+
+}  // namespace
+
+Eigen::Vector3d Gate::widthAxis() const { return edges(*this).first.normalized(); }
+Eigen::Vector3d Gate::heightAxis() const { return edges(*this).second.normalized(); }
+double Gate::halfWidth() const { return edges(*this).first.norm() / 2.0; }
+double Gate::halfHeight() const { return edges(*this).second.norm() / 2.0; }
 
 Course Course::load(const std::string& challenge_yaml, const std::string& nominal_yaml, PivotModel pivots) {
   Course c;
@@ -261,28 +294,6 @@ std::vector<Gate> Course::nominalRaceGates() const {
 void Course::setTrueNominal() {
   true_ = nominal_;
   true_source_ = "nominal";
-}
-
-std::array<Eigen::Vector3d, 4> matchCornerOrder(const std::array<Eigen::Vector3d, 4>& nominal,
-                                                const std::array<Eigen::Vector3d, 4>& located) {
-  Eigen::Vector3d cn = Eigen::Vector3d::Zero(), cl = Eigen::Vector3d::Zero();
-  for (int k = 0; k < 4; ++k) {
-    cn += nominal[k] / 4.0;
-    cl += located[k] / 4.0;
-  }
-  std::array<int, 4> perm = {0, 1, 2, 3}, best = perm;
-  double best_cost = std::numeric_limits<double>::infinity();
-  do {
-    double cost = 0.0;
-    for (int k = 0; k < 4; ++k) cost += ((located[perm[k]] - cl) - (nominal[k] - cn)).squaredNorm();
-    if (cost < best_cost) {
-      best_cost = cost;
-      best = perm;
-    }
-  } while (std::next_permutation(perm.begin(), perm.end()));
-  std::array<Eigen::Vector3d, 4> out;
-  for (int k = 0; k < 4; ++k) out[k] = located[best[k]];
-  return out;
 }
 
 void Course::setTrueFromLocations(const std::string& path) {

@@ -32,24 +32,6 @@ struct Gate {
   double halfHeight() const;
 };
 
-// A perturbation of one gate: corners' = Rz(-yaw) (T(corners) - pivot) + pivot + (dx, dy, dz), where T
-// tilts the gate by tilt_deg about its width axis through its centre (FlightGoggles: dz = tilt = 0).
-struct GatePerturbation {
-  double dx = 0, dy = 0, yaw_deg = 0, dz = 0, tilt_deg = 0;
-};
-std::array<Eigen::Vector3d, 4> perturbCorners(const std::array<Eigen::Vector3d, 4>& corners,
-                                              const GatePerturbation& p, const Eigen::Vector2d& pivot);
-// The pivot FlightGoggles used: the corner mean (README of the challenge data), but for the big diagonal gates 14
-// and 22 (Unity origin 1.25 m off the mean along the gate): pivots fitted to the 50 official draws (both sets agree
-// to 0.1 mm), used if the gate's nominal corner mean is the official one. pivot_model "corner_mean" skips them.
-Eigen::Vector2d flightGogglesPivot(const std::string& name, const std::array<Eigen::Vector3d, 4>& nominal_corners);
-
-// `located` reordered to the corner order of `nominal`: a marker keeps its ID wherever the gate moves, but
-// some gate-locations files list the corners in another order. The permutation that best matches the two
-// shapes about their centres (perturbations turn a gate by a few degrees, never by a half turn).
-std::array<Eigen::Vector3d, 4> matchCornerOrder(const std::array<Eigen::Vector3d, 4>& nominal,
-                                                const std::array<Eigen::Vector3d, 4>& located);
-
 class Course {
  public:
   // Nominal course; the true gates start equal to the nominal ones.
