@@ -12,24 +12,19 @@
 //     0:9) or every file of --gates-dir: one race (and one table row) per track and draw, in file order.
 //   --bound-scale S: seeded draws within S x each gate's bound; perturbation files are checked against the
 //     same S x bound (a file drawn within 1.5x the bounds needs --bound-scale 1.5).
-#include <algorithm>
-#include <cctype>
 #include <atomic>
-#include <condition_variable>
-#include <memory>
-#include <mutex>
-#include <thread>
-#include <cmath>
+#include <cctype>
 #include <chrono>
+#include <condition_variable>
 #include <cstdio>
-#include <filesystem>
 #include <functional>
 #include <iostream>
 #include <map>
+#include <memory>
+#include <mutex>
 #include <numeric>
 #include <optional>
-#include <string>
-#include <vector>
+#include <thread>
 
 #include "race/race_runner.h"
 #include "tool_args.h"
@@ -81,11 +76,10 @@ struct Options {
   std::string config_dir = repositoryRoot() + "/config", profile, perception_file, out_dir, controller = "geometric",
               estimator = "pose_differencing", log_csv, data_dir, csv, course_file, courses_dir;
   std::vector<Draw> races;
-  double pixel_noise = -1, dropout = -1, mislabel = -1;
+  double pixel_noise = -1, dropout = -1, mislabel = -1, max_time = 0, linger = 0;
   uint64_t noise_seed = 1;
   double bound_scale = 1.0;  // seeded draws within this multiple of each gate's bound
   int decimation = 4;
-  double max_time = 0, linger = 0;
   int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   bool progress = true, verbose = false;
   RaceStack::KnownGates known_gates = RaceStack::KnownGates::Off;
@@ -124,9 +118,7 @@ Options parseArguments(int argc, char** argv) {
       if (o.known_gates_name != "certain" && o.known_gates_name != "perceived")
         usage("--known-gates '" + o.known_gates_name + "' is not certain or perceived");
       o.known_gates = o.known_gates_name == "certain" ? RaceStack::KnownGates::Certain : RaceStack::KnownGates::Perceived;
-    }
-    else if (a == "--help" || a == "-h") usage("help");
-    else usage("unknown argument " + a);
+    } else usage(a == "--help" || a == "-h" ? "help" : "unknown argument " + a);
   }
   if (o.races.empty()) o.races = parseSeeds("0:9");
   if (!o.course_file.empty() && !o.courses_dir.empty()) usage("--course and --courses exclude each other");
@@ -242,9 +234,7 @@ class Report {
                          "failure_gate,failure_role,failure_side,failure_speed,failure_tracking_error,"
                          "failure_gate_error,failure_gate_seen,known_gates,gate_nees,gate_nees_samples,pose_nees,pixel_std\n");
   }
-  ~Report() {
-    if (table_) std::fclose(table_);
-  }
+  ~Report() { if (table_) std::fclose(table_); }
 
   void header() const {
     if (c_.courses.size() == 1)
@@ -335,12 +325,9 @@ class Report {
       ++completed_;
       if (ref.gatesPassed() == static_cast<int>(ref.gates().size())) ++all_gates_;
       laps_.push_back(ref.lapTime());
-    } else if (ref.outcome() == Referee::Outcome::Collision) {
-      ++collisions_;
-    } else if (ref.outcome() == Referee::Outcome::Timeout) {
-      ++timeouts_;
     } else {
-      ++other_;
+      const Referee::Outcome out = ref.outcome();
+      ++(out == Referee::Outcome::Collision ? collisions_ : out == Referee::Outcome::Timeout ? timeouts_ : other_);
     }
     after_hit_ += !res.after_finish.empty();
     after_failsafe_ += res.failsafe_after_finish;
@@ -444,11 +431,10 @@ class Report {
   const Campaign& c_;
   std::chrono::steady_clock::time_point wall0_;
   FILE* table_ = nullptr;
-  std::vector<double> laps_, scores_, pass_errors_;
+  std::vector<double> laps_, scores_, pass_errors_, pixel_stds_;
+  std::vector<double> race_rmse_;  // position RMSE per race
   RaceRunResult::EstimationReport est_;
   NeesSum gate_nees_;
-  std::vector<double> pixel_stds_;
-  std::vector<double> race_rmse_;  // position RMSE per race
   int completed_ = 0, all_gates_ = 0, collisions_ = 0, timeouts_ = 0, other_ = 0, after_hit_ = 0, after_failsafe_ = 0;
   struct FamilyCount {
     int races = 0, all_gates = 0;

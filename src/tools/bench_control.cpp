@@ -4,11 +4,9 @@
 #include <benchmark/benchmark.h>
 
 #include <random>
-#include <string>
 #include <vector>
 
 #include "control/controller.h"
-#include "control/limits.h"
 
 using namespace dr;
 

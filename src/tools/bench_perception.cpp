@@ -174,10 +174,8 @@ int main(int argc, char** argv) {
   kRoot = dr::repositoryRoot();
   std::vector<char*> args;
   for (int i = 0; i < argc; ++i) {
-    if (std::strncmp(argv[i], "--root=", 7) == 0)
-      kRoot = argv[i] + 7;
-    else
-      args.push_back(argv[i]);
+    if (std::strncmp(argv[i], "--root=", 7) == 0) kRoot = argv[i] + 7;
+    else args.push_back(argv[i]);
   }
   int n = static_cast<int>(args.size());
   benchmark::Initialize(&n, args.data());

@@ -8,10 +8,7 @@
 
 #include <cstdio>
 #include <cstring>
-#include <string>
-#include <vector>
 
-#include "dynamics/quadrotor.h"
 #include "sim/simulator.h"
 
 namespace {

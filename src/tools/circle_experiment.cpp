@@ -13,11 +13,8 @@
 #include <fstream>
 #include <iostream>
 #include <map>
-#include <memory>
-#include <string>
 #include <vector>
 
-#include "common/config.h"
 #include "control/controller.h"
 #include "dynamics/quadrotor.h"
 
@@ -29,8 +26,7 @@ struct Options {
   std::string controller = "geometric";
   std::string config = repositoryRoot() + "/config/controller.yaml";
   std::string vehicle = repositoryRoot() + "/config/vehicle/flightgoggles.yaml";
-  double speed = 10.0, radius = 10.0, altitude = 5.0;
-  double laps = 3.0;
+  double speed = 10.0, radius = 10.0, altitude = 5.0, laps = 3.0;
   double ramp = -1.0;  // s; < 0: automatic (peak tangential acceleration 3 m/s^2, >= 2 s)
   double rate = 0.0;   // Hz, controller rate; 0 = every physics step
   std::string csv;
@@ -77,8 +73,7 @@ struct CircleReference {
 struct Result {
   bool diverged = false;
   Eigen::Vector3d max_abs = Eigen::Vector3d::Zero(), mean_abs = Eigen::Vector3d::Zero();
-  double rms = 0, speed = 0, max_thrust = 0, saturated = 0;  // saturated: fraction of steps at max
-  double ramp = 0;
+  double rms = 0, speed = 0, max_thrust = 0, ramp = 0, saturated = 0;  // saturated: fraction of steps at max
 };
 
 Result fly(const Options& o, const VehicleParams& vp, const ControlLimits& limits,
@@ -96,8 +91,7 @@ Result fly(const Options& o, const VehicleParams& vp, const ControlLimits& limit
 
   const double dt = params.dt;
   const double t_arm = params.reset_timeout;  // reference time 0 = arming
-  const double t_end = o.step_axis >= 0 ? t_arm + 1.0 + o.laps
-                                        : t_arm + ref.T + o.laps * 2 * M_PI * o.radius / o.speed;
+  const double t_end = o.step_axis >= 0 ? t_arm + 1.0 + o.laps : t_arm + ref.T + o.laps * 2 * M_PI * o.radius / o.speed;
   const int every = o.rate > 0 ? std::max(1, int(std::lround(1.0 / (o.rate * dt)))) : 1;
 
   std::ofstream csv;
@@ -109,10 +103,9 @@ Result fly(const Options& o, const VehicleParams& vp, const ControlLimits& limit
   }
   Result res;
   res.ramp = ref.T;
-  long n = 0, sat = 0;
+  long n = 0, sat = 0, k = 0;
   double sum_sq = 0, sum_speed = 0;
   RateThrustCommand cmd = hoverCommand(limits, 0);
-  long k = 0;
   while (quad.time() < t_end - 1e-9) {
     const double t = quad.time() - t_arm;
     FlatReference r = ref.at(t);
@@ -209,15 +202,13 @@ int main(int argc, char** argv) {
     }
     else if (a == "--sweep") {
       const std::string s = next();
-      if (std::sscanf(s.c_str(), "%lf:%lf:%lf", &o.sweep_from, &o.sweep_step, &o.sweep_to) != 3 ||
-          o.sweep_step <= 0)
+      if (std::sscanf(s.c_str(), "%lf:%lf:%lf", &o.sweep_from, &o.sweep_step, &o.sweep_to) != 3 || o.sweep_step <= 0)
         usage();
     } else usage();
   }
   if (o.speed <= 0 || o.radius <= 0 || o.laps <= 0 || o.rate < 0) usage();
   try {
-    const YamlFile vehicle = YamlFile::load(o.vehicle);
-    const YamlFile config = YamlFile::load(o.config);
+    const YamlFile vehicle = YamlFile::load(o.vehicle), config = YamlFile::load(o.config);
     const VehicleParams vp = VehicleParams::fromYaml(vehicle);
     const ControlLimits limits = ControlLimits::fromYaml(vehicle, config);
     auto probe = makeController(o.controller, config, limits, o.overrides);  // validates the kind
@@ -226,9 +217,8 @@ int main(int argc, char** argv) {
                 o.controller.c_str(), o.radius, o.laps,
                 o.rate > 0 ? (std::to_string(o.rate) + " Hz").c_str() : "960 Hz",
                 vp.process_noise && o.noise ? "on" : "off", limits.max_thrust);
-    std::printf("%8s %8s | %6s %6s %6s | %6s %6s %6s | %7s | %7s %6s %5s\n", "v [m/s]", "ach.",
-                "max x", "max y", "max z", "mean x", "mean y", "mean z", "RMS 3D", "T max", "sat%",
-                "ramp");
+    std::printf("%8s %8s | %6s %6s %6s | %6s %6s %6s | %7s | %7s %6s %5s\n", "v [m/s]", "ach.", "max x", "max y",
+                "max z", "mean x", "mean y", "mean z", "RMS 3D", "T max", "sat%", "ramp");
     std::vector<double> speeds{o.speed};
     if (o.sweep_step > 0) {
       speeds.clear();

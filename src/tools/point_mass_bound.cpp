@@ -25,20 +25,13 @@
 //   problem: the continuous one is below it by the discretisation error (docs/results.md).
 #include <ceres/jet.h>
 
-#include <algorithm>
 #include <array>
 #include <chrono>
-#include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <iostream>
 #include <map>
-#include <string>
-#include <vector>
 
-#include "common/config.h"
 #include "dynamics/vehicle_params.h"
-#include "sim/course.h"
 #include "tool_args.h"
 
 using namespace dr::tools;
@@ -114,9 +107,7 @@ struct Shooting {
   // The frame about direction d (w = 0 there).
   static Eigen::Matrix3d frame(const Vector3d& d) {
     Vector3d e1 = d.cross(std::abs(d.z()) < 0.9 ? Vector3d::UnitZ() : Vector3d::UnitX()).normalized();
-    Eigen::Matrix3d f;
-    f << d, e1, d.cross(e1);
-    return f;
+    return (Eigen::Matrix3d() << d, e1, d.cross(e1)).finished();
   }
   template <typename S>
   void direction(int i, const S* w, S* u) const {
@@ -204,8 +195,7 @@ struct Solution {
 
 // Hermite legs through the gate centres, V_k = cruise * normal_k, from rest; each interval's thrust direction
 // from the Hermite acceleration at its middle.
-Eigen::VectorXd initialGuess(Shooting* problem, double cruise) {
-  Shooting& p = *problem;
+Eigen::VectorXd initialGuess(Shooting& p, double cruise) {
   Eigen::VectorXd z = Eigen::VectorXd::Zero(p.size());
   p.frames.clear();
   Vector3d p0(p.start[0], p.start[1], p.start[2]), v0 = Vector3d::Zero();
@@ -242,7 +232,6 @@ Solution solve(Shooting& p, Eigen::VectorXd z) {
   p.evaluate(z, &c, &J);
   double mu = 1.0;  // merit weight, kept above |lambda|
   auto lap = [&](const Eigen::VectorXd& v) { return grad.dot(v); };
-  Solution s;
   std::vector<double> history;  // the lap at each iteration
   bool fresh = true;            // H is a scaled identity
   for (int it = 0; it < 1000; ++it) {
@@ -325,8 +314,7 @@ Solution solve(Shooting& p, Eigen::VectorXd z) {
     z -= HJ * (J * HJ).ldlt().solve(c);
     p.evaluate(z, &c, &J);
   }
-  s.z = z;
-  s.frames = p.frames;
+  Solution s{INFINITY, INFINITY, 0, z, p.frames};
   if (c.lpNorm<Eigen::Infinity>() < 1e-9) s.lap = lap(z);
   return s;
 }
@@ -338,8 +326,7 @@ void check(const Shooting& p, Solution* s) {
   std::vector<State> states;
   Eigen::VectorXd c;
   p.evaluate(s->z, &c, nullptr, &states, 16);
-  s->gap = 0;
-  s->top_speed = 0;
+  s->gap = s->top_speed = 0;
   for (const State& x : states) s->top_speed = std::max(s->top_speed, Vector3d(x[3], x[4], x[5]).norm());
   for (int k = 0; k < p.legs(); ++k) {
     const State& x = states[(k + 1) * p.nodes];  // at the leg's end
@@ -427,7 +414,7 @@ int main(int argc, char** argv) {
         std::string laps;
         for (int k = 0; k < starts; ++k) {
           const double cruise = starts == 1 ? 8.0 : 8.0 + 12.0 * k / (starts - 1);
-          Solution s = solve(problem, initialGuess(&problem, cruise));
+          Solution s = solve(problem, initialGuess(problem, cruise));
           check(problem, &s);
           const bool ok = s.gap < 1e-4;
           char b[32];

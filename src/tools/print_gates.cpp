@@ -8,17 +8,13 @@
 #include <cstdlib>
 #include <iostream>
 #include <map>
-#include <string>
 
-#include "common/config.h"
 #include "sim/course.h"
 
 namespace {
 int usage(const char* msg) {
-  std::fprintf(stderr,
-               "print_gates: %s\nusage: print_gates [--course F | --challenge F --nominal F] [--data DIR] "
-               "[--locations F | --perturbation F | --seed N] [--pivots flightgoggles|corner_mean]\n",
-               msg);
+  std::fprintf(stderr, "print_gates: %s\nusage: print_gates [--course F | --challenge F --nominal F] [--data DIR] "
+                       "[--locations F | --perturbation F | --seed N] [--pivots flightgoggles|corner_mean]\n", msg);
   return 2;
 }
 }  // namespace

@@ -105,9 +105,8 @@ inline void applyDraw(const Draw& d, double bound_scale, Course* course) {
 inline double percentile(std::vector<double> v, double q) {
   if (v.empty()) return NAN;
   std::sort(v.begin(), v.end());
-  double idx = q * (v.size() - 1);
-  size_t lo = static_cast<size_t>(idx);
-  size_t hi = std::min(lo + 1, v.size() - 1);
+  const double idx = q * (v.size() - 1);
+  const size_t lo = static_cast<size_t>(idx), hi = std::min(lo + 1, v.size() - 1);
   return v[lo] + (idx - lo) * (v[hi] - v[lo]);
 }
 

@@ -10,19 +10,12 @@
 // - beacon latency (render to arrival) of the simulator's camera
 #include <cmath>
 #include <cstdio>
-#include <string>
-#include <vector>
 
-#include "common/config.h"
-#include "dynamics/quadrotor.h"
-#include "sim/course.h"
 #include "sim/simulator.h"
 
 namespace {
 
-using dr::Quadrotor;
-using dr::RateThrustCommand;
-using dr::VehicleParams;
+using namespace dr;
 
 // Noise-free vehicle at 100 m, armed and settled at hover.
 Quadrotor hovering(VehicleParams p) {
@@ -62,7 +55,7 @@ int usage(const char* msg) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string vehicle = dr::repositoryRoot() + "/config/vehicle/flightgoggles.yaml", data;
+  std::string vehicle = repositoryRoot() + "/config/vehicle/flightgoggles.yaml", data;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (i + 1 >= argc) return usage(("missing value after " + a).c_str());
@@ -71,13 +64,10 @@ int main(int argc, char** argv) {
     else return usage(("unknown option " + a).c_str());
   }
   try {
-    const dr::YamlFile file = dr::YamlFile::load(vehicle);
-    const dr::SimParams sp = dr::SimParams::fromYaml(file);
+    const SimParams sp = SimParams::fromYaml(YamlFile::load(vehicle));
     const VehicleParams& p = sp.vehicle;
 
-    const double hover_analytic = std::sqrt(p.hoverThrust() / (4.0 * p.thrust_coefficient));
-    const Quadrotor h = hovering(p);
-    const Eigen::Vector4d rotors = h.state().rotor_speed;
+    const Eigen::Vector4d rotors = hovering(p).state().rotor_speed;
 
     const double roll10 = riseTime(p, Eigen::Vector3d(10, 0, 0), 34.0, 0);
     const double yaw4 = riseTime(p, Eigen::Vector3d(10, 0, 4), 34.0, 2);
@@ -87,18 +77,18 @@ int main(int argc, char** argv) {
     const double top_speed = std::sqrt(std::sqrt(tmax * tmax - mg * mg) / (p.mass * p.drag_coefficient));
 
     // IMU at hover through the simulator (course: the AlphaPilot final course, for its start pose).
-    const std::string dir = dr::alphapilotDataDir(data);
-    const dr::Course course = dr::Course::load(dir + "/challenge_final.yaml", dir + "/nominal_gate_locations.yaml");
-    dr::SimParams noisy = sp;
+    const std::string dir = alphapilotDataDir(data);
+    const Course course = Course::load(dir + "/challenge_final.yaml", dir + "/nominal_gate_locations.yaml");
+    SimParams noisy = sp;
     noisy.camera_enabled = false;
-    dr::Simulator sim(noisy, course, 7);
+    Simulator sim(noisy, course, 7);
     std::vector<Eigen::Vector3d> acc, gyr;
     double spread2 = 0;
     while (sim.time() < 12.0) {
       // A slow climb (0.05 m/s^2) off the ground: a constant offset, not variance.
       const double thrust = sim.time() < 0.5 ? p.min_arming_thrust + 0.01 : p.mass * (p.gravity + 0.05);
       sim.setCommand(RateThrustCommand{sim.time(), Eigen::Vector3d::Zero(), thrust});
-      const dr::Simulator::StepOutput out = sim.step();
+      const Simulator::StepOutput out = sim.step();
       if (out.finished) break;
       if (out.imu && sim.time() > 2.0) {
         acc.push_back(out.imu_sample.accel);
@@ -116,7 +106,7 @@ int main(int argc, char** argv) {
 
     std::printf("# vehicle_probe %s\n", vehicle.c_str());
     std::printf("hover_rotor_speed: {analytic: %.2f, simulated: [%.2f, %.2f, %.2f, %.2f]}  # rad/s\n",
-                hover_analytic, rotors(0), rotors(1), rotors(2), rotors(3));
+                p.hoverPropSpeed(), rotors(0), rotors(1), rotors(2), rotors(3));
     std::printf("rate_step_rise_time:  # s, 10-90 %%, noise off, from hover\n");
     std::printf("  roll_10_at_34N: %.4f\n", roll10);
     std::printf("  yaw_4_on_roll_10_at_34N: %.4f\n", yaw4);

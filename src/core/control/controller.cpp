@@ -13,21 +13,17 @@ Eigen::Vector3d readGains(const YamlFile& y, const std::string& key) {
   return v;
 }
 
-std::unique_ptr<Controller> makeController(const std::string& kind, const YamlFile& yaml,
-                                           const ControlLimits& limits,
+std::unique_ptr<Controller> makeController(const std::string& kind, const YamlFile& yaml, const ControlLimits& limits,
                                            const ControllerOverrides& o) {
-  if (kind == "small_angle") {
-    SmallAngleParams p = SmallAngleParams::fromYaml(yaml.child("small_angle"));
+  auto overridden = [&](auto p) {
     if (o.feedforward) p.feedforward = *o.feedforward;
     if (o.drag_feedforward) p.drag_feedforward = *o.drag_feedforward;
-    return std::make_unique<SmallAngleController>(p, limits);
-  }
-  if (kind == "geometric") {
-    GeometricParams p = GeometricParams::fromYaml(yaml.child("geometric"));
-    if (o.feedforward) p.feedforward = *o.feedforward;
-    if (o.drag_feedforward) p.drag_feedforward = *o.drag_feedforward;
-    return std::make_unique<GeometricController>(p, limits);
-  }
+    return p;
+  };
+  if (kind == "small_angle")
+    return std::make_unique<SmallAngleController>(overridden(SmallAngleParams::fromYaml(yaml.child(kind))), limits);
+  if (kind == "geometric")
+    return std::make_unique<GeometricController>(overridden(GeometricParams::fromYaml(yaml.child(kind))), limits);
   throw ConfigError("controller kind '" + kind + "' unknown (small_angle | geometric)");
 }
 

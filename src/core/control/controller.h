@@ -4,8 +4,6 @@
 #include <optional>
 #include <string>
 
-#include "common/config.h"
-#include "common/types.h"
 #include "control/limits.h"
 
 namespace dr {
@@ -32,7 +30,6 @@ Eigen::Vector3d readGains(const YamlFile& section, const std::string& key);
 // kind: "small_angle" | "geometric"; controller_yaml: config/controller.yaml (sections small_angle / geometric).
 // Throws ConfigError on an unknown kind or a bad gain.
 std::unique_ptr<Controller> makeController(const std::string& kind, const YamlFile& controller_yaml,
-                                           const ControlLimits& limits,
-                                           const ControllerOverrides& overrides = {});
+                                           const ControlLimits& limits, const ControllerOverrides& overrides = {});
 
 }  // namespace dr

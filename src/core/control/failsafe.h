@@ -5,7 +5,6 @@
 //  - State but no reference (the planners are silent): closed loop on the state, holding the position and yaw
 //    where the reference stopped, after hover_time descending at descent_speed to land_height.
 #pragma once
-#include "common/types.h"
 #include "control/limits.h"
 
 namespace dr {

@@ -25,8 +25,7 @@ RateThrustCommand GeometricController::compute(const VehicleState& s, const Flat
   }
   // thesis 4.26: F_des = m (r_ddot_T + Kp e_p + Kv e_v) + m g z_W. The thesis prints "- m g z_W", a typo (with
   // z up it asks for thrust along gravity): at hover F_des = m g z_W.
-  Eigen::Vector3d F = m * (a_ff + params_.kp.cwiseProduct(ref.p - s.p) +
-                           params_.kv.cwiseProduct(ref.v - s.v) +
+  Eigen::Vector3d F = m * (a_ff + params_.kp.cwiseProduct(ref.p - s.p) + params_.kv.cwiseProduct(ref.v - s.v) +
                            Eigen::Vector3d(0, 0, limits_.gravity));
   F = limitTilt(F, limits_);
   const double F_norm = F.norm();
@@ -45,7 +44,7 @@ RateThrustCommand GeometricController::compute(const VehicleState& s, const Flat
   Eigen::Vector3d rates = R.transpose() * R_des * w_ff - params_.k_r.cwiseProduct(e_R);
   rates = boostRateCommand(rates, s.w, params_.inner_loop_boost);
 
-  debug_ = {F, R_des, e_R, w_ff};
+  debug_ = {R_des};
   return applyLimits({s.t, rates, u1}, limits_);
 }
 

@@ -17,19 +17,15 @@ struct GeometricParams {
 
 class GeometricController : public Controller {
  public:
-  GeometricController(const GeometricParams& params, const ControlLimits& limits)
-      : params_(params), limits_(limits) {}
+  GeometricController(const GeometricParams& params, const ControlLimits& limits) : params_(params), limits_(limits) {}
   RateThrustCommand compute(const VehicleState& state, const FlatReference& ref) override;
   std::string name() const override { return "geometric"; }
   const ControlLimits& limits() const override { return limits_; }
   const GeometricParams& params() const { return params_; }
 
-  // Intermediate quantities of the last compute() (for tests and logs).
+  // Intermediate quantities of the last compute() (for tests): the desired attitude.
   struct Debug {
-    Eigen::Vector3d force_des = Eigen::Vector3d::Zero();  // N, world, after the tilt limit
     Eigen::Matrix3d R_des = Eigen::Matrix3d::Identity();
-    Eigen::Vector3d e_R = Eigen::Vector3d::Zero();
-    Eigen::Vector3d omega_ff = Eigen::Vector3d::Zero();   // rad/s, in the desired frame
   };
   const Debug& debug() const { return debug_; }
 

@@ -55,8 +55,7 @@ Eigen::Vector3d clampRates(const Eigen::Vector3d& rates, const ControlLimits& li
   return r;
 }
 
-Eigen::Vector3d boostRateCommand(const Eigen::Vector3d& omega_c, const Eigen::Vector3d& omega,
-                                 double boost) {
+Eigen::Vector3d boostRateCommand(const Eigen::Vector3d& omega_c, const Eigen::Vector3d& omega, double boost) {
   if (boost == 1.0) return omega_c;
   return omega_c + (boost - 1.0) * (omega_c - omega);
 }

@@ -41,8 +41,7 @@ Eigen::Vector3d clampRates(const Eigen::Vector3d& rates, const ControlLimits& li
 // Inner-loop compensation: the simulator's rate loop (angular acceleration 9 (omega_cmd - omega_filtered), 30 Hz
 // gyro filter) has a ~0.15 s time constant; sending omega_c + (boost - 1)(omega_c - omega) raises its effective
 // proportional gain by `boost` (1: omega_c unchanged).
-Eigen::Vector3d boostRateCommand(const Eigen::Vector3d& omega_c, const Eigen::Vector3d& omega,
-                                 double boost);
+Eigen::Vector3d boostRateCommand(const Eigen::Vector3d& omega_c, const Eigen::Vector3d& omega, double boost);
 
 // Level-hover fail-safe: thrust m g (clamped), zero rates.
 RateThrustCommand hoverCommand(const ControlLimits& limits, double t);

@@ -40,8 +40,7 @@ RateThrustCommand SmallAngleController::compute(const VehicleState& s, const Fla
     j_ff += dragCompensationRate(limits_.drag_coefficient, ref.v, ref.a);
   }
   // thesis 4.16-4.18: commanded acceleration r_ddot_des = r_ddot_T + Kd e_v + Kp e_p
-  const Eigen::Vector3d a_cmd =
-      a_ff + params_.kd.cwiseProduct(ref.v - s.v) + params_.kp.cwiseProduct(ref.p - s.p);
+  const Eigen::Vector3d a_cmd = a_ff + params_.kd.cwiseProduct(ref.v - s.v) + params_.kp.cwiseProduct(ref.p - s.p);
   const Eigen::Vector3d u = smallAngleInversion(a_cmd, ref.yaw, m, g);
   Eigen::Vector2d tilt_des(u[1], u[2]);
   const double max_tilt = std::min(params_.max_tilt, limits_.max_tilt);

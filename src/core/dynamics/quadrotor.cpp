@@ -29,15 +29,10 @@ void Quadrotor::reset(const Eigen::Vector3d& p, const Eigen::Quaterniond& q, dou
   state_.q = q.normalized();
   state_.rotor_speed.setConstant(params_.hoverPropSpeed());  // as FlightGoggles' reset
   rotor_cmd_ = state_.rotor_speed;
-  lpf_x_.setZero();
-  lpf_xd_.setZero();
-  integral_.setZero();
-  accel_world_.setZero();
-  kick_.setZero();
+  lpf_x_ = lpf_xd_ = integral_ = accel_world_ = kick_ = Eigen::Vector3d::Zero();
   imu_ = ImuSample{t};
   cmd_ = RateThrustCommand();
-  t_ = t;
-  reset_t_ = t;
+  t_ = reset_t_ = t;
   armed_ = false;
   arm_time_ = std::numeric_limits<double>::quiet_NaN();
 }
@@ -140,7 +135,6 @@ void Quadrotor::step() {
   }
   accel_world_ = derivative(state_).v - kick_;  // without the kick that acted over this step
   kick_ = kick;
-  // IMU sample of this step.
   imu_.t = t_;
   imu_.accel = specificForceBody();
   imu_.gyro = state_.w;

@@ -4,7 +4,6 @@
 // IMU (the specific force includes the linear process-noise kick, which then acts over the next step), arming.
 // Fixed step params.dt. Frames: world z up; body x forward, y left, z up; q maps body to world.
 #pragma once
-#include <Eigen/Dense>
 #include <cstdint>
 #include <random>
 

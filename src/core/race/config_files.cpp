@@ -1,7 +1,5 @@
 #include "race/config_files.h"
 
-#include "common/camera.h"
-#include "control/controller.h"
 #include "control/small_angle.h"
 #include "control/geometric.h"
 #include "estimation/state_estimator.h"
@@ -17,8 +15,7 @@ YamlFile loadConfig(const std::string& path, ConfigKind kind, const std::string&
   const YamlFile y = YamlFile::load(path);
   switch (kind) {
     case ConfigKind::Vehicle:
-      SimParams::fromYaml(y);
-      CameraIntrinsics::fromYaml(y.child("camera"));
+      SimParams::fromYaml(y);  // with the camera's intrinsics (CameraParams::fromYaml)
       break;
     case ConfigKind::Profile:
       PlannerParams::fromYaml(y);

@@ -33,13 +33,11 @@ std::optional<Odometry> EstimatorStage::pose(double t, const Eigen::Vector3d& p,
     return at(t);
   }
   last_pose_t_ = t;
-  if (imu_seen_ || !pd) return std::nullopt;
-  return at(t);
+  return imu_seen_ || !pd ? std::nullopt : at(t);
 }
 
 std::optional<Odometry> EstimatorStage::tick(double t) {
-  if (t <= last_out_) return std::nullopt;
-  return at(t);
+  return t <= last_out_ ? std::nullopt : at(t);
 }
 
 }  // namespace dr

@@ -6,10 +6,7 @@ namespace dr {
 
 void PerceptionStage::odometry(const Odometry& o) {
   if (!isValid(o.state)) return;
-  PoseSample s;
-  s.state = o.state;
-  s.covariance = o.pose_covariance;
-  odom_.push_back(s);
+  odom_.push_back({o.state, o.pose_covariance});
   while (odom_.size() > 2 && odom_.back().state.t - odom_.front().state.t > kHistory) odom_.pop_front();
 }
 

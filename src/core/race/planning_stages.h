@@ -1,9 +1,6 @@
 // The two planning stages around their planners (built-in or plugins: planning/long_horizon.h LongHorizon,
 // planning/short_horizon.h ShortHorizon).
 #pragma once
-#include <map>
-#include <string>
-#include <vector>
 
 #include "planning/long_horizon.h"
 #include "planning/short_horizon.h"

@@ -1,6 +1,5 @@
 #include "race/race_runner.h"
 
-#include <cmath>
 #include <cstdio>
 #include <limits>
 #include <map>
@@ -46,20 +45,17 @@ RaceRunResult::Failure classifyFailure(const Course& course, const Referee& ref,
                                       const RaceStack& stack) {
   RaceRunResult::Failure f;
   const std::vector<Gate> race_gates = course.trueRaceGates();
-  int gi = std::min(ref.nextGate(), static_cast<int>(race_gates.size()) - 1);
-  for (int g = 0; g < static_cast<int>(ref.gates().size()); ++g)
-    if (ref.gates()[g].failed) {
-      gi = g;
-      break;
-    }
+  const auto& results = ref.gates();
+  const auto skipped = std::find_if(results.begin(), results.end(), [](const auto& r) { return r.failed; });
+  int gi = skipped != results.end() ? static_cast<int>(skipped - results.begin())
+                                    : std::min(ref.nextGate(), static_cast<int>(race_gates.size()) - 1);
   if (ref.outcome() == Referee::Outcome::Collision) {
     f.kind = ref.collisionWith() == "ground" ? "ground" : "collision";
-    if (f.kind == "collision")  // the gate hit (a race gate's index when it is one, else any gate of the hall)
-      for (int g = std::max(0, gi - 1); g < static_cast<int>(race_gates.size()); ++g)
-        if (race_gates[g].name == ref.collisionWith()) {
-          gi = g;
-          break;
-        }
+    if (f.kind == "collision") {  // the gate hit (a race gate's index when it is one, else any gate of the hall)
+      const auto hit = std::find_if(race_gates.begin() + std::max(0, gi - 1), race_gates.end(),
+                                    [&](const Gate& g) { return g.name == ref.collisionWith(); });
+      if (hit != race_gates.end()) gi = static_cast<int>(hit - race_gates.begin());
+    }
   } else if (ref.outcome() == Referee::Outcome::Timeout || ref.outcome() == Referee::Outcome::Interrupted) {
     f.kind = Referee::outcomeName(ref.outcome());  // timeout | interrupted
   } else if (ref.gatesPassed() < static_cast<int>(ref.gates().size())) {
@@ -147,7 +143,7 @@ RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const R
   }
   StackFeed feed(sim_params, config, options.noise_seed);
   feed.start(course, sim.time(), sim.quadrotor().state().p, sim.quadrotor().state().q, stack);
-  RaceRunResult result{sim.referee(), 0, 0, 0, 0.0, {}, 0.0, {}, {}};
+  RaceRunResult result{sim.referee(), 0, {}, 0.0, {}, {}};
   std::map<std::string, double> error_at_pass;  // per gate: the worst over its passes
   while (!session.done()) {
     if (session.controlTick()) {
@@ -209,8 +205,7 @@ RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const R
   result.referee = sim.referee();  // the referee stops at the finish
   if (sim.referee().outcome() == Referee::Outcome::Completed) result.after_finish = sim.collisionAfterFinish();
   result.failure = classifyFailure(course, result.referee, sim.quadrotor().state(), stack);
-  result.replans = stack.replans(), result.failed_plans = stack.failedPlans();
-  result.invalid_commands = sim.invalidCommands(), result.sim_time = sim.time();
+  result.invalid_commands = sim.invalidCommands();
   result.pixel_std = stack.estimator().vio() ? stack.estimator().vio()->pixelStd() : stack.perception().pixelStd();
   for (const auto& e : stack.perception().estimates()) {
     const double err = (e.center - course.trueGate(e.name).center()).norm();

@@ -36,8 +36,7 @@ struct RaceLogSample {
 
 struct RaceRunResult {
   Referee referee;
-  int replans = 0, failed_plans = 0, invalid_commands = 0;
-  double sim_time = 0;
+  int invalid_commands = 0;
   std::vector<RaceLogSample> log;
   double maxGateError = 0;  // m, worst |estimate - truth| over race gates at the end
   struct GateEstimateReport {

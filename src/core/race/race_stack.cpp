@@ -1,8 +1,5 @@
 #include "race/race_stack.h"
 
-#include "control/limits.h"
-#include "race/config_files.h"
-
 namespace dr {
 
 RaceConfig RaceConfig::defaults(const std::string& dir) {

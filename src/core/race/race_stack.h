@@ -3,13 +3,8 @@
 // flies it against the simulator core; each rule of the race lives in its stage (race/*_stage.h), called by the
 // nodes too.
 #pragma once
-#include <map>
 #include <memory>
-#include <optional>
-#include <string>
-#include <vector>
 
-#include "common/config.h"
 #include "race/config_files.h"
 #include "race/controller_stage.h"
 #include "race/estimator_stage.h"

@@ -30,8 +30,7 @@ GateFrames::GateFrames(const std::vector<Gate>& gates, const GateFrameParams& pa
       Eigen::Vector3d out = mid - c;
       out -= out.dot(e) * e + out.dot(n) * n;  // in-plane, perpendicular to the edge
       out.normalize();
-      Eigen::Matrix3d axes;
-      axes << e, out, e.cross(out);
+      const Eigen::Matrix3d axes = (Eigen::Matrix3d() << e, out, e.cross(out)).finished();
       const Eigen::Vector3d half((b - a).norm() / 2 + w, w / 2, d / 2);  // bars overlap at the corners
       const Box& box = boxes_.emplace_back(Box{mid + out * (w / 2), axes, half, static_cast<int>(gi)});
       radius = std::max(radius, (box.center - c).norm() + box.half.norm());

@@ -2,11 +2,7 @@
 // around its marker rectangle, plus the ground plane z = 0. Used for collisions (a sphere at the
 // centre of mass), IR-marker occlusion (segment tests) and the rangefinder (ray casts).
 #pragma once
-#include <Eigen/Dense>
-#include <string>
-#include <vector>
 
-#include "common/config.h"
 #include "sim/course.h"
 
 namespace dr {

@@ -2,15 +2,9 @@
 // reporting every gate marker (race gate or not) in front of the camera, inside the image and not hidden by a gate
 // frame or the ground. Optional pixel noise, dropout and wrong gate IDs (camera section of the vehicle yaml, off).
 #pragma once
-#include <Eigen/Dense>
-#include <cstdint>
 #include <random>
-#include <string>
-#include <vector>
 
 #include "common/camera.h"
-#include "common/config.h"
-#include "sim/course.h"
 #include "sim/gate_frames.h"
 
 namespace dr {

@@ -15,8 +15,7 @@ PoseSensor::Params PoseSensor::Params::fromYaml(const YamlFile& y) {
 }
 
 PoseSensor::PoseSensor(const Params& params, uint64_t seed) : params_(params), rng_(seed) {
-  if (!(params.rate > 0) || !(params.position_std >= 0) || !(params.attitude_std >= 0) ||
-      !(params.latency >= 0))
+  if (!(params.rate > 0) || !(params.position_std >= 0) || !(params.attitude_std >= 0) || !(params.latency >= 0))
     throw std::invalid_argument("PoseSensor: rate must be > 0, noise and latency >= 0");
 }
 

@@ -3,7 +3,6 @@
 // rotation vector in the body frame), and delivered `latency` s later, stamped with the time it was taken. Seeded.
 #pragma once
 #include <Eigen/Dense>
-#include <Eigen/Geometry>
 #include <cstdint>
 #include <deque>
 #include <random>

@@ -43,8 +43,7 @@ bool Referee::isEvent(const Gate& g, const Eigen::Vector3d& p, double inflation,
 void Referee::start(double t_arm) {
   if (started_) return;
   started_ = true;
-  t_start_ = t_arm;
-  last_t_ = t_arm;
+  t_start_ = last_t_ = t_arm;
 }
 
 int Referee::update(double t, const Eigen::Vector3d& p, const Eigen::Vector3d& v) {

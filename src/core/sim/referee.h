@@ -6,9 +6,6 @@
 // only with each of its gates passed in order; the gate that fired last cannot fire again before another one has
 // (else one pass, or hovering in its plane, would count its next occurrence).
 #pragma once
-#include <Eigen/Dense>
-#include <string>
-#include <vector>
 
 #include "sim/course.h"
 

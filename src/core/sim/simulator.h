@@ -4,16 +4,9 @@
 #pragma once
 #include <cmath>
 #include <limits>
-#include <Eigen/Dense>
-#include <cstdint>
 #include <deque>
-#include <random>
-#include <vector>
 
-#include "common/config.h"
-#include "common/types.h"
 #include "dynamics/quadrotor.h"
-#include "sim/course.h"
 #include "sim/gate_frames.h"
 #include "sim/ir_camera.h"
 #include "sim/referee.h"
