@@ -52,10 +52,9 @@ struct RaceSpec : Draw {
 // A track's family: its name without the trailing _NNNN of the generator (scripts/generate_tracks.py).
 std::string familyOf(const std::string& name) {
   const size_t u = name.rfind('_');
-  if (u == std::string::npos || u + 1 >= name.size()) return name;
-  for (size_t k = u + 1; k < name.size(); ++k)
-    if (!std::isdigit(static_cast<unsigned char>(name[k]))) return name;
-  return name.substr(0, u);
+  const bool numbered = u != std::string::npos && u + 1 < name.size() &&
+                        std::all_of(name.begin() + u + 1, name.end(), [](unsigned char c) { return std::isdigit(c); });
+  return numbered ? name.substr(0, u) : name;
 }
 
 std::string fmt(double v) {

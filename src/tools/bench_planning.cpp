@@ -152,11 +152,10 @@ void BM_DefaultProfileAllocation(benchmark::State& st) {
   limitCounters(st, evaluateLimits(tr, pp.allocation.samples_per_piece, pp.limits.drag_coefficient), pp.limits);
 }
 
-// The long horizon's problem of BM_DefaultProfileAllocation, built as LongHorizonPlanner::plan builds it from
-// rest with every gate known: gateWaypoints() with the profile's exit / entry points, the leading waypoints the
-// drone is on or past dropped, the end along the last normal at end_speed (or free: gates.free_end), and each
-// certain gate's crossing box (crossing_margin from the edges, not below crossing_min_height) as one group of its
-// inner waypoints.
+// The long horizon's problem of BM_DefaultProfileAllocation, built as LongHorizonPlanner::plan builds it from rest with
+// every gate known: gateWaypoints() with the profile's exit / entry points, the leading waypoints the drone is on or
+// past dropped, the end along the last normal at end_speed (or free: gates.free_end), and each certain gate's crossing
+// box (crossing_margin from the edges, not below crossing_min_height) as one group of its inner waypoints.
 struct RaceProblem {
   PlannerParams pp;
   MinAccelerationSpline::State start, end;

@@ -1,7 +1,6 @@
-// Thesis experiments 8.1 / 8.2: fly a horizontal circle of radius R at speed v with
-// either controller on the simulator core (dr::Quadrotor, process noise as configured).
-// Reference: smooth ramp-up of the speed (quintic smoothstep, continuous jerk) then
-// constant speed, exact p, v, a, j; yaw along the velocity.
+// Thesis experiments 8.1 / 8.2: fly a horizontal circle of radius R at speed v with either controller on the simulator
+// core (dr::Quadrotor, process noise as configured). Reference: smooth ramp-up of the speed (quintic smoothstep,
+// continuous jerk) then constant speed, exact p, v, a, j; yaw along the velocity.
 //
 //   circle_experiment --controller geometric --speed 15 --radius 10 --laps 3 --csv flight.csv
 //   circle_experiment --controller small_angle --sweep 3:1:10   (first speed above 0.5 m RMS)

@@ -42,8 +42,7 @@ inline std::vector<std::filesystem::path> yamlFiles(const std::string& flag, con
   return out;
 }
 
-// The true gates a race is flown with: the nominal ones, a seed's draw, or a file of true corners or of
-// perturbations.
+// The true gates a race is flown with: the nominal ones, a seed's draw, or a file of true corners or of perturbations.
 struct Draw {
   std::string label;  // "nominal", "seed 3" or the file's name
   std::string kind;   // nominal | seed | locations | perturbation

@@ -13,27 +13,20 @@ namespace dr {
 
 YamlFile loadConfig(const std::string& path, ConfigKind kind, const std::string& vehicle) {
   const YamlFile y = YamlFile::load(path);
-  switch (kind) {
-    case ConfigKind::Vehicle:
-      SimParams::fromYaml(y);  // with the camera's intrinsics (CameraParams::fromYaml)
-      break;
-    case ConfigKind::Profile:
-      PlannerParams::fromYaml(y);
-      break;
-    case ConfigKind::Controller: {
-      ControlLimits::fromYaml(YamlFile::load(vehicle), y);
-      ControllerStageParams::fromYaml(y);
-      if (y.has("small_angle")) SmallAngleParams::fromYaml(y.child("small_angle"));
-      if (y.has("geometric")) GeometricParams::fromYaml(y.child("geometric"));
-      break;
-    }
-    case ConfigKind::Perception:
-      GatePerceptionParams::fromYaml(y);
-      break;
-    case ConfigKind::Estimator:
-      StateEstimatorParams::fromYaml(y, YamlFile::load(vehicle));
-      if (y.has("pose_sensor")) PoseSensor::Params::fromYaml(y.child("pose_sensor"));
-      break;
+  if (kind == ConfigKind::Vehicle) {
+    SimParams::fromYaml(y);  // with the camera's intrinsics (CameraParams::fromYaml)
+  } else if (kind == ConfigKind::Profile) {
+    PlannerParams::fromYaml(y);
+  } else if (kind == ConfigKind::Controller) {
+    ControlLimits::fromYaml(YamlFile::load(vehicle), y);
+    ControllerStageParams::fromYaml(y);
+    if (y.has("small_angle")) SmallAngleParams::fromYaml(y.child("small_angle"));
+    if (y.has("geometric")) GeometricParams::fromYaml(y.child("geometric"));
+  } else if (kind == ConfigKind::Perception) {
+    GatePerceptionParams::fromYaml(y);
+  } else {  // Estimator
+    StateEstimatorParams::fromYaml(y, YamlFile::load(vehicle));
+    if (y.has("pose_sensor")) PoseSensor::Params::fromYaml(y.child("pose_sensor"));
   }
   y.refuseUnknownKeys();
   return y;

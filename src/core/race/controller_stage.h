@@ -5,8 +5,6 @@
 // arming thrust after the first state; every command clamped to the limits, never non-finite.
 #pragma once
 #include <limits>
-#include <memory>
-#include <string>
 
 #include "control/controller.h"
 #include "control/failsafe.h"

@@ -26,12 +26,8 @@ std::optional<Odometry> EstimatorStage::pose(double t, const Eigen::Vector3d& p,
                                              const StateEstimator::Mat6& covariance) {
   const bool pd = estimator_.params().mode == StateEstimatorParams::Mode::PoseDifferencing;
   const bool repeat = pd && !imu_seen_ && t == last_pose_t_;
-  dropped_ = !estimator_.onPose(t, p, q, covariance);
-  if (dropped_) {
-    if (!repeat) return std::nullopt;
-    dropped_ = false;
-    return at(t);
-  }
+  dropped_ = !estimator_.onPose(t, p, q, covariance) && !repeat;  // a repeat refused is answered again
+  if (dropped_) return std::nullopt;
   last_pose_t_ = t;
   return imu_seen_ || !pd ? std::nullopt : at(t);
 }

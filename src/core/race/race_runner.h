@@ -3,8 +3,6 @@
 // at 960 Hz, pose sensor, beacons at 60 Hz, a command every control period).
 #pragma once
 #include <cmath>
-#include <memory>
-#include <string>
 
 #include "common/nees.h"
 #include "race/race_stack.h"

@@ -1,7 +1,6 @@
-// The racer: the five stages wired as the node graph wires them, driven by the events the nodes receive (truth
-// pose / IMU / pose sensor, beacon frames, ranges, control ticks) at the same rates. The headless batch racer
-// flies it against the simulator core; each rule of the race lives in its stage (race/*_stage.h), called by the
-// nodes too.
+// The racer: the five stages wired as the node graph wires them, driven by the events the nodes receive (truth pose /
+// IMU / pose sensor, beacon frames, ranges, control ticks) at the same rates. The headless batch racer flies it against
+// the simulator core; each rule of the race lives in its stage (race/*_stage.h), called by the nodes too.
 #pragma once
 #include <memory>
 

@@ -197,9 +197,7 @@ Course Course::load(const std::string& challenge_yaml, const std::string& nomina
   c.nominal_file_ = nominal_yaml;
   for (const std::string& name : nom.keys()) {
     const YamlFile g = nom.child(name);
-    Gate gate;
-    gate.name = name;
-    gate.corners = readGateCorners(g, "nominal_location");
+    Gate gate{name, readGateCorners(g, "nominal_location")};
     readBound(g, false, &gate);
     gate.pivot = pivots == PivotModel::FlightGoggles ? flightGogglesPivot(name, gate.corners)
                                                      : Eigen::Vector2d(gate.center().head<2>());

@@ -34,9 +34,8 @@ inline double flightgogglesRange(double range_value, double range_max) {
   return std::isfinite(range_value) ? -range_value : -(range_max + 1.0);
 }
 
-// The distance back from such a reading (the racer's side): +inf for "nothing within range", NaN for a
-// NaN reading (the estimator drops it and says so), else -range_msg (a reading of 0 or above, not
-// FlightGoggles', is taken as it is).
+// The distance back from such a reading (the racer's side): +inf for "nothing within range", NaN for a NaN reading (the
+// estimator drops it and says so), else -range_msg (a reading of 0 or above, not FlightGoggles', is taken as it is).
 inline double rangeFromFlightGoggles(double range_msg, double range_max) {
   if (std::isnan(range_msg)) return range_msg;
   if (!std::isfinite(range_msg) || range_msg <= -(range_max + 0.5)) return std::numeric_limits<double>::infinity();
