@@ -150,8 +150,7 @@ struct Shooting {
       for (int j = 0; j < nodes; ++j) {
         const int i = k * nodes + j;
         if (!jac) {
-          const Vector3d f = thrust(z, i);
-          integrate(m, x.data(), f.data(), h, steps, x.data());
+          integrate(m, x.data(), thrust(z, i).data(), h, steps, x.data());
         } else {
           Jet xj[6], wj[2] = {Jet(z[2 * i], 6), Jet(z[2 * i + 1], 7)}, fj[3], hj(h, 8);
           for (int a = 0; a < 6; ++a) xj[a] = Jet(x[a], a);

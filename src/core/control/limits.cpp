@@ -18,8 +18,7 @@ ControlLimits ControlLimits::fromYaml(const YamlFile& vehicle, const YamlFile& c
 
   const YamlFile c = controller.child("limits");
   l.min_thrust = c.getDouble("min_thrust", 0.0, l.hoverThrust());
-  const double frac = c.getDouble("max_thrust_fraction", 0.1, 1.0);
-  l.max_thrust = frac * l.vehicle_max_thrust;
+  l.max_thrust = c.getDouble("max_thrust_fraction", 0.1, 1.0) * l.vehicle_max_thrust;
   if (l.max_thrust <= l.hoverThrust())
     c.fail("max_thrust_fraction", "max thrust " + std::to_string(l.max_thrust) +
                                       " N does not exceed the hover thrust m g");

@@ -73,8 +73,7 @@ void Quadrotor::updateInnerLoop() {
   Eigen::Vector4d wrench;
   wrench << params_.inertia.cwiseProduct(alpha), cmd_.thrust;
   const Eigen::Vector4d w2 = mix_inv_ * wrench;
-  const double wmax = params_.max_prop_speed;
-  for (int i = 0; i < 4; ++i) rotor_cmd_(i) = std::min(std::sqrt(std::max(w2(i), 0.0)), wmax);
+  for (int i = 0; i < 4; ++i) rotor_cmd_(i) = std::min(std::sqrt(std::max(w2(i), 0.0)), params_.max_prop_speed);
 }
 
 Quadrotor::Deriv Quadrotor::derivative(const State& s) const {

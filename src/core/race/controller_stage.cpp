@@ -7,8 +7,7 @@ namespace dr {
 
 ControllerStageParams ControllerStageParams::fromYaml(const YamlFile& controller) {
   ControllerStageParams p;
-  const YamlFile f = controller.child("failsafe");
-  p.timeout = f.getDouble("timeout", p.timeout, 1e-3, 10.0);
+  p.timeout = controller.child("failsafe").getDouble("timeout", p.timeout, 1e-3, 10.0);
   p.arm_duration = controller.child("limits").getDouble("arm_duration", p.arm_duration, 0.0, 10.0);
   p.failsafe = FailSafeParams::fromYaml(controller);
   return p;
