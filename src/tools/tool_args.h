@@ -42,8 +42,7 @@ inline std::vector<std::filesystem::path> yamlFiles(const std::string& flag, con
   return out;
 }
 
-// The true gates a race is flown with: the nominal ones, a seed's draw, or a file of true corners or of
-// perturbations.
+// The true gates a race is flown with: the nominal ones, a seed's draw, or a file of true corners or of perturbations.
 struct Draw {
   std::string label;  // "nominal", "seed 3" or the file's name
   std::string kind;   // nominal | seed | locations | perturbation
@@ -105,9 +104,8 @@ inline void applyDraw(const Draw& d, double bound_scale, Course* course) {
 inline double percentile(std::vector<double> v, double q) {
   if (v.empty()) return NAN;
   std::sort(v.begin(), v.end());
-  double idx = q * (v.size() - 1);
-  size_t lo = static_cast<size_t>(idx);
-  size_t hi = std::min(lo + 1, v.size() - 1);
+  const double idx = q * (v.size() - 1);
+  const size_t lo = static_cast<size_t>(idx), hi = std::min(lo + 1, v.size() - 1);
   return v[lo] + (idx - lo) * (v[hi] - v[lo]);
 }
 

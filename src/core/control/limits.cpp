@@ -18,8 +18,7 @@ ControlLimits ControlLimits::fromYaml(const YamlFile& vehicle, const YamlFile& c
 
   const YamlFile c = controller.child("limits");
   l.min_thrust = c.getDouble("min_thrust", 0.0, l.hoverThrust());
-  const double frac = c.getDouble("max_thrust_fraction", 0.1, 1.0);
-  l.max_thrust = frac * l.vehicle_max_thrust;
+  l.max_thrust = c.getDouble("max_thrust_fraction", 0.1, 1.0) * l.vehicle_max_thrust;
   if (l.max_thrust <= l.hoverThrust())
     c.fail("max_thrust_fraction", "max thrust " + std::to_string(l.max_thrust) +
                                       " N does not exceed the hover thrust m g");
@@ -55,8 +54,7 @@ Eigen::Vector3d clampRates(const Eigen::Vector3d& rates, const ControlLimits& li
   return r;
 }
 
-Eigen::Vector3d boostRateCommand(const Eigen::Vector3d& omega_c, const Eigen::Vector3d& omega,
-                                 double boost) {
+Eigen::Vector3d boostRateCommand(const Eigen::Vector3d& omega_c, const Eigen::Vector3d& omega, double boost) {
   if (boost == 1.0) return omega_c;
   return omega_c + (boost - 1.0) * (omega_c - omega);
 }

@@ -3,8 +3,6 @@
 // at 960 Hz, pose sensor, beacons at 60 Hz, a command every control period).
 #pragma once
 #include <cmath>
-#include <memory>
-#include <string>
 
 #include "common/nees.h"
 #include "race/race_stack.h"
@@ -36,8 +34,7 @@ struct RaceLogSample {
 
 struct RaceRunResult {
   Referee referee;
-  int replans = 0, failed_plans = 0, invalid_commands = 0;
-  double sim_time = 0;
+  int invalid_commands = 0;
   std::vector<RaceLogSample> log;
   double maxGateError = 0;  // m, worst |estimate - truth| over race gates at the end
   struct GateEstimateReport {

@@ -1,15 +1,9 @@
-// The racer: the five stages wired as the node graph wires them, driven by the events the nodes receive (truth
-// pose / IMU / pose sensor, beacon frames, ranges, control ticks) at the same rates. The headless batch racer
-// flies it against the simulator core; each rule of the race lives in its stage (race/*_stage.h), called by the
-// nodes too.
+// The racer: the five stages wired as the node graph wires them, driven by the events the nodes receive (truth pose /
+// IMU / pose sensor, beacon frames, ranges, control ticks) at the same rates. The headless batch racer flies it against
+// the simulator core; each rule of the race lives in its stage (race/*_stage.h), called by the nodes too.
 #pragma once
-#include <map>
 #include <memory>
-#include <optional>
-#include <string>
-#include <vector>
 
-#include "common/config.h"
 #include "race/config_files.h"
 #include "race/controller_stage.h"
 #include "race/estimator_stage.h"
