@@ -150,9 +150,7 @@ nav_msgs::Path toPathMsg(const Trajectory& t, double dt, const ros::Time& stamp)
   for (const FlatReference& r : t.sample(dt, 60.0)) {  // a minute ahead: the hover held after the finish is 1e4 s
     geometry_msgs::PoseStamped ps;
     ps.header = path.header;
-    ps.pose.position.x = r.p.x();
-    ps.pose.position.y = r.p.y();
-    ps.pose.position.z = r.p.z();
+    ps.pose.position = toPoint(r.p);
     ps.pose.orientation.z = std::sin(0.5 * r.yaw);
     ps.pose.orientation.w = std::cos(0.5 * r.yaw);
     path.poses.push_back(ps);
@@ -315,14 +313,11 @@ std::vector<MarkerPixel> markersFromMsg(const drone_racing::IRMarkerArray& m) {
   std::vector<MarkerPixel> markers;
   markers.reserve(m.markers.size());
   for (const auto& k : m.markers) {
-    MarkerPixel p;
-    p.gate = k.landmarkID.data;
+    MarkerPixel p{k.landmarkID.data, 0, Eigen::Vector2d(k.x, k.y)};
     try {
       p.id = std::stoi(k.markerID.data);
-    } catch (const std::exception&) {
-      p.id = 0;
+    } catch (const std::exception&) {  // not a number: id 0
     }
-    p.px = Eigen::Vector2d(k.x, k.y);
     markers.push_back(p);
   }
   return markers;
