@@ -43,11 +43,10 @@ Lockstep::Lockstep(ros::NodeHandle& nh, bool enabled, const std::vector<std::str
 bool Lockstep::accept(const std::string& topic, const std::string& publisher) {
   auto it = source_.find(topic);
   bool ok = !process_.empty() && publisher == process_;  // a nodelet of the same manager
-  if (it != source_.end()) {
+  if (it != source_.end())
     ok = ok || publisher == "/" + it->second;
-  } else {
+  else
     for (const Upstream& u : upstream_) ok = ok || publisher == "/" + u.name;
-  }
   if (!ok) {
     ++forged_;
     DR_WARN_THROTTLE(1.0, "lockstep: %s from %s, not an upstream node of %s: dropped (%lu so far)", topic.c_str(),
@@ -79,13 +78,15 @@ bool Lockstep::complete(const Upstream& u) const {
   return true;
 }
 
-void Lockstep::dispatch(const drone_racing::LockstepTick& tick) {
+void Lockstep::dispatchFront(Upstream& u) {
+  const drone_racing::LockstepTick& tick = *u.ticks.front();
   if (dispatch_hook_) dispatch_hook_(tick.header.stamp);
   for (uint8_t i : tick.sequence) {
     if (i >= tick.topics.size()) continue;
     auto q = queues_.find(tick.topics[i]);
     if (q != queues_.end() && !q->second.empty()) callFront(q->second);
   }
+  u.ticks.pop_front();
 }
 
 void Lockstep::flush(const std::string& node) {
@@ -102,10 +103,8 @@ void Lockstep::advance() {
   while (ros::ok()) {
     // Ticks already handled (an upstream that was lost and came back): their messages go in as they are.
     for (Upstream& u : upstream_)
-      while (!u.ticks.empty() && last_handled_ >= 0 && u.ticks.front()->header.stamp.toSec() <= last_handled_) {
-        dispatch(*u.ticks.front());
-        u.ticks.pop_front();
-      }
+      while (!u.ticks.empty() && last_handled_ >= 0 && u.ticks.front()->header.stamp.toSec() <= last_handled_)
+        dispatchFront(u);
     bool any = false;
     ros::Time target;
     for (const Upstream& u : upstream_)
@@ -127,10 +126,7 @@ void Lockstep::advance() {
     pending_ = false;
     for (Upstream& u : upstream_) {
       if (lost_.count(u.name)) flush(u.name);
-      if (!u.ticks.empty() && u.ticks.front()->header.stamp == target) {
-        dispatch(*u.ticks.front());
-        u.ticks.pop_front();
-      }
+      if (!u.ticks.empty() && u.ticks.front()->header.stamp == target) dispatchFront(u);
     }
     last_handled_ = target.toSec();
     if (handler_) handler_(target);

@@ -26,7 +26,6 @@
 #include <deque>
 #include <functional>
 #include <map>
-#include <memory>
 #include <set>
 #include <string>
 #include <vector>
@@ -64,10 +63,8 @@ class Lockstep {
       queues_[name].push_back([cb, m] { cb(*m); });
       advance();
     };
-    ros::Subscriber s = nh_.subscribe<M>(name, enabled_ ? 100000 : queue, f, ros::VoidConstPtr(),
-                                         ros::TransportHints().tcpNoDelay());
-    subs_.push_back(s);
-    return s;
+    return subs_.emplace_back(nh_.subscribe<M>(name, enabled_ ? 100000 : queue, f, ros::VoidConstPtr(),
+                                               ros::TransportHints().tcpNoDelay()));
   }
 
   // A lockstep output; publish with publish(index, msg) so that the tick lists it.
@@ -113,7 +110,7 @@ class Lockstep {
   void onTick(size_t u, const drone_racing::LockstepTick::ConstPtr& m);
   void advance();
   bool complete(const Upstream& u) const;  // every message of its front tick has arrived
-  void dispatch(const drone_racing::LockstepTick& tick);
+  void dispatchFront(Upstream& u);  // hands over the messages its front tick lists, then drops that tick
   void flush(const std::string& node);  // hand over everything queued from a lost node
   void checkReady(const ros::WallTimerEvent&);
   void checkTimeout(const ros::WallTimerEvent&);
