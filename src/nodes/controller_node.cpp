@@ -25,12 +25,11 @@
 #include <dynamic_reconfigure/server.h>
 #include <std_srvs/Empty.h>
 
-#include <algorithm>
 #include <cmath>
-#include <optional>
-#include <limits>
 #include <memory>
+#include <optional>
 #include <string>
+#include <utility>
 
 #include "common/builtin_plugins.h"
 #include "common/lockstep.h"
@@ -175,11 +174,8 @@ class ControllerNode {
     stage_->reference(fromMsg(m));
     have_ref_ = true;
     if (lockstep_->enabled()) return;
-    if (pending_ && stage_->lastReference().t >= pending_->header.stamp.toSec() - 1e-6) {
-      const nav_msgs::Odometry o = *pending_;
-      pending_.reset();
-      serve(o);
-    }
+    if (pending_ && stage_->lastReference().t >= pending_->header.stamp.toSec() - 1e-6)
+      serve(*std::exchange(pending_, std::nullopt));
   }
 
   bool onGrid(double t) const { return onControlGrid(t, dt_, decimation_); }
@@ -191,11 +187,7 @@ class ControllerNode {
       latest_ = m;
       return;
     }
-    if (pending_) {
-      const nav_msgs::Odometry o = *pending_;
-      pending_.reset();
-      serve(o);
-    }
+    if (pending_) serve(*std::exchange(pending_, std::nullopt));
     if (have_ref_ && isValid(s) && stage_->lastReference().t < s.t - 1e-6 && ref_sub_.getNumPublishers() > 0) {
       pending_ = m;
       return;

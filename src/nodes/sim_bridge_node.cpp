@@ -6,13 +6,9 @@
 // Either way it watches the racing nodes' ticks (~lockstep_nodes): a node that is gone or falls behind is
 // reported on /diagnostics and in results.yaml (nodes:).
 #include <diagnostic_msgs/DiagnosticArray.h>
-#include <pluginlib/class_list_macros.hpp>
-#include <drone_racing/IRMarkerArray.h>
 #include <drone_racing/RaceStatus.h>
-#include <drone_racing/RateThrust.h>
 #include <geometry_msgs/PoseWithCovarianceStamped.h>
 #include <geometry_msgs/TransformStamped.h>
-#include <nav_msgs/Odometry.h>
 #include <rosgraph_msgs/Clock.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Imu.h>
@@ -449,14 +445,13 @@ class SimBridge {
     clock.clock = stamp;
     lockstep_->publish(clock_pub_, clock);
     const auto& s = sim().quadrotor().state();
-    geometry_msgs::TransformStamped tf;
+    tf2_msgs::TFMessage tfs;  // /tf as tf2_ros's broadcaster sends it, but listed in the tick (a recorder gets all)
+    geometry_msgs::TransformStamped& tf = tfs.transforms.emplace_back();
     tf.header.stamp = stamp;
     tf.header.frame_id = "world";
     tf.child_frame_id = "uav/imu";
     tf.transform.translation = toVector3(s.p);
     tf.transform.rotation = toQuaternion(s.q);
-    tf2_msgs::TFMessage tfs;  // /tf as tf2_ros's broadcaster sends it, but listed in the tick (a recorder gets all)
-    tfs.transforms.push_back(tf);
     if (with_tf) lockstep_->publish(tf_pub_, tfs);
     lockstep_->publish(truth_pub_, toMsg(sim().truthState(), "world", "uav/imu"));
   }
@@ -491,13 +486,11 @@ class SimBridge {
       arr.header.stamp = rendered;
       arr.header.frame_id = "uav/camera/left";
       for (const auto& m : out.markers) {
-        drone_racing::IRMarker mk;
+        drone_racing::IRMarker& mk = arr.markers.emplace_back();
         mk.landmarkID.data = m.gate;
         mk.markerID.data = std::to_string(m.id);
         mk.x = static_cast<float>(m.px.x());
         mk.y = static_cast<float>(m.px.y());
-        mk.z = 0.0f;
-        arr.markers.push_back(mk);
       }
       lockstep_->publish(beacons_pub_, arr);
       lockstep_->publish(info_pub_, cameraInfo(rendered));
@@ -724,9 +717,7 @@ class SimBridge {
 };
 
 }  // namespace
-}  // namespace dr
 
-namespace dr {
 // As a process: our own SIGINT handler, so that when roslaunch ends the race (a required node died)
 // results.yaml is still written (outcome interrupted, the lost node named).
 int sim_bridgeMain(int argc, char** argv) {
