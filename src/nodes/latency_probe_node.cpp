@@ -99,25 +99,23 @@ class LatencyProbe {
     reported_ = true;
     std::vector<std::pair<std::string, Stats>> rows;
     size_t gate_unmatched = 0, gate_stamp_behind = 0;
-    {
-      // (a) each gate message -> the trajectory answering it. Arrivals are in callback order.
-      std::vector<double> strict, next;
-      size_t j = 0;  // first trajectory arriving after the current gate message
-      for (const Event& g : gates_) {
-        while (j < trajectories_.size() && trajectories_[j].wall_ns < g.wall_ns) ++j;
-        if (j == trajectories_.size()) {
-          ++gate_unmatched;
-          continue;
-        }
-        next.push_back((trajectories_[j].wall_ns - g.wall_ns) * 1e-3);
-        if (trajectories_[j].stamp_ns < g.stamp_ns) ++gate_stamp_behind;
-        size_t k = j;
-        while (k < trajectories_.size() && trajectories_[k].stamp_ns < g.stamp_ns) ++k;
-        if (k < trajectories_.size()) strict.push_back((trajectories_[k].wall_ns - g.wall_ns) * 1e-3);
+    // (a) each gate message -> the trajectory answering it. Arrivals are in callback order.
+    std::vector<double> strict, next;
+    size_t j = 0;  // first trajectory arriving after the current gate message
+    for (const Event& g : gates_) {
+      while (j < trajectories_.size() && trajectories_[j].wall_ns < g.wall_ns) ++j;
+      if (j == trajectories_.size()) {
+        ++gate_unmatched;
+        continue;
       }
-      rows.emplace_back("gate_to_trajectory", stats(strict));
-      rows.emplace_back("gate_to_next_trajectory", stats(next));
+      next.push_back((trajectories_[j].wall_ns - g.wall_ns) * 1e-3);
+      if (trajectories_[j].stamp_ns < g.stamp_ns) ++gate_stamp_behind;
+      size_t k = j;
+      while (k < trajectories_.size() && trajectories_[k].stamp_ns < g.stamp_ns) ++k;
+      if (k < trajectories_.size()) strict.push_back((trajectories_[k].wall_ns - g.wall_ns) * 1e-3);
     }
+    rows.emplace_back("gate_to_trajectory", stats(strict));
+    rows.emplace_back("gate_to_next_trajectory", stats(next));
     size_t ref_unmatched = 0, cmd_unmatched = 0, cmd_no_ref = 0, gate_no_beacons = 0;
     rows.emplace_back("odometry_to_reference", pairs(odometry_, references_, &ref_unmatched));
     rows.emplace_back("odometry_to_command", pairs(odometry_, commands_, &cmd_unmatched));
@@ -139,21 +137,14 @@ class LatencyProbe {
       << ", commands_without_reference: " << cmd_no_ref << ", gate_estimates_without_beacons: " << gate_no_beacons
       << "}\n";
     y << "race_finished: " << (finished_ ? "true" : "false") << "\n";
-    for (const auto& r : rows) {
-      const Stats& s = r.second;
-      y << r.first << ": {count: " << s.count << ", median_us: " << s.median << ", p90_us: " << s.p90
+    for (const auto& [name, s] : rows)
+      y << name << ": {count: " << s.count << ", median_us: " << s.median << ", p90_us: " << s.p90
         << ", p99_us: " << s.p99 << ", max_us: " << s.max << ", min_us: " << s.min
         << ", negative: " << s.negative << "}\n";
-    }
-    std::ostringstream t;
-    t << "latency_probe (us)               count    median       p90       p99       max\n";
-    for (const auto& r : rows) {
-      char line[160];
-      std::snprintf(line, sizeof line, "%-28s %9zu %9.1f %9.1f %9.1f %9.1f\n", r.first.c_str(), r.second.count,
-                    r.second.median, r.second.p90, r.second.p99, r.second.max);
-      t << line;
-    }
-    std::printf("%s%s", t.str().c_str(), y.str().c_str());
+    std::printf("latency_probe (us)               count    median       p90       p99       max\n");
+    for (const auto& [name, s] : rows)
+      std::printf("%-28s %9zu %9.1f %9.1f %9.1f %9.1f\n", name.c_str(), s.count, s.median, s.p90, s.p99, s.max);
+    std::printf("%s", y.str().c_str());
     std::fflush(stdout);
     if (!raw_.empty()) writeRaw();
     if (!out_.empty()) {
@@ -196,14 +187,11 @@ class LatencyProbe {
     return stats(d);
   }
 
-  void record(ByStamp* m, const ros::Time& stamp, int64_t wall) {
+  // An arrival at `wall` of a message stamped `stamp`, into a ByStamp (its first arrival kept) or a vector of Events.
+  template <class C>
+  void record(C* c, const ros::Time& stamp, int64_t wall) {
     std::lock_guard<std::mutex> lock(mu_);
-    if (!reported_) m->emplace(static_cast<int64_t>(stamp.toNSec()), wall);
-  }
-
-  void record(std::vector<Event>* v, const ros::Time& stamp, int64_t wall) {
-    std::lock_guard<std::mutex> lock(mu_);
-    if (!reported_) v->push_back({static_cast<int64_t>(stamp.toNSec()), wall});
+    if (!reported_) c->insert(c->end(), {static_cast<int64_t>(stamp.toNSec()), wall});
   }
 
   void onBeacons(const drone_racing::IRMarkerArray& m) {
