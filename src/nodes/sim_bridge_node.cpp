@@ -152,19 +152,15 @@ class SimBridge {
     status_pub_ = lockstep_->advertise<drone_racing::RaceStatus>("/drone_racing/race_status", 10, true);
     diag_pub_ = nh_.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10);
     nodes.insert(nodes.end(), followers.begin(), followers.end());
-    for (const std::string& n : nodes) {
+    for (const std::string& n : nodes)
       watched_[n].sub = nh_.subscribe<drone_racing::LockstepTick>(
           lockstepTopic(n), 1000, [this, n](const drone_racing::LockstepTick::ConstPtr& m) { onNodeTick(n, *m); });
-    }
     for (const std::string& n : followers) watched_[n].follower = true;
     gates_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("/drone_racing/sim/gates", 1, true);
     vehicle_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("/drone_racing/sim/vehicle", 10);
-    // (A boost::function of the event: a bare lambda would bind to the shared_ptr overload, which has no
-    // publisher name.)
-    const boost::function<void(const ros::MessageEvent<drone_racing::RateThrust const>&)> on_command =
-        [this](const ros::MessageEvent<drone_racing::RateThrust const>& e) { onCommand(e); };
-    cmd_sub_ = nh_.subscribe<drone_racing::RateThrust>("/uav/input/rateThrust", 100, on_command, ros::VoidConstPtr(),
-                                                       ros::TransportHints().tcpNoDelay());
+    // (onCommand takes the message event: its publisher's name.)
+    cmd_sub_ =
+        nh_.subscribe("/uav/input/rateThrust", 100, &SimBridge::onCommand, this, ros::TransportHints().tcpNoDelay());
 
     publishStaticTf();
     publishGateMarkers();
