@@ -18,14 +18,13 @@
 //             ~vehicle  path of config/vehicle/flightgoggles.yaml (camera fallback)
 // tf_static   uav/imu -> uav/camera/left; until it is found the FlightGoggles value is used.
 #include <drone_racing/GateEstimateArray.h>
-#include <drone_racing/IRMarkerArray.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <tf2_eigen/tf2_eigen.h>
 #include <tf2_msgs/TFMessage.h>
 #include <tf2_ros/buffer.h>
 #include <visualization_msgs/MarkerArray.h>
 
-#include <deque>
+#include <map>
 #include <memory>
 
 #include "common/lockstep.h"
@@ -117,10 +116,7 @@ class GatePerceptionNode {
   }
 
   void onOdometry(const nav_msgs::Odometry& m) {
-    Odometry o;
-    o.state = fromMsg(m);
-    o.pose_covariance = covarianceFromMsg(m.pose.covariance);  // checked by perception
-    stage_->odometry(o);
+    stage_->odometry({fromMsg(m), covarianceFromMsg(m.pose.covariance)});  // the covariance checked by perception
   }
 
   void lookupBodyToCamera() {

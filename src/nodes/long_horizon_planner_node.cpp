@@ -7,15 +7,9 @@
 //   out: /drone_racing/long_horizon/trajectory, /drone_racing/long_horizon/path,
 //        /drone_racing/long_horizon/waypoints (MarkerArray)
 #include <drone_racing/GateEstimateArray.h>
-#include <drone_racing/PolynomialTrajectory.h>
-#include <nav_msgs/Odometry.h>
-#include <nav_msgs/Path.h>
-#include <ros/ros.h>
 #include <visualization_msgs/MarkerArray.h>
 
-#include <map>
 #include <memory>
-#include <optional>
 
 #include "common/builtin_plugins.h"
 #include "common/lockstep.h"

@@ -4,12 +4,6 @@
 //   params: ~profile (config/profiles/), ~vehicle, ~decimation, ~plugin
 //   in:  /drone_racing/odometry, /drone_racing/long_horizon/trajectory
 //   out: /drone_racing/reference (drone_racing/FlatReference), /drone_racing/short_horizon/path
-#include <drone_racing/FlatReference.h>
-#include <drone_racing/PolynomialTrajectory.h>
-#include <nav_msgs/Odometry.h>
-#include <nav_msgs/Path.h>
-#include <ros/ros.h>
-
 #include <memory>
 
 #include "common/builtin_plugins.h"

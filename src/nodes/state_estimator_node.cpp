@@ -26,7 +26,6 @@
 //                tick, from the inputs the simulator sent up to it, in the order it sent them
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <drone_racing/GateEstimateArray.h>
-#include <drone_racing/IRMarkerArray.h>
 #include <sensor_msgs/Range.h>
 #include <geometry_msgs/PoseWithCovarianceStamped.h>
 #include <rosgraph_msgs/Clock.h>
