@@ -15,14 +15,9 @@
 
 namespace dr {
 
-VehicleState fromMsg(const nav_msgs::Odometry& m) {
-  VehicleState s;
-  s.t = m.header.stamp.toSec();
-  s.p = toEigen(m.pose.pose.position);
-  s.q = toEigen(m.pose.pose.orientation);
-  s.v = toEigen(m.twist.twist.linear);
-  s.w = toEigen(m.twist.twist.angular);
-  return s;
+VehicleState fromMsg(const nav_msgs::Odometry& m) {  // t, p, v, q, w (a unknown: zero)
+  return {m.header.stamp.toSec(), toEigen(m.pose.pose.position), toEigen(m.twist.twist.linear),
+          toEigen(m.pose.pose.orientation), toEigen(m.twist.twist.angular)};
 }
 
 nav_msgs::Odometry toMsg(const VehicleState& s, const std::string& frame, const std::string& child) {
@@ -67,15 +62,8 @@ void addOutline(const std::array<Eigen::Vector3d, 4>& corners, visualization_msg
 }
 
 FlatReference fromMsg(const drone_racing::FlatReference& m) {
-  FlatReference r;
-  r.t = m.header.stamp.toSec();
-  r.p = toEigen(m.position);
-  r.v = toEigen(m.velocity);
-  r.a = toEigen(m.acceleration);
-  r.j = toEigen(m.jerk);
-  r.yaw = m.yaw;
-  r.yaw_rate = m.yaw_rate;
-  return r;
+  return {m.header.stamp.toSec(), toEigen(m.position), toEigen(m.velocity), toEigen(m.acceleration), toEigen(m.jerk),
+          m.yaw, m.yaw_rate};
 }
 
 drone_racing::FlatReference toMsg(const FlatReference& r, const std::string& frame) {
@@ -92,11 +80,7 @@ drone_racing::FlatReference toMsg(const FlatReference& r, const std::string& fra
 }
 
 RateThrustCommand fromMsg(const drone_racing::RateThrust& m) {
-  RateThrustCommand c;
-  c.t = m.header.stamp.toSec();
-  c.rates = toEigen(m.angular_rates);
-  c.thrust = m.thrust.z;
-  return c;
+  return {m.header.stamp.toSec(), toEigen(m.angular_rates), m.thrust.z};
 }
 
 drone_racing::RateThrust toMsg(const RateThrustCommand& c) {
