@@ -59,18 +59,11 @@ struct Stats {
 
 // Nearest-rank percentiles of values in microseconds.
 Stats stats(std::vector<double> v) {
-  Stats s;
-  s.count = v.size();
-  if (v.empty()) return s;
-  s.negative = static_cast<size_t>(std::count_if(v.begin(), v.end(), [](double x) { return x < 0.0; }));
+  if (v.empty()) return {};
+  const auto negative = static_cast<size_t>(std::count_if(v.begin(), v.end(), [](double x) { return x < 0.0; }));
   std::sort(v.begin(), v.end());
   auto rank = [&](double q) { return v[std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5))]; };
-  s.median = rank(0.5);
-  s.p90 = rank(0.9);
-  s.p99 = rank(0.99);
-  s.max = v.back();
-  s.min = v.front();
-  return s;
+  return {v.size(), negative, rank(0.5), rank(0.9), rank(0.99), v.back(), v.front()};
 }
 
 }  // namespace

@@ -200,10 +200,8 @@ class SimBridge {
         std::lock_guard<std::mutex> lock(mutex_);
         session_->takeCommand();  // the command offered last (onCommand), if a new one came
       }
-      if (rtf_ > 0) {  // realtime, or a paced lockstep race
-        auto due = wall_start + std::chrono::duration<double>((sim().steps() + 1) * dt / rtf_);
-        std::this_thread::sleep_until(due);
-      }
+      if (rtf_ > 0)  // realtime, or a paced lockstep race
+        std::this_thread::sleep_until(wall_start + std::chrono::duration<double>((sim().steps() + 1) * dt / rtf_));
       const Simulator::StepOutput out = session_->step();
       {
         std::lock_guard<std::mutex> lock(mutex_);
@@ -496,10 +494,9 @@ class SimBridge {
       r.header.stamp = stamp;
       r.header.frame_id = "uav/imu";
       r.radiation_type = sensor_msgs::Range::INFRARED;
-      // FlightGoggles' convention: negative along -z of uav/imu, -(max + 1) when nothing is hit.
-      r.field_of_view = 0.0f;
+      // FlightGoggles' convention: negative along -z of uav/imu, -(max + 1) when nothing is hit (no field of
+      // view; max_range 0).
       r.min_range = static_cast<float>(-params_.range_max);
-      r.max_range = 0.0f;
       r.range = static_cast<float>(flightgogglesRange(out.range_value, params_.range_max));
       lockstep_->publish(range_pub_, r);
     }
