@@ -91,13 +91,8 @@ class GatePerceptionNode {
 
   void onCameraInfo(const sensor_msgs::CameraInfo& m) {
     if (have_info_) return;
-    CameraIntrinsics c;
-    c.width = static_cast<int>(m.width);
-    c.height = static_cast<int>(m.height);
-    c.fx = m.K[0];
-    c.fy = m.K[4];
-    c.cx = m.K[2];
-    c.cy = m.K[5];
+    // width, height, fx, fy, cx, cy (K = [fx 0 cx; 0 fy cy; 0 0 1])
+    const CameraIntrinsics c{static_cast<int>(m.width), static_cast<int>(m.height), m.K[0], m.K[4], m.K[2], m.K[5]};
     const CameraIntrinsics& cur = perception_->camera();
     auto near = [](double a, double b) { return std::abs(a - b) <= 1e-9 * std::max(1.0, std::abs(b)); };
     if (c.width == cur.width && c.height == cur.height && near(c.fx, cur.fx) && near(c.fy, cur.fy) &&
