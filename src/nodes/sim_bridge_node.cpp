@@ -93,12 +93,11 @@ class SimBridge {
     params_.camera.mislabel_probability = pnh_.param("mislabel_probability", params_.camera.mislabel_probability);
     const auto noise_seed = static_cast<uint64_t>(pnh_.param("noise_seed", 1));
 
-    std::string pose_cfg = pnh_.param<std::string>("pose_sensor", "");
-    if (!pose_cfg.empty()) {
-      YamlFile f = loadConfig(pose_cfg, ConfigKind::Estimator, vehicle.file());
-      pose_sensor_ = std::make_unique<PoseSensor>(PoseSensor::Params::fromYaml(f.child("pose_sensor")),
-                                                  noise_seed + 7);
-    }
+    const std::string pose_cfg = pnh_.param<std::string>("pose_sensor", "");
+    if (!pose_cfg.empty())
+      pose_sensor_ = std::make_unique<PoseSensor>(
+          PoseSensor::Params::fromYaml(loadConfig(pose_cfg, ConfigKind::Estimator, vehicle.file()).child("pose_sensor")),
+          noise_seed + 7);
 
     pacing_ = pnh_.param<std::string>("pacing", "lockstep");
     if (pacing_ != "lockstep" && pacing_ != "realtime")

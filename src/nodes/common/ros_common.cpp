@@ -202,8 +202,7 @@ void applyPriority() {
   std::string failed;  // (Linux keeps both per thread: pid 0 is this one)
   if (nice != 0 && setpriority(PRIO_PROCESS, 0, nice) != 0)
     failed = "nice " + std::to_string(nice) + ": " + std::strerror(errno);
-  sched_param sp{};
-  sp.sched_priority = rt;
+  sched_param sp{rt};
   if (rt > 0 && sched_setscheduler(0, SCHED_FIFO, &sp) != 0 && failed.empty())
     failed = "SCHED_FIFO " + std::to_string(rt) + ": " + std::strerror(errno);
   if (!failed.empty())
