@@ -161,7 +161,7 @@ class GatePerceptionNode {
     visualization_msgs::MarkerArray viz;
     int id = 0;
     for (const GateEstimateView& e : stage_->gates()) {
-      drone_racing::GateEstimate g;
+      drone_racing::GateEstimate& g = arr.gates.emplace_back();
       g.name = e.name;
       g.center = toPoint(e.center);
       for (const auto& c : e.corners) g.corners.push_back(toPoint(c));
@@ -169,7 +169,6 @@ class GatePerceptionNode {
       g.uncertainty = e.uncertainty;
       g.rejected = e.rejected;
       g.last_update = e.last_update > 0 ? ros::Time(e.last_update) : ros::Time(0);
-      arr.gates.push_back(g);
 
       const float grey = e.accepted > 0 ? 0.0f : 0.5f;  // green once measured, grey-green at nominal
       visualization_msgs::Marker mk = worldMarker("gate_estimates", id++, visualization_msgs::Marker::LINE_STRIP,

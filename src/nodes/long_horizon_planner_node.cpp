@@ -73,11 +73,10 @@ class LongHorizonNode {
         gate_drops_.drop("gate " + e.name + " estimate without 4 corners");
         continue;
       }
-      GateEstimateView g;
+      GateEstimateView& g = gates.emplace_back();
       g.name = e.name;
       for (int i = 0; i < 4; ++i) g.corners[i] = toEigen(e.corners[i]);
       g.uncertainty = e.uncertainty;
-      gates.push_back(g);
     }
     const std::vector<std::string> refused = stage_->gates(gates);
     for (const std::string& n : refused) gate_drops_.drop("gate " + n + " estimate not finite or degenerate");

@@ -135,7 +135,7 @@ class StateEstimatorNode {
     arr.header.stamp = m.header.stamp;
     arr.header.frame_id = "world";
     for (const auto& g : f->gates()) {
-      drone_racing::GateEstimate e;
+      drone_racing::GateEstimate& e = arr.gates.emplace_back();
       e.name = g.name;
       Eigen::Vector3d c = Eigen::Vector3d::Zero();
       for (const auto& p : g.corners) {
@@ -146,7 +146,6 @@ class StateEstimatorNode {
       e.accepted = g.accepted;
       e.rejected = g.rejected;
       e.uncertainty = g.std;
-      arr.gates.push_back(e);
     }
     lockstep_->publish(gates_out_, arr);
   }

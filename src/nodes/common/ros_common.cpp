@@ -132,12 +132,11 @@ nav_msgs::Path toPathMsg(const Trajectory& t, double dt, const ros::Time& stamp)
   path.header.stamp = stamp;
   path.header.frame_id = "world";
   for (const FlatReference& r : t.sample(dt, 60.0)) {  // a minute ahead: the hover held after the finish is 1e4 s
-    geometry_msgs::PoseStamped ps;
+    geometry_msgs::PoseStamped& ps = path.poses.emplace_back();
     ps.header = path.header;
     ps.pose.position = toPoint(r.p);
     ps.pose.orientation.z = std::sin(0.5 * r.yaw);
     ps.pose.orientation.w = std::cos(0.5 * r.yaw);
-    path.poses.push_back(ps);
   }
   return path;
 }
