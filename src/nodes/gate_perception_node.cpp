@@ -171,11 +171,10 @@ class GatePerceptionNode {
       g.last_update = e.last_update > 0 ? ros::Time(e.last_update) : ros::Time(0);
 
       const float grey = e.accepted > 0 ? 0.0f : 0.5f;  // green once measured, grey-green at nominal
-      visualization_msgs::Marker mk = worldMarker("gate_estimates", id++, visualization_msgs::Marker::LINE_STRIP,
-                                                  0.05, grey, 1.0f - grey, grey, 1.0f);
+      visualization_msgs::Marker& mk = viz.markers.emplace_back(worldMarker(
+          "gate_estimates", id++, visualization_msgs::Marker::LINE_STRIP, 0.05, grey, 1.0f - grey, grey, 1.0f));
       mk.header.stamp = stamp;
       addOutline(e.corners, &mk);
-      viz.markers.push_back(mk);
     }
     lockstep_->publish(est_out_, arr);
     if (!lockstep_->enabled()) lockstep_->tickDone(stamp);

@@ -116,11 +116,10 @@ class LongHorizonNode {
     }
     if (marker_pub_.getNumSubscribers() > 0) {
       visualization_msgs::MarkerArray ma;
-      visualization_msgs::Marker mk = worldMarker("long_horizon_waypoints", 0, visualization_msgs::Marker::SPHERE_LIST,
-                                                  0.2, 1.0f, 0.5f, 0.0f, 1.0f);
+      visualization_msgs::Marker& mk = ma.markers.emplace_back(worldMarker(
+          "long_horizon_waypoints", 0, visualization_msgs::Marker::SPHERE_LIST, 0.2, 1.0f, 0.5f, 0.0f, 1.0f));
       mk.header.stamp = now;
       for (const Eigen::Vector3d& w : tracker_->waypoints()) mk.points.push_back(toPoint(w));
-      ma.markers.push_back(mk);
       marker_pub_.publish(ma);
     }
   }

@@ -94,10 +94,10 @@ class SimBridge {
     const auto noise_seed = static_cast<uint64_t>(pnh_.param("noise_seed", 1));
 
     const std::string pose_cfg = pnh_.param<std::string>("pose_sensor", "");
-    if (!pose_cfg.empty())
-      pose_sensor_ = std::make_unique<PoseSensor>(
-          PoseSensor::Params::fromYaml(loadConfig(pose_cfg, ConfigKind::Estimator, vehicle.file()).child("pose_sensor")),
-          noise_seed + 7);
+    if (!pose_cfg.empty()) {
+      const YamlFile f = loadConfig(pose_cfg, ConfigKind::Estimator, vehicle.file());
+      pose_sensor_ = std::make_unique<PoseSensor>(PoseSensor::Params::fromYaml(f.child("pose_sensor")), noise_seed + 7);
+    }
 
     pacing_ = pnh_.param<std::string>("pacing", "lockstep");
     if (pacing_ != "lockstep" && pacing_ != "realtime")
@@ -577,12 +577,11 @@ class SimBridge {
       outline(g, is_race(g.name) ? "true_race_gates" : "true_other_gates", 0.1f, 0.9f, 0.2f,
               is_race(g.name) ? 0.12 : 0.06);
     for (const auto& box : sim().frames().boxes()) {
-      visualization_msgs::Marker m = worldMarker("gate_frames", id++, visualization_msgs::Marker::CUBE, 0.0, 0.9f, 0.5f,
-                                                 0.1f, 0.5f);
+      auto& m = arr.markers.emplace_back(
+          worldMarker("gate_frames", id++, visualization_msgs::Marker::CUBE, 0.0, 0.9f, 0.5f, 0.1f, 0.5f));
       m.pose.position = toPoint(box.center);
       m.pose.orientation = toQuaternion(Eigen::Quaterniond(box.axes));
       m.scale = toVector3(2 * box.half);
-      arr.markers.push_back(m);
     }
     gates_pub_.publish(arr);
   }

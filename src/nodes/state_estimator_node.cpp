@@ -118,9 +118,8 @@ class StateEstimatorNode {
     const GateMapParams map = loadGateMapParams(nh);
     std::vector<VioEkf::MapGate> gates;
     for (size_t i = 0; i < map.names.size(); ++i) gates.push_back({map.names[i], map.corners[i], map.bounds[i]});
-    const double t0 = ros::Time::now().toSec();
-    stage_->startVio(CameraIntrinsics::fromYaml(vehicle.child("camera")), defaultBodyToCamera(), gates, t0,
-                     map.start_p, map.start_q);
+    stage_->startVio(CameraIntrinsics::fromYaml(vehicle.child("camera")), defaultBodyToCamera(), gates,
+                     ros::Time::now().toSec(), map.start_p, map.start_q);
     range_max_ = SimParams::fromYaml(vehicle).range_max;
     int uncertain = 0;
     for (const auto& g : gates) uncertain += (g.bound.array() > 0).any() ? 1 : 0;
