@@ -715,7 +715,7 @@ int sim_bridgeMain(int argc, char** argv) {
   ros::init(argc, argv, "sim_bridge", ros::init_options::NoSigintHandler);
   std::signal(SIGINT, onSigint);
   std::signal(SIGTERM, onSigint);
-  runOrDie("sim_bridge", [] { applyPriority(); });
+  runOrDie("sim_bridge", applyPriority);
   ros::NodeHandle nh, pnh("~");
   std::unique_ptr<SimBridge> bridge;
   runOrDie("sim_bridge", [&] { bridge = std::make_unique<SimBridge>(nh, pnh, std::string()); });

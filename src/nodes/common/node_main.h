@@ -17,7 +17,7 @@ namespace dr {
 template <class Node>
 int runNode(int argc, char** argv, const char* name) {
   ros::init(argc, argv, name);
-  runOrDie(name, [] { applyPriority(); });  // before roscpp starts a thread: they all inherit it
+  runOrDie(name, applyPriority);  // before roscpp starts a thread: they all inherit it
   ros::NodeHandle nh, pnh("~");
   std::unique_ptr<Node> node;
   runOrDie(name, [&] { node = std::make_unique<Node>(nh, pnh, std::string()); });
