@@ -52,11 +52,9 @@ class ControllerNode {
                                            std::vector<std::string>{"sim_bridge", "state_estimator",
                                                                     "short_horizon_planner"}, 1.0, name);
     cmd_out_ = lockstep_->advertise<drone_racing::RateThrust>("/uav/input/rateThrust", 10);
-    odom_sub_ = lockstep_->subscribe<nav_msgs::Odometry>("/drone_racing/odometry", "state_estimator",
-                                                         [this](const nav_msgs::Odometry& m) { onOdometry(m); }, 10);
-    ref_sub_ = lockstep_->subscribe<drone_racing::FlatReference>(
-        "/drone_racing/reference", "short_horizon_planner",
-        [this](const drone_racing::FlatReference& m) { onReference(m); }, 10);
+    lockstep_->subscribe("/drone_racing/odometry", "state_estimator", &ControllerNode::onOdometry, this, 10);
+    ref_sub_ = lockstep_->subscribe("/drone_racing/reference", "short_horizon_planner", &ControllerNode::onReference,
+                                    this, 10);
     if (lockstep_->enabled())
       lockstep_->setTickHandler([this](const ros::Time& t) { serveTick(t); });
     else
@@ -289,7 +287,7 @@ class ControllerNode {
   ros::Publisher diag_pub_;
   ros::WallTimer diag_timer_;
   bool have_ref_ = false;
-  ros::Subscriber odom_sub_, ref_sub_;
+  ros::Subscriber ref_sub_;
   ros::ServiceServer reload_srv_;
   std::string kind_, config_path_;
   boost::recursive_mutex dyn_mutex_;

@@ -56,8 +56,7 @@ class GatePerceptionNode {
     marker_pub_ = nh.advertise<visualization_msgs::MarkerArray>("/drone_racing/gate_estimates/markers", 1);
     const std::string source = pnh.param<std::string>("source", "beacons");
     if (source == "vio") {
-      vio_sub_ = lockstep_->subscribe<drone_racing::GateEstimateArray>(
-          "/drone_racing/vio/gates", "state_estimator", [this](const drone_racing::GateEstimateArray& m) { onVio(m); }, 10);
+      lockstep_->subscribe("/drone_racing/vio/gates", "state_estimator", &GatePerceptionNode::onVio, this, 10);
       ROS_INFO("gate_perception_node: %zu race gates, relaying the VIO estimator's joint gates", race.size());
       return;
     }
@@ -67,10 +66,8 @@ class GatePerceptionNode {
     tf_static_sub_ = nh.subscribe<tf2_msgs::TFMessage>("/tf_static", 10, [this](const tf2_msgs::TFMessage::ConstPtr& m) {
       for (const auto& t : m->transforms) tf_buffer_->setTransform(t, "tf_static", true);
     });
-    odom_sub_ = lockstep_->subscribe<nav_msgs::Odometry>("/drone_racing/odometry", "state_estimator",
-                                                         [this](const nav_msgs::Odometry& m) { onOdometry(m); }, 200);
-    beacon_sub_ = lockstep_->subscribe<drone_racing::IRMarkerArray>(
-        "/uav/camera/left/ir_beacons", "sim_bridge", [this](const drone_racing::IRMarkerArray& m) { onBeacons(m); }, 10);
+    lockstep_->subscribe("/drone_racing/odometry", "state_estimator", &GatePerceptionNode::onOdometry, this, 200);
+    lockstep_->subscribe("/uav/camera/left/ir_beacons", "sim_bridge", &GatePerceptionNode::onBeacons, this, 10);
     info_sub_ = nh.subscribe("/uav/camera/left/camera_info", 1, &GatePerceptionNode::onCameraInfo, this);
     ROS_INFO("gate_perception_node: %zu race gates, trust ball %.1f m, alpha %.2f", race.size(),
              params.trust_ball_radius, params.moving_average_alpha);
@@ -182,7 +179,7 @@ class GatePerceptionNode {
   }
 
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
-  ros::Subscriber tf_static_sub_, vio_sub_;
+  ros::Subscriber tf_static_sub_;
   DropCounter vio_drops_{"gate_perception_node VIO gates"};
   std::unique_ptr<PerceptionStage> stage_;
   GatePerception* perception_ = nullptr;  // the stage's
@@ -190,7 +187,7 @@ class GatePerceptionNode {
   std::unique_ptr<Lockstep> lockstep_;
   int est_out_ = 0;
   ros::Publisher marker_pub_;
-  ros::Subscriber beacon_sub_, info_sub_, odom_sub_;
+  ros::Subscriber info_sub_;
 };
 
 }  // namespace dr

@@ -38,11 +38,8 @@ class LongHorizonNode {
     // Latched: an rviz that subscribes after the last re-plan (late start, the race's end) still draws it.
     path_pub_ = nh.advertise<nav_msgs::Path>("/drone_racing/long_horizon/path", 1, true);
     marker_pub_ = nh.advertise<visualization_msgs::MarkerArray>("/drone_racing/long_horizon/waypoints", 1);
-    odom_sub_ = lockstep_->subscribe<nav_msgs::Odometry>("/drone_racing/odometry", "state_estimator",
-                                                         [this](const nav_msgs::Odometry& m) { onOdometry(m); }, 10);
-    gates_sub_ = lockstep_->subscribe<drone_racing::GateEstimateArray>(
-        "/drone_racing/gate_estimates", "gate_perception",
-        [this](const drone_racing::GateEstimateArray& m) { onGates(m); }, 10);
+    lockstep_->subscribe("/drone_racing/odometry", "state_estimator", &LongHorizonNode::onOdometry, this, 10);
+    lockstep_->subscribe("/drone_racing/gate_estimates", "gate_perception", &LongHorizonNode::onGates, this, 10);
     if (lockstep_->enabled())
       lockstep_->setTickHandler([this](const ros::Time& t) { onTick(t); });
     else
@@ -132,7 +129,6 @@ class LongHorizonNode {
   std::unique_ptr<Lockstep> lockstep_;
   int traj_out_ = 0;
   ros::Publisher path_pub_, marker_pub_;
-  ros::Subscriber odom_sub_, gates_sub_;
   ros::Timer timer_;
   ros::Time last_path_;
 };

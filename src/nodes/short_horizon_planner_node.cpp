@@ -36,11 +36,9 @@ class ShortHorizonNode {
                                                                     "state_estimator"}, 1.0, name);
     ref_out_ = lockstep_->advertise<drone_racing::FlatReference>("/drone_racing/reference", 10);
     path_pub_ = nh.advertise<nav_msgs::Path>("/drone_racing/short_horizon/path", 1);
-    long_sub_ = lockstep_->subscribe<drone_racing::PolynomialTrajectory>(
-        "/drone_racing/long_horizon/trajectory", "long_horizon_planner",
-        [this](const drone_racing::PolynomialTrajectory& m) { onLong(m); }, 2);
-    odom_sub_ = lockstep_->subscribe<nav_msgs::Odometry>("/drone_racing/odometry", "state_estimator",
-                                                         [this](const nav_msgs::Odometry& m) { onOdometry(m); }, 10);
+    lockstep_->subscribe("/drone_racing/long_horizon/trajectory", "long_horizon_planner",
+                         &ShortHorizonNode::onLong, this, 2);
+    lockstep_->subscribe("/drone_racing/odometry", "state_estimator", &ShortHorizonNode::onOdometry, this, 10);
   }
 
  private:
@@ -94,7 +92,6 @@ class ShortHorizonNode {
   std::unique_ptr<Lockstep> lockstep_;
   int ref_out_ = 0;
   ros::Publisher path_pub_;
-  ros::Subscriber long_sub_, odom_sub_;
   ros::Time last_path_;
   int decimation_ = 1;
   double dt_ = 1.0 / 960.0;

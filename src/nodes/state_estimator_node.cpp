@@ -57,17 +57,15 @@ class StateEstimatorNode {
     lockstep_ = std::make_unique<Lockstep>(nh, pnh.param("lockstep", false), std::vector<std::string>{"sim_bridge"}, 1.0, name);
     odom_out_ = lockstep_->advertise<nav_msgs::Odometry>("/drone_racing/odometry", 100);
     diag_pub_ = nh.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10);
-    imu_sub_ = lockstep_->subscribe<sensor_msgs::Imu>("/uav/sensors/imu", "sim_bridge",
-                                                      [this](const sensor_msgs::Imu& m) { onImu(m); }, 200);
+    lockstep_->subscribe("/uav/sensors/imu", "sim_bridge", &StateEstimatorNode::onImu, this, 200);
     const bool ekf = params.mode == StateEstimatorParams::Mode::Ekf;
     const bool vio = params.mode == StateEstimatorParams::Mode::Vio;
     if (vio) {
       startVio(vehicle);
       gates_out_ = lockstep_->advertise<drone_racing::GateEstimateArray>("/drone_racing/vio/gates", 10);
-      beacon_sub_ = lockstep_->subscribe<drone_racing::IRMarkerArray>(
-          "/uav/camera/left/ir_beacons", "sim_bridge", [this](const drone_racing::IRMarkerArray& m) { onBeacons(m); }, 10);
-      range_sub_ = lockstep_->subscribe<sensor_msgs::Range>(
-          "/uav/sensors/downward_laser_rangefinder", "sim_bridge", [this](const sensor_msgs::Range& m) { onRange(m); }, 10);
+      lockstep_->subscribe("/uav/camera/left/ir_beacons", "sim_bridge", &StateEstimatorNode::onBeacons, this, 10);
+      lockstep_->subscribe("/uav/sensors/downward_laser_rangefinder", "sim_bridge", &StateEstimatorNode::onRange, this,
+                           10);
     } else if (ekf) {
       // The start pose: a pose source without the simulator's (e.g. motion capture) starts at its first pose; a
       // malformed one refuses to start (loadStartPose).
@@ -84,12 +82,9 @@ class StateEstimatorNode {
         loadStartPose(nh, &p0, &q0);
         stage_->startEkf(p0, q0);
       }
-      pose_sub_ = lockstep_->subscribe<geometry_msgs::PoseWithCovarianceStamped>(
-          "/uav/sensors/pose", "sim_bridge",
-          [this](const geometry_msgs::PoseWithCovarianceStamped& m) { onPoseSensor(m); }, 100);
+      lockstep_->subscribe("/uav/sensors/pose", "sim_bridge", &StateEstimatorNode::onPoseSensor, this, 100);
     } else if (pose_source_ == "odometry") {
-      pose_sub_ = lockstep_->subscribe<nav_msgs::Odometry>("/uav/ground_truth/odometry", "sim_bridge",
-                                                           [this](const nav_msgs::Odometry& m) { onTruth(m); }, 200);
+      lockstep_->subscribe("/uav/ground_truth/odometry", "sim_bridge", &StateEstimatorNode::onTruth, this, 200);
     } else {
       if (lockstep_->enabled())
         ROS_WARN("state_estimator_node: pose from tf is outside the lockstep chain: the race is not repeatable");
@@ -270,7 +265,6 @@ class StateEstimatorNode {
   ros::Publisher diag_pub_;
   std::unique_ptr<Lockstep> lockstep_;
   int odom_out_ = 0;
-  ros::Subscriber imu_sub_, pose_sub_, beacon_sub_, range_sub_;
   int gates_out_ = 0;
   double range_max_ = 20.0;
   ros::Timer watchdog_;

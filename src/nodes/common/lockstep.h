@@ -46,7 +46,8 @@ class Lockstep {
            const std::string& self = "");
   bool enabled() const { return enabled_; }
 
-  // A lockstep input from `from` (one of the upstream nodes; "" = any of them).
+  // A lockstep input from `from` (one of the upstream nodes; "" = any of them). The Lockstep keeps the
+  // subscription; the one returned is for its queries (getNumPublishers).
   template <class M>
   ros::Subscriber subscribe(const std::string& topic, const std::string& from,
                             const std::function<void(const M&)>& cb, uint32_t queue = 100) {
@@ -65,6 +66,13 @@ class Lockstep {
     };
     return subs_.emplace_back(nh_.subscribe<M>(name, enabled_ ? 100000 : queue, f, ros::VoidConstPtr(),
                                                ros::TransportHints().tcpNoDelay()));
+  }
+
+  // The same with obj's member function f as the callback.
+  template <class M, class T>
+  ros::Subscriber subscribe(const std::string& topic, const std::string& from, void (T::*f)(const M&), T* obj,
+                            uint32_t queue = 100) {
+    return subscribe<M>(topic, from, [f, obj](const M& m) { (obj->*f)(m); }, queue);
   }
 
   // A lockstep output; publish with publish(index, msg) so that the tick lists it.
