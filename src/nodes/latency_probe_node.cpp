@@ -202,9 +202,7 @@ class LatencyProbe {
   }
   void onReference(const drone_racing::FlatReference& m) { record(&references_, m.header.stamp, nowNs()); }
   void onCommand(const drone_racing::RateThrust& m) { record(&commands_, m.header.stamp, nowNs()); }
-  void onStatus(const drone_racing::RaceStatus& m) {
-    if (m.finished) finished_ = true;
-  }
+  void onStatus(const drone_racing::RaceStatus& m) { if (m.finished) finished_ = true; }
 
   std::string out_, raw_;
   std::vector<ros::Subscriber> subs_;

@@ -1,6 +1,7 @@
 #include "common/lockstep.h"
 
 #include <algorithm>
+#include <optional>
 
 #include "common/ros_common.h"
 
@@ -105,14 +106,12 @@ void Lockstep::advance() {
     for (Upstream& u : upstream_)
       while (!u.ticks.empty() && last_handled_ >= 0 && u.ticks.front()->header.stamp.toSec() <= last_handled_)
         dispatchFront(u);
-    bool any = false;
-    ros::Time target;
+    std::optional<ros::Time> earliest;  // the earliest tick waiting
     for (const Upstream& u : upstream_)
-      if (!u.ticks.empty() && (!any || u.ticks.front()->header.stamp < target)) {
-        target = u.ticks.front()->header.stamp;
-        any = true;
-      }
-    if (!any) break;
+      if (!u.ticks.empty() && (!earliest || u.ticks.front()->header.stamp < *earliest))
+        earliest = u.ticks.front()->header.stamp;
+    if (!earliest) break;
+    const ros::Time target = *earliest;
     bool ok = true;
     for (const Upstream& u : upstream_) {
       if (lost_.count(u.name)) continue;
