@@ -261,7 +261,7 @@ GateMapParams loadGateMapParams(ros::NodeHandle& nh) {
     if (name.find('/') != std::string::npos) continue;
     g.names.push_back(name);
     g.corners.push_back(gateCornersParam(nh, k));
-    Eigen::Vector4d b = Eigen::Vector4d::Zero();
+    Eigen::Vector4d& b = g.bounds.emplace_back(Eigen::Vector4d::Zero());
     const std::string bkey = "/uav/" + name + "/perturbation_bound";
     XmlRpc::XmlRpcValue v;
     if (nh.getParam(bkey, v)) {
@@ -271,7 +271,6 @@ GateMapParams loadGateMapParams(ros::NodeHandle& nh) {
           xmlNumber(v[2], bkey) * M_PI / 180.0;
       if (!b.allFinite() || (b.array() < 0).any()) throw ConfigError("rosparam " + bkey + ": bounds must be >= 0");
     }
-    g.bounds.push_back(b);
   }
   if (g.names.empty()) throw ConfigError("no rosparam /uav/<gate>/nominal_location: the gate map is empty");
   loadStartPose(nh, &g.start_p, &g.start_q);
@@ -295,12 +294,11 @@ std::vector<MarkerPixel> markersFromMsg(const drone_racing::IRMarkerArray& m) {
   std::vector<MarkerPixel> markers;
   markers.reserve(m.markers.size());
   for (const auto& k : m.markers) {
-    MarkerPixel p{k.landmarkID.data, 0, Eigen::Vector2d(k.x, k.y)};
+    MarkerPixel& p = markers.emplace_back(MarkerPixel{k.landmarkID.data, 0, Eigen::Vector2d(k.x, k.y)});
     try {
       p.id = std::stoi(k.markerID.data);
     } catch (const std::exception&) {  // not a number: id 0
     }
-    markers.push_back(p);
   }
   return markers;
 }
