@@ -25,12 +25,11 @@
 #include <dynamic_reconfigure/server.h>
 #include <std_srvs/Empty.h>
 
-#include <algorithm>
 #include <cmath>
-#include <optional>
-#include <limits>
 #include <memory>
+#include <optional>
 #include <string>
+#include <utility>
 
 #include "common/builtin_plugins.h"
 #include "common/lockstep.h"
@@ -53,11 +52,9 @@ class ControllerNode {
                                            std::vector<std::string>{"sim_bridge", "state_estimator",
                                                                     "short_horizon_planner"}, 1.0, name);
     cmd_out_ = lockstep_->advertise<drone_racing::RateThrust>("/uav/input/rateThrust", 10);
-    odom_sub_ = lockstep_->subscribe<nav_msgs::Odometry>("/drone_racing/odometry", "state_estimator",
-                                                         [this](const nav_msgs::Odometry& m) { onOdometry(m); }, 10);
-    ref_sub_ = lockstep_->subscribe<drone_racing::FlatReference>(
-        "/drone_racing/reference", "short_horizon_planner",
-        [this](const drone_racing::FlatReference& m) { onReference(m); }, 10);
+    lockstep_->subscribe("/drone_racing/odometry", "state_estimator", &ControllerNode::onOdometry, this, 10);
+    ref_sub_ = lockstep_->subscribe("/drone_racing/reference", "short_horizon_planner", &ControllerNode::onReference,
+                                    this, 10);
     if (lockstep_->enabled())
       lockstep_->setTickHandler([this](const ros::Time& t) { serveTick(t); });
     else
@@ -175,11 +172,8 @@ class ControllerNode {
     stage_->reference(fromMsg(m));
     have_ref_ = true;
     if (lockstep_->enabled()) return;
-    if (pending_ && stage_->lastReference().t >= pending_->header.stamp.toSec() - 1e-6) {
-      const nav_msgs::Odometry o = *pending_;
-      pending_.reset();
-      serve(o);
-    }
+    if (pending_ && stage_->lastReference().t >= pending_->header.stamp.toSec() - 1e-6)
+      serve(*std::exchange(pending_, std::nullopt));
   }
 
   bool onGrid(double t) const { return onControlGrid(t, dt_, decimation_); }
@@ -191,11 +185,7 @@ class ControllerNode {
       latest_ = m;
       return;
     }
-    if (pending_) {
-      const nav_msgs::Odometry o = *pending_;
-      pending_.reset();
-      serve(o);
-    }
+    if (pending_) serve(*std::exchange(pending_, std::nullopt));
     if (have_ref_ && isValid(s) && stage_->lastReference().t < s.t - 1e-6 && ref_sub_.getNumPublishers() > 0) {
       pending_ = m;
       return;
@@ -297,7 +287,7 @@ class ControllerNode {
   ros::Publisher diag_pub_;
   ros::WallTimer diag_timer_;
   bool have_ref_ = false;
-  ros::Subscriber odom_sub_, ref_sub_;
+  ros::Subscriber ref_sub_;
   ros::ServiceServer reload_srv_;
   std::string kind_, config_path_;
   boost::recursive_mutex dyn_mutex_;

@@ -18,14 +18,13 @@
 //             ~vehicle  path of config/vehicle/flightgoggles.yaml (camera fallback)
 // tf_static   uav/imu -> uav/camera/left; until it is found the FlightGoggles value is used.
 #include <drone_racing/GateEstimateArray.h>
-#include <drone_racing/IRMarkerArray.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <tf2_eigen/tf2_eigen.h>
 #include <tf2_msgs/TFMessage.h>
 #include <tf2_ros/buffer.h>
 #include <visualization_msgs/MarkerArray.h>
 
-#include <deque>
+#include <map>
 #include <memory>
 
 #include "common/lockstep.h"
@@ -57,8 +56,7 @@ class GatePerceptionNode {
     marker_pub_ = nh.advertise<visualization_msgs::MarkerArray>("/drone_racing/gate_estimates/markers", 1);
     const std::string source = pnh.param<std::string>("source", "beacons");
     if (source == "vio") {
-      vio_sub_ = lockstep_->subscribe<drone_racing::GateEstimateArray>(
-          "/drone_racing/vio/gates", "state_estimator", [this](const drone_racing::GateEstimateArray& m) { onVio(m); }, 10);
+      lockstep_->subscribe("/drone_racing/vio/gates", "state_estimator", &GatePerceptionNode::onVio, this, 10);
       ROS_INFO("gate_perception_node: %zu race gates, relaying the VIO estimator's joint gates", race.size());
       return;
     }
@@ -68,10 +66,8 @@ class GatePerceptionNode {
     tf_static_sub_ = nh.subscribe<tf2_msgs::TFMessage>("/tf_static", 10, [this](const tf2_msgs::TFMessage::ConstPtr& m) {
       for (const auto& t : m->transforms) tf_buffer_->setTransform(t, "tf_static", true);
     });
-    odom_sub_ = lockstep_->subscribe<nav_msgs::Odometry>("/drone_racing/odometry", "state_estimator",
-                                                         [this](const nav_msgs::Odometry& m) { onOdometry(m); }, 200);
-    beacon_sub_ = lockstep_->subscribe<drone_racing::IRMarkerArray>(
-        "/uav/camera/left/ir_beacons", "sim_bridge", [this](const drone_racing::IRMarkerArray& m) { onBeacons(m); }, 10);
+    lockstep_->subscribe("/drone_racing/odometry", "state_estimator", &GatePerceptionNode::onOdometry, this, 200);
+    lockstep_->subscribe("/uav/camera/left/ir_beacons", "sim_bridge", &GatePerceptionNode::onBeacons, this, 10);
     info_sub_ = nh.subscribe("/uav/camera/left/camera_info", 1, &GatePerceptionNode::onCameraInfo, this);
     ROS_INFO("gate_perception_node: %zu race gates, trust ball %.1f m, alpha %.2f", race.size(),
              params.trust_ball_radius, params.moving_average_alpha);
@@ -92,13 +88,8 @@ class GatePerceptionNode {
 
   void onCameraInfo(const sensor_msgs::CameraInfo& m) {
     if (have_info_) return;
-    CameraIntrinsics c;
-    c.width = static_cast<int>(m.width);
-    c.height = static_cast<int>(m.height);
-    c.fx = m.K[0];
-    c.fy = m.K[4];
-    c.cx = m.K[2];
-    c.cy = m.K[5];
+    // width, height, fx, fy, cx, cy (K = [fx 0 cx; 0 fy cy; 0 0 1])
+    const CameraIntrinsics c{static_cast<int>(m.width), static_cast<int>(m.height), m.K[0], m.K[4], m.K[2], m.K[5]};
     const CameraIntrinsics& cur = perception_->camera();
     auto near = [](double a, double b) { return std::abs(a - b) <= 1e-9 * std::max(1.0, std::abs(b)); };
     if (c.width == cur.width && c.height == cur.height && near(c.fx, cur.fx) && near(c.fy, cur.fy) &&
@@ -117,10 +108,7 @@ class GatePerceptionNode {
   }
 
   void onOdometry(const nav_msgs::Odometry& m) {
-    Odometry o;
-    o.state = fromMsg(m);
-    o.pose_covariance = covarianceFromMsg(m.pose.covariance);  // checked by perception
-    stage_->odometry(o);
+    stage_->odometry({fromMsg(m), covarianceFromMsg(m.pose.covariance)});  // the covariance checked by perception
   }
 
   void lookupBodyToCamera() {
@@ -170,7 +158,7 @@ class GatePerceptionNode {
     visualization_msgs::MarkerArray viz;
     int id = 0;
     for (const GateEstimateView& e : stage_->gates()) {
-      drone_racing::GateEstimate g;
+      drone_racing::GateEstimate& g = arr.gates.emplace_back();
       g.name = e.name;
       g.center = toPoint(e.center);
       for (const auto& c : e.corners) g.corners.push_back(toPoint(c));
@@ -178,14 +166,12 @@ class GatePerceptionNode {
       g.uncertainty = e.uncertainty;
       g.rejected = e.rejected;
       g.last_update = e.last_update > 0 ? ros::Time(e.last_update) : ros::Time(0);
-      arr.gates.push_back(g);
 
       const float grey = e.accepted > 0 ? 0.0f : 0.5f;  // green once measured, grey-green at nominal
-      visualization_msgs::Marker mk = worldMarker("gate_estimates", id++, visualization_msgs::Marker::LINE_STRIP,
-                                                  0.05, grey, 1.0f - grey, grey, 1.0f);
+      visualization_msgs::Marker& mk = viz.markers.emplace_back(worldMarker(
+          "gate_estimates", id++, visualization_msgs::Marker::LINE_STRIP, 0.05, grey, 1.0f - grey, grey, 1.0f));
       mk.header.stamp = stamp;
       addOutline(e.corners, &mk);
-      viz.markers.push_back(mk);
     }
     lockstep_->publish(est_out_, arr);
     if (!lockstep_->enabled()) lockstep_->tickDone(stamp);
@@ -193,7 +179,7 @@ class GatePerceptionNode {
   }
 
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
-  ros::Subscriber tf_static_sub_, vio_sub_;
+  ros::Subscriber tf_static_sub_;
   DropCounter vio_drops_{"gate_perception_node VIO gates"};
   std::unique_ptr<PerceptionStage> stage_;
   GatePerception* perception_ = nullptr;  // the stage's
@@ -201,7 +187,7 @@ class GatePerceptionNode {
   std::unique_ptr<Lockstep> lockstep_;
   int est_out_ = 0;
   ros::Publisher marker_pub_;
-  ros::Subscriber beacon_sub_, info_sub_, odom_sub_;
+  ros::Subscriber info_sub_;
 };
 
 }  // namespace dr

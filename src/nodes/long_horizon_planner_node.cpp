@@ -7,15 +7,9 @@
 //   out: /drone_racing/long_horizon/trajectory, /drone_racing/long_horizon/path,
 //        /drone_racing/long_horizon/waypoints (MarkerArray)
 #include <drone_racing/GateEstimateArray.h>
-#include <drone_racing/PolynomialTrajectory.h>
-#include <nav_msgs/Odometry.h>
-#include <nav_msgs/Path.h>
-#include <ros/ros.h>
 #include <visualization_msgs/MarkerArray.h>
 
-#include <map>
 #include <memory>
-#include <optional>
 
 #include "common/builtin_plugins.h"
 #include "common/lockstep.h"
@@ -44,11 +38,8 @@ class LongHorizonNode {
     // Latched: an rviz that subscribes after the last re-plan (late start, the race's end) still draws it.
     path_pub_ = nh.advertise<nav_msgs::Path>("/drone_racing/long_horizon/path", 1, true);
     marker_pub_ = nh.advertise<visualization_msgs::MarkerArray>("/drone_racing/long_horizon/waypoints", 1);
-    odom_sub_ = lockstep_->subscribe<nav_msgs::Odometry>("/drone_racing/odometry", "state_estimator",
-                                                         [this](const nav_msgs::Odometry& m) { onOdometry(m); }, 10);
-    gates_sub_ = lockstep_->subscribe<drone_racing::GateEstimateArray>(
-        "/drone_racing/gate_estimates", "gate_perception",
-        [this](const drone_racing::GateEstimateArray& m) { onGates(m); }, 10);
+    lockstep_->subscribe("/drone_racing/odometry", "state_estimator", &LongHorizonNode::onOdometry, this, 10);
+    lockstep_->subscribe("/drone_racing/gate_estimates", "gate_perception", &LongHorizonNode::onGates, this, 10);
     if (lockstep_->enabled())
       lockstep_->setTickHandler([this](const ros::Time& t) { onTick(t); });
     else
@@ -79,11 +70,10 @@ class LongHorizonNode {
         gate_drops_.drop("gate " + e.name + " estimate without 4 corners");
         continue;
       }
-      GateEstimateView g;
+      GateEstimateView& g = gates.emplace_back();
       g.name = e.name;
       for (int i = 0; i < 4; ++i) g.corners[i] = toEigen(e.corners[i]);
       g.uncertainty = e.uncertainty;
-      gates.push_back(g);
     }
     const std::vector<std::string> refused = stage_->gates(gates);
     for (const std::string& n : refused) gate_drops_.drop("gate " + n + " estimate not finite or degenerate");
@@ -123,11 +113,10 @@ class LongHorizonNode {
     }
     if (marker_pub_.getNumSubscribers() > 0) {
       visualization_msgs::MarkerArray ma;
-      visualization_msgs::Marker mk = worldMarker("long_horizon_waypoints", 0, visualization_msgs::Marker::SPHERE_LIST,
-                                                  0.2, 1.0f, 0.5f, 0.0f, 1.0f);
+      visualization_msgs::Marker& mk = ma.markers.emplace_back(worldMarker(
+          "long_horizon_waypoints", 0, visualization_msgs::Marker::SPHERE_LIST, 0.2, 1.0f, 0.5f, 0.0f, 1.0f));
       mk.header.stamp = now;
       for (const Eigen::Vector3d& w : tracker_->waypoints()) mk.points.push_back(toPoint(w));
-      ma.markers.push_back(mk);
       marker_pub_.publish(ma);
     }
   }
@@ -140,7 +129,6 @@ class LongHorizonNode {
   std::unique_ptr<Lockstep> lockstep_;
   int traj_out_ = 0;
   ros::Publisher path_pub_, marker_pub_;
-  ros::Subscriber odom_sub_, gates_sub_;
   ros::Timer timer_;
   ros::Time last_path_;
 };

@@ -6,13 +6,9 @@
 // Either way it watches the racing nodes' ticks (~lockstep_nodes): a node that is gone or falls behind is
 // reported on /diagnostics and in results.yaml (nodes:).
 #include <diagnostic_msgs/DiagnosticArray.h>
-#include <pluginlib/class_list_macros.hpp>
-#include <drone_racing/IRMarkerArray.h>
 #include <drone_racing/RaceStatus.h>
-#include <drone_racing/RateThrust.h>
 #include <geometry_msgs/PoseWithCovarianceStamped.h>
 #include <geometry_msgs/TransformStamped.h>
-#include <nav_msgs/Odometry.h>
 #include <rosgraph_msgs/Clock.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Imu.h>
@@ -97,11 +93,10 @@ class SimBridge {
     params_.camera.mislabel_probability = pnh_.param("mislabel_probability", params_.camera.mislabel_probability);
     const auto noise_seed = static_cast<uint64_t>(pnh_.param("noise_seed", 1));
 
-    std::string pose_cfg = pnh_.param<std::string>("pose_sensor", "");
+    const std::string pose_cfg = pnh_.param<std::string>("pose_sensor", "");
     if (!pose_cfg.empty()) {
-      YamlFile f = loadConfig(pose_cfg, ConfigKind::Estimator, vehicle.file());
-      pose_sensor_ = std::make_unique<PoseSensor>(PoseSensor::Params::fromYaml(f.child("pose_sensor")),
-                                                  noise_seed + 7);
+      const YamlFile f = loadConfig(pose_cfg, ConfigKind::Estimator, vehicle.file());
+      pose_sensor_ = std::make_unique<PoseSensor>(PoseSensor::Params::fromYaml(f.child("pose_sensor")), noise_seed + 7);
     }
 
     pacing_ = pnh_.param<std::string>("pacing", "lockstep");
@@ -156,19 +151,15 @@ class SimBridge {
     status_pub_ = lockstep_->advertise<drone_racing::RaceStatus>("/drone_racing/race_status", 10, true);
     diag_pub_ = nh_.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10);
     nodes.insert(nodes.end(), followers.begin(), followers.end());
-    for (const std::string& n : nodes) {
+    for (const std::string& n : nodes)
       watched_[n].sub = nh_.subscribe<drone_racing::LockstepTick>(
           lockstepTopic(n), 1000, [this, n](const drone_racing::LockstepTick::ConstPtr& m) { onNodeTick(n, *m); });
-    }
     for (const std::string& n : followers) watched_[n].follower = true;
     gates_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("/drone_racing/sim/gates", 1, true);
     vehicle_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("/drone_racing/sim/vehicle", 10);
-    // (A boost::function of the event: a bare lambda would bind to the shared_ptr overload, which has no
-    // publisher name.)
-    const boost::function<void(const ros::MessageEvent<drone_racing::RateThrust const>&)> on_command =
-        [this](const ros::MessageEvent<drone_racing::RateThrust const>& e) { onCommand(e); };
-    cmd_sub_ = nh_.subscribe<drone_racing::RateThrust>("/uav/input/rateThrust", 100, on_command, ros::VoidConstPtr(),
-                                                       ros::TransportHints().tcpNoDelay());
+    // (onCommand takes the message event: its publisher's name.)
+    cmd_sub_ =
+        nh_.subscribe("/uav/input/rateThrust", 100, &SimBridge::onCommand, this, ros::TransportHints().tcpNoDelay());
 
     publishStaticTf();
     publishGateMarkers();
@@ -208,10 +199,8 @@ class SimBridge {
         std::lock_guard<std::mutex> lock(mutex_);
         session_->takeCommand();  // the command offered last (onCommand), if a new one came
       }
-      if (rtf_ > 0) {  // realtime, or a paced lockstep race
-        auto due = wall_start + std::chrono::duration<double>((sim().steps() + 1) * dt / rtf_);
-        std::this_thread::sleep_until(due);
-      }
+      if (rtf_ > 0)  // realtime, or a paced lockstep race
+        std::this_thread::sleep_until(wall_start + std::chrono::duration<double>((sim().steps() + 1) * dt / rtf_));
       const Simulator::StepOutput out = session_->step();
       {
         std::lock_guard<std::mutex> lock(mutex_);
@@ -449,14 +438,13 @@ class SimBridge {
     clock.clock = stamp;
     lockstep_->publish(clock_pub_, clock);
     const auto& s = sim().quadrotor().state();
-    geometry_msgs::TransformStamped tf;
+    tf2_msgs::TFMessage tfs;  // /tf as tf2_ros's broadcaster sends it, but listed in the tick (a recorder gets all)
+    geometry_msgs::TransformStamped& tf = tfs.transforms.emplace_back();
     tf.header.stamp = stamp;
     tf.header.frame_id = "world";
     tf.child_frame_id = "uav/imu";
     tf.transform.translation = toVector3(s.p);
     tf.transform.rotation = toQuaternion(s.q);
-    tf2_msgs::TFMessage tfs;  // /tf as tf2_ros's broadcaster sends it, but listed in the tick (a recorder gets all)
-    tfs.transforms.push_back(tf);
     if (with_tf) lockstep_->publish(tf_pub_, tfs);
     lockstep_->publish(truth_pub_, toMsg(sim().truthState(), "world", "uav/imu"));
   }
@@ -491,13 +479,11 @@ class SimBridge {
       arr.header.stamp = rendered;
       arr.header.frame_id = "uav/camera/left";
       for (const auto& m : out.markers) {
-        drone_racing::IRMarker mk;
+        drone_racing::IRMarker& mk = arr.markers.emplace_back();
         mk.landmarkID.data = m.gate;
         mk.markerID.data = std::to_string(m.id);
         mk.x = static_cast<float>(m.px.x());
         mk.y = static_cast<float>(m.px.y());
-        mk.z = 0.0f;
-        arr.markers.push_back(mk);
       }
       lockstep_->publish(beacons_pub_, arr);
       lockstep_->publish(info_pub_, cameraInfo(rendered));
@@ -507,10 +493,9 @@ class SimBridge {
       r.header.stamp = stamp;
       r.header.frame_id = "uav/imu";
       r.radiation_type = sensor_msgs::Range::INFRARED;
-      // FlightGoggles' convention: negative along -z of uav/imu, -(max + 1) when nothing is hit.
-      r.field_of_view = 0.0f;
+      // FlightGoggles' convention: negative along -z of uav/imu, -(max + 1) when nothing is hit (no field of
+      // view; max_range 0).
       r.min_range = static_cast<float>(-params_.range_max);
-      r.max_range = 0.0f;
       r.range = static_cast<float>(flightgogglesRange(out.range_value, params_.range_max));
       lockstep_->publish(range_pub_, r);
     }
@@ -592,12 +577,11 @@ class SimBridge {
       outline(g, is_race(g.name) ? "true_race_gates" : "true_other_gates", 0.1f, 0.9f, 0.2f,
               is_race(g.name) ? 0.12 : 0.06);
     for (const auto& box : sim().frames().boxes()) {
-      visualization_msgs::Marker m = worldMarker("gate_frames", id++, visualization_msgs::Marker::CUBE, 0.0, 0.9f, 0.5f,
-                                                 0.1f, 0.5f);
+      auto& m = arr.markers.emplace_back(
+          worldMarker("gate_frames", id++, visualization_msgs::Marker::CUBE, 0.0, 0.9f, 0.5f, 0.1f, 0.5f));
       m.pose.position = toPoint(box.center);
       m.pose.orientation = toQuaternion(Eigen::Quaterniond(box.axes));
       m.scale = toVector3(2 * box.half);
-      arr.markers.push_back(m);
     }
     gates_pub_.publish(arr);
   }
@@ -724,16 +708,14 @@ class SimBridge {
 };
 
 }  // namespace
-}  // namespace dr
 
-namespace dr {
 // As a process: our own SIGINT handler, so that when roslaunch ends the race (a required node died)
 // results.yaml is still written (outcome interrupted, the lost node named).
 int sim_bridgeMain(int argc, char** argv) {
   ros::init(argc, argv, "sim_bridge", ros::init_options::NoSigintHandler);
   std::signal(SIGINT, onSigint);
   std::signal(SIGTERM, onSigint);
-  runOrDie("sim_bridge", [] { applyPriority(); });
+  runOrDie("sim_bridge", applyPriority);
   ros::NodeHandle nh, pnh("~");
   std::unique_ptr<SimBridge> bridge;
   runOrDie("sim_bridge", [&] { bridge = std::make_unique<SimBridge>(nh, pnh, std::string()); });

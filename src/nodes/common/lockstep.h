@@ -26,7 +26,6 @@
 #include <deque>
 #include <functional>
 #include <map>
-#include <memory>
 #include <set>
 #include <string>
 #include <vector>
@@ -47,7 +46,8 @@ class Lockstep {
            const std::string& self = "");
   bool enabled() const { return enabled_; }
 
-  // A lockstep input from `from` (one of the upstream nodes; "" = any of them).
+  // A lockstep input from `from` (one of the upstream nodes; "" = any of them). The Lockstep keeps the
+  // subscription; the one returned is for its queries (getNumPublishers).
   template <class M>
   ros::Subscriber subscribe(const std::string& topic, const std::string& from,
                             const std::function<void(const M&)>& cb, uint32_t queue = 100) {
@@ -64,10 +64,15 @@ class Lockstep {
       queues_[name].push_back([cb, m] { cb(*m); });
       advance();
     };
-    ros::Subscriber s = nh_.subscribe<M>(name, enabled_ ? 100000 : queue, f, ros::VoidConstPtr(),
-                                         ros::TransportHints().tcpNoDelay());
-    subs_.push_back(s);
-    return s;
+    return subs_.emplace_back(nh_.subscribe<M>(name, enabled_ ? 100000 : queue, f, ros::VoidConstPtr(),
+                                               ros::TransportHints().tcpNoDelay()));
+  }
+
+  // The same with obj's member function f as the callback.
+  template <class M, class T>
+  ros::Subscriber subscribe(const std::string& topic, const std::string& from, void (T::*f)(const M&), T* obj,
+                            uint32_t queue = 100) {
+    return subscribe<M>(topic, from, [f, obj](const M& m) { (obj->*f)(m); }, queue);
   }
 
   // A lockstep output; publish with publish(index, msg) so that the tick lists it.
@@ -113,7 +118,7 @@ class Lockstep {
   void onTick(size_t u, const drone_racing::LockstepTick::ConstPtr& m);
   void advance();
   bool complete(const Upstream& u) const;  // every message of its front tick has arrived
-  void dispatch(const drone_racing::LockstepTick& tick);
+  void dispatchFront(Upstream& u);  // hands over the messages its front tick lists, then drops that tick
   void flush(const std::string& node);  // hand over everything queued from a lost node
   void checkReady(const ros::WallTimerEvent&);
   void checkTimeout(const ros::WallTimerEvent&);

@@ -15,14 +15,9 @@
 
 namespace dr {
 
-VehicleState fromMsg(const nav_msgs::Odometry& m) {
-  VehicleState s;
-  s.t = m.header.stamp.toSec();
-  s.p = toEigen(m.pose.pose.position);
-  s.q = toEigen(m.pose.pose.orientation);
-  s.v = toEigen(m.twist.twist.linear);
-  s.w = toEigen(m.twist.twist.angular);
-  return s;
+VehicleState fromMsg(const nav_msgs::Odometry& m) {  // t, p, v, q, w (a unknown: zero)
+  return {m.header.stamp.toSec(), toEigen(m.pose.pose.position), toEigen(m.twist.twist.linear),
+          toEigen(m.pose.pose.orientation), toEigen(m.twist.twist.angular)};
 }
 
 nav_msgs::Odometry toMsg(const VehicleState& s, const std::string& frame, const std::string& child) {
@@ -67,15 +62,8 @@ void addOutline(const std::array<Eigen::Vector3d, 4>& corners, visualization_msg
 }
 
 FlatReference fromMsg(const drone_racing::FlatReference& m) {
-  FlatReference r;
-  r.t = m.header.stamp.toSec();
-  r.p = toEigen(m.position);
-  r.v = toEigen(m.velocity);
-  r.a = toEigen(m.acceleration);
-  r.j = toEigen(m.jerk);
-  r.yaw = m.yaw;
-  r.yaw_rate = m.yaw_rate;
-  return r;
+  return {m.header.stamp.toSec(), toEigen(m.position), toEigen(m.velocity), toEigen(m.acceleration), toEigen(m.jerk),
+          m.yaw, m.yaw_rate};
 }
 
 drone_racing::FlatReference toMsg(const FlatReference& r, const std::string& frame) {
@@ -92,11 +80,7 @@ drone_racing::FlatReference toMsg(const FlatReference& r, const std::string& fra
 }
 
 RateThrustCommand fromMsg(const drone_racing::RateThrust& m) {
-  RateThrustCommand c;
-  c.t = m.header.stamp.toSec();
-  c.rates = toEigen(m.angular_rates);
-  c.thrust = m.thrust.z;
-  return c;
+  return {m.header.stamp.toSec(), toEigen(m.angular_rates), m.thrust.z};
 }
 
 drone_racing::RateThrust toMsg(const RateThrustCommand& c) {
@@ -148,14 +132,11 @@ nav_msgs::Path toPathMsg(const Trajectory& t, double dt, const ros::Time& stamp)
   path.header.stamp = stamp;
   path.header.frame_id = "world";
   for (const FlatReference& r : t.sample(dt, 60.0)) {  // a minute ahead: the hover held after the finish is 1e4 s
-    geometry_msgs::PoseStamped ps;
+    geometry_msgs::PoseStamped& ps = path.poses.emplace_back();
     ps.header = path.header;
-    ps.pose.position.x = r.p.x();
-    ps.pose.position.y = r.p.y();
-    ps.pose.position.z = r.p.z();
+    ps.pose.position = toPoint(r.p);
     ps.pose.orientation.z = std::sin(0.5 * r.yaw);
     ps.pose.orientation.w = std::cos(0.5 * r.yaw);
-    path.poses.push_back(ps);
   }
   return path;
 }
@@ -220,8 +201,7 @@ void applyPriority() {
   std::string failed;  // (Linux keeps both per thread: pid 0 is this one)
   if (nice != 0 && setpriority(PRIO_PROCESS, 0, nice) != 0)
     failed = "nice " + std::to_string(nice) + ": " + std::strerror(errno);
-  sched_param sp{};
-  sp.sched_priority = rt;
+  sched_param sp{rt};
   if (rt > 0 && sched_setscheduler(0, SCHED_FIFO, &sp) != 0 && failed.empty())
     failed = "SCHED_FIFO " + std::to_string(rt) + ": " + std::strerror(errno);
   if (!failed.empty())
@@ -281,7 +261,7 @@ GateMapParams loadGateMapParams(ros::NodeHandle& nh) {
     if (name.find('/') != std::string::npos) continue;
     g.names.push_back(name);
     g.corners.push_back(gateCornersParam(nh, k));
-    Eigen::Vector4d b = Eigen::Vector4d::Zero();
+    Eigen::Vector4d& b = g.bounds.emplace_back(Eigen::Vector4d::Zero());
     const std::string bkey = "/uav/" + name + "/perturbation_bound";
     XmlRpc::XmlRpcValue v;
     if (nh.getParam(bkey, v)) {
@@ -291,7 +271,6 @@ GateMapParams loadGateMapParams(ros::NodeHandle& nh) {
           xmlNumber(v[2], bkey) * M_PI / 180.0;
       if (!b.allFinite() || (b.array() < 0).any()) throw ConfigError("rosparam " + bkey + ": bounds must be >= 0");
     }
-    g.bounds.push_back(b);
   }
   if (g.names.empty()) throw ConfigError("no rosparam /uav/<gate>/nominal_location: the gate map is empty");
   loadStartPose(nh, &g.start_p, &g.start_q);
@@ -315,15 +294,11 @@ std::vector<MarkerPixel> markersFromMsg(const drone_racing::IRMarkerArray& m) {
   std::vector<MarkerPixel> markers;
   markers.reserve(m.markers.size());
   for (const auto& k : m.markers) {
-    MarkerPixel p;
-    p.gate = k.landmarkID.data;
+    MarkerPixel& p = markers.emplace_back(MarkerPixel{k.landmarkID.data, 0, Eigen::Vector2d(k.x, k.y)});
     try {
       p.id = std::stoi(k.markerID.data);
-    } catch (const std::exception&) {
-      p.id = 0;
+    } catch (const std::exception&) {  // not a number: id 0
     }
-    p.px = Eigen::Vector2d(k.x, k.y);
-    markers.push_back(p);
   }
   return markers;
 }
