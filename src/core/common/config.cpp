@@ -141,8 +141,7 @@ YamlFile YamlFile::child(const std::string& key) const {
 std::vector<std::string> YamlFile::keys() const {
   std::vector<std::string> out;
   if (!node_.IsMap()) return out;
-  for (const auto& kv : node_) out.push_back(kv.first.Scalar());  // keys are scalars (checkKeys)
-  for (const auto& k : out) ask(k);
+  for (const auto& kv : node_) ask(out.emplace_back(kv.first.Scalar()));  // keys are scalars (checkKeys)
   return out;
 }
 
@@ -200,23 +199,13 @@ double YamlFile::getDouble(const std::string& key, double min, double max) const
   return v;
 }
 
-double YamlFile::getDouble(const std::string& key, double def, double min, double max) const {
-  return has(key) ? getDouble(key, min, max) : def;
-}
-
 int YamlFile::getInt(const std::string& key, int min, int max) const {
   const int v = as<int>(*this, key, get(key), "value", "an integer");
   checkRange(*this, key, v, std::to_string(v), min, max);
   return v;
 }
 
-int YamlFile::getInt(const std::string& key, int def, int min, int max) const {
-  return has(key) ? getInt(key, min, max) : def;
-}
-
 bool YamlFile::getBool(const std::string& key) const { return as<bool>(*this, key, get(key), "value", "true/false"); }
-
-bool YamlFile::getBool(const std::string& key, bool def) const { return has(key) ? getBool(key) : def; }
 
 std::string YamlFile::getString(const std::string& key) const {
   YAML::Node n = get(key);
@@ -224,22 +213,12 @@ std::string YamlFile::getString(const std::string& key) const {
   return n.as<std::string>();
 }
 
-std::string YamlFile::getString(const std::string& key, const std::string& def) const {
-  return has(key) ? getString(key) : def;
-}
-
 std::string YamlFile::getEnum(const std::string& key, const std::vector<std::string>& allowed) const {
-  std::string v = getString(key);
-  for (const auto& a : allowed)
-    if (a == v) return v;
+  const std::string v = getString(key);
+  if (std::find(allowed.begin(), allowed.end(), v) != allowed.end()) return v;
   std::string list;
   for (const auto& a : allowed) list += (list.empty() ? "" : " | ") + a;
   fail(key, "value '" + v + "' is not one of " + list);
-}
-
-std::string YamlFile::getEnum(const std::string& key, const std::string& def,
-                              const std::vector<std::string>& allowed) const {
-  return has(key) ? getEnum(key, allowed) : def;
 }
 
 std::vector<double> YamlFile::getDoubles(const std::string& key, size_t count) const {
@@ -268,8 +247,7 @@ std::vector<std::string> YamlFile::getStrings(const std::string& key) const {
 }
 
 Eigen::Vector3d YamlFile::getVector3(const std::string& key) const {
-  auto v = getDoubles(key, 3);
-  return Eigen::Vector3d(v[0], v[1], v[2]);
+  return Eigen::Vector3d(getDoubles(key, 3).data());
 }
 
 }  // namespace dr

@@ -31,19 +31,24 @@ class YamlFile {
   YamlFile child(const std::string& key) const;  // throws if missing / not a map
   std::vector<std::string> keys() const;
 
-  // Required scalars, checked against an inclusive range (and finiteness).
+  // Required scalars, checked against an inclusive range (and finiteness); with a default `def`, optional.
   double getDouble(const std::string& key, double min, double max) const;
-  double getDouble(const std::string& key, double def, double min, double max) const;  // optional
+  double getDouble(const std::string& key, double def, double min, double max) const {
+    return has(key) ? getDouble(key, min, max) : def;
+  }
   int getInt(const std::string& key, int min, int max) const;
-  int getInt(const std::string& key, int def, int min, int max) const;
+  int getInt(const std::string& key, int def, int min, int max) const { return has(key) ? getInt(key, min, max) : def; }
   bool getBool(const std::string& key) const;
-  bool getBool(const std::string& key, bool def) const;
+  bool getBool(const std::string& key, bool def) const { return has(key) ? getBool(key) : def; }
   std::string getString(const std::string& key) const;
-  std::string getString(const std::string& key, const std::string& def) const;
+  std::string getString(const std::string& key, const std::string& def) const {
+    return has(key) ? getString(key) : def;
+  }
   // One of a fixed set of words.
   std::string getEnum(const std::string& key, const std::vector<std::string>& allowed) const;
-  std::string getEnum(const std::string& key, const std::string& def,
-                      const std::vector<std::string>& allowed) const;
+  std::string getEnum(const std::string& key, const std::string& def, const std::vector<std::string>& allowed) const {
+    return has(key) ? getEnum(key, allowed) : def;
+  }
   std::vector<double> getDoubles(const std::string& key, size_t count) const;  // count 0 = any
   std::vector<std::string> getStrings(const std::string& key) const;
   Eigen::Vector3d getVector3(const std::string& key) const;
