@@ -1,6 +1,5 @@
 #include "common/gate_corners.h"
 
-#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -12,14 +11,8 @@ std::array<int, 4> cyclicOrder(const Corners4& c) {
   int diag = 1;
   for (int k = 2; k < 4; ++k)
     if ((c[k] - c[0]).squaredNorm() > (c[diag] - c[0]).squaredNorm()) diag = k;
-  std::array<int, 4> o{0, 0, diag, 0};
-  int j = 1;
-  for (int k = 1; k < 4; ++k)
-    if (k != diag) {
-      o[j] = k;
-      j = 3;
-    }
-  return o;
+  const int a = diag == 1 ? 2 : 1;  // the other two, in index order (1 + 2 + 3 = 6)
+  return {0, a, diag, 6 - diag - a};
 }
 
 std::string checkGateCorners(const Corners4& c) {
@@ -63,13 +56,11 @@ Corners4 readGateCorners(const YamlFile& gate, const std::string& key) {
     if (!n[k].IsSequence() || n[k].size() != 3)
       gate.fail(key, "corner " + std::to_string(k) + " is not [x, y, z]: '" + YamlFile::show(n[k]) + "'");
     for (size_t i = 0; i < 3; ++i) {
-      double v = NAN;
       try {
-        v = n[k][i].as<double>();
+        c[k](i) = n[k][i].as<double>();
       } catch (const YAML::Exception&) {
         gate.fail(key, "corner " + std::to_string(k) + " value '" + YamlFile::show(n[k][i]) + "' is not a number");
       }
-      c[k](i) = v;
     }
   }
   const std::string why = checkGateCorners(c);
