@@ -37,8 +37,6 @@ class PixelNoise {
   bool addView(const CameraIntrinsics& camera, const std::vector<Eigen::Vector3d>& points_camera,
                const std::vector<Eigen::Vector2d>& pixels);
   double variance() const;  // px^2 per coordinate
-  long views() const { return views_; }
-  const PixelNoiseParams& params() const { return params_; }
 
  private:
   PixelNoiseParams params_;
