@@ -9,23 +9,15 @@
 
 namespace dr {
 
-StateEstimatorParams::Mode StateEstimatorParams::parseMode(const std::string& s) {
-  if (s == "pose_differencing") return Mode::PoseDifferencing;
-  if (s == "ekf") return Mode::Ekf;
-  if (s == "vio") return Mode::Vio;
-  throw std::invalid_argument("estimator mode '" + s + "' is not one of pose_differencing, ekf, vio");
-}
-
 StateEstimatorParams StateEstimatorParams::fromYaml(const YamlFile& file, const YamlFile& vehicle,
                                                     const std::string& mode) {
   StateEstimatorParams p;
   const YamlFile y = file.child("state_estimator");
   const std::string m = mode.empty() ? y.getEnum("mode", {"pose_differencing", "ekf", "vio"}) : mode;
-  try {
-    p.mode = parseMode(m);
-  } catch (const std::invalid_argument& e) {
-    throw ConfigError(y.where("mode") + ": " + e.what());
-  }
+  if (m == "pose_differencing") p.mode = Mode::PoseDifferencing;
+  else if (m == "ekf") p.mode = Mode::Ekf;
+  else if (m == "vio") p.mode = Mode::Vio;
+  else throw ConfigError(y.where("mode") + ": estimator mode '" + m + "' is not one of pose_differencing, ekf, vio");
   p.stale_timeout = y.getDouble("stale_timeout", 1e-3, 10.0);
 
   const YamlFile d = y.child("pose_differencing");
@@ -188,14 +180,12 @@ bool StateEstimator::onPose(double t, const Eigen::Vector3d& p, const Eigen::Qua
     }
   } else {
     const double dt = t - last_pose_t_;
+    const Eigen::Vector3d predicted = x_ + v_ * dt, r = p - predicted;
     // (Re)start with no velocity after a gap, or when the pose jumped faster than anything flies.
-    if (!have_pose_ || dt > params_.max_pose_gap || (p - (x_ + v_ * dt)).norm() > kMaxPoseSpeed * dt) {
-      x_ = p;  // (re)start: no velocity information yet
+    if (!have_pose_ || dt > params_.max_pose_gap || r.norm() > kMaxPoseSpeed * dt) {
+      x_ = p;
       v_.setZero();
-    } else {
-      // alpha-beta filter on the position, per axis (the velocity is the filtered pose change).
-      const Eigen::Vector3d predicted = x_ + v_ * dt;
-      const Eigen::Vector3d r = p - predicted;
+    } else {  // alpha-beta filter on the position, per axis (the velocity is the filtered pose change)
       x_ = predicted + params_.alpha * r;
       v_ += (params_.beta / dt) * r;
     }
@@ -269,10 +259,7 @@ StateEstimator::Mat6 StateEstimator::poseCovariance() const {
   Mat6 c = Mat6::Zero();
   if ((params_.mode == Params::Mode::Ekf && ekf_.initialized()) || vio_) {
     const Eigen::Matrix<double, 15, 15> P = covariance();
-    c.topLeftCorner<3, 3>() = P.block<3, 3>(0, 0);
-    c.topRightCorner<3, 3>() = P.block<3, 3>(0, 6);
-    c.bottomLeftCorner<3, 3>() = P.block<3, 3>(6, 0);
-    c.bottomRightCorner<3, 3>() = P.block<3, 3>(6, 6);
+    c << P.block<3, 3>(0, 0), P.block<3, 3>(0, 6), P.block<3, 3>(6, 0), P.block<3, 3>(6, 6);
   } else {
     c.topLeftCorner<3, 3>().diagonal().setConstant(params_.position_std * params_.position_std);
     c.bottomRightCorner<3, 3>().diagonal().setConstant(params_.attitude_std * params_.attitude_std);

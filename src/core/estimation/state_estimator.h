@@ -56,7 +56,6 @@ struct StateEstimatorParams {
   // process noise, gravity). `mode` overrides the file's mode if not empty.
   static StateEstimatorParams fromYaml(const YamlFile& estimator, const YamlFile& vehicle,
                                        const std::string& mode = "");
-  static Mode parseMode(const std::string& s);  // throws std::invalid_argument
 };
 
 class StateEstimator {
