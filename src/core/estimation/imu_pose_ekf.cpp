@@ -15,12 +15,8 @@ void ImuPoseEkf::propagate(const State& s, double t_next, State* o) const {
   *o = s;
   o->t = t_next;
   if (!s.has_imu || dt <= 0) return;  // no sample yet: hold (vehicle at rest before arming)
-  ImuNoise n;
-  n.accel_variance = params_.accel_variance;
-  n.gyro_variance = params_.gyro_variance;
-  n.velocity_noise = params_.linear_process_noise;
-  n.accel_bias_walk = params_.accel_bias_walk;
-  n.gyro_bias_walk = params_.gyro_bias_walk;
+  const ImuNoise n{params_.accel_variance, params_.gyro_variance, params_.linear_process_noise,
+                   params_.accel_bias_walk, params_.gyro_bias_walk};
   const ImuStep st = imuStep(s.p, s.v, s.q, s.ba, s.bg, s.f, s.w, dt, params_.gravity, n);
   o->p = st.p;
   o->v = st.v;
@@ -112,8 +108,7 @@ bool ImuPoseEkf::onPose(double t, const Eigen::Vector3d& p, const Eigen::Quatern
     s.P.block<3, 3>(3, 3).diagonal().setConstant(std::pow(params_.init_velocity_std, 2));
     s.P.block<3, 3>(9, 9).diagonal().setConstant(std::pow(params_.init_accel_bias_std, 2));
     s.P.block<3, 3>(12, 12).diagonal().setConstant(std::pow(params_.init_gyro_bias_std, 2));
-    buffer_.clear();
-    buffer_.push_back(s);
+    buffer_.assign(1, s);
     return true;
   }
   size_t i = buffer_.size() - 1;

@@ -66,8 +66,7 @@ void VioEkf::initialize(double t, const Eigen::Vector3d& p, const Eigen::Quatern
     if (landmarks_[i].index >= 0)
       for (int k = 0; k < kGate; ++k)
         n.P(landmarks_[i].index + k, landmarks_[i].index + k) = std::pow(params_.gate_prior_scale * map_[i].bound[k], 2);
-  buffer_.clear();
-  buffer_.push_back(n);
+  buffer_.assign(1, n);
   diverged_ = false;
   divergence_.clear();
   failed_frames_ = 0;
@@ -301,13 +300,12 @@ bool VioEkf::onMarkers(double t, const std::vector<MarkerPixel>& markers, std::s
   bool reset = false;
   const double var = pixelStd() * pixelStd();  // this frame's: its views are samples for the next frames
   for (size_t g = 0; g < map_.size(); ++g) {
-    auto& ms = by_gate[g];
-    if (ms.empty()) continue;
+    const auto& ms = by_gate[g];
     // A duplicated id (a mislabelled marker of another gate): neither copy is trusted.
     std::vector<const MarkerPixel*> unique;
     for (const MarkerPixel* m : ms) {
-      const int n = static_cast<int>(std::count_if(ms.begin(), ms.end(), [&](const MarkerPixel* o) { return o->id == m->id; }));
-      if (n == 1) unique.push_back(m);
+      const auto same = [&](const MarkerPixel* o) { return o->id == m->id; };
+      if (std::count_if(ms.begin(), ms.end(), same) == 1) unique.push_back(m);
       else ++stats_.markers_ignored;
     }
     const Landmark& l = landmarks_[g];
