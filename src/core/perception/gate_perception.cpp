@@ -16,19 +16,13 @@ namespace dr {
 namespace {
 // Gauss-Newton on the reprojection error (rigidFit). OpenCV's solvePnPRefineLM does the same but costs ~300 us
 // for 4 points (generic projectPoints Jacobians); this is ~2 us.
-void refinePose(const CameraIntrinsics& cam, const std::vector<cv::Point3d>& object,
-                const std::vector<cv::Point2d>& image, cv::Mat* rvec, cv::Mat* tvec) {
+void refinePose(const CameraIntrinsics& cam, const std::vector<Eigen::Vector3d>& X,
+                const std::vector<Eigen::Vector2d>& px, cv::Mat* rvec, cv::Mat* tvec) {
   cv::Mat Rcv;
   cv::Rodrigues(*rvec, Rcv);
   Eigen::Matrix3d R;
   cv::cv2eigen(Rcv, R);
   Eigen::Vector3d t(tvec->at<double>(0), tvec->at<double>(1), tvec->at<double>(2));
-  std::vector<Eigen::Vector3d> X;
-  std::vector<Eigen::Vector2d> px;
-  for (size_t i = 0; i < object.size(); ++i) {
-    X.emplace_back(object[i].x, object[i].y, object[i].z);
-    px.emplace_back(image[i].x, image[i].y);
-  }
   if (!R.allFinite() || !t.allFinite() || !std::isfinite(rigidFit(cam, X, px, &R, &t))) return;
   cv::eigen2cv(R, Rcv);
   cv::Rodrigues(Rcv, *rvec);
@@ -58,10 +52,8 @@ GatePerceptionParams GatePerceptionParams::fromYaml(const YamlFile& file) {
   p.max_prior_angle = y.getDouble("max_prior_angle_deg", 0.0, 180.0) * kDeg;
   p.refine = y.getBool("refine");
   using F = GatePerceptionParams::Filter;
-  if (y.has("filter")) {
-    const std::string filter = y.getEnum("filter", {"moving_average", "kalman", "reprojection"});
-    p.filter = filter == "kalman" ? F::Kalman : filter == "reprojection" ? F::Reprojection : F::MovingAverage;
-  }
+  const std::string filter = y.getEnum("filter", "moving_average", {"moving_average", "kalman", "reprojection"});
+  p.filter = filter == "kalman" ? F::Kalman : filter == "reprojection" ? F::Reprojection : F::MovingAverage;
   // The selected filter's keys are required; the others' default (a test or tool may switch filters).
   const bool rep = p.filter == F::Reprojection, kal = p.filter == F::Kalman;
   auto num = [&](const char* key, bool needed, double* v, double lo, double hi, double unit = 1.0) {
@@ -188,8 +180,12 @@ bool GatePerception::measure(const std::string& name, const std::vector<MarkerPi
   // id-matched model points: corner offsets in the gate frame (world axes at nominal).
   std::vector<cv::Point3d> object;
   std::vector<cv::Point2d> image;
+  std::vector<Eigen::Vector3d> X;  // the same, as Eigen
+  std::vector<Eigen::Vector2d> px;
   for (const MarkerPixel& m : markers) {
     const Eigen::Vector3d& o = gate.offsets[m.id - 1];
+    X.push_back(o);
+    px.push_back(m.px);
     object.emplace_back(o.x(), o.y(), o.z());
     image.emplace_back(m.px.x(), m.px.y());
   }
@@ -212,6 +208,7 @@ bool GatePerception::measure(const std::string& name, const std::vector<MarkerPi
   bool found = false;
   double best_score = std::numeric_limits<double>::infinity();
   std::string last_reason = "PnP found no solution";
+  auto reject = [&](const std::string& reason) { last_reason = reason; };
   auto consider = [&](const cv::Mat& rvec, const cv::Mat& tvec) {
     cv::Mat Rcv;
     cv::Rodrigues(rvec, Rcv);
@@ -223,30 +220,20 @@ bool GatePerception::measure(const std::string& name, const std::vector<MarkerPi
     double sq = 0.0;
     bool behind = false;
     for (int i = 0; i < n; ++i) {
-      const Eigen::Vector3d pc = R_cg * Eigen::Vector3d(object[i].x, object[i].y, object[i].z) + t_cg;
+      const Eigen::Vector3d pc = R_cg * X[i] + t_cg;
       if (pc.z() < params_.min_depth) behind = true;
-      sq += (camera_.project(pc) - Eigen::Vector2d(image[i].x, image[i].y)).squaredNorm();
+      sq += (camera_.project(pc) - px[i]).squaredNorm();
     }
-    if (behind) {
-      last_reason = "solution behind the camera";
-      return;
-    }
+    if (behind) return reject("solution behind the camera");
     const double rms = std::sqrt(sq / n);
-    if (n >= 4 && rms > params_.max_reprojection_error) {
-      last_reason = "reprojection error " + std::to_string(rms) + " px";
-      return;
-    }
+    if (n >= 4 && rms > params_.max_reprojection_error)
+      return reject("reprojection error " + std::to_string(rms) + " px");
     const Eigen::Matrix3d R_wg = T_wc.linear() * R_cg;
     const double tilt = std::acos(std::clamp(R_wg(2, 2), -1.0, 1.0));  // of the gate's up axis: 0 when upright
-    if (tilt > params_.max_tilt) {
-      last_reason = "gate tilted " + std::to_string(tilt / kDeg) + " deg";
-      return;
-    }
+    if (tilt > params_.max_tilt) return reject("gate tilted " + std::to_string(tilt / kDeg) + " deg");
     const double angle = Eigen::AngleAxisd(R_prior.transpose() * R_wg).angle();
-    if (angle > params_.max_prior_angle) {
-      last_reason = "solution " + std::to_string(angle / kDeg) + " deg from the prior orientation";
-      return;
-    }
+    if (angle > params_.max_prior_angle)
+      return reject("solution " + std::to_string(angle / kDeg) + " deg from the prior orientation");
     // 4 markers: the lowest reprojection error wins (IPPE's two solutions are a mirror pair;
     // choosing by the prior picks the mirror whenever the truth is turned from the prior).
     // 3 markers: every P3P solution reprojects exactly, so the one closest to the prior wins.
@@ -264,7 +251,7 @@ bool GatePerception::measure(const std::string& name, const std::vector<MarkerPi
   for (size_t s = 0; s < rvecs.size(); ++s) {
     // IPPE minimises an algebraic (homography) error; a few Levenberg-Marquardt steps on the
     // reprojection error make it the maximum-likelihood pose under pixel noise.
-    if (n >= 4 && params_.refine) refinePose(camera_, object, image, &rvecs[s], &tvecs[s]);
+    if (n >= 4 && params_.refine) refinePose(camera_, X, px, &rvecs[s], &tvecs[s]);
     consider(rvecs[s], tvecs[s]);
   }
   if (!found && n >= 4) {
@@ -304,15 +291,9 @@ void GatePerception::update(double t, const std::vector<MarkerPixel>& markers, c
   // Group by gate; drop markers of gates not on the course, bad ids and duplicate ids.
   std::map<std::string, std::vector<MarkerPixel>> by_gate;
   for (const MarkerPixel& m : markers) {
-    if (!gates_.count(m.gate)) {
-      ++stats_.ignored_markers;
-      continue;
-    }
-    if (m.id < 1 || m.id > 4 || !m.px.allFinite()) {
-      ++stats_.malformed_markers;
-      continue;
-    }
-    by_gate[m.gate].push_back(m);
+    if (!gates_.count(m.gate)) ++stats_.ignored_markers;
+    else if (m.id < 1 || m.id > 4 || !m.px.allFinite()) ++stats_.malformed_markers;
+    else by_gate[m.gate].push_back(m);
   }
   for (auto& [name, ms] : by_gate) {
     std::vector<MarkerPixel> unique;  // two markers that claim one corner: neither is trusted
@@ -338,13 +319,10 @@ void GatePerception::update(double t, const std::vector<MarkerPixel>& markers, c
       ++stats_.skipped_gates;
       continue;
     }
+    // PnP, then the trust ball (sec. 6.2), written so that a NaN distance fails it.
     GateMeasurement z;
-    if (!measure(name, unique, T_world_camera, &z)) {
-      ++e.rejected;
-      continue;
-    }
-    // Trust ball (sec. 6.2), written so that a NaN distance fails it.
-    if (!z.center.allFinite() || !std::isfinite(z.yaw) || !((z.center - e.center).norm() <= params_.trust_ball_radius)) {
+    if (!measure(name, unique, T_world_camera, &z) || !z.center.allFinite() || !std::isfinite(z.yaw) ||
+        !((z.center - e.center).norm() <= params_.trust_ball_radius)) {
       ++e.rejected;
       continue;
     }
@@ -442,9 +420,8 @@ bool GatePerception::updateReprojection(Estimate* e, const Gate& g, const std::v
     double best_score = 1.0;
     if (use.size() >= 3 && static_cast<int>(use.size()) - 1 >= params_.min_markers) {
       for (size_t drop = 0; drop < use.size(); ++drop) {
-        std::vector<int> sub;
-        for (size_t i = 0; i < use.size(); ++i)
-          if (i != drop) sub.push_back(use[i]);
+        std::vector<int> sub = use;
+        sub.erase(sub.begin() + static_cast<long>(drop));
         const double score = test(sub);
         if (score <= best_score) best_score = score, best = sub;
       }
