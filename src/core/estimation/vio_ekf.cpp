@@ -289,11 +289,8 @@ bool VioEkf::onMarkers(double t, const std::vector<MarkerPixel>& markers, std::s
   std::vector<std::vector<const MarkerPixel*>> by_gate(map_.size());
   for (const MarkerPixel& m : markers) {
     auto it = by_name_.find(m.gate);
-    if (it == by_name_.end() || m.id < 1 || m.id > 4 || !m.px.allFinite()) {
-      ++stats_.markers_ignored;
-      continue;
-    }
-    by_gate[it->second].push_back(&m);
+    if (it == by_name_.end() || m.id < 1 || m.id > 4 || !m.px.allFinite()) ++stats_.markers_ignored;
+    else by_gate[it->second].push_back(&m);
   }
   Node s = buffer_[i];
   int tried = 0, used = 0;
