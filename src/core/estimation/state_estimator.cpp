@@ -150,10 +150,6 @@ bool StateEstimator::onImu(double t, const Eigen::Vector3d& f, const Eigen::Vect
   return true;
 }
 
-bool StateEstimator::onPose(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
-  return onPose(t, p, q, Mat6::Zero());
-}
-
 bool StateEstimator::onPose(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q, const Mat6& cov) {
   const bool bad = !insideArena(p) || !q.coeffs().allFinite() || q.norm() < 0.5 || q.norm() > 2.0 || !cov.allFinite();
   const StreamClock::Verdict verdict = bad ? StreamClock::Verdict::Reject : pose_clock_.check(t);

@@ -67,10 +67,9 @@ class StateEstimator {
 
   // Inputs; bad ones (not finite, not newer) are dropped and counted. Returns false if dropped.
   bool onImu(double t, const Eigen::Vector3d& accel_body, const Eigen::Vector3d& gyro_body);
-  bool onPose(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q);
-  // With the sensor's covariance of [position (world), attitude (body rotation vector)];
-  // an all-zero matrix means "not given" (the configured stds are used).
-  bool onPose(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q, const Mat6& covariance);
+  // covariance: the sensor's, of [position (world), attitude (body rotation vector)]; all zero (the default)
+  // means "not given" (the configured stds are used).
+  bool onPose(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q, const Mat6& covariance = Mat6::Zero());
 
   // vio: the camera, the gate map (nominal corners and perturbation bounds) and the start pose at rest.
   void startVio(const CameraIntrinsics& camera, const Eigen::Isometry3d& T_body_camera,

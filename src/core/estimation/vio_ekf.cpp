@@ -336,11 +336,9 @@ bool VioEkf::onMarkers(double t, const std::vector<MarkerPixel>& markers, std::s
     for (size_t k = 0; k < subsets.size(); ++k) {
       if (!linearize(s, static_cast<int>(g), subsets[k], &r, &H)) continue;
       const double q = nis(s, r, H, var) / chi2Quantile999(static_cast<int>(r.size()));  // clamps to 8 dof
-      if (!(q <= params_.chi2_scale)) continue;
-      if (best < 0 || q < best) {
-        best = q;
-        best_k = k;
-      }
+      if (!(q <= params_.chi2_scale) || (best >= 0 && q >= best)) continue;
+      best = q;
+      best_k = k;
       if (k == 0) break;  // all markers pass: use them all
     }
     const size_t best_n = subsets[best_k].size();
@@ -424,12 +422,8 @@ void VioEkf::checkHealth() {
 }
 
 std::vector<VioEkf::GateState> VioEkf::gates() const {
-  std::vector<GateState> out;
-  for (size_t i = 0; i < map_.size(); ++i) {
-    GateState g;
-    gate(map_[i].name, &g);
-    out.push_back(g);
-  }
+  std::vector<GateState> out(map_.size());
+  for (size_t i = 0; i < map_.size(); ++i) gate(map_[i].name, &out[i]);
   return out;
 }
 
