@@ -53,10 +53,8 @@ void VioEkf::initialize(double t, const Eigen::Vector3d& p, const Eigen::Quatern
   n.p = p;
   n.v = v;
   n.q = q.normalized();
-  n.ba.setZero();
-  n.bg.setZero();
+  n.ba = n.bg = n.w = Eigen::Vector3d::Zero();
   n.f = Eigen::Vector3d(0, 0, params_.gravity);
-  n.w.setZero();
   n.g = Eigen::VectorXd::Zero(dim_ - kDrone);
   n.P = Eigen::MatrixXd::Zero(dim_, dim_);
   const double stds[5] = {params_.init_position_std, params_.init_velocity_std, params_.init_attitude_std,

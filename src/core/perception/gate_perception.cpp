@@ -444,20 +444,17 @@ bool GatePerception::updateReprojection(Estimate* e, const Gate& g, const std::v
   Eigen::Vector3d c = e->center;
   Eigen::Matrix3d R = e->rotation;
   // Re-linearised until a step moves it by less than 1 nm (near-exact pixels fix a gate to well under a micrometre).
-  bool converged = false;
-  for (int it = 0; it < 10 && !converged; ++it) {
-    c = e->center + dx.head<3>();
-    R = expq(dx.tail<3>()).toRotationMatrix() * e->rotation;
+  for (int it = 0; it < 10; ++it) {
     Eigen::MatrixXd S;
     if (!residuals(c, R, use, &S)) return false;
     K = S.ldlt().solve(H * P).transpose();  // P H' S^-1
     const Vec6 next = K * (r + H * dx);
     const double step = (next - dx).norm();
     dx = next;
-    converged = step < 1e-9;
+    c = e->center + dx.head<3>();
+    R = expq(dx.tail<3>()).toRotationMatrix() * e->rotation;
+    if (step < 1e-9) break;
   }
-  c = e->center + dx.head<3>();
-  R = expq(dx.tail<3>()).toRotationMatrix() * e->rotation;
   // Joseph form: a covariance whatever the rounding of K (near-exact pixels make S ill-conditioned).
   const Mat6 IKH = Mat6::Identity() - K * H;
   Mat6 P_new = IKH * P * IKH.transpose() + K * noise * K.transpose();
