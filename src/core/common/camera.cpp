@@ -13,11 +13,7 @@ CameraIntrinsics CameraIntrinsics::fromYaml(const YamlFile& y) {
   return c;
 }
 
-Eigen::Matrix3d CameraIntrinsics::K() const {
-  Eigen::Matrix3d k;
-  k << fx, 0, cx, 0, fy, cy, 0, 0, 1;
-  return k;
-}
+Eigen::Matrix3d CameraIntrinsics::K() const { return (Eigen::Matrix3d() << fx, 0, cx, 0, fy, cy, 0, 0, 1).finished(); }
 
 Eigen::Vector2d CameraIntrinsics::project(const Eigen::Vector3d& p) const {
   return {fx * p.x() / p.z() + cx, fy * p.y() / p.z() + cy};
@@ -25,9 +21,8 @@ Eigen::Vector2d CameraIntrinsics::project(const Eigen::Vector3d& p) const {
 
 Eigen::Matrix<double, 2, 3> CameraIntrinsics::projectJacobian(const Eigen::Vector3d& p) const {
   const double iz = 1.0 / p.z();
-  Eigen::Matrix<double, 2, 3> J;
-  J << fx * iz, 0, -fx * p.x() * iz * iz, 0, fy * iz, -fy * p.y() * iz * iz;
-  return J;
+  return (Eigen::Matrix<double, 2, 3>() << fx * iz, 0, -fx * p.x() * iz * iz, 0, fy * iz, -fy * p.y() * iz * iz)
+      .finished();
 }
 
 bool CameraIntrinsics::inImage(const Eigen::Vector2d& px) const {
@@ -35,12 +30,9 @@ bool CameraIntrinsics::inImage(const Eigen::Vector2d& px) const {
 }
 
 Eigen::Isometry3d defaultBodyToCamera() {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = (Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitZ()) *
-                Eigen::AngleAxisd(0.0, Eigen::Vector3d::UnitY()) *
-                Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitX()))
-                   .toRotationMatrix();
-  return T;
+  return Eigen::Isometry3d(Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitZ()) *
+                           Eigen::AngleAxisd(0.0, Eigen::Vector3d::UnitY()) *
+                           Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitX()));
 }
 
 std::vector<MarkerPixel> projectMarkers(const CameraIntrinsics& camera, const Eigen::Isometry3d& T_world_camera,

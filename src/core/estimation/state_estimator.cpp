@@ -126,17 +126,19 @@ double StateEstimator::latestInput() const {
   return std::max(have_imu_ ? last_imu_t_ : -1e300, have_pose_ ? last_pose_t_ : -1e300);
 }
 
-bool StateEstimator::onImu(double t, const Eigen::Vector3d& f, const Eigen::Vector3d& w) {
-  const bool bad = !f.allFinite() || !w.allFinite() || f.norm() > kMaxSpecificForce || w.norm() > kMaxBodyRate;
-  const StreamClock::Verdict v = bad ? StreamClock::Verdict::Reject : imu_clock_.check(t);
-  if (v == StreamClock::Verdict::Reject) {
-    ++dropped_;
-    return false;
-  }
-  if (v == StreamClock::Verdict::Rebase) {  // the IMU clock really moved: start over from the next pose
+StreamClock::Verdict StateEstimator::admit(StreamClock* clock, double t, bool bad) {
+  const StreamClock::Verdict v = bad ? StreamClock::Verdict::Reject : clock->check(t);
+  if (v == StreamClock::Verdict::Reject) ++dropped_;
+  if (v == StreamClock::Verdict::Rebase) {  // the input's clock really moved: start over from the next pose
     ++rebases_;
     ekf_.reset();
   }
+  return v;
+}
+
+bool StateEstimator::onImu(double t, const Eigen::Vector3d& f, const Eigen::Vector3d& w) {
+  const bool bad = !f.allFinite() || !w.allFinite() || f.norm() > kMaxSpecificForce || w.norm() > kMaxBodyRate;
+  if (admit(&imu_clock_, t, bad) == StreamClock::Verdict::Reject) return false;
   if (params_.mode == Params::Mode::Vio) {
     if (!vio_ || !vio_->onImu(t, f, w)) ++dropped_;
   } else if (params_.mode == Params::Mode::Ekf) {
@@ -152,21 +154,13 @@ bool StateEstimator::onImu(double t, const Eigen::Vector3d& f, const Eigen::Vect
 
 bool StateEstimator::onPose(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q, const Mat6& cov) {
   const bool bad = !insideArena(p) || !q.coeffs().allFinite() || q.norm() < 0.5 || q.norm() > 2.0 || !cov.allFinite();
-  const StreamClock::Verdict verdict = bad ? StreamClock::Verdict::Reject : pose_clock_.check(t);
-  if (verdict == StreamClock::Verdict::Reject) {
-    ++dropped_;
-    return false;
-  }
-  if (verdict == StreamClock::Verdict::Rebase) {
-    ++rebases_;
-    ekf_.reset();
-    have_pose_ = false;  // restarts the velocity filter below
-  }
+  const StreamClock::Verdict verdict = admit(&pose_clock_, t, bad);
+  if (verdict == StreamClock::Verdict::Reject) return false;
+  if (verdict == StreamClock::Verdict::Rebase) have_pose_ = false;  // restarts the velocity filter below
   const Eigen::Quaterniond qn = q.normalized();
   if (params_.mode == Params::Mode::Ekf) {
     Mat6 R = cov;
     if (R.isZero(0.0)) {
-      R.setZero();
       R.topLeftCorner<3, 3>().diagonal().setConstant(std::pow(params_.pose_position_std, 2));
       R.bottomRightCorner<3, 3>().diagonal().setConstant(std::pow(params_.pose_attitude_std, 2));
     }

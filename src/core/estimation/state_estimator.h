@@ -100,6 +100,9 @@ class StateEstimator {
   const ImuPoseEkf& ekf() const { return ekf_; }
 
  private:
+  // The clock's verdict on an input at t (bad: rejected whatever its time); counts a rejected input as dropped, and
+  // a re-based clock's input resets the EKF.
+  StreamClock::Verdict admit(StreamClock* clock, double t, bool bad);
   Params params_;
   ImuPoseEkf ekf_;
   std::unique_ptr<VioEkf> vio_;
