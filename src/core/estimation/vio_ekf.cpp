@@ -32,7 +32,6 @@ VioEkf::VioEkf(const Params& params, const CameraIntrinsics& camera, const Eigen
     if (!g.bound.allFinite() || (g.bound.array() < 0).any())
       throw std::invalid_argument("VioEkf: gate " + g.name + " has a negative or non-finite perturbation bound");
     Landmark l;
-    l.centre = Eigen::Vector3d::Zero();
     for (const auto& c : g.corners) l.centre += c / 4.0;
     for (int k = 0; k < 4; ++k) l.offsets[k] = g.corners[k] - l.centre;
     if ((g.bound.array() > 0).any()) {

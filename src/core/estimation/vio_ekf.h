@@ -12,7 +12,6 @@
 #pragma once
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
-#include <array>
 #include <cstdint>
 #include <deque>
 #include <map>
@@ -118,7 +117,7 @@ class VioEkf {
   };
   struct Landmark {
     GateCorners offsets;      // nominal corner - nominal centre
-    Eigen::Vector3d centre;   // nominal
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();  // nominal
     int index = -1;           // first error-state index of its offset, -1 if fixed
   };
   void propagate(const Node& s, double t_next, Node* out) const;

@@ -91,7 +91,6 @@ GatePerception::GatePerception(const Params& params, const CameraIntrinsics& cam
       throw std::invalid_argument("race gate '" + name + "' has no nominal corners");
     if (index_.count(name)) continue;  // a gate the race passes again (laps, figure-eights): one estimate
     Gate g;
-    g.nominal_center.setZero();
     for (const auto& c : it->second) {
       if (!c.allFinite()) throw std::invalid_argument("gate '" + name + "' has a non-finite corner");
       g.nominal_center += c / 4.0;
@@ -270,9 +269,7 @@ bool GatePerception::measure(const std::string& name, const std::vector<MarkerPi
 }
 
 void GatePerception::update(double t, const std::vector<MarkerPixel>& markers, const Eigen::Vector3d& p_world_body,
-                            const Eigen::Quaterniond& q_world_body,
-                            const Eigen::Matrix<double, 6, 6>& pose_covariance_in) {
-  using Mat6 = Eigen::Matrix<double, 6, 6>;
+                            const Eigen::Quaterniond& q_world_body, const Mat6& pose_covariance_in) {
   const double qn = q_world_body.norm();
   if (!p_world_body.allFinite() || !q_world_body.coeffs().allFinite() || !std::isfinite(t) || qn < 0.5 || qn > 2.0) {
     ++stats_.rejected_frames;
@@ -344,7 +341,6 @@ void GatePerception::update(double t, const std::vector<MarkerPixel>& markers, c
 namespace {
 
 using Vec6 = Eigen::Matrix<double, 6, 1>;
-using Mat6 = Eigen::Matrix<double, 6, 6>;
 
 // Pixel residuals (measured - predicted) of the markers `use` and their Jacobian w.r.t. the gate's
 // pose error [dc, dtheta] (corner = c + Exp(dtheta) R o); with T_body_camera, G: the same w.r.t. the vehicle's
@@ -381,8 +377,8 @@ bool gateResiduals(const CameraIntrinsics& cam, const Eigen::Isometry3d& T_camer
 }  // namespace
 
 bool GatePerception::updateReprojection(Estimate* e, const Gate& g, const std::vector<MarkerPixel>& markers,
-                                        const Eigen::Isometry3d& T_world_camera,
-                                        const Eigen::Matrix<double, 6, 6>& pose_covariance, double var_px) {
+                                        const Eigen::Isometry3d& T_world_camera, const Mat6& pose_covariance,
+                                        double var_px) {
   if (e->covariance.isZero(0.0)) {
     const double ps = params_.initial_std * params_.initial_std, ts = params_.initial_tilt_std * params_.initial_tilt_std;
     e->covariance.diagonal() << ps, ps, ps, ts, ts, params_.initial_yaw_std * params_.initial_yaw_std;

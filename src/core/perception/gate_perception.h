@@ -67,6 +67,7 @@ struct GatePerceptionParams {
 class GatePerception {
  public:
   using Params = GatePerceptionParams;
+  using Mat6 = Eigen::Matrix<double, 6, 6>;
 
   struct Estimate {
     std::string name;
@@ -78,7 +79,7 @@ class GatePerception {
     double last_update = 0.0;        // s, time of the last accepted measurement (0 if none)
     double variance = 0.0;           // m^2, Kalman: of the centre per axis; reprojection: its covariance's largest
     Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  // reprojection: world rotation w.r.t. nominal
-    Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();  // reprojection: [dc, dtheta]
+    Mat6 covariance = Mat6::Zero();  // reprojection: [dc, dtheta]
     uint32_t rejected_in_row = 0;    // reprojection: consecutive rejected views
     bool joint = false;              // set by setJoint (the VIO estimator's gate), not by this filter
   };
@@ -102,8 +103,7 @@ class GatePerception {
   // pose_covariance: the odometry's, of [position (world), attitude (body rotation vector)]; the
   // reprojection filter adds what it does to the markers' pixels to their noise (zero: pixel_std alone).
   void update(double t, const std::vector<MarkerPixel>& markers, const Eigen::Vector3d& p_world_body,
-              const Eigen::Quaterniond& q_world_body,
-              const Eigen::Matrix<double, 6, 6>& pose_covariance = Eigen::Matrix<double, 6, 6>::Zero());
+              const Eigen::Quaterniond& q_world_body, const Mat6& pose_covariance = Mat6::Zero());
 
   // PnP on one gate's markers (no filter), its estimate the prior choosing among the PnP solutions; false (why) if
   // the view is rejected.
@@ -134,14 +134,13 @@ class GatePerception {
 
  private:
   struct Gate {
-    Eigen::Vector3d nominal_center;
+    Eigen::Vector3d nominal_center = Eigen::Vector3d::Zero();
     GateCorners offsets;  // nominal corner - nominal centre (the gate's shape, world axes)
   };
   void applyEstimate(Estimate* e, const Gate& g) const;
   // Filter reprojection: one view of one gate (unique ids). False if rejected.
   bool updateReprojection(Estimate* e, const Gate& g, const std::vector<MarkerPixel>& markers,
-                          const Eigen::Isometry3d& T_world_camera, const Eigen::Matrix<double, 6, 6>& pose_covariance,
-                          double pixel_variance);
+                          const Eigen::Isometry3d& T_world_camera, const Mat6& pose_covariance, double pixel_variance);
   // A view of all four markers of a gate, against the estimate: a sample of the pixels' noise.
   void addNoiseSample(const Estimate& e, const Gate& g, const std::vector<MarkerPixel>& markers,
                       const Eigen::Isometry3d& T_world_camera);
