@@ -20,6 +20,9 @@ VioEkf::VioEkf(const Params& params, const CameraIntrinsics& camera, const Eigen
       camera_(camera),
       R_body_camera_(T_body_camera.linear()),
       map_(gates),
+      accepted_(gates.size(), 0),
+      rejected_(gates.size(), 0),
+      rejected_in_row_(gates.size(), 0),
       pixel_noise_({params.pixel_std > 0 ? params.pixel_std : 1.0, params.pixel_noise_prior_views, 256,
                     float32PixelStd(camera)}) {
   if (!(params.gravity > 0) || !(params.max_imu_dt > 0) || !(params.buffer_duration >= 0) || !(params.pixel_std > 0) ||
@@ -41,9 +44,6 @@ VioEkf::VioEkf(const Params& params, const CameraIntrinsics& camera, const Eigen
     landmarks_.push_back(l);
     by_name_[g.name] = static_cast<int>(i);
   }
-  accepted_.assign(map_.size(), 0);
-  rejected_.assign(map_.size(), 0);
-  rejected_in_row_.assign(map_.size(), 0);
 }
 
 void VioEkf::initialize(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q, const Eigen::Vector3d& v) {
@@ -64,7 +64,6 @@ void VioEkf::initialize(double t, const Eigen::Vector3d& p, const Eigen::Quatern
       for (int k = 0; k < kGate; ++k)
         n.P(landmarks_[i].index + k, landmarks_[i].index + k) = std::pow(params_.gate_prior_scale * map_[i].bound[k], 2);
   buffer_.assign(1, n);
-  diverged_ = false;
   divergence_.clear();
   failed_frames_ = 0;
 }
@@ -407,15 +406,12 @@ bool VioEkf::finite(const Node& s) {
 }
 
 void VioEkf::checkHealth() {
-  if (diverged_) return;
+  if (diverged()) return;
   const double pos_std = std::sqrt(buffer_.back().P.block<3, 3>(0, 0).diagonal().maxCoeff());
-  if (failed_frames_ >= params_.divergence_frames) {
-    diverged_ = true;
+  if (failed_frames_ >= params_.divergence_frames)
     divergence_ = "every visible gate failed the innovation test for " + std::to_string(failed_frames_) + " frames";
-  } else if (pos_std > params_.max_position_std) {
-    diverged_ = true;
+  else if (pos_std > params_.max_position_std)
     divergence_ = "position std " + std::to_string(pos_std) + " m above max_position_std";
-  }
 }
 
 std::vector<VioEkf::GateState> VioEkf::gates() const {

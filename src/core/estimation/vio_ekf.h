@@ -96,7 +96,7 @@ class VioEkf {
   // Gates of the map in map order (fixed ones too, with std 0).
   std::vector<GateState> gates() const;
   bool gate(const std::string& name, GateState* out) const;  // false if not in the map
-  bool diverged() const { return diverged_; }
+  bool diverged() const { return !divergence_.empty(); }
   const std::string& divergence() const { return divergence_; }  // why, "" if not
   const Stats& stats() const { return stats_; }
   int dimension() const { return dim_; }
@@ -148,8 +148,7 @@ class VioEkf {
   Stats stats_;
   PixelNoise pixel_noise_;
   int failed_frames_ = 0;
-  bool diverged_ = false;
-  std::string divergence_;
+  std::string divergence_;  // "" until diverged (latched)
 };
 
 }  // namespace dr
