@@ -87,8 +87,7 @@ GatePerception::GatePerception(const Params& params, const CameraIntrinsics& cam
   if (!T_body_camera.matrix().allFinite()) throw std::invalid_argument("T_body_camera is not finite");
   for (const std::string& name : race_gates) {
     auto it = nominal_gates.find(name);
-    if (it == nominal_gates.end())
-      throw std::invalid_argument("race gate '" + name + "' has no nominal corners");
+    if (it == nominal_gates.end()) throw std::invalid_argument("race gate '" + name + "' has no nominal corners");
     if (index_.count(name)) continue;  // a gate the race passes again (laps, figure-eights): one estimate
     Gate g;
     for (const auto& c : it->second) {
@@ -98,11 +97,10 @@ GatePerception::GatePerception(const Params& params, const CameraIntrinsics& cam
     for (int k = 0; k < 4; ++k) g.offsets[k] = it->second[k] - g.nominal_center;
     gates_[name] = g;
     index_[name] = estimates_.size();
-    Estimate e;
+    Estimate& e = estimates_.emplace_back();
     e.name = name;
     e.center = g.nominal_center;  // start: nominal
     applyEstimate(&e, g);
-    estimates_.push_back(e);
   }
 }
 
@@ -163,8 +161,7 @@ void GatePerception::applyEstimate(Estimate* e, const Gate& g) const {
 }
 
 bool GatePerception::measure(const std::string& name, const std::vector<MarkerPixel>& markers,
-                             const Eigen::Isometry3d& T_world_camera, GateMeasurement* out,
-                             std::string* why) const {
+                             const Eigen::Isometry3d& T_world_camera, GateMeasurement* out, std::string* why) const {
   auto git = gates_.find(name);
   if (git == gates_.end()) return refuse(why, "not a race gate");
   if (!T_world_camera.matrix().allFinite()) return refuse(why, "camera pose is not finite");

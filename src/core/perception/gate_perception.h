@@ -94,10 +94,8 @@ class GatePerception {
   };
 
   // Throws std::invalid_argument if a race gate has no nominal corners or an input is not finite.
-  GatePerception(const Params& params, const CameraIntrinsics& camera,
-                 const Eigen::Isometry3d& T_body_camera,
-                 const std::map<std::string, GateCorners>& nominal_gates,
-                 const std::vector<std::string>& race_gates);
+  GatePerception(const Params& params, const CameraIntrinsics& camera, const Eigen::Isometry3d& T_body_camera,
+                 const std::map<std::string, GateCorners>& nominal_gates, const std::vector<std::string>& race_gates);
 
   // One camera frame at time t with the vehicle pose (body -> world) at that time.
   // pose_covariance: the odometry's, of [position (world), attitude (body rotation vector)]; the
@@ -108,8 +106,7 @@ class GatePerception {
   // PnP on one gate's markers (no filter), its estimate the prior choosing among the PnP solutions; false (why) if
   // the view is rejected.
   bool measure(const std::string& gate, const std::vector<MarkerPixel>& gate_markers,
-               const Eigen::Isometry3d& T_world_camera, GateMeasurement* out,
-               std::string* why = nullptr) const;
+               const Eigen::Isometry3d& T_world_camera, GateMeasurement* out, std::string* why = nullptr) const;
 
   // Estimator mode vio: the gate as the VIO filter estimates it jointly with the drone (corners, std of
   // the centre in m, frames used / rejected). Replaces this filter's estimate; false if not a race gate.
