@@ -60,8 +60,7 @@ bool ImuPoseEkf::finite(const State& s) {
 double ImuPoseEkf::correct(State* s, const Eigen::Vector3d& zp, const Eigen::Quaterniond& zq, const Mat6& R,
                            double max_nis) const {
   Eigen::Matrix<double, 6, 1> r;
-  r.head<3>() = zp - s->p;
-  r.tail<3>() = logq(s->q.conjugate() * zq);
+  r << zp - s->p, logq(s->q.conjugate() * zq);
   Eigen::Matrix<double, 6, 15> H = Eigen::Matrix<double, 6, 15>::Zero();
   H.block<3, 3>(0, 0).setIdentity();
   H.block<3, 3>(3, 6).setIdentity();
