@@ -165,8 +165,6 @@ void YamlFile::refuseUnknown(const YAML::Node& n, const std::string& prefix) con
   }
 }
 
-std::string YamlFile::show(const YAML::Node& n) { return YAML::Dump(n); }
-
 namespace {
 // The node as a T; else the key fails: "<what> '<node>' is not <kind>".
 template <class T>

@@ -57,7 +57,7 @@ class YamlFile {
   const std::string& file() const { return file_; }
   std::string where(const std::string& key) const;  // "file: key a.b.c"
   [[noreturn]] void fail(const std::string& key, const std::string& msg) const;
-  static std::string show(const YAML::Node& n);  // a value as the file writes it, for messages
+  static std::string show(const YAML::Node& n) { return YAML::Dump(n); }  // a value as the file writes it, for messages
   // Strict files: the views of one file share the keys asked of them (has, get*, child; keys() asks every key of
   // its map). Refuses (ConfigError) the first key under this view that no one asked for, naming the file, the key
   // and the nearest key that was asked for: call it once every loader of the file has read it.
