@@ -9,23 +9,15 @@
 
 namespace dr {
 
-StateEstimatorParams::Mode StateEstimatorParams::parseMode(const std::string& s) {
-  if (s == "pose_differencing") return Mode::PoseDifferencing;
-  if (s == "ekf") return Mode::Ekf;
-  if (s == "vio") return Mode::Vio;
-  throw std::invalid_argument("estimator mode '" + s + "' is not one of pose_differencing, ekf, vio");
-}
-
 StateEstimatorParams StateEstimatorParams::fromYaml(const YamlFile& file, const YamlFile& vehicle,
                                                     const std::string& mode) {
   StateEstimatorParams p;
   const YamlFile y = file.child("state_estimator");
   const std::string m = mode.empty() ? y.getEnum("mode", {"pose_differencing", "ekf", "vio"}) : mode;
-  try {
-    p.mode = parseMode(m);
-  } catch (const std::invalid_argument& e) {
-    throw ConfigError(y.where("mode") + ": " + e.what());
-  }
+  if (m == "pose_differencing") p.mode = Mode::PoseDifferencing;
+  else if (m == "ekf") p.mode = Mode::Ekf;
+  else if (m == "vio") p.mode = Mode::Vio;
+  else throw ConfigError(y.where("mode") + ": estimator mode '" + m + "' is not one of pose_differencing, ekf, vio");
   p.stale_timeout = y.getDouble("stale_timeout", 1e-3, 10.0);
 
   const YamlFile d = y.child("pose_differencing");
@@ -134,17 +126,19 @@ double StateEstimator::latestInput() const {
   return std::max(have_imu_ ? last_imu_t_ : -1e300, have_pose_ ? last_pose_t_ : -1e300);
 }
 
-bool StateEstimator::onImu(double t, const Eigen::Vector3d& f, const Eigen::Vector3d& w) {
-  const bool bad = !f.allFinite() || !w.allFinite() || f.norm() > kMaxSpecificForce || w.norm() > kMaxBodyRate;
-  const StreamClock::Verdict v = bad ? StreamClock::Verdict::Reject : imu_clock_.check(t);
-  if (v == StreamClock::Verdict::Reject) {
-    ++dropped_;
-    return false;
-  }
-  if (v == StreamClock::Verdict::Rebase) {  // the IMU clock really moved: start over from the next pose
+StreamClock::Verdict StateEstimator::admit(StreamClock* clock, double t, bool bad) {
+  const StreamClock::Verdict v = bad ? StreamClock::Verdict::Reject : clock->check(t);
+  if (v == StreamClock::Verdict::Reject) ++dropped_;
+  if (v == StreamClock::Verdict::Rebase) {  // the input's clock really moved: start over from the next pose
     ++rebases_;
     ekf_.reset();
   }
+  return v;
+}
+
+bool StateEstimator::onImu(double t, const Eigen::Vector3d& f, const Eigen::Vector3d& w) {
+  const bool bad = !f.allFinite() || !w.allFinite() || f.norm() > kMaxSpecificForce || w.norm() > kMaxBodyRate;
+  if (admit(&imu_clock_, t, bad) == StreamClock::Verdict::Reject) return false;
   if (params_.mode == Params::Mode::Vio) {
     if (!vio_ || !vio_->onImu(t, f, w)) ++dropped_;
   } else if (params_.mode == Params::Mode::Ekf) {
@@ -158,27 +152,15 @@ bool StateEstimator::onImu(double t, const Eigen::Vector3d& f, const Eigen::Vect
   return true;
 }
 
-bool StateEstimator::onPose(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
-  return onPose(t, p, q, Mat6::Zero());
-}
-
 bool StateEstimator::onPose(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q, const Mat6& cov) {
   const bool bad = !insideArena(p) || !q.coeffs().allFinite() || q.norm() < 0.5 || q.norm() > 2.0 || !cov.allFinite();
-  const StreamClock::Verdict verdict = bad ? StreamClock::Verdict::Reject : pose_clock_.check(t);
-  if (verdict == StreamClock::Verdict::Reject) {
-    ++dropped_;
-    return false;
-  }
-  if (verdict == StreamClock::Verdict::Rebase) {
-    ++rebases_;
-    ekf_.reset();
-    have_pose_ = false;  // restarts the velocity filter below
-  }
+  const StreamClock::Verdict verdict = admit(&pose_clock_, t, bad);
+  if (verdict == StreamClock::Verdict::Reject) return false;
+  if (verdict == StreamClock::Verdict::Rebase) have_pose_ = false;  // restarts the velocity filter below
   const Eigen::Quaterniond qn = q.normalized();
   if (params_.mode == Params::Mode::Ekf) {
     Mat6 R = cov;
     if (R.isZero(0.0)) {
-      R.setZero();
       R.topLeftCorner<3, 3>().diagonal().setConstant(std::pow(params_.pose_position_std, 2));
       R.bottomRightCorner<3, 3>().diagonal().setConstant(std::pow(params_.pose_attitude_std, 2));
     }
@@ -188,14 +170,12 @@ bool StateEstimator::onPose(double t, const Eigen::Vector3d& p, const Eigen::Qua
     }
   } else {
     const double dt = t - last_pose_t_;
+    const Eigen::Vector3d predicted = x_ + v_ * dt, r = p - predicted;
     // (Re)start with no velocity after a gap, or when the pose jumped faster than anything flies.
-    if (!have_pose_ || dt > params_.max_pose_gap || (p - (x_ + v_ * dt)).norm() > kMaxPoseSpeed * dt) {
-      x_ = p;  // (re)start: no velocity information yet
+    if (!have_pose_ || dt > params_.max_pose_gap || r.norm() > kMaxPoseSpeed * dt) {
+      x_ = p;
       v_.setZero();
-    } else {
-      // alpha-beta filter on the position, per axis (the velocity is the filtered pose change).
-      const Eigen::Vector3d predicted = x_ + v_ * dt;
-      const Eigen::Vector3d r = p - predicted;
+    } else {  // alpha-beta filter on the position, per axis (the velocity is the filtered pose change)
       x_ = predicted + params_.alpha * r;
       v_ += (params_.beta / dt) * r;
     }
@@ -269,10 +249,7 @@ StateEstimator::Mat6 StateEstimator::poseCovariance() const {
   Mat6 c = Mat6::Zero();
   if ((params_.mode == Params::Mode::Ekf && ekf_.initialized()) || vio_) {
     const Eigen::Matrix<double, 15, 15> P = covariance();
-    c.topLeftCorner<3, 3>() = P.block<3, 3>(0, 0);
-    c.topRightCorner<3, 3>() = P.block<3, 3>(0, 6);
-    c.bottomLeftCorner<3, 3>() = P.block<3, 3>(6, 0);
-    c.bottomRightCorner<3, 3>() = P.block<3, 3>(6, 6);
+    c << P.block<3, 3>(0, 0), P.block<3, 3>(0, 6), P.block<3, 3>(6, 0), P.block<3, 3>(6, 6);
   } else {
     c.topLeftCorner<3, 3>().diagonal().setConstant(params_.position_std * params_.position_std);
     c.bottomRightCorner<3, 3>().diagonal().setConstant(params_.attitude_std * params_.attitude_std);

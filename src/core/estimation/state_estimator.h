@@ -56,7 +56,6 @@ struct StateEstimatorParams {
   // process noise, gravity). `mode` overrides the file's mode if not empty.
   static StateEstimatorParams fromYaml(const YamlFile& estimator, const YamlFile& vehicle,
                                        const std::string& mode = "");
-  static Mode parseMode(const std::string& s);  // throws std::invalid_argument
 };
 
 class StateEstimator {
@@ -68,10 +67,9 @@ class StateEstimator {
 
   // Inputs; bad ones (not finite, not newer) are dropped and counted. Returns false if dropped.
   bool onImu(double t, const Eigen::Vector3d& accel_body, const Eigen::Vector3d& gyro_body);
-  bool onPose(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q);
-  // With the sensor's covariance of [position (world), attitude (body rotation vector)];
-  // an all-zero matrix means "not given" (the configured stds are used).
-  bool onPose(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q, const Mat6& covariance);
+  // covariance: the sensor's, of [position (world), attitude (body rotation vector)]; all zero (the default)
+  // means "not given" (the configured stds are used).
+  bool onPose(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q, const Mat6& covariance = Mat6::Zero());
 
   // vio: the camera, the gate map (nominal corners and perturbation bounds) and the start pose at rest.
   void startVio(const CameraIntrinsics& camera, const Eigen::Isometry3d& T_body_camera,
@@ -102,6 +100,9 @@ class StateEstimator {
   const ImuPoseEkf& ekf() const { return ekf_; }
 
  private:
+  // The clock's verdict on an input at t (bad: rejected whatever its time); counts a rejected input as dropped, and
+  // a re-based clock's input resets the EKF.
+  StreamClock::Verdict admit(StreamClock* clock, double t, bool bad);
   Params params_;
   ImuPoseEkf ekf_;
   std::unique_ptr<VioEkf> vio_;

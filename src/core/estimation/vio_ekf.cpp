@@ -20,6 +20,9 @@ VioEkf::VioEkf(const Params& params, const CameraIntrinsics& camera, const Eigen
       camera_(camera),
       R_body_camera_(T_body_camera.linear()),
       map_(gates),
+      accepted_(gates.size(), 0),
+      rejected_(gates.size(), 0),
+      rejected_in_row_(gates.size(), 0),
       pixel_noise_({params.pixel_std > 0 ? params.pixel_std : 1.0, params.pixel_noise_prior_views, 256,
                     float32PixelStd(camera)}) {
   if (!(params.gravity > 0) || !(params.max_imu_dt > 0) || !(params.buffer_duration >= 0) || !(params.pixel_std > 0) ||
@@ -32,7 +35,6 @@ VioEkf::VioEkf(const Params& params, const CameraIntrinsics& camera, const Eigen
     if (!g.bound.allFinite() || (g.bound.array() < 0).any())
       throw std::invalid_argument("VioEkf: gate " + g.name + " has a negative or non-finite perturbation bound");
     Landmark l;
-    l.centre = Eigen::Vector3d::Zero();
     for (const auto& c : g.corners) l.centre += c / 4.0;
     for (int k = 0; k < 4; ++k) l.offsets[k] = g.corners[k] - l.centre;
     if ((g.bound.array() > 0).any()) {
@@ -42,9 +44,6 @@ VioEkf::VioEkf(const Params& params, const CameraIntrinsics& camera, const Eigen
     landmarks_.push_back(l);
     by_name_[g.name] = static_cast<int>(i);
   }
-  accepted_.assign(map_.size(), 0);
-  rejected_.assign(map_.size(), 0);
-  rejected_in_row_.assign(map_.size(), 0);
 }
 
 void VioEkf::initialize(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q, const Eigen::Vector3d& v) {
@@ -53,10 +52,8 @@ void VioEkf::initialize(double t, const Eigen::Vector3d& p, const Eigen::Quatern
   n.p = p;
   n.v = v;
   n.q = q.normalized();
-  n.ba.setZero();
-  n.bg.setZero();
+  n.ba = n.bg = n.w = Eigen::Vector3d::Zero();
   n.f = Eigen::Vector3d(0, 0, params_.gravity);
-  n.w.setZero();
   n.g = Eigen::VectorXd::Zero(dim_ - kDrone);
   n.P = Eigen::MatrixXd::Zero(dim_, dim_);
   const double stds[5] = {params_.init_position_std, params_.init_velocity_std, params_.init_attitude_std,
@@ -66,9 +63,7 @@ void VioEkf::initialize(double t, const Eigen::Vector3d& p, const Eigen::Quatern
     if (landmarks_[i].index >= 0)
       for (int k = 0; k < kGate; ++k)
         n.P(landmarks_[i].index + k, landmarks_[i].index + k) = std::pow(params_.gate_prior_scale * map_[i].bound[k], 2);
-  buffer_.clear();
-  buffer_.push_back(n);
-  diverged_ = false;
+  buffer_.assign(1, n);
   divergence_.clear();
   failed_frames_ = 0;
 }
@@ -290,24 +285,20 @@ bool VioEkf::onMarkers(double t, const std::vector<MarkerPixel>& markers, std::s
   std::vector<std::vector<const MarkerPixel*>> by_gate(map_.size());
   for (const MarkerPixel& m : markers) {
     auto it = by_name_.find(m.gate);
-    if (it == by_name_.end() || m.id < 1 || m.id > 4 || !m.px.allFinite()) {
-      ++stats_.markers_ignored;
-      continue;
-    }
-    by_gate[it->second].push_back(&m);
+    if (it == by_name_.end() || m.id < 1 || m.id > 4 || !m.px.allFinite()) ++stats_.markers_ignored;
+    else by_gate[it->second].push_back(&m);
   }
   Node s = buffer_[i];
   int tried = 0, used = 0;
   bool reset = false;
   const double var = pixelStd() * pixelStd();  // this frame's: its views are samples for the next frames
   for (size_t g = 0; g < map_.size(); ++g) {
-    auto& ms = by_gate[g];
-    if (ms.empty()) continue;
+    const auto& ms = by_gate[g];
     // A duplicated id (a mislabelled marker of another gate): neither copy is trusted.
     std::vector<const MarkerPixel*> unique;
     for (const MarkerPixel* m : ms) {
-      const int n = static_cast<int>(std::count_if(ms.begin(), ms.end(), [&](const MarkerPixel* o) { return o->id == m->id; }));
-      if (n == 1) unique.push_back(m);
+      const auto same = [&](const MarkerPixel* o) { return o->id == m->id; };
+      if (std::count_if(ms.begin(), ms.end(), same) == 1) unique.push_back(m);
       else ++stats_.markers_ignored;
     }
     const Landmark& l = landmarks_[g];
@@ -341,11 +332,9 @@ bool VioEkf::onMarkers(double t, const std::vector<MarkerPixel>& markers, std::s
     for (size_t k = 0; k < subsets.size(); ++k) {
       if (!linearize(s, static_cast<int>(g), subsets[k], &r, &H)) continue;
       const double q = nis(s, r, H, var) / chi2Quantile999(static_cast<int>(r.size()));  // clamps to 8 dof
-      if (!(q <= params_.chi2_scale)) continue;
-      if (best < 0 || q < best) {
-        best = q;
-        best_k = k;
-      }
+      if (!(q <= params_.chi2_scale) || (best >= 0 && q >= best)) continue;
+      best = q;
+      best_k = k;
       if (k == 0) break;  // all markers pass: use them all
     }
     const size_t best_n = subsets[best_k].size();
@@ -417,24 +406,17 @@ bool VioEkf::finite(const Node& s) {
 }
 
 void VioEkf::checkHealth() {
-  if (diverged_) return;
+  if (diverged()) return;
   const double pos_std = std::sqrt(buffer_.back().P.block<3, 3>(0, 0).diagonal().maxCoeff());
-  if (failed_frames_ >= params_.divergence_frames) {
-    diverged_ = true;
+  if (failed_frames_ >= params_.divergence_frames)
     divergence_ = "every visible gate failed the innovation test for " + std::to_string(failed_frames_) + " frames";
-  } else if (pos_std > params_.max_position_std) {
-    diverged_ = true;
+  else if (pos_std > params_.max_position_std)
     divergence_ = "position std " + std::to_string(pos_std) + " m above max_position_std";
-  }
 }
 
 std::vector<VioEkf::GateState> VioEkf::gates() const {
-  std::vector<GateState> out;
-  for (size_t i = 0; i < map_.size(); ++i) {
-    GateState g;
-    gate(map_[i].name, &g);
-    out.push_back(g);
-  }
+  std::vector<GateState> out(map_.size());
+  for (size_t i = 0; i < map_.size(); ++i) gate(map_[i].name, &out[i]);
   return out;
 }
 
