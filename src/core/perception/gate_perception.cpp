@@ -52,8 +52,10 @@ GatePerceptionParams GatePerceptionParams::fromYaml(const YamlFile& file) {
   p.max_prior_angle = y.getDouble("max_prior_angle_deg", 0.0, 180.0) * kDeg;
   p.refine = y.getBool("refine");
   using F = GatePerceptionParams::Filter;
-  const std::string filter = y.getEnum("filter", "moving_average", {"moving_average", "kalman", "reprojection"});
-  p.filter = filter == "kalman" ? F::Kalman : filter == "reprojection" ? F::Reprojection : F::MovingAverage;
+  if (y.has("filter")) {  // optional: the struct's default
+    const std::string filter = y.getEnum("filter", {"moving_average", "kalman", "reprojection"});
+    p.filter = filter == "kalman" ? F::Kalman : filter == "reprojection" ? F::Reprojection : F::MovingAverage;
+  }
   // The selected filter's keys are required; the others' default (a test or tool may switch filters).
   const bool rep = p.filter == F::Reprojection, kal = p.filter == F::Kalman;
   auto num = [&](const char* key, bool needed, double* v, double lo, double hi, double unit = 1.0) {
