@@ -92,6 +92,10 @@ long_horizon:
                           # (LongHorizonPlanner::plan)
   stop_accel: 10.0        # m/s^2: after the last gate, brake at this (up to 2x, clear of the gates' frames by
                           # stop_clearance 1 m) to a hover not below crossing_min_height, held until shut down
+  drag_prior_std: 0.05    # 1/m: plan with the drag the IMU measures in flight, limits.drag_coefficient its prior
+  drag_force_std: 0.7     # m/s^2, an IMU sample's body-x/y force about the drag model (FlightGoggles' noise)
+  drag_step: 0.01         # 1/m: the estimate is taken in these steps, off the prior once 3 sigma off it,
+  drag_hold: 0.5          # s: each step once called for this long (DragEstimator::planned)
 short_horizon:
   horizon: 1.0            # t_h, s
   max_deviation: 1.0      # m, start from the last short horizon while the drone is this close to it

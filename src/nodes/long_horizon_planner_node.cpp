@@ -3,10 +3,12 @@
 // on each gate update and on a timer (>= 60 Hz). Lockstep (~lockstep): the stage's re-plans of a control tick, as
 // the batch racer's; at most one trajectory per tick.
 //   params: ~profile (config/profiles/), ~plugin; /uav/gate_names, /uav/GateN/nominal_location
-//   in:  /drone_racing/odometry (nav_msgs/Odometry), /drone_racing/gate_estimates
+//   in:  /drone_racing/odometry (nav_msgs/Odometry), /drone_racing/gate_estimates, /uav/sensors/imu (the drag
+//        estimate; only with the profile's long_horizon.drag_prior_std > 0)
 //   out: /drone_racing/long_horizon/trajectory, /drone_racing/long_horizon/path,
 //        /drone_racing/long_horizon/waypoints (MarkerArray)
 #include <drone_racing/GateEstimateArray.h>
+#include <sensor_msgs/Imu.h>
 #include <visualization_msgs/MarkerArray.h>
 
 #include <memory>
@@ -29,7 +31,7 @@ class LongHorizonNode {
     tracker_ = pluginOrBuiltin<drone_racing::LongHorizonPlugin, MinAccelerationLongHorizonPlugin>(
         pnh, "drone_racing::LongHorizonPlugin", &loader_);
     tracker_->initialize(pnh, params_, gates.names, gates.corners);
-    stage_ = std::make_unique<LongHorizonStage>(tracker_.get(), gates.names);
+    stage_ = std::make_unique<LongHorizonStage>(tracker_.get(), gates.names, params_);
     ROS_INFO("long_horizon_planner: %zu race gates", gates.names.size());
     lockstep_ = std::make_unique<Lockstep>(nh, pnh.param("lockstep", false),
                                            std::vector<std::string>{"sim_bridge", "state_estimator",
@@ -40,6 +42,7 @@ class LongHorizonNode {
     marker_pub_ = nh.advertise<visualization_msgs::MarkerArray>("/drone_racing/long_horizon/waypoints", 1);
     lockstep_->subscribe("/drone_racing/odometry", "state_estimator", &LongHorizonNode::onOdometry, this, 10);
     lockstep_->subscribe("/drone_racing/gate_estimates", "gate_perception", &LongHorizonNode::onGates, this, 10);
+    if (stage_->dragEstimator()) lockstep_->subscribe("/uav/sensors/imu", "sim_bridge", &LongHorizonNode::onImu, this, 200);
     if (lockstep_->enabled())
       lockstep_->setTickHandler([this](const ros::Time& t) { onTick(t); });
     else
@@ -54,7 +57,16 @@ class LongHorizonNode {
       return;
     }
     stage_->odometry(s);
+    if (!std::isnan(stage_->drag()) && stage_->drag() != drag_) {
+      drag_ = stage_->drag();
+      ROS_INFO("long_horizon_planner: plans with the drag estimated in flight, %.4f 1/m (configured %.4f)", drag_,
+               params_.limits.drag_coefficient);
+    }
     if (!lockstep_->enabled()) stage_->advance();
+  }
+
+  void onImu(const sensor_msgs::Imu& m) {
+    stage_->imu(m.header.stamp.toSec(), toEigen(m.linear_acceleration));
   }
 
   void onTick(const ros::Time&) {
@@ -131,6 +143,7 @@ class LongHorizonNode {
   ros::Publisher path_pub_, marker_pub_;
   ros::Timer timer_;
   ros::Time last_path_;
+  double drag_ = NAN;  // the drag last reported
 };
 
 }  // namespace dr

@@ -231,7 +231,7 @@ class Report {
                          "mislabel,outcome,gates_passed,gates_total,all_gates,lap_time,score,max_speed,mean_speed,"
                          "collision_with,end_time,gate_times,max_gate_error,wall_time,course,family,failure,"
                          "failure_gate,failure_role,failure_side,failure_speed,failure_tracking_error,"
-                         "failure_gate_error,failure_gate_seen,known_gates,gate_nees,gate_nees_samples,pose_nees,pixel_std\n");
+                         "failure_gate_error,failure_gate_seen,known_gates,gate_nees,gate_nees_samples,pose_nees,pixel_std,drag_estimate,drag_planned\n");
   }
   ~Report() { if (table_) std::fclose(table_); }
 
@@ -310,6 +310,9 @@ class Report {
                   "%.1f %% above the chi2 99 %% quantile, %.1f %% below its 1 %% quantile (1 %% each when consistent)\n",
                   gate_nees_.perDof(), gate_nees_.samples, 100.0 * gate_nees_.fractionAbove(),
                   100.0 * gate_nees_.fractionBelow());
+    if (!drags_.empty())
+      std::printf("drag estimated in flight at the end of a race: median %.4f 1/m (min %.4f, max %.4f)\n",
+                  percentile(drags_, 0.5), percentile(drags_, 0), percentile(drags_, 1));
     std::printf("beacon pixel noise used at the end of a race: median %.3g px (min %.3g, max %.3g)\n",
                 percentile(pixel_stds_, 0.5), percentile(pixel_stds_, 0), percentile(pixel_stds_, 1));
     std::printf("wall time %.1f s: %.1f races per minute on %d jobs\n", wall, n_races / wall * 60.0, o_.jobs);
@@ -344,6 +347,7 @@ class Report {
       if (std::isfinite(e.error_at_pass)) pass_errors_.push_back(e.error_at_pass);
     gate_nees_.add(res.gate_nees);
     pixel_stds_.push_back(res.pixel_std);
+    if (std::isfinite(res.drag_estimate)) drags_.push_back(res.drag_estimate);
     const auto& e = res.estimation;
     if (e.samples > 0) race_rmse_.push_back(std::sqrt(e.sq_error[0] / e.samples));
     est_.samples += e.samples;
@@ -376,7 +380,7 @@ class Report {
     const std::string& cname = f.course.challengeName();
     const SimParams& sp = c_.sim;
     std::fprintf(table_, "%s,%s,%llu,%s,%llu,%s,%s,%s,%s,%g,%g,%g,%s,%d,%zu,%d,%.6f,%.6f,%.4f,%.4f,%s,%.6f,%s,%.4f,%.3f,"
-                         "%s,%s,%s,%s,%s,%s,%.3f,%.3f,%.3f,%d,%s,%.4g,%ld,%.4g,%.4g\n",
+                         "%s,%s,%s,%s,%s,%s,%.3f,%.3f,%.3f,%d,%s,%.4g,%ld,%.4g,%.4g,%.5f,%.5f\n",
                  csvField(r.label).c_str(), r.kind.c_str(), static_cast<unsigned long long>(r.seed),
                  csvField(r.file).c_str(), static_cast<unsigned long long>(o_.noise_seed + r.seed), o_.controller.c_str(),
                  o_.estimator.c_str(), csvField(c_.cfg.profile).c_str(), csvField(c_.cfg.perception_file).c_str(),
@@ -388,7 +392,7 @@ class Report {
                  f.wall, csvField(cname).c_str(), csvField(familyOf(cname)).c_str(), fl.kind.c_str(),
                  csvField(fl.gate).c_str(), fl.role.c_str(), fl.side.c_str(), fl.speed, fl.tracking_error, fl.gate_error,
                  fl.gate_seen ? 1 : 0, o_.known_gates_name.c_str(), res.gate_nees.perDof(), res.gate_nees.samples,
-                 res.estimation.nees[3].perDof(), res.pixel_std);
+                 res.estimation.nees[3].perDof(), res.pixel_std, res.drag_estimate, res.drag_planned);
     std::fflush(table_);
   }
 
@@ -430,7 +434,7 @@ class Report {
   const Campaign& c_;
   std::chrono::steady_clock::time_point wall0_;
   FILE* table_ = nullptr;
-  std::vector<double> laps_, scores_, pass_errors_, pixel_stds_;
+  std::vector<double> laps_, scores_, pass_errors_, pixel_stds_, drags_;
   std::vector<double> race_rmse_;  // position RMSE per race
   RaceRunResult::EstimationReport est_;
   NeesSum gate_nees_;

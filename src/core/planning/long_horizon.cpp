@@ -24,6 +24,14 @@ LongHorizonPlanner::LongHorizonPlanner(const PlannerParams& params)
     : params_(params), allocator_(params.limits, params.allocation),
       min_time_(params.limits, minTimeParams(params.allocation)) {}
 
+void LongHorizonPlanner::setDragCoefficient(double c) {
+  if (c == params_.limits.drag_coefficient) return;
+  params_.limits.drag_coefficient = c;
+  allocator_.setDragCoefficient(c);
+  min_time_.setDragCoefficient(c);
+  realloc_pending_ = true;
+}
+
 VehicleState replanStart(const Trajectory& previous, const VehicleState& measured, double max_deviation,
                          bool* from_previous) {
   if (from_previous) *from_previous = false;
@@ -374,6 +382,13 @@ bool LongHorizonTracker::setGateCorners(int slot, const Corners& corners, double
   g.entry = gates_[i].entry;  // from the nominal course, once
   gates_[i] = g;
   sequencer_.setGates(gates_);
+  return true;
+}
+
+bool LongHorizonTracker::setDragCoefficient(double c) {
+  if (!(c >= 0.0) || !std::isfinite(c)) return false;
+  params_.limits.drag_coefficient = c;
+  planner_.setDragCoefficient(c);
   return true;
 }
 

@@ -37,6 +37,9 @@ class LongHorizonPlanner {
             int first_slot = 0, bool from_previous = false);
   static constexpr double kMinLead = 0.02;  // s
   bool lastPlanKeptTiming() const { return kept_timing_; }
+  // The vehicle's drag (1/m) for the plans from now on (limits.drag_coefficient at start); a change re-allocates
+  // the next plan's durations.
+  void setDragCoefficient(double c);
 
   const std::vector<PathWaypoint>& waypoints() const { return last_.waypoints; }  // of the last plan (as crossed)
   const AllocationResult& lastAllocation() const { return result_; }
@@ -112,6 +115,9 @@ class LongHorizon {
   // For rviz and warnings: the last plan's waypoints, and whether its timing met the limits.
   virtual std::vector<Eigen::Vector3d> waypoints() const { return {}; }
   virtual bool withinLimits() const { return true; }
+  // The vehicle's drag as estimated in flight (1/m, a_drag = -c |v| v) for the plans from now on; false: not
+  // taken (a planner that keeps its configured drag).
+  virtual bool setDragCoefficient(double) { return false; }
 };
 
 // The thesis's long horizon: the race gates (nominal at start, then the estimates), the gate sequencer, and
@@ -136,6 +142,7 @@ class LongHorizonTracker : public LongHorizon {
   bool haveState() const override { return have_state_; }
   std::vector<Eigen::Vector3d> waypoints() const override;
   bool withinLimits() const override { return planner_.lastAllocation().within_limits; }
+  bool setDragCoefficient(double c) override;
   const std::vector<GateWaypoint>& gates() const { return gates_; }
 
  private:

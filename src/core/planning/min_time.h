@@ -72,6 +72,7 @@ class MinTimeAllocator {
   const MinTimeTerms& lastTerms() const { return terms_; }
 
   void setFloor(double z) { params_.floor_z = z; }
+  void setDragCoefficient(double c) { limits_.drag_coefficient = c; }
 
  private:
   DynamicLimits limits_;

@@ -109,6 +109,10 @@ LongHorizonParams LongHorizonParams::fromYaml(const YamlFile& y) {
   }
   p.stop_accel = y.getDouble("stop_accel", p.stop_accel, 0.0, 100.0);
   p.stop_clearance = y.getDouble("stop_clearance", p.stop_clearance, 0.0, 10.0);
+  p.drag_prior_std = y.getDouble("drag_prior_std", p.drag_prior_std, 0.0, 10.0);
+  p.drag_force_std = y.getDouble("drag_force_std", p.drag_force_std, 1e-3, 100.0);
+  p.drag_step = y.getDouble("drag_step", p.drag_step, 1e-4, 1.0);
+  p.drag_hold = y.getDouble("drag_hold", p.drag_hold, 0.0, 10.0);
   return p;
 }
 

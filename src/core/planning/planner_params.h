@@ -131,6 +131,14 @@ struct LongHorizonParams {
   // the floor (LongHorizonTracker::plan); 0: the plan ends at the last gate (optional keys).
   double stop_accel = 0.0;
   double stop_clearance = 1.0;
+  // The drag in flight (estimation/drag_estimator.h, race/planning_stages.h): the long horizon plans with the
+  // IMU's estimate of the vehicle's drag, limits.drag_coefficient its prior of 1-sigma drag_prior_std (1/m; 0:
+  // off, the configured drag throughout), each IMU sample's body-x/y force drag_force_std (m/s^2) about the
+  // model; the estimate is taken in steps of drag_step (1/m) held drag_hold (s): DragEstimator::planned.
+  double drag_prior_std = 0.0;
+  double drag_force_std = 0.7;
+  double drag_step = 0.01;
+  double drag_hold = 0.5;
   static LongHorizonParams fromYaml(const YamlFile& y);
 };
 

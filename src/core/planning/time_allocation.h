@@ -55,6 +55,7 @@ class TimeAllocator {
                           const Eigen::VectorXd* piece_vmax = nullptr, double first_duration = 0.0);
 
   MinDerivativeSpline<S>& spline() { return spline_; }
+  void setDragCoefficient(double c) { limits_.drag_coefficient = c; }
 
  private:
   DynamicLimits limits_;

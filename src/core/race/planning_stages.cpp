@@ -4,9 +4,31 @@
 
 namespace dr {
 
-LongHorizonStage::LongHorizonStage(LongHorizon* planner, const std::vector<std::string>& race_gates)
+LongHorizonStage::LongHorizonStage(LongHorizon* planner, const std::vector<std::string>& race_gates,
+                                   const PlannerParams& params)
     : planner_(planner) {
   for (size_t i = 0; i < race_gates.size(); ++i) slots_[race_gates[i]].push_back(static_cast<int>(i));
+  const LongHorizonParams& lh = params.long_horizon;
+  if (lh.drag_prior_std > 0.0)
+    drag_estimator_.emplace(DragEstimatorParams{params.limits.drag_coefficient, lh.drag_prior_std, lh.drag_force_std,
+                                                lh.drag_step, lh.drag_hold});
+}
+
+void LongHorizonStage::imu(double t, const Eigen::Vector3d& accel) {
+  if (!drag_estimator_ || !std::isfinite(t) || !accel.allFinite()) return;
+  imu_.emplace_back(t, accel);
+  if (imu_.size() > kMaxImu) imu_.pop_front();
+}
+
+void LongHorizonStage::odometry(const VehicleState& s) {
+  latest_ = s, have_latest_ = true;
+  if (!drag_estimator_) return;
+  for (; !imu_.empty() && imu_.front().first <= s.t; imu_.pop_front()) drag_estimator_->add(imu_.front().second, s.v, s.q);
+  const double c = drag_estimator_->planned(s.t);
+  if (c != (std::isnan(drag_) ? drag_estimator_->prior() : drag_) && planner_->setDragCoefficient(c)) {
+    drag_ = c;
+    drag_pending_ = true;
+  }
 }
 
 std::vector<std::string> LongHorizonStage::gates(const std::vector<GateEstimateView>& estimates) {
@@ -39,8 +61,8 @@ LongHorizonStage::Outcome LongHorizonStage::plan() {
 
 bool LongHorizonStage::tick() {
   bool planned = false;
-  if (gates_pending_) {
-    gates_pending_ = false;
+  if (gates_pending_ || drag_pending_) {
+    gates_pending_ = drag_pending_ = false;
     advance();
     planned = plan() == Outcome::Planned;
   }

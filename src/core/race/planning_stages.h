@@ -2,6 +2,10 @@
 // planning/short_horizon.h ShortHorizon).
 #pragma once
 
+#include <deque>
+#include <optional>
+
+#include "estimation/drag_estimator.h"
 #include "planning/long_horizon.h"
 #include "planning/short_horizon.h"
 #include "race/perception_stage.h"
@@ -9,15 +13,19 @@
 namespace dr {
 
 // Gate estimates and odometry in, the long trajectory out. The re-plans of a control tick: after gate estimates
-// arrived, and when the drone just passed a gate or there is no trajectory yet.
+// arrived, when the drone just passed a gate or there is no trajectory yet, and when the drag estimate moved a step
+// (long_horizon.drag_prior_std > 0: the IMU's body-x/y force with the odometry, estimation/drag_estimator.h).
 class LongHorizonStage {
  public:
-  LongHorizonStage(LongHorizon* planner, const std::vector<std::string>& race_gates);
+  LongHorizonStage(LongHorizon* planner, const std::vector<std::string>& race_gates, const PlannerParams& params);
 
   // Estimates of race gates, each for every slot the race flies it (others are ignored). Returns the names of
   // those the planner refused (not finite, degenerate); a re-plan is due at the next tick.
   std::vector<std::string> gates(const std::vector<GateEstimateView>& estimates);
-  void odometry(const VehicleState& s) { latest_ = s, have_latest_ = true; }
+  // An odometry; it pairs with the IMU samples not yet paired that are not newer than it.
+  void odometry(const VehicleState& s);
+  // An IMU sample (s; body specific force, m/s^2) for the drag estimate; not finite: ignored.
+  void imu(double t, const Eigen::Vector3d& accel);
   // The planner takes the latest state; true when the drone just passed a gate.
   bool advance() { return have_latest_ && planner_->updateState(latest_); }
   // A control tick's re-plans; true when a new trajectory was made.
@@ -32,9 +40,17 @@ class LongHorizonStage {
   const std::string& error() const { return error_; }
   int replans() const { return replans_; }
   int failed() const { return failed_; }
+  // The drag the planner was last given (1/m; NaN: the configured one), and the estimator (none when off).
+  double drag() const { return drag_; }
+  const DragEstimator* dragEstimator() const { return drag_estimator_ ? &*drag_estimator_ : nullptr; }
 
  private:
   LongHorizon* planner_;
+  std::optional<DragEstimator> drag_estimator_;
+  double drag_ = NAN;
+  bool drag_pending_ = false;
+  std::deque<std::pair<double, Eigen::Vector3d>> imu_;  // samples not yet paired (at most kMaxImu)
+  static constexpr size_t kMaxImu = 256;
   std::map<std::string, std::vector<int>> slots_;  // gate -> its places in the race (laps, repeats)
   VehicleState latest_;
   bool have_latest_ = false, gates_pending_ = false;

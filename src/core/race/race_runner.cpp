@@ -206,6 +206,10 @@ RaceRunResult flyRace(const SimParams& sim_params, const Course& course, const R
   if (sim.referee().outcome() == Referee::Outcome::Completed) result.after_finish = sim.collisionAfterFinish();
   result.failure = classifyFailure(course, result.referee, sim.quadrotor().state(), stack);
   result.invalid_commands = sim.invalidCommands();
+  if (const DragEstimator* d = stack.longStage().dragEstimator()) {
+    result.drag_estimate = d->estimate();
+    result.drag_planned = stack.longStage().drag();
+  }
   result.pixel_std = stack.estimator().vio() ? stack.estimator().vio()->pixelStd() : stack.perception().pixelStd();
   for (const auto& e : stack.perception().estimates()) {
     const double err = (e.center - course.trueGate(e.name).center()).norm();

@@ -58,6 +58,9 @@ struct RaceRunResult {
   // perception reports (vio: the estimator's, of the gate relative to the drone, against that error).
   NeesSum gate_nees;
   double pixel_std = NAN;  // px, the beacons' noise perception (vio: the estimator) used at the end
+  // 1/m at the end: the drag estimated in flight, and the drag the long horizon was last given (NaN: the
+  // configured one throughout, or not estimated).
+  double drag_estimate = NAN, drag_planned = NAN;
   // Why a race did not complete with every gate (kind "" for one that did): what ended it, the gate it
   // concerns (the one hit, else the next one to pass, or the first skipped), that gate's role in a split-S
   // (the upper gate has the next race gate straight below it, the lower one is that gate), the part of its

@@ -46,7 +46,7 @@ RaceStack::RaceStack(const RaceConfig& config, const std::map<std::string, GateC
       perception_(makePerception(config, nominal, race_gates)),
       tracker_(planner_params_, race_gates, raceCorners(nominal, race_gates)),
       short_planner_(planner_params_),
-      long_(&tracker_, race_gates),
+      long_(&tracker_, race_gates, planner_params_),
       short_(&short_planner_),
       controller_(makeControllerOf(config), ControllerStageParams::fromYaml(YamlFile::load(config.controller_file))),
       nominal_(nominal) {
@@ -59,6 +59,7 @@ void RaceStack::route(const std::optional<Odometry>& o) {
   if (!o) return;
   latest_ = o;
   perception_.odometry(*o);
+  long_.odometry(o->state);
 }
 
 void RaceStack::onTruthPose(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
@@ -66,6 +67,7 @@ void RaceStack::onTruthPose(double t, const Eigen::Vector3d& p, const Eigen::Qua
 }
 
 void RaceStack::onImu(double t, const Eigen::Vector3d& accel, const Eigen::Vector3d& gyro) {
+  long_.imu(t, accel);
   route(estimator_.imu(t, accel, gyro));
 }
 
@@ -138,7 +140,6 @@ bool RaceStack::command(double t, RateThrustCommand* cmd) {
     gates_pending_ = false;
     handGates();
   }
-  if (latest_) long_.odometry(latest_->state);
   if (long_.tick()) short_.longTrajectory(long_.trajectory());
   FlatReference ref;
   if (latest_ && short_.reference(latest_->state, &ref) != ShortHorizonStage::Outcome::None) controller_.reference(ref);

@@ -59,6 +59,7 @@ class RaceStack {
   const StateEstimator& estimator() const { return estimator_.estimator(); }
   int replans() const { return long_.replans(); }
   int failedPlans() const { return long_.failed(); }
+  const LongHorizonStage& longStage() const { return long_; }
   const RaceConfig& config() const { return config_; }
 
  private:

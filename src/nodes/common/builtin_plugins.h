@@ -72,6 +72,7 @@ class MinAccelerationLongHorizonPlugin : public drone_racing::LongHorizonPlugin 
   const Trajectory& trajectory() const override { return tracker_->trajectory(); }
   std::vector<Eigen::Vector3d> waypoints() const override { return tracker_->waypoints(); }
   bool withinLimits() const override { return tracker_->withinLimits(); }
+  bool setDragCoefficient(double c) override { return tracker_->setDragCoefficient(c); }
 
  private:
   std::unique_ptr<LongHorizonTracker> tracker_;

@@ -2,6 +2,8 @@
 // the race completes, gates in order, and perception converges on the true gates.
 #include <gtest/gtest.h>
 
+#include <fstream>
+
 #include "race/race_runner.h"
 
 using namespace dr;
@@ -111,4 +113,30 @@ TEST(Race, EveryLibraryCourseIsFlownWithEveryGateAndLap) {
       for (const auto& g : r.gates) EXPECT_LT(g.error, 0.3) << name << " " << g.name;
     }
   }
+}
+
+// The planner told a drag 30 % below the vehicle's (the no-cliff sweep's cell that lost 11 of 200 races) plans with
+// the drag the IMU measures once it has flown (long_horizon.drag_prior_std); with the estimate off it keeps 0.07.
+TEST(Race, APlannerToldTheWrongDragPlansWithTheMeasuredOne) {
+  RaceConfig cfg = RaceConfig::defaults(kConfig);
+  const std::string profile = ::testing::TempDir() + "/drag_low.yaml", source = cfg.profile;
+  const auto write = [&](const std::string& prior_std) {
+    std::ifstream in(source);
+    std::ofstream out(profile);
+    for (std::string line; std::getline(in, line);) {
+      if (line.rfind("  drag_coefficient:", 0) == 0) line = "  drag_coefficient: 0.07";
+      if (line.rfind("  drag_prior_std:", 0) == 0) line = "  drag_prior_std: " + prior_std;
+      out << line << "\n";
+    }
+  };
+  SimParams sp = SimParams::fromYaml(YamlFile::load(cfg.vehicle));
+  cfg.profile = profile;
+  write("0.05");
+  const RaceRunResult r = flyRace(sp, course(0), cfg);
+  ASSERT_EQ(r.referee.outcome(), Referee::Outcome::Completed) << Referee::outcomeName(r.referee.outcome());
+  EXPECT_NEAR(r.drag_estimate, 0.1, 0.002);
+  EXPECT_NEAR(r.drag_planned, 0.1, 1e-12);
+  write("0");
+  const RaceRunResult off = flyRace(sp, course(0), cfg);
+  EXPECT_TRUE(std::isnan(off.drag_planned));
 }
