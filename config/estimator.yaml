@@ -54,9 +54,10 @@ state_estimator:
                                  # pixel_std always
     pixel_std: 1.0               # px per coordinate: the prior (fixed: the noise)
     pixel_noise_prior_views: 2   # the prior's weight, in views (log scale)
-    model_pixel_std: 0.3         # px, added in quadrature to the estimate: the filter's own model errors (IMU
+    model_pixel_std: 0.18        # px, added in quadrature to the estimate: the filter's own model errors (IMU
                                  # integration, timing) are not the beacons'; without it a noise-free camera makes
-                                 # the filter sure and wrong (docs/results.md "Consistent uncertainty")
+                                 # the filter sure and wrong (docs/results.md "Consistent uncertainty"); 0.18: the
+                                 # largest that puts a noise-free camera's gate NEES/dof in 0.5-2 (seeds 0:199)
     min_marker_depth: 0.2        # m
     chi2_scale: 1.0              # a gate's markers are rejected above chi2_scale x chi2(2k dof, p = 0.001)
     range_max_tilt_deg: 45.0     # deg, the rangefinder is used only this close to vertical
