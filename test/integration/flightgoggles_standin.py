@@ -8,7 +8,9 @@ import os
 import signal
 import sys
 
-signal.signal(signal.SIGINT, lambda *_: sys.exit(0))  # a Ctrl-C while it starts (rospy's handler comes later)
+# A Ctrl-C while it starts (rospy's handler comes later) ends it at once: sys.exit there could leave a thread
+# rospy had started and hang the exit until roslaunch escalates to SIGTERM.
+signal.signal(signal.SIGINT, lambda *_: os._exit(0))
 # The stand-in is the simulator's side of the command path: it runs at the priority given as _nice:=N (the
 # launch gives it the control path's), set before rospy starts a thread (threads inherit it).
 for arg in sys.argv:
