@@ -66,7 +66,7 @@ class LongHorizonNode {
   }
 
   void onImu(const sensor_msgs::Imu& m) {
-    stage_->imu(m.header.stamp.toSec(), toEigen(m.linear_acceleration));
+    if (!stage_->imu(m.header.stamp.toSec(), toEigen(m.linear_acceleration))) imu_drops_.drop("non-finite IMU sample");
   }
 
   void onTick(const ros::Time&) {
@@ -137,7 +137,7 @@ class LongHorizonNode {
   std::unique_ptr<pluginlib::ClassLoader<drone_racing::LongHorizonPlugin>> loader_;  // outlives tracker_
   boost::shared_ptr<drone_racing::LongHorizonPlugin> tracker_;
   std::unique_ptr<LongHorizonStage> stage_;
-  DropCounter odom_drops_{"odometry"}, gate_drops_{"gate estimate"};
+  DropCounter odom_drops_{"odometry"}, gate_drops_{"gate estimate"}, imu_drops_{"IMU"};
   std::unique_ptr<Lockstep> lockstep_;
   int traj_out_ = 0;
   ros::Publisher path_pub_, marker_pub_;

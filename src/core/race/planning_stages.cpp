@@ -14,10 +14,12 @@ LongHorizonStage::LongHorizonStage(LongHorizon* planner, const std::vector<std::
                                                 lh.drag_step, lh.drag_hold});
 }
 
-void LongHorizonStage::imu(double t, const Eigen::Vector3d& accel) {
-  if (!drag_estimator_ || !std::isfinite(t) || !accel.allFinite()) return;
+bool LongHorizonStage::imu(double t, const Eigen::Vector3d& accel) {
+  if (!std::isfinite(t) || !accel.allFinite()) return false;
+  if (!drag_estimator_) return true;
   imu_.emplace_back(t, accel);
   if (imu_.size() > kMaxImu) imu_.pop_front();
+  return true;
 }
 
 void LongHorizonStage::odometry(const VehicleState& s) {

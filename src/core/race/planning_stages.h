@@ -24,8 +24,8 @@ class LongHorizonStage {
   std::vector<std::string> gates(const std::vector<GateEstimateView>& estimates);
   // An odometry; it pairs with the IMU samples not yet paired that are not newer than it.
   void odometry(const VehicleState& s);
-  // An IMU sample (s; body specific force, m/s^2) for the drag estimate; not finite: ignored.
-  void imu(double t, const Eigen::Vector3d& accel);
+  // An IMU sample (s; body specific force, m/s^2) for the drag estimate (none when off); false: not finite, refused.
+  bool imu(double t, const Eigen::Vector3d& accel);
   // The planner takes the latest state; true when the drone just passed a gate.
   bool advance() { return have_latest_ && planner_->updateState(latest_); }
   // A control tick's re-plans; true when a new trajectory was made.

@@ -47,7 +47,6 @@ TEST(DragEstimator, ARightPriorStaysExact) {
   for (uint32_t seed = 0; seed < 5; ++seed) {
     DragEstimator est({0.1, 0.05, 0.7, 0.01, 0.5});
     DragEstimator twin({0.1, 0.05, 0.7, 0.01, 0.5});
-    std::mt19937 rng(seed);
     double t = 0.0;
     for (int k = 0; k < 20; ++k) {
       t = fly(&est, 0.1, 0.1, 100 * seed + k, t);

@@ -60,6 +60,25 @@ TEST(LongHorizonTracker, GateEstimatesMoveThePlanAndBadOnesAreIgnored) {
   EXPECT_THROW(LongHorizonTracker(params(), {"A", "B"}, {gateAt(10, 0)}), std::invalid_argument);
 }
 
+// The drag estimated in flight (LongHorizon::setDragCoefficient): a value that is not a drag is refused and the
+// plans keep theirs; a real one is taken and the next plan is allocated for it (more drag, a slower plan).
+TEST(LongHorizonTracker, ADragEstimateIsTakenAndABadOneRefused) {
+  // The default profile: its limits count the drag (thesis_normal's do not).
+  const PlannerParams p = PlannerParams::load(std::string(DR_SOURCE_DIR) + "/config/profiles/generalist.yaml");
+  LongHorizonTracker tr(p, {"A", "B"}, {gateAt(10, 0), gateAt(30, 5)});
+  tr.updateState(at(0, {0, 0, 3}));
+  ASSERT_TRUE(tr.plan());
+  const double before = tr.trajectory().duration();
+  EXPECT_FALSE(tr.setDragCoefficient(std::nan("")));
+  EXPECT_FALSE(tr.setDragCoefficient(-0.1));
+  EXPECT_FALSE(tr.setDragCoefficient(INFINITY));
+  ASSERT_TRUE(tr.plan());
+  EXPECT_NEAR(tr.trajectory().duration(), before, 1e-9);
+  ASSERT_TRUE(tr.setDragCoefficient(0.5));
+  ASSERT_TRUE(tr.plan());
+  EXPECT_GT(tr.trajectory().duration(), before + 0.05);
+}
+
 // After the last gate (long_horizon.stop_accel): one plan more, a braking piece along the velocity to a hover
 // point held at rest, not below gates.crossing_min_height, clear of every gate's frame by stop_clearance. Braking
 // straight at stop_accel would stop in the frame of gate A (flown first, the other way, its bar across the path

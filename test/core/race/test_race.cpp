@@ -140,3 +140,18 @@ TEST(Race, APlannerToldTheWrongDragPlansWithTheMeasuredOne) {
   const RaceRunResult off = flyRace(sp, course(0), cfg);
   EXPECT_TRUE(std::isnan(off.drag_planned));
 }
+
+// The long-horizon stage refuses an IMU sample that is not finite (the node counts it on /diagnostics).
+TEST(Race, TheLongHorizonStageRefusesAnImuSampleNotFinite) {
+  const RaceConfig cfg = RaceConfig::defaults(kConfig);
+  const PlannerParams pp = PlannerParams::fromYaml(loadConfig(cfg.profile, ConfigKind::Profile));
+  ASSERT_GT(pp.long_horizon.drag_prior_std, 0.0);  // the default estimates the drag
+  const Course c = course(0);
+  std::vector<GateCorners> corners;
+  for (const auto& n : c.raceGateNames()) corners.push_back(c.nominalGate(n).corners);
+  LongHorizonTracker tracker(pp, c.raceGateNames(), corners);
+  LongHorizonStage stage(&tracker, c.raceGateNames(), pp);
+  EXPECT_TRUE(stage.imu(0.1, Eigen::Vector3d(0, 0, 9.81)));
+  EXPECT_FALSE(stage.imu(0.2, Eigen::Vector3d(NAN, 0, 9.81)));
+  EXPECT_FALSE(stage.imu(NAN, Eigen::Vector3d(0, 0, 9.81)));
+}
