@@ -109,6 +109,8 @@ class CleanEnds(unittest.TestCase):
             start = time.time()
             launch = Launch(args + ["exit_on_finish:=false"])
             seen = launch.wait_for(trigger)
+            if "flightgoggles_standin" in args[0]:  # the stand-in (a test helper, Python) past its imports: a
+                seen = launch.wait_for(r"flightgoggles stand-in: ") and seen  # Ctrl-C there is Python's traceback
             if case.endswith("after the race"):
                 time.sleep(1.5)  # the linger and the bridge's last messages
             code, out = launch.end(sigint=True)
