@@ -178,14 +178,9 @@ class SimBridge {
     if (pacing_ == "lockstep") waitForNodes();
     auto wall_start = std::chrono::steady_clock::now();
     publishState();  // t = 0, so the estimator can start before the first command
-    if (pose_sensor_) {
-      // Its sample at rest (t = 0). Lockstep: delivered after its latency, as the batch racer delivers it.
-      // Realtime: the world waits at t = 0 for the first command, which the controller sends only once it has
-      // odometry, so the sample goes out at once.
+    if (pose_sensor_) {  // its sample at rest (t = 0), delivered after its latency, as the batch racer delivers it
       const auto& s0 = sim().quadrotor().state();
       pose_sensor_->push(0.0, s0.p, s0.q);
-      if (pacing_ == "realtime")
-        for (const PoseMeasurement& m : pose_sensor_->poll(pose_sensor_->params().latency)) publishPose(m);
     }
     while (ros::ok() && !g_sigint) {
       if (session_->controlTick()) {

@@ -80,7 +80,7 @@ class StateEstimatorNode {
         Eigen::Vector3d p0;
         Eigen::Quaterniond q0;
         loadStartPose(nh, &p0, &q0);
-        stage_->startEkf(p0, q0);
+        stage_->startEkf(ros::Time::now().toSec(), p0, q0);
       }
       lockstep_->subscribe("/uav/sensors/pose", "sim_bridge", &StateEstimatorNode::onPoseSensor, this, 100);
     } else if (pose_source_ == "odometry") {

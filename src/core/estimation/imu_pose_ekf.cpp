@@ -81,11 +81,29 @@ double ImuPoseEkf::correct(State* s, const Eigen::Vector3d& zp, const Eigen::Qua
   return nis;
 }
 
-void ImuPoseEkf::setStart(const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
-  if (!p.allFinite() || !q.coeffs().allFinite() || q.norm() < 0.5) throw std::invalid_argument("ImuPoseEkf: start pose not finite");
+void ImuPoseEkf::setStart(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
+  if (!std::isfinite(t) || !p.allFinite() || !q.coeffs().allFinite() || q.norm() < 0.5)
+    throw std::invalid_argument("ImuPoseEkf: start pose not finite");
   have_start_ = true;
   start_p_ = p;
   start_q_ = q.normalized();
+  if (!initialized()) buffer_.assign(1, atRest(t, p, start_q_, Mat6::Zero()));
+}
+
+ImuPoseEkf::State ImuPoseEkf::atRest(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q,
+                                     const Mat6& R) const {
+  State s;
+  s.t = t;
+  s.p = have_start_ ? start_p_ : p;
+  s.q = have_start_ ? start_q_ : q;
+  s.P.block<3, 3>(0, 0) = have_start_ ? Eigen::Matrix3d::Identity() * std::pow(params_.start_position_std, 2)
+                                      : Eigen::Matrix3d(R.block<3, 3>(0, 0));
+  s.P.block<3, 3>(6, 6) = have_start_ ? Eigen::Matrix3d::Identity() * std::pow(params_.start_attitude_std, 2)
+                                      : Eigen::Matrix3d(R.block<3, 3>(3, 3));
+  s.P.block<3, 3>(3, 3).diagonal().setConstant(std::pow(params_.init_velocity_std, 2));
+  s.P.block<3, 3>(9, 9).diagonal().setConstant(std::pow(params_.init_accel_bias_std, 2));
+  s.P.block<3, 3>(12, 12).diagonal().setConstant(std::pow(params_.init_gyro_bias_std, 2));
+  return s;
 }
 
 bool ImuPoseEkf::onPose(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q, const Mat6& R,
@@ -96,18 +114,7 @@ bool ImuPoseEkf::onPose(double t, const Eigen::Vector3d& p, const Eigen::Quatern
   if (!initialized() || !buffer_.back().has_imu) {
     // Before the first IMU sample (FlightGoggles sends IMU only once armed, at rest): take the pose, or the known
     // start pose.
-    State s;
-    s.t = initialized() ? std::max(t, buffer_.back().t) : t;
-    s.p = have_start_ ? start_p_ : p;
-    s.q = have_start_ ? start_q_ : qn;
-    s.P.block<3, 3>(0, 0) = have_start_ ? Eigen::Matrix3d::Identity() * std::pow(params_.start_position_std, 2)
-                                        : Eigen::Matrix3d(R.block<3, 3>(0, 0));
-    s.P.block<3, 3>(6, 6) = have_start_ ? Eigen::Matrix3d::Identity() * std::pow(params_.start_attitude_std, 2)
-                                        : Eigen::Matrix3d(R.block<3, 3>(3, 3));
-    s.P.block<3, 3>(3, 3).diagonal().setConstant(std::pow(params_.init_velocity_std, 2));
-    s.P.block<3, 3>(9, 9).diagonal().setConstant(std::pow(params_.init_accel_bias_std, 2));
-    s.P.block<3, 3>(12, 12).diagonal().setConstant(std::pow(params_.init_gyro_bias_std, 2));
-    buffer_.assign(1, s);
+    buffer_.assign(1, atRest(initialized() ? std::max(t, buffer_.back().t) : t, p, qn, R));
     return true;
   }
   size_t i = buffer_.size() - 1;

@@ -59,9 +59,10 @@ class ImuPoseEkf {
   bool onPose(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q, const Mat6& R,
               std::string* why = nullptr);
 
-  // The pose the vehicle rests at until its first IMU sample (the course's start pose): it initialises the filter,
-  // with start_position_std and start_attitude_std, in place of the poses measured before that sample.
-  void setStart(const Eigen::Vector3d& p, const Eigen::Quaterniond& q);
+  // The pose the vehicle rests at until its first IMU sample (the course's start pose), known at t: it initialises
+  // the filter at once, with start_position_std and start_attitude_std, and stands in for the poses measured before
+  // that sample.
+  void setStart(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q);
   bool initialized() const { return !buffer_.empty(); }
   void reset() {  // the next pose initialises again (from itself: the start pose is for the start)
     buffer_.clear();
@@ -75,6 +76,8 @@ class ImuPoseEkf {
   void propagate(const State& s, double t_next, State* out) const;  // one step with s's IMU sample
   // Returns the squared normalised innovation; applies the correction only if it is <= max_nis.
   double correct(State* s, const Eigen::Vector3d& p, const Eigen::Quaterniond& q, const Mat6& R, double max_nis) const;
+  // The state at rest at t: the start pose if set, else the pose p, q with covariance R.
+  State atRest(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q, const Mat6& R) const;
   static bool finite(const State& s);
   Params params_;
   std::deque<State> buffer_;

@@ -94,9 +94,9 @@ void StateEstimator::startVio(const CameraIntrinsics& camera, const Eigen::Isome
   vio_->initialize(t, p, q, v);
 }
 
-void StateEstimator::startEkf(const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
+void StateEstimator::startEkf(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
   if (params_.mode != Params::Mode::Ekf) throw std::logic_error("startEkf: estimator mode is not ekf");
-  ekf_.setStart(p, q);
+  ekf_.setStart(t, p, q);
 }
 
 bool StateEstimator::onMarkers(double t, const std::vector<MarkerPixel>& m) { return vio_ && vio_->onMarkers(t, m); }
@@ -123,7 +123,8 @@ StreamClock::Verdict StreamClock::check(double t) {
 
 double StateEstimator::latestInput() const {
   if (vio_) return std::max(vio_->time(), have_imu_ ? last_imu_t_ : -1e300);
-  return std::max(have_imu_ ? last_imu_t_ : -1e300, have_pose_ ? last_pose_t_ : -1e300);
+  const double t = std::max(have_imu_ ? last_imu_t_ : -1e300, have_pose_ ? last_pose_t_ : -1e300);
+  return params_.mode == Params::Mode::Ekf && ekf_.initialized() ? std::max(t, ekf_.current().t) : t;
 }
 
 StreamClock::Verdict StateEstimator::admit(StreamClock* clock, double t, bool bad) {
@@ -147,6 +148,7 @@ bool StateEstimator::onImu(double t, const Eigen::Vector3d& f, const Eigen::Vect
   }
   accel_ = f;
   gyro_ = w;
+  if (!have_imu_) first_imu_t_ = t;
   last_imu_t_ = t;
   have_imu_ = true;
   return true;
@@ -198,6 +200,14 @@ bool StateEstimator::state(double now, VehicleState* out, std::string* why) cons
   if (vio) {  // before the IMU starts (disarmed): the start pose at rest
     if (!vio_) return refuse(why, "VIO not started (no start pose)");
     if (vio_->diverged()) return refuse(why, "VIO diverged: " + vio_->divergence());
+  } else if (ekf && !have_pose_ && ekf_.initialized()) {  // from the start pose (startEkf)
+    if (have_imu_ && now - first_imu_t_ > params_.stale_timeout) {
+      std::ostringstream s;
+      s.precision(3);
+      s << "no pose yet: the IMU alone for " << (now - first_imu_t_) << " s (stale_timeout " << params_.stale_timeout
+        << " s)";
+      return refuse(why, s.str());
+    }
   } else {
     if (!have_pose_) return refuse(why, have_imu_ ? "no pose yet (IMU only)" : "no input yet");
     if (now - last_pose_t_ > params_.stale_timeout) return stale("pose", last_pose_t_);

@@ -78,8 +78,9 @@ class StateEstimator {
   bool onMarkers(double t, const std::vector<MarkerPixel>& markers);  // vio; false if not used
   bool onRange(double t, double range);  // vio; m along body -z (+inf: nothing in range)
   const VioEkf* vio() const { return vio_.get(); }  // null unless started
-  // ekf: the start pose at rest (ImuPoseEkf::setStart); before the first pose.
-  void startEkf(const Eigen::Vector3d& p, const Eigen::Quaterniond& q);
+  // ekf: the start pose at rest at t (ImuPoseEkf::setStart): the state from t on, before any pose (on the IMU
+  // alone for at most stale_timeout).
+  void startEkf(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q);
 
   // State at the newest input time; false (and the reason) until initialised or when stale.
   bool state(VehicleState* out) const { return state(latestInput(), out); }
@@ -106,7 +107,7 @@ class StateEstimator {
   Params params_;
   ImuPoseEkf ekf_;
   std::unique_ptr<VioEkf> vio_;
-  double last_imu_t_ = -1, last_pose_t_ = -1;
+  double last_imu_t_ = -1, last_pose_t_ = -1, first_imu_t_ = -1;
   bool have_imu_ = false, have_pose_ = false;
   StreamClock imu_clock_, pose_clock_;
   uint64_t rebases_ = 0;

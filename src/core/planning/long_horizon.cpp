@@ -132,8 +132,9 @@ LongHorizonPlanner::Draft LongHorizonPlanner::draft(const VehicleState& state, c
 }
 
 // The offset each waypoint carries from the last plan. The gate the drone flies to keeps its crossing where it is
-// in the gate's plane while that point is inside the new opening (it then stays: has not moved); along the normal
-// the point follows the new plane.
+// while that point is inside the new opening and within kMovedWaypoint of its new plane (it then stays: has not
+// moved). Along the normal too: a plane estimate a few centimetres on moves no crossing through the opening, and a
+// point moved s seconds before the drone reaches it asks for 2 d / s^2 (5 cm at 0.03 s: 110 m/s^2).
 void LongHorizonPlanner::carryCrossings(Draft* d) const {
   const int M = d->pieces();
   d->carry.assign(M, Eigen::Vector3d::Zero());
@@ -147,7 +148,7 @@ void LongHorizonPlanner::carryCrossings(Draft* d) const {
     const Eigen::Vector2d uv = box.axes.transpose() * r;
     if (std::abs(r.dot(d->w[i].normal)) <= kMovedWaypoint && (uv.array() >= box.lo.array() - 1e-9).all() &&
         (uv.array() <= box.hi.array() + 1e-9).all()) {
-      d->carry[i] = r - r.dot(d->w[i].normal) * d->w[i].normal;
+      d->carry[i] = r;
       d->stays[i] = true;
     }
   }

@@ -38,8 +38,8 @@ class EstimatorStage {
                 const Eigen::Quaterniond& q) {
     estimator_.startVio(camera, T_body_camera, gates, t, p, q);
   }
-  // ekf: the start pose at rest, before the first pose.
-  void startEkf(const Eigen::Vector3d& p, const Eigen::Quaterniond& q) { estimator_.startEkf(p, q); }
+  // ekf: the start pose at rest at t, before the first pose.
+  void startEkf(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q) { estimator_.startEkf(t, p, q); }
   void markers(double t, const std::vector<MarkerPixel>& markers) { estimator_.onMarkers(t, markers); }
   void range(double t, double range) { estimator_.onRange(t, range); }
 

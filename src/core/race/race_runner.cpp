@@ -87,7 +87,7 @@ void StackFeed::start(const Course& course, double t, const Eigen::Vector3d& p, 
   auto x = [](double v) { return asXmlRpcDouble(v); };  // as the estimator node reads them (common/ros_common.h)
   const Eigen::Vector3d p0 = course.initPosition().unaryExpr(x);
   const Eigen::Quaterniond q0 = Eigen::Quaterniond(course.initOrientation().coeffs().unaryExpr(x)).normalized();
-  stack.startEkf(p0, q0);
+  stack.startEkf(stampTime(t), p0, q0);
   deliver(t, p, q, {}, stack);
   if (stack.config().estimator != "vio") return;
   std::map<std::string, Eigen::Vector4d> bounds;

@@ -76,8 +76,8 @@ void RaceStack::onPoseMeasurement(double t, const Eigen::Vector3d& p, const Eige
   if (config_.estimator == "ekf") route(estimator_.pose(t, p, q, cov));
 }
 
-void RaceStack::startEkf(const Eigen::Vector3d& p0, const Eigen::Quaterniond& q0) {
-  if (config_.estimator == "ekf") estimator_.startEkf(p0, q0);
+void RaceStack::startEkf(double t, const Eigen::Vector3d& p0, const Eigen::Quaterniond& q0) {
+  if (config_.estimator == "ekf") estimator_.startEkf(t, p0, q0);
 }
 
 void RaceStack::startVio(double t, const std::map<std::string, Eigen::Vector4d>& bounds, const Eigen::Vector3d& p0,

@@ -36,7 +36,7 @@ class RaceStack {
   // fixed) and the start pose, at time t at rest. No-op in the other modes.
   void startVio(double t, const std::map<std::string, Eigen::Vector4d>& bounds, const Eigen::Vector3d& p0,
                 const Eigen::Quaterniond& q0);
-  void startEkf(const Eigen::Vector3d& p0, const Eigen::Quaterniond& q0);  // ekf: the start pose, before any pose
+  void startEkf(double t, const Eigen::Vector3d& p0, const Eigen::Quaterniond& q0);  // ekf: the start pose at t, before any pose
   void onRange(double t, double range);  // m along body -z, +inf when nothing is in range (vio)
   // A beacon frame: perception (vio: the estimator's joint gates); the long horizon takes the gates at the
   // next control tick.

@@ -449,7 +449,7 @@ TEST(Ekf, StartsAtTheKnownStartPoseNotAtTheFirstNoisyPose) {
   const Eigen::Quaterniond q0(Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitZ()));
   const Eigen::Quaterniond q_noisy = q0 * Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 180, Eigen::Vector3d::UnitX()));
   StateEstimator known(p), plain(p);
-  known.startEkf(p0, q0);
+  known.startEkf(0.0, p0, q0);
   for (StateEstimator* est : {&known, &plain}) {
     est->onPose(0.0, noisy, q_noisy);
     est->onImu(1.0 / 960, {0, 0, 9.81}, {0, 0, 0});
@@ -465,11 +465,45 @@ TEST(Ekf, StartsAtTheKnownStartPoseNotAtTheFirstNoisyPose) {
   EXPECT_NEAR(plain.ekf().current().q.angularDistance(q_noisy), 0.0, 1e-6);
 
   ImuPoseEkf ekf(p.ekf);
-  ekf.setStart(p0, q0);
+  ekf.setStart(0.0, p0, q0);
   ekf.reset();
   ASSERT_TRUE(ekf.onPose(0.0, noisy, q_noisy, StateEstimator::Mat6::Identity() * 1e-4));
   EXPECT_LT((ekf.current().p - noisy).norm(), 1e-9);
-  EXPECT_THROW(ekf.setStart(Eigen::Vector3d(std::nan(""), 0, 0), q0), std::invalid_argument);
+  EXPECT_THROW(ekf.setStart(0.0, Eigen::Vector3d(std::nan(""), 0, 0), q0), std::invalid_argument);
   StateEstimator differencing(params("pose_differencing"));
-  EXPECT_THROW(differencing.startEkf(p0, q0), std::logic_error);
+  EXPECT_THROW(differencing.startEkf(0.0, p0, q0), std::logic_error);
+}
+
+// With its start pose the EKF answers at once, at rest, before any pose (a world that waits for the first command
+// gets one: the controller's odometry); on the IMU alone it flies for at most stale_timeout, then refuses until a
+// pose comes; the first pose corrects it (the start pose stands in only for the poses measured before the IMU).
+TEST(Ekf, AnswersFromItsStartPoseBeforeAnyPoseAndNotLongOnTheImuAlone) {
+  const StateEstimatorParams p = params("ekf");
+  const Eigen::Vector3d p0(1, 2, 3);
+  const Eigen::Quaterniond q0(Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitZ()));
+  StateEstimator est(p);
+  VehicleState s;
+  std::string why;
+  EXPECT_FALSE(est.state(0.0, &s, &why));
+  EXPECT_EQ(why, "no input yet");
+  est.startEkf(0.0, p0, q0);
+  ASSERT_TRUE(est.state(0.0, &s, &why)) << why;
+  EXPECT_LT((s.p - p0).norm(), 1e-12);
+  EXPECT_LT(s.q.angularDistance(q0), 1e-12);
+  EXPECT_EQ(s.v.norm(), 0.0);
+  EXPECT_TRUE(est.state(5.0, &s, &why)) << "disarmed, at rest: no input is stale yet: " << why;
+  const double dt = 1.0 / 960;
+  const Eigen::Vector3d f_rest = q0.conjugate() * Eigen::Vector3d(0, 0, 9.81);
+  int k = 1;
+  for (; k * dt <= 0.5 * p.stale_timeout; ++k) est.onImu(k * dt, f_rest, {0, 0, 0});
+  ASSERT_TRUE(est.state(&s)) << est.reason();
+  EXPECT_LT((s.p - p0).norm(), 1e-3);  // at rest: the IMU holds it there
+  for (; k * dt <= 1.5 * p.stale_timeout; ++k) est.onImu(k * dt, f_rest, {0, 0, 0});
+  EXPECT_FALSE(est.state(&s));
+  EXPECT_EQ(est.reason().rfind("no pose yet: the IMU alone for", 0), 0u) << est.reason();
+  const Eigen::Vector3d moved = p0 + Eigen::Vector3d(0.02, 0, 0);
+  ASSERT_TRUE(est.onPose(k * dt, moved, q0, StateEstimator::Mat6::Identity() * 1e-6));
+  est.onImu((k + 1) * dt, f_rest, {0, 0, 0});
+  ASSERT_TRUE(est.state(&s)) << est.reason();
+  EXPECT_LT((s.p - moved).norm(), 2e-3);
 }
