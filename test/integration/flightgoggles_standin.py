@@ -8,8 +8,9 @@ import os
 import signal
 import sys
 
-# A Ctrl-C while it starts (rospy's handler comes later) ends it at once: sys.exit there could leave a thread
-# rospy had started and hang the exit until roslaunch escalates to SIGTERM.
+# A Ctrl-C ends it at once, whenever it comes (rospy's own handler is off: init_node(disable_signals=True)). It has
+# nothing to flush, and a Python exit could wait on a thread rospy started (while it starts, or in rospy's shutdown
+# under load) until roslaunch escalates to SIGTERM and SIGKILL (clean_ends.test under stress-ng, 1 of 4).
 signal.signal(signal.SIGINT, lambda *_: os._exit(0))
 # The stand-in is the simulator's side of the command path: it runs at the priority given as _nice:=N (the
 # launch gives it the control path's), set before rospy starts a thread (threads inherit it).
@@ -36,7 +37,7 @@ def flightgoggles_types():
 
 
 def main():
-    rospy.init_node("flightgoggles")
+    rospy.init_node("flightgoggles", disable_signals=True)
     FgRate, FgArray, FgMarker = flightgoggles_types()
     beacons = rospy.Publisher("/uav/camera/left/ir_beacons", FgArray, queue_size=10, tcp_nodelay=True)
     to_sim = rospy.Publisher("/standin/rateThrust", RateThrust, queue_size=100, tcp_nodelay=True)
