@@ -3,7 +3,8 @@
 state_estimator:
   mode: pose_differencing        # pose_differencing (thesis: ground-truth pose) | ekf (IMU + noisy pose)
                                  # | vio (IMU + IR beacons + rangefinder, gates estimated jointly; no ground truth)
-  stale_timeout: 0.1             # s, no pose or no IMU for this long: state() false, node stops publishing
+  stale_timeout: 0.1             # s, no pose or no IMU for this long (ekf from its start pose: the IMU alone for
+                                 # this long): state() false, node stops publishing
 
   pose_differencing:
     # alpha-beta filter on the position (velocity = filtered change of the pose). Benedict-Bordner

@@ -12,7 +12,8 @@
 //                                     bounds and the start pose come from the simulator's rosparams.
 // Publishes   /drone_racing/odometry (nav_msgs/Odometry): one per IMU message, stamped with it,
 //             pose and linear twist in world, angular twist in body, with covariances. Before the
-//             first IMU message (FlightGoggles sends IMU only once armed) one per pose message.
+//             first IMU message (FlightGoggles sends IMU only once armed) one per lockstep tick or /clock
+//             tick (ekf, vio: from the start pose at rest), or per pose message (pose_differencing).
 //             When inputs stop (stale_timeout) nothing is published and a throttled ERROR says why.
 //             mode vio: /drone_racing/vio/gates (drone_racing/GateEstimateArray): every gate of the map as
 //             the filter estimates it, one per beacon message (gate_perception ~source vio relays them).
@@ -74,7 +75,8 @@ class StateEstimatorNode {
         waitForParam(nh, kStartPoseParam);
       } catch (const ConfigError& e) {
         have_start = false;
-        ROS_WARN("state_estimator_node: %s; the EKF starts at the first pose instead", e.what());
+        ROS_WARN("state_estimator_node: %s; the EKF starts at the first pose instead (a simulator that waits for "
+                 "the first command before it sends a pose, sim_bridge in realtime, then waits for ever)", e.what());
       }
       if (have_start) {
         Eigen::Vector3d p0;

@@ -34,7 +34,10 @@ bool ImuPoseEkf::onImu(double t, const Eigen::Vector3d& f, const Eigen::Vector3d
     reset();
     return refuse(why, "state was not finite: re-initialising from the next pose");
   }
-  if (t <= last.t) return refuse(why, "IMU sample not newer than the state");
+  // At rest (the start pose, or a pose before the IMU) stamped on another clock than the IMU: its first sample
+  // starts the filter's time.
+  if (!last.has_imu && t <= last.t) buffer_.back().t = t;
+  else if (t <= last.t) return refuse(why, "IMU sample not newer than the state");
   State next;
   if (last.has_imu && t - last.t > params_.max_imu_dt) {
     next = last;  // gap: do not integrate a stale sample over it; the covariance grows below

@@ -55,7 +55,8 @@ class ImuPoseEkf {
   // IMU sample at t: propagates from the previous sample to t (zero-order hold of the previous sample: the
   // specific force the vehicle had over that interval). False (ignored) if not initialised, not finite or not newer.
   bool onImu(double t, const Eigen::Vector3d& accel_body, const Eigen::Vector3d& gyro_body, std::string* why = nullptr);
-  // Pose sampled at t with covariance of [position, body attitude error] (6x6); the first initialises the filter.
+  // Pose sampled at t with covariance of [position, body attitude error] (6x6); without a start pose (setStart)
+  // the first initialises the filter.
   bool onPose(double t, const Eigen::Vector3d& p, const Eigen::Quaterniond& q, const Mat6& R,
               std::string* why = nullptr);
 

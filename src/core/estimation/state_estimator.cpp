@@ -143,7 +143,8 @@ bool StateEstimator::onImu(double t, const Eigen::Vector3d& f, const Eigen::Vect
   if (params_.mode == Params::Mode::Vio) {
     if (!vio_ || !vio_->onImu(t, f, w)) ++dropped_;
   } else if (params_.mode == Params::Mode::Ekf) {
-    // Before the first pose an IMU sample has no use, but is still received: it tells the stream is alive.
+    // Without a start pose, before the first pose an IMU sample has no use, but is still received: it tells the
+    // stream is alive.
     if (!ekf_.onImu(t, f, w) && ekf_.initialized()) ++dropped_;
   }
   accel_ = f;

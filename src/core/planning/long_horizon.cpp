@@ -51,6 +51,8 @@ VehicleState replanStart(const Trajectory& previous, const VehicleState& measure
 constexpr double kNearGate = 3.0;
 // m: a waypoint that moved more than this since the last plan (a new gate estimate) re-times its pieces.
 constexpr double kMovedWaypoint = 0.3;
+// The cosine of the steepest angle to a gate's normal at which a crossing is judged by where the path pierces it.
+constexpr double kMinCrossingCos = 0.1;
 
 // The speed cap on the approach to g from p: limits.unseenSpeed at that distance for an uncertain gate.
 double LongHorizonPlanner::approachCap(const GateWaypoint& g, const Eigen::Vector3d& p) const {
@@ -131,26 +133,34 @@ LongHorizonPlanner::Draft LongHorizonPlanner::draft(const VehicleState& state, c
   return d;
 }
 
-// The offset each waypoint carries from the last plan. The gate the drone flies to keeps its crossing where it is
-// while that point is inside the new opening and within kMovedWaypoint of its new plane (it then stays: has not
-// moved). Along the normal too: a plane estimate a few centimetres on moves no crossing through the opening, and a
-// point moved s seconds before the drone reaches it asks for 2 d / s^2 (5 cm at 0.03 s: 110 m/s^2).
+// The offset each waypoint carries from the last plan, in its gate's plane. The gate the drone flies to keeps its
+// crossing where it is while that point is inside the new opening and within kMovedWaypoint of its new plane (it
+// then stays: has not moved). Along the normal too, while the path through it still pierces the new plane inside
+// the opening: a point moved d metres s seconds before the drone reaches it asks for 2 d / s^2 (5 cm at 0.03 s:
+// 110 m/s^2).
 void LongHorizonPlanner::carryCrossings(Draft* d) const {
   const int M = d->pieces();
   d->carry.assign(M, Eigen::Vector3d::Zero());
   d->stays.assign(M, false);
   for (int i = 0; i + 1 < M; ++i) {
+    const Eigen::Vector3d& n = d->w[i].normal;
     const int k = last_.find(d->keys[i]);
-    if (k >= 0) d->carry[i] = last_.offsets[k];
+    if (k >= 0) d->carry[i] = last_.offsets[k] - last_.offsets[k].dot(n) * n;  // in the plane
     CrossingGroup box;
     if (k < 0 || !d->timed || d->w[i].gate != d->w[0].gate || !crossingBox(*d, i, &box)) continue;
     const Eigen::Vector3d r = last_.waypoints[k].p - d->w[i].p;
-    const Eigen::Vector2d uv = box.axes.transpose() * r;
-    if (std::abs(r.dot(d->w[i].normal)) <= kMovedWaypoint && (uv.array() >= box.lo.array() - 1e-9).all() &&
-        (uv.array() <= box.hi.array() + 1e-9).all()) {
-      d->carry[i] = r;
-      d->stays[i] = true;
-    }
+    auto inside = [&box](const Eigen::Vector3d& x) {
+      const Eigen::Vector2d uv = box.axes.transpose() * x;
+      return (uv.array() >= box.lo.array() - 1e-9).all() && (uv.array() <= box.hi.array() + 1e-9).all();
+    };
+    const Eigen::Vector3d& v = last_.velocity[k];
+    const Eigen::Vector3d u = v.norm() > 1e-6 ? Eigen::Vector3d(v.normalized()) : Eigen::Vector3d::Zero();
+    const double rn = r.dot(n), un = u.dot(n);
+    if (std::abs(rn) > kMovedWaypoint || !inside(r)) continue;
+    d->stays[i] = true;
+    // Along the normal too where the last plan's path through the old point still pierces the new plane inside the
+    // opening (an oblique path pierces it |rn| tan(angle) to the side); else in the plane only.
+    d->carry[i] = std::abs(un) > kMinCrossingCos && inside(r - rn / un * u) ? r : Eigen::Vector3d(r - rn * n);
   }
 }
 
@@ -321,10 +331,12 @@ void LongHorizonPlanner::remember(Draft* d, const Trajectory& tr, const Allocati
   const int M = d->pieces();
   last_.arrival.resize(M);
   last_.cap.resize(M);
+  last_.velocity.resize(M);
   double t = d->state.t;
   for (int i = 0; i < M; ++i) {
     last_.arrival[i] = t += tr.durations()[i];
     last_.cap[i] = approachCap((*d->gates)[d->w[i].gate], d->state.p);
+    last_.velocity[i] = tr.derivative(std::min(t, tr.endTime()), 1);
   }
   last_.offsets.assign(M, Eigen::Vector3d::Zero());
   for (int i = 0; i + 1 < M; ++i) {

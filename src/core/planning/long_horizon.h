@@ -67,6 +67,7 @@ class LongHorizonPlanner {
     std::vector<double> arrival;          // absolute time
     std::vector<double> cap;              // m/s, approachCap of its gate (+inf: the gate was certain)
     std::vector<Eigen::Vector3d> offsets; // from its gate's own place (gates.free_crossings)
+    std::vector<Eigen::Vector3d> velocity; // m/s, the plan's at the waypoint
     int find(long key) const;             // index of a key, -1 if not there
   };
   Draft draft(const VehicleState& state, const std::vector<GateWaypoint>& gates, int first_slot,

@@ -506,4 +506,14 @@ TEST(Ekf, AnswersFromItsStartPoseBeforeAnyPoseAndNotLongOnTheImuAlone) {
   est.onImu((k + 1) * dt, f_rest, {0, 0, 0});
   ASSERT_TRUE(est.state(&s)) << est.reason();
   EXPECT_LT((s.p - moved).norm(), 2e-3);
+
+  // The start stamped on another clock than the IMU (the node's clock, later than the sensor's stamps): the first
+  // IMU sample starts the filter's time, and the filter follows the IMU from there (not frozen at rest).
+  StateEstimator late(p);
+  late.startEkf(100.0, p0, q0);
+  const Eigen::Vector3d f_up = q0.conjugate() * Eigen::Vector3d(0, 0, 9.81 + 2.0);  // 2 m/s^2 up
+  for (int i = 1; i <= 48; ++i) late.onImu(i * dt, f_up, {0, 0, 0});
+  ASSERT_TRUE(late.state(&s)) << late.reason();
+  EXPECT_NEAR(s.t, 48 * dt, 1e-12);
+  EXPECT_NEAR(s.v.z(), 2.0 * 47 * dt, 0.01);  // 47 steps of the zero-order hold
 }

@@ -567,6 +567,7 @@ TEST(LongHorizon, KeptTimingReplansAreThePreviousPlansTail) {
         moved = 0.0;
         for (double t = tr; t < first.endTime(); t += 0.05) moved = std::max(moved, (same.position(t) - first.position(t)).norm());
         EXPECT_LT(moved, 1e-5);
+        EXPECT_GE(findCrossing(same, nudged[0], tr, same.endTime()).clearance, p.gates.crossing_margin - 0.05);
         // Moved 1.5 m the other way, the old point is outside the opening: the crossing follows the gate.
         nudged[0].center = rest[0].center - 1.5 * side * wa;
         ASSERT_TRUE(planner.plan(s, nudged, &same, 2, true));
