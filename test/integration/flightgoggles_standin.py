@@ -12,6 +12,9 @@ import sys
 # nothing to flush, and a Python exit could wait on a thread rospy started (while it starts, or in rospy's shutdown
 # under load) until roslaunch escalates to SIGTERM and SIGKILL (clean_ends.test under stress-ng, 1 of 4).
 signal.signal(signal.SIGINT, lambda *_: os._exit(0))
+# Its console is a pipe (roslaunch output="screen"): each line goes out as it is written (clean_ends.test waits for
+# the stand-in's start-up line; block-buffered, it came out only at exit), and none is lost to os._exit.
+sys.stdout.reconfigure(line_buffering=True)
 # The stand-in is the simulator's side of the command path: it runs at the priority given as _nice:=N (the
 # launch gives it the control path's), set before rospy starts a thread (threads inherit it).
 for arg in sys.argv:
