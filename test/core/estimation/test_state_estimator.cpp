@@ -470,6 +470,7 @@ TEST(Ekf, StartsAtTheKnownStartPoseNotAtTheFirstNoisyPose) {
   ASSERT_TRUE(ekf.onPose(0.0, noisy, q_noisy, StateEstimator::Mat6::Identity() * 1e-4));
   EXPECT_LT((ekf.current().p - noisy).norm(), 1e-9);
   EXPECT_THROW(ekf.setStart(0.0, Eigen::Vector3d(std::nan(""), 0, 0), q0), std::invalid_argument);
+  EXPECT_THROW(ekf.setStart(std::nan(""), p0, q0), std::invalid_argument);  // a start time not finite
   StateEstimator differencing(params("pose_differencing"));
   EXPECT_THROW(differencing.startEkf(0.0, p0, q0), std::logic_error);
 }

@@ -557,9 +557,9 @@ TEST(LongHorizon, KeptTimingReplansAreThePreviousPlansTail) {
         double moved = 0.0;
         for (double t = tr; t < first.endTime(); t += 0.05) moved = std::max(moved, (same.position(t) - first.position(t)).norm());
         EXPECT_LT(moved, 1e-5);
-        // Its plane estimated 0.1 m on along its normal as well: still the same crossing and the same plan (a
-        // crossing moved along the normal changes no pass through the opening, and near the gate it asks for
-        // accelerations no thrust has).
+        // Its plane estimated 0.1 m on along its normal as well: still the same crossing and the same plan (the
+        // path through the old point still pierces the new plane inside the opening, and a move near the gate
+        // asks for accelerations no thrust has).
         nudged[0].center += 0.1 * rest[0].normal;
         ASSERT_TRUE(planner.plan(s, nudged, &same, 2, true));
         EXPECT_TRUE(planner.lastPlanKeptTiming());
