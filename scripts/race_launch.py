@@ -80,13 +80,13 @@ def main(argv):
     if not files:
         files = ["drone_racing", "race.launch"]
 
+    # A Ctrl-C is noted, never raised: a KeyboardInterrupt out of a signal handler prints a traceback from whatever
+    # import ran, or is swallowed by a bare `except:` in one and leaves the launch running. Before roslaunch starts
+    # anything it ends the launch at the check below; while roslaunch starts (parent.start()) it waits for the start's
+    # end, so that no process (the master: Python) is interrupted inside its own start-up; after it, roslaunch's
+    # handler ends the launch (and calls the one set here).
     interrupted = []
-
-    def on_sigint(sig, frame):  # called by roslaunch's own handler, after it has begun its shutdown
-        interrupted.append(sig)
-        raise KeyboardInterrupt
-
-    signal.signal(signal.SIGINT, on_sigint)
+    signal.signal(signal.SIGINT, lambda sig, frame: interrupted.append(sig))
     for note in loopback_env(os.environ):
         print("[launch] WARNING: " + note, file=sys.stderr)
     if opts.master:
@@ -104,6 +104,13 @@ def main(argv):
     import roslaunch.rlutil
     from roslaunch.core import RLException
 
+    if interrupted:
+        print("[launch] interrupted before the launch", file=sys.stderr)
+        return 0
+    roslaunch.pmon._init_signal_handlers()  # roslaunch's handlers (else set by its first process), chained to ours
+    roslaunch_sigint = signal.getsignal(signal.SIGINT)
+    starting = [True]
+    signal.signal(signal.SIGINT, lambda sig, frame: interrupted.append(sig) if starting else roslaunch_sigint(sig, frame))
     try:
         launch_file = roslaunch.rlutil.resolve_launch_arguments(files)[0]
     except RLException as e:
@@ -151,16 +158,18 @@ def main(argv):
     parent = Parent(uuid, [(launch_file, args)], port=port)
     status = 0
     try:
-        parent.start()
-        parent.spin()
+        try:
+            parent.start()
+        finally:
+            starting.clear()
+        if not interrupted:  # (else parent.shutdown() below ends what started)
+            parent.spin()
     except RLException as e:
-        # Also when a required node died, or a Ctrl-C came, while the others were still being started ("cannot
-        # add process ... after process monitor has been shut down"): a death is reported below.
+        # Also when a required node died while the others were still being started ("cannot add process ... after
+        # process monitor has been shut down"): a death is reported below.
         if not interrupted:
             print("[launch] %s" % e, file=sys.stderr)
             status = 2
-    except KeyboardInterrupt:
-        pass
     finally:
         parent.shutdown()
     for name, code in died:

@@ -4,8 +4,8 @@ processes and nodelets, our simulator and the FlightGoggles stand-in; realtime n
 scripts/race_launch.py on its own master (a two-gate course, test/integration/two_gates.yaml) and fails on a
 non-zero exit or on any line of FORBIDDEN in its console:
 - complete: the race completes and the launch ends by itself (the simulator's exit);
-- SIGINT to the launcher before the race (the simulator is up, the racer still starting), during it (after
-  the first gate) and after it (results written, exit_on_finish:=false)."""
+- SIGINT to the launcher at its start (still importing roslaunch), before the race (the simulator is up, the
+  racer still starting), during it (after the first gate) and after it (results written, exit_on_finish:=false)."""
 import os
 import re
 import signal
@@ -91,9 +91,11 @@ class CleanEnds(unittest.TestCase):
     def assert_clean(self, case, code, out):
         lines = out.splitlines()
         at = [i for i, l in enumerate(lines) if FORBIDDEN.search(l)]
-        context = "\n".join(lines[max(0, at[0] - 5):at[0] + 40]) if at else ""  # what printed it, and why
-        self.assertEqual([lines[i] for i in at], [], "%s: %d forbidden lines, the first with its context:\n%s\n"
-                         "--- the console's end:\n%s" % (case, len(at), context, out[-4000:]))
+        if at:  # the first line of the message says what printed it and why (a CI summary shows only that line)
+            brief = " | ".join(l.strip() for l in lines[max(0, at[0] - 3):at[0] + 16])[:2000]
+            self.fail("%s: %d forbidden lines, the first with its context: %s\n--- the context:\n%s\n"
+                      "--- the console's end:\n%s" % (case, len(at), brief, "\n".join(lines[max(0, at[0] - 5):at[0] + 40]),
+                                                     out[-4000:]))
         self.assertEqual(code, 0, "%s: the launch exited %s\n%s" % (case, code, out[-4000:]))
 
     def run_mode(self, args):
@@ -103,13 +105,14 @@ class CleanEnds(unittest.TestCase):
         self.assert_clean("complete", code, out)
         self.assertEqual(launch.outcome(), "completed", out[-4000:])
         print("%s: complete in %.1f s" % (" ".join(args[1:]) or args[0], time.time() - start))
-        for case, trigger in (("SIGINT before the race", r"\[race\] course '"),
+        for case, trigger in (("SIGINT at the start", r"\[launch\] master "),  # (the launcher still importing)
+                              ("SIGINT before the race", r"\[race\] course '"),
                               ("SIGINT during the race", r"\[race\] gate 1 of"),
                               ("SIGINT after the race", r"\[race\] results written")):
             start = time.time()
             launch = Launch(args + ["exit_on_finish:=false"])
             seen = launch.wait_for(trigger)
-            if "flightgoggles_standin" in args[0]:  # the stand-in (a test helper, Python) past its imports: a
+            if "flightgoggles_standin" in args[0] and not case.endswith("the start"):  # the stand-in (a test helper, Python) past its imports: a
                 seen = launch.wait_for(r"flightgoggles stand-in: ") and seen  # Ctrl-C there is Python's traceback
             if case.endswith("after the race"):
                 time.sleep(1.5)  # the linger and the bridge's last messages
