@@ -72,6 +72,10 @@ gates:
   crossing_correction_accel: 0.0 # m/s^2: of a gate not yet localised, accel x tau^2 / 6 of that multiple is
                              # taken off, what a correction can still fly out in the time tau left to the gate once it
                              # is seen; 0: none (docs/results.md "The default of issue 40")
+  crossing_depth: 0.1        # m, half the frame's depth (the simulator's bars are 0.2 m deep): a pass more oblique
+  crossing_oblique_deg: 45.0 # deg than this from the normal needs more than crossing_margin from the edges, as the
+                             # margin across the path and the depth crossed slantwise grow (long_horizon.cpp
+                             # crossingBox; docs/results.md "Oblique passes")
   crossing_min_height: 1.8   # m: never lower (nor a gate whose centre is lower crossed below it): the plan has
                              # no ground constraint
 yaw:

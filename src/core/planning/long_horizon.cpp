@@ -66,6 +66,10 @@ bool LongHorizonPlanner::uncertain(const GateWaypoint& g) const {
 // The opening less, from each edge, crossing_margin and crossing_std_factor sigma; for a gate not yet localised
 // (uncertainty above unseen_std) less what a late correction d can fly out in the time tau left to it (a cubic asks
 // about 6 d / tau^2, at most crossing_correction_accel; tau: the last plan's arrival, else at nominal_speed).
+// An oblique pass (crossing_depth > 0): the margin m holds for passes up to crossing_oblique_deg from the normal
+// (theta, in the plane of the normal and one opening axis); beyond it, it grows as the margin across the path and
+// the frame's depth crossed obliquely do, by f(theta) - f(theta_0), f = m / cos(theta) + crossing_depth tan(theta)
+// (theta: the last plan's velocity there, else the chord through the waypoints either side).
 bool LongHorizonPlanner::crossingBox(const Draft& d, int i, CrossingGroup* c) const {
   const GateParams& p = params_.gates;
   const GateWaypoint& g = (*d.gates)[d.w[i].gate];
@@ -76,7 +80,18 @@ bool LongHorizonPlanner::crossingBox(const Draft& d, int i, CrossingGroup* c) co
   const double credit =
       g.uncertainty > params_.limits.unseen_std ? p.crossing_correction_accel * tau * tau / 6.0 : 0.0;
   const double m = p.crossing_margin + std::max(0.0, p.crossing_std_factor * g.uncertainty - credit);
-  const Eigen::Vector2d b = Eigen::Vector2d(g.half_width - m, g.half_height - m).cwiseMax(0.0);
+  Eigen::Vector2d margin(m, m);
+  if (p.crossing_depth > 0.0) {
+    Eigen::Vector3d dir = k >= 0 ? last_.velocity[k] : Eigen::Vector3d::Zero();
+    if (!(dir.norm() > 1e-3)) dir = d.w[i + 1].p - (i > 0 ? d.w[i - 1].p : d.state.p);
+    const double tan0 = std::tan(p.crossing_oblique_deg * M_PI / 180.0);
+    const auto across = [&](double tan) { return m * std::sqrt(1.0 + tan * tan) + p.crossing_depth * tan; };
+    for (int a = 0; a < 2; ++a) {
+      const double along = std::abs(dir.dot(g.normal)), side = std::abs(dir.dot(c->axes.col(a)));
+      if (side > tan0 * along) margin[a] += side < 1e6 * along ? across(side / along) - across(tan0) : 1e6;
+    }
+  }
+  const Eigen::Vector2d b = (Eigen::Vector2d(g.half_width, g.half_height) - margin).cwiseMax(0.0);
   if (!p.free_crossings || b.isZero()) return false;
   c->hi = b;
   c->lo = -b;

@@ -82,6 +82,8 @@ GateParams GateParams::fromYaml(const YamlFile& y) {
   p.crossing_margin = y.getDouble("crossing_margin", p.crossing_margin, 0.0, 10.0);
   p.crossing_min_height = y.getDouble("crossing_min_height", p.crossing_min_height, 0.0, 100.0);
   p.crossing_std_factor = y.getDouble("crossing_std_factor", p.crossing_std_factor, 0.0, 10.0);
+  p.crossing_depth = y.getDouble("crossing_depth", p.crossing_depth, 0.0, 1.0);
+  p.crossing_oblique_deg = y.getDouble("crossing_oblique_deg", p.crossing_oblique_deg, 0.0, 89.0);
   p.crossing_correction_accel = y.getDouble("crossing_correction_accel", p.crossing_correction_accel, 0.0, 100.0);
   return p;
 }

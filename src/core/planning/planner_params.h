@@ -101,6 +101,8 @@ struct GateParams {
   bool free_crossings = false;
   double crossing_margin = 0.5;        // m
   double crossing_std_factor = 2.0;    // the uncertainty's multiple added to the margin
+  double crossing_depth = 0.0;         // m, half the frame's depth along the normal; 0: no oblique-pass margin
+  double crossing_oblique_deg = 45.0;  // deg from the normal up to which crossing_margin alone holds
   double crossing_correction_accel = 0.0;  // m/s^2; 0: the whole multiple, however far the gate
   double crossing_min_height = 0.0;    // m above the ground (z = 0): a free crossing is never lower
   static GateParams fromYaml(const YamlFile& y);

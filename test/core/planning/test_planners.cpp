@@ -852,6 +852,49 @@ TEST(LongHorizon, EntryPointKeepsAHairpinInsideTheFrame) {
   EXPECT_GT(with, without + 0.1);
 }
 
+// gates.crossing_depth: a gate passed more obliquely than crossing_oblique_deg is crossed farther from its edges.
+// The drone at 9 m/s along +y, 8 m before a gate that faces +x (entry points off): the plan crosses it about 66-69
+// deg from its normal. The room around the path inside the frame's depth (0.1 m either side, and the 0.15 m sphere).
+TEST(LongHorizon, AnObliquePassGetsTheMarginItsAngleNeeds) {
+  PlannerParams p = PlannerParams::load(kGeneralist);
+  p.gates.entry_turn_deg = 180.0;
+  std::vector<GateWaypoint> gates(2);
+  gates[0].center = {0, 0, 2}, gates[0].normal = Eigen::Vector3d::UnitX();
+  gates[1].center = {8, 4, 2}, gates[1].normal = Eigen::Vector3d::UnitX();
+  for (auto& g : gates) g.half_width = g.half_height = 1.0;
+  auto pass = [&](double depth, double* angle) {  // least room inside gate 0's frame depth; the crossing's angle
+    PlannerParams q = p;
+    q.gates.crossing_depth = depth;
+    LongHorizonPlanner planner(q);
+    Trajectory tr;
+    VehicleState s = stateAt(Eigen::Vector3d(0, -8, 2), 0.0, M_PI / 2);
+    s.v = Eigen::Vector3d(0, 9, 0);
+    EXPECT_TRUE(planner.plan(s, gates, &tr));
+    EXPECT_TRUE(planner.plan(s, gates, &tr));  // from the last plan's velocity there
+    const GateWaypoint& b = gates[0];
+    const GateCrossing c = findCrossing(tr, b, tr.t0(), tr.endTime());
+    EXPECT_TRUE(c.crossed);
+    const Eigen::Vector3d v = tr.derivative(c.t, 1);
+    *angle = std::atan2(std::abs(v.dot(gateWidthAxis(b))), v.dot(b.normal)) * 180.0 / M_PI;
+    double least = 1e9;
+    for (double t = c.t - 0.5; t <= tr.endTime(); t += 0.001) {
+      const Eigen::Vector3d d = tr.position(t) - b.center;
+      if (std::abs(d.dot(b.normal)) > 0.1 + 0.15 || d.norm() > 3.0) continue;
+      least = std::min({least, b.half_width - std::abs(d.dot(gateWidthAxis(b))),
+                        b.half_height - std::abs(d.dot(gateHeightAxis(b)))});
+    }
+    return least;
+  };
+  double angle_with = 0.0, angle_without = 0.0;
+  const double with = pass(0.1, &angle_with), without = pass(0.0, &angle_without);
+  std::printf("oblique pass: %.1f deg, room %.3f m; without the rule %.1f deg, room %.3f m\n", angle_with, with,
+              angle_without, without);
+  EXPECT_GT(angle_without, 60.0);
+  EXPECT_LT(without, 0.0);        // without it the path leaves the opening inside the frame's depth: a bar is hit
+  EXPECT_GE(with, 0.15 + 0.1);    // with it the sphere and 0.1 m of tracking error stay clear
+
+}
+
 // FlightGoggles' drag (a_drag = -c |v| v) is what the rotors must also supply: at a steady 15 m/s the
 // thrust is |(c v^2, 0, g)| = 24.6 m/s^2, tilted 66 deg, where the drag-free figures say 9.81 and 0 deg.
 TEST(TimeAllocation, DragCountsInThrustTiltAndTheAllocation) {
