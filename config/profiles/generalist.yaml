@@ -75,7 +75,7 @@ gates:
   crossing_depth: 0.1        # m, half the frame's depth (the simulator's bars are 0.2 m deep): a pass more oblique
   crossing_oblique_deg: 45.0 # deg than this from the normal needs more than crossing_margin from the edges, as the
                              # margin across the path and the depth crossed slantwise grow (long_horizon.cpp
-                             # crossingBox; docs/results.md "Oblique passes")
+                             # crossingBox; docs/planning.md "An oblique pass")
   crossing_min_height: 1.8   # m: never lower (nor a gate whose centre is lower crossed below it): the plan has
                              # no ground constraint
 yaw:

@@ -88,7 +88,7 @@ bool LongHorizonPlanner::crossingBox(const Draft& d, int i, CrossingGroup* c) co
     const auto across = [&](double tan) { return m * std::sqrt(1.0 + tan * tan) + p.crossing_depth * tan; };
     for (int a = 0; a < 2; ++a) {
       const double along = std::abs(dir.dot(g.normal)), side = std::abs(dir.dot(c->axes.col(a)));
-      if (side > tan0 * along) margin[a] += side < 1e6 * along ? across(side / along) - across(tan0) : 1e6;
+      if (side > tan0 * along) margin[a] += across(side / std::max(along, 1e-6 * side)) - across(tan0);
     }
   }
   const Eigen::Vector2d b = (Eigen::Vector2d(g.half_width, g.half_height) - margin).cwiseMax(0.0);

@@ -47,6 +47,19 @@ VehicleState stateAt(const Eigen::Vector3d& p, double t = 0.0, double yaw = 0.0)
   return s;
 }
 
+// The least room the path [t0, end] leaves inside gate b's frame (its half-opening less the path's offset along each
+// axis) where it is within 0.1 m of the plane plus the 0.15 m sphere (the frame's depth) and 3 m of the centre.
+double roomInsideFrame(const Trajectory& tr, const GateWaypoint& b, double t0) {
+  double least = 1e9;
+  for (double t = t0; t <= tr.endTime(); t += 0.001) {
+    const Eigen::Vector3d d = tr.position(t) - b.center;
+    if (std::abs(d.dot(b.normal)) > 0.1 + 0.15 || d.norm() > 3.0) continue;
+    least = std::min({least, b.half_width - std::abs(d.dot(gateWidthAxis(b))),
+                      b.half_height - std::abs(d.dot(gateHeightAxis(b)))});
+  }
+  return least;
+}
+
 template <int S>
 void zigzag(typename MinDerivativeSpline<S>::State* start, typename MinDerivativeSpline<S>::State* end,
             Eigen::Matrix3Xd* pts) {
@@ -837,15 +850,7 @@ TEST(LongHorizon, EntryPointKeepsAHairpinInsideTheFrame) {
     std::vector<GateWaypoint> g = gates;
     markEntries(&g, start, entry_turn_deg);
     const Trajectory tr = planFromRest(q, start, g);
-    double least = 1e9;
-    const GateWaypoint& b = g[1];
-    for (double t = tr.t0(); t <= tr.endTime(); t += 0.001) {
-      const Eigen::Vector3d d = tr.position(t) - b.center;
-      if (std::abs(d.dot(b.normal)) > 0.1 + 0.15 || d.norm() > 3.0) continue;
-      least = std::min({least, b.half_width - std::abs(d.dot(gateWidthAxis(b))),
-                        b.half_height - std::abs(d.dot(gateHeightAxis(b)))});
-    }
-    return least;
+    return roomInsideFrame(tr, g[1], tr.t0());
   };
   const double with = room(60.0), without = room(180.0);
   EXPECT_GE(with, 0.15 + 0.2);  // the sphere and a margin
@@ -876,14 +881,7 @@ TEST(LongHorizon, AnObliquePassGetsTheMarginItsAngleNeeds) {
     EXPECT_TRUE(c.crossed);
     const Eigen::Vector3d v = tr.derivative(c.t, 1);
     *angle = std::atan2(std::abs(v.dot(gateWidthAxis(b))), v.dot(b.normal)) * 180.0 / M_PI;
-    double least = 1e9;
-    for (double t = c.t - 0.5; t <= tr.endTime(); t += 0.001) {
-      const Eigen::Vector3d d = tr.position(t) - b.center;
-      if (std::abs(d.dot(b.normal)) > 0.1 + 0.15 || d.norm() > 3.0) continue;
-      least = std::min({least, b.half_width - std::abs(d.dot(gateWidthAxis(b))),
-                        b.half_height - std::abs(d.dot(gateHeightAxis(b)))});
-    }
-    return least;
+    return roomInsideFrame(tr, b, c.t - 0.5);
   };
   double angle_with = 0.0, angle_without = 0.0;
   const double with = pass(0.1, &angle_with), without = pass(0.0, &angle_without);
@@ -892,7 +890,6 @@ TEST(LongHorizon, AnObliquePassGetsTheMarginItsAngleNeeds) {
   EXPECT_GT(angle_without, 60.0);
   EXPECT_LT(without, 0.0);        // without it the path leaves the opening inside the frame's depth: a bar is hit
   EXPECT_GE(with, 0.15 + 0.1);    // with it the sphere and 0.1 m of tracking error stay clear
-
 }
 
 // FlightGoggles' drag (a_drag = -c |v| v) is what the rotors must also supply: at a steady 15 m/s the
