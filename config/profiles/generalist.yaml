@@ -5,7 +5,8 @@
 #    the drone is within settle_time of its next waypoint if it would bend its piece beyond the body-rate limit;
 #  - time-consistent re-plans (long_horizon.keep_timing): a re-solve keeps the last plan's durations unless a gate
 #    moved more than 0.3 m, changed certainty or its approach cap;
-#  - every limit sampled with the vehicle's drag (thrust, tilt 75 deg, body rate), a_max 30, v_max 18;
+#  - every limit sampled with the vehicle's drag (thrust, tilt 80 deg, 75 within 2 m of a waypoint, body rate),
+#    a_max 30, v_max 18;
 #  - a gate not yet localised (uncertainty above limits.unseen_std) is approached at v_unseen at most and faced by
 #    the camera (yaw.gaze);
 #  - crossings free inside every opening from the first estimate (gates.free_crossings), less a margin from the
@@ -24,7 +25,9 @@ limits:
   thrust_accel_max: 33.5  # m/s^2, T_max / m (vehicle 36.98 N / 1 kg); enforced by all_limits. 3.5 m/s^2 left for
                           # feedback: at 34 the free end's dash into the last gate lost races at 1 px (docs/results.md)
   roll_pitch_rate_max: 6.0      # rad/s, roll/pitch rate of the flat trajectory (enforced: all_limits)
-  tilt_max_deg: 75.0      # deg, a + g z from world z (the controller's limit is 80): no inverted pulls
+  tilt_max_deg: 80.0      # deg, a + g z from world z (the controller's limit, 80): no inverted pulls
+  tilt_gate_deg: 75.0     # deg, the tilt within tilt_gate_distance of a waypoint: 5 deg (tan 80 / tan 75 = 1.5x
+  tilt_gate_distance: 2.0 # m   the horizontal force) left for the feedback where the path must be precise
   drag_coefficient: 0.1   # 1/m, the vehicle's (config/vehicle/flightgoggles.yaml): thrust, tilt and body rate are
                           # those of a + c |v| v + g z (at 17 m/s the drag alone takes 29 of the 33.5 m/s^2)
   v_unseen: 8.0           # m/s, approach speed to a gate whose estimate is uncertain (the prior may be off by

@@ -88,6 +88,11 @@ std::string MinTimeAllocator::setProblem(const State& start, const State& end, c
   fmax_ = m * bl.thrust_accel_max;
   fmin_ = l.thrust_accel_min / m;
   cos_tilt_ = bl.tilt_max_deg < 90.0 ? std::cos(m * bl.tilt_max_deg * M_PI / 180.0) : -2.0;
+  const double gate_deg = l.tilt_gate_deg + (bl.tilt_max_deg - l.tilt_max_deg);
+  cos_tilt_gate_ = l.tilt_gate_deg > 0.0 && l.tilt_gate_distance > 0.0 && gate_deg < 90.0
+                       ? std::max(cos_tilt_, std::cos(m * gate_deg * M_PI / 180.0))
+                       : cos_tilt_;
+  tilt_gate_distance_ = l.tilt_gate_distance;
   wl_ = m * l.roll_pitch_rate_max;
   for (Eigen::Matrix3Xd* b : {&pos_, &vel_, &mu_, &gpos_, &gvel_}) b->resize(3, N + 1);
   piv_.resize(N + 1);
@@ -210,7 +215,10 @@ double MinTimeAllocator::value(const Eigen::VectorXd& T, const Eigen::Matrix3Xd&
         if (z > 0) gf -= add(3, z) * 2.0 / (fmin_ * fmin_) * f;
       }
       if ((pr.terms & MinTimeParams::kTilt) && cos_tilt_ > -1.0 && fn > 1e-9) {
-        const double z = cos_tilt_ - f.z() / fn;  // cos of the tilt below cos of its limit
+        const bool near_waypoint = cos_tilt_gate_ > cos_tilt_ && ((p - pos_.col(i)).norm() < tilt_gate_distance_ ||
+                                                                  (p - pos_.col(i + 1)).norm() < tilt_gate_distance_);
+        // cos of the tilt below cos of its limit (the threshold's step at the distance has no gradient)
+        const double z = (near_waypoint ? cos_tilt_gate_ : cos_tilt_) - f.z() / fn;
         if (z > 0) gf -= add(4, z) * (Eigen::Vector3d::UnitZ() / fn - f.z() / (ff * fn) * f);
       }
       if ((pr.terms & MinTimeParams::kRate) && fn > 1e-9) {

@@ -3,7 +3,7 @@
 //   minimise J(T, y) = sum_i T_i + w_e E(T, q) + w_p P(T, q),   q = waypoints, moved by the crossing offsets y
 //   E = int |a|^2 dt (the spline's cost, eq. 5.12), P = sum over K + 1 samples per piece of (T_i / K) h(z),
 //   h(z) = max(0, z)^3 (C2), z the relative violation of: |v| <= v_max, |a| <= a_max, |f| <= thrust_accel_max,
-//   |f| >= thrust_accel_min, tilt of f <= tilt_max, |j_f,perp| / |f| <= roll_pitch_rate_max, z >= floor_z
+//   |f| >= thrust_accel_min, tilt of f <= tilt_max (tilt_gate near a waypoint), |j_f,perp| / |f| <= roll_pitch_rate_max, z >= floor_z
 //   (f = a + c|v|v + g z, the thrust's share with the drag of LimitReport; j_f its rate), each at margin * limit.
 // Variables: T_i = min_duration + exp(tau_i) (always above min_duration), and per crossing group (a gate's free
 // waypoints, planning/crossings.h) y_k = mid_k + half_k sin(s_k) inside its box [lo, hi] (smooth, bounded).
@@ -87,6 +87,7 @@ class MinTimeAllocator {
   Eigen::VectorXd tail_vl_;   // per piece: the second half's speed threshold (margin * min(v_max, piece_vmax))
   std::vector<bool> held_;    // per piece: duration held (gradient zero)
   double vl_ = 0, al_ = 0, fmax_ = 0, fmin_ = 0, cos_tilt_ = -2, wl_ = 0;  // penalty thresholds
+  double cos_tilt_gate_ = -2, tilt_gate_distance_ = 0;  // the tilt's threshold near a waypoint, and how near
   // Work buffers (no allocation once sized).
   Eigen::Matrix3Xd pos_, vel_, mu_, gpos_, gvel_;
   Eigen::VectorXd piv_, low_;  // tridiagonal LDL^T of A(T): pivots, sub-diagonal multipliers

@@ -29,6 +29,11 @@ DynamicLimits DynamicLimits::fromYaml(const YamlFile& y) {
   l.thrust_accel_max = y.getDouble("thrust_accel_max", 10.0, 100.0);
   l.roll_pitch_rate_max = y.getDouble("roll_pitch_rate_max", 0.1, 50.0);
   l.tilt_max_deg = y.getDouble("tilt_max_deg", l.tilt_max_deg, 10.0, 180.0);
+  l.tilt_gate_deg = y.getDouble("tilt_gate_deg", l.tilt_gate_deg, 0.0, 180.0);
+  l.tilt_gate_distance = y.getDouble("tilt_gate_distance", l.tilt_gate_distance, 0.0, 100.0);
+  if (l.tilt_gate_deg > l.tilt_max_deg)
+    y.fail("tilt_gate_deg", std::to_string(l.tilt_gate_deg) + " deg is above tilt_max_deg " +
+                                std::to_string(l.tilt_max_deg) + ": the limit near a waypoint is the tighter one");
   l.drag_coefficient = y.getDouble("drag_coefficient", l.drag_coefficient, 0.0, 10.0);
   l.v_unseen = y.getDouble("v_unseen", l.v_unseen, 0.0, 50.0);
   l.unseen_std = y.getDouble("unseen_std", l.unseen_std, 0.0, 100.0);

@@ -15,6 +15,12 @@ struct DynamicLimits {
   double thrust_accel_max = 0.0;  // m/s^2, upper bound (FlightGoggles: 36.98 N / 1 kg)
   double roll_pitch_rate_max = 0.0;     // rad/s, roll/pitch rate |w_xy| = |j_perp| / |a + g z|
   double tilt_max_deg = 90.0;     // deg, angle of a + g z from world z (a controller flies no steeper); >= 90: none
+  // deg, m: within tilt_gate_distance of a waypoint (a crossing, an entry or exit point, the start and the end)
+  // the min-time allocation keeps the tilt within tilt_gate_deg (raised as tilt_max_deg is by the boundary): a
+  // reserve below the controller's limit for the feedback where the path must be precise and where the drone is
+  // (a re-plan starts at its state). 0: off.
+  double tilt_gate_deg = 0.0;
+  double tilt_gate_distance = 0.0;
   // 1/m, the vehicle's drag (a_drag = -c |v| v): with it the thrust, tilt and body-rate limits apply to
   // a + c |v| v + g z, what the rotors must supply (FlightGoggles: 0.1, 29 m/s^2 at 17 m/s); 0: none.
   double drag_coefficient = 0.0;

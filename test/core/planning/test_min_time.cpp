@@ -317,6 +317,58 @@ TEST(MinTime, PieceSpeedCapAndFixedFirstDuration) {
   EXPECT_FALSE(a.solve(start, end, points, {}, r0.durations, &fixed_tr, 0.0, nullptr, nullptr, -1.0).solved);
 }
 
+// limits.tilt_gate_deg: a descending slalom at speed, where the tilt binds, keeps the tilt within 75 deg on the
+// samples within 2 m of a waypoint and passes it between them; with the near limit off the tilt near the
+// waypoints passes 75 deg (the rule binds) and the plan is faster, with 75 deg everywhere it is slower.
+TEST(MinTime, NearAWaypointTheTiltKeepsItsReserve) {
+  const PlannerParams pp = PlannerParams::load(std::string(DR_SOURCE_DIR) + "/config/profiles/generalist.yaml");
+  ASSERT_EQ(pp.limits.tilt_max_deg, 80.0);
+  ASSERT_EQ(pp.limits.tilt_gate_deg, 75.0);
+  ASSERT_EQ(pp.limits.tilt_gate_distance, 2.0);
+  MinAccelerationSpline::State start, end;
+  start << Eigen::Vector3d(0, 0, 14), Eigen::Vector3d(12, 0, 0);
+  Eigen::Matrix3Xd points(3, 4);
+  points << 20, 40, 60, 80, 6, -6, 6, -6, 11, 8, 5, 2;
+  end << Eigen::Vector3d(100, 0, 1.5), Eigen::Vector3d(10, 0, 0);
+  MinTimeParams mp;
+  mp.max_seconds = 1.0;
+  // The largest tilt of a + c |v| v + g z on dense samples, within 2 m of an inner waypoint and anywhere.
+  auto tilts = [&](const Trajectory& t) {
+    double near = 0.0, any = 0.0;
+    for (int i = 0; i < t.pieces(); ++i)
+      for (int k = 0; k <= 64; ++k) {
+        const double s = t.durations()[i] * k / 64;
+        const Eigen::Vector3d p = t.pieceDerivative(i, s, 0), v = t.pieceDerivative(i, s, 1);
+        const Eigen::Vector3d f = t.pieceDerivative(i, s, 2) + pp.limits.drag_coefficient * v.norm() * v +
+                                  Eigen::Vector3d(0, 0, kGravity);
+        const double tilt = std::atan2(f.head<2>().norm(), f.z()) * 180.0 / M_PI;
+        any = std::max(any, tilt);
+        for (int w = 0; w < points.cols(); ++w)
+          if ((p - points.col(w)).norm() < 2.0) near = std::max(near, tilt);
+      }
+    return std::make_pair(near, any);
+  };
+  DynamicLimits off = pp.limits, tight = pp.limits;
+  off.tilt_gate_deg = 0.0;
+  tight.tilt_gate_deg = 0.0;
+  tight.tilt_max_deg = 75.0;
+  Trajectory t_on, t_off, t_tight;
+  const MinTimeResult on = MinTimeAllocator(pp.limits, mp).solve(start, end, points, {}, Eigen::VectorXd(), &t_on);
+  const MinTimeResult free = MinTimeAllocator(off, mp).solve(start, end, points, {}, Eigen::VectorXd(), &t_off);
+  const MinTimeResult t75 = MinTimeAllocator(tight, mp).solve(start, end, points, {}, Eigen::VectorXd(), &t_tight);
+  ASSERT_TRUE(on.solved && free.solved && t75.solved) << on.error << free.error << t75.error;
+  const auto [near_on, any_on] = tilts(t_on);
+  const auto [near_off, any_off] = tilts(t_off);
+  std::printf("tilt near a waypoint / anywhere: %.1f / %.1f deg (%.3f s); off %.1f / %.1f deg (%.3f s); 75 deg "
+              "everywhere %.3f s\n", near_on, any_on, on.total_time, near_off, any_off, free.total_time, t75.total_time);
+  EXPECT_GT(near_off, 76.0);                // the near limit binds on this course
+  EXPECT_LE(near_on, 75.0 * 1.01);          // and holds (the samples' spacing: 1 %)
+  EXPECT_GT(any_on, 75.0 * 1.01);           // the far limit is 80, not 75
+  EXPECT_LE(any_on, 80.0 * 1.01);
+  EXPECT_GT(on.total_time, free.total_time);
+  EXPECT_LT(on.total_time, t75.total_time);
+}
+
 // Free crossings: the optimum is not slower than with the crossings fixed at the centres, and stays in the boxes.
 TEST(MinTime, FreeCrossingsStayInTheirBoxes) {
   const PlannerParams pp = PlannerParams::load(std::string(DR_SOURCE_DIR) + "/config/profiles/generalist.yaml");

@@ -111,7 +111,9 @@ TEST(PlannerParams, BadValuesNameFileKeyValue) {
   std::ifstream g(std::string(DR_SOURCE_DIR) + "/config/profiles/generalist.yaml");
   const std::string gtext((std::istreambuf_iterator<char>(g)), std::istreambuf_iterator<char>());
   for (const auto& [from, to, key] : std::vector<std::array<std::string, 3>>{
-           {"tilt_max_deg: 75.0", "tilt_max_deg: 5.0", "tilt_max_deg"},
+           {"tilt_max_deg: 80.0", "tilt_max_deg: 5.0", "tilt_max_deg"},
+           {"tilt_gate_deg: 75.0", "tilt_gate_deg: 85.0", "tilt_gate_deg"},  // above tilt_max_deg
+           {"tilt_gate_distance: 2.0", "tilt_gate_distance: -1.0", "tilt_gate_distance"},
            {"v_unseen: 8.0", "v_unseen: .nan", "v_unseen"},
            {"look_ahead: 0.3", "look_ahead: -1.0", "look_ahead"},
            {"keep_timing: true", "keep_timing: often", "keep_timing"},
@@ -673,6 +675,9 @@ TEST(LongHorizon, SettleTimePutsOffARetimingThatBendsThePieceTheDroneIsOn) {
 TEST(LongHorizon, WarmStartReallocatesFromTheLastPlanInFewerIterations) {
   PlannerParams p = PlannerParams::load(kGeneralist);
   ASSERT_EQ(p.allocation.method, TimeAllocationParams::Method::MinTime);
+  // Without the tilt near waypoints, which only the min-time allocation keeps: with it the cold re-allocation here
+  // is not kept against the thesis plan, which does not keep that tilt, and the thesis plan is flown.
+  p.limits.tilt_gate_deg = 0.0;
   Eigen::Vector3d start;
   auto gates = alphapilotGates(&start);
   for (auto& g : gates) g.uncertainty = 0.0;
