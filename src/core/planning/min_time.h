@@ -3,7 +3,8 @@
 //   minimise J(T, y) = sum_i T_i + w_e E(T, q) + w_p P(T, q),   q = waypoints, moved by the crossing offsets y
 //   E = int |a|^2 dt (the spline's cost, eq. 5.12), P = sum over K + 1 samples per piece of (T_i / K) h(z),
 //   h(z) = max(0, z)^3 (C2), z the relative violation of: |v| <= v_max, |a| <= a_max, |f| <= thrust_accel_max,
-//   |f| >= thrust_accel_min, tilt of f <= tilt_max (tilt_gate near a waypoint), |j_f,perp| / |f| <= roll_pitch_rate_max, z >= floor_z
+//   |f| >= thrust_accel_min, tilt of f <= tilt_max (tilt_gate near a waypoint), |j_f,perp| / |f| <=
+//   roll_pitch_rate_max, z >= floor_z
 //   (f = a + c|v|v + g z, the thrust's share with the drag of LimitReport; j_f its rate), each at margin * limit.
 // Variables: T_i = min_duration + exp(tau_i) (always above min_duration), and per crossing group (a gate's free
 // waypoints, planning/crossings.h) y_k = mid_k + half_k sin(s_k) inside its box [lo, hi] (smooth, bounded).

@@ -360,7 +360,8 @@ TEST(MinTime, NearAWaypointTheTiltKeepsItsReserve) {
   const auto [near_on, any_on] = tilts(t_on);
   const auto [near_off, any_off] = tilts(t_off);
   std::printf("tilt near a waypoint / anywhere: %.1f / %.1f deg (%.3f s); off %.1f / %.1f deg (%.3f s); 75 deg "
-              "everywhere %.3f s\n", near_on, any_on, on.total_time, near_off, any_off, free.total_time, t75.total_time);
+              "everywhere %.3f s\n",
+              near_on, any_on, on.total_time, near_off, any_off, free.total_time, t75.total_time);
   EXPECT_GT(near_off, 76.0);                // the near limit binds on this course
   EXPECT_LE(near_on, 75.0 * 1.01);          // and holds (the samples' spacing: 1 %)
   EXPECT_GT(any_on, 75.0 * 1.01);           // the far limit is 80, not 75
